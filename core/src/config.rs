@@ -1,0 +1,446 @@
+//! One configuration type for every knob of the estimator, the seven variants as presets of it.
+//!
+//! Defaults are OpenShoe's `settings.m` (BRIEF §4). Noise sigmas follow OpenShoe's per-sample
+//! semantics: the discrete filter adds `G_d Q G_dᵀ` with `G_d = Ts·G_c` and `Q = diag(σ²)`;
+//! the continuous Riccati equation uses the spectral density `Ts·σ²` that adds the same
+//! covariance per step (the paper: "Q had to be replaced by Q/Δt").
+
+use serde::{Deserialize, Serialize};
+
+use crate::detector::DetectorKind;
+use crate::error::{Error, Result};
+use crate::integrator::Method;
+
+/// Time propagation: OpenShoe's discrete step (eqs. 12–13) or the continuous-discrete filter (eqs. 2, 4, 7).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Propagation {
+    /// OpenShoe's discrete step: closed-form quaternion update, `p += Ts v + Ts²/2 a`, `Φ = I + Ts F`.
+    Discrete,
+    /// Continuous-discrete: the ODEs (2) and (7) integrated with [`Config::integrator`].
+    Continuous,
+}
+
+/// Filter structure of the paper's Fig. 1 or Fig. 2.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Architecture {
+    /// Fig. 1: nominal state plus a linear error model whose linearization reference (x̂, u) is
+    /// held at the start of each sample interval while (4) and (7) are integrated.
+    ErrorState,
+    /// Fig. 2: one EKF on the total state; F is re-evaluated at every Runge-Kutta node along the
+    /// propagated state and the interpolated input; corrections `x_corr = K (y − ŷ)` (eq. 10).
+    TotalState,
+}
+
+/// Covariance measurement update.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CovUpdate {
+    /// Joseph form, eq. (11).
+    Joseph,
+    /// OpenShoe's `P ← (I − K H) P`.
+    Simple,
+}
+
+/// How an attitude correction ε (rad) is applied.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AttitudeCorrection {
+    /// OpenShoe: `R ← (I − [ε×]) R`, not re-orthonormalised, then back to a quaternion.
+    Linear,
+    /// Exact rotation: `q ← exp(−ε/2) ⊗ q`.
+    Exact,
+}
+
+/// Bias process model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BiasModel {
+    /// Random walk, eq. (18).
+    RandomWalk,
+    /// First-order Gauss-Markov, eq. (19), time constants [`Config::gm_tau_acc_s`], [`Config::gm_tau_gyro_s`].
+    GaussMarkov,
+}
+
+/// Per-sample process-noise standard deviations (OpenShoe semantics; see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ProcessNoise {
+    /// Accelerometer noise σ (m/s²).
+    pub acc_m_s2: f64,
+    /// Gyro noise σ (rad/s).
+    pub gyro_rad_s: f64,
+    /// Accelerometer-bias driving noise σ (m/s²).
+    pub acc_bias_m_s2: f64,
+    /// Gyro-bias driving noise σ (rad/s).
+    pub gyro_bias_rad_s: f64,
+}
+
+impl Default for ProcessNoise {
+    fn default() -> Self {
+        Self {
+            acc_m_s2: 0.5,
+            gyro_rad_s: 0.5f64.to_radians(),
+            acc_bias_m_s2: 1e-7,
+            gyro_bias_rad_s: 1e-7f64.to_radians(),
+        }
+    }
+}
+
+/// Initial standard deviations of the error state.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct InitialSigma {
+    /// Position σ (m).
+    pub pos_m: f64,
+    /// Velocity σ (m/s).
+    pub vel_m_s: f64,
+    /// Attitude σ (rad), each axis.
+    pub att_rad: f64,
+    /// Accelerometer-bias σ (m/s²).
+    pub acc_bias_m_s2: f64,
+    /// Gyro-bias σ (rad/s).
+    pub gyro_bias_rad_s: f64,
+}
+
+impl Default for InitialSigma {
+    fn default() -> Self {
+        Self {
+            pos_m: 1e-5,
+            vel_m_s: 1e-5,
+            att_rad: 0.1f64.to_radians(),
+            acc_bias_m_s2: 0.3,
+            gyro_bias_rad_s: 0.3f64.to_radians(),
+        }
+    }
+}
+
+/// Stance-detector settings (BRIEF §3).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DetectorConfig {
+    /// Which test statistic, or `external` for a given stance sequence.
+    pub kind: DetectorKind,
+    /// Window length W (samples), ≥ 1.
+    pub window: usize,
+    /// Threshold γ: stance when the statistic is below it (dimensionless).
+    pub threshold: f64,
+    /// Accelerometer noise σ_a of the detector (m/s²).
+    pub sigma_acc_m_s2: f64,
+    /// Gyro noise σ_ω of the detector (rad/s).
+    pub sigma_gyro_rad_s: f64,
+}
+
+impl Default for DetectorConfig {
+    fn default() -> Self {
+        Self {
+            kind: DetectorKind::Shoe,
+            window: 3,
+            threshold: 0.3e5,
+            sigma_acc_m_s2: 0.01,
+            sigma_gyro_rad_s: 0.1f64.to_radians(),
+        }
+    }
+}
+
+/// Every knob of the estimator. Deserialises from TOML; missing keys take the defaults.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Config {
+    /// Sample period Ts (s) used by the filter.
+    pub sample_period_s: f64,
+    /// Gravity magnitude g (m/s²); the NED gravity vector is `[0, 0, g]`.
+    pub gravity_m_s2: f64,
+    /// Estimate the six bias states (15 error states) or not (9).
+    pub bias_states: bool,
+    /// Discrete (OpenShoe) or continuous-discrete propagation.
+    pub propagation: Propagation,
+    /// Integration method for continuous-discrete propagation.
+    pub integrator: Method,
+    /// Error-state (Fig. 1) or total-state (Fig. 2) filter; only with continuous propagation.
+    pub architecture: Architecture,
+    /// Covariance measurement update form.
+    pub covariance_update: CovUpdate,
+    /// How attitude corrections are applied.
+    pub attitude_correction: AttitudeCorrection,
+    /// Bias process model.
+    pub bias_model: BiasModel,
+    /// Gauss-Markov time constants of the accelerometer biases x, y, z (s).
+    pub gm_tau_acc_s: [f64; 3],
+    /// Gauss-Markov time constants of the gyro biases x, y, z (s).
+    pub gm_tau_gyro_s: [f64; 3],
+    /// Zero-velocity update in stance.
+    pub zupt: bool,
+    /// Zero-angular-rate update in stance (eq. 17).
+    pub zaru: bool,
+    /// ZUPT measurement σ per axis (m/s).
+    pub zupt_sigma_m_s: f64,
+    /// ZARU measurement σ per axis (rad/s).
+    pub zaru_sigma_rad_s: f64,
+    /// Process noise.
+    pub process_noise: ProcessNoise,
+    /// Initial error-state σ.
+    pub initial_sigma: InitialSigma,
+    /// Initial heading (rad, from North towards East).
+    pub initial_heading_rad: f64,
+    /// Number of samples whose mean specific force gives the initial roll and pitch.
+    pub alignment_samples: usize,
+    /// OpenShoe's quirk: zero the bias estimates after every time update (BRIEF §4). Off by default.
+    pub openshoe_bias_zeroing: bool,
+    /// Stance detector.
+    pub detector: DetectorConfig,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Self {
+            sample_period_s: 1.0 / 250.0,
+            gravity_m_s2: crate::gravity::normal_gravity(58.0, 100.0),
+            bias_states: false,
+            propagation: Propagation::Discrete,
+            integrator: Method::Euler,
+            architecture: Architecture::ErrorState,
+            covariance_update: CovUpdate::Simple,
+            attitude_correction: AttitudeCorrection::Linear,
+            bias_model: BiasModel::RandomWalk,
+            gm_tau_acc_s: [100.0; 3],
+            gm_tau_gyro_s: [100.0; 3],
+            zupt: true,
+            zaru: false,
+            zupt_sigma_m_s: 0.01,
+            zaru_sigma_rad_s: 0.01,
+            process_noise: ProcessNoise::default(),
+            initial_sigma: InitialSigma::default(),
+            initial_heading_rad: 0.0,
+            alignment_samples: 20,
+            openshoe_bias_zeroing: false,
+            detector: DetectorConfig::default(),
+        }
+    }
+}
+
+/// One line per variant: number and what the paper changes (Section IV.A).
+pub const VARIANTS: [(u8, &str); 7] = [
+    (1, "OpenShoe as published: 9 error states, discrete-discrete EKF, Euler (eqs. 12-13), (I-KH)P"),
+    (2, "No. 1 plus accelerometer and gyro biases: 15 error states"),
+    (3, "No. 2 with RK4 (eq. 16) for eqs. 2, 4, 7 (continuous-discrete), Joseph update (eq. 11)"),
+    (4, "No. 3 rewritten as a total-state filter (Fig. 2, eq. 10), exact attitude correction"),
+    (5, "No. 4 plus ZARU (eq. 17)"),
+    (6, "No. 5 with first-order Gauss-Markov biases (eq. 19) instead of random walk (eq. 18)"),
+    (7, "No. 6 with Butcher's 6th-order 7-stage Runge-Kutta instead of RK4"),
+];
+
+impl Config {
+    /// The paper's variant `n` (1–7) on the default settings.
+    ///
+    /// # Errors
+    /// [`Error::Config`] when `n` is not in 1..=7.
+    pub fn variant(n: u8) -> Result<Config> {
+        let mut c = Config::default();
+        if !(1..=7).contains(&n) {
+            return Err(Error::Config {
+                field: "variant".into(),
+                message: format!("{n} is not a variant (1 to 7)"),
+            });
+        }
+        if n >= 2 {
+            c.bias_states = true;
+        }
+        if n >= 3 {
+            c.propagation = Propagation::Continuous;
+            c.integrator = Method::Rk4;
+            c.covariance_update = CovUpdate::Joseph;
+        }
+        if n >= 4 {
+            c.architecture = Architecture::TotalState;
+            c.attitude_correction = AttitudeCorrection::Exact;
+        }
+        if n >= 5 {
+            c.zaru = true;
+        }
+        if n >= 6 {
+            c.bias_model = BiasModel::GaussMarkov;
+        }
+        if n >= 7 {
+            c.integrator = Method::Rk6;
+        }
+        Ok(c)
+    }
+
+    /// Check every value against its range.
+    ///
+    /// # Errors
+    /// [`Error::Config`] naming the first offending key.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |field: &str, message: String| Err(Error::Config { field: field.into(), message });
+        let pos = |field: &str, v: f64| -> Result<()> {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                bad(field, format!("{v} must be finite and > 0"))
+            }
+        };
+        let nonneg = |field: &str, v: f64| -> Result<()> {
+            if v.is_finite() && v >= 0.0 {
+                Ok(())
+            } else {
+                bad(field, format!("{v} must be finite and >= 0"))
+            }
+        };
+        pos("sample_period_s", self.sample_period_s)?;
+        pos("gravity_m_s2", self.gravity_m_s2)?;
+        pos("zupt_sigma_m_s", self.zupt_sigma_m_s)?;
+        pos("zaru_sigma_rad_s", self.zaru_sigma_rad_s)?;
+        for (k, v) in self.gm_tau_acc_s.iter().chain(&self.gm_tau_gyro_s).enumerate() {
+            let f = if k < 3 { "gm_tau_acc_s" } else { "gm_tau_gyro_s" };
+            if !(*v > 0.0) {
+                return bad(f, format!("{v} must be > 0 (inf for a random walk)"));
+            }
+        }
+        let n = &self.process_noise;
+        nonneg("process_noise.acc_m_s2", n.acc_m_s2)?;
+        nonneg("process_noise.gyro_rad_s", n.gyro_rad_s)?;
+        nonneg("process_noise.acc_bias_m_s2", n.acc_bias_m_s2)?;
+        nonneg("process_noise.gyro_bias_rad_s", n.gyro_bias_rad_s)?;
+        let s = &self.initial_sigma;
+        nonneg("initial_sigma.pos_m", s.pos_m)?;
+        nonneg("initial_sigma.vel_m_s", s.vel_m_s)?;
+        nonneg("initial_sigma.att_rad", s.att_rad)?;
+        nonneg("initial_sigma.acc_bias_m_s2", s.acc_bias_m_s2)?;
+        nonneg("initial_sigma.gyro_bias_rad_s", s.gyro_bias_rad_s)?;
+        if !self.initial_heading_rad.is_finite() {
+            return bad("initial_heading_rad", "must be finite".into());
+        }
+        if self.alignment_samples == 0 {
+            return bad("alignment_samples", "must be >= 1".into());
+        }
+        let d = &self.detector;
+        if d.window == 0 || d.window > crate::detector::MAX_WINDOW {
+            return bad(
+                "detector.window",
+                format!("{} must be in 1..={}", d.window, crate::detector::MAX_WINDOW),
+            );
+        }
+        pos("detector.threshold", d.threshold)?;
+        pos("detector.sigma_acc_m_s2", d.sigma_acc_m_s2)?;
+        pos("detector.sigma_gyro_rad_s", d.sigma_gyro_rad_s)?;
+        if self.zaru && !self.bias_states {
+            return bad("zaru", "ZARU observes the gyro bias and needs bias_states = true".into());
+        }
+        if self.propagation == Propagation::Discrete && self.architecture == Architecture::TotalState {
+            return bad(
+                "architecture",
+                "total_state needs propagation = \"continuous\" (the discrete step is OpenShoe's error-state filter)".into(),
+            );
+        }
+        Ok(())
+    }
+
+    /// Parse a TOML text on top of `base`: keys given replace the base's, the rest stay.
+    /// A top-level `variant = N` first replaces the base by that preset.
+    ///
+    /// # Errors
+    /// [`Error::Parse`] naming `path`, the line and the key, for bad TOML, unknown keys or wrong types;
+    /// [`Error::Config`] for out-of-range values.
+    pub fn from_toml_over(base: &Config, text: &str, path: &std::path::Path) -> Result<Config> {
+        let perr = |line: usize, field: String, message: String| Error::Parse {
+            path: path.to_path_buf(),
+            line,
+            field,
+            message,
+        };
+        let line_of = |span: Option<std::ops::Range<usize>>| {
+            span.map(|s| text[..s.start.min(text.len())].lines().count().max(1)).unwrap_or(1)
+        };
+        let mut user: toml::Table = toml::from_str(text).map_err(|e: toml::de::Error| {
+            perr(line_of(e.span()), "toml".into(), e.message().to_string())
+        })?;
+        let mut start = *base;
+        if let Some(v) = user.remove("variant") {
+            let n = v.as_integer().filter(|n| (1..=7).contains(n)).ok_or_else(|| {
+                perr(find_key_line(text, "variant"), "variant".into(), format!("{v} is not a variant (1 to 7)"))
+            })?;
+            start = Config::variant(n as u8)?;
+        }
+        let mut merged = toml::Table::try_from(start).expect("config serialises");
+        merge(&mut merged, user);
+        let merged_text = toml::to_string(&merged).expect("table serialises");
+        let cfg: Config = toml::from_str(&merged_text).map_err(|e: toml::de::Error| {
+            let msg = e.message().to_string();
+            let key = msg
+                .split('`')
+                .nth(1)
+                .map(str::to_string)
+                .unwrap_or_else(|| "config".into());
+            perr(find_key_line(text, &key), key, msg)
+        })?;
+        cfg.validate().map_err(|e| match e {
+            Error::Config { field, message } => {
+                let leaf = field.rsplit('.').next().unwrap_or(&field).to_string();
+                perr(find_key_line(text, &leaf), field, message)
+            }
+            other => other,
+        })?;
+        Ok(cfg)
+    }
+}
+
+fn merge(base: &mut toml::Table, user: toml::Table) {
+    for (k, v) in user {
+        match (base.get_mut(&k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(u)) => merge(b, u),
+            (_, v) => {
+                base.insert(k, v);
+            }
+        }
+    }
+}
+
+/// 1-based line of the first line that assigns `key` (or 1).
+fn find_key_line(text: &str, key: &str) -> usize {
+    text.lines()
+        .position(|l| {
+            let l = l.trim_start();
+            l.strip_prefix(key).is_some_and(|r| r.trim_start().starts_with('='))
+        })
+        .map(|i| i + 1)
+        .unwrap_or(1)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    #[test]
+    fn presets_validate_and_roundtrip() {
+        for n in 1..=7 {
+            let c = Config::variant(n).unwrap();
+            c.validate().unwrap();
+            let t = toml::to_string(&c).unwrap();
+            let back = Config::from_toml_over(&Config::default(), &t, Path::new("x.toml")).unwrap();
+            assert_eq!(back, c);
+        }
+        assert!(Config::variant(0).is_err());
+        assert!(Config::variant(8).is_err());
+    }
+
+    #[test]
+    fn toml_errors_name_file_line_field() {
+        let base = Config::default();
+        let e = Config::from_toml_over(&base, "zupt = true\nsample_period_s = -1.0\n", Path::new("c.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("c.toml:2") && e.contains("sample_period_s"), "{e}");
+        let e = Config::from_toml_over(&base, "\n[detector]\nwindoww = 3\n", Path::new("c.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("c.toml:3") && e.contains("windoww"), "{e}");
+        let e = Config::from_toml_over(&base, "variant = 9\n", Path::new("c.toml")).unwrap_err().to_string();
+        assert!(e.contains("variant"), "{e}");
+        let c = Config::from_toml_over(&base, "variant = 5\n[detector]\nthreshold = 1e4\n", Path::new("c.toml"))
+            .unwrap();
+        assert!(c.zaru && c.detector.threshold == 1e4 && c.detector.window == 3);
+    }
+}

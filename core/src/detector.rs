@@ -1,0 +1,190 @@
+//! Zero-velocity (stance) detectors of Skog et al. (BRIEF §3), batch and streaming.
+//!
+//! For a window Ω of W samples with mean specific force ā, stance is decided when the
+//! statistic T is below the threshold γ. As OpenShoe, every sample of a window whose statistic
+//! is below γ is stance (overlapping windows, step 1). The streaming detector therefore decides
+//! a sample once every window containing it is complete: W − 1 samples later.
+
+use std::collections::VecDeque;
+
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+use crate::config::DetectorConfig;
+use crate::state::ImuSample;
+
+/// Largest window accepted (samples).
+pub const MAX_WINDOW: usize = 1024;
+
+/// The test statistic.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DetectorKind {
+    /// Stance hypothesis optimal detector (GLRT).
+    Shoe,
+    /// Angular rate energy.
+    Are,
+    /// Acceleration moving variance.
+    Mv,
+    /// Acceleration magnitude.
+    Mag,
+    /// A stance sequence given with the data (a file column or simulator truth).
+    External,
+}
+
+impl std::str::FromStr for DetectorKind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        Ok(match s.to_ascii_lowercase().as_str() {
+            "shoe" | "glrt" => DetectorKind::Shoe,
+            "are" => DetectorKind::Are,
+            "mv" => DetectorKind::Mv,
+            "mag" => DetectorKind::Mag,
+            "external" | "file" | "truth" => DetectorKind::External,
+            _ => return Err(format!("unknown detector `{s}` (shoe, are, mv, mag, external)")),
+        })
+    }
+}
+
+/// The statistic T of one window (dimensionless), `g_m_s2` the gravity magnitude.
+///
+/// # Panics
+/// If `window` is empty or `kind` is [`DetectorKind::External`].
+pub fn statistic<'a>(
+    kind: DetectorKind,
+    window: impl Iterator<Item = &'a ImuSample> + Clone,
+    cfg: &DetectorConfig,
+    g_m_s2: f64,
+) -> f64 {
+    let (sa2, sw2) = (cfg.sigma_acc_m_s2.powi(2), cfg.sigma_gyro_rad_s.powi(2));
+    let mut n = 0usize;
+    let mut mean = Vector3::zeros();
+    for s in window.clone() {
+        mean += s.acc_m_s2;
+        n += 1;
+    }
+    assert!(n > 0, "empty detector window");
+    mean /= n as f64;
+    let w = n as f64;
+    match kind {
+        DetectorKind::Shoe => {
+            let dir = mean * (g_m_s2 / mean.norm());
+            window.map(|s| (s.acc_m_s2 - dir).norm_squared() / sa2 + s.gyro_rad_s.norm_squared() / sw2).sum::<f64>() / w
+        }
+        DetectorKind::Are => window.map(|s| s.gyro_rad_s.norm_squared()).sum::<f64>() / (sw2 * w),
+        DetectorKind::Mv => window.map(|s| (s.acc_m_s2 - mean).norm_squared()).sum::<f64>() / (sa2 * w),
+        DetectorKind::Mag => window.map(|s| (s.acc_m_s2.norm() - g_m_s2).powi(2)).sum::<f64>() / (sa2 * w),
+        DetectorKind::External => panic!("the external detector has no statistic"),
+    }
+}
+
+/// Batch detection over a whole record, exactly OpenShoe's `zero_velocity_detector`.
+/// Returns the per-sample stance flags and the statistic of each window start (length N − W + 1).
+pub fn detect(samples: &[ImuSample], cfg: &DetectorConfig, g_m_s2: f64) -> (Vec<bool>, Vec<f64>) {
+    let w = cfg.window;
+    let mut stance = vec![false; samples.len()];
+    let mut t = Vec::new();
+    if samples.len() >= w {
+        for k in 0..=samples.len() - w {
+            let s = statistic(cfg.kind, samples[k..k + w].iter(), cfg, g_m_s2);
+            if s < cfg.threshold {
+                stance[k..k + w].iter_mut().for_each(|b| *b = true);
+            }
+            t.push(s);
+        }
+    }
+    (stance, t)
+}
+
+/// Streaming form of [`detect`]: push samples, receive them back with their final stance flag
+/// W − 1 samples later; [`StreamingDetector::finish`] releases the rest. Equal to the batch result.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct StreamingDetector {
+    cfg: DetectorConfig,
+    g_m_s2: f64,
+    /// Samples not yet final, oldest first, with their stance flag so far (at most W).
+    pending: VecDeque<(ImuSample, bool)>,
+}
+
+impl StreamingDetector {
+    /// A detector for `cfg`; `g_m_s2` is the gravity magnitude (m/s²).
+    pub fn new(cfg: &DetectorConfig, g_m_s2: f64) -> Self {
+        Self { cfg: *cfg, g_m_s2, pending: VecDeque::with_capacity(cfg.window.max(1)) }
+    }
+
+    /// Samples to wait for before a sample's flag is final.
+    pub fn lag(&self) -> usize {
+        if self.cfg.kind == DetectorKind::External {
+            0
+        } else {
+            self.cfg.window - 1
+        }
+    }
+
+    /// Push one sample with an optional external stance flag; returns the sample that became
+    /// final, if any. With [`DetectorKind::External`] the flag is used as given (absent = false).
+    pub fn push(&mut self, s: ImuSample, external: Option<bool>) -> Option<(ImuSample, bool)> {
+        if self.cfg.kind == DetectorKind::External {
+            return Some((s, external.unwrap_or(false)));
+        }
+        self.pending.push_back((s, false));
+        if self.pending.len() == self.cfg.window {
+            let t = statistic(self.cfg.kind, self.pending.iter().map(|p| &p.0), &self.cfg, self.g_m_s2);
+            if t < self.cfg.threshold {
+                self.pending.iter_mut().for_each(|p| p.1 = true);
+            }
+            return self.pending.pop_front();
+        }
+        None
+    }
+
+    /// Release the samples still pending (end of the record), oldest first.
+    pub fn finish(&mut self) -> impl Iterator<Item = (ImuSample, bool)> + '_ {
+        self.pending.drain(..)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn record() -> Vec<ImuSample> {
+        (0..200)
+            .map(|k| {
+                let moving = (k / 25) % 2 == 1;
+                let a = if moving { 3.0 * (k as f64 * 0.7).sin() } else { 0.001 * (k as f64).cos() };
+                ImuSample::new(k as f64 * 0.004, [a, 0.0, -9.81 + a], [a * 0.5, 0.0, 0.0])
+            })
+            .collect()
+    }
+
+    /// The streaming detector gives exactly the batch flags, for every statistic and window.
+    #[test]
+    fn streaming_equals_batch() {
+        for kind in [DetectorKind::Shoe, DetectorKind::Are, DetectorKind::Mv, DetectorKind::Mag] {
+            for w in [1, 3, 5] {
+                let cfg = DetectorConfig { kind, window: w, threshold: 1e3, ..Default::default() };
+                let rec = record();
+                let (batch, _) = detect(&rec, &cfg, 9.81);
+                let mut sd = StreamingDetector::new(&cfg, 9.81);
+                let mut out: Vec<bool> = rec.iter().filter_map(|s| sd.push(*s, None)).map(|p| p.1).collect();
+                out.extend(sd.finish().map(|p| p.1));
+                assert_eq!(out, batch, "{kind:?} W={w}");
+                // (MV over one sample is identically zero: every sample is stance.)
+                if !(kind == DetectorKind::Mv && w == 1) {
+                    assert!(batch.iter().any(|b| *b) && batch.iter().any(|b| !*b), "{kind:?} W={w}");
+                }
+            }
+        }
+    }
+
+    /// A still IMU has SHOE statistic equal to the noise energy; a moving one is far above.
+    #[test]
+    fn shoe_separates_still_from_moving() {
+        let cfg = DetectorConfig::default();
+        let still: Vec<_> = (0..3).map(|_| ImuSample::new(0.0, [0.0, 0.0, -9.81], [0.0; 3])).collect();
+        assert!(statistic(DetectorKind::Shoe, still.iter(), &cfg, 9.81) < 1e-20);
+        let moving: Vec<_> = (0..3).map(|k| ImuSample::new(0.0, [k as f64, 0.0, -9.81], [1.0, 0.0, 0.0])).collect();
+        assert!(statistic(DetectorKind::Shoe, moving.iter(), &cfg, 9.81) > cfg.threshold);
+    }
+}

@@ -1,0 +1,405 @@
+//! The EKF: state and covariance travel together; one code path for 9 and 15 error states.
+//!
+//! [`Ekf<N>`] is generic over the error-state size (9: no biases, OpenShoe's default; 15: with
+//! biases). The 9-state filter is the 15-state one with the last six entries removed.
+//! A step allocates nothing: every matrix is a fixed-size `SMatrix`.
+
+#![allow(non_snake_case)]
+
+use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
+use serde::{Deserialize, Serialize};
+
+use crate::config::{Architecture, AttitudeCorrection, BiasModel, Config, CovUpdate, Propagation};
+use crate::error::{Error, Result};
+use crate::integrator::{self, OdeState};
+use crate::jacobian::{Linearization, NoiseVariances};
+use crate::math;
+use crate::mechanization::{self, BiasRates};
+use crate::state::{ImuSample, NavState, ATT, BA, BG, N15, N9, POS, VEL};
+
+/// State plus covariance, the value the total-state filter integrates jointly.
+#[derive(Debug, Clone, Copy)]
+struct Joint<const N: usize> {
+    x: NavState,
+    p: SMatrix<f64, N, N>,
+}
+
+impl<const N: usize> OdeState for Joint<N> {
+    #[inline]
+    fn add_scaled(&self, terms: &[(f64, &Self)]) -> Self {
+        let mut o = *self;
+        for &(a, d) in terms {
+            if a != 0.0 {
+                o.x = o.x.add_scaled(&[(a, &d.x)]);
+                o.p += d.p * a;
+            }
+        }
+        o
+    }
+}
+
+/// An extended Kalman filter with `N` error states (9 or 15).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Ekf<const N: usize> {
+    cfg: Config,
+    x: NavState,
+    p: SMatrix<f64, N, N>,
+    /// The previous sample: the left end of the next integration interval.
+    prev: ImuSample,
+    rates: BiasRates,
+    /// Per-sample noise variances σ² (OpenShoe's Q).
+    q_discrete: NoiseVariancesSer,
+}
+
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
+struct NoiseVariancesSer {
+    acc: f64,
+    gyro: f64,
+    acc_bias: f64,
+    gyro_bias: f64,
+}
+
+impl From<NoiseVariancesSer> for NoiseVariances {
+    fn from(v: NoiseVariancesSer) -> Self {
+        NoiseVariances { acc: v.acc, gyro: v.gyro, acc_bias: v.acc_bias, gyro_bias: v.gyro_bias }
+    }
+}
+
+/// Riccati derivative `Ṗ = F P + P Fᵀ + G Q Gᵀ` (eq. 7), with F applied block-wise.
+#[inline]
+fn riccati<const N: usize>(lin: &Linearization, p: &SMatrix<f64, N, N>, gqg: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
+    let a = lin.apply(p);
+    a + a.transpose() + gqg
+}
+
+#[inline]
+fn symmetrize<const N: usize>(p: &mut SMatrix<f64, N, N>) {
+    for i in 0..N {
+        for j in (i + 1)..N {
+            let m = 0.5 * (p[(i, j)] + p[(j, i)]);
+            p[(i, j)] = m;
+            p[(j, i)] = m;
+        }
+    }
+}
+
+impl<const N: usize> Ekf<N> {
+    /// A filter at state `x0` with the configured initial covariance; `first` is the sample at
+    /// which `x0` holds (the left end of the first interval).
+    pub fn new(cfg: &Config, x0: NavState, first: ImuSample) -> Self {
+        let s = &cfg.initial_sigma;
+        let mut p = SMatrix::<f64, N, N>::zeros();
+        for i in 0..3 {
+            p[(POS + i, POS + i)] = s.pos_m * s.pos_m;
+            p[(VEL + i, VEL + i)] = s.vel_m_s * s.vel_m_s;
+            p[(ATT + i, ATT + i)] = s.att_rad * s.att_rad;
+            if N == N15 {
+                p[(BA + i, BA + i)] = s.acc_bias_m_s2 * s.acc_bias_m_s2;
+                p[(BG + i, BG + i)] = s.gyro_bias_rad_s * s.gyro_bias_rad_s;
+            }
+        }
+        let rates = match cfg.bias_model {
+            BiasModel::RandomWalk => BiasRates::default(),
+            BiasModel::GaussMarkov => BiasRates {
+                acc_per_s: Vector3::from(cfg.gm_tau_acc_s).map(|t| 1.0 / t),
+                gyro_per_s: Vector3::from(cfg.gm_tau_gyro_s).map(|t| 1.0 / t),
+            },
+        };
+        let n = &cfg.process_noise;
+        Self {
+            cfg: *cfg,
+            x: x0,
+            p,
+            prev: first,
+            rates,
+            q_discrete: NoiseVariancesSer {
+                acc: n.acc_m_s2.powi(2),
+                gyro: n.gyro_rad_s.powi(2),
+                acc_bias: n.acc_bias_m_s2.powi(2),
+                gyro_bias: n.gyro_bias_rad_s.powi(2),
+            },
+        }
+    }
+
+    /// The state estimate.
+    pub fn state(&self) -> &NavState {
+        &self.x
+    }
+
+    /// The error-state covariance.
+    pub fn covariance(&self) -> &SMatrix<f64, N, N> {
+        &self.p
+    }
+
+    fn lin_at(&self, x: &NavState, u: &ImuSample) -> Linearization {
+        let r = x.r_nb();
+        Linearization { r_nb: r, f_n: r * (u.acc_m_s2 - x.bias_acc_m_s2), rates: self.rates }
+    }
+
+    /// Time update over the interval from the previous sample to `u`.
+    pub fn propagate(&mut self, u: &ImuSample) {
+        let ts = self.cfg.sample_period_s;
+        let g = self.cfg.gravity_m_s2;
+        let qd: NoiseVariances = self.q_discrete.into();
+        match self.cfg.propagation {
+            Propagation::Discrete => {
+                // OpenShoe: Φ = I + Ts F, P ← Φ P Φᵀ + G_d Q G_dᵀ with G_d = Ts G (eqs. 12–13).
+                let (mut x, f_n) = mechanization::openshoe_step(&self.x, u, g, ts);
+                for i in 0..3 {
+                    x.bias_acc_m_s2[i] *= 1.0 - ts * self.rates.acc_per_s[i];
+                    x.bias_gyro_rad_s[i] *= 1.0 - ts * self.rates.gyro_per_s[i];
+                }
+                let lin = Linearization { r_nb: x.r_nb(), f_n, rates: self.rates };
+                let a = lin.apply(&self.p);
+                let fpf = lin.apply(&a.transpose());
+                self.p = self.p + (a + a.transpose()) * ts + fpf * (ts * ts) + lin.gqg(&qd) * (ts * ts);
+                self.x = x;
+            }
+            Propagation::Continuous => {
+                // Spectral density equivalent to OpenShoe's per-sample Q: Q_c = Ts·σ².
+                let qc = qd.scaled(ts);
+                let prev = self.prev;
+                let rates = self.rates;
+                let method = self.cfg.integrator;
+                match self.cfg.architecture {
+                    Architecture::ErrorState => {
+                        let lin = self.lin_at(&self.x, &prev);
+                        let gqg = lin.gqg::<N>(&qc);
+                        let x = integrator::step(method, &self.x, ts, |c, s| {
+                            mechanization::derivative(s, &prev.lerp(u, c), g, &rates)
+                        });
+                        self.p = integrator::step(method, &self.p, ts, |_, p| riccati(&lin, p, &gqg));
+                        self.x = x;
+                    }
+                    Architecture::TotalState => {
+                        let j0 = Joint { x: self.x, p: self.p };
+                        let j = integrator::step(method, &j0, ts, |c, s| {
+                            let uc = prev.lerp(u, c);
+                            let r = s.x.r_nb();
+                            let lin = Linearization { r_nb: r, f_n: r * (uc.acc_m_s2 - s.x.bias_acc_m_s2), rates };
+                            Joint { x: mechanization::derivative(&s.x, &uc, g, &rates), p: riccati(&lin, &s.p, &lin.gqg(&qc)) }
+                        });
+                        self.x = j.x;
+                        self.p = j.p;
+                    }
+                }
+                self.x.normalize();
+            }
+        }
+        symmetrize(&mut self.p);
+        if self.cfg.openshoe_bias_zeroing {
+            self.x.bias_acc_m_s2 = Vector3::zeros();
+            self.x.bias_gyro_rad_s = Vector3::zeros();
+        }
+        self.prev = *u;
+    }
+
+    /// Measurement update of the states at `idx` with innovation `y − ŷ` and measurement variances.
+    fn update<const M: usize>(&mut self, idx: [usize; M], innov: SVector<f64, M>, r_var: SVector<f64, M>) -> Result<()> {
+        // P Hᵀ (N×M) and H P Hᵀ + R (M×M): H selects states, so both are sub-blocks of P.
+        let pht = SMatrix::<f64, N, M>::from_fn(|i, j| self.p[(i, idx[j])]);
+        let s = SMatrix::<f64, M, M>::from_fn(|i, j| self.p[(idx[i], idx[j])] + if i == j { r_var[i] } else { 0.0 });
+        let chol = s.cholesky().ok_or_else(|| Error::Numerical("innovation covariance H P Hᵀ + R is not positive definite".into()))?;
+        let k = chol.solve(&pht.transpose()).transpose(); // eq. (9)
+        let dx: SVector<f64, N> = k * innov; // eq. (10)
+        let a = self.p - k * pht.transpose(); // (I − K H) P
+        self.p = match self.cfg.covariance_update {
+            CovUpdate::Simple => a,
+            CovUpdate::Joseph => {
+                // eq. (11): (I − K H) P (I − K H)ᵀ + K R Kᵀ
+                let aht = SMatrix::<f64, N, M>::from_fn(|i, j| a[(i, idx[j])]);
+                let krk = k * SMatrix::<f64, M, M>::from_diagonal(&r_var) * k.transpose();
+                a - aht * k.transpose() + krk
+            }
+        };
+        symmetrize(&mut self.p);
+        self.inject(dx.as_slice());
+        Ok(())
+    }
+
+    fn inject(&mut self, dx: &[f64]) {
+        let v3 = |o: usize| Vector3::new(dx[o], dx[o + 1], dx[o + 2]);
+        self.x.pos_m += v3(POS);
+        self.x.vel_m_s += v3(VEL);
+        let eps = v3(ATT);
+        match self.cfg.attitude_correction {
+            AttitudeCorrection::Linear => {
+                let r = (Matrix3::identity() - math::skew(&eps)) * self.x.r_nb();
+                self.x.q_nb = math::quat_from_dcm(&r);
+            }
+            AttitudeCorrection::Exact => {
+                self.x.q_nb = math::quat_exp(&-eps) * self.x.q_nb;
+            }
+        }
+        self.x.normalize();
+        if N == N15 {
+            self.x.bias_acc_m_s2 += v3(BA);
+            self.x.bias_gyro_rad_s += v3(BG);
+        }
+    }
+
+    /// Aid with the configured stance measurements (ZUPT, ZARU or both) at sample `u`.
+    ///
+    /// # Errors
+    /// [`Error::Numerical`] if the innovation covariance cannot be factorised; the filter is unchanged then.
+    pub fn stance_update(&mut self, u: &ImuSample) -> Result<()> {
+        let (zupt, zaru) = (self.cfg.zupt, self.cfg.zaru && N == N15);
+        let zv = self.cfg.zupt_sigma_m_s.powi(2);
+        let zr = self.cfg.zaru_sigma_rad_s.powi(2);
+        let v = self.x.vel_m_s;
+        let w = u.gyro_rad_s - self.x.bias_gyro_rad_s;
+        match (zupt, zaru) {
+            (true, false) => self.update([VEL, VEL + 1, VEL + 2], -v, SVector::<f64, 3>::repeat(zv)),
+            (false, true) => self.update([BG, BG + 1, BG + 2], w, SVector::<f64, 3>::repeat(zr)),
+            (true, true) => self.update(
+                [VEL, VEL + 1, VEL + 2, BG, BG + 1, BG + 2],
+                SVector::<f64, 6>::new(-v.x, -v.y, -v.z, w.x, w.y, w.z),
+                SVector::<f64, 6>::new(zv, zv, zv, zr, zr, zr),
+            ),
+            (false, false) => Ok(()),
+        }
+    }
+
+    /// One sample: time update, then the stance update if `stance`.
+    ///
+    /// # Errors
+    /// As [`Ekf::stance_update`]; the time update has happened by then.
+    pub fn step(&mut self, u: &ImuSample, stance: bool) -> Result<()> {
+        self.propagate(u);
+        if stance {
+            self.stance_update(u)?;
+        }
+        Ok(())
+    }
+}
+
+/// A filter with 9 or 15 error states, chosen by [`Config::bias_states`].
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub enum Filter {
+    /// No bias states.
+    Nine(Ekf<N9>),
+    /// With bias states.
+    Fifteen(Ekf<N15>),
+}
+
+impl Filter {
+    /// A filter for `cfg` at `x0`, which holds at sample `first`.
+    pub fn new(cfg: &Config, x0: NavState, first: ImuSample) -> Self {
+        if cfg.bias_states {
+            Filter::Fifteen(Ekf::new(cfg, x0, first))
+        } else {
+            Filter::Nine(Ekf::new(cfg, x0, first))
+        }
+    }
+
+    /// One sample: time update, then the stance update if `stance`.
+    ///
+    /// # Errors
+    /// [`Error::Numerical`] if a measurement update fails.
+    #[inline]
+    pub fn step(&mut self, u: &ImuSample, stance: bool) -> Result<()> {
+        match self {
+            Filter::Nine(f) => f.step(u, stance),
+            Filter::Fifteen(f) => f.step(u, stance),
+        }
+    }
+
+    /// The state estimate.
+    pub fn state(&self) -> &NavState {
+        match self {
+            Filter::Nine(f) => f.state(),
+            Filter::Fifteen(f) => f.state(),
+        }
+    }
+
+    /// The covariance as 15×15 (zero rows and columns for absent bias states).
+    pub fn covariance15(&self) -> SMatrix<f64, N15, N15> {
+        match self {
+            Filter::Nine(f) => {
+                let mut p = SMatrix::<f64, N15, N15>::zeros();
+                p.fixed_view_mut::<N9, N9>(0, 0).copy_from(f.covariance());
+                p
+            }
+            Filter::Fifteen(f) => *f.covariance(),
+        }
+    }
+
+    /// Standard deviations of position N, E, D (m) and of yaw (rad).
+    pub fn sigmas(&self) -> (Vector3<f64>, f64) {
+        let d = |i: usize| match self {
+            Filter::Nine(f) => f.covariance()[(i, i)],
+            Filter::Fifteen(f) => f.covariance()[(i, i)],
+        };
+        (Vector3::new(d(POS).sqrt(), d(POS + 1).sqrt(), d(POS + 2).sqrt()), d(ATT + 2).sqrt())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::integrator::Method;
+
+    fn moving_sample() -> ImuSample {
+        ImuSample::new(0.004, [0.3, -0.2, -9.7], [0.1, -0.3, 0.2])
+    }
+
+    /// Over one step with F = 0 (zero specific force, random-walk biases) the continuous Riccati
+    /// equation integrated with Euler adds exactly the covariance that OpenShoe's discrete step
+    /// (variant 2) adds: `Ts · (Ts σ²) = Ts² σ²` (equal up to rounding, relative 1e-14).
+    #[test]
+    fn discrete_continuous_noise_equivalence() {
+        let mut d = Config::variant(2).unwrap();
+        d.gravity_m_s2 = 9.81;
+        let mut c = d;
+        c.propagation = Propagation::Continuous;
+        c.integrator = Method::Euler;
+        let x0 = NavState::default();
+        // f̃ = 0 and ω̃ = 0 ⇒ f_n = 0, so F has only the identity and R blocks; zero P makes F P = 0.
+        let u0 = ImuSample::new(0.0, [0.0; 3], [0.0; 3]);
+        let u1 = ImuSample::new(0.004, [0.0; 3], [0.0; 3]);
+        let mut cfg0 = d;
+        cfg0.initial_sigma = crate::config::InitialSigma { pos_m: 0.0, vel_m_s: 0.0, att_rad: 0.0, acc_bias_m_s2: 0.0, gyro_bias_rad_s: 0.0 };
+        let mut c0 = c;
+        c0.initial_sigma = cfg0.initial_sigma;
+        let mut fd = Ekf::<15>::new(&cfg0, x0, u0);
+        let mut fc = Ekf::<15>::new(&c0, x0, u0);
+        fd.propagate(&u1);
+        fc.propagate(&u1);
+        let (pd, pc) = (fd.covariance(), fc.covariance());
+        assert!(pd.norm() > 0.0);
+        assert!((pd - pc).norm() <= 1e-14 * pd.norm(), "{pd}\n{pc}");
+    }
+
+    /// After any update P stays symmetric positive semi-definite and q stays a unit quaternion,
+    /// for every variant.
+    #[test]
+    fn covariance_stays_spd_and_quaternion_unit() {
+        for n in 1..=7 {
+            let cfg = Config::variant(n).unwrap();
+            let mut f = Filter::new(&cfg, NavState::default(), ImuSample::default());
+            for k in 1..400 {
+                let mut u = moving_sample();
+                u.t_s = k as f64 * cfg.sample_period_s;
+                u.gyro_rad_s *= (k as f64 * 0.05).sin();
+                f.step(&u, k % 3 == 0).unwrap();
+            }
+            let p = f.covariance15();
+            assert!((p - p.transpose()).norm() == 0.0);
+            let eig = p.symmetric_eigenvalues();
+            assert!(eig.min() > -1e-12 * eig.max(), "variant {n}: {eig}");
+            assert!((f.state().q_nb.norm() - 1.0).abs() < 1e-12);
+        }
+    }
+
+    /// The ZUPT pulls velocity towards zero and shrinks its variance.
+    #[test]
+    fn zupt_reduces_velocity() {
+        let cfg = Config::variant(4).unwrap();
+        let mut f = Ekf::<15>::new(&cfg, NavState { vel_m_s: Vector3::new(0.5, 0.0, 0.0), ..Default::default() }, ImuSample::default());
+        f.p[(VEL, VEL)] = 1.0;
+        let p0 = f.p[(VEL, VEL)];
+        f.stance_update(&ImuSample::default()).unwrap();
+        assert!(f.x.vel_m_s.x.abs() < 0.01);
+        assert!(f.p[(VEL, VEL)] < p0 * 1e-3);
+    }
+}

@@ -1,0 +1,273 @@
+//! Readers of IMU logs: OpenShoe's `data_inert.txt`, PyShoe's CSV, and a plain CSV.
+//!
+//! A malformed file is an [`Error::Parse`] naming the file, the line and the column; nothing is
+//! skipped in silence. A time stamp that does not increase, or a gap longer than
+//! [`GAP_FACTOR`] times the median sample interval, is an error too: it is reported, not integrated over.
+
+use std::path::Path;
+
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+use crate::state::ImuSample;
+
+/// A gap is an interval longer than this many median sample intervals.
+pub const GAP_FACTOR: f64 = 2.0;
+
+/// Standard gravity (m/s²), the unit of OpenShoe's accelerometer columns.
+pub const STANDARD_GRAVITY: f64 = 9.80665;
+
+/// Input formats.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Format {
+    /// OpenShoe `data_inert.txt` (specific force in g, rate in rad/s, 250 Hz).
+    Openshoe,
+    /// PyShoe CSV with Vicon ground truth and `zv_shoe_opt`.
+    Pyshoe,
+    /// `t_s,ax,ay,az,gx,gy,gz` in SI units (optional `stance` column).
+    Csv,
+}
+
+impl std::str::FromStr for Format {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        match s {
+            "openshoe" => Ok(Format::Openshoe),
+            "pyshoe" => Ok(Format::Pyshoe),
+            "csv" => Ok(Format::Csv),
+            _ => Err(format!("unknown format `{s}` (openshoe, pyshoe, csv)")),
+        }
+    }
+}
+
+/// A record read from a file.
+#[derive(Debug, Clone, Default)]
+pub struct Record {
+    /// The samples.
+    pub samples: Vec<ImuSample>,
+    /// A stance column, if the file has one.
+    pub stance: Option<Vec<bool>>,
+    /// Ground-truth position per sample (m, in the file's frame), if the file has it.
+    pub truth_pos_m: Option<Vec<Vector3<f64>>>,
+    /// 1-based line number of each sample in the file.
+    pub lines: Vec<usize>,
+}
+
+impl Record {
+    /// Median sample interval (s).
+    pub fn median_dt_s(&self) -> Option<f64> {
+        let mut d: Vec<f64> = self.samples.windows(2).map(|w| w[1].t_s - w[0].t_s).collect();
+        if d.is_empty() {
+            return None;
+        }
+        d.sort_by(f64::total_cmp);
+        Some(d[d.len() / 2])
+    }
+}
+
+fn perr(path: &Path, line: usize, field: impl Into<String>, message: impl Into<String>) -> Error {
+    Error::Parse { path: path.to_path_buf(), line, field: field.into(), message: message.into() }
+}
+
+fn num(path: &Path, line: usize, field: &str, tok: Option<&str>) -> Result<f64> {
+    let tok = tok.ok_or_else(|| perr(path, line, field, "missing value"))?;
+    tok.trim().parse::<f64>().map_err(|_| perr(path, line, field, format!("`{tok}` is not a number")))
+}
+
+/// Read a file in the given format.
+///
+/// # Errors
+/// [`Error::Io`] if it cannot be read, [`Error::Parse`] for malformed content, gaps or non-increasing time.
+pub fn read(path: &Path, format: Format) -> Result<Record> {
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
+    let rec = match format {
+        Format::Openshoe => parse_openshoe(path, &text)?,
+        Format::Pyshoe => parse_csv(path, &text, true)?,
+        Format::Csv => parse_csv(path, &text, false)?,
+    };
+    check_time(path, &rec)?;
+    Ok(rec)
+}
+
+/// Guess the format from the file name and first line.
+pub fn sniff(path: &Path) -> Result<Format> {
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
+    let first = text.lines().find(|l| !l.trim().is_empty()).unwrap_or("");
+    Ok(if first.contains("zv_shoe_opt") || first.contains("ax_mps2") {
+        Format::Pyshoe
+    } else if first.contains(',') {
+        Format::Csv
+    } else {
+        Format::Openshoe
+    })
+}
+
+/// OpenShoe's 17 whitespace-separated columns; see `../shared/data/openshoe-100521-44/README.md`.
+/// Time is `(sample number − 1) · 4 ms` (the nominal 250 Hz the filter assumes); the sample
+/// numbers must run without gaps.
+pub fn parse_openshoe(path: &Path, text: &str) -> Result<Record> {
+    const COLS: [&str; 17] = [
+        "packet id", "a_x [g]", "a_y [g]", "a_z [g]", "ar_x [rad/s]", "ar_y [rad/s]", "ar_z [rad/s]", "counter", "checksum",
+        "Nr", "filtered ts", "unfiltered ts", "predicted ts", "freq", "m_x", "m_y", "m_z",
+    ];
+    let mut rec = Record::default();
+    let mut started = false;
+    let mut last_nr: Option<i64> = None;
+    for (i, line) in text.lines().enumerate() {
+        let ln = i + 1;
+        let toks: Vec<&str> = line.split_whitespace().collect();
+        if !started {
+            if toks.first().is_some_and(|t| t.starts_with("0x")) {
+                started = true;
+            } else {
+                continue;
+            }
+        }
+        if toks.is_empty() {
+            continue;
+        }
+        if toks.len() != COLS.len() {
+            return Err(perr(path, ln, format!("column {}", toks.len().min(COLS.len()) + 1), format!("expected {} columns, found {}", COLS.len(), toks.len())));
+        }
+        let v = |c: usize| num(path, ln, COLS[c], Some(toks[c]));
+        let nr = v(9)?;
+        if nr.fract() != 0.0 {
+            return Err(perr(path, ln, COLS[9], "sample number is not an integer"));
+        }
+        let nr = nr as i64;
+        if let Some(p) = last_nr {
+            if nr != p + 1 {
+                return Err(perr(path, ln, COLS[9], format!("sample number {nr} after {p}: gap or disorder")));
+            }
+        }
+        last_nr = Some(nr);
+        let acc = [v(1)? * STANDARD_GRAVITY, v(2)? * STANDARD_GRAVITY, v(3)? * STANDARD_GRAVITY];
+        let gyr = [v(4)?, v(5)?, v(6)?];
+        let s = ImuSample::new((nr - 1) as f64 * 0.004, acc, gyr);
+        if !s.is_finite() {
+            return Err(perr(path, ln, "a_x..ar_z", "not finite"));
+        }
+        rec.samples.push(s);
+        rec.lines.push(ln);
+    }
+    if rec.samples.is_empty() {
+        return Err(perr(path, 1, "data", "no data rows (a row starts with a hex packet id such as 0xcb)"));
+    }
+    Ok(rec)
+}
+
+/// A CSV with a header row. PyShoe's columns (`pyshoe = true`) or the plain `t_s,ax,ay,az,gx,gy,gz`
+/// with an optional `stance` column (0/1).
+pub fn parse_csv(path: &Path, text: &str, pyshoe: bool) -> Result<Record> {
+    let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
+    let (hl, header) = lines.next().ok_or_else(|| perr(path, 1, "header", "empty file"))?;
+    let names: Vec<&str> = header.split(',').map(str::trim).collect();
+    let want: &[&str] = if pyshoe {
+        &["t_s", "ax_mps2", "ay_mps2", "az_mps2", "gx_rps", "gy_rps", "gz_rps"]
+    } else {
+        &["t_s", "ax", "ay", "az", "gx", "gy", "gz"]
+    };
+    let mut idx = [0usize; 7];
+    for (k, w) in want.iter().enumerate() {
+        idx[k] = names.iter().position(|n| n == w).ok_or_else(|| perr(path, hl + 1, *w, format!("header lacks column `{w}` (has: {header})")))?;
+    }
+    let col = |n: &str| names.iter().position(|c| *c == n);
+    let stance_col = if pyshoe { col("zv_shoe_opt") } else { col("stance") };
+    let gt = if pyshoe { [col("gt_x_m"), col("gt_y_m"), col("gt_z_m")] } else { [col("gt_n_m"), col("gt_e_m"), col("gt_d_m")] };
+    let gt = if gt.iter().all(Option::is_some) { Some(gt.map(|c| c.expect("checked"))) } else { None };
+    let mut rec = Record { stance: stance_col.map(|_| Vec::new()), truth_pos_m: gt.map(|_| Vec::new()), ..Default::default() };
+    for (i, line) in lines {
+        let ln = i + 1;
+        let toks: Vec<&str> = line.split(',').collect();
+        if toks.len() != names.len() {
+            return Err(perr(path, ln, format!("column {}", toks.len().min(names.len()) + 1), format!("expected {} columns, found {}", names.len(), toks.len())));
+        }
+        let v = |k: usize| num(path, ln, names[k], toks.get(k).copied());
+        let s = ImuSample::new(v(idx[0])?, [v(idx[1])?, v(idx[2])?, v(idx[3])?], [v(idx[4])?, v(idx[5])?, v(idx[6])?]);
+        if !s.is_finite() {
+            return Err(perr(path, ln, "t_s..gz", "not finite"));
+        }
+        rec.samples.push(s);
+        rec.lines.push(ln);
+        if let (Some(c), Some(st)) = (stance_col, rec.stance.as_mut()) {
+            let z = v(c)?;
+            if z != 0.0 && z != 1.0 {
+                return Err(perr(path, ln, names[c], format!("`{}` is not 0 or 1", toks[c])));
+            }
+            st.push(z == 1.0);
+        }
+        if let (Some(g), Some(tp)) = (gt, rec.truth_pos_m.as_mut()) {
+            tp.push(Vector3::new(v(g[0])?, v(g[1])?, v(g[2])?));
+        }
+    }
+    if rec.samples.is_empty() {
+        return Err(perr(path, hl + 1, "data", "no data rows after the header"));
+    }
+    Ok(rec)
+}
+
+fn check_time(path: &Path, rec: &Record) -> Result<()> {
+    let Some(med) = rec.median_dt_s() else { return Ok(()) };
+    for k in 1..rec.samples.len() {
+        let dt = rec.samples[k].t_s - rec.samples[k - 1].t_s;
+        if !(dt > 0.0) {
+            return Err(perr(path, rec.lines[k], "t_s", format!("time {} s does not increase (previous {} s)", rec.samples[k].t_s, rec.samples[k - 1].t_s)));
+        }
+        if dt > GAP_FACTOR * med {
+            return Err(perr(path, rec.lines[k], "t_s", format!("gap of {dt:.6} s before this sample ({GAP_FACTOR}× the median interval {med:.6} s)")));
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn csv_errors_name_line_and_column() {
+        let p = Path::new("walk.csv");
+        let e = parse_csv(p, "t_s,ax,ay,az,gx,gy,gz\n0,0,0,-9.8,0,0,0\n0.01,0,x,-9.8,0,0,0\n", false).unwrap_err().to_string();
+        assert!(e.starts_with("walk.csv:3: ay:"), "{e}");
+        let e = parse_csv(p, "t_s,ax,ay,az,gx,gy\n", false).unwrap_err().to_string();
+        assert!(e.contains("walk.csv:1") && e.contains("gz"), "{e}");
+        let e = parse_csv(p, "t_s,ax,ay,az,gx,gy,gz\n0,0,0,-9.8,0,0\n", false).unwrap_err().to_string();
+        assert!(e.contains("walk.csv:2"), "{e}");
+    }
+
+    #[test]
+    fn time_checks_report_disorder_and_gaps() {
+        let p = Path::new("t.csv");
+        let body = |ts: &[f64]| {
+            let mut s = String::from("t_s,ax,ay,az,gx,gy,gz\n");
+            for t in ts {
+                s += &format!("{t},0,0,-9.8,0,0,0\n");
+            }
+            s
+        };
+        let r = parse_csv(p, &body(&[0.0, 0.01, 0.02, 0.02, 0.03]), false).unwrap();
+        let e = check_time(p, &r).unwrap_err().to_string();
+        assert!(e.starts_with("t.csv:5: t_s"), "{e}");
+        let r = parse_csv(p, &body(&[0.0, 0.01, 0.02, 0.05, 0.06]), false).unwrap();
+        let e = check_time(p, &r).unwrap_err().to_string();
+        assert!(e.starts_with("t.csv:5: t_s") && e.contains("gap"), "{e}");
+        let r = parse_csv(p, &body(&[0.0, 0.01, 0.02, 0.03]), false).unwrap();
+        check_time(p, &r).unwrap();
+    }
+
+    #[test]
+    fn openshoe_rows_checked() {
+        let p = Path::new("d.txt");
+        let row = |nr: u32| format!("0xcb 0 0 1 0 0 0 1 0x1 {nr} 1 1 1 250 0 0 +nan\n");
+        let ok = format!("x\nHeader: a\n{}{}", row(1), row(2));
+        let r = parse_openshoe(p, &ok).unwrap();
+        assert_eq!(r.samples.len(), 2);
+        assert!((r.samples[0].acc_m_s2.z - STANDARD_GRAVITY).abs() < 1e-12);
+        let gap = format!("x\n{}{}", row(1), row(3));
+        assert!(parse_openshoe(p, &gap).unwrap_err().to_string().starts_with("d.txt:3: Nr"));
+        let short = format!("x\n{}0xcb 1 2\n", row(1));
+        assert!(parse_openshoe(p, &short).unwrap_err().to_string().starts_with("d.txt:3:"));
+    }
+}

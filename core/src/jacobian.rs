@@ -1,0 +1,215 @@
+//! Analytic Jacobians of the error model: F and G of eqs. (4) and (8), H of eqs. (5), (17), (23).
+//!
+//! Error state `δx = [δr, δv, ε, δb_a, δb_ω]` with `r = r̂ + δr`, `v = v̂ + δv`,
+//! `R_nb = (I − [ε×]) R̂_nb`, `b = b̂ + δb`. Then
+//! `δṙ = δv`, `δv̇ = [f_n×] ε − R̂ δb_a − R̂ w_a`, `ε̇ = R̂ δb_ω + R̂ w_ω`, `δḃ = −δb/τ + w_b`.
+//! F is mostly zero and identity blocks; [`Linearization::apply`] multiplies by it block by block.
+
+#![allow(non_snake_case)]
+
+use nalgebra::{Matrix3, SMatrix, Vector3};
+
+use crate::mechanization::BiasRates;
+use crate::state::{ATT, BA, BG, N15, POS, VEL};
+
+/// The linearization reference of F and G: R̂_nb and the specific force in NED.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Linearization {
+    /// R̂_nb.
+    pub r_nb: Matrix3<f64>,
+    /// Specific force in NED `R̂ (f̃ − b̂_a)` (m/s²).
+    pub f_n: Vector3<f64>,
+    /// Bias-model rates 1/τ (1/s).
+    pub rates: BiasRates,
+}
+
+/// Noise variances that scale `G Q Gᵀ` (per triad; m²/s⁴, rad²/s², …, or their densities × time).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NoiseVariances {
+    /// Accelerometer white noise.
+    pub acc: f64,
+    /// Gyro white noise.
+    pub gyro: f64,
+    /// Accelerometer-bias driving noise.
+    pub acc_bias: f64,
+    /// Gyro-bias driving noise.
+    pub gyro_bias: f64,
+}
+
+impl NoiseVariances {
+    /// All four multiplied by `k`.
+    pub fn scaled(&self, k: f64) -> Self {
+        Self { acc: self.acc * k, gyro: self.gyro * k, acc_bias: self.acc_bias * k, gyro_bias: self.gyro_bias * k }
+    }
+}
+
+impl Linearization {
+    /// `F M` for an N×N matrix M (N = 9 or 15), using F's block structure.
+    #[inline]
+    pub fn apply<const N: usize>(&self, m: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
+        let mut out = SMatrix::<f64, N, N>::zeros();
+        let S = crate::math::skew(&self.f_n);
+        out.fixed_rows_mut::<3>(POS).copy_from(&m.fixed_rows::<3>(VEL));
+        let mut vel = S * m.fixed_rows::<3>(ATT);
+        if N == N15 {
+            vel -= self.r_nb * m.fixed_rows::<3>(BA);
+            out.fixed_rows_mut::<3>(ATT).copy_from(&(self.r_nb * m.fixed_rows::<3>(BG)));
+            for i in 0..3 {
+                let (ka, kg) = (self.rates.acc_per_s[i], self.rates.gyro_per_s[i]);
+                if ka != 0.0 {
+                    out.row_mut(BA + i).copy_from(&(m.row(BA + i) * -ka));
+                }
+                if kg != 0.0 {
+                    out.row_mut(BG + i).copy_from(&(m.row(BG + i) * -kg));
+                }
+            }
+        }
+        out.fixed_rows_mut::<3>(VEL).copy_from(&vel);
+        out
+    }
+
+    /// F as a dense matrix.
+    pub fn dense<const N: usize>(&self) -> SMatrix<f64, N, N> {
+        self.apply(&SMatrix::<f64, N, N>::identity())
+    }
+
+    /// `G Q Gᵀ` for the diagonal Q of `v` (per-triad variances).
+    #[inline]
+    pub fn gqg<const N: usize>(&self, v: &NoiseVariances) -> SMatrix<f64, N, N> {
+        let mut out = SMatrix::<f64, N, N>::zeros();
+        let rrt = self.r_nb * self.r_nb.transpose();
+        out.fixed_view_mut::<3, 3>(VEL, VEL).copy_from(&(rrt * v.acc));
+        out.fixed_view_mut::<3, 3>(ATT, ATT).copy_from(&(rrt * v.gyro));
+        if N == N15 {
+            for i in 0..3 {
+                out[(BA + i, BA + i)] = v.acc_bias;
+                out[(BG + i, BG + i)] = v.gyro_bias;
+            }
+        }
+        out
+    }
+
+    /// The noise-input matrix G (N×12) for `w = [w_a, w_ω, w_ba, w_bω]`.
+    pub fn g_matrix<const N: usize>(&self) -> SMatrix<f64, N, 12> {
+        let mut g = SMatrix::<f64, N, 12>::zeros();
+        g.fixed_view_mut::<3, 3>(VEL, 0).copy_from(&(-self.r_nb));
+        g.fixed_view_mut::<3, 3>(ATT, 3).copy_from(&self.r_nb);
+        if N == N15 {
+            g.fixed_view_mut::<3, 3>(BA, 6).copy_from(&Matrix3::identity());
+            g.fixed_view_mut::<3, 3>(BG, 9).copy_from(&Matrix3::identity());
+        }
+        g
+    }
+}
+
+/// H of the ZUPT (eq. 5 with `h = v`): 3×N selecting the velocity.
+pub fn h_zupt<const N: usize>() -> SMatrix<f64, 3, N> {
+    let mut h = SMatrix::<f64, 3, N>::zeros();
+    h.fixed_view_mut::<3, 3>(0, VEL).copy_from(&Matrix3::identity());
+    h
+}
+
+/// H of ZUPT plus ZARU (eqs. 17, 23): 6×15 selecting velocity and gyro bias.
+pub fn h_zupt_zaru() -> SMatrix<f64, 6, N15> {
+    let mut h = SMatrix::<f64, 6, N15>::zeros();
+    h.fixed_view_mut::<3, 3>(0, VEL).copy_from(&Matrix3::identity());
+    h.fixed_view_mut::<3, 3>(3, BG).copy_from(&Matrix3::identity());
+    h
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mechanization::derivative;
+    use crate::state::{ImuSample, NavState};
+    use nalgebra::{Quaternion, UnitQuaternion};
+    use rand::{Rng, SeedableRng};
+
+    fn random_state(rng: &mut impl Rng) -> (NavState, ImuSample) {
+        let mut v = || Vector3::new(rng.random_range(-2.0..2.0), rng.random_range(-2.0..2.0), rng.random_range(-2.0..2.0));
+        let q = UnitQuaternion::from_scaled_axis(v() * 1.3).into_inner();
+        let x = NavState { pos_m: v(), vel_m_s: v(), q_nb: q, bias_acc_m_s2: v() * 0.1, bias_gyro_rad_s: v() * 0.01 };
+        let u = ImuSample { t_s: 0.0, acc_m_s2: v() * 5.0, gyro_rad_s: v() };
+        (x, u)
+    }
+
+    /// F of the error model equals the finite-difference derivative of the error state under the
+    /// nonlinear dynamics f of eq. (2): `d/dt (x(δx) ⊟ x̂) ≈ F δx` for small δx (central differences).
+    #[test]
+    fn f_matches_finite_differences() {
+        let mut rng = rand::rngs::StdRng::seed_from_u64(7);
+        for _ in 0..20 {
+            let (x, u) = random_state(&mut rng);
+            let rates = BiasRates { acc_per_s: Vector3::new(0.01, 0.02, 0.03), gyro_per_s: Vector3::new(0.04, 0.05, 0.06) };
+            let g = 9.81;
+            let lin = Linearization { r_nb: x.r_nb(), f_n: x.r_nb() * (u.acc_m_s2 - x.bias_acc_m_s2), rates };
+            let F = lin.dense::<15>();
+            // d/dt of δx(t) = x_pert(t) ⊟ x̂(t) at t = 0, by a tiny exact-enough Euler step dt.
+            let dt = 1e-7;
+            let flow = |s: &NavState| {
+                let d = derivative(s, &u, g, &rates);
+                let mut o = *s;
+                o.pos_m += d.pos_m * dt;
+                o.vel_m_s += d.vel_m_s * dt;
+                o.q_nb = Quaternion::from(o.q_nb.coords + d.q_nb.coords * dt);
+                o.bias_acc_m_s2 += d.bias_acc_m_s2 * dt;
+                o.bias_gyro_rad_s += d.bias_gyro_rad_s * dt;
+                o.normalize();
+                o
+            };
+            let x1 = flow(&x);
+            let h = 1e-4;
+            for j in 0..15 {
+                let mut col = [0.0; 15];
+                for (sgn, sink) in [(1.0, 1.0), (-1.0, -1.0)] {
+                    let mut dx = [0.0; 15];
+                    dx[j] = sgn * h;
+                    let xp = x.boxplus(&dx);
+                    let e1 = flow(&xp).boxminus(&x1);
+                    for i in 0..15 {
+                        col[i] += sink * (e1[i] - dx[i]) / dt / (2.0 * h);
+                    }
+                }
+                for i in 0..15 {
+                    assert!((col[i] - F[(i, j)]).abs() < 2e-3 * (1.0 + F[(i, j)].abs()), "F[{i},{j}] = {} fd {}", F[(i, j)], col[i]);
+                }
+            }
+        }
+    }
+
+    /// H of ZUPT and ZARU equals the finite-difference Jacobian of h(x) = [v, b_ω] in error coordinates.
+    #[test]
+    fn h_matches_finite_differences() {
+        let mut rng = rand::rngs::StdRng::seed_from_u64(8);
+        let (x, _) = random_state(&mut rng);
+        let h_of = |s: &NavState| [s.vel_m_s.x, s.vel_m_s.y, s.vel_m_s.z, s.bias_gyro_rad_s.x, s.bias_gyro_rad_s.y, s.bias_gyro_rad_s.z];
+        let H = h_zupt_zaru();
+        let eps = 1e-6;
+        for j in 0..15 {
+            let mut dx = [0.0; 15];
+            dx[j] = eps;
+            let (a, b) = (h_of(&x.boxplus(&dx)), h_of(&x));
+            for i in 0..6 {
+                assert!(((a[i] - b[i]) / eps - H[(i, j)]).abs() < 1e-6);
+            }
+        }
+        assert_eq!(h_zupt::<15>(), H.fixed_rows::<3>(0).into_owned());
+    }
+
+    /// `apply` equals the dense product, and the 9-state F is the 15-state F with the bias rows and columns removed.
+    #[test]
+    fn block_apply_equals_dense_and_nine_is_subset() {
+        let mut rng = rand::rngs::StdRng::seed_from_u64(9);
+        let (x, u) = random_state(&mut rng);
+        let lin = Linearization { r_nb: x.r_nb(), f_n: x.r_nb() * u.acc_m_s2, rates: BiasRates::default() };
+        let m = SMatrix::<f64, 15, 15>::from_fn(|i, j| ((i * 7 + j * 3) % 11) as f64 - 5.0);
+        let dense = lin.dense::<15>() * m;
+        assert!((lin.apply(&m) - dense).norm() < 1e-12);
+        let f9 = lin.dense::<9>();
+        assert_eq!(f9, lin.dense::<15>().fixed_view::<9, 9>(0, 0).into_owned());
+        let v = NoiseVariances { acc: 0.3, gyro: 0.2, acc_bias: 0.1, gyro_bias: 0.05 };
+        let g = lin.g_matrix::<15>();
+        let q = SMatrix::<f64, 12, 12>::from_diagonal(&nalgebra::SVector::<f64, 12>::from_fn(|i, _| [v.acc, v.gyro, v.acc_bias, v.gyro_bias][i / 3]));
+        assert!((g * q * g.transpose() - lin.gqg::<15>(&v)).norm() < 1e-12);
+    }
+}

@@ -1,0 +1,109 @@
+//! Small rotation helpers shared by the mechanization and the Jacobians.
+//!
+//! Quaternions are Hamilton, scalar first (`nalgebra::Quaternion` stores `[i, j, k, w]`),
+//! and rotate body-frame vectors into the NED navigation frame: `v_n = R_nb(q) v_b`.
+
+use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
+
+/// Skew-symmetric cross-product matrix: `skew(a) b = a × b`.
+#[inline]
+pub fn skew(a: &Vector3<f64>) -> Matrix3<f64> {
+    Matrix3::new(0.0, -a.z, a.y, a.z, 0.0, -a.x, -a.y, a.x, 0.0)
+}
+
+/// Rotation matrix R_nb of a (not necessarily unit) quaternion; the result is orthonormal.
+#[inline]
+pub fn dcm(q: &Quaternion<f64>) -> Matrix3<f64> {
+    UnitQuaternion::from_quaternion(*q).to_rotation_matrix().into_inner()
+}
+
+/// Quaternion of a rotation matrix, OpenShoe's `dcm2q` branch structure (Shepperd's method).
+///
+/// The matrix is not re-orthonormalised first (as in OpenShoe); the result is not normalised.
+pub fn quat_from_dcm(r: &Matrix3<f64>) -> Quaternion<f64> {
+    let t = 1.0 + r[(0, 0)] + r[(1, 1)] + r[(2, 2)];
+    if t > 1e-8 {
+        let s = 0.5 / t.sqrt();
+        Quaternion::new(
+            0.25 / s,
+            (r[(2, 1)] - r[(1, 2)]) * s,
+            (r[(0, 2)] - r[(2, 0)]) * s,
+            (r[(1, 0)] - r[(0, 1)]) * s,
+        )
+    } else if r[(0, 0)] > r[(1, 1)] && r[(0, 0)] > r[(2, 2)] {
+        let s = (1.0 + r[(0, 0)] - r[(1, 1)] - r[(2, 2)]).sqrt() * 2.0;
+        Quaternion::new(
+            (r[(2, 1)] - r[(1, 2)]) / s,
+            0.25 * s,
+            (r[(0, 1)] + r[(1, 0)]) / s,
+            (r[(0, 2)] + r[(2, 0)]) / s,
+        )
+    } else if r[(1, 1)] > r[(2, 2)] {
+        let s = (1.0 + r[(1, 1)] - r[(0, 0)] - r[(2, 2)]).sqrt() * 2.0;
+        Quaternion::new(
+            (r[(0, 2)] - r[(2, 0)]) / s,
+            (r[(0, 1)] + r[(1, 0)]) / s,
+            0.25 * s,
+            (r[(1, 2)] + r[(2, 1)]) / s,
+        )
+    } else {
+        let s = (1.0 + r[(2, 2)] - r[(0, 0)] - r[(1, 1)]).sqrt() * 2.0;
+        Quaternion::new(
+            (r[(1, 0)] - r[(0, 1)]) / s,
+            (r[(0, 2)] + r[(2, 0)]) / s,
+            (r[(1, 2)] + r[(2, 1)]) / s,
+            0.25 * s,
+        )
+    }
+}
+
+/// Roll, pitch, yaw (rad; ZYX Euler angles of R_nb) of a rotation matrix.
+pub fn euler_from_dcm(r: &Matrix3<f64>) -> Vector3<f64> {
+    let roll = r[(2, 1)].atan2(r[(2, 2)]);
+    let s = r[(2, 0)].clamp(-1.0, 1.0);
+    let pitch = -(s / (1.0 - s * s).max(0.0).sqrt()).atan();
+    let yaw = r[(1, 0)].atan2(r[(0, 0)]);
+    Vector3::new(roll, pitch, yaw)
+}
+
+/// R_nb from roll, pitch, yaw (rad), ZYX convention: `R = Rz(yaw) Ry(pitch) Rx(roll)`.
+pub fn dcm_from_euler(roll: f64, pitch: f64, yaw: f64) -> Matrix3<f64> {
+    UnitQuaternion::from_euler_angles(roll, pitch, yaw)
+        .to_rotation_matrix()
+        .into_inner()
+}
+
+/// Quaternion increment `exp(½ θ)` for a rotation vector θ (rad), closed form as OpenShoe.
+#[inline]
+pub fn quat_exp(theta: &Vector3<f64>) -> Quaternion<f64> {
+    let v = theta.norm();
+    if v == 0.0 {
+        return Quaternion::identity();
+    }
+    let (s, c) = (0.5 * v).sin_cos();
+    let k = s / v;
+    Quaternion::new(c, k * theta.x, k * theta.y, k * theta.z)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// dcm ∘ quat_from_dcm is the identity on rotations, on every branch of Shepperd's method.
+    #[test]
+    fn dcm_quat_roundtrip_all_branches() {
+        for &(r, p, y) in &[
+            (0.1, 0.2, 0.3),
+            (3.1, 0.1, 0.2),
+            (0.1, 3.0, 0.1),
+            (3.1, 0.05, 3.1),
+            (-2.9, 0.4, -1.0),
+        ] {
+            let m = dcm_from_euler(r, p, y);
+            let q = quat_from_dcm(&m);
+            assert!((dcm(&q) - m).norm() < 1e-12, "{r} {p} {y}");
+            let e = euler_from_dcm(&m);
+            assert!((dcm_from_euler(e.x, e.y, e.z) - m).norm() < 1e-12);
+        }
+    }
+}

@@ -1,0 +1,195 @@
+//! The streaming pipeline: initial alignment, stance detection and the filter, sample by sample.
+//!
+//! The same code serves `zupt run` (a whole file) and the FMU (one sample per `doStep`).
+//! Outputs lag the input by the detector's look-ahead (W − 1 samples, see
+//! [`crate::detector::StreamingDetector`]) and, at the start, by the alignment samples.
+
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+use crate::config::Config;
+use crate::detector::StreamingDetector;
+use crate::error::{Error, Result};
+use crate::filter::Filter;
+use crate::math;
+use crate::state::{ImuSample, NavState};
+
+/// The estimate after one processed sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Output {
+    /// Index of the sample in the input (0-based).
+    pub index: u64,
+    /// Its time stamp (s).
+    pub t_s: f64,
+    /// State estimate after the sample.
+    pub state: NavState,
+    /// Roll, pitch, yaw (rad).
+    pub euler_rad: Vector3<f64>,
+    /// The stance decision for the sample.
+    pub stance: bool,
+    /// Position σ, N, E, D (m).
+    pub pos_std_m: Vector3<f64>,
+    /// Yaw σ (rad).
+    pub yaw_std_rad: f64,
+}
+
+/// Initial roll and pitch (rad) from a mean specific force `f` (m/s², body frame), OpenShoe's formula.
+pub fn align(f_mean: &Vector3<f64>) -> (f64, f64) {
+    let roll = (-f_mean.y).atan2(-f_mean.z);
+    let pitch = f_mean.x.atan2((f_mean.y * f_mean.y + f_mean.z * f_mean.z).sqrt());
+    (roll, pitch)
+}
+
+/// Alignment, detection and filtering of a sample stream.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Navigator {
+    cfg: Config,
+    detector: StreamingDetector,
+    /// Final samples waiting for the alignment to complete.
+    align_buf: Vec<(ImuSample, bool)>,
+    filter: Option<Filter>,
+    last_t: Option<f64>,
+    pushed: u64,
+    processed: u64,
+}
+
+impl Navigator {
+    /// A navigator for `cfg`.
+    ///
+    /// # Errors
+    /// [`Error::Config`] if the configuration is invalid.
+    pub fn new(cfg: &Config) -> Result<Self> {
+        cfg.validate()?;
+        Ok(Self {
+            cfg: *cfg,
+            detector: StreamingDetector::new(&cfg.detector, cfg.gravity_m_s2),
+            align_buf: Vec::with_capacity(cfg.alignment_samples),
+            filter: None,
+            last_t: None,
+            pushed: 0,
+            processed: 0,
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &Config {
+        &self.cfg
+    }
+
+    /// Samples pushed so far.
+    pub fn pushed(&self) -> u64 {
+        self.pushed
+    }
+
+    /// Samples processed by the filter so far (the outputs emitted).
+    pub fn processed(&self) -> u64 {
+        self.processed
+    }
+
+    /// The filter, once aligned.
+    pub fn filter(&self) -> Option<&Filter> {
+        self.filter.as_ref()
+    }
+
+    /// Push one sample (and, for the external detector, its stance flag); `sink` receives every
+    /// output that became available (zero, one, or the alignment batch).
+    ///
+    /// # Errors
+    /// [`Error::Sample`] for a non-finite sample or a time that does not increase; the navigator
+    /// is unchanged then. [`Error::Numerical`] if a filter update fails.
+    pub fn push(&mut self, s: ImuSample, external_stance: Option<bool>, mut sink: impl FnMut(&Output)) -> Result<()> {
+        if !s.is_finite() {
+            return Err(Error::Sample(format!("sample {} is not finite: {s:?}", self.pushed)));
+        }
+        if let Some(t) = self.last_t {
+            if !(s.t_s > t) {
+                return Err(Error::Sample(format!("time {} s of sample {} does not increase (previous {t} s)", s.t_s, self.pushed)));
+            }
+        }
+        self.last_t = Some(s.t_s);
+        self.pushed += 1;
+        if let Some((fs, st)) = self.detector.push(s, external_stance) {
+            self.process(fs, st, &mut sink)?;
+        }
+        Ok(())
+    }
+
+    /// End of the stream: release the samples the detector still holds.
+    ///
+    /// # Errors
+    /// As [`Navigator::push`].
+    pub fn finish(&mut self, mut sink: impl FnMut(&Output)) -> Result<()> {
+        let rest: Vec<_> = self.detector.finish().collect();
+        for (s, st) in rest {
+            self.process(s, st, &mut sink)?;
+        }
+        if self.filter.is_none() && !self.align_buf.is_empty() {
+            self.start_filter(&mut sink)?;
+        }
+        Ok(())
+    }
+
+    fn process(&mut self, s: ImuSample, stance: bool, sink: &mut impl FnMut(&Output)) -> Result<()> {
+        match self.filter.as_mut() {
+            Some(f) => {
+                f.step(&s, stance)?;
+                self.emit(&s, stance, sink);
+            }
+            None => {
+                self.align_buf.push((s, stance));
+                if self.align_buf.len() >= self.cfg.alignment_samples {
+                    self.start_filter(sink)?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Align on the buffered samples, then run the filter over them from the second one on
+    /// (the first sample is the initial state, as in OpenShoe).
+    fn start_filter(&mut self, sink: &mut impl FnMut(&Output)) -> Result<()> {
+        let buf = std::mem::take(&mut self.align_buf);
+        let mean = buf.iter().fold(Vector3::zeros(), |a, (s, _)| a + s.acc_m_s2) / buf.len() as f64;
+        let (roll, pitch) = align(&mean);
+        let r = math::dcm_from_euler(roll, pitch, self.cfg.initial_heading_rad);
+        let mut x0 = NavState { q_nb: math::quat_from_dcm(&r), ..Default::default() };
+        x0.normalize();
+        self.filter = Some(Filter::new(&self.cfg, x0, buf[0].0));
+        self.emit(&buf[0].0, buf[0].1, sink);
+        for (s, st) in &buf[1..] {
+            self.filter.as_mut().expect("just set").step(s, *st)?;
+            self.emit(s, *st, sink);
+        }
+        Ok(())
+    }
+
+    fn emit(&mut self, s: &ImuSample, stance: bool, sink: &mut impl FnMut(&Output)) {
+        let f = self.filter.as_ref().expect("filter running");
+        let (pos_std_m, yaw_std_rad) = f.sigmas();
+        let state = *f.state();
+        sink(&Output {
+            index: self.processed,
+            t_s: s.t_s,
+            state,
+            euler_rad: state.euler_rad(),
+            stance,
+            pos_std_m,
+            yaw_std_rad,
+        });
+        self.processed += 1;
+    }
+}
+
+/// Run a navigator over a whole record and collect its outputs.
+///
+/// # Errors
+/// As [`Navigator::push`].
+pub fn run(cfg: &Config, samples: &[ImuSample], stance: Option<&[bool]>) -> Result<Vec<Output>> {
+    let mut nav = Navigator::new(cfg)?;
+    let mut out = Vec::with_capacity(samples.len());
+    for (k, s) in samples.iter().enumerate() {
+        nav.push(*s, stance.map(|z| z[k]), |o| out.push(*o))?;
+    }
+    nav.finish(|o| out.push(*o))?;
+    Ok(out)
+}

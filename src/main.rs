@@ -1,0 +1,49 @@
+//! `zupt`: command-line front end of the zupt toolkit.
+
+#![forbid(unsafe_code)]
+
+mod observability_cmd;
+mod run;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Foot-mounted inertial navigation with zero-velocity updates (Wagner, Kohl, Györfi 2022).
+#[derive(Parser)]
+#[command(name = "zupt", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run the estimator over an IMU log and write its trajectory.
+    Run(run::RunArgs),
+    /// Classify the 15 error states as observable, unobservable or indistinguishable in a stance phase.
+    Observability(observability_cmd::ObsArgs),
+    /// List the paper's seven variants, one line each.
+    Variants,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let res = match cli.command {
+        Command::Run(a) => run::run(a),
+        Command::Observability(a) => observability_cmd::run(a),
+        Command::Variants => {
+            for (n, d) in zupt_core::config::VARIANTS {
+                println!("{n}  {d}");
+            }
+            Ok(())
+        }
+    };
+    match res {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("zupt: error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

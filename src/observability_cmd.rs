@@ -1,0 +1,58 @@
+//! `zupt observability`.
+
+use clap::Args;
+use zupt_core::observability::{stance_model, Analysis, Class};
+use zupt_core::state::STATE_NAMES;
+
+/// Options of `zupt observability`.
+#[derive(Args)]
+pub struct ObsArgs {
+    /// Add ZARU to the ZUPT measurement.
+    #[arg(long)]
+    zaru: bool,
+    /// Roll of the stance (degrees).
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    roll: f64,
+    /// Pitch of the stance (degrees).
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pitch: f64,
+    /// Yaw of the stance (degrees).
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    yaw: f64,
+    /// Gravity (m/s²).
+    #[arg(long, default_value_t = 9.81)]
+    gravity: f64,
+    /// Print one JSON object with a key per state.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Run the command.
+pub fn run(a: ObsArgs) -> Result<(), String> {
+    for (n, v) in [("roll", a.roll), ("pitch", a.pitch), ("yaw", a.yaw), ("gravity", a.gravity)] {
+        if !v.is_finite() {
+            return Err(format!("--{n} must be finite"));
+        }
+    }
+    let (f, h) = stance_model(a.roll.to_radians(), a.pitch.to_radians(), a.yaw.to_radians(), a.gravity, a.zaru);
+    let an = Analysis::new(&f, &h);
+    if a.json {
+        let mut m = serde_json::Map::new();
+        for (name, s) in STATE_NAMES.iter().zip(&an.states) {
+            m.insert(name.to_string(), serde_json::to_value(s).map_err(|e| e.to_string())?);
+        }
+        println!("{}", serde_json::Value::Object(m));
+    } else {
+        println!("stance at roll {} deg, pitch {} deg, yaw {} deg; aiding: ZUPT{}", a.roll, a.pitch, a.yaw, if a.zaru { " + ZARU" } else { "" });
+        println!("rank of B: {} of 15 (tolerance {:.3e})", an.rank, an.tol);
+        for (name, s) in STATE_NAMES.iter().zip(&an.states) {
+            let c = match s.class {
+                Class::Observable => "observable".to_string(),
+                Class::Unobservable => "unobservable".to_string(),
+                Class::Indistinguishable => format!("indistinguishable from {}", s.with.join(", ")),
+            };
+            println!("{name:>6}  {c}");
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,183 @@
+//! `zupt run`.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use clap::Args;
+use nalgebra::Vector3;
+use zupt_core::config::Config;
+use zupt_core::detector::DetectorKind;
+use zupt_core::io::{self, Format};
+use zupt_core::{metrics, navigator, Output};
+
+/// Options of `zupt run`.
+#[derive(Args)]
+pub struct RunArgs {
+    /// IMU log to process.
+    #[arg(long)]
+    pub input: PathBuf,
+    /// Input format: openshoe, pyshoe or csv (guessed from the file when absent).
+    #[arg(long)]
+    pub format: Option<Format>,
+    /// The paper's variant, 1 to 7 (default 4: total state, RK4). `zupt variants` lists them.
+    #[arg(long)]
+    pub variant: Option<u8>,
+    /// Stance detector: shoe, are, mv, mag, or file (the stance column of the input).
+    #[arg(long)]
+    pub stance: Option<String>,
+    /// Detector threshold γ (overrides the configuration).
+    #[arg(long)]
+    pub threshold: Option<f64>,
+    /// Detector window W in samples (overrides the configuration).
+    #[arg(long)]
+    pub window: Option<usize>,
+    /// OpenShoe's bias-zeroing quirk (BRIEF §4).
+    #[arg(long)]
+    pub openshoe_bias_zeroing: bool,
+    /// TOML configuration on top of the variant and the format's defaults.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Write the trajectory as CSV here.
+    #[arg(long)]
+    pub output: Option<PathBuf>,
+    /// Overwrite an existing output file.
+    #[arg(long)]
+    pub force: bool,
+    /// Print a JSON summary on stdout.
+    #[arg(long)]
+    pub summary_json: bool,
+}
+
+/// The configuration for a run: variant, then the data set's own settings, then the file, then flags.
+pub fn build_config(a: &RunArgs, format: Format, rec: &io::Record) -> Result<Config, String> {
+    let mut cfg = Config::variant(a.variant.unwrap_or(4)).map_err(|e| e.to_string())?;
+    match format {
+        // PyShoe's settings for its data (BRIEF §6).
+        Format::Pyshoe => {
+            cfg.gravity_m_s2 = 9.8029;
+            cfg.sample_period_s = 1.0 / 200.0;
+        }
+        Format::Csv => {
+            if let Some(dt) = rec.median_dt_s() {
+                cfg.sample_period_s = dt;
+            }
+        }
+        Format::Openshoe => {}
+    }
+    if let Some(p) = &a.config {
+        let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
+        cfg = Config::from_toml_over(&cfg, &text, p).map_err(|e| e.to_string())?;
+    }
+    if let Some(s) = &a.stance {
+        cfg.detector.kind = s.parse::<DetectorKind>()?;
+    }
+    if let Some(t) = a.threshold {
+        cfg.detector.threshold = t;
+    }
+    if let Some(w) = a.window {
+        cfg.detector.window = w;
+    }
+    if a.openshoe_bias_zeroing {
+        cfg.openshoe_bias_zeroing = true;
+    }
+    cfg.validate().map_err(|e| e.to_string())?;
+    Ok(cfg)
+}
+
+/// Header of the trajectory CSV.
+pub const CSV_HEADER: &str = "t_s,pos_n_m,pos_e_m,pos_d_m,vel_n_m_s,vel_e_m_s,vel_d_m_s,roll_rad,pitch_rad,yaw_rad,bias_acc_x_m_s2,bias_acc_y_m_s2,bias_acc_z_m_s2,bias_gyro_x_rad_s,bias_gyro_y_rad_s,bias_gyro_z_rad_s,stance,pos_std_n_m,pos_std_e_m,pos_std_d_m,yaw_std_rad";
+
+fn csv_row(o: &Output) -> String {
+    let s = &o.state;
+    let v = |x: &Vector3<f64>| format!("{},{},{}", x.x, x.y, x.z);
+    format!(
+        "{},{},{},{},{},{},{},{},{}",
+        o.t_s,
+        v(&s.pos_m),
+        v(&s.vel_m_s),
+        v(&o.euler_rad),
+        v(&s.bias_acc_m_s2),
+        v(&s.bias_gyro_rad_s),
+        o.stance as u8,
+        v(&o.pos_std_m),
+        o.yaw_std_rad
+    )
+}
+
+/// Create `path` for writing, refusing to replace an existing file unless `force`.
+pub fn create_new(path: &Path, force: bool) -> Result<std::fs::File, String> {
+    let mut oo = std::fs::OpenOptions::new();
+    oo.write(true);
+    if force {
+        oo.create(true).truncate(true);
+    } else {
+        oo.create_new(true);
+    }
+    oo.open(path).map_err(|e| {
+        if e.kind() == std::io::ErrorKind::AlreadyExists {
+            format!("{}: exists; pass --force to overwrite it", path.display())
+        } else {
+            format!("{}: {e}", path.display())
+        }
+    })
+}
+
+/// Run the command.
+pub fn run(a: RunArgs) -> Result<(), String> {
+    let format = match a.format {
+        Some(f) => f,
+        None => io::sniff(&a.input).map_err(|e| e.to_string())?,
+    };
+    let rec = io::read(&a.input, format).map_err(|e| e.to_string())?;
+    let cfg = build_config(&a, format, &rec)?;
+    let stance = if cfg.detector.kind == DetectorKind::External {
+        Some(rec.stance.as_deref().ok_or_else(|| format!("{}: --stance file needs a stance column (zv_shoe_opt or stance)", a.input.display()))?)
+    } else {
+        None
+    };
+    let out = navigator::run(&cfg, &rec.samples, stance).map_err(|e| format!("{}: {e}", a.input.display()))?;
+    if let Some(p) = &a.output {
+        let f = create_new(p, a.force)?;
+        let mut w = std::io::BufWriter::new(f);
+        let mut write = || -> std::io::Result<()> {
+            writeln!(w, "{CSV_HEADER}")?;
+            for o in &out {
+                writeln!(w, "{}", csv_row(o))?;
+            }
+            w.flush()
+        };
+        write().map_err(|e| format!("{}: {e}", p.display()))?;
+    }
+    if a.summary_json {
+        println!("{}", summary(&cfg, &rec, &out, a.variant.unwrap_or(4)));
+    }
+    Ok(())
+}
+
+/// The summary object of a run.
+pub fn summary(cfg: &Config, rec: &io::Record, out: &[Output], variant: u8) -> serde_json::Value {
+    let first = out.first().map(|o| o.state.pos_m).unwrap_or_default();
+    let last = out.last().map(|o| o.state.pos_m).unwrap_or_default();
+    let (eh, ev) = metrics::end_error(&first, &last);
+    let stance_fraction = out.iter().filter(|o| o.stance).count() as f64 / out.len().max(1) as f64;
+    let mut j = serde_json::json!({
+        "variant": variant,
+        "samples": out.len(),
+        "duration_s": out.last().map(|o| o.t_s).unwrap_or(0.0) - out.first().map(|o| o.t_s).unwrap_or(0.0),
+        "stance_fraction": stance_fraction,
+        "end_error_horizontal_m": eh,
+        "end_error_vertical_m": ev,
+        "end_position_ned_m": [last.x, last.y, last.z],
+        "detector": cfg.detector.kind,
+        "detector_threshold": cfg.detector.threshold,
+    });
+    if let Some(truth) = &rec.truth_pos_m {
+        // The truth frame (Vicon) is z-up; the estimate is NED: compare in a z-up right-handed
+        // frame (n, −e, −d) so that the ARMSE's rotation about z can align the two.
+        let est: Vec<Vector3<f64>> = out.iter().map(|o| Vector3::new(o.state.pos_m.x, -o.state.pos_m.y, -o.state.pos_m.z)).collect();
+        if let Some(a) = metrics::armse_2d(&est, truth, 0.8) {
+            j["armse_2d_m"] = a.into();
+        }
+    }
+    j
+}
