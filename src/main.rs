@@ -2,8 +2,7 @@
 
 #![forbid(unsafe_code)]
 
-mod observability_cmd;
-mod run;
+use zupt::{observability_cmd, run};
 
 use std::process::ExitCode;
 

@@ -172,9 +172,10 @@ pub fn summary(cfg: &Config, rec: &io::Record, out: &[Output], variant: u8) -> s
         "detector_threshold": cfg.detector.threshold,
     });
     if let Some(truth) = &rec.truth_pos_m {
-        // The truth frame (Vicon) is z-up; the estimate is NED: compare in a z-up right-handed
-        // frame (n, −e, −d) so that the ARMSE's rotation about z can align the two.
-        let est: Vec<Vector3<f64>> = out.iter().map(|o| Vector3::new(o.state.pos_m.x, -o.state.pos_m.y, -o.state.pos_m.z)).collect();
+        // As PyShoe's `compute_error`: the estimate's (n, e) against the truth's (x, y) directly.
+        // (Mirroring e, as if the Vicon frame were z-up with x-y of opposite handedness, gives
+        // 1.01 m on the PyShoe walk instead of 0.025 m: the frames share their handedness.)
+        let est: Vec<Vector3<f64>> = out.iter().map(|o| o.state.pos_m).collect();
         if let Some(a) = metrics::armse_2d(&est, truth, 0.8) {
             j["armse_2d_m"] = a.into();
         }

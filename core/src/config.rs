@@ -176,7 +176,9 @@ pub struct Config {
     pub zaru: bool,
     /// ZUPT measurement σ per axis (m/s).
     pub zupt_sigma_m_s: f64,
-    /// ZARU measurement σ per axis (rad/s).
+    /// ZARU measurement σ per axis (rad/s). Default 0.1 rad/s: of the order of a foot's residual
+    /// rotation in a detected stance phase (OpenShoe's detector admits RMS rates up to
+    /// σ_ω·√γ ≈ 0.3 rad/s); not tuned to any data set.
     pub zaru_sigma_rad_s: f64,
     /// Process noise.
     pub process_noise: ProcessNoise,
@@ -209,7 +211,7 @@ impl Default for Config {
             zupt: true,
             zaru: false,
             zupt_sigma_m_s: 0.01,
-            zaru_sigma_rad_s: 0.01,
+            zaru_sigma_rad_s: 0.1,
             process_noise: ProcessNoise::default(),
             initial_sigma: InitialSigma::default(),
             initial_heading_rad: 0.0,

@@ -1,0 +1,7 @@
+//! The `zupt` command-line tool as a library: each subcommand is a module, so that the
+//! workspace's integration tests in `tests/` can call them directly.
+
+#![forbid(unsafe_code)]
+
+pub mod observability_cmd;
+pub mod run;

@@ -1,0 +1,82 @@
+//! The estimator on the real recordings in `../shared/data` (BRIEF §4, §6).
+//!
+//! Reference figures: OpenShoe's own MATLAB code under GNU Octave 7.3 with its defaults ends
+//! 0.0449 m horizontally and 0.678 m vertically from the start with 9 states, and 0.309 m and
+//! 0.854 m with biases and its bias-zeroing quirk; 26.1 % of samples are stance. PyShoe's
+//! published SHOE ARMSE on its walk 2017-11-22-11-23-25 is 0.027 m.
+
+use std::path::{Path, PathBuf};
+
+use zupt::run::{build_config, summary, RunArgs};
+use zupt_core::io::{self, Format};
+
+fn data(rel: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data").join(rel)
+}
+
+fn args(input: PathBuf, variant: u8, stance: Option<&str>, quirk: bool) -> RunArgs {
+    RunArgs {
+        input,
+        format: None,
+        variant: Some(variant),
+        stance: stance.map(str::to_string),
+        threshold: None,
+        window: None,
+        openshoe_bias_zeroing: quirk,
+        config: None,
+        output: None,
+        force: false,
+        summary_json: true,
+    }
+}
+
+fn summarize(a: &RunArgs) -> serde_json::Value {
+    let format = io::sniff(&a.input).unwrap();
+    let rec = io::read(&a.input, format).unwrap();
+    let cfg = build_config(a, format, &rec).unwrap();
+    let stance = rec.stance.as_deref().filter(|_| cfg.detector.kind == zupt_core::detector::DetectorKind::External);
+    let out = zupt_core::navigator::run(&cfg, &rec.samples, stance).unwrap();
+    summary(&cfg, &rec, &out, a.variant.unwrap())
+}
+
+fn openshoe() -> PathBuf {
+    data("openshoe-100521-44/data_inert.txt")
+}
+
+#[test]
+fn openshoe_variant1_reproduces_openshoe_9_states() {
+    let s = summarize(&args(openshoe(), 1, None, false));
+    let (h, v) = (s["end_error_horizontal_m"].as_f64().unwrap(), s["end_error_vertical_m"].as_f64().unwrap());
+    assert!((h - 0.0449).abs() <= 0.005, "horizontal {h}");
+    assert!((v - 0.678).abs() <= 0.02, "vertical {v}");
+    assert_eq!(s["samples"], 12239);
+    let sf = s["stance_fraction"].as_f64().unwrap();
+    assert!((sf - 0.261).abs() < 0.001, "stance fraction {sf}");
+}
+
+#[test]
+fn openshoe_variant2_with_quirk_reproduces_openshoe_15_states() {
+    let s = summarize(&args(openshoe(), 2, None, true));
+    let (h, v) = (s["end_error_horizontal_m"].as_f64().unwrap(), s["end_error_vertical_m"].as_f64().unwrap());
+    assert!((h - 0.309).abs() <= 0.005, "horizontal {h}");
+    assert!((v - 0.854).abs() <= 0.02, "vertical {v}");
+}
+
+/// Without the quirk, variant 2 is a finding, not a target; this pins what we measured
+/// (0.433 m, 0.738 m) so that a change to it is seen.
+#[test]
+fn openshoe_variant2_without_quirk_is_worse_than_variant1() {
+    let s1 = summarize(&args(openshoe(), 1, None, false));
+    let s2 = summarize(&args(openshoe(), 2, None, false));
+    let h2 = s2["end_error_horizontal_m"].as_f64().unwrap();
+    assert!(h2 > s1["end_error_horizontal_m"].as_f64().unwrap());
+    assert!((h2 - 0.433).abs() < 0.005, "{h2}");
+}
+
+#[test]
+fn pyshoe_variant1_armse_within_10_percent() {
+    let s = summarize(&args(data("pyshoe-vicon/2017-11-22-11-23-25.csv"), 1, Some("file"), false));
+    let a = s["armse_2d_m"].as_f64().unwrap();
+    assert!((a - 0.027).abs() <= 0.0027, "ARMSE {a}");
+    assert_eq!(io::sniff(&data("pyshoe-vicon/2017-11-22-11-23-25.csv")).unwrap(), Format::Pyshoe);
+}
