@@ -29,21 +29,41 @@ pub struct ObsArgs {
 
 /// Run the command.
 pub fn run(a: ObsArgs) -> Result<(), String> {
-    for (n, v) in [("roll", a.roll), ("pitch", a.pitch), ("yaw", a.yaw), ("gravity", a.gravity)] {
+    for (n, v) in [
+        ("roll", a.roll),
+        ("pitch", a.pitch),
+        ("yaw", a.yaw),
+        ("gravity", a.gravity),
+    ] {
         if !v.is_finite() {
             return Err(format!("--{n} must be finite"));
         }
     }
-    let (f, h) = stance_model(a.roll.to_radians(), a.pitch.to_radians(), a.yaw.to_radians(), a.gravity, a.zaru);
+    let (f, h) = stance_model(
+        a.roll.to_radians(),
+        a.pitch.to_radians(),
+        a.yaw.to_radians(),
+        a.gravity,
+        a.zaru,
+    );
     let an = Analysis::new(&f, &h);
     if a.json {
         let mut m = serde_json::Map::new();
         for (name, s) in STATE_NAMES.iter().zip(&an.states) {
-            m.insert(name.to_string(), serde_json::to_value(s).map_err(|e| e.to_string())?);
+            m.insert(
+                name.to_string(),
+                serde_json::to_value(s).map_err(|e| e.to_string())?,
+            );
         }
         println!("{}", serde_json::Value::Object(m));
     } else {
-        println!("stance at roll {} deg, pitch {} deg, yaw {} deg; aiding: ZUPT{}", a.roll, a.pitch, a.yaw, if a.zaru { " + ZARU" } else { "" });
+        println!(
+            "stance at roll {} deg, pitch {} deg, yaw {} deg; aiding: ZUPT{}",
+            a.roll,
+            a.pitch,
+            a.yaw,
+            if a.zaru { " + ZARU" } else { "" }
+        );
         println!("rank of B: {} of 15 (tolerance {:.3e})", an.rank, an.tol);
         for (name, s) in STATE_NAMES.iter().zip(&an.states) {
             let c = match s.class {

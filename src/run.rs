@@ -131,11 +131,17 @@ pub fn run(a: RunArgs) -> Result<(), String> {
     let rec = io::read(&a.input, format).map_err(|e| e.to_string())?;
     let cfg = build_config(&a, format, &rec)?;
     let stance = if cfg.detector.kind == DetectorKind::External {
-        Some(rec.stance.as_deref().ok_or_else(|| format!("{}: --stance file needs a stance column (zv_shoe_opt or stance)", a.input.display()))?)
+        Some(rec.stance.as_deref().ok_or_else(|| {
+            format!(
+                "{}: --stance file needs a stance column (zv_shoe_opt or stance)",
+                a.input.display()
+            )
+        })?)
     } else {
         None
     };
-    let out = navigator::run(&cfg, &rec.samples, stance).map_err(|e| format!("{}: {e}", a.input.display()))?;
+    let out = navigator::run(&cfg, &rec.samples, stance)
+        .map_err(|e| format!("{}: {e}", a.input.display()))?;
     if let Some(p) = &a.output {
         let f = create_new(p, a.force)?;
         let mut w = std::io::BufWriter::new(f);

@@ -18,7 +18,20 @@ fn observability_json_has_a_key_per_state() {
     assert_eq!(j["roll"]["class"], "indistinguishable");
     assert_eq!(j["roll"]["with"][0], "b_ay");
     assert_eq!(j["b_gz"]["class"], "unobservable");
-    let out = zupt().args(["observability", "--zaru", "--json", "--roll", "-5", "--pitch", "3", "--yaw", "20"]).output().unwrap();
+    let out = zupt()
+        .args([
+            "observability",
+            "--zaru",
+            "--json",
+            "--roll",
+            "-5",
+            "--pitch",
+            "3",
+            "--yaw",
+            "20",
+        ])
+        .output()
+        .unwrap();
     let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(j["yaw"]["class"], "unobservable");
     assert_eq!(j["v_n"]["class"], "observable");
@@ -36,12 +49,20 @@ fn errors_go_to_stderr_with_nonzero_exit() {
     let dir = std::env::temp_dir().join(format!("zupt-cli-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let bad = dir.join("bad.csv");
-    std::fs::write(&bad, "t_s,ax,ay,az,gx,gy,gz\n0,0,0,-9.8,0,0,0\n0.01,0,0,oops,0,0,0\n").unwrap();
+    std::fs::write(
+        &bad,
+        "t_s,ax,ay,az,gx,gy,gz\n0,0,0,-9.8,0,0,0\n0.01,0,0,oops,0,0,0\n",
+    )
+    .unwrap();
     let out = zupt().args(["run", "--input"]).arg(&bad).output().unwrap();
     assert!(!out.status.success());
     let err = String::from_utf8(out.stderr).unwrap();
     assert!(err.contains("bad.csv:3: az"), "{err}");
-    let out = zupt().args(["run", "--variant", "9", "--input"]).arg(&bad).output().unwrap();
+    let out = zupt()
+        .args(["run", "--variant", "9", "--input"])
+        .arg(&bad)
+        .output()
+        .unwrap();
     assert!(!out.status.success());
 }
 
@@ -57,11 +78,30 @@ fn run_writes_csv_and_refuses_to_overwrite() {
     std::fs::write(&input, s).unwrap();
     let output = dir.join("traj.csv");
     let _ = std::fs::remove_file(&output);
-    let run = |extra: &[&str]| zupt().args(["run", "--summary-json", "--input"]).arg(&input).arg("--output").arg(&output).args(extra).output().unwrap();
+    let run = |extra: &[&str]| {
+        zupt()
+            .args(["run", "--summary-json", "--input"])
+            .arg(&input)
+            .arg("--output")
+            .arg(&output)
+            .args(extra)
+            .output()
+            .unwrap()
+    };
     let out = run(&[]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    for k in ["samples", "duration_s", "stance_fraction", "end_error_horizontal_m", "end_error_vertical_m"] {
+    for k in [
+        "samples",
+        "duration_s",
+        "stance_fraction",
+        "end_error_horizontal_m",
+        "end_error_vertical_m",
+    ] {
         assert!(j[k].is_number(), "{k}");
     }
     assert_eq!(j["samples"], 300);

@@ -11,7 +11,9 @@ use zupt::run::{build_config, summary, RunArgs};
 use zupt_core::io::{self, Format};
 
 fn data(rel: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data").join(rel)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/data")
+        .join(rel)
 }
 
 fn args(input: PathBuf, variant: u8, stance: Option<&str>, quirk: bool) -> RunArgs {
@@ -34,7 +36,10 @@ fn summarize(a: &RunArgs) -> serde_json::Value {
     let format = io::sniff(&a.input).unwrap();
     let rec = io::read(&a.input, format).unwrap();
     let cfg = build_config(a, format, &rec).unwrap();
-    let stance = rec.stance.as_deref().filter(|_| cfg.detector.kind == zupt_core::detector::DetectorKind::External);
+    let stance = rec
+        .stance
+        .as_deref()
+        .filter(|_| cfg.detector.kind == zupt_core::detector::DetectorKind::External);
     let out = zupt_core::navigator::run(&cfg, &rec.samples, stance).unwrap();
     summary(&cfg, &rec, &out, a.variant.unwrap())
 }
@@ -46,7 +51,10 @@ fn openshoe() -> PathBuf {
 #[test]
 fn openshoe_variant1_reproduces_openshoe_9_states() {
     let s = summarize(&args(openshoe(), 1, None, false));
-    let (h, v) = (s["end_error_horizontal_m"].as_f64().unwrap(), s["end_error_vertical_m"].as_f64().unwrap());
+    let (h, v) = (
+        s["end_error_horizontal_m"].as_f64().unwrap(),
+        s["end_error_vertical_m"].as_f64().unwrap(),
+    );
     assert!((h - 0.0449).abs() <= 0.005, "horizontal {h}");
     assert!((v - 0.678).abs() <= 0.02, "vertical {v}");
     assert_eq!(s["samples"], 12239);
@@ -57,7 +65,10 @@ fn openshoe_variant1_reproduces_openshoe_9_states() {
 #[test]
 fn openshoe_variant2_with_quirk_reproduces_openshoe_15_states() {
     let s = summarize(&args(openshoe(), 2, None, true));
-    let (h, v) = (s["end_error_horizontal_m"].as_f64().unwrap(), s["end_error_vertical_m"].as_f64().unwrap());
+    let (h, v) = (
+        s["end_error_horizontal_m"].as_f64().unwrap(),
+        s["end_error_vertical_m"].as_f64().unwrap(),
+    );
     assert!((h - 0.309).abs() <= 0.005, "horizontal {h}");
     assert!((v - 0.854).abs() <= 0.02, "vertical {v}");
 }
@@ -75,8 +86,16 @@ fn openshoe_variant2_without_quirk_is_worse_than_variant1() {
 
 #[test]
 fn pyshoe_variant1_armse_within_10_percent() {
-    let s = summarize(&args(data("pyshoe-vicon/2017-11-22-11-23-25.csv"), 1, Some("file"), false));
+    let s = summarize(&args(
+        data("pyshoe-vicon/2017-11-22-11-23-25.csv"),
+        1,
+        Some("file"),
+        false,
+    ));
     let a = s["armse_2d_m"].as_f64().unwrap();
     assert!((a - 0.027).abs() <= 0.0027, "ARMSE {a}");
-    assert_eq!(io::sniff(&data("pyshoe-vicon/2017-11-22-11-23-25.csv")).unwrap(), Format::Pyshoe);
+    assert_eq!(
+        io::sniff(&data("pyshoe-vicon/2017-11-22-11-23-25.csv")).unwrap(),
+        Format::Pyshoe
+    );
 }

@@ -224,13 +224,31 @@ impl Default for Config {
 
 /// One line per variant: number and what the paper changes (Section IV.A).
 pub const VARIANTS: [(u8, &str); 7] = [
-    (1, "OpenShoe as published: 9 error states, discrete-discrete EKF, Euler (eqs. 12-13), (I-KH)P"),
-    (2, "No. 1 plus accelerometer and gyro biases: 15 error states"),
-    (3, "No. 2 with RK4 (eq. 16) for eqs. 2, 4, 7 (continuous-discrete), Joseph update (eq. 11)"),
-    (4, "No. 3 rewritten as a total-state filter (Fig. 2, eq. 10), exact attitude correction"),
+    (
+        1,
+        "OpenShoe as published: 9 error states, discrete-discrete EKF, Euler (eqs. 12-13), (I-KH)P",
+    ),
+    (
+        2,
+        "No. 1 plus accelerometer and gyro biases: 15 error states",
+    ),
+    (
+        3,
+        "No. 2 with RK4 (eq. 16) for eqs. 2, 4, 7 (continuous-discrete), Joseph update (eq. 11)",
+    ),
+    (
+        4,
+        "No. 3 rewritten as a total-state filter (Fig. 2, eq. 10), exact attitude correction",
+    ),
     (5, "No. 4 plus ZARU (eq. 17)"),
-    (6, "No. 5 with first-order Gauss-Markov biases (eq. 19) instead of random walk (eq. 18)"),
-    (7, "No. 6 with Butcher's 6th-order 7-stage Runge-Kutta instead of RK4"),
+    (
+        6,
+        "No. 5 with first-order Gauss-Markov biases (eq. 19) instead of random walk (eq. 18)",
+    ),
+    (
+        7,
+        "No. 6 with Butcher's 6th-order 7-stage Runge-Kutta instead of RK4",
+    ),
 ];
 
 impl Config {
@@ -275,7 +293,12 @@ impl Config {
     /// # Errors
     /// [`Error::Config`] naming the first offending key.
     pub fn validate(&self) -> Result<()> {
-        let bad = |field: &str, message: String| Err(Error::Config { field: field.into(), message });
+        let bad = |field: &str, message: String| {
+            Err(Error::Config {
+                field: field.into(),
+                message,
+            })
+        };
         let pos = |field: &str, v: f64| -> Result<()> {
             if v.is_finite() && v > 0.0 {
                 Ok(())
@@ -294,9 +317,18 @@ impl Config {
         pos("gravity_m_s2", self.gravity_m_s2)?;
         pos("zupt_sigma_m_s", self.zupt_sigma_m_s)?;
         pos("zaru_sigma_rad_s", self.zaru_sigma_rad_s)?;
-        for (k, v) in self.gm_tau_acc_s.iter().chain(&self.gm_tau_gyro_s).enumerate() {
-            let f = if k < 3 { "gm_tau_acc_s" } else { "gm_tau_gyro_s" };
-            if !(*v > 0.0) {
+        for (k, v) in self
+            .gm_tau_acc_s
+            .iter()
+            .chain(&self.gm_tau_gyro_s)
+            .enumerate()
+        {
+            let f = if k < 3 {
+                "gm_tau_acc_s"
+            } else {
+                "gm_tau_gyro_s"
+            };
+            if v.is_nan() || *v <= 0.0 {
                 return bad(f, format!("{v} must be > 0 (inf for a random walk)"));
             }
         }
@@ -321,16 +353,25 @@ impl Config {
         if d.window == 0 || d.window > crate::detector::MAX_WINDOW {
             return bad(
                 "detector.window",
-                format!("{} must be in 1..={}", d.window, crate::detector::MAX_WINDOW),
+                format!(
+                    "{} must be in 1..={}",
+                    d.window,
+                    crate::detector::MAX_WINDOW
+                ),
             );
         }
         pos("detector.threshold", d.threshold)?;
         pos("detector.sigma_acc_m_s2", d.sigma_acc_m_s2)?;
         pos("detector.sigma_gyro_rad_s", d.sigma_gyro_rad_s)?;
         if self.zaru && !self.bias_states {
-            return bad("zaru", "ZARU observes the gyro bias and needs bias_states = true".into());
+            return bad(
+                "zaru",
+                "ZARU observes the gyro bias and needs bias_states = true".into(),
+            );
         }
-        if self.propagation == Propagation::Discrete && self.architecture == Architecture::TotalState {
+        if self.propagation == Propagation::Discrete
+            && self.architecture == Architecture::TotalState
+        {
             return bad(
                 "architecture",
                 "total_state needs propagation = \"continuous\" (the discrete step is OpenShoe's error-state filter)".into(),
@@ -353,16 +394,24 @@ impl Config {
             message,
         };
         let line_of = |span: Option<std::ops::Range<usize>>| {
-            span.map(|s| text[..s.start.min(text.len())].lines().count().max(1)).unwrap_or(1)
+            span.map(|s| text[..s.start.min(text.len())].lines().count().max(1))
+                .unwrap_or(1)
         };
         let mut user: toml::Table = toml::from_str(text).map_err(|e: toml::de::Error| {
             perr(line_of(e.span()), "toml".into(), e.message().to_string())
         })?;
         let mut start = *base;
         if let Some(v) = user.remove("variant") {
-            let n = v.as_integer().filter(|n| (1..=7).contains(n)).ok_or_else(|| {
-                perr(find_key_line(text, "variant"), "variant".into(), format!("{v} is not a variant (1 to 7)"))
-            })?;
+            let n = v
+                .as_integer()
+                .filter(|n| (1..=7).contains(n))
+                .ok_or_else(|| {
+                    perr(
+                        find_key_line(text, "variant"),
+                        "variant".into(),
+                        format!("{v} is not a variant (1 to 7)"),
+                    )
+                })?;
             start = Config::variant(n as u8)?;
         }
         let mut merged = toml::Table::try_from(start).expect("config serialises");
@@ -404,7 +453,8 @@ fn find_key_line(text: &str, key: &str) -> usize {
     text.lines()
         .position(|l| {
             let l = l.trim_start();
-            l.strip_prefix(key).is_some_and(|r| r.trim_start().starts_with('='))
+            l.strip_prefix(key)
+                .is_some_and(|r| r.trim_start().starts_with('='))
         })
         .map(|i| i + 1)
         .unwrap_or(1)
@@ -431,18 +481,31 @@ mod tests {
     #[test]
     fn toml_errors_name_file_line_field() {
         let base = Config::default();
-        let e = Config::from_toml_over(&base, "zupt = true\nsample_period_s = -1.0\n", Path::new("c.toml"))
-            .unwrap_err()
-            .to_string();
-        assert!(e.contains("c.toml:2") && e.contains("sample_period_s"), "{e}");
+        let e = Config::from_toml_over(
+            &base,
+            "zupt = true\nsample_period_s = -1.0\n",
+            Path::new("c.toml"),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("c.toml:2") && e.contains("sample_period_s"),
+            "{e}"
+        );
         let e = Config::from_toml_over(&base, "\n[detector]\nwindoww = 3\n", Path::new("c.toml"))
             .unwrap_err()
             .to_string();
         assert!(e.contains("c.toml:3") && e.contains("windoww"), "{e}");
-        let e = Config::from_toml_over(&base, "variant = 9\n", Path::new("c.toml")).unwrap_err().to_string();
+        let e = Config::from_toml_over(&base, "variant = 9\n", Path::new("c.toml"))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("variant"), "{e}");
-        let c = Config::from_toml_over(&base, "variant = 5\n[detector]\nthreshold = 1e4\n", Path::new("c.toml"))
-            .unwrap();
+        let c = Config::from_toml_over(
+            &base,
+            "variant = 5\n[detector]\nthreshold = 1e4\n",
+            Path::new("c.toml"),
+        )
+        .unwrap();
         assert!(c.zaru && c.detector.threshold == 1e4 && c.detector.window == 3);
     }
 }

@@ -41,7 +41,11 @@ impl std::str::FromStr for DetectorKind {
             "mv" => DetectorKind::Mv,
             "mag" => DetectorKind::Mag,
             "external" | "file" | "truth" => DetectorKind::External,
-            _ => return Err(format!("unknown detector `{s}` (shoe, are, mv, mag, external)")),
+            _ => {
+                return Err(format!(
+                    "unknown detector `{s}` (shoe, are, mv, mag, external)"
+                ))
+            }
         })
     }
 }
@@ -69,11 +73,26 @@ pub fn statistic<'a>(
     match kind {
         DetectorKind::Shoe => {
             let dir = mean * (g_m_s2 / mean.norm());
-            window.map(|s| (s.acc_m_s2 - dir).norm_squared() / sa2 + s.gyro_rad_s.norm_squared() / sw2).sum::<f64>() / w
+            window
+                .map(|s| {
+                    (s.acc_m_s2 - dir).norm_squared() / sa2 + s.gyro_rad_s.norm_squared() / sw2
+                })
+                .sum::<f64>()
+                / w
         }
         DetectorKind::Are => window.map(|s| s.gyro_rad_s.norm_squared()).sum::<f64>() / (sw2 * w),
-        DetectorKind::Mv => window.map(|s| (s.acc_m_s2 - mean).norm_squared()).sum::<f64>() / (sa2 * w),
-        DetectorKind::Mag => window.map(|s| (s.acc_m_s2.norm() - g_m_s2).powi(2)).sum::<f64>() / (sa2 * w),
+        DetectorKind::Mv => {
+            window
+                .map(|s| (s.acc_m_s2 - mean).norm_squared())
+                .sum::<f64>()
+                / (sa2 * w)
+        }
+        DetectorKind::Mag => {
+            window
+                .map(|s| (s.acc_m_s2.norm() - g_m_s2).powi(2))
+                .sum::<f64>()
+                / (sa2 * w)
+        }
         DetectorKind::External => panic!("the external detector has no statistic"),
     }
 }
@@ -109,7 +128,11 @@ pub struct StreamingDetector {
 impl StreamingDetector {
     /// A detector for `cfg`; `g_m_s2` is the gravity magnitude (m/s²).
     pub fn new(cfg: &DetectorConfig, g_m_s2: f64) -> Self {
-        Self { cfg: *cfg, g_m_s2, pending: VecDeque::with_capacity(cfg.window.max(1)) }
+        Self {
+            cfg: *cfg,
+            g_m_s2,
+            pending: VecDeque::with_capacity(cfg.window.max(1)),
+        }
     }
 
     /// Samples to wait for before a sample's flag is final.
@@ -129,7 +152,12 @@ impl StreamingDetector {
         }
         self.pending.push_back((s, false));
         if self.pending.len() == self.cfg.window {
-            let t = statistic(self.cfg.kind, self.pending.iter().map(|p| &p.0), &self.cfg, self.g_m_s2);
+            let t = statistic(
+                self.cfg.kind,
+                self.pending.iter().map(|p| &p.0),
+                &self.cfg,
+                self.g_m_s2,
+            );
             if t < self.cfg.threshold {
                 self.pending.iter_mut().for_each(|p| p.1 = true);
             }
@@ -152,7 +180,11 @@ mod tests {
         (0..200)
             .map(|k| {
                 let moving = (k / 25) % 2 == 1;
-                let a = if moving { 3.0 * (k as f64 * 0.7).sin() } else { 0.001 * (k as f64).cos() };
+                let a = if moving {
+                    3.0 * (k as f64 * 0.7).sin()
+                } else {
+                    0.001 * (k as f64).cos()
+                };
                 ImuSample::new(k as f64 * 0.004, [a, 0.0, -9.81 + a], [a * 0.5, 0.0, 0.0])
             })
             .collect()
@@ -161,18 +193,35 @@ mod tests {
     /// The streaming detector gives exactly the batch flags, for every statistic and window.
     #[test]
     fn streaming_equals_batch() {
-        for kind in [DetectorKind::Shoe, DetectorKind::Are, DetectorKind::Mv, DetectorKind::Mag] {
+        for kind in [
+            DetectorKind::Shoe,
+            DetectorKind::Are,
+            DetectorKind::Mv,
+            DetectorKind::Mag,
+        ] {
             for w in [1, 3, 5] {
-                let cfg = DetectorConfig { kind, window: w, threshold: 1e3, ..Default::default() };
+                let cfg = DetectorConfig {
+                    kind,
+                    window: w,
+                    threshold: 1e3,
+                    ..Default::default()
+                };
                 let rec = record();
                 let (batch, _) = detect(&rec, &cfg, 9.81);
                 let mut sd = StreamingDetector::new(&cfg, 9.81);
-                let mut out: Vec<bool> = rec.iter().filter_map(|s| sd.push(*s, None)).map(|p| p.1).collect();
+                let mut out: Vec<bool> = rec
+                    .iter()
+                    .filter_map(|s| sd.push(*s, None))
+                    .map(|p| p.1)
+                    .collect();
                 out.extend(sd.finish().map(|p| p.1));
                 assert_eq!(out, batch, "{kind:?} W={w}");
                 // (MV over one sample is identically zero: every sample is stance.)
                 if !(kind == DetectorKind::Mv && w == 1) {
-                    assert!(batch.iter().any(|b| *b) && batch.iter().any(|b| !*b), "{kind:?} W={w}");
+                    assert!(
+                        batch.iter().any(|b| *b) && batch.iter().any(|b| !*b),
+                        "{kind:?} W={w}"
+                    );
                 }
             }
         }
@@ -182,9 +231,13 @@ mod tests {
     #[test]
     fn shoe_separates_still_from_moving() {
         let cfg = DetectorConfig::default();
-        let still: Vec<_> = (0..3).map(|_| ImuSample::new(0.0, [0.0, 0.0, -9.81], [0.0; 3])).collect();
+        let still: Vec<_> = (0..3)
+            .map(|_| ImuSample::new(0.0, [0.0, 0.0, -9.81], [0.0; 3]))
+            .collect();
         assert!(statistic(DetectorKind::Shoe, still.iter(), &cfg, 9.81) < 1e-20);
-        let moving: Vec<_> = (0..3).map(|k| ImuSample::new(0.0, [k as f64, 0.0, -9.81], [1.0, 0.0, 0.0])).collect();
+        let moving: Vec<_> = (0..3)
+            .map(|k| ImuSample::new(0.0, [k as f64, 0.0, -9.81], [1.0, 0.0, 0.0]))
+            .collect();
         assert!(statistic(DetectorKind::Shoe, moving.iter(), &cfg, 9.81) > cfg.threshold);
     }
 }

@@ -61,15 +61,13 @@ struct NoiseVariancesSer {
 
 impl From<NoiseVariancesSer> for NoiseVariances {
     fn from(v: NoiseVariancesSer) -> Self {
-        NoiseVariances { acc: v.acc, gyro: v.gyro, acc_bias: v.acc_bias, gyro_bias: v.gyro_bias }
+        NoiseVariances {
+            acc: v.acc,
+            gyro: v.gyro,
+            acc_bias: v.acc_bias,
+            gyro_bias: v.gyro_bias,
+        }
     }
-}
-
-/// Riccati derivative `Ṗ = F P + P Fᵀ + G Q Gᵀ` (eq. 7), with F applied block-wise.
-#[inline]
-fn riccati<const N: usize>(lin: &Linearization, p: &SMatrix<f64, N, N>, gqg: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
-    let a = lin.apply(p);
-    a + a.transpose() + gqg
 }
 
 #[inline]
@@ -133,7 +131,11 @@ impl<const N: usize> Ekf<N> {
 
     fn lin_at(&self, x: &NavState, u: &ImuSample) -> Linearization {
         let r = x.r_nb();
-        Linearization { r_nb: r, f_n: r * (u.acc_m_s2 - x.bias_acc_m_s2), rates: self.rates }
+        Linearization {
+            r_nb: r,
+            f_n: r * (u.acc_m_s2 - x.bias_acc_m_s2),
+            rates: self.rates,
+        }
     }
 
     /// Time update over the interval from the previous sample to `u`.
@@ -149,10 +151,17 @@ impl<const N: usize> Ekf<N> {
                     x.bias_acc_m_s2[i] *= 1.0 - ts * self.rates.acc_per_s[i];
                     x.bias_gyro_rad_s[i] *= 1.0 - ts * self.rates.gyro_per_s[i];
                 }
-                let lin = Linearization { r_nb: x.r_nb(), f_n, rates: self.rates };
+                let lin = Linearization {
+                    r_nb: x.r_nb(),
+                    f_n,
+                    rates: self.rates,
+                };
+                // A = F P; F P Fᵀ = F Aᵀ (P symmetric). Row-block form: measured faster than
+                // the column form here (benches/benches/filter.rs).
                 let a = lin.apply(&self.p);
                 let fpf = lin.apply(&a.transpose());
-                self.p = self.p + (a + a.transpose()) * ts + fpf * (ts * ts) + lin.gqg(&qd) * (ts * ts);
+                self.p =
+                    self.p + (a + a.transpose()) * ts + fpf * (ts * ts) + lin.gqg(&qd) * (ts * ts);
                 self.x = x;
             }
             Propagation::Continuous => {
@@ -164,20 +173,29 @@ impl<const N: usize> Ekf<N> {
                 match self.cfg.architecture {
                     Architecture::ErrorState => {
                         let lin = self.lin_at(&self.x, &prev);
-                        let gqg = lin.gqg::<N>(&qc);
                         let x = integrator::step(method, &self.x, ts, |c, s| {
                             mechanization::derivative(s, &prev.lerp(u, c), g, &rates)
                         });
-                        self.p = integrator::step(method, &self.p, ts, |_, p| riccati(&lin, p, &gqg));
+                        self.p = integrator::step(method, &self.p, ts, |_, p| lin.riccati(p, &qc));
                         self.x = x;
                     }
                     Architecture::TotalState => {
-                        let j0 = Joint { x: self.x, p: self.p };
+                        let j0 = Joint {
+                            x: self.x,
+                            p: self.p,
+                        };
                         let j = integrator::step(method, &j0, ts, |c, s| {
                             let uc = prev.lerp(u, c);
                             let r = s.x.r_nb();
-                            let lin = Linearization { r_nb: r, f_n: r * (uc.acc_m_s2 - s.x.bias_acc_m_s2), rates };
-                            Joint { x: mechanization::derivative(&s.x, &uc, g, &rates), p: riccati(&lin, &s.p, &lin.gqg(&qc)) }
+                            let lin = Linearization {
+                                r_nb: r,
+                                f_n: r * (uc.acc_m_s2 - s.x.bias_acc_m_s2),
+                                rates,
+                            };
+                            Joint {
+                                x: mechanization::derivative(&s.x, &uc, g, &rates),
+                                p: lin.riccati(&s.p, &qc),
+                            }
                         });
                         self.x = j.x;
                         self.p = j.p;
@@ -195,11 +213,20 @@ impl<const N: usize> Ekf<N> {
     }
 
     /// Measurement update of the states at `idx` with innovation `y − ŷ` and measurement variances.
-    fn update<const M: usize>(&mut self, idx: [usize; M], innov: SVector<f64, M>, r_var: SVector<f64, M>) -> Result<()> {
+    fn update<const M: usize>(
+        &mut self,
+        idx: [usize; M],
+        innov: SVector<f64, M>,
+        r_var: SVector<f64, M>,
+    ) -> Result<()> {
         // P Hᵀ (N×M) and H P Hᵀ + R (M×M): H selects states, so both are sub-blocks of P.
         let pht = SMatrix::<f64, N, M>::from_fn(|i, j| self.p[(i, idx[j])]);
-        let s = SMatrix::<f64, M, M>::from_fn(|i, j| self.p[(idx[i], idx[j])] + if i == j { r_var[i] } else { 0.0 });
-        let chol = s.cholesky().ok_or_else(|| Error::Numerical("innovation covariance H P Hᵀ + R is not positive definite".into()))?;
+        let s = SMatrix::<f64, M, M>::from_fn(|i, j| {
+            self.p[(idx[i], idx[j])] + if i == j { r_var[i] } else { 0.0 }
+        });
+        let chol = s.cholesky().ok_or_else(|| {
+            Error::Numerical("innovation covariance H P Hᵀ + R is not positive definite".into())
+        })?;
         let k = chol.solve(&pht.transpose()).transpose(); // eq. (9)
         let dx: SVector<f64, N> = k * innov; // eq. (10)
         let a = self.p - k * pht.transpose(); // (I − K H) P
@@ -249,7 +276,9 @@ impl<const N: usize> Ekf<N> {
         let v = self.x.vel_m_s;
         let w = u.gyro_rad_s - self.x.bias_gyro_rad_s;
         match (zupt, zaru) {
-            (true, false) => self.update([VEL, VEL + 1, VEL + 2], -v, SVector::<f64, 3>::repeat(zv)),
+            (true, false) => {
+                self.update([VEL, VEL + 1, VEL + 2], -v, SVector::<f64, 3>::repeat(zv))
+            }
             (false, true) => self.update([BG, BG + 1, BG + 2], w, SVector::<f64, 3>::repeat(zr)),
             (true, true) => self.update(
                 [VEL, VEL + 1, VEL + 2, BG, BG + 1, BG + 2],
@@ -275,6 +304,7 @@ impl<const N: usize> Ekf<N> {
 
 /// A filter with 9 or 15 error states, chosen by [`Config::bias_states`].
 #[derive(Debug, Clone, Serialize, Deserialize)]
+#[allow(clippy::large_enum_variant)] // boxing would put the filter state behind a pointer on the hot path
 pub enum Filter {
     /// No bias states.
     Nine(Ekf<N9>),
@@ -330,7 +360,10 @@ impl Filter {
             Filter::Nine(f) => f.covariance()[(i, i)],
             Filter::Fifteen(f) => f.covariance()[(i, i)],
         };
-        (Vector3::new(d(POS).sqrt(), d(POS + 1).sqrt(), d(POS + 2).sqrt()), d(ATT + 2).sqrt())
+        (
+            Vector3::new(d(POS).sqrt(), d(POS + 1).sqrt(), d(POS + 2).sqrt()),
+            d(ATT + 2).sqrt(),
+        )
     }
 }
 
@@ -358,7 +391,13 @@ mod tests {
         let u0 = ImuSample::new(0.0, [0.0; 3], [0.0; 3]);
         let u1 = ImuSample::new(0.004, [0.0; 3], [0.0; 3]);
         let mut cfg0 = d;
-        cfg0.initial_sigma = crate::config::InitialSigma { pos_m: 0.0, vel_m_s: 0.0, att_rad: 0.0, acc_bias_m_s2: 0.0, gyro_bias_rad_s: 0.0 };
+        cfg0.initial_sigma = crate::config::InitialSigma {
+            pos_m: 0.0,
+            vel_m_s: 0.0,
+            att_rad: 0.0,
+            acc_bias_m_s2: 0.0,
+            gyro_bias_rad_s: 0.0,
+        };
         let mut c0 = c;
         c0.initial_sigma = cfg0.initial_sigma;
         let mut fd = Ekf::<15>::new(&cfg0, x0, u0);
@@ -395,7 +434,14 @@ mod tests {
     #[test]
     fn zupt_reduces_velocity() {
         let cfg = Config::variant(4).unwrap();
-        let mut f = Ekf::<15>::new(&cfg, NavState { vel_m_s: Vector3::new(0.5, 0.0, 0.0), ..Default::default() }, ImuSample::default());
+        let mut f = Ekf::<15>::new(
+            &cfg,
+            NavState {
+                vel_m_s: Vector3::new(0.5, 0.0, 0.0),
+                ..Default::default()
+            },
+            ImuSample::default(),
+        );
         f.p[(VEL, VEL)] = 1.0;
         let p0 = f.p[(VEL, VEL)];
         f.stance_update(&ImuSample::default()).unwrap();

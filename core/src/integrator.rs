@@ -64,12 +64,25 @@ pub struct Tableau<const S: usize> {
 }
 
 /// Euler.
-pub const EULER: Tableau<1> = Tableau { a: [[0.0]], b: [1.0], c: [0.0] };
+pub const EULER: Tableau<1> = Tableau {
+    a: [[0.0]],
+    b: [1.0],
+    c: [0.0],
+};
 /// Heun.
-pub const HEUN: Tableau<2> = Tableau { a: [[0.0, 0.0], [1.0, 0.0]], b: [0.5, 0.5], c: [0.0, 1.0] };
+pub const HEUN: Tableau<2> = Tableau {
+    a: [[0.0, 0.0], [1.0, 0.0]],
+    b: [0.5, 0.5],
+    c: [0.0, 1.0],
+};
 /// Classical RK4.
 pub const RK4: Tableau<4> = Tableau {
-    a: [[0.0; 4], [0.5, 0.0, 0.0, 0.0], [0.0, 0.5, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0]],
+    a: [
+        [0.0; 4],
+        [0.5, 0.0, 0.0, 0.0],
+        [0.0, 0.5, 0.0, 0.0],
+        [0.0, 0.0, 1.0, 0.0],
+    ],
     b: [1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0],
     c: [0.0, 0.5, 0.5, 1.0],
 };
@@ -80,11 +93,35 @@ pub const RK6: Tableau<7> = Tableau {
         [1.0 / 3.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
         [0.0, 2.0 / 3.0, 0.0, 0.0, 0.0, 0.0, 0.0],
         [1.0 / 12.0, 1.0 / 3.0, -1.0 / 12.0, 0.0, 0.0, 0.0, 0.0],
-        [-1.0 / 16.0, 9.0 / 8.0, -3.0 / 16.0, -3.0 / 8.0, 0.0, 0.0, 0.0],
+        [
+            -1.0 / 16.0,
+            9.0 / 8.0,
+            -3.0 / 16.0,
+            -3.0 / 8.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
         [0.0, 9.0 / 8.0, -3.0 / 8.0, -3.0 / 4.0, 1.0 / 2.0, 0.0, 0.0],
-        [9.0 / 44.0, -9.0 / 11.0, 63.0 / 44.0, 18.0 / 11.0, 0.0, -16.0 / 11.0, 0.0],
+        [
+            9.0 / 44.0,
+            -9.0 / 11.0,
+            63.0 / 44.0,
+            18.0 / 11.0,
+            0.0,
+            -16.0 / 11.0,
+            0.0,
+        ],
     ],
-    b: [11.0 / 120.0, 0.0, 27.0 / 40.0, 27.0 / 40.0, -4.0 / 15.0, -4.0 / 15.0, 11.0 / 120.0],
+    b: [
+        11.0 / 120.0,
+        0.0,
+        27.0 / 40.0,
+        27.0 / 40.0,
+        -4.0 / 15.0,
+        -4.0 / 15.0,
+        11.0 / 120.0,
+    ],
     c: [0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0 / 3.0, 0.5, 0.5, 1.0],
 };
 
@@ -145,7 +182,10 @@ mod tests {
             let t0 = i as f64 * h;
             y = step(m, &y, h, |c, s| Vector2::new(s[1], -s[0] + t0 + c * h));
         }
-        let exact = Vector2::new(t_end + t_end.cos() - t_end.sin(), 1.0 - t_end.sin() - t_end.cos());
+        let exact = Vector2::new(
+            t_end + t_end.cos() - t_end.sin(),
+            1.0 - t_end.sin() - t_end.cos(),
+        );
         (y - exact).norm()
     }
 
@@ -155,7 +195,8 @@ mod tests {
     fn order_of_convergence() {
         for m in [Method::Euler, Method::Heun, Method::Rk4, Method::Rk6] {
             let (n1, n2) = (10usize, 40usize);
-            let slope = (global_error(m, n1) / global_error(m, n2)).ln() / ((n2 as f64 / n1 as f64).ln());
+            let slope =
+                (global_error(m, n1) / global_error(m, n2)).ln() / ((n2 as f64 / n1 as f64).ln());
             assert!(
                 (slope - m.order() as f64).abs() <= 0.3,
                 "{m:?}: slope {slope}, expected {}",

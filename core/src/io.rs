@@ -58,7 +58,11 @@ pub struct Record {
 impl Record {
     /// Median sample interval (s).
     pub fn median_dt_s(&self) -> Option<f64> {
-        let mut d: Vec<f64> = self.samples.windows(2).map(|w| w[1].t_s - w[0].t_s).collect();
+        let mut d: Vec<f64> = self
+            .samples
+            .windows(2)
+            .map(|w| w[1].t_s - w[0].t_s)
+            .collect();
         if d.is_empty() {
             return None;
         }
@@ -68,12 +72,19 @@ impl Record {
 }
 
 fn perr(path: &Path, line: usize, field: impl Into<String>, message: impl Into<String>) -> Error {
-    Error::Parse { path: path.to_path_buf(), line, field: field.into(), message: message.into() }
+    Error::Parse {
+        path: path.to_path_buf(),
+        line,
+        field: field.into(),
+        message: message.into(),
+    }
 }
 
 fn num(path: &Path, line: usize, field: &str, tok: Option<&str>) -> Result<f64> {
     let tok = tok.ok_or_else(|| perr(path, line, field, "missing value"))?;
-    tok.trim().parse::<f64>().map_err(|_| perr(path, line, field, format!("`{tok}` is not a number")))
+    tok.trim()
+        .parse::<f64>()
+        .map_err(|_| perr(path, line, field, format!("`{tok}` is not a number")))
 }
 
 /// Read a file in the given format.
@@ -81,7 +92,10 @@ fn num(path: &Path, line: usize, field: &str, tok: Option<&str>) -> Result<f64> 
 /// # Errors
 /// [`Error::Io`] if it cannot be read, [`Error::Parse`] for malformed content, gaps or non-increasing time.
 pub fn read(path: &Path, format: Format) -> Result<Record> {
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
     let rec = match format {
         Format::Openshoe => parse_openshoe(path, &text)?,
         Format::Pyshoe => parse_csv(path, &text, true)?,
@@ -93,15 +107,20 @@ pub fn read(path: &Path, format: Format) -> Result<Record> {
 
 /// Guess the format from the file name and first line.
 pub fn sniff(path: &Path) -> Result<Format> {
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
     let first = text.lines().find(|l| !l.trim().is_empty()).unwrap_or("");
-    Ok(if first.contains("zv_shoe_opt") || first.contains("ax_mps2") {
-        Format::Pyshoe
-    } else if first.contains(',') {
-        Format::Csv
-    } else {
-        Format::Openshoe
-    })
+    Ok(
+        if first.contains("zv_shoe_opt") || first.contains("ax_mps2") {
+            Format::Pyshoe
+        } else if first.contains(',') {
+            Format::Csv
+        } else {
+            Format::Openshoe
+        },
+    )
 }
 
 /// OpenShoe's 17 whitespace-separated columns; see `../shared/data/openshoe-100521-44/README.md`.
@@ -109,8 +128,23 @@ pub fn sniff(path: &Path) -> Result<Format> {
 /// numbers must run without gaps.
 pub fn parse_openshoe(path: &Path, text: &str) -> Result<Record> {
     const COLS: [&str; 17] = [
-        "packet id", "a_x [g]", "a_y [g]", "a_z [g]", "ar_x [rad/s]", "ar_y [rad/s]", "ar_z [rad/s]", "counter", "checksum",
-        "Nr", "filtered ts", "unfiltered ts", "predicted ts", "freq", "m_x", "m_y", "m_z",
+        "packet id",
+        "a_x [g]",
+        "a_y [g]",
+        "a_z [g]",
+        "ar_x [rad/s]",
+        "ar_y [rad/s]",
+        "ar_z [rad/s]",
+        "counter",
+        "checksum",
+        "Nr",
+        "filtered ts",
+        "unfiltered ts",
+        "predicted ts",
+        "freq",
+        "m_x",
+        "m_y",
+        "m_z",
     ];
     let mut rec = Record::default();
     let mut started = false;
@@ -129,7 +163,12 @@ pub fn parse_openshoe(path: &Path, text: &str) -> Result<Record> {
             continue;
         }
         if toks.len() != COLS.len() {
-            return Err(perr(path, ln, format!("column {}", toks.len().min(COLS.len()) + 1), format!("expected {} columns, found {}", COLS.len(), toks.len())));
+            return Err(perr(
+                path,
+                ln,
+                format!("column {}", toks.len().min(COLS.len()) + 1),
+                format!("expected {} columns, found {}", COLS.len(), toks.len()),
+            ));
         }
         let v = |c: usize| num(path, ln, COLS[c], Some(toks[c]));
         let nr = v(9)?;
@@ -139,11 +178,20 @@ pub fn parse_openshoe(path: &Path, text: &str) -> Result<Record> {
         let nr = nr as i64;
         if let Some(p) = last_nr {
             if nr != p + 1 {
-                return Err(perr(path, ln, COLS[9], format!("sample number {nr} after {p}: gap or disorder")));
+                return Err(perr(
+                    path,
+                    ln,
+                    COLS[9],
+                    format!("sample number {nr} after {p}: gap or disorder"),
+                ));
             }
         }
         last_nr = Some(nr);
-        let acc = [v(1)? * STANDARD_GRAVITY, v(2)? * STANDARD_GRAVITY, v(3)? * STANDARD_GRAVITY];
+        let acc = [
+            v(1)? * STANDARD_GRAVITY,
+            v(2)? * STANDARD_GRAVITY,
+            v(3)? * STANDARD_GRAVITY,
+        ];
         let gyr = [v(4)?, v(5)?, v(6)?];
         let s = ImuSample::new((nr - 1) as f64 * 0.004, acc, gyr);
         if !s.is_finite() {
@@ -153,7 +201,12 @@ pub fn parse_openshoe(path: &Path, text: &str) -> Result<Record> {
         rec.lines.push(ln);
     }
     if rec.samples.is_empty() {
-        return Err(perr(path, 1, "data", "no data rows (a row starts with a hex packet id such as 0xcb)"));
+        return Err(perr(
+            path,
+            1,
+            "data",
+            "no data rows (a row starts with a hex packet id such as 0xcb)",
+        ));
     }
     Ok(rec)
 }
@@ -161,31 +214,70 @@ pub fn parse_openshoe(path: &Path, text: &str) -> Result<Record> {
 /// A CSV with a header row. PyShoe's columns (`pyshoe = true`) or the plain `t_s,ax,ay,az,gx,gy,gz`
 /// with an optional `stance` column (0/1).
 pub fn parse_csv(path: &Path, text: &str, pyshoe: bool) -> Result<Record> {
-    let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
-    let (hl, header) = lines.next().ok_or_else(|| perr(path, 1, "header", "empty file"))?;
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty());
+    let (hl, header) = lines
+        .next()
+        .ok_or_else(|| perr(path, 1, "header", "empty file"))?;
     let names: Vec<&str> = header.split(',').map(str::trim).collect();
     let want: &[&str] = if pyshoe {
-        &["t_s", "ax_mps2", "ay_mps2", "az_mps2", "gx_rps", "gy_rps", "gz_rps"]
+        &[
+            "t_s", "ax_mps2", "ay_mps2", "az_mps2", "gx_rps", "gy_rps", "gz_rps",
+        ]
     } else {
         &["t_s", "ax", "ay", "az", "gx", "gy", "gz"]
     };
     let mut idx = [0usize; 7];
     for (k, w) in want.iter().enumerate() {
-        idx[k] = names.iter().position(|n| n == w).ok_or_else(|| perr(path, hl + 1, *w, format!("header lacks column `{w}` (has: {header})")))?;
+        idx[k] = names.iter().position(|n| n == w).ok_or_else(|| {
+            perr(
+                path,
+                hl + 1,
+                *w,
+                format!("header lacks column `{w}` (has: {header})"),
+            )
+        })?;
     }
     let col = |n: &str| names.iter().position(|c| *c == n);
-    let stance_col = if pyshoe { col("zv_shoe_opt") } else { col("stance") };
-    let gt = if pyshoe { [col("gt_x_m"), col("gt_y_m"), col("gt_z_m")] } else { [col("gt_n_m"), col("gt_e_m"), col("gt_d_m")] };
-    let gt = if gt.iter().all(Option::is_some) { Some(gt.map(|c| c.expect("checked"))) } else { None };
-    let mut rec = Record { stance: stance_col.map(|_| Vec::new()), truth_pos_m: gt.map(|_| Vec::new()), ..Default::default() };
+    let stance_col = if pyshoe {
+        col("zv_shoe_opt")
+    } else {
+        col("stance")
+    };
+    let gt = if pyshoe {
+        [col("gt_x_m"), col("gt_y_m"), col("gt_z_m")]
+    } else {
+        [col("gt_n_m"), col("gt_e_m"), col("gt_d_m")]
+    };
+    let gt = if gt.iter().all(Option::is_some) {
+        Some(gt.map(|c| c.expect("checked")))
+    } else {
+        None
+    };
+    let mut rec = Record {
+        stance: stance_col.map(|_| Vec::new()),
+        truth_pos_m: gt.map(|_| Vec::new()),
+        ..Default::default()
+    };
     for (i, line) in lines {
         let ln = i + 1;
         let toks: Vec<&str> = line.split(',').collect();
         if toks.len() != names.len() {
-            return Err(perr(path, ln, format!("column {}", toks.len().min(names.len()) + 1), format!("expected {} columns, found {}", names.len(), toks.len())));
+            return Err(perr(
+                path,
+                ln,
+                format!("column {}", toks.len().min(names.len()) + 1),
+                format!("expected {} columns, found {}", names.len(), toks.len()),
+            ));
         }
         let v = |k: usize| num(path, ln, names[k], toks.get(k).copied());
-        let s = ImuSample::new(v(idx[0])?, [v(idx[1])?, v(idx[2])?, v(idx[3])?], [v(idx[4])?, v(idx[5])?, v(idx[6])?]);
+        let s = ImuSample::new(
+            v(idx[0])?,
+            [v(idx[1])?, v(idx[2])?, v(idx[3])?],
+            [v(idx[4])?, v(idx[5])?, v(idx[6])?],
+        );
         if !s.is_finite() {
             return Err(perr(path, ln, "t_s..gz", "not finite"));
         }
@@ -194,7 +286,12 @@ pub fn parse_csv(path: &Path, text: &str, pyshoe: bool) -> Result<Record> {
         if let (Some(c), Some(st)) = (stance_col, rec.stance.as_mut()) {
             let z = v(c)?;
             if z != 0.0 && z != 1.0 {
-                return Err(perr(path, ln, names[c], format!("`{}` is not 0 or 1", toks[c])));
+                return Err(perr(
+                    path,
+                    ln,
+                    names[c],
+                    format!("`{}` is not 0 or 1", toks[c]),
+                ));
             }
             st.push(z == 1.0);
         }
@@ -209,11 +306,22 @@ pub fn parse_csv(path: &Path, text: &str, pyshoe: bool) -> Result<Record> {
 }
 
 fn check_time(path: &Path, rec: &Record) -> Result<()> {
-    let Some(med) = rec.median_dt_s() else { return Ok(()) };
+    let Some(med) = rec.median_dt_s() else {
+        return Ok(());
+    };
     for k in 1..rec.samples.len() {
         let dt = rec.samples[k].t_s - rec.samples[k - 1].t_s;
-        if !(dt > 0.0) {
-            return Err(perr(path, rec.lines[k], "t_s", format!("time {} s does not increase (previous {} s)", rec.samples[k].t_s, rec.samples[k - 1].t_s)));
+        if dt.is_nan() || dt <= 0.0 {
+            return Err(perr(
+                path,
+                rec.lines[k],
+                "t_s",
+                format!(
+                    "time {} s does not increase (previous {} s)",
+                    rec.samples[k].t_s,
+                    rec.samples[k - 1].t_s
+                ),
+            ));
         }
         if dt > GAP_FACTOR * med {
             return Err(perr(path, rec.lines[k], "t_s", format!("gap of {dt:.6} s before this sample ({GAP_FACTOR}× the median interval {med:.6} s)")));
@@ -229,11 +337,21 @@ mod tests {
     #[test]
     fn csv_errors_name_line_and_column() {
         let p = Path::new("walk.csv");
-        let e = parse_csv(p, "t_s,ax,ay,az,gx,gy,gz\n0,0,0,-9.8,0,0,0\n0.01,0,x,-9.8,0,0,0\n", false).unwrap_err().to_string();
+        let e = parse_csv(
+            p,
+            "t_s,ax,ay,az,gx,gy,gz\n0,0,0,-9.8,0,0,0\n0.01,0,x,-9.8,0,0,0\n",
+            false,
+        )
+        .unwrap_err()
+        .to_string();
         assert!(e.starts_with("walk.csv:3: ay:"), "{e}");
-        let e = parse_csv(p, "t_s,ax,ay,az,gx,gy\n", false).unwrap_err().to_string();
+        let e = parse_csv(p, "t_s,ax,ay,az,gx,gy\n", false)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("walk.csv:1") && e.contains("gz"), "{e}");
-        let e = parse_csv(p, "t_s,ax,ay,az,gx,gy,gz\n0,0,0,-9.8,0,0\n", false).unwrap_err().to_string();
+        let e = parse_csv(p, "t_s,ax,ay,az,gx,gy,gz\n0,0,0,-9.8,0,0\n", false)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("walk.csv:2"), "{e}");
     }
 
@@ -266,8 +384,14 @@ mod tests {
         assert_eq!(r.samples.len(), 2);
         assert!((r.samples[0].acc_m_s2.z - STANDARD_GRAVITY).abs() < 1e-12);
         let gap = format!("x\n{}{}", row(1), row(3));
-        assert!(parse_openshoe(p, &gap).unwrap_err().to_string().starts_with("d.txt:3: Nr"));
+        assert!(parse_openshoe(p, &gap)
+            .unwrap_err()
+            .to_string()
+            .starts_with("d.txt:3: Nr"));
         let short = format!("x\n{}0xcb 1 2\n", row(1));
-        assert!(parse_openshoe(p, &short).unwrap_err().to_string().starts_with("d.txt:3:"));
+        assert!(parse_openshoe(p, &short)
+            .unwrap_err()
+            .to_string()
+            .starts_with("d.txt:3:"));
     }
 }

@@ -39,7 +39,12 @@ pub struct NoiseVariances {
 impl NoiseVariances {
     /// All four multiplied by `k`.
     pub fn scaled(&self, k: f64) -> Self {
-        Self { acc: self.acc * k, gyro: self.gyro * k, acc_bias: self.acc_bias * k, gyro_bias: self.gyro_bias * k }
+        Self {
+            acc: self.acc * k,
+            gyro: self.gyro * k,
+            acc_bias: self.acc_bias * k,
+            gyro_bias: self.gyro_bias * k,
+        }
     }
 }
 
@@ -49,11 +54,13 @@ impl Linearization {
     pub fn apply<const N: usize>(&self, m: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
         let mut out = SMatrix::<f64, N, N>::zeros();
         let S = crate::math::skew(&self.f_n);
-        out.fixed_rows_mut::<3>(POS).copy_from(&m.fixed_rows::<3>(VEL));
+        out.fixed_rows_mut::<3>(POS)
+            .copy_from(&m.fixed_rows::<3>(VEL));
         let mut vel = S * m.fixed_rows::<3>(ATT);
         if N == N15 {
             vel -= self.r_nb * m.fixed_rows::<3>(BA);
-            out.fixed_rows_mut::<3>(ATT).copy_from(&(self.r_nb * m.fixed_rows::<3>(BG)));
+            out.fixed_rows_mut::<3>(ATT)
+                .copy_from(&(self.r_nb * m.fixed_rows::<3>(BG)));
             for i in 0..3 {
                 let (ka, kg) = (self.rates.acc_per_s[i], self.rates.gyro_per_s[i]);
                 if ka != 0.0 {
@@ -68,6 +75,66 @@ impl Linearization {
         out
     }
 
+    /// `M Fᵀ` for an N×N matrix M, column by column: each column of the result is a short
+    /// combination of contiguous columns of M (nalgebra stores column-major), so this is the fast
+    /// form. For symmetric P, `P Fᵀ = (F P)ᵀ`.
+    #[inline]
+    pub fn mul_ft<const N: usize>(&self, m: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
+        let mut out = SMatrix::<f64, N, N>::zeros();
+        let S = crate::math::skew(&self.f_n);
+        let r = &self.r_nb;
+        for i in 0..3 {
+            out.set_column(POS + i, &m.column(VEL + i));
+            let mut v = m.column(ATT) * S[(i, 0)]
+                + m.column(ATT + 1) * S[(i, 1)]
+                + m.column(ATT + 2) * S[(i, 2)];
+            if N == N15 {
+                v -= m.column(BA) * r[(i, 0)]
+                    + m.column(BA + 1) * r[(i, 1)]
+                    + m.column(BA + 2) * r[(i, 2)];
+                out.set_column(
+                    ATT + i,
+                    &(m.column(BG) * r[(i, 0)]
+                        + m.column(BG + 1) * r[(i, 1)]
+                        + m.column(BG + 2) * r[(i, 2)]),
+                );
+                let (ka, kg) = (self.rates.acc_per_s[i], self.rates.gyro_per_s[i]);
+                if ka != 0.0 {
+                    out.set_column(BA + i, &(m.column(BA + i) * -ka));
+                }
+                if kg != 0.0 {
+                    out.set_column(BG + i, &(m.column(BG + i) * -kg));
+                }
+            }
+            out.set_column(VEL + i, &v);
+        }
+        out
+    }
+
+    /// The Riccati derivative `Ṗ = F P + P Fᵀ + G Q Gᵀ` (eq. 7) for symmetric P, using
+    /// [`Linearization::mul_ft`] and adding `G Q Gᵀ` by its diagonal 3×3 blocks.
+    #[inline]
+    pub fn riccati<const N: usize>(
+        &self,
+        p: &SMatrix<f64, N, N>,
+        v: &NoiseVariances,
+    ) -> SMatrix<f64, N, N> {
+        let b = self.mul_ft(p);
+        let mut out = b + b.transpose();
+        let rrt = self.r_nb * self.r_nb.transpose();
+        for i in 0..3 {
+            for j in 0..3 {
+                out[(VEL + i, VEL + j)] += rrt[(i, j)] * v.acc;
+                out[(ATT + i, ATT + j)] += rrt[(i, j)] * v.gyro;
+            }
+            if N == N15 {
+                out[(BA + i, BA + i)] += v.acc_bias;
+                out[(BG + i, BG + i)] += v.gyro_bias;
+            }
+        }
+        out
+    }
+
     /// F as a dense matrix.
     pub fn dense<const N: usize>(&self) -> SMatrix<f64, N, N> {
         self.apply(&SMatrix::<f64, N, N>::identity())
@@ -78,8 +145,10 @@ impl Linearization {
     pub fn gqg<const N: usize>(&self, v: &NoiseVariances) -> SMatrix<f64, N, N> {
         let mut out = SMatrix::<f64, N, N>::zeros();
         let rrt = self.r_nb * self.r_nb.transpose();
-        out.fixed_view_mut::<3, 3>(VEL, VEL).copy_from(&(rrt * v.acc));
-        out.fixed_view_mut::<3, 3>(ATT, ATT).copy_from(&(rrt * v.gyro));
+        out.fixed_view_mut::<3, 3>(VEL, VEL)
+            .copy_from(&(rrt * v.acc));
+        out.fixed_view_mut::<3, 3>(ATT, ATT)
+            .copy_from(&(rrt * v.gyro));
         if N == N15 {
             for i in 0..3 {
                 out[(BA + i, BA + i)] = v.acc_bias;
@@ -95,8 +164,10 @@ impl Linearization {
         g.fixed_view_mut::<3, 3>(VEL, 0).copy_from(&(-self.r_nb));
         g.fixed_view_mut::<3, 3>(ATT, 3).copy_from(&self.r_nb);
         if N == N15 {
-            g.fixed_view_mut::<3, 3>(BA, 6).copy_from(&Matrix3::identity());
-            g.fixed_view_mut::<3, 3>(BG, 9).copy_from(&Matrix3::identity());
+            g.fixed_view_mut::<3, 3>(BA, 6)
+                .copy_from(&Matrix3::identity());
+            g.fixed_view_mut::<3, 3>(BG, 9)
+                .copy_from(&Matrix3::identity());
         }
         g
     }
@@ -105,15 +176,18 @@ impl Linearization {
 /// H of the ZUPT (eq. 5 with `h = v`): 3×N selecting the velocity.
 pub fn h_zupt<const N: usize>() -> SMatrix<f64, 3, N> {
     let mut h = SMatrix::<f64, 3, N>::zeros();
-    h.fixed_view_mut::<3, 3>(0, VEL).copy_from(&Matrix3::identity());
+    h.fixed_view_mut::<3, 3>(0, VEL)
+        .copy_from(&Matrix3::identity());
     h
 }
 
 /// H of ZUPT plus ZARU (eqs. 17, 23): 6×15 selecting velocity and gyro bias.
 pub fn h_zupt_zaru() -> SMatrix<f64, 6, N15> {
     let mut h = SMatrix::<f64, 6, N15>::zeros();
-    h.fixed_view_mut::<3, 3>(0, VEL).copy_from(&Matrix3::identity());
-    h.fixed_view_mut::<3, 3>(3, BG).copy_from(&Matrix3::identity());
+    h.fixed_view_mut::<3, 3>(0, VEL)
+        .copy_from(&Matrix3::identity());
+    h.fixed_view_mut::<3, 3>(3, BG)
+        .copy_from(&Matrix3::identity());
     h
 }
 
@@ -126,10 +200,26 @@ mod tests {
     use rand::{Rng, SeedableRng};
 
     fn random_state(rng: &mut impl Rng) -> (NavState, ImuSample) {
-        let mut v = || Vector3::new(rng.random_range(-2.0..2.0), rng.random_range(-2.0..2.0), rng.random_range(-2.0..2.0));
+        let mut v = || {
+            Vector3::new(
+                rng.random_range(-2.0..2.0),
+                rng.random_range(-2.0..2.0),
+                rng.random_range(-2.0..2.0),
+            )
+        };
         let q = UnitQuaternion::from_scaled_axis(v() * 1.3).into_inner();
-        let x = NavState { pos_m: v(), vel_m_s: v(), q_nb: q, bias_acc_m_s2: v() * 0.1, bias_gyro_rad_s: v() * 0.01 };
-        let u = ImuSample { t_s: 0.0, acc_m_s2: v() * 5.0, gyro_rad_s: v() };
+        let x = NavState {
+            pos_m: v(),
+            vel_m_s: v(),
+            q_nb: q,
+            bias_acc_m_s2: v() * 0.1,
+            bias_gyro_rad_s: v() * 0.01,
+        };
+        let u = ImuSample {
+            t_s: 0.0,
+            acc_m_s2: v() * 5.0,
+            gyro_rad_s: v(),
+        };
         (x, u)
     }
 
@@ -140,9 +230,16 @@ mod tests {
         let mut rng = rand::rngs::StdRng::seed_from_u64(7);
         for _ in 0..20 {
             let (x, u) = random_state(&mut rng);
-            let rates = BiasRates { acc_per_s: Vector3::new(0.01, 0.02, 0.03), gyro_per_s: Vector3::new(0.04, 0.05, 0.06) };
+            let rates = BiasRates {
+                acc_per_s: Vector3::new(0.01, 0.02, 0.03),
+                gyro_per_s: Vector3::new(0.04, 0.05, 0.06),
+            };
             let g = 9.81;
-            let lin = Linearization { r_nb: x.r_nb(), f_n: x.r_nb() * (u.acc_m_s2 - x.bias_acc_m_s2), rates };
+            let lin = Linearization {
+                r_nb: x.r_nb(),
+                f_n: x.r_nb() * (u.acc_m_s2 - x.bias_acc_m_s2),
+                rates,
+            };
             let F = lin.dense::<15>();
             // d/dt of δx(t) = x_pert(t) ⊟ x̂(t) at t = 0, by a tiny exact-enough Euler step dt.
             let dt = 1e-7;
@@ -171,7 +268,12 @@ mod tests {
                     }
                 }
                 for i in 0..15 {
-                    assert!((col[i] - F[(i, j)]).abs() < 2e-3 * (1.0 + F[(i, j)].abs()), "F[{i},{j}] = {} fd {}", F[(i, j)], col[i]);
+                    assert!(
+                        (col[i] - F[(i, j)]).abs() < 2e-3 * (1.0 + F[(i, j)].abs()),
+                        "F[{i},{j}] = {} fd {}",
+                        F[(i, j)],
+                        col[i]
+                    );
                 }
             }
         }
@@ -182,7 +284,16 @@ mod tests {
     fn h_matches_finite_differences() {
         let mut rng = rand::rngs::StdRng::seed_from_u64(8);
         let (x, _) = random_state(&mut rng);
-        let h_of = |s: &NavState| [s.vel_m_s.x, s.vel_m_s.y, s.vel_m_s.z, s.bias_gyro_rad_s.x, s.bias_gyro_rad_s.y, s.bias_gyro_rad_s.z];
+        let h_of = |s: &NavState| {
+            [
+                s.vel_m_s.x,
+                s.vel_m_s.y,
+                s.vel_m_s.z,
+                s.bias_gyro_rad_s.x,
+                s.bias_gyro_rad_s.y,
+                s.bias_gyro_rad_s.z,
+            ]
+        };
         let H = h_zupt_zaru();
         let eps = 1e-6;
         for j in 0..15 {
@@ -201,15 +312,39 @@ mod tests {
     fn block_apply_equals_dense_and_nine_is_subset() {
         let mut rng = rand::rngs::StdRng::seed_from_u64(9);
         let (x, u) = random_state(&mut rng);
-        let lin = Linearization { r_nb: x.r_nb(), f_n: x.r_nb() * u.acc_m_s2, rates: BiasRates::default() };
+        let lin = Linearization {
+            r_nb: x.r_nb(),
+            f_n: x.r_nb() * u.acc_m_s2,
+            rates: BiasRates::default(),
+        };
         let m = SMatrix::<f64, 15, 15>::from_fn(|i, j| ((i * 7 + j * 3) % 11) as f64 - 5.0);
         let dense = lin.dense::<15>() * m;
         assert!((lin.apply(&m) - dense).norm() < 1e-12);
+        assert!((lin.mul_ft(&m) - m * lin.dense::<15>().transpose()).norm() < 1e-12);
+        let ps = m * m.transpose();
+        let qv = NoiseVariances {
+            acc: 0.3,
+            gyro: 0.2,
+            acc_bias: 0.1,
+            gyro_bias: 0.05,
+        };
+        let fd = lin.dense::<15>();
+        assert!(
+            (lin.riccati(&ps, &qv) - (fd * ps + ps * fd.transpose() + lin.gqg::<15>(&qv))).norm()
+                < 1e-10
+        );
         let f9 = lin.dense::<9>();
         assert_eq!(f9, lin.dense::<15>().fixed_view::<9, 9>(0, 0).into_owned());
-        let v = NoiseVariances { acc: 0.3, gyro: 0.2, acc_bias: 0.1, gyro_bias: 0.05 };
+        let v = NoiseVariances {
+            acc: 0.3,
+            gyro: 0.2,
+            acc_bias: 0.1,
+            gyro_bias: 0.05,
+        };
         let g = lin.g_matrix::<15>();
-        let q = SMatrix::<f64, 12, 12>::from_diagonal(&nalgebra::SVector::<f64, 12>::from_fn(|i, _| [v.acc, v.gyro, v.acc_bias, v.gyro_bias][i / 3]));
+        let q = SMatrix::<f64, 12, 12>::from_diagonal(&nalgebra::SVector::<f64, 12>::from_fn(
+            |i, _| [v.acc, v.gyro, v.acc_bias, v.gyro_bias][i / 3],
+        ));
         assert!((g * q * g.transpose() - lin.gqg::<15>(&v)).norm() < 1e-12);
     }
 }

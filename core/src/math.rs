@@ -14,7 +14,9 @@ pub fn skew(a: &Vector3<f64>) -> Matrix3<f64> {
 /// Rotation matrix R_nb of a (not necessarily unit) quaternion; the result is orthonormal.
 #[inline]
 pub fn dcm(q: &Quaternion<f64>) -> Matrix3<f64> {
-    UnitQuaternion::from_quaternion(*q).to_rotation_matrix().into_inner()
+    UnitQuaternion::from_quaternion(*q)
+        .to_rotation_matrix()
+        .into_inner()
 }
 
 /// Quaternion of a rotation matrix, OpenShoe's `dcm2q` branch structure (Shepperd's method).

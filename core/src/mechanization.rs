@@ -42,7 +42,12 @@ pub fn derivative(x: &NavState, u: &ImuSample, g_m_s2: f64, rates: &BiasRates) -
 ///
 /// Returns the new state and the specific force in NED, `R f` (m/s²), for the Jacobian.
 #[inline]
-pub fn openshoe_step(x: &NavState, u: &ImuSample, g_m_s2: f64, ts_s: f64) -> (NavState, Vector3<f64>) {
+pub fn openshoe_step(
+    x: &NavState,
+    u: &ImuSample,
+    g_m_s2: f64,
+    ts_s: f64,
+) -> (NavState, Vector3<f64>) {
     let f = u.acc_m_s2 - x.bias_acc_m_s2;
     let w = u.gyro_rad_s - x.bias_gyro_rad_s;
     let mut out = *x;

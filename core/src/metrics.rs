@@ -41,13 +41,23 @@ pub fn armse_2d(est: &[Vector3<f64>], truth: &[Vector3<f64>], align_dist_m: f64)
 /// RMS (eq. 20) of the horizontal distance between estimates and reference points.
 pub fn rms_horizontal(est: &[Vector3<f64>], reference: &[Vector3<f64>]) -> f64 {
     let n = est.len().max(1) as f64;
-    (est.iter().zip(reference).map(|(e, r)| (e.x - r.x).powi(2) + (e.y - r.y).powi(2)).sum::<f64>() / n).sqrt()
+    (est.iter()
+        .zip(reference)
+        .map(|(e, r)| (e.x - r.x).powi(2) + (e.y - r.y).powi(2))
+        .sum::<f64>()
+        / n)
+        .sqrt()
 }
 
 /// RMS (eq. 21) of the height (down) error.
 pub fn rms_height(est: &[Vector3<f64>], reference: &[Vector3<f64>]) -> f64 {
     let n = est.len().max(1) as f64;
-    (est.iter().zip(reference).map(|(e, r)| (e.z - r.z).powi(2)).sum::<f64>() / n).sqrt()
+    (est.iter()
+        .zip(reference)
+        .map(|(e, r)| (e.z - r.z).powi(2))
+        .sum::<f64>()
+        / n)
+        .sqrt()
 }
 
 /// Wrap an angle (rad) into (−π, π].
@@ -69,11 +79,26 @@ mod tests {
     /// start gives 0.1/√2 per sample where it applies.
     #[test]
     fn armse_is_rotation_invariant() {
-        let truth: Vec<_> = (0..100).map(|k| Vector3::new(k as f64 * 0.05, (k as f64 * 0.1).sin(), 0.0)).collect();
+        let truth: Vec<_> = (0..100)
+            .map(|k| Vector3::new(k as f64 * 0.05, (k as f64 * 0.1).sin(), 0.0))
+            .collect();
         let rot = Rotation3::from_axis_angle(&Vector3::z_axis(), 1.1);
-        let est: Vec<_> = truth.iter().map(|t| rot * t + Vector3::new(3.0, -2.0, 0.0)).collect();
+        let est: Vec<_> = truth
+            .iter()
+            .map(|t| rot * t + Vector3::new(3.0, -2.0, 0.0))
+            .collect();
         assert!(armse_2d(&est, &truth, 0.8).unwrap() < 1e-12);
-        let est2: Vec<_> = truth.iter().enumerate().map(|(k, t)| if k >= 50 { t + Vector3::new(0.0, 0.1, 0.0) } else { *t }).collect();
+        let est2: Vec<_> = truth
+            .iter()
+            .enumerate()
+            .map(|(k, t)| {
+                if k >= 50 {
+                    t + Vector3::new(0.0, 0.1, 0.0)
+                } else {
+                    *t
+                }
+            })
+            .collect();
         let a = armse_2d(&est2, &truth, 0.8).unwrap();
         assert!((a - 0.5 * 0.1 / 2f64.sqrt()).abs() < 1e-12, "{a}");
     }

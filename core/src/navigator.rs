@@ -36,7 +36,9 @@ pub struct Output {
 /// Initial roll and pitch (rad) from a mean specific force `f` (m/s², body frame), OpenShoe's formula.
 pub fn align(f_mean: &Vector3<f64>) -> (f64, f64) {
     let roll = (-f_mean.y).atan2(-f_mean.z);
-    let pitch = f_mean.x.atan2((f_mean.y * f_mean.y + f_mean.z * f_mean.z).sqrt());
+    let pitch = f_mean
+        .x
+        .atan2((f_mean.y * f_mean.y + f_mean.z * f_mean.z).sqrt());
     (roll, pitch)
 }
 
@@ -97,13 +99,24 @@ impl Navigator {
     /// # Errors
     /// [`Error::Sample`] for a non-finite sample or a time that does not increase; the navigator
     /// is unchanged then. [`Error::Numerical`] if a filter update fails.
-    pub fn push(&mut self, s: ImuSample, external_stance: Option<bool>, mut sink: impl FnMut(&Output)) -> Result<()> {
+    pub fn push(
+        &mut self,
+        s: ImuSample,
+        external_stance: Option<bool>,
+        mut sink: impl FnMut(&Output),
+    ) -> Result<()> {
         if !s.is_finite() {
-            return Err(Error::Sample(format!("sample {} is not finite: {s:?}", self.pushed)));
+            return Err(Error::Sample(format!(
+                "sample {} is not finite: {s:?}",
+                self.pushed
+            )));
         }
         if let Some(t) = self.last_t {
-            if !(s.t_s > t) {
-                return Err(Error::Sample(format!("time {} s of sample {} does not increase (previous {t} s)", s.t_s, self.pushed)));
+            if s.t_s <= t {
+                return Err(Error::Sample(format!(
+                    "time {} s of sample {} does not increase (previous {t} s)",
+                    s.t_s, self.pushed
+                )));
             }
         }
         self.last_t = Some(s.t_s);
@@ -129,7 +142,12 @@ impl Navigator {
         Ok(())
     }
 
-    fn process(&mut self, s: ImuSample, stance: bool, sink: &mut impl FnMut(&Output)) -> Result<()> {
+    fn process(
+        &mut self,
+        s: ImuSample,
+        stance: bool,
+        sink: &mut impl FnMut(&Output),
+    ) -> Result<()> {
         match self.filter.as_mut() {
             Some(f) => {
                 f.step(&s, stance)?;
@@ -149,10 +167,16 @@ impl Navigator {
     /// (the first sample is the initial state, as in OpenShoe).
     fn start_filter(&mut self, sink: &mut impl FnMut(&Output)) -> Result<()> {
         let buf = std::mem::take(&mut self.align_buf);
-        let mean = buf.iter().fold(Vector3::zeros(), |a, (s, _)| a + s.acc_m_s2) / buf.len() as f64;
+        let mean = buf
+            .iter()
+            .fold(Vector3::zeros(), |a, (s, _)| a + s.acc_m_s2)
+            / buf.len() as f64;
         let (roll, pitch) = align(&mean);
         let r = math::dcm_from_euler(roll, pitch, self.cfg.initial_heading_rad);
-        let mut x0 = NavState { q_nb: math::quat_from_dcm(&r), ..Default::default() };
+        let mut x0 = NavState {
+            q_nb: math::quat_from_dcm(&r),
+            ..Default::default()
+        };
         x0.normalize();
         self.filter = Some(Filter::new(&self.cfg, x0, buf[0].0));
         self.emit(&buf[0].0, buf[0].1, sink);

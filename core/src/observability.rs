@@ -91,19 +91,35 @@ impl Analysis {
         let states = (0..n)
             .map(|i| {
                 if b.row(i).norm() <= tol {
-                    StateClass { class: Class::Unobservable, with: vec![] }
+                    StateClass {
+                        class: Class::Unobservable,
+                        with: vec![],
+                    }
                 } else if null_basis.row(i).norm() <= proj_tol {
-                    StateClass { class: Class::Observable, with: vec![] }
+                    StateClass {
+                        class: Class::Observable,
+                        with: vec![],
+                    }
                 } else {
                     let with = (0..n)
                         .filter(|&j| j != i && proj[(i, j)].abs() > proj_tol)
                         .map(|j| STATE_NAMES.get(j).copied().unwrap_or("?"))
                         .collect();
-                    StateClass { class: Class::Indistinguishable, with }
+                    StateClass {
+                        class: Class::Indistinguishable,
+                        with,
+                    }
                 }
             })
             .collect();
-        Self { b, rank, tol, proj_tol, null_basis, states }
+        Self {
+            b,
+            rank,
+            tol,
+            proj_tol,
+            null_basis,
+            states,
+        }
     }
 
     /// True when the error-state direction `v` is unobservable: `‖Bᵀ v‖ ≤ tol ‖v‖`.
@@ -114,19 +130,36 @@ impl Analysis {
 
     /// The class of the state called `name`.
     pub fn class_of(&self, name: &str) -> &StateClass {
-        let i = STATE_NAMES.iter().position(|n| *n == name).expect("known state name");
+        let i = STATE_NAMES
+            .iter()
+            .position(|n| *n == name)
+            .expect("known state name");
         &self.states[i]
     }
 }
 
 /// F and H of the filter's own linearization at a stance (zero velocity and angular rate,
 /// specific force `R_nbᵀ (−g_n)`) with attitude roll, pitch, yaw (rad).
-pub fn stance_model(roll: f64, pitch: f64, yaw: f64, g_m_s2: f64, zaru: bool) -> (DMatrix<f64>, DMatrix<f64>) {
+pub fn stance_model(
+    roll: f64,
+    pitch: f64,
+    yaw: f64,
+    g_m_s2: f64,
+    zaru: bool,
+) -> (DMatrix<f64>, DMatrix<f64>) {
     let r = math::dcm_from_euler(roll, pitch, yaw);
     let f_b = r.transpose() * Vector3::new(0.0, 0.0, -g_m_s2);
-    let lin = Linearization { r_nb: r, f_n: r * f_b, rates: BiasRates::default() };
+    let lin = Linearization {
+        r_nb: r,
+        f_n: r * f_b,
+        rates: BiasRates::default(),
+    };
     let F: SMatrix<f64, N15, N15> = lin.dense();
-    let H = if zaru { DMatrix::from_column_slice(6, 15, jacobian::h_zupt_zaru().as_slice()) } else { DMatrix::from_column_slice(3, 15, jacobian::h_zupt::<N15>().as_slice()) };
+    let H = if zaru {
+        DMatrix::from_column_slice(6, 15, jacobian::h_zupt_zaru().as_slice())
+    } else {
+        DMatrix::from_column_slice(3, 15, jacobian::h_zupt::<N15>().as_slice())
+    };
     (DMatrix::from_column_slice(15, 15, F.as_slice()), H)
 }
 

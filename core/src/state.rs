@@ -22,8 +22,8 @@ pub const N15: usize = 15;
 
 /// Names of the 15 error states, in offset order (as the observability JSON keys).
 pub const STATE_NAMES: [&str; 15] = [
-    "r_n", "r_e", "r_d", "v_n", "v_e", "v_d", "roll", "pitch", "yaw", "b_ax", "b_ay", "b_az", "b_gx",
-    "b_gy", "b_gz",
+    "r_n", "r_e", "r_d", "v_n", "v_e", "v_d", "roll", "pitch", "yaw", "b_ax", "b_ay", "b_az",
+    "b_gx", "b_gy", "b_gz",
 ];
 
 /// One IMU sample: time and the two body-frame triads.

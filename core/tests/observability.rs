@@ -6,7 +6,12 @@ use zupt_core::observability::{paper_model, stance_model, Analysis, Class};
 use zupt_core::state::{ATT, BA, BG};
 
 fn names(a: &Analysis, class: Class) -> Vec<&'static str> {
-    zupt_core::state::STATE_NAMES.iter().zip(&a.states).filter(|(_, s)| s.class == class).map(|(n, _)| *n).collect()
+    zupt_core::state::STATE_NAMES
+        .iter()
+        .zip(&a.states)
+        .filter(|(_, s)| s.class == class)
+        .map(|(n, _)| *n)
+        .collect()
 }
 
 /// Conclusions 1–8 at a level stance: position and yaw unobservable, velocity observable, roll
@@ -23,7 +28,11 @@ fn check_level(a: &Analysis, zaru: bool) {
     assert_eq!(a.class_of("b_ay").with, vec!["roll"]);
     assert_eq!(a.class_of("pitch").with, vec!["b_ax"]);
     assert_eq!(a.class_of("b_ax").with, vec!["pitch"]);
-    let gz = if zaru { Class::Observable } else { Class::Unobservable };
+    let gz = if zaru {
+        Class::Observable
+    } else {
+        Class::Unobservable
+    };
     assert_eq!(a.class_of("b_gz").class, gz);
     // rank: 15 minus 3 (position) minus 1 (yaw) minus 2 (tilt/bias pairs) minus 1 without ZARU.
     assert_eq!(a.rank, if zaru { 9 } else { 8 });
@@ -58,12 +67,19 @@ fn yawed_stance() {
                 assert_eq!(a.class_of(s).class, Class::Unobservable);
             }
             for s in ["v_n", "v_e", "v_d", "b_az", "b_gx", "b_gy"] {
-                assert_eq!(a.class_of(s).class, Class::Observable, "{s} at yaw {yaw_deg}");
+                assert_eq!(
+                    a.class_of(s).class,
+                    Class::Observable,
+                    "{s} at yaw {yaw_deg}"
+                );
             }
             if yaw_deg != 90.0 {
                 for t in ["roll", "pitch"] {
                     let w = &a.class_of(t).with;
-                    assert!(w.contains(&"b_ax") && w.contains(&"b_ay"), "{t} at yaw {yaw_deg}: {w:?}");
+                    assert!(
+                        w.contains(&"b_ax") && w.contains(&"b_ay"),
+                        "{t} at yaw {yaw_deg}: {w:?}"
+                    );
                 }
             }
             // The exact null directions: ε = e_n with b_a = Rᵀ(…) — checked as directions.
@@ -76,7 +92,11 @@ fn yawed_stance() {
             v[BA] = -g * y.sin();
             v[BA + 1] = -g * y.cos();
             assert!(a.is_unobservable_direction(&v), "yaw {yaw_deg}");
-            let gz = if zaru { Class::Observable } else { Class::Unobservable };
+            let gz = if zaru {
+                Class::Observable
+            } else {
+                Class::Unobservable
+            };
             assert_eq!(a.class_of("b_gz").class, gz);
         }
     }
@@ -103,9 +123,17 @@ fn tilted_stance_generalised() {
         for (k, t) in [(0usize, "roll"), (1, "pitch")] {
             let c = a.class_of(t);
             assert_eq!(c.class, Class::Indistinguishable, "{t}");
-            assert!(c.with.iter().any(|w| w.starts_with("b_a")), "{t}: {:?}", c.with);
+            assert!(
+                c.with.iter().any(|w| w.starts_with("b_a")),
+                "{t}: {:?}",
+                c.with
+            );
             // ε_k together with δb_a = Rᵀ (±g e_⊥) is a null direction.
-            let fix = if k == 0 { nalgebra::Vector3::new(0.0, -g, 0.0) } else { nalgebra::Vector3::new(g, 0.0, 0.0) };
+            let fix = if k == 0 {
+                nalgebra::Vector3::new(0.0, -g, 0.0)
+            } else {
+                nalgebra::Vector3::new(g, 0.0, 0.0)
+            };
             let ba = r.transpose() * fix;
             let mut v = [0.0; 15];
             v[ATT + k] = 1.0;
@@ -115,7 +143,11 @@ fn tilted_stance_generalised() {
         let vert = r.transpose() * nalgebra::Vector3::new(0.0, 0.0, 1.0);
         let mut v = [0.0; 15];
         v[BG..BG + 3].copy_from_slice(vert.as_slice());
-        assert_eq!(a.is_unobservable_direction(&v), !zaru, "vertical gyro bias, zaru = {zaru}");
+        assert_eq!(
+            a.is_unobservable_direction(&v),
+            !zaru,
+            "vertical gyro bias, zaru = {zaru}"
+        );
         // A horizontal gyro-bias direction is observable either way.
         let horiz = r.transpose() * nalgebra::Vector3::new(1.0, 0.0, 0.0);
         v[BG..BG + 3].copy_from_slice(horiz.as_slice());

@@ -1,1 +1,30 @@
+//! # zupt-fmu
+//!
+//! The zupt estimator as an FMI 2.0 co-simulation FMU, modelIdentifier `ZuptEstimator`.
+//! Build and pack it with `cargo xtask fmu` into `target/fmu/ZuptEstimator.fmu`.
+//!
+//! Layers, after Reference-FMUs and rust-fmi: [`variables`] (the one table of variables, from
+//! which `modelDescription.xml` is generated), [`model`] (the estimator behind get/set/step),
+//! [`instance`] (generic FMI glue: state machine, allowed-state checks, logging, FMU states),
+//! and `ffi` (the `extern "C"` shims, the only module with `unsafe`).
+//!
+//! Step semantics: the host steps at the IMU sample period (`sample_period`, s); each `doStep`
+//! at `t` consumes the inputs set before it as the sample at time `t`. The outputs after a step
+//! equal `zupt_core::Navigator`'s latest output: they lag the inputs by `detector_window − 1`
+//! samples (the stance detector looks ahead, as OpenShoe's) and, at the start, by the
+//! `alignment_samples` used for the initial attitude. `samples` counts the outputs emitted.
+//! A communication step other than the sample period is refused with fmi2Error and a log line.
 
+#![deny(unsafe_code)]
+
+#[allow(unsafe_code)]
+mod ffi;
+pub mod instance;
+pub mod model;
+pub mod variables;
+
+/// The GUID of this FMU (changes when the variables change).
+pub const GUID: &str = "{5a1e9c2e-7a3b-4d0b-9a57-3f1e2d4c5b60}";
+
+/// Magic prefix of serialised FMU states (versioned).
+pub const STATE_MAGIC: &[u8] = b"ZUPTFMU1";

@@ -1,1 +1,113 @@
-fn main(){}
+//! Build tasks. `cargo xtask fmu` builds and packs `target/fmu/ZuptEstimator.fmu`;
+//! `cargo xtask model-description` rewrites `modelDescription/modelDescription.xml` from the
+//! variable table (a test fails while the checked-in file is not current).
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::{Command, ExitCode};
+
+use zupt_fmu::variables::{table, Causality};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("workspace root")
+        .to_path_buf()
+}
+
+fn documentation() -> String {
+    let mut h = String::from(
+        "<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>ZuptEstimator</title></head><body>\n\
+<h1>ZuptEstimator</h1>\n<p>ZUPT-aided foot-mounted inertial navigation (Wagner, Kohl, Gy&ouml;rfi, IEEE Access 2022) as an FMI 2.0 co-simulation FMU. \
+Frames: NED navigation frame, IMU body frame. Units SI.</p>\n\
+<h2>Step semantics</h2>\n<p>Step at the IMU sample period <code>sample_period</code> (s); a different communication step is refused with fmi2Error and a log line \
+(<code>canHandleVariableCommunicationStepSize=false</code>). Each <code>fmi2DoStep(t, h)</code> consumes the inputs set before it as the IMU sample at time <code>t</code>. \
+The outputs after the step are the estimator's latest output, bit for bit the <code>zupt_core::Navigator</code> state: they lag the inputs by <code>detector_window - 1</code> samples \
+(the stance detector decides a sample when every window containing it is complete, as OpenShoe) and, at the start, by <code>alignment_samples</code> (initial roll and pitch). \
+<code>samples</code> counts the samples the filter has processed. Non-finite inputs make <code>fmi2DoStep</code> return fmi2Discard with a log line; the filter is unchanged.</p>\n\
+<h2>Example (fmpy)</h2>\n<pre>from fmpy import simulate_fmu\nres = simulate_fmu('ZuptEstimator.fmu', fmi_type='CoSimulation', output_interval=0.004,\n                   input=imu, start_values={'variant': 4}, output=['pos_n', 'pos_e', 'pos_d', 'samples'])</pre>\n\
+<p><code>imu</code> is a structured array with fields <code>time, acc_x, acc_y, acc_z, gyro_x, gyro_y, gyro_z</code>.</p>\n<h2>Variables</h2>\n<table border=\"1\"><tr><th>vr</th><th>name</th><th>causality</th><th>unit</th><th>start</th><th>description</th></tr>\n",
+    );
+    for v in table() {
+        let c = match v.causality {
+            Causality::Parameter => "parameter",
+            Causality::Input => "input",
+            Causality::Output => "output",
+        };
+        h += &format!(
+            "<tr><td>{}</td><td>{}</td><td>{c}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
+            v.vr,
+            v.name,
+            v.unit.unwrap_or(""),
+            v.start.clone().unwrap_or_default(),
+            v.description.replace('<', "&lt;")
+        );
+    }
+    h += "</table></body></html>\n";
+    h
+}
+
+fn pack() -> Result<PathBuf, String> {
+    let root = root();
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let st = Command::new(cargo)
+        .args(["build", "--release", "-p", "zupt-fmu", "--lib"])
+        .current_dir(&root)
+        .status()
+        .map_err(|e| e.to_string())?;
+    if !st.success() {
+        return Err("cargo build of zupt-fmu failed".into());
+    }
+    let target = std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| root.join("target"));
+    let so = target.join("release/libzupt_fmu.so");
+    let xml_path = root.join("modelDescription/modelDescription.xml");
+    let xml =
+        std::fs::read_to_string(&xml_path).map_err(|e| format!("{}: {e}", xml_path.display()))?;
+    if xml != zupt_fmu::variables::model_description_xml() {
+        return Err(format!(
+            "{} is not current: run `cargo xtask model-description`",
+            xml_path.display()
+        ));
+    }
+    let out_dir = target.join("fmu");
+    std::fs::create_dir_all(&out_dir).map_err(|e| e.to_string())?;
+    let fmu = out_dir.join("ZuptEstimator.fmu");
+    let f = std::fs::File::create(&fmu).map_err(|e| format!("{}: {e}", fmu.display()))?;
+    let mut z = zip::ZipWriter::new(f);
+    let opt = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated);
+    let bin = std::fs::read(&so).map_err(|e| format!("{}: {e}", so.display()))?;
+    for (name, data) in [
+        ("modelDescription.xml", xml.into_bytes()),
+        ("binaries/linux64/ZuptEstimator.so", bin),
+        ("documentation/index.html", documentation().into_bytes()),
+    ] {
+        z.start_file(name, opt).map_err(|e| e.to_string())?;
+        z.write_all(&data).map_err(|e| e.to_string())?;
+    }
+    z.finish().map_err(|e| e.to_string())?;
+    Ok(fmu)
+}
+
+fn main() -> ExitCode {
+    let task = std::env::args().nth(1).unwrap_or_default();
+    let r = match task.as_str() {
+        "fmu" => pack().map(|p| println!("{}", p.display())),
+        "model-description" => {
+            let p = root().join("modelDescription/modelDescription.xml");
+            std::fs::write(&p, zupt_fmu::variables::model_description_xml())
+                .map(|_| println!("{}", p.display()))
+                .map_err(|e| e.to_string())
+        }
+        _ => Err("usage: cargo xtask fmu | cargo xtask model-description".into()),
+    };
+    match r {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("xtask: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

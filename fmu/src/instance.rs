@@ -1,0 +1,416 @@
+//! Generic FMI 2.0 co-simulation glue: the instance state machine, the allowed-state check of
+//! every call, logging, FMU-state snapshots. It knows the model only through [`CoSimModel`].
+
+use crate::variables::ValueRef;
+
+/// fmi2Status.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(i32)]
+pub enum Status {
+    /// fmi2OK.
+    Ok = 0,
+    /// fmi2Warning.
+    Warning = 1,
+    /// fmi2Discard.
+    Discard = 2,
+    /// fmi2Error.
+    Error = 3,
+    /// fmi2Fatal.
+    Fatal = 4,
+    /// fmi2Pending.
+    Pending = 5,
+}
+
+/// Log categories declared in the model description.
+pub const LOG_CATEGORIES: [(&str, &str); 4] = [
+    ("logStatusDiscard", "steps refused (fmi2Discard)"),
+    ("logStatusError", "calls refused (fmi2Error)"),
+    ("logStatusFatal", "internal failures"),
+    ("logCalls", "every call (debug logging)"),
+];
+
+/// The instance's place in the FMI 2.0 co-simulation state machine.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u8)]
+pub enum FmiState {
+    /// After fmi2Instantiate or fmi2Reset.
+    Instantiated = 1,
+    /// Between fmi2EnterInitializationMode and fmi2ExitInitializationMode.
+    InitializationMode = 2,
+    /// Stepping (slaveInitialized / stepComplete).
+    StepComplete = 4,
+    /// After fmi2Terminate.
+    Terminated = 8,
+    /// After an internal failure; fmi2Reset recovers.
+    Error = 16,
+}
+
+impl FmiState {
+    fn from_u8(b: u8) -> Option<Self> {
+        Some(match b {
+            1 => FmiState::Instantiated,
+            2 => FmiState::InitializationMode,
+            4 => FmiState::StepComplete,
+            8 => FmiState::Terminated,
+            16 => FmiState::Error,
+            _ => return None,
+        })
+    }
+}
+
+/// Allowed-state masks, after the FMI 2.0 co-simulation state table.
+pub mod allowed {
+    use super::FmiState::*;
+    const fn m(s: &[super::FmiState]) -> u8 {
+        let mut b = 0;
+        let mut i = 0;
+        while i < s.len() {
+            b |= s[i] as u8;
+            i += 1;
+        }
+        b
+    }
+    /// fmi2SetupExperiment, fmi2EnterInitializationMode.
+    pub const SETUP: u8 = m(&[Instantiated]);
+    /// fmi2ExitInitializationMode.
+    pub const EXIT_INIT: u8 = m(&[InitializationMode]);
+    /// fmi2GetReal/Integer/Boolean/String.
+    pub const GET: u8 = m(&[InitializationMode, StepComplete, Terminated, Error]);
+    /// fmi2SetReal/Integer/Boolean/String.
+    pub const SET: u8 = m(&[Instantiated, InitializationMode, StepComplete]);
+    /// fmi2DoStep, fmi2Terminate.
+    pub const STEP: u8 = m(&[StepComplete]);
+    /// fmi2GetStatus and friends.
+    pub const STATUS: u8 = m(&[StepComplete, Terminated, Error]);
+    /// FMU-state functions, fmi2Reset, fmi2SetDebugLogging.
+    pub const ANY: u8 = m(&[
+        Instantiated,
+        InitializationMode,
+        StepComplete,
+        Terminated,
+        Error,
+    ]);
+}
+
+/// When a set call happens, for the model to decide what may be set.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Phase {
+    /// Instantiated or initialisation mode: parameters and inputs.
+    Configuring,
+    /// Stepping: inputs only.
+    Running,
+}
+
+/// A step that did not complete.
+#[derive(Debug, Clone, PartialEq)]
+pub enum StepError {
+    /// The step was refused; the model is as before (fmi2Discard).
+    Discard(String),
+    /// The call itself is wrong (fmi2Error); the model is as before.
+    Error(String),
+}
+
+/// What the glue needs of a model.
+pub trait CoSimModel: Clone + Default {
+    /// Real value.
+    fn get_real(&self, vr: ValueRef) -> Result<f64, String>;
+    /// Integer (or enumeration) value.
+    fn get_integer(&self, vr: ValueRef) -> Result<i32, String>;
+    /// Boolean value.
+    fn get_boolean(&self, vr: ValueRef) -> Result<bool, String>;
+    /// Set a Real.
+    fn set_real(&mut self, vr: ValueRef, v: f64, phase: Phase) -> Result<(), String>;
+    /// Set an Integer.
+    fn set_integer(&mut self, vr: ValueRef, v: i32, phase: Phase) -> Result<(), String>;
+    /// Set a Boolean.
+    fn set_boolean(&mut self, vr: ValueRef, v: bool, phase: Phase) -> Result<(), String>;
+    /// End of initialisation: validate and start.
+    fn exit_initialization(&mut self) -> Result<(), String>;
+    /// One communication step.
+    fn do_step(&mut self, t: f64, h: f64) -> Result<(), StepError>;
+    /// State as bytes.
+    fn to_bytes(&self) -> Vec<u8>;
+    /// State from bytes.
+    fn from_bytes(b: &[u8]) -> Result<Self, String>;
+}
+
+/// A saved FMU state (fmi2FMUstate points at one).
+#[derive(Debug, Clone)]
+pub struct Snapshot<M> {
+    state: FmiState,
+    last_successful_time: f64,
+    model: M,
+}
+
+/// Sink of log lines: (status, category, message).
+pub type LogSink = Box<dyn Fn(Status, &str, &str)>;
+
+/// An FMU instance.
+pub struct Instance<M: CoSimModel> {
+    /// The instance name given at instantiation.
+    pub name: String,
+    log: LogSink,
+    logging_on: bool,
+    state: FmiState,
+    last_successful_time: f64,
+    model: M,
+}
+
+impl<M: CoSimModel> Instance<M> {
+    /// A fresh instance.
+    pub fn new(name: String, log: LogSink, logging_on: bool) -> Self {
+        Self {
+            name,
+            log,
+            logging_on,
+            state: FmiState::Instantiated,
+            last_successful_time: 0.0,
+            model: M::default(),
+        }
+    }
+
+    /// Current state.
+    pub fn state(&self) -> FmiState {
+        self.state
+    }
+
+    /// The model (for tests).
+    pub fn model(&self) -> &M {
+        &self.model
+    }
+
+    /// Log a line (errors, discards and fatals always; the rest only with debug logging on).
+    pub fn log(&self, status: Status, msg: &str) {
+        let cat = match status {
+            Status::Discard => "logStatusDiscard",
+            Status::Error => "logStatusError",
+            Status::Fatal => "logStatusFatal",
+            _ => "logCalls",
+        };
+        if self.logging_on || matches!(status, Status::Discard | Status::Error | Status::Fatal) {
+            (self.log)(status, cat, msg);
+        }
+    }
+
+    /// An error status with its log line.
+    pub fn error(&self, msg: &str) -> Status {
+        self.log(Status::Error, msg);
+        Status::Error
+    }
+
+    /// Check that `func` may be called now.
+    pub fn check(&self, func: &str, mask: u8) -> Result<(), Status> {
+        if self.state as u8 & mask != 0 {
+            Ok(())
+        } else {
+            Err(self.error(&format!("{func}: not allowed in state {:?}", self.state)))
+        }
+    }
+
+    /// After a panic inside the model: the state is unknown, only fmi2Reset (or free) helps.
+    pub fn poison(&mut self, func: &str) {
+        self.state = FmiState::Error;
+        self.log(
+            Status::Error,
+            &format!("{func}: internal failure (panic caught); call fmi2Reset"),
+        );
+    }
+
+    /// fmi2SetDebugLogging.
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Status {
+        for c in categories {
+            if !LOG_CATEGORIES.iter().any(|(n, _)| n == c) {
+                return self.error(&format!("fmi2SetDebugLogging: unknown log category `{c}`"));
+            }
+        }
+        self.logging_on = on;
+        Status::Ok
+    }
+
+    /// fmi2SetupExperiment.
+    pub fn setup_experiment(
+        &mut self,
+        tol_defined: bool,
+        tol: f64,
+        start: f64,
+        stop_defined: bool,
+        stop: f64,
+    ) -> Status {
+        if let Err(s) = self.check("fmi2SetupExperiment", allowed::SETUP) {
+            return s;
+        }
+        if !start.is_finite()
+            || (stop_defined && !(stop.is_finite() && stop >= start))
+            || (tol_defined && !(tol.is_finite()))
+        {
+            return self.error(&format!(
+                "fmi2SetupExperiment: invalid start {start}, stop {stop} or tolerance {tol}"
+            ));
+        }
+        self.last_successful_time = start;
+        Status::Ok
+    }
+
+    /// fmi2EnterInitializationMode.
+    pub fn enter_initialization_mode(&mut self) -> Status {
+        if let Err(s) = self.check("fmi2EnterInitializationMode", allowed::SETUP) {
+            return s;
+        }
+        self.state = FmiState::InitializationMode;
+        Status::Ok
+    }
+
+    /// fmi2ExitInitializationMode: parameters are validated here.
+    pub fn exit_initialization_mode(&mut self) -> Status {
+        if let Err(s) = self.check("fmi2ExitInitializationMode", allowed::EXIT_INIT) {
+            return s;
+        }
+        match self.model.exit_initialization() {
+            Ok(()) => {
+                self.state = FmiState::StepComplete;
+                Status::Ok
+            }
+            Err(e) => self.error(&format!(
+                "fmi2ExitInitializationMode: {e}; still in initialization mode"
+            )),
+        }
+    }
+
+    /// fmi2Terminate.
+    pub fn terminate(&mut self) -> Status {
+        if let Err(s) = self.check("fmi2Terminate", allowed::STEP) {
+            return s;
+        }
+        self.state = FmiState::Terminated;
+        Status::Ok
+    }
+
+    /// fmi2Reset: back to a fresh instance (name, logger and logging flag kept).
+    pub fn reset(&mut self) -> Status {
+        if let Err(s) = self.check("fmi2Reset", allowed::ANY) {
+            return s;
+        }
+        self.model = M::default();
+        self.state = FmiState::Instantiated;
+        self.last_successful_time = 0.0;
+        Status::Ok
+    }
+
+    fn phase(&self) -> Phase {
+        if self.state == FmiState::StepComplete {
+            Phase::Running
+        } else {
+            Phase::Configuring
+        }
+    }
+
+    /// fmi2GetReal and friends: `get` fills `out[i]` for `vr[i]`; all or nothing.
+    pub fn get<T: Copy>(
+        &self,
+        func: &str,
+        vr: &[ValueRef],
+        out: &mut [T],
+        get: impl Fn(&M, ValueRef) -> Result<T, String>,
+    ) -> Status {
+        if let Err(s) = self.check(func, allowed::GET) {
+            return s;
+        }
+        for (i, &r) in vr.iter().enumerate() {
+            match get(&self.model, r) {
+                Ok(v) => out[i] = v,
+                Err(e) => return self.error(&format!("{func}: {e}")),
+            }
+        }
+        Status::Ok
+    }
+
+    /// fmi2SetReal and friends: values are applied in order; the first refused one stops the call
+    /// (earlier ones stay set) and is logged.
+    pub fn set<T: Copy>(
+        &mut self,
+        func: &str,
+        vr: &[ValueRef],
+        vals: &[T],
+        set: impl Fn(&mut M, ValueRef, T, Phase) -> Result<(), String>,
+    ) -> Status {
+        if let Err(s) = self.check(func, allowed::SET) {
+            return s;
+        }
+        let phase = self.phase();
+        for (&r, &v) in vr.iter().zip(vals) {
+            if let Err(e) = set(&mut self.model, r, v, phase) {
+                return self.error(&format!("{func}: {e}"));
+            }
+        }
+        Status::Ok
+    }
+
+    /// fmi2DoStep.
+    pub fn do_step(&mut self, t: f64, h: f64) -> Status {
+        if let Err(s) = self.check("fmi2DoStep", allowed::STEP) {
+            return s;
+        }
+        match self.model.do_step(t, h) {
+            Ok(()) => {
+                self.last_successful_time = t + h;
+                Status::Ok
+            }
+            Err(StepError::Discard(m)) => {
+                self.log(Status::Discard, &format!("fmi2DoStep: {m}"));
+                Status::Discard
+            }
+            Err(StepError::Error(m)) => self.error(&format!("fmi2DoStep: {m}")),
+        }
+    }
+
+    /// Time of the last completed step's end (for fmi2GetRealStatus(fmi2LastSuccessfulTime)).
+    pub fn last_successful_time(&self) -> f64 {
+        self.last_successful_time
+    }
+
+    /// fmi2GetFMUstate.
+    pub fn snapshot(&self) -> Result<Snapshot<M>, Status> {
+        self.check("fmi2GetFMUstate", allowed::ANY)?;
+        Ok(Snapshot {
+            state: self.state,
+            last_successful_time: self.last_successful_time,
+            model: self.model.clone(),
+        })
+    }
+
+    /// fmi2SetFMUstate.
+    pub fn restore(&mut self, s: &Snapshot<M>) -> Status {
+        if let Err(st) = self.check("fmi2SetFMUstate", allowed::ANY) {
+            return st;
+        }
+        self.state = s.state;
+        self.last_successful_time = s.last_successful_time;
+        self.model = s.model.clone();
+        Status::Ok
+    }
+
+    /// Serialise a snapshot: state byte, time, model bytes.
+    pub fn serialize(s: &Snapshot<M>) -> Vec<u8> {
+        let mut b = vec![s.state as u8];
+        b.extend_from_slice(&s.last_successful_time.to_le_bytes());
+        b.extend(s.model.to_bytes());
+        b
+    }
+
+    /// Deserialise a snapshot.
+    pub fn deserialize(&self, b: &[u8]) -> Result<Snapshot<M>, Status> {
+        self.check("fmi2DeSerializeFMUstate", allowed::ANY)?;
+        let bad = |m: &str| self.error(&format!("fmi2DeSerializeFMUstate: {m}"));
+        if b.len() < 9 {
+            return Err(bad("too few bytes"));
+        }
+        let state = FmiState::from_u8(b[0]).ok_or_else(|| bad("bad state byte"))?;
+        let t = f64::from_le_bytes(b[1..9].try_into().expect("8 bytes"));
+        let model = M::from_bytes(&b[9..]).map_err(|e| bad(&e))?;
+        Ok(Snapshot {
+            state,
+            last_successful_time: t,
+            model,
+        })
+    }
+}

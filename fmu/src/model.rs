@@ -1,0 +1,426 @@
+//! The estimator as an FMU model: parameters, inputs, outputs and one step per sample.
+//! It knows the estimator only as "configure, push a sample, read the latest output".
+
+use serde::{Deserialize, Serialize};
+use zupt_core::detector::DetectorKind;
+use zupt_core::{Config, ImuSample, Navigator, Output};
+
+use crate::instance::{CoSimModel, Phase, StepError};
+use crate::variables::{Field, OutputField, ParamField, ValueRef};
+
+/// Relative tolerance with which a communication step must equal the sample period.
+pub const STEP_TOLERANCE: f64 = 1e-6;
+
+/// What the model holds: everything needed to continue bit-identically (serialisable by value).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Model {
+    variant: i32,
+    /// Knob values; the structural fields are replaced by the variant's preset at initialisation.
+    knobs: Config,
+    /// Inputs as bit patterns (so that a NaN set by the host survives serialisation).
+    input_bits: [u64; 6],
+    nav: Option<Navigator>,
+    latest: Option<OutputSer>,
+}
+
+/// The fields of [`Output`] the FMU reports.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
+struct OutputSer {
+    pos: [f64; 3],
+    vel: [f64; 3],
+    euler: [f64; 3],
+    bias_acc: [f64; 3],
+    bias_gyro: [f64; 3],
+    pos_std: [f64; 3],
+    yaw_std: f64,
+    stance: bool,
+}
+
+impl From<&Output> for OutputSer {
+    fn from(o: &Output) -> Self {
+        let a = |v: &nalgebra::Vector3<f64>| [v.x, v.y, v.z];
+        OutputSer {
+            pos: a(&o.state.pos_m),
+            vel: a(&o.state.vel_m_s),
+            euler: a(&o.euler_rad),
+            bias_acc: a(&o.state.bias_acc_m_s2),
+            bias_gyro: a(&o.state.bias_gyro_rad_s),
+            pos_std: a(&o.pos_std_m),
+            yaw_std: o.yaw_std_rad,
+            stance: o.stance,
+        }
+    }
+}
+
+impl Default for Model {
+    fn default() -> Self {
+        Self {
+            variant: crate::variables::DEFAULT_VARIANT,
+            knobs: Config::default(),
+            input_bits: [0f64.to_bits(); 6],
+            nav: None,
+            latest: None,
+        }
+    }
+}
+
+fn detector_code(k: DetectorKind) -> i32 {
+    match k {
+        DetectorKind::Shoe => 1,
+        DetectorKind::Are => 2,
+        DetectorKind::Mv => 3,
+        DetectorKind::Mag => 4,
+        DetectorKind::External => 0,
+    }
+}
+
+fn finite_pos(name: &str, v: f64) -> Result<f64, String> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(format!("{name} = {v} refused: must be finite and > 0"))
+    }
+}
+
+fn finite_nonneg(name: &str, v: f64) -> Result<f64, String> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(format!("{name} = {v} refused: must be finite and >= 0"))
+    }
+}
+
+impl Model {
+    /// The configuration the filter runs with: the variant's preset with the knobs applied.
+    ///
+    /// # Errors
+    /// A message naming the first invalid value.
+    pub fn config(&self) -> Result<Config, String> {
+        let mut c = Config::variant(
+            u8::try_from(self.variant)
+                .map_err(|_| format!("variant = {} refused: must be 1 to 7", self.variant))?,
+        )
+        .map_err(|e| e.to_string())?;
+        let k = &self.knobs;
+        c.sample_period_s = k.sample_period_s;
+        c.gravity_m_s2 = k.gravity_m_s2;
+        c.detector = k.detector;
+        c.initial_heading_rad = k.initial_heading_rad;
+        c.alignment_samples = k.alignment_samples;
+        c.process_noise = k.process_noise;
+        c.zupt_sigma_m_s = k.zupt_sigma_m_s;
+        c.zaru_sigma_rad_s = k.zaru_sigma_rad_s;
+        c.initial_sigma = k.initial_sigma;
+        c.gm_tau_acc_s = k.gm_tau_acc_s;
+        c.gm_tau_gyro_s = k.gm_tau_gyro_s;
+        c.openshoe_bias_zeroing = k.openshoe_bias_zeroing;
+        c.validate().map_err(|e| e.to_string())?;
+        Ok(c)
+    }
+
+    /// Start the filter (at the end of initialisation).
+    ///
+    /// # Errors
+    /// A message naming an invalid parameter.
+    pub fn initialize(&mut self) -> Result<(), String> {
+        let cfg = self.config()?;
+        self.nav = Some(Navigator::new(&cfg).map_err(|e| e.to_string())?);
+        self.latest = None;
+        Ok(())
+    }
+
+    /// Is the filter running?
+    pub fn initialized(&self) -> bool {
+        self.nav.is_some()
+    }
+
+    /// Real value of `field` (Real variables only).
+    pub fn get_real(&self, field: Field) -> Result<f64, String> {
+        let o = self.latest;
+        let out = |f: fn(&OutputSer) -> f64| o.as_ref().map(f).unwrap_or(0.0);
+        let k = &self.knobs;
+        use OutputField as O;
+        use ParamField as P;
+        Ok(match field {
+            Field::Input(i) => f64::from_bits(self.input_bits[i]),
+            Field::Output(of) => match of {
+                O::Pos(i) => o.map(|o| o.pos[i]).unwrap_or(0.0),
+                O::Vel(i) => o.map(|o| o.vel[i]).unwrap_or(0.0),
+                O::Euler(i) => o.map(|o| o.euler[i]).unwrap_or(0.0),
+                O::BiasAcc(i) => o.map(|o| o.bias_acc[i]).unwrap_or(0.0),
+                O::BiasGyro(i) => o.map(|o| o.bias_gyro[i]).unwrap_or(0.0),
+                O::PosStd(i) => o.map(|o| o.pos_std[i]).unwrap_or(0.0),
+                O::YawStd => out(|o| o.yaw_std),
+                O::Stance | O::Samples => return Err("not a Real variable".into()),
+            },
+            Field::Param(p) => match p {
+                P::SamplePeriod => k.sample_period_s,
+                P::Gravity => k.gravity_m_s2,
+                P::DetectorThreshold => k.detector.threshold,
+                P::DetectorSigmaAcc => k.detector.sigma_acc_m_s2,
+                P::DetectorSigmaGyro => k.detector.sigma_gyro_rad_s,
+                P::InitialHeading => k.initial_heading_rad,
+                P::NoiseAcc => k.process_noise.acc_m_s2,
+                P::NoiseGyro => k.process_noise.gyro_rad_s,
+                P::NoiseAccBias => k.process_noise.acc_bias_m_s2,
+                P::NoiseGyroBias => k.process_noise.gyro_bias_rad_s,
+                P::ZuptSigma => k.zupt_sigma_m_s,
+                P::ZaruSigma => k.zaru_sigma_rad_s,
+                P::InitSigmaPos => k.initial_sigma.pos_m,
+                P::InitSigmaVel => k.initial_sigma.vel_m_s,
+                P::InitSigmaAtt => k.initial_sigma.att_rad,
+                P::InitSigmaAccBias => k.initial_sigma.acc_bias_m_s2,
+                P::InitSigmaGyroBias => k.initial_sigma.gyro_bias_rad_s,
+                P::GmTauAcc(i) => k.gm_tau_acc_s[i],
+                P::GmTauGyro(i) => k.gm_tau_gyro_s[i],
+                P::Variant
+                | P::Detector
+                | P::DetectorWindow
+                | P::AlignmentSamples
+                | P::BiasZeroing => return Err("not a Real variable".into()),
+            },
+        })
+    }
+
+    /// Set a Real variable. Inputs take any value (checked at `doStep`); parameters are range-checked here.
+    pub fn set_real(&mut self, field: Field, name: &str, v: f64) -> Result<(), String> {
+        let k = &mut self.knobs;
+        use ParamField as P;
+        match field {
+            Field::Input(i) => self.input_bits[i] = v.to_bits(),
+            Field::Output(_) => return Err(format!("{name} is an output")),
+            Field::Param(p) => match p {
+                P::SamplePeriod => k.sample_period_s = finite_pos(name, v)?,
+                P::Gravity => k.gravity_m_s2 = finite_pos(name, v)?,
+                P::DetectorThreshold => k.detector.threshold = finite_pos(name, v)?,
+                P::DetectorSigmaAcc => k.detector.sigma_acc_m_s2 = finite_pos(name, v)?,
+                P::DetectorSigmaGyro => k.detector.sigma_gyro_rad_s = finite_pos(name, v)?,
+                P::InitialHeading => {
+                    if !v.is_finite() {
+                        return Err(format!("{name} = {v} refused: must be finite"));
+                    }
+                    k.initial_heading_rad = v
+                }
+                P::NoiseAcc => k.process_noise.acc_m_s2 = finite_nonneg(name, v)?,
+                P::NoiseGyro => k.process_noise.gyro_rad_s = finite_nonneg(name, v)?,
+                P::NoiseAccBias => k.process_noise.acc_bias_m_s2 = finite_nonneg(name, v)?,
+                P::NoiseGyroBias => k.process_noise.gyro_bias_rad_s = finite_nonneg(name, v)?,
+                P::ZuptSigma => k.zupt_sigma_m_s = finite_pos(name, v)?,
+                P::ZaruSigma => k.zaru_sigma_rad_s = finite_pos(name, v)?,
+                P::InitSigmaPos => k.initial_sigma.pos_m = finite_nonneg(name, v)?,
+                P::InitSigmaVel => k.initial_sigma.vel_m_s = finite_nonneg(name, v)?,
+                P::InitSigmaAtt => k.initial_sigma.att_rad = finite_nonneg(name, v)?,
+                P::InitSigmaAccBias => k.initial_sigma.acc_bias_m_s2 = finite_nonneg(name, v)?,
+                P::InitSigmaGyroBias => k.initial_sigma.gyro_bias_rad_s = finite_nonneg(name, v)?,
+                P::GmTauAcc(i) | P::GmTauGyro(i) => {
+                    if v.is_nan() || v <= 0.0 {
+                        return Err(format!(
+                            "{name} = {v} refused: must be > 0 (INF for a random walk)"
+                        ));
+                    }
+                    if matches!(p, P::GmTauAcc(_)) {
+                        k.gm_tau_acc_s[i] = v
+                    } else {
+                        k.gm_tau_gyro_s[i] = v
+                    }
+                }
+                _ => return Err(format!("{name} is not a Real variable")),
+            },
+        }
+        Ok(())
+    }
+
+    /// Integer (or enumeration) value of `field`.
+    pub fn get_integer(&self, field: Field) -> Result<i32, String> {
+        match field {
+            Field::Output(OutputField::Samples) => Ok(self
+                .nav
+                .as_ref()
+                .map(|n| n.processed().min(i32::MAX as u64) as i32)
+                .unwrap_or(0)),
+            Field::Param(ParamField::Variant) => Ok(self.variant),
+            Field::Param(ParamField::Detector) => Ok(detector_code(self.knobs.detector.kind)),
+            Field::Param(ParamField::DetectorWindow) => Ok(self.knobs.detector.window as i32),
+            Field::Param(ParamField::AlignmentSamples) => Ok(self.knobs.alignment_samples as i32),
+            _ => Err("not an Integer variable".into()),
+        }
+    }
+
+    /// Set an Integer (or enumeration) parameter, range-checked.
+    pub fn set_integer(&mut self, field: Field, name: &str, v: i32) -> Result<(), String> {
+        match field {
+            Field::Param(ParamField::Variant) => {
+                if !(1..=7).contains(&v) {
+                    return Err(format!("{name} = {v} refused: must be 1 to 7"));
+                }
+                self.variant = v;
+            }
+            Field::Param(ParamField::Detector) => {
+                self.knobs.detector.kind = match v {
+                    1 => DetectorKind::Shoe,
+                    2 => DetectorKind::Are,
+                    3 => DetectorKind::Mv,
+                    4 => DetectorKind::Mag,
+                    _ => return Err(format!("{name} = {v} refused: 1 SHOE, 2 ARE, 3 MV, 4 MAG")),
+                }
+            }
+            Field::Param(ParamField::DetectorWindow) => {
+                if v < 1 || v as usize > zupt_core::detector::MAX_WINDOW {
+                    return Err(format!(
+                        "{name} = {v} refused: must be 1 to {}",
+                        zupt_core::detector::MAX_WINDOW
+                    ));
+                }
+                self.knobs.detector.window = v as usize;
+            }
+            Field::Param(ParamField::AlignmentSamples) => {
+                if v < 1 {
+                    return Err(format!("{name} = {v} refused: must be >= 1"));
+                }
+                self.knobs.alignment_samples = v as usize;
+            }
+            Field::Output(_) => return Err(format!("{name} is an output")),
+            _ => return Err(format!("{name} is not an Integer variable")),
+        }
+        Ok(())
+    }
+
+    /// Boolean value of `field`.
+    pub fn get_boolean(&self, field: Field) -> Result<bool, String> {
+        match field {
+            Field::Output(OutputField::Stance) => {
+                Ok(self.latest.map(|o| o.stance).unwrap_or(false))
+            }
+            Field::Param(ParamField::BiasZeroing) => Ok(self.knobs.openshoe_bias_zeroing),
+            _ => Err("not a Boolean variable".into()),
+        }
+    }
+
+    /// Set a Boolean parameter.
+    pub fn set_boolean(&mut self, field: Field, name: &str, v: bool) -> Result<(), String> {
+        match field {
+            Field::Param(ParamField::BiasZeroing) => {
+                self.knobs.openshoe_bias_zeroing = v;
+                Ok(())
+            }
+            Field::Output(_) => Err(format!("{name} is an output")),
+            _ => Err(format!("{name} is not a Boolean variable")),
+        }
+    }
+
+    /// One communication step `[t, t + h]`: consumes the inputs set at its start as the sample at time `t`.
+    ///
+    /// # Errors
+    /// [`StepError::Error`] for a step size other than the sample period or a non-finite time;
+    /// [`StepError::Discard`] for non-finite inputs or a time that does not increase (the model is unchanged).
+    pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), StepError> {
+        let nav = self
+            .nav
+            .as_mut()
+            .ok_or_else(|| StepError::Error("not initialised".into()))?;
+        let ts = nav.config().sample_period_s;
+        if !t.is_finite() || !h.is_finite() {
+            return Err(StepError::Error(format!(
+                "doStep(t = {t}, h = {h}): time and step must be finite"
+            )));
+        }
+        if (h - ts).abs() > STEP_TOLERANCE * ts {
+            return Err(StepError::Error(format!(
+                "doStep(h = {h}): the communication step must equal sample_period = {ts} s (canHandleVariableCommunicationStepSize = false)"
+            )));
+        }
+        let u: [f64; 6] = self.input_bits.map(f64::from_bits);
+        if u.iter().any(|v| !v.is_finite()) {
+            return Err(StepError::Discard(format!("doStep(t = {t}): input not finite: acc = {:?}, gyro = {:?}; sample skipped, filter unchanged", &u[..3], &u[3..])));
+        }
+        let s = ImuSample::new(t, [u[0], u[1], u[2]], [u[3], u[4], u[5]]);
+        let mut latest = self.latest;
+        nav.push(s, None, |o| latest = Some(o.into()))
+            .map_err(|e| StepError::Discard(format!("doStep(t = {t}): {e}")))?;
+        self.latest = latest;
+        Ok(())
+    }
+
+    /// The state as bytes (versioned JSON; floats round-trip exactly).
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let mut b = crate::STATE_MAGIC.to_vec();
+        b.extend(serde_json::to_vec(self).expect("model serialises"));
+        b
+    }
+
+    /// A model from [`Model::to_bytes`].
+    ///
+    /// # Errors
+    /// A message if the bytes are not a state of this FMU version.
+    pub fn from_bytes(b: &[u8]) -> Result<Self, String> {
+        let body = b
+            .strip_prefix(crate::STATE_MAGIC)
+            .ok_or("not a ZuptEstimator FMU state of this version")?;
+        serde_json::from_slice(body).map_err(|e| format!("corrupt FMU state: {e}"))
+    }
+}
+
+fn lookup(vr: ValueRef) -> Result<(Field, &'static str), String> {
+    crate::variables::table()
+        .get(vr as usize)
+        .map(|v| (v.field, v.name.as_str()))
+        .ok_or_else(|| format!("unknown value reference {vr}"))
+}
+
+fn is_param(f: Field) -> bool {
+    matches!(f, Field::Param(_))
+}
+
+impl CoSimModel for Model {
+    fn get_real(&self, vr: ValueRef) -> Result<f64, String> {
+        let (f, n) = lookup(vr)?;
+        Model::get_real(self, f).map_err(|e| format!("{n} (vr {vr}): {e}"))
+    }
+    fn get_integer(&self, vr: ValueRef) -> Result<i32, String> {
+        let (f, n) = lookup(vr)?;
+        Model::get_integer(self, f).map_err(|e| format!("{n} (vr {vr}): {e}"))
+    }
+    fn get_boolean(&self, vr: ValueRef) -> Result<bool, String> {
+        let (f, n) = lookup(vr)?;
+        Model::get_boolean(self, f).map_err(|e| format!("{n} (vr {vr}): {e}"))
+    }
+    fn set_real(&mut self, vr: ValueRef, v: f64, phase: Phase) -> Result<(), String> {
+        let (f, n) = lookup(vr)?;
+        if is_param(f) && phase == Phase::Running {
+            return Err(format!(
+                "{n} is a fixed parameter: set it before fmi2ExitInitializationMode"
+            ));
+        }
+        Model::set_real(self, f, n, v)
+    }
+    fn set_integer(&mut self, vr: ValueRef, v: i32, phase: Phase) -> Result<(), String> {
+        let (f, n) = lookup(vr)?;
+        if is_param(f) && phase == Phase::Running {
+            return Err(format!(
+                "{n} is a fixed parameter: set it before fmi2ExitInitializationMode"
+            ));
+        }
+        Model::set_integer(self, f, n, v)
+    }
+    fn set_boolean(&mut self, vr: ValueRef, v: bool, phase: Phase) -> Result<(), String> {
+        let (f, n) = lookup(vr)?;
+        if is_param(f) && phase == Phase::Running {
+            return Err(format!(
+                "{n} is a fixed parameter: set it before fmi2ExitInitializationMode"
+            ));
+        }
+        Model::set_boolean(self, f, n, v)
+    }
+    fn exit_initialization(&mut self) -> Result<(), String> {
+        self.initialize()
+    }
+    fn do_step(&mut self, t: f64, h: f64) -> Result<(), StepError> {
+        Model::do_step(self, t, h)
+    }
+    fn to_bytes(&self) -> Vec<u8> {
+        Model::to_bytes(self)
+    }
+    fn from_bytes(b: &[u8]) -> Result<Self, String> {
+        Model::from_bytes(b)
+    }
+}

@@ -1,0 +1,47 @@
+"""Shared fixtures: paths to the built FMU, the `zupt` binary and the OpenShoe walk."""
+import csv
+import os
+import pathlib
+import subprocess
+
+import numpy as np
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+FMU = ROOT / "target" / "fmu" / "ZuptEstimator.fmu"
+ZUPT = ROOT / "target" / "release" / "zupt"
+OPENSHOE = ROOT.parent / "shared" / "data" / "openshoe-100521-44" / "data_inert.txt"
+G0 = 9.80665  # OpenShoe's accelerometer unit, m/s^2 per g
+TS = 0.004
+
+
+def read_openshoe():
+    """Samples of the OpenShoe walk as (N, 6) SI array: acc (m/s^2), gyro (rad/s)."""
+    rows = []
+    for line in OPENSHOE.read_text().splitlines():
+        t = line.split()
+        if t and t[0].startswith("0x"):
+            rows.append([float(v) for v in t[1:7]])
+    a = np.array(rows)
+    a[:, :3] *= G0
+    return a
+
+
+@pytest.fixture(scope="session")
+def fmu_path():
+    assert FMU.exists(), f"{FMU} missing: run `cargo xtask fmu` first"
+    return str(FMU)
+
+
+@pytest.fixture(scope="session")
+def openshoe():
+    return read_openshoe()
+
+
+def zupt_run(variant, tmp):
+    """`zupt run` on the OpenShoe walk: rows of (pos_n, pos_e, pos_d) per processed sample."""
+    out = pathlib.Path(tmp) / f"traj{variant}.csv"
+    subprocess.run([str(ZUPT), "run", "--input", str(OPENSHOE), "--variant", str(variant), "--output", str(out), "--force"], check=True)
+    with open(out) as f:
+        r = list(csv.DictReader(f))
+    return np.array([[float(x["pos_n_m"]), float(x["pos_e_m"]), float(x["pos_d_m"])] for x in r])

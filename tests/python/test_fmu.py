@@ -1,0 +1,82 @@
+"""The FMU in two external hosts: fmpy (validation and simulation) and libcosimpy (libcosim).
+
+Each host runs the FMU on the OpenShoe walk; the trajectory must equal `zupt run` on the same
+file to 1e-9 m. The FMU's outputs lag its inputs (detector look-ahead, alignment): output
+`samples` = n means the outputs are those of `zupt run`'s n-th row.
+"""
+import numpy as np
+import pytest
+from conftest import TS, zupt_run
+
+
+def test_validate_fmu_reports_no_problems(fmu_path):
+    from fmpy.validation import validate_fmu
+
+    assert validate_fmu(fmu_path) == []
+
+
+def input_array(samples):
+    names = ["acc_x", "acc_y", "acc_z", "gyro_x", "gyro_y", "gyro_z"]
+    dt = np.dtype([("time", np.float64)] + [(n, np.float64) for n in names])
+    sig = np.zeros(len(samples), dtype=dt)
+    sig["time"] = np.arange(len(samples)) * TS
+    for i, n in enumerate(names):
+        sig[n] = samples[:, i]
+    return sig
+
+
+@pytest.mark.parametrize("variant", [1, 4])
+def test_fmpy_simulate_equals_zupt_run(fmu_path, openshoe, tmp_path, variant):
+    from fmpy import simulate_fmu
+
+    n = len(openshoe)
+    res = simulate_fmu(
+        fmu_path,
+        fmi_type="CoSimulation",
+        start_time=0.0,
+        stop_time=n * TS,
+        output_interval=TS,
+        input=input_array(openshoe),
+        start_values={"variant": variant},
+        output=["pos_n", "pos_e", "pos_d", "samples"],
+    )
+    ref = zupt_run(variant, tmp_path)
+    k = res["samples"].astype(int)
+    have = k > 0
+    assert have.sum() > n - 30
+    got = np.stack([res["pos_n"], res["pos_e"], res["pos_d"]], axis=1)[have]
+    want = ref[k[have] - 1]
+    assert np.max(np.abs(got - want)) <= 1e-9
+    # the whole walk came through: ~42 s and tens of metres
+    assert np.max(np.abs(want[:, 0])) > 3.0
+
+
+def test_libcosimpy_equals_zupt_run(fmu_path, openshoe, tmp_path):
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimManipulator import CosimManipulator
+    from libcosimpy.CosimObserver import CosimObserver
+    from libcosimpy.CosimSlave import CosimLocalSlave
+
+    ex = CosimExecution.from_step_size(step_size=int(round(TS * 1e9)))
+    slave = CosimLocalSlave(fmu_path=fmu_path, instance_name="zupt")
+    idx = ex.add_local_slave(local_slave=slave)
+    assert idx >= 0
+    manip = CosimManipulator.create_override()
+    assert ex.add_manipulator(manipulator=manip)
+    obs = CosimObserver.create_last_value()
+    assert ex.add_observer(observer=obs)
+    vars_ = {v.name.decode(): v.reference for v in ex.slave_variables(idx)}
+    inp = [vars_[n] for n in ["acc_x", "acc_y", "acc_z", "gyro_x", "gyro_y", "gyro_z"]]
+    outp = [vars_[n] for n in ["pos_n", "pos_e", "pos_d"]]
+    ex.integer_initial_value(idx, vars_["variant"], 4)
+    ref = zupt_run(4, tmp_path)
+    n_checked = 0
+    for k in range(2000):
+        assert manip.slave_real_values(idx, inp, [float(v) for v in openshoe[k]])
+        assert ex.step()
+        m = obs.last_integer_values(idx, [vars_["samples"]])[0]
+        if m > 0:
+            got = np.array(obs.last_real_values(idx, outp))
+            assert np.max(np.abs(got - ref[m - 1])) <= 1e-9, (k, m)
+            n_checked += 1
+    assert n_checked > 1900
