@@ -1,0 +1,800 @@
+//! A Rust FMI host: loads the built FMU library with libloading and drives it through every
+//! call a host can make. The library is built (release) on first use.
+//!
+//! The logger callback is declared with six fixed arguments: the FMU always calls it as
+//! `logger(env, name, status, category, "%s", message)`, and on x86-64 System V a variadic call
+//! passes those in the same registers as a plain one, so the host can read the message.
+
+#![allow(non_snake_case)]
+
+use std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString};
+use std::path::PathBuf;
+use std::sync::{Mutex, OnceLock};
+
+use libloading::Library;
+use rand::{Rng, SeedableRng};
+use zupt_core::io::{self, Format};
+use zupt_core::{Config, ImuSample, Navigator};
+
+type Comp = *mut c_void;
+const OK: c_int = 0;
+const DISCARD: c_int = 2;
+const ERROR: c_int = 3;
+
+#[repr(C)]
+struct Callbacks {
+    logger: Option<
+        extern "C" fn(
+            *mut c_void,
+            *const c_char,
+            c_int,
+            *const c_char,
+            *const c_char,
+            *const c_char,
+        ),
+    >,
+    alloc: Option<extern "C" fn(usize, usize) -> *mut c_void>,
+    free: Option<extern "C" fn(*mut c_void)>,
+    step_finished: Option<extern "C" fn(*mut c_void, c_int)>,
+    env: *mut c_void,
+}
+
+/// Log lines received, per environment (an index into LOGS).
+static LOGS: Mutex<Vec<(usize, c_int, String)>> = Mutex::new(Vec::new());
+
+extern "C" fn logger(
+    env: *mut c_void,
+    _name: *const c_char,
+    status: c_int,
+    cat: *const c_char,
+    fmt: *const c_char,
+    arg: *const c_char,
+) {
+    assert!(!cat.is_null(), "NULL log category");
+    // SAFETY (test host): the FMU passes NUL-terminated strings, the message as the "%s" argument.
+    let fmt = unsafe { CStr::from_ptr(fmt) }
+        .to_string_lossy()
+        .into_owned();
+    assert_eq!(fmt, "%s");
+    let msg = unsafe { CStr::from_ptr(arg) }
+        .to_string_lossy()
+        .into_owned();
+    LOGS.lock().unwrap().push((env as usize, status, msg));
+}
+
+macro_rules! api {
+    ($($name:ident : $t:ty),* $(,)?) => {
+        struct Api { _lib: Library, $($name: $t),* }
+        impl Api {
+            fn load(path: &std::path::Path) -> Api {
+                // SAFETY (test host): loading our own FMU library; the symbol types follow fmi2Functions.h.
+                unsafe {
+                    let lib = Library::new(path).expect("load FMU library");
+                    $(let $name = *lib.get::<$t>(concat!(stringify!($name), "\0").as_bytes()).expect(stringify!($name));)*
+                    Api { _lib: lib, $($name),* }
+                }
+            }
+        }
+    };
+}
+
+api! {
+    fmi2GetVersion: unsafe extern "C" fn() -> *const c_char,
+    fmi2GetTypesPlatform: unsafe extern "C" fn() -> *const c_char,
+    fmi2Instantiate: unsafe extern "C" fn(*const c_char, c_int, *const c_char, *const c_char, *const Callbacks, c_int, c_int) -> Comp,
+    fmi2FreeInstance: unsafe extern "C" fn(Comp),
+    fmi2SetDebugLogging: unsafe extern "C" fn(Comp, c_int, usize, *const *const c_char) -> c_int,
+    fmi2SetupExperiment: unsafe extern "C" fn(Comp, c_int, f64, f64, c_int, f64) -> c_int,
+    fmi2EnterInitializationMode: unsafe extern "C" fn(Comp) -> c_int,
+    fmi2ExitInitializationMode: unsafe extern "C" fn(Comp) -> c_int,
+    fmi2Terminate: unsafe extern "C" fn(Comp) -> c_int,
+    fmi2Reset: unsafe extern "C" fn(Comp) -> c_int,
+    fmi2GetReal: unsafe extern "C" fn(Comp, *const c_uint, usize, *mut f64) -> c_int,
+    fmi2GetInteger: unsafe extern "C" fn(Comp, *const c_uint, usize, *mut c_int) -> c_int,
+    fmi2GetBoolean: unsafe extern "C" fn(Comp, *const c_uint, usize, *mut c_int) -> c_int,
+    fmi2GetString: unsafe extern "C" fn(Comp, *const c_uint, usize, *mut *const c_char) -> c_int,
+    fmi2SetReal: unsafe extern "C" fn(Comp, *const c_uint, usize, *const f64) -> c_int,
+    fmi2SetInteger: unsafe extern "C" fn(Comp, *const c_uint, usize, *const c_int) -> c_int,
+    fmi2SetBoolean: unsafe extern "C" fn(Comp, *const c_uint, usize, *const c_int) -> c_int,
+    fmi2SetString: unsafe extern "C" fn(Comp, *const c_uint, usize, *const *const c_char) -> c_int,
+    fmi2GetFMUstate: unsafe extern "C" fn(Comp, *mut *mut c_void) -> c_int,
+    fmi2SetFMUstate: unsafe extern "C" fn(Comp, *mut c_void) -> c_int,
+    fmi2FreeFMUstate: unsafe extern "C" fn(Comp, *mut *mut c_void) -> c_int,
+    fmi2SerializedFMUstateSize: unsafe extern "C" fn(Comp, *mut c_void, *mut usize) -> c_int,
+    fmi2SerializeFMUstate: unsafe extern "C" fn(Comp, *mut c_void, *mut c_char, usize) -> c_int,
+    fmi2DeSerializeFMUstate: unsafe extern "C" fn(Comp, *const c_char, usize, *mut *mut c_void) -> c_int,
+    fmi2GetDirectionalDerivative: unsafe extern "C" fn(Comp, *const c_uint, usize, *const c_uint, usize, *const f64, *mut f64) -> c_int,
+    fmi2SetRealInputDerivatives: unsafe extern "C" fn(Comp, *const c_uint, usize, *const c_int, *const f64) -> c_int,
+    fmi2GetRealOutputDerivatives: unsafe extern "C" fn(Comp, *const c_uint, usize, *const c_int, *mut f64) -> c_int,
+    fmi2DoStep: unsafe extern "C" fn(Comp, f64, f64, c_int) -> c_int,
+    fmi2CancelStep: unsafe extern "C" fn(Comp) -> c_int,
+    fmi2GetStatus: unsafe extern "C" fn(Comp, c_int, *mut c_int) -> c_int,
+    fmi2GetRealStatus: unsafe extern "C" fn(Comp, c_int, *mut f64) -> c_int,
+    fmi2GetIntegerStatus: unsafe extern "C" fn(Comp, c_int, *mut c_int) -> c_int,
+    fmi2GetBooleanStatus: unsafe extern "C" fn(Comp, c_int, *mut c_int) -> c_int,
+    fmi2GetStringStatus: unsafe extern "C" fn(Comp, c_int, *mut *const c_char) -> c_int,
+    fmi2EnterEventMode: unsafe extern "C" fn(Comp) -> c_int,
+    fmi2SetTime: unsafe extern "C" fn(Comp, f64) -> c_int,
+}
+
+fn lib_path() -> PathBuf {
+    static BUILT: OnceLock<PathBuf> = OnceLock::new();
+    BUILT
+        .get_or_init(|| {
+            let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+            let st = std::process::Command::new(env!("CARGO"))
+                .args(["build", "--release", "-p", "zupt-fmu", "--lib"])
+                .current_dir(&root)
+                .status()
+                .expect("cargo");
+            assert!(st.success());
+            root.join("target/release/libzupt_fmu.so")
+        })
+        .clone()
+}
+
+fn api() -> &'static Api {
+    static API: OnceLock<Api> = OnceLock::new();
+    API.get_or_init(|| Api::load(&lib_path()))
+}
+
+fn vr(name: &str) -> c_uint {
+    zupt_fmu::variables::table()
+        .iter()
+        .find(|v| v.name == name)
+        .unwrap_or_else(|| panic!("{name}"))
+        .vr
+}
+
+const OUT_NAMES: [&str; 16] = [
+    "pos_n",
+    "pos_e",
+    "pos_d",
+    "vel_n",
+    "vel_e",
+    "vel_d",
+    "roll",
+    "pitch",
+    "yaw",
+    "bias_acc_x",
+    "bias_acc_y",
+    "bias_acc_z",
+    "bias_gyro_x",
+    "bias_gyro_y",
+    "bias_gyro_z",
+    "yaw_std",
+];
+
+struct Fmu {
+    c: Comp,
+    _cb: Box<Callbacks>,
+}
+
+// SAFETY (test host): an instance is used by one thread at a time; the FMU keeps no global state.
+unsafe impl Send for Fmu {}
+
+impl Fmu {
+    fn new(env: usize) -> Fmu {
+        Self::with(env, c"file:///tmp/", true)
+    }
+    fn with(env: usize, resources: &CStr, with_logger: bool) -> Fmu {
+        let cb = Box::new(Callbacks {
+            logger: if with_logger { Some(logger) } else { None },
+            alloc: None,
+            free: None,
+            step_finished: None,
+            env: env as *mut c_void,
+        });
+        let guid = CString::new(zupt_fmu::GUID).unwrap();
+        // SAFETY (test host): valid strings and callbacks that outlive the instance.
+        let c = unsafe {
+            (api().fmi2Instantiate)(
+                c"zupt".as_ptr(),
+                1,
+                guid.as_ptr(),
+                resources.as_ptr(),
+                &*cb,
+                0,
+                0,
+            )
+        };
+        assert!(!c.is_null());
+        Fmu { c, _cb: cb }
+    }
+    fn setup(&self, variant: i32) {
+        let a = api();
+        unsafe {
+            assert_eq!((a.fmi2SetupExperiment)(self.c, 0, 0.0, 0.0, 0, 0.0), OK);
+            assert_eq!((a.fmi2EnterInitializationMode)(self.c), OK);
+            assert_eq!(self.set_int("variant", variant), OK);
+            assert_eq!((a.fmi2ExitInitializationMode)(self.c), OK);
+        }
+    }
+    fn set_int(&self, name: &str, v: c_int) -> c_int {
+        let r = vr(name);
+        unsafe { (api().fmi2SetInteger)(self.c, &r, 1, &v) }
+    }
+    fn set_real(&self, name: &str, v: f64) -> c_int {
+        let r = vr(name);
+        unsafe { (api().fmi2SetReal)(self.c, &r, 1, &v) }
+    }
+    fn step(&self, k: usize, s: &ImuSample) -> c_int {
+        let vrs: Vec<c_uint> = ["acc_x", "acc_y", "acc_z", "gyro_x", "gyro_y", "gyro_z"]
+            .iter()
+            .map(|n| vr(n))
+            .collect();
+        let v = [
+            s.acc_m_s2.x,
+            s.acc_m_s2.y,
+            s.acc_m_s2.z,
+            s.gyro_rad_s.x,
+            s.gyro_rad_s.y,
+            s.gyro_rad_s.z,
+        ];
+        unsafe {
+            let r = (api().fmi2SetReal)(self.c, vrs.as_ptr(), 6, v.as_ptr());
+            if r != OK {
+                return r;
+            }
+            (api().fmi2DoStep)(self.c, k as f64 * 0.004, 0.004, 1)
+        }
+    }
+    fn outputs(&self) -> (Vec<f64>, i32, bool) {
+        let vrs: Vec<c_uint> = OUT_NAMES.iter().map(|n| vr(n)).collect();
+        let mut v = vec![0.0; vrs.len()];
+        let (mut n, mut st) = (0, 0);
+        let (rn, rs) = (vr("samples"), vr("stance"));
+        unsafe {
+            assert_eq!(
+                (api().fmi2GetReal)(self.c, vrs.as_ptr(), vrs.len(), v.as_mut_ptr()),
+                OK
+            );
+            assert_eq!((api().fmi2GetInteger)(self.c, &rn, 1, &mut n), OK);
+            assert_eq!((api().fmi2GetBoolean)(self.c, &rs, 1, &mut st), OK);
+        }
+        (v, n, st != 0)
+    }
+}
+
+impl Drop for Fmu {
+    fn drop(&mut self) {
+        unsafe { (api().fmi2FreeInstance)(self.c) }
+    }
+}
+
+fn walk() -> Vec<ImuSample> {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/data/openshoe-100521-44/data_inert.txt");
+    io::read(&p, Format::Openshoe)
+        .unwrap()
+        .samples
+        .into_iter()
+        .take(3000)
+        .collect()
+}
+
+fn bits(v: &[f64]) -> Vec<u64> {
+    v.iter().map(|x| x.to_bits()).collect()
+}
+
+/// The library's own outputs, as the FMU reports them, after each pushed sample.
+fn reference(variant: u8, samples: &[ImuSample]) -> Vec<(Vec<u64>, i32)> {
+    let mut nav = Navigator::new(&Config::variant(variant).unwrap()).unwrap();
+    let mut latest: Option<zupt_core::Output> = None;
+    samples
+        .iter()
+        .enumerate()
+        .map(|(k, s)| {
+            let mut s = *s;
+            s.t_s = k as f64 * 0.004;
+            nav.push(s, None, |o| latest = Some(*o)).unwrap();
+            let v = latest.map(|o| {
+                let x = o.state;
+                vec![
+                    x.pos_m.x,
+                    x.pos_m.y,
+                    x.pos_m.z,
+                    x.vel_m_s.x,
+                    x.vel_m_s.y,
+                    x.vel_m_s.z,
+                    o.euler_rad.x,
+                    o.euler_rad.y,
+                    o.euler_rad.z,
+                    x.bias_acc_m_s2.x,
+                    x.bias_acc_m_s2.y,
+                    x.bias_acc_m_s2.z,
+                    x.bias_gyro_rad_s.x,
+                    x.bias_gyro_rad_s.y,
+                    x.bias_gyro_rad_s.z,
+                    o.yaw_std_rad,
+                ]
+            });
+            (bits(&v.unwrap_or(vec![0.0; 16])), nav.processed() as i32)
+        })
+        .collect()
+}
+
+#[test]
+fn version_platform_and_symbols() {
+    let a = api();
+    unsafe {
+        assert_eq!(
+            CStr::from_ptr((a.fmi2GetVersion)()).to_str().unwrap(),
+            "2.0"
+        );
+        assert_eq!(
+            CStr::from_ptr((a.fmi2GetTypesPlatform)()).to_str().unwrap(),
+            "default"
+        );
+    }
+}
+
+/// The whole life cycle; the outputs after every step are bit for bit the library's.
+#[test]
+fn lifecycle_equals_library_bit_for_bit() {
+    let s = walk();
+    for variant in [1u8, 4] {
+        let f = Fmu::new(1);
+        f.setup(variant as i32);
+        let want = reference(variant, &s);
+        for (k, smp) in s.iter().enumerate() {
+            assert_eq!(f.step(k, smp), OK);
+            let (v, n, _) = f.outputs();
+            assert_eq!((bits(&v), n), want[k], "variant {variant}, step {k}");
+        }
+        unsafe {
+            let mut t = 0.0;
+            assert_eq!((api().fmi2GetRealStatus)(f.c, 2, &mut t), OK);
+            assert!((t - 3000.0 * 0.004).abs() < 1e-9);
+            assert_eq!((api().fmi2Terminate)(f.c), OK);
+            let mut term = 0;
+            assert_eq!((api().fmi2GetBooleanStatus)(f.c, 3, &mut term), OK);
+            assert_eq!(term, 1);
+        }
+    }
+}
+
+#[test]
+fn two_interleaved_instances_equal_separate_runs() {
+    let s = walk();
+    let (a, b) = (Fmu::new(2), Fmu::new(2));
+    a.setup(4);
+    b.setup(1);
+    let (ra, rb) = (reference(4, &s), reference(1, &s));
+    for (k, smp) in s.iter().enumerate() {
+        assert_eq!(a.step(k, smp), OK);
+        assert_eq!(b.step(k, smp), OK);
+        let ((va, na, _), (vb, nb, _)) = (a.outputs(), b.outputs());
+        assert_eq!((bits(&va), na), ra[k]);
+        assert_eq!((bits(&vb), nb), rb[k]);
+    }
+}
+
+#[test]
+fn sixteen_instances_on_eight_threads_equal_serial_runs() {
+    let s = walk();
+    let s = &s[..1500];
+    let refs: Vec<_> = (1..=7u8).map(|v| reference(v, s)).collect();
+    std::thread::scope(|sc| {
+        for t in 0..8 {
+            let refs = &refs;
+            sc.spawn(move || {
+                for j in 0..2 {
+                    let variant = ((t * 2 + j) % 7 + 1) as u8;
+                    let f = Fmu::new(3);
+                    f.setup(variant as i32);
+                    for (k, smp) in s.iter().enumerate() {
+                        assert_eq!(f.step(k, smp), OK);
+                    }
+                    let (v, n, _) = f.outputs();
+                    assert_eq!(
+                        (bits(&v), n),
+                        refs[variant as usize - 1][s.len() - 1],
+                        "thread {t} variant {variant}"
+                    );
+                }
+            });
+        }
+    });
+}
+
+/// Get/set and serialize/deserialize of the FMU state give a bit-identical continuation.
+#[test]
+fn fmu_state_roundtrips_continue_bit_identically() {
+    let s = walk();
+    let a = api();
+    let f = Fmu::new(4);
+    f.setup(5);
+    for (k, smp) in s[..1000].iter().enumerate() {
+        f.step(k, smp);
+    }
+    let mut st: *mut c_void = std::ptr::null_mut();
+    unsafe { assert_eq!((a.fmi2GetFMUstate)(f.c, &mut st), OK) };
+    let run_on = |f: &Fmu| -> Vec<Vec<u64>> {
+        (1000..2000)
+            .map(|k| {
+                assert_eq!(f.step(k, &s[k]), OK);
+                bits(&f.outputs().0)
+            })
+            .collect()
+    };
+    let first = run_on(&f);
+    unsafe { assert_eq!((a.fmi2SetFMUstate)(f.c, st), OK) };
+    assert_eq!(run_on(&f), first);
+    // serialise, deserialise into a fresh instance, continue
+    let mut size = 0usize;
+    let mut buf;
+    unsafe {
+        assert_eq!((a.fmi2SerializedFMUstateSize)(f.c, st, &mut size), OK);
+        buf = vec![0 as c_char; size];
+        assert_eq!(
+            (a.fmi2SerializeFMUstate)(f.c, st, buf.as_mut_ptr(), size),
+            OK
+        );
+        assert_eq!(
+            (a.fmi2SerializeFMUstate)(f.c, st, buf.as_mut_ptr(), size - 1),
+            ERROR
+        );
+        assert_eq!((a.fmi2FreeFMUstate)(f.c, &mut st), OK);
+        assert!(st.is_null());
+    }
+    let g = Fmu::new(4);
+    let mut st2: *mut c_void = std::ptr::null_mut();
+    unsafe {
+        assert_eq!(
+            (a.fmi2DeSerializeFMUstate)(g.c, buf.as_ptr(), size, &mut st2),
+            OK
+        );
+        assert_eq!((a.fmi2SetFMUstate)(g.c, st2), OK);
+        assert_eq!((a.fmi2FreeFMUstate)(g.c, &mut st2), OK);
+    }
+    assert_eq!(run_on(&g), first);
+    // corrupt bytes are refused, the instance stays usable
+    let mut bad = buf.clone();
+    bad[20] = b'#' as c_char;
+    let mut st3: *mut c_void = std::ptr::null_mut();
+    unsafe {
+        assert_eq!(
+            (a.fmi2DeSerializeFMUstate)(g.c, bad.as_ptr(), size, &mut st3),
+            ERROR
+        )
+    };
+    assert!(st3.is_null());
+    assert_eq!(g.step(2000, &s[2000]), OK);
+}
+
+#[test]
+fn reset_equals_fresh() {
+    let s = walk();
+    let f = Fmu::new(5);
+    f.setup(3);
+    for (k, smp) in s[..500].iter().enumerate() {
+        f.step(k, smp);
+    }
+    unsafe { assert_eq!((api().fmi2Reset)(f.c), OK) };
+    f.setup(4);
+    let want = reference(4, &s[..800]);
+    for (k, smp) in s[..800].iter().enumerate() {
+        assert_eq!(f.step(k, smp), OK);
+        let (v, n, _) = f.outputs();
+        assert_eq!((bits(&v), n), want[k]);
+    }
+}
+
+fn log_count(env: usize) -> usize {
+    LOGS.lock()
+        .unwrap()
+        .iter()
+        .filter(|(e, s, _)| *e == env && *s >= DISCARD)
+        .count()
+}
+
+/// Every call in a wrong state returns fmi2Error with a log line and leaves the instance usable.
+#[test]
+fn wrong_state_calls_are_refused_and_logged() {
+    let a = api();
+    let s = walk();
+    let env = 6;
+    let f = Fmu::new(env);
+    let r = vr("pos_n");
+    let mut x = 0.0;
+    let mut calls = 0;
+    let mut expect_err = |code: c_int| {
+        calls += 1;
+        assert_eq!(code, ERROR, "call {calls}");
+        assert_eq!(log_count(env), calls, "no log line for call {calls}");
+    };
+    unsafe {
+        expect_err((a.fmi2DoStep)(f.c, 0.0, 0.004, 0));
+        expect_err((a.fmi2ExitInitializationMode)(f.c));
+        expect_err((a.fmi2GetReal)(f.c, &r, 1, &mut x));
+        expect_err((a.fmi2Terminate)(f.c));
+        assert_eq!((a.fmi2EnterInitializationMode)(f.c), OK);
+        expect_err((a.fmi2EnterInitializationMode)(f.c));
+        expect_err((a.fmi2SetupExperiment)(f.c, 0, 0.0, 0.0, 0, 0.0));
+        expect_err((a.fmi2DoStep)(f.c, 0.0, 0.004, 0));
+        assert_eq!((a.fmi2ExitInitializationMode)(f.c), OK);
+        expect_err((a.fmi2EnterInitializationMode)(f.c));
+        expect_err(f.set_int("variant", 2));
+        expect_err(f.set_real("sample_period", 0.001));
+        expect_err((a.fmi2CancelStep)(f.c));
+        expect_err((a.fmi2GetDirectionalDerivative)(
+            f.c, &r, 1, &r, 1, &x, &mut x,
+        ));
+        expect_err((a.fmi2SetRealInputDerivatives)(f.c, &r, 1, &1, &x));
+        expect_err((a.fmi2GetRealOutputDerivatives)(f.c, &r, 1, &1, &mut x));
+        expect_err((a.fmi2EnterEventMode)(f.c));
+        expect_err((a.fmi2SetTime)(f.c, 1.0));
+        let mut p: *const c_char = std::ptr::null();
+        expect_err((a.fmi2GetString)(f.c, &r, 1, &mut p));
+        expect_err((a.fmi2GetReal)(f.c, &9999, 1, &mut x));
+        expect_err((a.fmi2GetReal)(f.c, &r, 1, std::ptr::null_mut()));
+        // a step of the wrong size
+        expect_err((a.fmi2DoStep)(f.c, 0.0, 0.01, 0));
+    }
+    let want = reference(4, &s[..300]);
+    for (k, smp) in s[..300].iter().enumerate() {
+        assert_eq!(f.step(k, smp), OK);
+        assert_eq!((bits(&f.outputs().0), f.outputs().1), want[k]);
+    }
+}
+
+/// Non-finite inputs are discarded (filter unchanged); out-of-range parameters are refused when
+/// set or at fmi2ExitInitializationMode.
+#[test]
+fn nan_and_out_of_range() {
+    let a = api();
+    let s = walk();
+    let env = 7;
+    let f = Fmu::new(env);
+    unsafe {
+        assert_eq!((a.fmi2EnterInitializationMode)(f.c), OK);
+    }
+    assert_eq!(f.set_int("variant", 9), ERROR);
+    assert_eq!(f.set_int("variant", 0), ERROR);
+    assert_eq!(f.set_real("sample_period", -0.004), ERROR);
+    assert_eq!(f.set_real("sample_period", f64::NAN), ERROR);
+    assert_eq!(f.set_real("gravity", f64::INFINITY), ERROR);
+    assert_eq!(f.set_int("detector", 7), ERROR);
+    assert_eq!(f.set_int("detector_window", 0), ERROR);
+    // a combination only the whole configuration can refuse: ZARU without bias states is not
+    // reachable from the variants, but a zero ZUPT σ is refused when set
+    assert_eq!(f.set_real("zupt_sigma", 0.0), ERROR);
+    assert_eq!(f.set_int("variant", 4), OK);
+    unsafe { assert_eq!((a.fmi2ExitInitializationMode)(f.c), OK) };
+    let want = reference(4, &s[..400]);
+    for (k, smp) in s[..400].iter().enumerate() {
+        if k == 200 {
+            let mut bad = *smp;
+            bad.gyro_rad_s.y = f64::NAN;
+            let before = f.outputs();
+            assert_eq!(f.step(k, &bad), DISCARD);
+            let after = f.outputs();
+            assert_eq!(bits(&before.0), bits(&after.0));
+            let mut inf = *smp;
+            inf.acc_m_s2.x = f64::INFINITY;
+            assert_eq!(f.step(k, &inf), DISCARD);
+        }
+        assert_eq!(f.step(k, smp), OK, "step {k}");
+        assert_eq!((bits(&f.outputs().0), f.outputs().1), want[k]);
+    }
+    // a non-increasing time is discarded too
+    assert_eq!(f.step(10, &s[0]), DISCARD);
+    assert!(LOGS
+        .lock()
+        .unwrap()
+        .iter()
+        .any(|(e, st, m)| *e == env && *st == DISCARD && m.contains("not finite")));
+}
+
+#[test]
+fn null_logger_component_and_odd_resource_locations() {
+    let a = api();
+    for res in [c"file:/", c"file:///", c""] {
+        let f = Fmu::with(8, res, false);
+        f.setup(1);
+        assert_eq!(f.step(0, &walk()[0]), OK);
+        assert_eq!(f.set_int("variant", 99), ERROR); // logged to a NULL logger: nothing happens
+    }
+    let guid = CString::new(zupt_fmu::GUID).unwrap();
+    unsafe {
+        let c = (a.fmi2Instantiate)(
+            std::ptr::null(),
+            1,
+            guid.as_ptr(),
+            std::ptr::null(),
+            std::ptr::null(),
+            0,
+            1,
+        );
+        assert!(!c.is_null());
+        assert_eq!((a.fmi2SetupExperiment)(c, 0, 0.0, 0.0, 0, 0.0), OK);
+        (a.fmi2FreeInstance)(c);
+        let cb = Callbacks {
+            logger: Some(logger),
+            alloc: None,
+            free: None,
+            step_finished: None,
+            env: 9 as *mut c_void,
+        };
+        assert!(
+            (a.fmi2Instantiate)(c"x".as_ptr(), 0, guid.as_ptr(), std::ptr::null(), &cb, 0, 0)
+                .is_null(),
+            "Model Exchange refused"
+        );
+        assert!(
+            (a.fmi2Instantiate)(
+                c"x".as_ptr(),
+                1,
+                c"{wrong}".as_ptr(),
+                std::ptr::null(),
+                &cb,
+                0,
+                0
+            )
+            .is_null(),
+            "GUID checked"
+        );
+        let null: Comp = std::ptr::null_mut();
+        let mut x = 0.0;
+        assert_eq!((a.fmi2DoStep)(null, 0.0, 0.004, 0), ERROR);
+        assert_eq!((a.fmi2GetReal)(null, &0, 1, &mut x), ERROR);
+        assert_eq!((a.fmi2Reset)(null), ERROR);
+        (a.fmi2FreeInstance)(null);
+        let f = Fmu::new(9);
+        let cats = [c"logCalls".as_ptr()];
+        assert_eq!((a.fmi2SetDebugLogging)(f.c, 1, 1, cats.as_ptr()), OK);
+        let bad = [c"nonsense".as_ptr()];
+        assert_eq!((a.fmi2SetDebugLogging)(f.c, 1, 1, bad.as_ptr()), ERROR);
+        assert_eq!((a.fmi2SetDebugLogging)(f.c, 1, 1, std::ptr::null()), ERROR);
+    }
+}
+
+/// A seeded, bounded fuzz: random calls with random values (NaN, ±inf, huge, NULL arrays) in
+/// random order must never crash the process; afterwards a reset instance works normally.
+#[test]
+fn fuzz_random_call_sequences() {
+    let a = api();
+    let s = walk();
+    let mut rng = rand::rngs::StdRng::seed_from_u64(20261213);
+    let nvars = zupt_fmu::variables::table().len() as c_uint;
+    let weird = [
+        0.0,
+        -1.0,
+        1e308,
+        -1e308,
+        f64::NAN,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        0.004,
+        9.81,
+        1e-300,
+        4.0,
+    ];
+    for round in 0..20 {
+        let f = Fmu::new(10);
+        let mut states: Vec<*mut c_void> = Vec::new();
+        let mut t = 0.0;
+        for _ in 0..400 {
+            let r: c_uint = if rng.random_bool(0.9) {
+                rng.random_range(0..nvars)
+            } else {
+                rng.random_range(0..1000)
+            };
+            let v = if rng.random_bool(0.5) {
+                weird[rng.random_range(0..weird.len())]
+            } else {
+                rng.random_range(-20.0..20.0)
+            };
+            let i: c_int = rng.random_range(-3..12);
+            unsafe {
+                match rng.random_range(0..17) {
+                    0 => {
+                        let _ = (a.fmi2SetupExperiment)(
+                            f.c,
+                            rng.random_range(0..2),
+                            v,
+                            v,
+                            rng.random_range(0..2),
+                            v,
+                        );
+                    }
+                    1 => {
+                        let _ = (a.fmi2EnterInitializationMode)(f.c);
+                    }
+                    2 => {
+                        let _ = (a.fmi2ExitInitializationMode)(f.c);
+                    }
+                    3 | 4 | 5 => {
+                        let smp = &s[rng.random_range(0..s.len())];
+                        let h = if rng.random_bool(0.9) { 0.004 } else { v };
+                        let _ = f.step(0, smp);
+                        let _ = (a.fmi2DoStep)(f.c, t, h, 0);
+                        t += 0.004;
+                    }
+                    6 => {
+                        let _ = (a.fmi2SetReal)(f.c, &r, 1, &v);
+                    }
+                    7 => {
+                        let _ = (a.fmi2SetInteger)(f.c, &r, 1, &i);
+                    }
+                    8 => {
+                        let _ = (a.fmi2SetBoolean)(f.c, &r, 1, &i);
+                    }
+                    9 => {
+                        let mut x = 0.0;
+                        let mut n = 0;
+                        let _ = (a.fmi2GetReal)(f.c, &r, 1, &mut x);
+                        let _ = (a.fmi2GetInteger)(f.c, &r, 1, &mut n);
+                        let _ = (a.fmi2GetBoolean)(f.c, &r, 1, &mut n);
+                        let _ = (a.fmi2GetReal)(f.c, &r, 3, std::ptr::null_mut());
+                    }
+                    10 => {
+                        let _ = (a.fmi2Terminate)(f.c);
+                    }
+                    11 => {
+                        let _ = (a.fmi2Reset)(f.c);
+                    }
+                    12 => {
+                        let mut st = std::ptr::null_mut();
+                        if (a.fmi2GetFMUstate)(f.c, &mut st) == OK {
+                            states.push(st);
+                        }
+                    }
+                    13 => {
+                        if let Some(&st) = states.last() {
+                            let _ = (a.fmi2SetFMUstate)(f.c, st);
+                        }
+                    }
+                    14 => {
+                        if let Some(&st) = states.first() {
+                            let mut n = 0usize;
+                            if (a.fmi2SerializedFMUstateSize)(f.c, st, &mut n) == OK {
+                                let mut b = vec![0 as c_char; n];
+                                let _ = (a.fmi2SerializeFMUstate)(f.c, st, b.as_mut_ptr(), n);
+                                let k = rng.random_range(0..n);
+                                if rng.random_bool(0.5) {
+                                    b[k] = rng.random::<u8>() as c_char;
+                                }
+                                let mut out = std::ptr::null_mut();
+                                let cut = rng.random_range(0..=n);
+                                if (a.fmi2DeSerializeFMUstate)(f.c, b.as_ptr(), cut, &mut out) == OK
+                                {
+                                    let _ = (a.fmi2SetFMUstate)(f.c, out);
+                                    let _ = (a.fmi2FreeFMUstate)(f.c, &mut out);
+                                }
+                            }
+                        }
+                    }
+                    15 => {
+                        let mut st: c_int = 0;
+                        let mut x = 0.0;
+                        let _ = (a.fmi2GetStatus)(f.c, i, &mut st);
+                        let _ = (a.fmi2GetRealStatus)(f.c, i, &mut x);
+                        let _ = (a.fmi2GetIntegerStatus)(f.c, i, &mut st);
+                        let _ = (a.fmi2CancelStep)(f.c);
+                    }
+                    _ => {
+                        let mut p = std::ptr::null();
+                        let _ = (a.fmi2GetString)(f.c, &r, 1, &mut p);
+                        let _ = (a.fmi2SetString)(f.c, &r, 0, std::ptr::null());
+                        let mut st: *const c_char = std::ptr::null();
+                        let _ = (a.fmi2GetStringStatus)(f.c, i, &mut st);
+                    }
+                }
+            }
+        }
+        unsafe {
+            for mut st in states {
+                assert_eq!((a.fmi2FreeFMUstate)(f.c, &mut st), OK);
+            }
+            assert_eq!((a.fmi2Reset)(f.c), OK, "round {round}");
+        }
+        f.setup(2);
+        let want = reference(2, &s[..100]);
+        for (k, smp) in s[..100].iter().enumerate() {
+            assert_eq!(f.step(k, smp), OK);
+            assert_eq!((bits(&f.outputs().0), f.outputs().1), want[k]);
+        }
+    }
+}
