@@ -80,3 +80,62 @@ def test_libcosimpy_equals_zupt_run(fmu_path, openshoe, tmp_path):
             assert np.max(np.abs(got - ref[m - 1])) <= 1e-9, (k, m)
             n_checked += 1
     assert n_checked > 1900
+
+
+CONTINUE = r'''
+import json, sys
+import numpy as np
+from fmpy import read_model_description, extract
+from fmpy.fmi2 import FMU2Slave
+sys.path.insert(0, sys.argv[3])
+from conftest import read_openshoe, TS
+fmu, blob = sys.argv[1], bytes.fromhex(open(sys.argv[2]).read())
+md = read_model_description(fmu)
+d = extract(fmu)
+s = FMU2Slave(guid=md.guid, unzipDirectory=d, modelIdentifier="ZuptEstimator", instanceName="other")
+s.instantiate()
+st = s.deSerializeFMUstate(blob)
+s.setFMUstate(st)
+u = read_openshoe()
+vr = {v.name: v.valueReference for v in md.modelVariables}
+out = []
+for k in range(1000, 1500):
+    s.setReal([vr[n] for n in ["acc_x", "acc_y", "acc_z", "gyro_x", "gyro_y", "gyro_z"]], list(u[k]))
+    s.doStep(k * TS, TS)
+    out.append([x.hex() for x in s.getReal([vr["pos_n"], vr["pos_e"], vr["pos_d"], vr["yaw"]])])
+print(json.dumps(out))
+'''
+
+
+def test_serialized_state_continues_identically_in_another_process(fmu_path, openshoe, tmp_path):
+    import json
+    import pathlib
+    import subprocess
+    import sys
+
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+
+    md = read_model_description(fmu_path)
+    s = FMU2Slave(guid=md.guid, unzipDirectory=extract(fmu_path), modelIdentifier="ZuptEstimator", instanceName="one")
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    s.instantiate()
+    s.setupExperiment(startTime=0.0)
+    s.enterInitializationMode()
+    s.setInteger([vr["variant"]], [5])
+    s.exitInitializationMode()
+    ins = [vr[n] for n in ["acc_x", "acc_y", "acc_z", "gyro_x", "gyro_y", "gyro_z"]]
+    for k in range(1000):
+        s.setReal(ins, list(openshoe[k]))
+        s.doStep(k * TS, TS)
+    blob = s.serializeFMUstate(s.getFMUstate())
+    here = []
+    for k in range(1000, 1500):
+        s.setReal(ins, list(openshoe[k]))
+        s.doStep(k * TS, TS)
+        here.append([x.hex() for x in s.getReal([vr["pos_n"], vr["pos_e"], vr["pos_d"], vr["yaw"]])])
+    f = tmp_path / "state.hex"
+    f.write_text(bytes(blob).hex())
+    there = subprocess.run([sys.executable, "-c", CONTINUE, fmu_path, str(f), str(pathlib.Path(__file__).parent)], check=True, capture_output=True, text=True).stdout
+    assert json.loads(there) == here
+    assert float.fromhex(here[-1][0]) != 0.0
