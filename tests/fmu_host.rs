@@ -705,7 +705,7 @@ fn fuzz_random_call_sequences() {
                     2 => {
                         let _ = (a.fmi2ExitInitializationMode)(f.c);
                     }
-                    3 | 4 | 5 => {
+                    3..=5 => {
                         let smp = &s[rng.random_range(0..s.len())];
                         let h = if rng.random_bool(0.9) { 0.004 } else { v };
                         let _ = f.step(0, smp);
