@@ -27,14 +27,24 @@ const N: usize = 2000;
 
 fn so() -> PathBuf {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
-    let st = std::process::Command::new(env!("CARGO")).args(["build", "--release", "-p", "zupt-fmu", "--lib"]).current_dir(&root).status().unwrap();
+    let st = std::process::Command::new(env!("CARGO"))
+        .args(["build", "--release", "-p", "zupt-fmu", "--lib"])
+        .current_dir(&root)
+        .status()
+        .unwrap();
     assert!(st.success());
     root.join("target/release/libzupt_fmu.so")
 }
 
 fn bench(c: &mut Criterion) {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/data/openshoe-100521-44/data_inert.txt");
-    let samples: Vec<_> = io::read(&p, Format::Openshoe).unwrap().samples.into_iter().take(N + 100).collect();
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../shared/data/openshoe-100521-44/data_inert.txt");
+    let samples: Vec<_> = io::read(&p, Format::Openshoe)
+        .unwrap()
+        .samples
+        .into_iter()
+        .take(N + 100)
+        .collect();
     let cfg = Config::variant(4).unwrap();
     // Warm both past the alignment so that every measured sample runs the filter.
     let mut nav0 = Navigator::new(&cfg).unwrap();
@@ -65,27 +75,85 @@ fn bench(c: &mut Criterion) {
     // SAFETY (benchmark host): our own library, symbols as in fmi2Functions.h.
     let lib = unsafe { Library::new(so()).unwrap() };
     unsafe {
-        let inst: libloading::Symbol<unsafe extern "C" fn(*const c_char, c_int, *const c_char, *const c_char, *const Callbacks, c_int, c_int) -> Comp> = lib.get(b"fmi2Instantiate\0").unwrap();
-        let simple: libloading::Symbol<unsafe extern "C" fn(Comp) -> c_int> = lib.get(b"fmi2EnterInitializationMode\0").unwrap();
-        let exit: libloading::Symbol<unsafe extern "C" fn(Comp) -> c_int> = lib.get(b"fmi2ExitInitializationMode\0").unwrap();
-        let set_int: libloading::Symbol<unsafe extern "C" fn(Comp, *const c_uint, usize, *const c_int) -> c_int> = lib.get(b"fmi2SetInteger\0").unwrap();
-        let set_real: libloading::Symbol<unsafe extern "C" fn(Comp, *const c_uint, usize, *const f64) -> c_int> = lib.get(b"fmi2SetReal\0").unwrap();
-        let get_real: libloading::Symbol<unsafe extern "C" fn(Comp, *const c_uint, usize, *mut f64) -> c_int> = lib.get(b"fmi2GetReal\0").unwrap();
-        let do_step: libloading::Symbol<unsafe extern "C" fn(Comp, f64, f64, c_int) -> c_int> = lib.get(b"fmi2DoStep\0").unwrap();
-        let get_state: libloading::Symbol<unsafe extern "C" fn(Comp, *mut *mut c_void) -> c_int> = lib.get(b"fmi2GetFMUstate\0").unwrap();
-        let set_state: libloading::Symbol<unsafe extern "C" fn(Comp, *mut c_void) -> c_int> = lib.get(b"fmi2SetFMUstate\0").unwrap();
-        let cb = Callbacks { logger: std::ptr::null(), alloc: std::ptr::null(), free: std::ptr::null(), step_finished: std::ptr::null(), env: std::ptr::null_mut() };
+        let inst: libloading::Symbol<
+            unsafe extern "C" fn(
+                *const c_char,
+                c_int,
+                *const c_char,
+                *const c_char,
+                *const Callbacks,
+                c_int,
+                c_int,
+            ) -> Comp,
+        > = lib.get(b"fmi2Instantiate\0").unwrap();
+        let simple: libloading::Symbol<unsafe extern "C" fn(Comp) -> c_int> =
+            lib.get(b"fmi2EnterInitializationMode\0").unwrap();
+        let exit: libloading::Symbol<unsafe extern "C" fn(Comp) -> c_int> =
+            lib.get(b"fmi2ExitInitializationMode\0").unwrap();
+        let set_int: libloading::Symbol<
+            unsafe extern "C" fn(Comp, *const c_uint, usize, *const c_int) -> c_int,
+        > = lib.get(b"fmi2SetInteger\0").unwrap();
+        let set_real: libloading::Symbol<
+            unsafe extern "C" fn(Comp, *const c_uint, usize, *const f64) -> c_int,
+        > = lib.get(b"fmi2SetReal\0").unwrap();
+        let get_real: libloading::Symbol<
+            unsafe extern "C" fn(Comp, *const c_uint, usize, *mut f64) -> c_int,
+        > = lib.get(b"fmi2GetReal\0").unwrap();
+        let do_step: libloading::Symbol<unsafe extern "C" fn(Comp, f64, f64, c_int) -> c_int> =
+            lib.get(b"fmi2DoStep\0").unwrap();
+        let get_state: libloading::Symbol<unsafe extern "C" fn(Comp, *mut *mut c_void) -> c_int> =
+            lib.get(b"fmi2GetFMUstate\0").unwrap();
+        let set_state: libloading::Symbol<unsafe extern "C" fn(Comp, *mut c_void) -> c_int> =
+            lib.get(b"fmi2SetFMUstate\0").unwrap();
+        let cb = Callbacks {
+            logger: std::ptr::null(),
+            alloc: std::ptr::null(),
+            free: std::ptr::null(),
+            step_finished: std::ptr::null(),
+            env: std::ptr::null_mut(),
+        };
         let guid = CString::new(zupt_fmu::GUID).unwrap();
-        let comp = inst(c"bench".as_ptr(), 1, guid.as_ptr(), std::ptr::null(), &cb, 0, 0);
-        let vr = |n: &str| zupt_fmu::variables::table().iter().find(|v| v.name == n).unwrap().vr;
+        let comp = inst(
+            c"bench".as_ptr(),
+            1,
+            guid.as_ptr(),
+            std::ptr::null(),
+            &cb,
+            0,
+            0,
+        );
+        let vr = |n: &str| {
+            zupt_fmu::variables::table()
+                .iter()
+                .find(|v| v.name == n)
+                .unwrap()
+                .vr
+        };
         assert_eq!(simple(comp), 0);
         assert_eq!(set_int(comp, &vr("variant"), 1, &4), 0);
         assert_eq!(exit(comp), 0);
-        let ins: Vec<c_uint> = ["acc_x", "acc_y", "acc_z", "gyro_x", "gyro_y", "gyro_z"].iter().map(|n| vr(n)).collect();
-        let outs: Vec<c_uint> = zupt_fmu::variables::table().iter().filter(|v| v.causality == zupt_fmu::variables::Causality::Output && v.ty == zupt_fmu::variables::VarType::Real).map(|v| v.vr).collect();
+        let ins: Vec<c_uint> = ["acc_x", "acc_y", "acc_z", "gyro_x", "gyro_y", "gyro_z"]
+            .iter()
+            .map(|n| vr(n))
+            .collect();
+        let outs: Vec<c_uint> = zupt_fmu::variables::table()
+            .iter()
+            .filter(|v| {
+                v.causality == zupt_fmu::variables::Causality::Output
+                    && v.ty == zupt_fmu::variables::VarType::Real
+            })
+            .map(|v| v.vr)
+            .collect();
         let put = |k: usize| {
             let s = &samples[k];
-            let v = [s.acc_m_s2.x, s.acc_m_s2.y, s.acc_m_s2.z, s.gyro_rad_s.x, s.gyro_rad_s.y, s.gyro_rad_s.z];
+            let v = [
+                s.acc_m_s2.x,
+                s.acc_m_s2.y,
+                s.acc_m_s2.z,
+                s.gyro_rad_s.x,
+                s.gyro_rad_s.y,
+                s.gyro_rad_s.z,
+            ];
             set_real(comp, ins.as_ptr(), 6, v.as_ptr());
         };
         for k in 0..100 {

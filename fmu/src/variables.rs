@@ -645,9 +645,15 @@ mod tests {
     /// The checked-in `modelDescription/modelDescription.xml` is the one the table generates.
     #[test]
     fn checked_in_model_description_is_current() {
-        let p = concat!(env!("CARGO_MANIFEST_DIR"), "/../modelDescription/modelDescription.xml");
+        let p = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../modelDescription/modelDescription.xml"
+        );
         let on_disk = std::fs::read_to_string(p).expect("modelDescription/modelDescription.xml");
-        assert!(on_disk == model_description_xml(), "{p} is stale: run `cargo xtask model-description`");
+        assert!(
+            on_disk == model_description_xml(),
+            "{p} is stale: run `cargo xtask model-description`"
+        );
     }
 
     /// Value references are the row indices, names are unique, and every start value in the
@@ -659,20 +665,44 @@ mod tests {
         for (i, v) in table().iter().enumerate() {
             assert_eq!(v.vr as usize, i);
             assert!(names.insert(v.name.clone()), "duplicate {}", v.name);
-            let start = v.start.as_deref().expect("every variable has a start value");
+            let start = v
+                .start
+                .as_deref()
+                .expect("every variable has a start value");
             match v.ty {
                 VarType::Real => {
                     let got = CoSimModel::get_real(&m, v.vr).unwrap();
-                    let want: f64 = if start == "INF" { f64::INFINITY } else { start.parse().unwrap() };
+                    let want: f64 = if start == "INF" {
+                        f64::INFINITY
+                    } else {
+                        start.parse().unwrap()
+                    };
                     assert_eq!(got.to_bits(), want.to_bits(), "{}", v.name);
-                    assert!(v.unit.is_some() || v.name == "detector_threshold", "{} has a unit (the threshold is dimensionless)", v.name);
+                    assert!(
+                        v.unit.is_some() || v.name == "detector_threshold",
+                        "{} has a unit (the threshold is dimensionless)",
+                        v.name
+                    );
                 }
-                VarType::Integer | VarType::Enumeration => assert_eq!(CoSimModel::get_integer(&m, v.vr).unwrap().to_string(), start, "{}", v.name),
-                VarType::Boolean => assert_eq!(CoSimModel::get_boolean(&m, v.vr).unwrap().to_string(), start, "{}", v.name),
+                VarType::Integer | VarType::Enumeration => assert_eq!(
+                    CoSimModel::get_integer(&m, v.vr).unwrap().to_string(),
+                    start,
+                    "{}",
+                    v.name
+                ),
+                VarType::Boolean => assert_eq!(
+                    CoSimModel::get_boolean(&m, v.vr).unwrap().to_string(),
+                    start,
+                    "{}",
+                    v.name
+                ),
             }
         }
         for u in table().iter().filter_map(|v| v.unit) {
-            assert!(UNITS.iter().any(|x| x.0 == u) || u == "s", "unit {u} declared");
+            assert!(
+                UNITS.iter().any(|x| x.0 == u) || u == "s",
+                "unit {u} declared"
+            );
         }
     }
 }

@@ -1,0 +1,684 @@
+//! The foot, the ground and the gait: a rapier3d world driven through the phases of a step.
+//!
+//! The world frame is NED (z down, gravity `[0, 0, +g]`), so rapier's coordinates are the
+//! navigation frame; the shoe's body frame is forward-right-down. The shoe is a dynamic box
+//! (0.28 m × 0.10 m × 0.06 m) with a toe contact (a ball at the front of the sole) and a compliant
+//! heel pad: a small dynamic body on a prismatic joint whose force-based motor is a spring and
+//! damper (`k = m ω_n²`, `c = 2 ζ m ω_n`, BRIEF §7). A PD controller with feed-forward applies
+//! force and torque to the shoe to follow a reference pose through heel strike, loading, foot
+//! flat, heel off, toe off and swing; contacts with the ground are rapier's.
+
+use ::nalgebra::{Matrix3, Quaternion, Rotation3, UnitQuaternion, Vector3};
+use rand::{Rng, SeedableRng};
+use rapier3d::prelude::{
+    ColliderBuilder, MotorModel, PhysicsWorld, PrismaticJointBuilder, RigidBodyBuilder,
+};
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+
+/// Half extents of the shoe box (m): length, width, height.
+pub const SHOE_HALF: [f64; 3] = [0.14, 0.05, 0.03];
+/// Radius of the toe ball and the heel pad ball (m).
+pub const CONTACT_RADIUS: f64 = 0.012;
+/// Longitudinal position of the toe and heel contacts in the shoe frame (m).
+pub const CONTACT_X: f64 = 0.12;
+/// Height of the shoe origin above the ground when the foot is flat and unloaded (m).
+pub const FLAT_HEIGHT: f64 = SHOE_HALF[2] + CONTACT_RADIUS;
+/// Travel of the heel pad (m).
+pub const PAD_TRAVEL: f64 = 0.015;
+/// Mass of the heel pad (kg).
+pub const PAD_MASS: f64 = 0.03;
+/// Standard gravity used by the world (m/s²).
+pub const GRAVITY: f64 = 9.80665;
+
+/// Gait parameters, each with its unit. `harshness` in 0..1 sets the heel-pad natural frequency
+/// (10–25 Hz) and the impact speed (0.3–1.0 m/s) unless they are given explicitly.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct GaitParams {
+    /// Stride length, one foot's advance per stride (m).
+    pub stride_length_m: f64,
+    /// Stride period (s).
+    pub stride_period_s: f64,
+    /// Fraction of the stride with ground contact (heel strike to toe off).
+    pub stance_fraction: f64,
+    /// Apex clearance of the swing, added to the straight path (m).
+    pub foot_clearance_m: f64,
+    /// Pitch at toe off (deg, negative: toe down).
+    pub toe_off_pitch_deg: f64,
+    /// Pitch at heel strike (deg, positive: toe up).
+    pub heel_strike_pitch_deg: f64,
+    /// Largest turn per stride (deg); turns are spread over several strides if larger.
+    pub max_turn_per_stride_deg: f64,
+    /// Heel-strike harshness in 0..1.
+    pub harshness: f64,
+    /// Heel-pad natural frequency (Hz); overrides harshness.
+    pub pad_frequency_hz: Option<f64>,
+    /// Heel-pad damping ratio.
+    pub pad_damping_ratio: f64,
+    /// Vertical impact speed of the heel (m/s); overrides harshness.
+    pub impact_speed_m_s: Option<f64>,
+    /// Residual stance motion: translation tremor amplitude (m).
+    pub stance_tremor_m: f64,
+    /// Residual stance motion: rocking amplitude (rad).
+    pub stance_rocking_rad: f64,
+    /// Physics rate (Hz).
+    pub physics_rate_hz: f64,
+    /// Shoe mass with the foot (kg).
+    pub shoe_mass_kg: f64,
+    /// IMU position in the shoe frame (m, forward-right-down from the shoe's centre).
+    pub lever_arm_m: [f64; 3],
+    /// Still time at the start and at the end (s), for the initial alignment.
+    pub rest_s: f64,
+    /// Controller bandwidth (Hz).
+    pub control_bandwidth_hz: f64,
+}
+
+impl Default for GaitParams {
+    fn default() -> Self {
+        Self {
+            stride_length_m: 1.3,
+            stride_period_s: 1.1,
+            stance_fraction: 0.6,
+            foot_clearance_m: 0.10,
+            toe_off_pitch_deg: -50.0,
+            heel_strike_pitch_deg: 20.0,
+            max_turn_per_stride_deg: 60.0,
+            harshness: 0.5,
+            pad_frequency_hz: None,
+            pad_damping_ratio: 0.3,
+            impact_speed_m_s: None,
+            stance_tremor_m: 1e-4,
+            stance_rocking_rad: 1e-3,
+            physics_rate_hz: 8000.0,
+            shoe_mass_kg: 0.8,
+            lever_arm_m: [0.05, 0.0, -0.01],
+            rest_s: 2.0,
+            control_bandwidth_hz: 12.0,
+        }
+    }
+}
+
+impl GaitParams {
+    /// Heel-pad natural frequency (Hz).
+    pub fn pad_hz(&self) -> f64 {
+        self.pad_frequency_hz
+            .unwrap_or(10.0 + 15.0 * self.harshness)
+    }
+    /// Heel impact speed (m/s).
+    pub fn impact_speed(&self) -> f64 {
+        self.impact_speed_m_s.unwrap_or(0.3 + 0.7 * self.harshness)
+    }
+    /// Check ranges.
+    ///
+    /// # Errors
+    /// [`Error::Config`] naming the key.
+    pub fn validate(&self) -> Result<()> {
+        let chk = |f: &str, ok: bool, v: f64| {
+            if ok {
+                Ok(())
+            } else {
+                Err(Error::Config {
+                    field: f.into(),
+                    message: format!("{v} out of range"),
+                })
+            }
+        };
+        chk(
+            "stride_length_m",
+            self.stride_length_m > 0.05 && self.stride_length_m < 3.0,
+            self.stride_length_m,
+        )?;
+        chk(
+            "stride_period_s",
+            self.stride_period_s > 0.3 && self.stride_period_s < 5.0,
+            self.stride_period_s,
+        )?;
+        chk(
+            "stance_fraction",
+            self.stance_fraction > 0.3 && self.stance_fraction < 0.9,
+            self.stance_fraction,
+        )?;
+        chk(
+            "foot_clearance_m",
+            (0.0..0.5).contains(&self.foot_clearance_m),
+            self.foot_clearance_m,
+        )?;
+        chk(
+            "harshness",
+            (0.0..=1.0).contains(&self.harshness),
+            self.harshness,
+        )?;
+        chk(
+            "pad_frequency_hz",
+            self.pad_hz() > 1.0 && self.pad_hz() < 200.0,
+            self.pad_hz(),
+        )?;
+        chk(
+            "impact_speed_m_s",
+            self.impact_speed() >= 0.0 && self.impact_speed() < 5.0,
+            self.impact_speed(),
+        )?;
+        chk(
+            "physics_rate_hz",
+            self.physics_rate_hz >= 500.0 && self.physics_rate_hz <= 100_000.0,
+            self.physics_rate_hz,
+        )?;
+        chk(
+            "shoe_mass_kg",
+            self.shoe_mass_kg > 0.1 && self.shoe_mass_kg < 5.0,
+            self.shoe_mass_kg,
+        )?;
+        chk(
+            "stance_tremor_m",
+            (0.0..0.01).contains(&self.stance_tremor_m),
+            self.stance_tremor_m,
+        )?;
+        chk(
+            "stance_rocking_rad",
+            (0.0..0.1).contains(&self.stance_rocking_rad),
+            self.stance_rocking_rad,
+        )?;
+        chk("rest_s", (0.0..600.0).contains(&self.rest_s), self.rest_s)?;
+        Ok(())
+    }
+}
+
+/// Where the foot stands: shoe origin North and East (m), heading (rad), and an extra still
+/// time (s) at this footprint, with a checkpoint in the middle of it if `checkpoint`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Footprint {
+    /// North (m).
+    pub n_m: f64,
+    /// East (m).
+    pub e_m: f64,
+    /// Heading (rad).
+    pub yaw_rad: f64,
+    /// Extra foot-flat time (s).
+    pub pause_s: f64,
+    /// A checkpoint is taken in the middle of the pause.
+    pub checkpoint: bool,
+}
+
+/// One ground-truth sample at the physics rate, at the IMU mount point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TruthSample {
+    /// Time (s).
+    pub t_s: f64,
+    /// IMU position, NED (m).
+    pub pos_m: Vector3<f64>,
+    /// IMU velocity, NED (m/s).
+    pub vel_m_s: Vector3<f64>,
+    /// Attitude R_nb.
+    pub q_nb: UnitQuaternion<f64>,
+    /// Angular rate, body frame (rad/s).
+    pub w_b: Vector3<f64>,
+    /// Specific force at the IMU, body frame (m/s²).
+    pub f_b: Vector3<f64>,
+    /// True contact with the ground (heel pad or toe).
+    pub contact: bool,
+    /// In a foot-flat phase of the reference (the zero-velocity phases).
+    pub foot_flat: bool,
+}
+
+/// A checkpoint visit: time, true IMU position and yaw.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Checkpoint {
+    /// Time (s).
+    pub t_s: f64,
+    /// True IMU position, NED (m).
+    pub pos_m: [f64; 3],
+    /// True yaw (rad).
+    pub yaw_rad: f64,
+}
+
+/// Measured gait statistics of a run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct GaitStats {
+    /// Strides walked.
+    pub strides: usize,
+    /// Mean stride length (m).
+    pub stride_length_m: f64,
+    /// Mean stride period (s).
+    pub stride_period_s: f64,
+    /// Fraction of walking time in ground contact.
+    pub stance_fraction: f64,
+    /// Largest |pitch rate| in swing (deg/s).
+    pub peak_swing_pitch_rate_dps: f64,
+    /// Median over strides of the largest |f| − g after heel strike (g units).
+    pub peak_heel_strike_g: f64,
+    /// Path length (m).
+    pub distance_m: f64,
+}
+
+/// A whole simulated walk.
+#[derive(Debug, Clone)]
+pub struct Walk {
+    /// Truth at the physics rate.
+    pub truth: Vec<TruthSample>,
+    /// Checkpoints.
+    pub checkpoints: Vec<Checkpoint>,
+    /// Statistics.
+    pub stats: GaitStats,
+    /// Physics rate (Hz).
+    pub rate_hz: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Phase {
+    Rest,
+    Loading,
+    Flat,
+    HeelOff,
+    Swing,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Seg {
+    t0: f64,
+    t1: f64,
+    phase: Phase,
+    i: usize,
+}
+
+fn rot(yaw: f64, pitch: f64) -> Rotation3<f64> {
+    Rotation3::from_euler_angles(0.0, pitch, yaw)
+}
+
+fn min_jerk(s: f64) -> f64 {
+    let s = s.clamp(0.0, 1.0);
+    s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
+}
+
+fn wrap(a: f64) -> f64 {
+    zupt_core::metrics::wrap_pi(a)
+}
+
+/// The reference: footprints, the schedule of phases, and the pose at any time.
+struct Reference {
+    fp: Vec<Footprint>,
+    segs: Vec<Seg>,
+    p: GaitParams,
+    tremor: [(f64, f64); 6],
+}
+
+const HEEL: Vector3<f64> = Vector3::new(-CONTACT_X, 0.0, FLAT_HEIGHT);
+const TOE: Vector3<f64> = Vector3::new(CONTACT_X, 0.0, FLAT_HEIGHT);
+
+impl Reference {
+    fn new(fp: Vec<Footprint>, p: GaitParams, rng: &mut impl Rng) -> Reference {
+        let t = p.stride_period_s;
+        let stance = p.stance_fraction * t;
+        let (load, heel_off) = (0.15 * t, 0.2 * t);
+        let flat = (stance - load - heel_off).max(0.05);
+        let swing = t - stance;
+        let mut segs = Vec::new();
+        let mut now = 0.0;
+        for i in 0..fp.len() {
+            let mut push = |d: f64, phase| {
+                segs.push(Seg {
+                    t0: now,
+                    t1: now + d,
+                    phase,
+                    i,
+                });
+                now += d;
+            };
+            if i == 0 {
+                push(p.rest_s + fp[i].pause_s, Phase::Rest);
+            } else {
+                push(load, Phase::Loading);
+                push(flat + fp[i].pause_s, Phase::Flat);
+            }
+            if i + 1 == fp.len() {
+                push(p.rest_s, Phase::Rest);
+            } else {
+                push(heel_off, Phase::HeelOff);
+                push(swing, Phase::Swing);
+            }
+        }
+        let tremor = std::array::from_fn(|_| {
+            (
+                rng.random_range(7.0..13.0),
+                rng.random_range(0.0..std::f64::consts::TAU),
+            )
+        });
+        Reference {
+            fp,
+            segs,
+            p,
+            tremor,
+        }
+    }
+
+    fn duration(&self) -> f64 {
+        self.segs.last().map(|s| s.t1).unwrap_or(0.0)
+    }
+
+    fn seg_at(&self, t: f64) -> &Seg {
+        let k = self
+            .segs
+            .partition_point(|s| s.t1 <= t)
+            .min(self.segs.len() - 1);
+        &self.segs[k]
+    }
+
+    fn flat_pose(&self, i: usize) -> (Vector3<f64>, Rotation3<f64>) {
+        let f = &self.fp[i];
+        (
+            Vector3::new(f.n_m, f.e_m, -FLAT_HEIGHT),
+            rot(f.yaw_rad, 0.0),
+        )
+    }
+
+    /// Pose pivoting about a contact point `c` (shoe frame) that stays where it is when flat.
+    fn pivot(&self, i: usize, c: &Vector3<f64>, pitch: f64) -> (Vector3<f64>, Rotation3<f64>) {
+        let (p0, r0) = self.flat_pose(i);
+        let g = p0 + r0 * c;
+        let r = rot(self.fp[i].yaw_rad, pitch);
+        (g - r * c, r)
+    }
+
+    /// Pose of the shoe origin (NED, m) and R_nb at time t; the flag is "foot flat".
+    fn pose(&self, t: f64) -> (Vector3<f64>, Rotation3<f64>, bool) {
+        let s = self.seg_at(t);
+        let u = ((t - s.t0) / (s.t1 - s.t0)).clamp(0.0, 1.0);
+        let (ths, tto) = (
+            self.p.heel_strike_pitch_deg.to_radians(),
+            self.p.toe_off_pitch_deg.to_radians(),
+        );
+        match s.phase {
+            Phase::Rest | Phase::Flat => {
+                let (mut p, r) = self.flat_pose(s.i);
+                let (a, b) = (self.p.stance_tremor_m, self.p.stance_rocking_rad);
+                let mut rr = r;
+                if s.phase == Phase::Flat && (a > 0.0 || b > 0.0) {
+                    // Residual stance motion, faded in and out over the phase.
+                    let w = (std::f64::consts::PI * u).sin().powi(2);
+                    let osc = |k: usize| {
+                        (std::f64::consts::TAU * self.tremor[k].0 * t + self.tremor[k].1).sin()
+                    };
+                    p += Vector3::new(osc(0), osc(1), 0.3 * osc(2)) * (a * w);
+                    rr =
+                        Rotation3::from_scaled_axis(Vector3::new(osc(3), osc(4), osc(5)) * (b * w))
+                            * r;
+                }
+                (p, rr, true)
+            }
+            Phase::Loading => {
+                let (p, r) = self.pivot(s.i, &HEEL, ths * (1.0 - min_jerk(u)));
+                (p, r, false)
+            }
+            Phase::HeelOff => {
+                let (p, r) = self.pivot(s.i, &TOE, tto * min_jerk(u));
+                (p, r, false)
+            }
+            Phase::Swing => {
+                let (pa, _) = self.pivot(s.i, &TOE, tto);
+                let (pb, _) = self.pivot(s.i + 1, &HEEL, ths);
+                let m = min_jerk(u);
+                let dur = s.t1 - s.t0;
+                let mut p = pa + (pb - pa) * m;
+                p.z -= self.p.foot_clearance_m * (std::f64::consts::PI * u).sin().powi(2);
+                p.z += self.p.impact_speed() * dur * u * u * (u - 1.0);
+                let pitch = tto + (ths - tto) * min_jerk(u.powf(0.7));
+                let dyaw = wrap(self.fp[s.i + 1].yaw_rad - self.fp[s.i].yaw_rad);
+                let r = rot(self.fp[s.i].yaw_rad + dyaw * m, pitch);
+                (p, r, false)
+            }
+        }
+    }
+}
+
+fn v3(v: &Vector3<f64>) -> rapier3d::math::Vector {
+    rapier3d::math::Vector::new(v.x, v.y, v.z)
+}
+
+fn n3(v: rapier3d::math::Vector) -> Vector3<f64> {
+    Vector3::new(v.x, v.y, v.z)
+}
+
+fn nq(q: &rapier3d::math::Rotation) -> UnitQuaternion<f64> {
+    UnitQuaternion::from_quaternion(Quaternion::new(q.w, q.x, q.y, q.z))
+}
+
+/// Simulate a walk over the footprints.
+///
+/// # Errors
+/// [`Error::Config`] for invalid parameters or fewer than two footprints;
+/// [`Error::Simulation`] if the shoe leaves the reference by more than 0.2 m.
+pub fn simulate(footprints: &[Footprint], p: &GaitParams, seed: u64) -> Result<Walk> {
+    p.validate()?;
+    if footprints.len() < 2 {
+        return Err(Error::Config {
+            field: "footprints".into(),
+            message: "need at least two".into(),
+        });
+    }
+    let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+    let reference = Reference::new(footprints.to_vec(), *p, &mut rng);
+    let dt = 1.0 / p.physics_rate_hz;
+
+    let mut world = PhysicsWorld::default();
+    world.gravity = rapier3d::math::Vector::new(0.0, 0.0, GRAVITY);
+    world.integration_parameters.dt = dt;
+    let (_g, ground) = world.insert(
+        RigidBodyBuilder::fixed().translation(rapier3d::math::Vector::new(0.0, 0.0, 0.5)),
+        ColliderBuilder::cuboid(500.0, 500.0, 0.5).friction(1.0),
+    );
+    let (p0, r0, _) = reference.pose(0.0);
+    let q0 = UnitQuaternion::from_rotation_matrix(&r0);
+    let rot0 = rapier3d::math::Rotation::from_xyzw(q0.i, q0.j, q0.k, q0.w);
+    let shoe_body = RigidBodyBuilder::dynamic()
+        .pose(rapier3d::math::Pose::from_parts(v3(&p0), rot0))
+        .can_sleep(false)
+        .build();
+    let (shoe, _) = world.insert(
+        shoe_body,
+        ColliderBuilder::cuboid(SHOE_HALF[0], SHOE_HALF[1], SHOE_HALF[2])
+            .mass(p.shoe_mass_kg)
+            .friction(1.0),
+    );
+    let toe = world.insert_collider(
+        ColliderBuilder::ball(CONTACT_RADIUS)
+            .translation(v3(&Vector3::new(CONTACT_X, 0.0, SHOE_HALF[2])))
+            .mass(0.0)
+            .friction(1.0),
+        Some(shoe),
+    );
+    let pad_pos = p0 + r0 * Vector3::new(-CONTACT_X, 0.0, SHOE_HALF[2]);
+    let pad_body = RigidBodyBuilder::dynamic()
+        .pose(rapier3d::math::Pose::from_parts(v3(&pad_pos), rot0))
+        .can_sleep(false)
+        .build();
+    let (pad, pad_col) = world.insert(
+        pad_body,
+        ColliderBuilder::ball(CONTACT_RADIUS)
+            .mass(PAD_MASS)
+            .friction(1.0),
+    );
+    let wn = std::f64::consts::TAU * p.pad_hz();
+    let k = p.shoe_mass_kg * wn * wn;
+    let c = 2.0 * p.pad_damping_ratio * p.shoe_mass_kg * wn;
+    let joint = PrismaticJointBuilder::new(rapier3d::math::Vector::Z)
+        .local_anchor1(v3(&Vector3::new(-CONTACT_X, 0.0, SHOE_HALF[2])))
+        .local_anchor2(rapier3d::math::Vector::ZERO)
+        .limits([-PAD_TRAVEL, 0.0])
+        .motor_model(MotorModel::ForceBased)
+        .motor_position(0.0, k, c)
+        .contacts_enabled(false);
+    world.insert_impulse_joint(shoe, pad, joint);
+
+    let inertia = {
+        let b = &world.bodies[shoe];
+        let mp = b.mass_properties().local_mprops;
+        let pi = mp.principal_inertia();
+        let f = mp.principal_inertia_local_frame;
+        let fr = nq(&f).to_rotation_matrix().into_inner();
+        fr * Matrix3::from_diagonal(&Vector3::new(pi.x, pi.y, pi.z)) * fr.transpose()
+    };
+    let m_tot = p.shoe_mass_kg + PAD_MASS;
+    let wc = std::f64::consts::TAU * p.control_bandwidth_hz;
+    let (kp, kd) = (wc * wc, 2.0 * wc);
+    let lever = Vector3::from(p.lever_arm_m);
+    let h = 2e-4;
+    let n_steps = (reference.duration() / dt).floor() as usize;
+    let mut poses: Vec<(Vector3<f64>, UnitQuaternion<f64>, bool, bool)> =
+        Vec::with_capacity(n_steps + 1);
+    let gvec = Vector3::new(0.0, 0.0, GRAVITY);
+    for step in 0..=n_steps {
+        let t = step as f64 * dt;
+        let (ps, qs) = {
+            let b = &world.bodies[shoe];
+            (n3(b.translation()), nq(b.rotation()))
+        };
+        let contact = [toe, pad_col].iter().any(|&cc| {
+            world
+                .narrow_phase
+                .contact_pair(ground, cc)
+                .is_some_and(|cp| cp.has_any_active_contact())
+        });
+        let (pr, rr, flat) = reference.pose(t);
+        poses.push((ps + qs * lever, qs, contact, flat));
+        if (ps - pr).norm() > 0.2 {
+            return Err(Error::Simulation(format!(
+                "shoe left the reference by {:.3} m at t = {t:.3} s",
+                (ps - pr).norm()
+            )));
+        }
+        // Reference derivatives by central differences.
+        let (pm, rm, _) = reference.pose(t - h);
+        let (pp, rp, _) = reference.pose(t + h);
+        let v_ref = (pp - pm) / (2.0 * h);
+        let a_ref = ((pp - 2.0 * pr + pm) / (h * h)).cap_magnitude(60.0);
+        let w_ref = (rp * rm.transpose()).scaled_axis() / (2.0 * h);
+        let w_m = (rr * rm.transpose()).scaled_axis() / h;
+        let w_p = (rp * rr.transpose()).scaled_axis() / h;
+        let al_ref = ((w_p - w_m) / h).cap_magnitude(800.0);
+        let b = &mut world.bodies[shoe];
+        let (v, w) = (n3(b.linvel()), n3(b.angvel()));
+        let f = (a_ref + (pr - ps) * kp + (v_ref - v) * kd) * m_tot - gvec * m_tot;
+        let r = qs.to_rotation_matrix();
+        let e_rot = (rr * r.inverse()).scaled_axis();
+        let i_w = r.matrix() * inertia * r.matrix().transpose();
+        let tau = i_w * (al_ref + e_rot * kp + (w_ref - w) * kd) + w.cross(&(i_w * w));
+        b.reset_forces(true);
+        b.reset_torques(true);
+        b.add_force(v3(&f), true);
+        b.add_torque(v3(&tau), true);
+        world.step();
+    }
+    let truth = differentiate(&poses, dt, &gvec);
+    let checkpoints = checkpoints_of(&reference, &truth, dt);
+    let stats = stats_of(&reference, &truth);
+    Ok(Walk {
+        truth,
+        checkpoints,
+        stats,
+        rate_hz: p.physics_rate_hz,
+    })
+}
+
+/// Velocity, specific force and angular rate from the IMU poses by central differences, so that
+/// the truth is one self-consistent trajectory at second order.
+fn differentiate(
+    poses: &[(Vector3<f64>, UnitQuaternion<f64>, bool, bool)],
+    dt: f64,
+    g: &Vector3<f64>,
+) -> Vec<TruthSample> {
+    (1..poses.len() - 1)
+        .map(|k| {
+            let (pm, qm, _, _) = poses[k - 1];
+            let (p0, q0, c, flat) = poses[k];
+            let (pp, qp, _, _) = poses[k + 1];
+            let vel = (pp - pm) / (2.0 * dt);
+            let acc = (pp - 2.0 * p0 + pm) / (dt * dt);
+            let w_b = (qm.inverse() * qp).scaled_axis() / (2.0 * dt);
+            TruthSample {
+                t_s: k as f64 * dt,
+                pos_m: p0,
+                vel_m_s: vel,
+                q_nb: q0,
+                w_b,
+                f_b: q0.inverse() * (acc - g),
+                contact: c,
+                foot_flat: flat,
+            }
+        })
+        .collect()
+}
+
+fn truth_at(truth: &[TruthSample], dt: f64, t: f64) -> &TruthSample {
+    let k = ((t / dt).round() as usize)
+        .saturating_sub(1)
+        .min(truth.len() - 1);
+    &truth[k]
+}
+
+fn checkpoints_of(r: &Reference, truth: &[TruthSample], dt: f64) -> Vec<Checkpoint> {
+    r.segs
+        .iter()
+        .filter(|s| {
+            matches!(s.phase, Phase::Flat | Phase::Rest)
+                && r.fp[s.i].checkpoint
+                && (s.phase == Phase::Flat || s.i == 0 || s.i + 1 == r.fp.len())
+        })
+        .filter(|s| s.phase == Phase::Flat || (s.i == 0 && s.t0 == 0.0) || s.i + 1 == r.fp.len())
+        .map(|s| {
+            let tm = 0.5 * (s.t0 + s.t1);
+            let x = truth_at(truth, dt, tm);
+            Checkpoint {
+                t_s: x.t_s,
+                pos_m: [x.pos_m.x, x.pos_m.y, x.pos_m.z],
+                yaw_rad: x.q_nb.euler_angles().2,
+            }
+        })
+        .collect()
+}
+
+fn stats_of(r: &Reference, truth: &[TruthSample]) -> GaitStats {
+    let swings: Vec<&Seg> = r.segs.iter().filter(|s| s.phase == Phase::Swing).collect();
+    let strides = swings.len();
+    let dist: f64 =
+        r.fp.windows(2)
+            .map(|w| ((w[1].n_m - w[0].n_m).powi(2) + (w[1].e_m - w[0].e_m).powi(2)).sqrt())
+            .sum();
+    let mut peak_rate: f64 = 0.0;
+    let mut peaks = Vec::new();
+    for s in &swings {
+        for x in truth.iter().filter(|x| x.t_s >= s.t0 && x.t_s < s.t1) {
+            peak_rate = peak_rate.max(x.w_b.y.abs().to_degrees());
+        }
+        // heel strike at the end of the swing: largest |f| − g within 0.1 s after it
+        let hs = s.t1;
+        let pk = truth
+            .iter()
+            .filter(|x| x.t_s >= hs - 0.01 && x.t_s < hs + 0.1)
+            .map(|x| (x.f_b.norm() - GRAVITY).abs() / GRAVITY)
+            .fold(0.0, f64::max);
+        peaks.push(pk);
+    }
+    peaks.sort_by(f64::total_cmp);
+    let walking: Vec<&TruthSample> = match (swings.first(), swings.last()) {
+        (Some(a), Some(b)) => truth
+            .iter()
+            .filter(|x| x.t_s >= a.t0 && x.t_s < b.t1)
+            .collect(),
+        _ => vec![],
+    };
+    let contact = walking.iter().filter(|x| x.contact).count() as f64 / walking.len().max(1) as f64;
+    let period = match (swings.first(), swings.last()) {
+        (Some(a), Some(b)) if strides > 1 => (b.t0 - a.t0) / (strides - 1) as f64,
+        _ => r.p.stride_period_s,
+    };
+    GaitStats {
+        strides,
+        stride_length_m: dist / strides.max(1) as f64,
+        stride_period_s: period,
+        stance_fraction: contact,
+        peak_swing_pitch_rate_dps: peak_rate,
+        peak_heel_strike_g: peaks.get(peaks.len() / 2).copied().unwrap_or(0.0),
+        distance_m: dist,
+    }
+}

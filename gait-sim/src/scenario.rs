@@ -1,0 +1,169 @@
+//! Named walking scenarios: footprint sequences with checkpoints.
+
+use rand::{Rng, SeedableRng};
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+use crate::gait::{Footprint, GaitParams};
+
+/// Scenario names.
+pub const SCENARIOS: [&str; 4] = ["straight", "rectangle", "figure8", "random"];
+
+/// Scenario settings (each used by the scenarios it names).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ScenarioParams {
+    /// `straight`, `random`: number of strides.
+    pub strides: usize,
+    /// `rectangle`: side lengths North and East (m).
+    pub rectangle_m: [f64; 2],
+    /// `rectangle`: still time at each checkpoint (s).
+    pub checkpoint_pause_s: f64,
+    /// `figure8`: loop radius (m).
+    pub loop_radius_m: f64,
+    /// `random`: largest turn between strides (deg) and stride-length spread (fraction).
+    pub random_turn_deg: f64,
+    /// `random`: stride-length spread (fraction of the nominal).
+    pub random_length_spread: f64,
+}
+
+impl Default for ScenarioParams {
+    fn default() -> Self {
+        Self {
+            strides: 10,
+            rectangle_m: [4.0, 3.0],
+            checkpoint_pause_s: 12.0,
+            loop_radius_m: 2.5,
+            random_turn_deg: 30.0,
+            random_length_spread: 0.2,
+        }
+    }
+}
+
+fn fp(n: f64, e: f64, yaw: f64) -> Footprint {
+    Footprint {
+        n_m: n,
+        e_m: e,
+        yaw_rad: yaw,
+        pause_s: 0.0,
+        checkpoint: false,
+    }
+}
+
+/// Footprints walking from `a` to `b` (N, E) in whole strides close to the nominal length,
+/// turning on the spot first where the heading changes by more than the largest turn per stride.
+fn walk_segment(out: &mut Vec<Footprint>, b: [f64; 2], g: &GaitParams) {
+    let last = *out.last().expect("a start footprint");
+    let (dn, de) = (b[0] - last.n_m, b[1] - last.e_m);
+    let d = (dn * dn + de * de).sqrt();
+    let yaw = de.atan2(dn);
+    let max_turn = g.max_turn_per_stride_deg.to_radians();
+    let mut turn = zupt_core::metrics::wrap_pi(yaw - last.yaw_rad);
+    let mut heading = last.yaw_rad;
+    // turn in place with short steps until within one stride's turn
+    while turn.abs() > max_turn {
+        heading += max_turn * turn.signum();
+        turn -= max_turn * turn.signum();
+        let l = out.last().expect("start");
+        out.push(fp(l.n_m, l.e_m, zupt_core::metrics::wrap_pi(heading)));
+    }
+    let n = (d / g.stride_length_m).round().max(1.0) as usize;
+    let base = *out.last().expect("start");
+    for k in 1..=n {
+        let s = k as f64 / n as f64;
+        out.push(fp(
+            base.n_m + (b[0] - base.n_m) * s,
+            base.e_m + (b[1] - base.e_m) * s,
+            yaw,
+        ));
+    }
+}
+
+/// The footprints of scenario `name`.
+///
+/// # Errors
+/// [`Error::Config`] for an unknown name or bad parameters.
+pub fn footprints(
+    name: &str,
+    s: &ScenarioParams,
+    g: &GaitParams,
+    seed: u64,
+) -> Result<Vec<Footprint>> {
+    let mut out = vec![Footprint {
+        checkpoint: true,
+        ..fp(0.0, 0.0, 0.0)
+    }];
+    match name {
+        "straight" => {
+            for _ in 0..s.strides.max(1) {
+                let l = *out.last().expect("start");
+                out.push(fp(l.n_m + g.stride_length_m, l.e_m, 0.0));
+            }
+        }
+        "rectangle" => {
+            // The paper's test track (Figs. 9–10): lower left → upper left → upper right →
+            // lower right → diagonal to upper left → upper right → diagonal to lower left,
+            // a checkpoint at each corner: six visits after the start.
+            let [a, b] = s.rectangle_m;
+            let corners = [[a, 0.0], [a, b], [0.0, b], [a, 0.0], [a, b], [0.0, 0.0]];
+            for c in corners {
+                walk_segment(&mut out, c, g);
+                let l = out.last_mut().expect("walked");
+                l.pause_s = s.checkpoint_pause_s;
+                l.checkpoint = true;
+            }
+            out[0].yaw_rad = 0.0;
+        }
+        "figure8" => {
+            // Two loops of radius R touching at the start, walked as an 8; end = start.
+            let r = s.loop_radius_m;
+            let circ = std::f64::consts::TAU * r;
+            let n = (circ / g.stride_length_m).round().max(6.0) as usize;
+            for (sign, k0) in [(1.0, 0), (-1.0, n)] {
+                let _ = k0;
+                for k in 1..=n {
+                    let th = std::f64::consts::TAU * k as f64 / n as f64;
+                    // circle centred at E = ±R through the origin, heading tangent
+                    let (nn, ee) = (r * th.sin(), sign * r * (1.0 - th.cos()));
+                    let yaw = (sign * th.sin()).atan2(th.cos());
+                    out.push(fp(nn, ee, yaw));
+                }
+            }
+            let l = out.last_mut().expect("walked");
+            l.n_m = 0.0;
+            l.e_m = 0.0;
+            l.checkpoint = true;
+        }
+        "random" => {
+            let mut rng = rand::rngs::StdRng::seed_from_u64(seed ^ 0x5eed);
+            let mut yaw: f64 = 0.0;
+            for _ in 0..s.strides.max(1) {
+                yaw += rng
+                    .random_range(-s.random_turn_deg..=s.random_turn_deg)
+                    .to_radians();
+                let len = g.stride_length_m
+                    * (1.0 + rng.random_range(-s.random_length_spread..=s.random_length_spread));
+                let l = *out.last().expect("start");
+                out.push(fp(
+                    l.n_m + len * yaw.cos(),
+                    l.e_m + len * yaw.sin(),
+                    zupt_core::metrics::wrap_pi(yaw),
+                ));
+            }
+            out.last_mut().expect("walked").checkpoint = true;
+        }
+        _ => {
+            return Err(Error::Config {
+                field: "scenario".into(),
+                message: format!(
+                    "unknown scenario `{name}` (one of {})",
+                    SCENARIOS.join(", ")
+                ),
+            })
+        }
+    }
+    if name != "rectangle" {
+        out.last_mut().expect("walked").checkpoint = true;
+    }
+    Ok(out)
+}

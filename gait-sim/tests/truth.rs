@@ -1,0 +1,91 @@
+//! The truth is one self-consistent trajectory, and stance is still.
+
+use nalgebra::Vector3;
+use zupt_core::integrator::{self, Method};
+use zupt_core::mechanization::{self, BiasRates};
+use zupt_core::{ImuSample, NavState};
+use zupt_gait_sim::gait::{self, GaitParams, GRAVITY};
+use zupt_gait_sim::scenario::{self, ScenarioParams};
+
+fn still_walk(h: f64) -> gait::Walk {
+    let g = GaitParams {
+        harshness: h,
+        stance_tremor_m: 0.0,
+        stance_rocking_rad: 0.0,
+        ..Default::default()
+    };
+    let fp = scenario::footprints(
+        "straight",
+        &ScenarioParams {
+            strides: 2,
+            ..Default::default()
+        },
+        &g,
+        1,
+    )
+    .unwrap();
+    gait::simulate(&fp, &g, 1).unwrap()
+}
+
+/// Integrating the truth specific force and angular rate with the core's RK4 strapdown,
+/// unaided, at the physics rate reproduces the truth position within 1 mm over one stride
+/// (from the middle of one foot-flat phase to the middle of the next), at low and high harshness.
+#[test]
+fn rk4_strapdown_reproduces_truth_over_one_stride() {
+    for h in [0.0, 1.0] {
+        let w = still_walk(h);
+        let tr = &w.truth;
+        // middle of the first walking foot-flat phase and of the next one
+        let flats: Vec<usize> = (1..tr.len())
+            .filter(|&k| tr[k].foot_flat && !tr[k - 1].foot_flat)
+            .collect();
+        assert!(flats.len() >= 2, "foot-flat phases: {}", flats.len());
+        let k0 = flats[0] + 200;
+        let k1 = flats[1] + 200;
+        let mut x = NavState {
+            pos_m: tr[k0].pos_m,
+            vel_m_s: tr[k0].vel_m_s,
+            q_nb: tr[k0].q_nb.into_inner(),
+            ..Default::default()
+        };
+        let dt = 1.0 / w.rate_hz;
+        let u = |k: usize| ImuSample {
+            t_s: tr[k].t_s,
+            acc_m_s2: tr[k].f_b,
+            gyro_rad_s: tr[k].w_b,
+        };
+        for k in k0..k1 {
+            let (a, b) = (u(k), u(k + 1));
+            x = integrator::step(Method::Rk4, &x, dt, |c, s| {
+                mechanization::derivative(s, &a.lerp(&b, c), GRAVITY, &BiasRates::default())
+            });
+            x.normalize();
+        }
+        let err = (x.pos_m - tr[k1].pos_m).norm();
+        let moved = (tr[k1].pos_m - tr[k0].pos_m).norm();
+        assert!(moved > 1.0, "the stride moved {moved} m");
+        assert!(
+            err < 1e-3,
+            "harshness {h}: position error {err} m over one stride"
+        );
+    }
+}
+
+/// With residual motion off, the truth velocity during foot flat is below 1 mm/s (after the
+/// first 50 ms of the phase, in which the heel pad settles).
+#[test]
+fn foot_flat_is_still() {
+    let w = still_walk(0.5);
+    let tr = &w.truth;
+    let settle = (0.05 * w.rate_hz) as usize;
+    let mut run = 0usize;
+    let mut worst: f64 = 0.0;
+    for x in tr {
+        run = if x.foot_flat { run + 1 } else { 0 };
+        if run > settle {
+            worst = worst.max(x.vel_m_s.norm());
+        }
+    }
+    assert!(worst < 1e-3, "foot-flat velocity up to {worst} m/s");
+    let _ = Vector3::<f64>::zeros();
+}
