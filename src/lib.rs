@@ -4,4 +4,6 @@
 #![forbid(unsafe_code)]
 
 pub mod observability_cmd;
+pub mod plot;
 pub mod run;
+pub mod simulate;

@@ -2,7 +2,7 @@
 
 #![forbid(unsafe_code)]
 
-use zupt::{observability_cmd, run};
+use zupt::{observability_cmd, run, simulate};
 
 use std::process::ExitCode;
 
@@ -24,6 +24,8 @@ enum Command {
     Observability(observability_cmd::ObsArgs),
     /// List the paper's seven variants, one line each.
     Variants,
+    /// Simulate a walk and its IMU (rapier3d foot, IMU error model) into a directory.
+    Simulate(simulate::SimArgs),
 }
 
 fn main() -> ExitCode {
@@ -31,6 +33,7 @@ fn main() -> ExitCode {
     let res = match cli.command {
         Command::Run(a) => run::run(a),
         Command::Observability(a) => observability_cmd::run(a),
+        Command::Simulate(a) => simulate::run(a),
         Command::Variants => {
             for (n, d) in zupt_core::config::VARIANTS {
                 println!("{n}  {d}");

@@ -13,7 +13,7 @@ use zupt_core::{metrics, navigator, Output};
 /// Options of `zupt run`.
 #[derive(Args)]
 pub struct RunArgs {
-    /// IMU log to process.
+    /// IMU log to process, or a directory written by `zupt simulate`.
     #[arg(long)]
     pub input: PathBuf,
     /// Input format: openshoe, pyshoe or csv (guessed from the file when absent).
@@ -22,7 +22,7 @@ pub struct RunArgs {
     /// The paper's variant, 1 to 7 (default 4: total state, RK4). `zupt variants` lists them.
     #[arg(long)]
     pub variant: Option<u8>,
-    /// Stance detector: shoe, are, mv, mag, or file (the stance column of the input).
+    /// Stance detector: shoe, are, mv, mag, or file / truth (the stance column of the input).
     #[arg(long)]
     pub stance: Option<String>,
     /// Detector threshold γ (overrides the configuration).
@@ -122,8 +122,31 @@ pub fn create_new(path: &Path, force: bool) -> Result<std::fs::File, String> {
     })
 }
 
+/// Checkpoint metrics of a run against the truth checkpoints of a simulated directory:
+/// eq. 20 (horizontal RMS), eq. 21 (height RMS) and the yaw RMS (deg), over every checkpoint
+/// after the start one, with the truth taken relative to the start (where the filter starts).
+pub fn checkpoint_errors(out: &[Output], cps: &[zupt_gait_sim::gait::Checkpoint]) -> Option<(f64, f64, f64)> {
+    let start = cps.first()?;
+    let mut est = Vec::new();
+    let mut reference = Vec::new();
+    let mut yaw2 = 0.0;
+    for c in cps.iter().skip(1) {
+        let k = out.partition_point(|o| o.t_s < c.t_s).min(out.len().checked_sub(1)?);
+        est.push(out[k].state.pos_m);
+        reference.push(Vector3::new(c.pos_m[0] - start.pos_m[0], c.pos_m[1] - start.pos_m[1], c.pos_m[2] - start.pos_m[2]));
+        yaw2 += metrics::wrap_pi(out[k].euler_rad.z - (c.yaw_rad - start.yaw_rad)).powi(2);
+    }
+    if est.is_empty() {
+        return None;
+    }
+    Some((metrics::rms_horizontal(&est, &reference), metrics::rms_height(&est, &reference), (yaw2 / est.len() as f64).sqrt().to_degrees()))
+}
+
 /// Run the command.
 pub fn run(a: RunArgs) -> Result<(), String> {
+    if a.input.is_dir() {
+        return run_dir(a);
+    }
     let format = match a.format {
         Some(f) => f,
         None => io::sniff(&a.input).map_err(|e| e.to_string())?,
@@ -158,6 +181,65 @@ pub fn run(a: RunArgs) -> Result<(), String> {
         println!("{}", summary(&cfg, &rec, &out, a.variant.unwrap_or(4)));
     }
     Ok(())
+}
+
+/// `zupt run --input DIR` on a directory written by `zupt simulate`.
+fn run_dir(a: RunArgs) -> Result<(), String> {
+    let dir = a.input.clone();
+    let spec = crate::simulate::read_spec(&dir.join("config.toml"))?;
+    let imu_path = dir.join("imu.csv");
+    let rec = io::read(&imu_path, Format::Csv).map_err(|e| e.to_string())?;
+    let mut cfg = build_config(&RunArgs { input: imu_path.clone(), format: Some(Format::Csv), config: None, ..a.clone_args() }, Format::Csv, &rec)?;
+    cfg.gravity_m_s2 = spec.gravity_m_s2;
+    cfg.sample_period_s = 1.0 / spec.imu.output_rate_hz;
+    if let Some(p) = &a.config {
+        let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
+        cfg = Config::from_toml_over(&cfg, &text, p).map_err(|e| e.to_string())?;
+    }
+    let stance = if cfg.detector.kind == DetectorKind::External { Some(rec.stance.as_deref().ok_or_else(|| format!("{}: no stance column", imu_path.display()))?) } else { None };
+    let out = navigator::run(&cfg, &rec.samples, stance).map_err(|e| format!("{}: {e}", imu_path.display()))?;
+    if let Some(p) = &a.output {
+        let f = create_new(p, a.force)?;
+        let mut w = std::io::BufWriter::new(f);
+        let mut write = || -> std::io::Result<()> {
+            writeln!(w, "{CSV_HEADER}")?;
+            for o in &out {
+                writeln!(w, "{}", csv_row(o))?;
+            }
+            w.flush()
+        };
+        write().map_err(|e| format!("{}: {e}", p.display()))?;
+    }
+    if a.summary_json {
+        let mut j = summary(&cfg, &rec, &out, a.variant.unwrap_or(4));
+        let cps = crate::simulate::read_checkpoints(&dir.join("checkpoints.csv"))?;
+        j["distance_m"] = spec.stats.map(|s| s.distance_m).unwrap_or(f64::NAN).into();
+        if let Some((h, v, y)) = checkpoint_errors(&out, &cps) {
+            j["checkpoint_rms_horizontal_m"] = h.into();
+            j["checkpoint_rms_height_m"] = v.into();
+            j["checkpoint_rms_yaw_deg"] = y.into();
+        }
+        println!("{j}");
+    }
+    Ok(())
+}
+
+impl RunArgs {
+    fn clone_args(&self) -> RunArgs {
+        RunArgs {
+            input: self.input.clone(),
+            format: self.format,
+            variant: self.variant,
+            stance: self.stance.clone(),
+            threshold: self.threshold,
+            window: self.window,
+            openshoe_bias_zeroing: self.openshoe_bias_zeroing,
+            config: self.config.clone(),
+            output: self.output.clone(),
+            force: self.force,
+            summary_json: self.summary_json,
+        }
+    }
 }
 
 /// The summary object of a run.

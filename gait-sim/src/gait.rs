@@ -82,7 +82,7 @@ impl Default for GaitParams {
             stride_period_s: 1.1,
             stance_fraction: 0.6,
             foot_clearance_m: 0.10,
-            toe_off_pitch_deg: -50.0,
+            toe_off_pitch_deg: -60.0,
             heel_strike_pitch_deg: 20.0,
             max_turn_per_stride_deg: 60.0,
             harshness: 0.5,
@@ -234,15 +234,15 @@ pub struct Checkpoint {
 }
 
 /// Measured gait statistics of a run.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct GaitStats {
     /// Strides walked.
     pub strides: usize,
-    /// Mean stride length (m).
+    /// Median stride length, strides that move (m).
     pub stride_length_m: f64,
-    /// Mean stride period (s).
+    /// Median stride period, swing start to swing start (s).
     pub stride_period_s: f64,
-    /// Fraction of walking time in ground contact.
+    /// Fraction of the time from the first to the last swing in ground contact (pauses included).
     pub stance_fraction: f64,
     /// Largest |pitch rate| in swing (deg/s).
     pub peak_swing_pitch_rate_dps: f64,
@@ -422,13 +422,18 @@ impl Reference {
                 let mut p = pa + (pb - pa) * m;
                 p.z -= self.p.foot_clearance_m * (std::f64::consts::PI * u).sin().powi(2);
                 p.z += self.p.impact_speed() * dur * u * u * (u - 1.0);
-                let pitch = tto + (ths - tto) * min_jerk(u.powf(0.7));
+                let pitch = tto + (ths - tto) * min_jerk(u.powf(0.5));
                 let dyaw = wrap(self.fp[s.i + 1].yaw_rad - self.fp[s.i].yaw_rad);
                 let r = rot(self.fp[s.i].yaw_rad + dyaw * m, pitch);
                 (p, r, false)
             }
         }
     }
+}
+
+/// Rotation vector of a rotation matrix, robust near the identity (via the quaternion).
+fn rotvec(r: &Rotation3<f64>) -> Vector3<f64> {
+    UnitQuaternion::from_rotation_matrix(r).scaled_axis()
 }
 
 fn v3(v: &Vector3<f64>) -> rapier3d::math::Vector {
@@ -463,6 +468,7 @@ pub fn simulate(footprints: &[Footprint], p: &GaitParams, seed: u64) -> Result<W
     let mut world = PhysicsWorld::default();
     world.gravity = rapier3d::math::Vector::new(0.0, 0.0, GRAVITY);
     world.integration_parameters.dt = dt;
+    world.integration_parameters.num_solver_iterations = 1;
     let (_g, ground) = world.insert(
         RigidBodyBuilder::fixed().translation(rapier3d::math::Vector::new(0.0, 0.0, 0.5)),
         ColliderBuilder::cuboid(500.0, 500.0, 0.5).friction(1.0),
@@ -541,6 +547,10 @@ pub fn simulate(footprints: &[Footprint], p: &GaitParams, seed: u64) -> Result<W
         });
         let (pr, rr, flat) = reference.pose(t);
         poses.push((ps + qs * lever, qs, contact, flat));
+        if std::env::var_os("ZUPT_SIM_DEBUG").is_some() && step % 200 == 0 {
+            let ph = reference.seg_at(t).phase;
+            eprintln!("t {t:.3} {ph:?} err {:.4} pos {:?} ref {:?} yaw {:.3} ref_yaw {:.3}", (ps - pr).norm(), ps.as_slice(), pr.as_slice(), qs.euler_angles().2, UnitQuaternion::from_rotation_matrix(&rr).euler_angles().2);
+        }
         if (ps - pr).norm() > 0.2 {
             return Err(Error::Simulation(format!(
                 "shoe left the reference by {:.3} m at t = {t:.3} s",
@@ -552,22 +562,29 @@ pub fn simulate(footprints: &[Footprint], p: &GaitParams, seed: u64) -> Result<W
         let (pp, rp, _) = reference.pose(t + h);
         let v_ref = (pp - pm) / (2.0 * h);
         let a_ref = ((pp - 2.0 * pr + pm) / (h * h)).cap_magnitude(60.0);
-        let w_ref = (rp * rm.transpose()).scaled_axis() / (2.0 * h);
-        let w_m = (rr * rm.transpose()).scaled_axis() / h;
-        let w_p = (rp * rr.transpose()).scaled_axis() / h;
+        let w_ref = rotvec(&(rp * rm.transpose())) / (2.0 * h);
+        let w_m = rotvec(&(rr * rm.transpose())) / h;
+        let w_p = rotvec(&(rp * rr.transpose())) / h;
         let al_ref = ((w_p - w_m) / h).cap_magnitude(800.0);
         let b = &mut world.bodies[shoe];
         let (v, w) = (n3(b.linvel()), n3(b.angvel()));
         let f = (a_ref + (pr - ps) * kp + (v_ref - v) * kd) * m_tot - gvec * m_tot;
         let r = qs.to_rotation_matrix();
-        let e_rot = (rr * r.inverse()).scaled_axis();
+        let e_rot = rotvec(&(rr * r.inverse()));
         let i_w = r.matrix() * inertia * r.matrix().transpose();
         let tau = i_w * (al_ref + e_rot * kp + (w_ref - w) * kd) + w.cross(&(i_w * w));
+        if std::env::var_os("ZUPT_SIM_DEBUG").is_some() && step % 200 == 0 {
+            eprintln!("   v {:?} w {:?} f {:?} tau {:?}", v.as_slice(), w.as_slice(), f.as_slice(), tau.as_slice());
+        }
         b.reset_forces(true);
         b.reset_torques(true);
         b.add_force(v3(&f), true);
         b.add_torque(v3(&tau), true);
         world.step();
+        if !world.quarantine().bodies().is_empty() {
+            let which: Vec<&str> = world.quarantine().bodies().iter().map(|&hb| if hb == shoe { "shoe" } else if hb == pad { "heel pad" } else { "?" }).collect();
+            return Err(Error::Simulation(format!("physics state became non-finite at t = {t:.4} s ({}); force {f:?}, torque {tau:?}", which.join(", "))));
+        }
     }
     let truth = differentiate(&poses, dt, &gvec);
     let checkpoints = checkpoints_of(&reference, &truth, dt);
@@ -668,13 +685,16 @@ fn stats_of(r: &Reference, truth: &[TruthSample]) -> GaitStats {
         _ => vec![],
     };
     let contact = walking.iter().filter(|x| x.contact).count() as f64 / walking.len().max(1) as f64;
-    let period = match (swings.first(), swings.last()) {
-        (Some(a), Some(b)) if strides > 1 => (b.t0 - a.t0) / (strides - 1) as f64,
-        _ => r.p.stride_period_s,
+    // medians, so that checkpoint pauses and turns on the spot do not count as strides
+    let median = |mut v: Vec<f64>| -> Option<f64> {
+        v.sort_by(f64::total_cmp);
+        v.get(v.len() / 2).copied()
     };
+    let period = median(swings.windows(2).map(|w| w[1].t0 - w[0].t0).collect()).unwrap_or(r.p.stride_period_s);
+    let length = median(r.fp.windows(2).map(|w| ((w[1].n_m - w[0].n_m).powi(2) + (w[1].e_m - w[0].e_m).powi(2)).sqrt()).filter(|d| *d > 0.05).collect()).unwrap_or(0.0);
     GaitStats {
         strides,
-        stride_length_m: dist / strides.max(1) as f64,
+        stride_length_m: length,
         stride_period_s: period,
         stance_fraction: contact,
         peak_swing_pitch_rate_dps: peak_rate,

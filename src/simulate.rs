@@ -1,0 +1,260 @@
+//! `zupt simulate`: a simulated walk and its IMU, written as a directory that `zupt run --input DIR` reads.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use clap::Args;
+use serde::{Deserialize, Serialize};
+use zupt_core::ImuSample;
+use zupt_gait_sim::gait::{self, Checkpoint, GaitParams, GaitStats, Walk, GRAVITY};
+use zupt_gait_sim::imu_model::{ImuModel, TrueImu};
+use zupt_gait_sim::scenario::{self, ScenarioParams};
+
+/// Options of `zupt simulate`.
+#[derive(Args)]
+pub struct SimArgs {
+    /// Scenario: straight, rectangle, figure8, random.
+    #[arg(long, default_value = "rectangle")]
+    pub scenario: String,
+    /// IMU: a preset (ideal, bmi085, adis16465-2, 3dm-gx2) or a TOML file (`preset = …` plus overrides).
+    #[arg(long, default_value = "bmi085")]
+    pub imu: String,
+    /// Heel-strike harshness, 0..1.
+    #[arg(long)]
+    pub harshness: Option<f64>,
+    /// IMU output rate (Hz); overrides the preset's.
+    #[arg(long)]
+    pub rate: Option<f64>,
+    /// Seed of the walk and of the IMU errors.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Strides for `straight` and `random`.
+    #[arg(long)]
+    pub strides: Option<usize>,
+    /// Output directory.
+    #[arg(long, default_value = "sim")]
+    pub out: PathBuf,
+    /// Also draw PNG pictures of the ground track and of the IMU signals.
+    #[arg(long)]
+    pub plot: bool,
+    /// Write into a non-empty output directory.
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// Everything that reproduces a simulated run (`DIR/config.toml`).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimSpec {
+    /// Scenario name.
+    pub scenario: String,
+    /// Seed of the walk (reference tremor, random scenario).
+    pub seed: u64,
+    /// Seed of the IMU errors.
+    pub imu_seed: u64,
+    /// Gravity of the world (m/s²).
+    pub gravity_m_s2: f64,
+    /// Gait.
+    pub gait: GaitParams,
+    /// Scenario settings.
+    pub scenario_params: ScenarioParams,
+    /// IMU model.
+    pub imu: ImuModel,
+    /// Measured statistics (written for information; ignored when read).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stats: Option<GaitStats>,
+}
+
+/// A simulated walk and its IMU output.
+pub struct SimRun {
+    /// The walk.
+    pub walk: Walk,
+    /// IMU output samples.
+    pub imu: Vec<ImuSample>,
+    /// Truth stance (foot flat) at each IMU sample.
+    pub stance: Vec<bool>,
+}
+
+/// The IMU model named by a preset or a TOML file.
+///
+/// # Errors
+/// A message naming the preset or the file, line and key.
+pub fn load_imu(spec: &str) -> Result<ImuModel, String> {
+    if spec.ends_with(".toml") {
+        let p = Path::new(spec);
+        let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
+        ImuModel::from_toml(&text, p).map_err(|e| e.to_string())
+    } else {
+        ImuModel::preset(spec).map_err(|e| e.to_string())
+    }
+}
+
+/// Set the output rate (Hz), raising the internal rate where the rate does not divide it.
+pub fn set_rate(imu: &mut ImuModel, rate: f64) -> Result<(), String> {
+    if !(rate.is_finite() && rate > 0.0) {
+        return Err(format!("--rate {rate}: must be > 0"));
+    }
+    imu.output_rate_hz = rate;
+    let d = imu.internal_rate_hz / rate;
+    if (d - d.round()).abs() > 1e-9 || d < 1.0 {
+        imu.internal_rate_hz = rate * (imu.internal_rate_hz / rate).ceil().max(1.0);
+    }
+    imu.validate().map_err(|e| e.to_string())
+}
+
+/// The walk only (the expensive part), reusable across IMU realisations.
+pub fn walk(spec: &SimSpec) -> Result<Walk, String> {
+    let fp = scenario::footprints(&spec.scenario, &spec.scenario_params, &spec.gait, spec.seed).map_err(|e| e.to_string())?;
+    gait::simulate(&fp, &spec.gait, spec.seed).map_err(|e| e.to_string())
+}
+
+/// One IMU realisation of a walk.
+pub fn imu_of(walk: &Walk, imu: &ImuModel, seed: u64) -> Result<(Vec<ImuSample>, Vec<bool>), String> {
+    let truth: Vec<TrueImu> = walk.truth.iter().map(|x| TrueImu { t_s: x.t_s, f_b: x.f_b, w_b: x.w_b }).collect();
+    let out = imu.apply(&truth, walk.rate_hz, seed).map_err(|e| e.to_string())?;
+    let dt = 1.0 / walk.rate_hz;
+    let stance = out.iter().map(|s| walk.truth[((s.t_s / dt).round() as usize).saturating_sub(1).min(walk.truth.len() - 1)].foot_flat).collect();
+    Ok((out, stance))
+}
+
+/// Simulate a walk and its IMU.
+///
+/// # Errors
+/// A message from the simulator or the IMU model.
+pub fn run_spec(spec: &SimSpec) -> Result<SimRun, String> {
+    let w = walk(spec)?;
+    let (imu, stance) = imu_of(&w, &spec.imu, spec.imu_seed)?;
+    Ok(SimRun { walk: w, imu, stance })
+}
+
+/// Refuse a non-empty directory unless `force`; create it.
+pub fn prepare_dir(dir: &Path, force: bool) -> Result<(), String> {
+    if dir.exists() {
+        let non_empty = std::fs::read_dir(dir).map_err(|e| format!("{}: {e}", dir.display()))?.next().is_some();
+        if non_empty && !force {
+            return Err(format!("{}: not empty; pass --force to write into it", dir.display()));
+        }
+    }
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))
+}
+
+fn write_file(path: &Path, f: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) -> Result<(), String> {
+    let file = std::fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut w = std::io::BufWriter::new(file);
+    f(&mut w).and_then(|_| w.flush()).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// Write a simulated run to `dir` (imu.csv, truth.csv, checkpoints.csv, config.toml).
+pub fn write_dir(dir: &Path, spec: &SimSpec, run: &SimRun) -> Result<(), String> {
+    write_file(&dir.join("imu.csv"), |w| {
+        writeln!(w, "t_s,ax,ay,az,gx,gy,gz,stance")?;
+        for (s, st) in run.imu.iter().zip(&run.stance) {
+            writeln!(w, "{},{},{},{},{},{},{},{}", s.t_s, s.acc_m_s2.x, s.acc_m_s2.y, s.acc_m_s2.z, s.gyro_rad_s.x, s.gyro_rad_s.y, s.gyro_rad_s.z, *st as u8)?;
+        }
+        Ok(())
+    })?;
+    write_file(&dir.join("truth.csv"), |w| {
+        writeln!(w, "t_s,pos_n_m,pos_e_m,pos_d_m,vel_n_m_s,vel_e_m_s,vel_d_m_s,qw,qx,qy,qz,wx_rad_s,wy_rad_s,wz_rad_s,fx_m_s2,fy_m_s2,fz_m_s2,contact,foot_flat")?;
+        for x in &run.walk.truth {
+            let q = x.q_nb.quaternion();
+            writeln!(
+                w,
+                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                x.t_s, x.pos_m.x, x.pos_m.y, x.pos_m.z, x.vel_m_s.x, x.vel_m_s.y, x.vel_m_s.z, q.w, q.i, q.j, q.k, x.w_b.x, x.w_b.y, x.w_b.z, x.f_b.x, x.f_b.y, x.f_b.z, x.contact as u8, x.foot_flat as u8
+            )?;
+        }
+        Ok(())
+    })?;
+    write_checkpoints(&dir.join("checkpoints.csv"), &run.walk.checkpoints)?;
+    let mut s = spec.clone();
+    s.stats = Some(run.walk.stats);
+    let text = toml::to_string(&s).map_err(|e| e.to_string())?;
+    write_file(&dir.join("config.toml"), |w| w.write_all(text.as_bytes()))
+}
+
+fn write_checkpoints(path: &Path, cps: &[Checkpoint]) -> Result<(), String> {
+    write_file(path, |w| {
+        writeln!(w, "t_s,pos_n_m,pos_e_m,pos_d_m,yaw_rad")?;
+        for c in cps {
+            writeln!(w, "{},{},{},{},{}", c.t_s, c.pos_m[0], c.pos_m[1], c.pos_m[2], c.yaw_rad)?;
+        }
+        Ok(())
+    })
+}
+
+/// Read `DIR/checkpoints.csv`.
+pub fn read_checkpoints(path: &Path) -> Result<Vec<Checkpoint>, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut out = Vec::new();
+    for (i, l) in text.lines().enumerate().skip(1) {
+        if l.trim().is_empty() {
+            continue;
+        }
+        let v: Result<Vec<f64>, _> = l.split(',').map(|x| x.trim().parse::<f64>()).collect();
+        let v = v.map_err(|_| format!("{}:{}: not a number", path.display(), i + 1))?;
+        if v.len() != 5 {
+            return Err(format!("{}:{}: expected 5 columns t_s,pos_n_m,pos_e_m,pos_d_m,yaw_rad", path.display(), i + 1));
+        }
+        out.push(Checkpoint { t_s: v[0], pos_m: [v[1], v[2], v[3]], yaw_rad: v[4] });
+    }
+    Ok(out)
+}
+
+/// Read `DIR/config.toml`.
+pub fn read_spec(path: &Path) -> Result<SimSpec, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    toml::from_str(&text).map_err(|e: toml::de::Error| {
+        let line = e.span().map(|s| text[..s.start.min(text.len())].lines().count().max(1)).unwrap_or(1);
+        format!("{}:{line}: {}", path.display(), e.message())
+    })
+}
+
+/// The spec from the command line.
+pub fn spec_of(a: &SimArgs) -> Result<SimSpec, String> {
+    let mut imu = load_imu(&a.imu)?;
+    if let Some(r) = a.rate {
+        set_rate(&mut imu, r)?;
+    }
+    let mut g = GaitParams::default();
+    if let Some(h) = a.harshness {
+        g.harshness = h;
+    }
+    g.validate().map_err(|e| e.to_string())?;
+    let mut sp = ScenarioParams::default();
+    if let Some(n) = a.strides {
+        sp.strides = n;
+    }
+    if !scenario::SCENARIOS.contains(&a.scenario.as_str()) {
+        return Err(format!("--scenario {}: one of {}", a.scenario, scenario::SCENARIOS.join(", ")));
+    }
+    Ok(SimSpec { scenario: a.scenario.clone(), seed: a.seed, imu_seed: a.seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ 1, gravity_m_s2: GRAVITY, gait: g, scenario_params: sp, imu, stats: None })
+}
+
+/// Run the command.
+pub fn run(a: SimArgs) -> Result<(), String> {
+    let spec = spec_of(&a)?;
+    prepare_dir(&a.out, a.force)?;
+    let t0 = std::time::Instant::now();
+    let r = run_spec(&spec)?;
+    let wall = t0.elapsed().as_secs_f64();
+    write_dir(&a.out, &spec, &r)?;
+    let s = r.walk.stats;
+    let dur = r.walk.truth.last().map(|x| x.t_s).unwrap_or(0.0);
+    eprintln!(
+        "{}: {} strides, stride length {:.3} m, stride period {:.3} s, stance fraction {:.3}, peak swing pitch rate {:.0} deg/s, peak heel-strike specific force {:.1} g; {:.1} m, {dur:.1} s simulated in {wall:.1} s",
+        spec.scenario, s.strides, s.stride_length_m, s.stride_period_s, s.stance_fraction, s.peak_swing_pitch_rate_dps, s.peak_heel_strike_g, s.distance_m
+    );
+    if a.plot {
+        let track: Vec<(f64, f64)> = r.walk.truth.iter().step_by(40).map(|x| (x.pos_m.y, x.pos_m.x)).collect();
+        let cps: Vec<(f64, f64)> = r.walk.checkpoints.iter().map(|c| (c.pos_m[1], c.pos_m[0])).collect();
+        crate::plot::lines(&a.out.join("ground_track.png"), &format!("{}: true ground track (IMU)", spec.scenario), "east (m)", "north (m)", &[crate::plot::Series { label: "truth".into(), points: &track }, crate::plot::Series { label: "checkpoints".into(), points: &cps }], true)?;
+        let t_end = r.imu.first().map(|s| s.t_s).unwrap_or(0.0) + 6.0;
+        let win: Vec<&ImuSample> = r.imu.iter().filter(|s| s.t_s <= t_end).collect();
+        let ax = |k: usize| -> Vec<(f64, f64)> { win.iter().map(|s| (s.t_s, if k < 3 { s.acc_m_s2[k] } else { s.gyro_rad_s[k - 3] * 10.0 })).collect() };
+        let data: Vec<Vec<(f64, f64)>> = (0..6).map(ax).collect();
+        let names = ["f_x (m/s²)", "f_y (m/s²)", "f_z (m/s²)", "ω_x ×10 (rad/s)", "ω_y ×10 (rad/s)", "ω_z ×10 (rad/s)"];
+        let series: Vec<crate::plot::Series> = data.iter().zip(names).map(|(d, n)| crate::plot::Series { label: n.into(), points: d }).collect();
+        crate::plot::lines(&a.out.join("imu_signals.png"), &format!("{} IMU output, first 6 s ({} Hz)", spec.imu.name, spec.imu.output_rate_hz), "time (s)", "", &series, false)?;
+    }
+    Ok(())
+}
