@@ -13,15 +13,27 @@ pub struct Series<'a> {
     pub points: &'a [(f64, f64)],
 }
 
-const FONT_PATHS: [&str; 2] = ["/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf", "/usr/share/fonts/dejavu/DejaVuSans.ttf"];
+const FONT_PATHS: [&str; 2] = [
+    "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
+    "/usr/share/fonts/dejavu/DejaVuSans.ttf",
+];
 
 fn register_font() -> Result<(), String> {
     use std::sync::OnceLock;
     static DONE: OnceLock<Result<(), String>> = OnceLock::new();
     DONE.get_or_init(|| {
-        let bytes = FONT_PATHS.iter().find_map(|p| std::fs::read(p).ok()).ok_or_else(|| format!("no font for plot text: install fonts-dejavu-core ({})", FONT_PATHS.join(" or ")))?;
+        let bytes = FONT_PATHS
+            .iter()
+            .find_map(|p| std::fs::read(p).ok())
+            .ok_or_else(|| {
+                format!(
+                    "no font for plot text: install fonts-dejavu-core ({})",
+                    FONT_PATHS.join(" or ")
+                )
+            })?;
         let leaked: &'static [u8] = Box::leak(bytes.into_boxed_slice());
-        plotters::style::register_font("sans-serif", FontStyle::Normal, leaked).map_err(|_| "font not usable".to_string())
+        plotters::style::register_font("sans-serif", FontStyle::Normal, leaked)
+            .map_err(|_| "font not usable".to_string())
     })
     .clone()
 }
@@ -58,7 +70,14 @@ fn bounds(series: &[Series], equal: bool) -> ((f64, f64), (f64, f64)) {
 ///
 /// # Errors
 /// A message naming the file when it cannot be drawn or written.
-pub fn lines(path: &Path, title: &str, xlabel: &str, ylabel: &str, series: &[Series], equal_axes: bool) -> Result<(), String> {
+pub fn lines(
+    path: &Path,
+    title: &str,
+    xlabel: &str,
+    ylabel: &str,
+    series: &[Series],
+    equal_axes: bool,
+) -> Result<(), String> {
     register_font()?;
     let size = if equal_axes { (800, 800) } else { (1000, 500) };
     let err = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
@@ -75,16 +94,30 @@ pub fn lines(path: &Path, title: &str, xlabel: &str, ylabel: &str, series: &[Ser
                 .y_label_area_size(60)
                 .build_cartesian_2d(x0..x1, y0..y1)
                 .map_err(|e| err(&e))?;
-            chart.configure_mesh().x_desc(xlabel).y_desc(ylabel).label_style(("sans-serif", 13)).draw().map_err(|e| err(&e))?;
+            chart
+                .configure_mesh()
+                .x_desc(xlabel)
+                .y_desc(ylabel)
+                .label_style(("sans-serif", 13))
+                .draw()
+                .map_err(|e| err(&e))?;
             for (i, s) in series.iter().enumerate() {
                 let c = Palette99::pick(i).to_rgba();
                 chart
                     .draw_series(LineSeries::new(s.points.iter().copied(), c.stroke_width(2)))
                     .map_err(|e| err(&e))?
                     .label(s.label.clone())
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+                    .legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+                    });
             }
-            chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).label_font(("sans-serif", 13)).draw().map_err(|e| err(&e))?;
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .label_font(("sans-serif", 13))
+                .draw()
+                .map_err(|e| err(&e))?;
             root.present().map_err(|e| err(&e))?;
         }};
     }
@@ -100,7 +133,12 @@ pub fn lines(path: &Path, title: &str, xlabel: &str, ylabel: &str, series: &[Ser
 ///
 /// # Errors
 /// A message naming the file.
-pub fn error_bars(path: &Path, title: &str, ylabel: &str, cats: &[(String, f64, f64, f64)]) -> Result<(), String> {
+pub fn error_bars(
+    path: &Path,
+    title: &str,
+    ylabel: &str,
+    cats: &[(String, f64, f64, f64)],
+) -> Result<(), String> {
     register_font()?;
     let err = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
     let svg = path.extension().is_some_and(|e| e == "svg");
@@ -122,14 +160,27 @@ pub fn error_bars(path: &Path, title: &str, ylabel: &str, cats: &[(String, f64, 
                 .configure_mesh()
                 .y_desc(ylabel)
                 .x_labels(n)
-                .x_label_formatter(&|x| labels.get(x.round() as usize).filter(|_| (x - x.round()).abs() < 1e-6).cloned().unwrap_or_default())
+                .x_label_formatter(&|x| {
+                    labels
+                        .get(x.round() as usize)
+                        .filter(|_| (x - x.round()).abs() < 1e-6)
+                        .cloned()
+                        .unwrap_or_default()
+                })
                 .label_style(("sans-serif", 13))
                 .draw()
                 .map_err(|e| err(&e))?;
             for (i, c) in cats.iter().enumerate() {
                 let x = i as f64;
-                chart.draw_series(std::iter::once(PathElement::new(vec![(x, c.2), (x, c.3)], BLACK.stroke_width(2)))).map_err(|e| err(&e))?;
-                chart.draw_series(std::iter::once(Circle::new((x, c.1), 5, BLUE.filled()))).map_err(|e| err(&e))?;
+                chart
+                    .draw_series(std::iter::once(PathElement::new(
+                        vec![(x, c.2), (x, c.3)],
+                        BLACK.stroke_width(2),
+                    )))
+                    .map_err(|e| err(&e))?;
+                chart
+                    .draw_series(std::iter::once(Circle::new((x, c.1), 5, BLUE.filled())))
+                    .map_err(|e| err(&e))?;
             }
             root.present().map_err(|e| err(&e))?;
         }};

@@ -125,21 +125,34 @@ pub fn create_new(path: &Path, force: bool) -> Result<std::fs::File, String> {
 /// Checkpoint metrics of a run against the truth checkpoints of a simulated directory:
 /// eq. 20 (horizontal RMS), eq. 21 (height RMS) and the yaw RMS (deg), over every checkpoint
 /// after the start one, with the truth taken relative to the start (where the filter starts).
-pub fn checkpoint_errors(out: &[Output], cps: &[zupt_gait_sim::gait::Checkpoint]) -> Option<(f64, f64, f64)> {
+pub fn checkpoint_errors(
+    out: &[Output],
+    cps: &[zupt_gait_sim::gait::Checkpoint],
+) -> Option<(f64, f64, f64)> {
     let start = cps.first()?;
     let mut est = Vec::new();
     let mut reference = Vec::new();
     let mut yaw2 = 0.0;
     for c in cps.iter().skip(1) {
-        let k = out.partition_point(|o| o.t_s < c.t_s).min(out.len().checked_sub(1)?);
+        let k = out
+            .partition_point(|o| o.t_s < c.t_s)
+            .min(out.len().checked_sub(1)?);
         est.push(out[k].state.pos_m);
-        reference.push(Vector3::new(c.pos_m[0] - start.pos_m[0], c.pos_m[1] - start.pos_m[1], c.pos_m[2] - start.pos_m[2]));
+        reference.push(Vector3::new(
+            c.pos_m[0] - start.pos_m[0],
+            c.pos_m[1] - start.pos_m[1],
+            c.pos_m[2] - start.pos_m[2],
+        ));
         yaw2 += metrics::wrap_pi(out[k].euler_rad.z - (c.yaw_rad - start.yaw_rad)).powi(2);
     }
     if est.is_empty() {
         return None;
     }
-    Some((metrics::rms_horizontal(&est, &reference), metrics::rms_height(&est, &reference), (yaw2 / est.len() as f64).sqrt().to_degrees()))
+    Some((
+        metrics::rms_horizontal(&est, &reference),
+        metrics::rms_height(&est, &reference),
+        (yaw2 / est.len() as f64).sqrt().to_degrees(),
+    ))
 }
 
 /// Run the command.
@@ -189,15 +202,33 @@ fn run_dir(a: RunArgs) -> Result<(), String> {
     let spec = crate::simulate::read_spec(&dir.join("config.toml"))?;
     let imu_path = dir.join("imu.csv");
     let rec = io::read(&imu_path, Format::Csv).map_err(|e| e.to_string())?;
-    let mut cfg = build_config(&RunArgs { input: imu_path.clone(), format: Some(Format::Csv), config: None, ..a.clone_args() }, Format::Csv, &rec)?;
+    let mut cfg = build_config(
+        &RunArgs {
+            input: imu_path.clone(),
+            format: Some(Format::Csv),
+            config: None,
+            ..a.clone_args()
+        },
+        Format::Csv,
+        &rec,
+    )?;
     cfg.gravity_m_s2 = spec.gravity_m_s2;
     cfg.sample_period_s = 1.0 / spec.imu.output_rate_hz;
     if let Some(p) = &a.config {
         let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
         cfg = Config::from_toml_over(&cfg, &text, p).map_err(|e| e.to_string())?;
     }
-    let stance = if cfg.detector.kind == DetectorKind::External { Some(rec.stance.as_deref().ok_or_else(|| format!("{}: no stance column", imu_path.display()))?) } else { None };
-    let out = navigator::run(&cfg, &rec.samples, stance).map_err(|e| format!("{}: {e}", imu_path.display()))?;
+    let stance = if cfg.detector.kind == DetectorKind::External {
+        Some(
+            rec.stance
+                .as_deref()
+                .ok_or_else(|| format!("{}: no stance column", imu_path.display()))?,
+        )
+    } else {
+        None
+    };
+    let out = navigator::run(&cfg, &rec.samples, stance)
+        .map_err(|e| format!("{}: {e}", imu_path.display()))?;
     if let Some(p) = &a.output {
         let f = create_new(p, a.force)?;
         let mut w = std::io::BufWriter::new(f);

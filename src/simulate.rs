@@ -104,16 +104,39 @@ pub fn set_rate(imu: &mut ImuModel, rate: f64) -> Result<(), String> {
 
 /// The walk only (the expensive part), reusable across IMU realisations.
 pub fn walk(spec: &SimSpec) -> Result<Walk, String> {
-    let fp = scenario::footprints(&spec.scenario, &spec.scenario_params, &spec.gait, spec.seed).map_err(|e| e.to_string())?;
+    let fp = scenario::footprints(&spec.scenario, &spec.scenario_params, &spec.gait, spec.seed)
+        .map_err(|e| e.to_string())?;
     gait::simulate(&fp, &spec.gait, spec.seed).map_err(|e| e.to_string())
 }
 
 /// One IMU realisation of a walk.
-pub fn imu_of(walk: &Walk, imu: &ImuModel, seed: u64) -> Result<(Vec<ImuSample>, Vec<bool>), String> {
-    let truth: Vec<TrueImu> = walk.truth.iter().map(|x| TrueImu { t_s: x.t_s, f_b: x.f_b, w_b: x.w_b }).collect();
-    let out = imu.apply(&truth, walk.rate_hz, seed).map_err(|e| e.to_string())?;
+pub fn imu_of(
+    walk: &Walk,
+    imu: &ImuModel,
+    seed: u64,
+) -> Result<(Vec<ImuSample>, Vec<bool>), String> {
+    let truth: Vec<TrueImu> = walk
+        .truth
+        .iter()
+        .map(|x| TrueImu {
+            t_s: x.t_s,
+            f_b: x.f_b,
+            w_b: x.w_b,
+        })
+        .collect();
+    let out = imu
+        .apply(&truth, walk.rate_hz, seed)
+        .map_err(|e| e.to_string())?;
     let dt = 1.0 / walk.rate_hz;
-    let stance = out.iter().map(|s| walk.truth[((s.t_s / dt).round() as usize).saturating_sub(1).min(walk.truth.len() - 1)].foot_flat).collect();
+    let stance = out
+        .iter()
+        .map(|s| {
+            walk.truth[((s.t_s / dt).round() as usize)
+                .saturating_sub(1)
+                .min(walk.truth.len() - 1)]
+            .foot_flat
+        })
+        .collect();
     Ok((out, stance))
 }
 
@@ -124,24 +147,39 @@ pub fn imu_of(walk: &Walk, imu: &ImuModel, seed: u64) -> Result<(Vec<ImuSample>,
 pub fn run_spec(spec: &SimSpec) -> Result<SimRun, String> {
     let w = walk(spec)?;
     let (imu, stance) = imu_of(&w, &spec.imu, spec.imu_seed)?;
-    Ok(SimRun { walk: w, imu, stance })
+    Ok(SimRun {
+        walk: w,
+        imu,
+        stance,
+    })
 }
 
 /// Refuse a non-empty directory unless `force`; create it.
 pub fn prepare_dir(dir: &Path, force: bool) -> Result<(), String> {
     if dir.exists() {
-        let non_empty = std::fs::read_dir(dir).map_err(|e| format!("{}: {e}", dir.display()))?.next().is_some();
+        let non_empty = std::fs::read_dir(dir)
+            .map_err(|e| format!("{}: {e}", dir.display()))?
+            .next()
+            .is_some();
         if non_empty && !force {
-            return Err(format!("{}: not empty; pass --force to write into it", dir.display()));
+            return Err(format!(
+                "{}: not empty; pass --force to write into it",
+                dir.display()
+            ));
         }
     }
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))
 }
 
-fn write_file(path: &Path, f: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) -> Result<(), String> {
+fn write_file(
+    path: &Path,
+    f: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<(), String> {
     let file = std::fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let mut w = std::io::BufWriter::new(file);
-    f(&mut w).and_then(|_| w.flush()).map_err(|e| format!("{}: {e}", path.display()))
+    f(&mut w)
+        .and_then(|_| w.flush())
+        .map_err(|e| format!("{}: {e}", path.display()))
 }
 
 /// Write a simulated run to `dir` (imu.csv, truth.csv, checkpoints.csv, config.toml).
@@ -149,7 +187,18 @@ pub fn write_dir(dir: &Path, spec: &SimSpec, run: &SimRun) -> Result<(), String>
     write_file(&dir.join("imu.csv"), |w| {
         writeln!(w, "t_s,ax,ay,az,gx,gy,gz,stance")?;
         for (s, st) in run.imu.iter().zip(&run.stance) {
-            writeln!(w, "{},{},{},{},{},{},{},{}", s.t_s, s.acc_m_s2.x, s.acc_m_s2.y, s.acc_m_s2.z, s.gyro_rad_s.x, s.gyro_rad_s.y, s.gyro_rad_s.z, *st as u8)?;
+            writeln!(
+                w,
+                "{},{},{},{},{},{},{},{}",
+                s.t_s,
+                s.acc_m_s2.x,
+                s.acc_m_s2.y,
+                s.acc_m_s2.z,
+                s.gyro_rad_s.x,
+                s.gyro_rad_s.y,
+                s.gyro_rad_s.z,
+                *st as u8
+            )?;
         }
         Ok(())
     })?;
@@ -160,7 +209,25 @@ pub fn write_dir(dir: &Path, spec: &SimSpec, run: &SimRun) -> Result<(), String>
             writeln!(
                 w,
                 "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-                x.t_s, x.pos_m.x, x.pos_m.y, x.pos_m.z, x.vel_m_s.x, x.vel_m_s.y, x.vel_m_s.z, q.w, q.i, q.j, q.k, x.w_b.x, x.w_b.y, x.w_b.z, x.f_b.x, x.f_b.y, x.f_b.z, x.contact as u8, x.foot_flat as u8
+                x.t_s,
+                x.pos_m.x,
+                x.pos_m.y,
+                x.pos_m.z,
+                x.vel_m_s.x,
+                x.vel_m_s.y,
+                x.vel_m_s.z,
+                q.w,
+                q.i,
+                q.j,
+                q.k,
+                x.w_b.x,
+                x.w_b.y,
+                x.w_b.z,
+                x.f_b.x,
+                x.f_b.y,
+                x.f_b.z,
+                x.contact as u8,
+                x.foot_flat as u8
             )?;
         }
         Ok(())
@@ -176,7 +243,11 @@ fn write_checkpoints(path: &Path, cps: &[Checkpoint]) -> Result<(), String> {
     write_file(path, |w| {
         writeln!(w, "t_s,pos_n_m,pos_e_m,pos_d_m,yaw_rad")?;
         for c in cps {
-            writeln!(w, "{},{},{},{},{}", c.t_s, c.pos_m[0], c.pos_m[1], c.pos_m[2], c.yaw_rad)?;
+            writeln!(
+                w,
+                "{},{},{},{},{}",
+                c.t_s, c.pos_m[0], c.pos_m[1], c.pos_m[2], c.yaw_rad
+            )?;
         }
         Ok(())
     })
@@ -193,9 +264,17 @@ pub fn read_checkpoints(path: &Path) -> Result<Vec<Checkpoint>, String> {
         let v: Result<Vec<f64>, _> = l.split(',').map(|x| x.trim().parse::<f64>()).collect();
         let v = v.map_err(|_| format!("{}:{}: not a number", path.display(), i + 1))?;
         if v.len() != 5 {
-            return Err(format!("{}:{}: expected 5 columns t_s,pos_n_m,pos_e_m,pos_d_m,yaw_rad", path.display(), i + 1));
+            return Err(format!(
+                "{}:{}: expected 5 columns t_s,pos_n_m,pos_e_m,pos_d_m,yaw_rad",
+                path.display(),
+                i + 1
+            ));
         }
-        out.push(Checkpoint { t_s: v[0], pos_m: [v[1], v[2], v[3]], yaw_rad: v[4] });
+        out.push(Checkpoint {
+            t_s: v[0],
+            pos_m: [v[1], v[2], v[3]],
+            yaw_rad: v[4],
+        });
     }
     Ok(out)
 }
@@ -204,7 +283,10 @@ pub fn read_checkpoints(path: &Path) -> Result<Vec<Checkpoint>, String> {
 pub fn read_spec(path: &Path) -> Result<SimSpec, String> {
     let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
     toml::from_str(&text).map_err(|e: toml::de::Error| {
-        let line = e.span().map(|s| text[..s.start.min(text.len())].lines().count().max(1)).unwrap_or(1);
+        let line = e
+            .span()
+            .map(|s| text[..s.start.min(text.len())].lines().count().max(1))
+            .unwrap_or(1);
         format!("{}:{line}: {}", path.display(), e.message())
     })
 }
@@ -225,9 +307,22 @@ pub fn spec_of(a: &SimArgs) -> Result<SimSpec, String> {
         sp.strides = n;
     }
     if !scenario::SCENARIOS.contains(&a.scenario.as_str()) {
-        return Err(format!("--scenario {}: one of {}", a.scenario, scenario::SCENARIOS.join(", ")));
+        return Err(format!(
+            "--scenario {}: one of {}",
+            a.scenario,
+            scenario::SCENARIOS.join(", ")
+        ));
     }
-    Ok(SimSpec { scenario: a.scenario.clone(), seed: a.seed, imu_seed: a.seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ 1, gravity_m_s2: GRAVITY, gait: g, scenario_params: sp, imu, stats: None })
+    Ok(SimSpec {
+        scenario: a.scenario.clone(),
+        seed: a.seed,
+        imu_seed: a.seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ 1,
+        gravity_m_s2: GRAVITY,
+        gait: g,
+        scenario_params: sp,
+        imu,
+        stats: None,
+    })
 }
 
 /// Run the command.
@@ -245,16 +340,80 @@ pub fn run(a: SimArgs) -> Result<(), String> {
         spec.scenario, s.strides, s.stride_length_m, s.stride_period_s, s.stance_fraction, s.peak_swing_pitch_rate_dps, s.peak_heel_strike_g, s.distance_m
     );
     if a.plot {
-        let track: Vec<(f64, f64)> = r.walk.truth.iter().step_by(40).map(|x| (x.pos_m.y, x.pos_m.x)).collect();
-        let cps: Vec<(f64, f64)> = r.walk.checkpoints.iter().map(|c| (c.pos_m[1], c.pos_m[0])).collect();
-        crate::plot::lines(&a.out.join("ground_track.png"), &format!("{}: true ground track (IMU)", spec.scenario), "east (m)", "north (m)", &[crate::plot::Series { label: "truth".into(), points: &track }, crate::plot::Series { label: "checkpoints".into(), points: &cps }], true)?;
+        let track: Vec<(f64, f64)> = r
+            .walk
+            .truth
+            .iter()
+            .step_by(40)
+            .map(|x| (x.pos_m.y, x.pos_m.x))
+            .collect();
+        let cps: Vec<(f64, f64)> = r
+            .walk
+            .checkpoints
+            .iter()
+            .map(|c| (c.pos_m[1], c.pos_m[0]))
+            .collect();
+        crate::plot::lines(
+            &a.out.join("ground_track.png"),
+            &format!("{}: true ground track (IMU)", spec.scenario),
+            "east (m)",
+            "north (m)",
+            &[
+                crate::plot::Series {
+                    label: "truth".into(),
+                    points: &track,
+                },
+                crate::plot::Series {
+                    label: "checkpoints".into(),
+                    points: &cps,
+                },
+            ],
+            true,
+        )?;
         let t_end = r.imu.first().map(|s| s.t_s).unwrap_or(0.0) + 6.0;
         let win: Vec<&ImuSample> = r.imu.iter().filter(|s| s.t_s <= t_end).collect();
-        let ax = |k: usize| -> Vec<(f64, f64)> { win.iter().map(|s| (s.t_s, if k < 3 { s.acc_m_s2[k] } else { s.gyro_rad_s[k - 3] * 10.0 })).collect() };
+        let ax = |k: usize| -> Vec<(f64, f64)> {
+            win.iter()
+                .map(|s| {
+                    (
+                        s.t_s,
+                        if k < 3 {
+                            s.acc_m_s2[k]
+                        } else {
+                            s.gyro_rad_s[k - 3] * 10.0
+                        },
+                    )
+                })
+                .collect()
+        };
         let data: Vec<Vec<(f64, f64)>> = (0..6).map(ax).collect();
-        let names = ["f_x (m/s²)", "f_y (m/s²)", "f_z (m/s²)", "ω_x ×10 (rad/s)", "ω_y ×10 (rad/s)", "ω_z ×10 (rad/s)"];
-        let series: Vec<crate::plot::Series> = data.iter().zip(names).map(|(d, n)| crate::plot::Series { label: n.into(), points: d }).collect();
-        crate::plot::lines(&a.out.join("imu_signals.png"), &format!("{} IMU output, first 6 s ({} Hz)", spec.imu.name, spec.imu.output_rate_hz), "time (s)", "", &series, false)?;
+        let names = [
+            "f_x (m/s²)",
+            "f_y (m/s²)",
+            "f_z (m/s²)",
+            "ω_x ×10 (rad/s)",
+            "ω_y ×10 (rad/s)",
+            "ω_z ×10 (rad/s)",
+        ];
+        let series: Vec<crate::plot::Series> = data
+            .iter()
+            .zip(names)
+            .map(|(d, n)| crate::plot::Series {
+                label: n.into(),
+                points: d,
+            })
+            .collect();
+        crate::plot::lines(
+            &a.out.join("imu_signals.png"),
+            &format!(
+                "{} IMU output, first 6 s ({} Hz)",
+                spec.imu.name, spec.imu.output_rate_hz
+            ),
+            "time (s)",
+            "",
+            &series,
+            false,
+        )?;
     }
     Ok(())
 }

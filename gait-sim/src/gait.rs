@@ -549,7 +549,14 @@ pub fn simulate(footprints: &[Footprint], p: &GaitParams, seed: u64) -> Result<W
         poses.push((ps + qs * lever, qs, contact, flat));
         if std::env::var_os("ZUPT_SIM_DEBUG").is_some() && step % 200 == 0 {
             let ph = reference.seg_at(t).phase;
-            eprintln!("t {t:.3} {ph:?} err {:.4} pos {:?} ref {:?} yaw {:.3} ref_yaw {:.3}", (ps - pr).norm(), ps.as_slice(), pr.as_slice(), qs.euler_angles().2, UnitQuaternion::from_rotation_matrix(&rr).euler_angles().2);
+            eprintln!(
+                "t {t:.3} {ph:?} err {:.4} pos {:?} ref {:?} yaw {:.3} ref_yaw {:.3}",
+                (ps - pr).norm(),
+                ps.as_slice(),
+                pr.as_slice(),
+                qs.euler_angles().2,
+                UnitQuaternion::from_rotation_matrix(&rr).euler_angles().2
+            );
         }
         if (ps - pr).norm() > 0.2 {
             return Err(Error::Simulation(format!(
@@ -574,7 +581,13 @@ pub fn simulate(footprints: &[Footprint], p: &GaitParams, seed: u64) -> Result<W
         let i_w = r.matrix() * inertia * r.matrix().transpose();
         let tau = i_w * (al_ref + e_rot * kp + (w_ref - w) * kd) + w.cross(&(i_w * w));
         if std::env::var_os("ZUPT_SIM_DEBUG").is_some() && step % 200 == 0 {
-            eprintln!("   v {:?} w {:?} f {:?} tau {:?}", v.as_slice(), w.as_slice(), f.as_slice(), tau.as_slice());
+            eprintln!(
+                "   v {:?} w {:?} f {:?} tau {:?}",
+                v.as_slice(),
+                w.as_slice(),
+                f.as_slice(),
+                tau.as_slice()
+            );
         }
         b.reset_forces(true);
         b.reset_torques(true);
@@ -582,10 +595,27 @@ pub fn simulate(footprints: &[Footprint], p: &GaitParams, seed: u64) -> Result<W
         b.add_torque(v3(&tau), true);
         world.step();
         if !world.quarantine().bodies().is_empty() {
-            let which: Vec<&str> = world.quarantine().bodies().iter().map(|&hb| if hb == shoe { "shoe" } else if hb == pad { "heel pad" } else { "?" }).collect();
-            return Err(Error::Simulation(format!("physics state became non-finite at t = {t:.4} s ({}); force {f:?}, torque {tau:?}", which.join(", "))));
+            let which: Vec<&str> = world
+                .quarantine()
+                .bodies()
+                .iter()
+                .map(|&hb| {
+                    if hb == shoe {
+                        "shoe"
+                    } else if hb == pad {
+                        "heel pad"
+                    } else {
+                        "?"
+                    }
+                })
+                .collect();
+            return Err(Error::Simulation(format!(
+                "physics state became non-finite at t = {t:.4} s ({}); force {f:?}, torque {tau:?}",
+                which.join(", ")
+            )));
         }
     }
+    let poses = smooth(&smooth(&smooth(&smooth(&poses))));
     let truth = differentiate(&poses, dt, &gvec);
     let checkpoints = checkpoints_of(&reference, &truth, dt);
     let stats = stats_of(&reference, &truth);
@@ -595,6 +625,39 @@ pub fn simulate(footprints: &[Footprint], p: &GaitParams, seed: u64) -> Result<W
         stats,
         rate_hz: p.physics_rate_hz,
     })
+}
+
+/// One pass of the binomial filter [1, 2, 1]/4 over positions and attitudes (the simulator runs
+/// four: a binomial kernel of order 8, gain 0.93 at 353 Hz and 0.06 at a quarter of the physics
+/// rate). Rapier's contact
+/// and joint solver leaves a period-two chatter (at half the physics rate, ~1 m/s² in the second
+/// difference while in contact) that has no physical meaning but would alias to a bias when an
+/// IMU point-samples the truth at an even divisor of the physics rate; the filter has a zero
+/// there. The smoothed poses are the truth, and everything else is derived from them.
+fn smooth(
+    p: &[(Vector3<f64>, UnitQuaternion<f64>, bool, bool)],
+) -> Vec<(Vector3<f64>, UnitQuaternion<f64>, bool, bool)> {
+    let n = p.len();
+    (0..n)
+        .map(|k| {
+            if k == 0 || k + 1 == n {
+                return p[k];
+            }
+            let pos = (p[k - 1].0 + p[k].0 * 2.0 + p[k + 1].0) * 0.25;
+            let c = p[k].1.into_inner().coords;
+            let al = |q: &UnitQuaternion<f64>| {
+                if q.into_inner().coords.dot(&c) < 0.0 {
+                    -q.into_inner().coords
+                } else {
+                    q.into_inner().coords
+                }
+            };
+            let q = UnitQuaternion::from_quaternion(Quaternion::from(
+                al(&p[k - 1].1) + c * 2.0 + al(&p[k + 1].1),
+            ));
+            (pos, q, p[k].2, p[k].3)
+        })
+        .collect()
 }
 
 /// Velocity, specific force and angular rate from the IMU poses by central differences, so that
@@ -690,8 +753,15 @@ fn stats_of(r: &Reference, truth: &[TruthSample]) -> GaitStats {
         v.sort_by(f64::total_cmp);
         v.get(v.len() / 2).copied()
     };
-    let period = median(swings.windows(2).map(|w| w[1].t0 - w[0].t0).collect()).unwrap_or(r.p.stride_period_s);
-    let length = median(r.fp.windows(2).map(|w| ((w[1].n_m - w[0].n_m).powi(2) + (w[1].e_m - w[0].e_m).powi(2)).sqrt()).filter(|d| *d > 0.05).collect()).unwrap_or(0.0);
+    let period = median(swings.windows(2).map(|w| w[1].t0 - w[0].t0).collect())
+        .unwrap_or(r.p.stride_period_s);
+    let length = median(
+        r.fp.windows(2)
+            .map(|w| ((w[1].n_m - w[0].n_m).powi(2) + (w[1].e_m - w[0].e_m).powi(2)).sqrt())
+            .filter(|d| *d > 0.05)
+            .collect(),
+    )
+    .unwrap_or(0.0);
     GaitStats {
         strides,
         stride_length_m: length,
