@@ -3,6 +3,7 @@
 
 #![forbid(unsafe_code)]
 
+pub mod montecarlo;
 pub mod observability_cmd;
 pub mod plot;
 pub mod run;

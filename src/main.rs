@@ -2,7 +2,7 @@
 
 #![forbid(unsafe_code)]
 
-use zupt::{observability_cmd, run, simulate};
+use zupt::{montecarlo, observability_cmd, run, simulate};
 
 use std::process::ExitCode;
 
@@ -26,6 +26,10 @@ enum Command {
     Variants,
     /// Simulate a walk and its IMU (rapier3d foot, IMU error model) into a directory.
     Simulate(simulate::SimArgs),
+    /// Monte Carlo comparison of the variants on simulated walks (the main job; defaults built in).
+    Montecarlo(montecarlo::McArgs),
+    /// Merge the partial results of `zupt montecarlo --shard` runs.
+    Merge(montecarlo::MergeArgs),
 }
 
 fn main() -> ExitCode {
@@ -34,6 +38,8 @@ fn main() -> ExitCode {
         Command::Run(a) => run::run(a),
         Command::Observability(a) => observability_cmd::run(a),
         Command::Simulate(a) => simulate::run(a),
+        Command::Montecarlo(a) => montecarlo::run(a),
+        Command::Merge(a) => montecarlo::merge(a),
         Command::Variants => {
             for (n, d) in zupt_core::config::VARIANTS {
                 println!("{n}  {d}");

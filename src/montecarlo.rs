@@ -1,0 +1,985 @@
+//! `zupt montecarlo` and `zupt merge`: the paper's comparisons as statistics over simulated walks.
+//!
+//! A trial is one simulated walk plus one IMU realisation; every requested variant runs on the
+//! same samples (a paired design). Trials run in parallel (rayon); each trial's seeds derive
+//! from the experiment seed and the trial's index only, so results do not depend on the number
+//! of threads, and the output is sorted by trial. Finished trials are appended to
+//! `DIR/trials.jsonl` as they finish, so an interrupted run keeps them and `--resume` continues.
+
+use std::collections::BTreeMap;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+use clap::Args;
+use nalgebra::Vector3;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use zupt_core::detector::DetectorKind;
+use zupt_core::{navigator, Config};
+use zupt_gait_sim::gait::{GaitParams, GRAVITY};
+use zupt_gait_sim::scenario::ScenarioParams;
+
+use crate::simulate::{self, SimSpec};
+
+/// Options of `zupt montecarlo`.
+#[derive(Args, Clone)]
+pub struct McArgs {
+    /// TOML file with any of the keys of the experiment (see `summary.json`'s `experiment`).
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Trials per cell (variant × IMU × harshness × rate).
+    #[arg(long)]
+    pub trials: Option<usize>,
+    /// Variants, comma-separated (1–7).
+    #[arg(long)]
+    pub variants: Option<String>,
+    /// IMU presets, comma-separated.
+    #[arg(long)]
+    pub imu: Option<String>,
+    /// Harshness values, comma-separated.
+    #[arg(long)]
+    pub harshness: Option<String>,
+    /// IMU output rates (Hz), comma-separated.
+    #[arg(long)]
+    pub rate: Option<String>,
+    /// Scenario.
+    #[arg(long)]
+    pub scenario: Option<String>,
+    /// Experiment seed.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Stance: shoe (the estimator's detector, default) or truth.
+    #[arg(long)]
+    pub stance: Option<String>,
+    /// Distinct walks per cell; each is reused across `--noise-seeds` IMU realisations.
+    #[arg(long)]
+    pub walks: Option<usize>,
+    /// IMU realisations per walk.
+    #[arg(long)]
+    pub noise_seeds: Option<usize>,
+    /// Output directory.
+    #[arg(long, default_value = "montecarlo")]
+    pub out: PathBuf,
+    /// Run only trials with index ≡ I (mod N), as `I/N`, and write partial results.
+    #[arg(long)]
+    pub shard: Option<String>,
+    /// Continue an interrupted run in `--out`.
+    #[arg(long)]
+    pub resume: bool,
+    /// Write into a non-empty output directory.
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// Options of `zupt merge`.
+#[derive(Args)]
+pub struct MergeArgs {
+    /// Shard directories.
+    #[arg(required = true)]
+    pub dirs: Vec<PathBuf>,
+    /// Output directory.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Write into a non-empty output directory.
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// The experiment: every knob, written into `summary.json` so that a run can be repeated.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Experiment {
+    /// Trials per cell.
+    pub trials: usize,
+    /// Variants.
+    pub variants: Vec<u8>,
+    /// IMU presets.
+    pub imu: Vec<String>,
+    /// Harshness values.
+    pub harshness: Vec<f64>,
+    /// IMU output rates (Hz).
+    pub rate_hz: Vec<f64>,
+    /// Scenario.
+    pub scenario: String,
+    /// Scenario settings.
+    pub scenario_params: ScenarioParams,
+    /// Experiment seed.
+    pub seed: u64,
+    /// `shoe` or `truth`.
+    pub stance: String,
+    /// SHOE threshold γ.
+    pub detector_threshold: f64,
+    /// Distinct walks per cell (0: one per trial).
+    pub walks: usize,
+}
+
+impl Default for Experiment {
+    fn default() -> Self {
+        Self {
+            trials: 64,
+            variants: (1..=7).collect(),
+            imu: vec!["bmi085".into()],
+            harshness: vec![0.8],
+            rate_hz: vec![2000.0],
+            scenario: "straight".into(),
+            scenario_params: ScenarioParams {
+                strides: 10,
+                ..Default::default()
+            },
+            seed: 1,
+            stance: "shoe".into(),
+            detector_threshold: Config::default().detector.threshold,
+            walks: 0,
+        }
+    }
+}
+
+/// One trial × variant row of `trials.csv`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TrialRow {
+    /// Global trial index.
+    pub trial: usize,
+    /// IMU preset.
+    pub imu: String,
+    /// Harshness.
+    pub harshness: f64,
+    /// Rate (Hz).
+    pub rate_hz: f64,
+    /// Walk index within the cell.
+    pub walk: usize,
+    /// Variant.
+    pub variant: u8,
+    /// Eq. 20 (m).
+    pub pos_rms_m: f64,
+    /// Eq. 21 (m).
+    pub height_rms_m: f64,
+    /// Yaw RMS at the checkpoints (deg).
+    pub yaw_rms_deg: f64,
+    /// End-point horizontal error against the truth (m).
+    pub end_error_m: f64,
+    /// Largest horizontal error against the truth over the walk (m).
+    pub max_error_m: f64,
+    /// Filter's horizontal σ at the checkpoints, RMS (m).
+    pub predicted_sigma_m: f64,
+    /// Mean normalised estimation error squared of the 3-D position at the checkpoints.
+    pub nees: f64,
+    /// Fraction of samples the detector flagged.
+    pub stance_fraction: f64,
+}
+
+/// Metric names, in table order.
+pub const METRICS: [&str; 8] = [
+    "pos_rms_m",
+    "height_rms_m",
+    "yaw_rms_deg",
+    "end_error_m",
+    "max_error_m",
+    "predicted_sigma_m",
+    "nees",
+    "stance_fraction",
+];
+
+impl TrialRow {
+    fn metric(&self, m: &str) -> f64 {
+        match m {
+            "pos_rms_m" => self.pos_rms_m,
+            "height_rms_m" => self.height_rms_m,
+            "yaw_rms_deg" => self.yaw_rms_deg,
+            "end_error_m" => self.end_error_m,
+            "max_error_m" => self.max_error_m,
+            "predicted_sigma_m" => self.predicted_sigma_m,
+            "nees" => self.nees,
+            _ => self.stance_fraction,
+        }
+    }
+}
+
+fn parse_list<T: std::str::FromStr>(flag: &str, s: &str) -> Result<Vec<T>, String> {
+    s.split(',')
+        .map(|x| {
+            x.trim()
+                .parse::<T>()
+                .map_err(|_| format!("--{flag}: `{x}` is not valid"))
+        })
+        .collect()
+}
+
+/// The experiment from defaults, the config file and the flags.
+pub fn experiment_of(a: &McArgs) -> Result<Experiment, String> {
+    let mut e = Experiment::default();
+    if let Some(p) = &a.config {
+        let text = std::fs::read_to_string(p).map_err(|er| format!("{}: {er}", p.display()))?;
+        e = toml::from_str(&text).map_err(|er: toml::de::Error| {
+            let line = er
+                .span()
+                .map(|s| text[..s.start.min(text.len())].lines().count().max(1))
+                .unwrap_or(1);
+            format!("{}:{line}: {}", p.display(), er.message())
+        })?;
+    }
+    if let Some(n) = a.trials {
+        e.trials = n;
+    }
+    if let Some(v) = &a.variants {
+        e.variants = parse_list("variants", v)?;
+    }
+    if let Some(v) = &a.imu {
+        e.imu = v.split(',').map(|s| s.trim().to_string()).collect();
+    }
+    if let Some(v) = &a.harshness {
+        e.harshness = parse_list("harshness", v)?;
+    }
+    if let Some(v) = &a.rate {
+        e.rate_hz = parse_list("rate", v)?;
+    }
+    if let Some(v) = &a.scenario {
+        e.scenario = v.clone();
+    }
+    if let Some(v) = a.seed {
+        e.seed = v;
+    }
+    if let Some(v) = &a.stance {
+        e.stance = v.clone();
+    }
+    if let Some(w) = a.walks {
+        e.walks = w;
+    }
+    if let (Some(k), Some(w)) = (a.noise_seeds, a.walks) {
+        e.trials = k * w;
+    }
+    if e.trials == 0
+        || e.variants.is_empty()
+        || e.imu.is_empty()
+        || e.harshness.is_empty()
+        || e.rate_hz.is_empty()
+    {
+        return Err("an empty experiment: trials, variants, imu, harshness and rate need at least one value each".into());
+    }
+    for v in &e.variants {
+        Config::variant(*v).map_err(|er| er.to_string())?;
+    }
+    for i in &e.imu {
+        simulate::load_imu(i)?;
+    }
+    if !["shoe", "truth"].contains(&e.stance.as_str()) {
+        return Err(format!("--stance {}: shoe or truth", e.stance));
+    }
+    Ok(e)
+}
+
+/// A trial's place: the cell and the index in it.
+#[derive(Debug, Clone)]
+struct TrialId {
+    trial: usize,
+    imu: String,
+    harshness: f64,
+    rate: f64,
+    k: usize,
+}
+
+fn trial_ids(e: &Experiment) -> Vec<TrialId> {
+    let mut out = Vec::new();
+    for imu in &e.imu {
+        for &h in &e.harshness {
+            for &r in &e.rate_hz {
+                for k in 0..e.trials {
+                    out.push(TrialId {
+                        trial: out.len(),
+                        imu: imu.clone(),
+                        harshness: h,
+                        rate: r,
+                        k,
+                    });
+                }
+            }
+        }
+    }
+    out
+}
+
+fn mix(a: u64, b: u64) -> u64 {
+    // splitmix64 of a combination: independent streams per (seed, index)
+    let mut z = a.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ b.wrapping_add(0x632b_e59b_d9b4_e019);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
+/// Per-sample data of one variant on one trial, for the pictures.
+pub struct Track {
+    /// Variant.
+    pub variant: u8,
+    /// (t, N, E, D) estimates.
+    pub points: Vec<(f64, f64, f64, f64)>,
+}
+
+/// Run one trial: simulate, then every variant on the same samples.
+fn run_trial(
+    e: &Experiment,
+    id: &TrialId,
+    keep_tracks: bool,
+) -> Result<(Vec<TrialRow>, Vec<Track>, Vec<(f64, f64, f64, f64)>), String> {
+    let mut imu = simulate::load_imu(&id.imu)?;
+    simulate::set_rate(&mut imu, id.rate)?;
+    let walk_k = if e.walks > 0 { id.k % e.walks } else { id.k };
+    let cell = mix(
+        e.seed,
+        (id.harshness.to_bits() ^ id.rate.to_bits()).rotate_left(7)
+            ^ mix(id.imu.len() as u64, id.imu.bytes().map(u64::from).sum()),
+    );
+    let walk_seed = mix(cell, walk_k as u64);
+    let noise_seed = mix(cell ^ 0xdead_beef, id.k as u64);
+    let gait = GaitParams {
+        harshness: id.harshness,
+        ..Default::default()
+    };
+    let spec = SimSpec {
+        scenario: e.scenario.clone(),
+        seed: walk_seed,
+        imu_seed: noise_seed,
+        gravity_m_s2: GRAVITY,
+        gait,
+        scenario_params: e.scenario_params,
+        imu,
+        stats: None,
+    };
+    let walk = simulate::walk(&spec)?;
+    let (samples, stance) = simulate::imu_of(&walk, &spec.imu, noise_seed)?;
+    let cps = &walk.checkpoints;
+    let start = cps.first().ok_or("no checkpoints")?;
+    let p0 = Vector3::from(start.pos_m);
+    let dt = 1.0 / walk.rate_hz;
+    let truth_at = |t: f64| {
+        &walk.truth[((t / dt).round() as usize)
+            .saturating_sub(1)
+            .min(walk.truth.len() - 1)]
+    };
+    let mut rows = Vec::new();
+    let mut tracks = Vec::new();
+    for &v in &e.variants {
+        let mut cfg = Config::variant(v).map_err(|er| er.to_string())?;
+        cfg.gravity_m_s2 = spec.gravity_m_s2;
+        cfg.sample_period_s = 1.0 / spec.imu.output_rate_hz;
+        cfg.detector.threshold = e.detector_threshold;
+        let ext = e.stance == "truth";
+        if ext {
+            cfg.detector.kind = DetectorKind::External;
+        }
+        let out = navigator::run(&cfg, &samples, ext.then_some(&stance[..]))
+            .map_err(|er| er.to_string())?;
+        let (h, z, y) =
+            crate::run::checkpoint_errors(&out, cps).ok_or("no checkpoints after the start")?;
+        let mut max_err: f64 = 0.0;
+        for o in out.iter().step_by(10) {
+            let tr = truth_at(o.t_s);
+            let d = o.state.pos_m - (tr.pos_m - p0);
+            max_err = max_err.max((d.x * d.x + d.y * d.y).sqrt());
+        }
+        let last = out.last().ok_or("no output")?;
+        let tl = truth_at(last.t_s);
+        let de = last.state.pos_m - (tl.pos_m - p0);
+        // predicted σ and NEES at the checkpoints (3-D position, diagonal of P: the position
+        // block is nearly diagonal here; NEES uses the diagonal).
+        let mut s2 = 0.0;
+        let mut nees = 0.0;
+        let mut n = 0.0;
+        for c in cps.iter().skip(1) {
+            let k = out.partition_point(|o| o.t_s < c.t_s).min(out.len() - 1);
+            let o = &out[k];
+            let d = o.state.pos_m - (Vector3::from(c.pos_m) - p0);
+            s2 += o.pos_std_m.x.powi(2) + o.pos_std_m.y.powi(2);
+            nees += (0..3)
+                .map(|i| (d[i] / o.pos_std_m[i].max(1e-12)).powi(2))
+                .sum::<f64>();
+            n += 1.0;
+        }
+        rows.push(TrialRow {
+            trial: id.trial,
+            imu: id.imu.clone(),
+            harshness: id.harshness,
+            rate_hz: id.rate,
+            walk: walk_k,
+            variant: v,
+            pos_rms_m: h,
+            height_rms_m: z,
+            yaw_rms_deg: y,
+            end_error_m: (de.x * de.x + de.y * de.y).sqrt(),
+            max_error_m: max_err,
+            predicted_sigma_m: (s2 / n).sqrt(),
+            nees: nees / n,
+            stance_fraction: out.iter().filter(|o| o.stance).count() as f64 / out.len() as f64,
+        });
+        if keep_tracks {
+            tracks.push(Track {
+                variant: v,
+                points: out
+                    .iter()
+                    .step_by(20)
+                    .map(|o| (o.t_s, o.state.pos_m.x, o.state.pos_m.y, o.state.pos_m.z))
+                    .collect(),
+            });
+        }
+    }
+    let truth_track = if keep_tracks {
+        walk.truth
+            .iter()
+            .step_by(80)
+            .map(|x| (x.t_s, x.pos_m.x - p0.x, x.pos_m.y - p0.y, x.pos_m.z - p0.z))
+            .collect()
+    } else {
+        vec![]
+    };
+    Ok((rows, tracks, truth_track))
+}
+
+/// Descriptive statistics.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Stats {
+    /// Count.
+    pub n: usize,
+    /// Mean.
+    pub mean: f64,
+    /// Median.
+    pub median: f64,
+    /// Sample standard deviation.
+    pub sd: f64,
+    /// 95 % confidence interval of the mean (Student t), lower.
+    pub ci_low: f64,
+    /// Upper.
+    pub ci_high: f64,
+}
+
+/// Two-sided 97.5 % Student-t quantile for `df` degrees of freedom.
+fn t975(df: usize) -> f64 {
+    const T: [f64; 30] = [
+        12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160,
+        2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056,
+        2.052, 2.048, 2.045, 2.042,
+    ];
+    if df == 0 {
+        f64::NAN
+    } else if df <= 30 {
+        T[df - 1]
+    } else {
+        1.96 + 2.4 / df as f64
+    }
+}
+
+/// Statistics of `x`.
+pub fn stats(x: &[f64]) -> Stats {
+    let n = x.len();
+    let mean = x.iter().sum::<f64>() / n.max(1) as f64;
+    let mut s = x.to_vec();
+    s.sort_by(f64::total_cmp);
+    let median = if n == 0 {
+        f64::NAN
+    } else if n % 2 == 1 {
+        s[n / 2]
+    } else {
+        0.5 * (s[n / 2 - 1] + s[n / 2])
+    };
+    let sd = if n > 1 {
+        (x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt()
+    } else {
+        f64::NAN
+    };
+    let h = t975(n.saturating_sub(1)) * sd / (n as f64).sqrt();
+    Stats {
+        n,
+        mean,
+        median,
+        sd,
+        ci_low: mean - h,
+        ci_high: mean + h,
+    }
+}
+
+/// Two-sided p-value of the Wilcoxon signed-rank test of paired differences `d` (zeros dropped,
+/// average ranks for ties, normal approximation with tie and continuity corrections).
+pub fn wilcoxon(d: &[f64]) -> f64 {
+    let mut a: Vec<(f64, f64)> = d
+        .iter()
+        .filter(|v| **v != 0.0)
+        .map(|v| (v.abs(), v.signum()))
+        .collect();
+    let n = a.len();
+    if n == 0 {
+        return 1.0;
+    }
+    a.sort_by(|x, y| x.0.total_cmp(&y.0));
+    let mut ranks = vec![0.0; n];
+    let mut tie = 0.0;
+    let mut i = 0;
+    while i < n {
+        let mut j = i;
+        while j + 1 < n && a[j + 1].0 == a[i].0 {
+            j += 1;
+        }
+        let r = 0.5 * ((i + 1) + (j + 1)) as f64;
+        for rk in ranks.iter_mut().take(j + 1).skip(i) {
+            *rk = r;
+        }
+        let t = (j - i + 1) as f64;
+        tie += t * t * t - t;
+        i = j + 1;
+    }
+    let w: f64 = ranks
+        .iter()
+        .zip(&a)
+        .filter(|(_, x)| x.1 > 0.0)
+        .map(|(r, _)| r)
+        .sum();
+    let nf = n as f64;
+    let mu = nf * (nf + 1.0) / 4.0;
+    let var = nf * (nf + 1.0) * (2.0 * nf + 1.0) / 24.0 - tie / 48.0;
+    if var <= 0.0 {
+        return 1.0;
+    }
+    let z = ((w - mu).abs() - 0.5).max(0.0) / var.sqrt();
+    (2.0 * (1.0 - normal_cdf(z))).min(1.0)
+}
+
+fn normal_cdf(z: f64) -> f64 {
+    // Abramowitz–Stegun 7.1.26 for erf; error below 1.5e-7
+    let x = z / std::f64::consts::SQRT_2;
+    let t = 1.0 / (1.0 + 0.327_591_1 * x.abs());
+    let y = 1.0
+        - (((((1.061_405_429 * t - 1.453_152_027) * t) + 1.421_413_741) * t - 0.284_496_736) * t
+            + 0.254_829_592)
+            * t
+            * (-x * x).exp();
+    0.5 * (1.0 + if x >= 0.0 { y } else { -y })
+}
+
+type CellKey = (String, u64, u64);
+
+fn cell_key(r: &TrialRow) -> CellKey {
+    (r.imu.clone(), r.harshness.to_bits(), r.rate_hz.to_bits())
+}
+
+/// Write `trials.csv` and `summary.{csv,json,md}`; deterministic (no times, dates or hosts).
+pub fn write_summary(
+    dir: &Path,
+    e: &Experiment,
+    rows: &[TrialRow],
+) -> Result<serde_json::Value, String> {
+    let mut rows = rows.to_vec();
+    rows.sort_by(|a, b| (a.trial, a.variant).cmp(&(b.trial, b.variant)));
+    let mut w = String::from("trial,imu,harshness,rate_hz,walk,variant,");
+    w += &METRICS.join(",");
+    w += "\n";
+    for r in &rows {
+        w += &format!(
+            "{},{},{},{},{},{}",
+            r.trial, r.imu, r.harshness, r.rate_hz, r.walk, r.variant
+        );
+        for m in METRICS {
+            w += &format!(",{}", r.metric(m));
+        }
+        w += "\n";
+    }
+    write(&dir.join("trials.csv"), &w)?;
+    let mut cells: BTreeMap<CellKey, Vec<&TrialRow>> = BTreeMap::new();
+    for r in &rows {
+        cells.entry(cell_key(r)).or_default().push(r);
+    }
+    let mut csv =
+        String::from("imu,harshness,rate_hz,variant,metric,n,mean,median,sd,ci_low,ci_high\n");
+    let mut json_cells = Vec::new();
+    let mut md = String::new();
+    for ((imu, h, r), rs) in &cells {
+        let (h, r) = (f64::from_bits(*h), f64::from_bits(*r));
+        md += &format!(
+            "\n### {imu}, harshness {h}, {r} Hz, {} trials, stance: {}\n\n",
+            rs.len() / e.variants.len(),
+            e.stance
+        );
+        md += "| variant | eq. 20 position (m) | eq. 21 height (m) | yaw (deg) | end (m) | largest (m) | predicted σ (m) | NEES (3) |\n|---|---|---|---|---|---|---|---|\n";
+        let mut per_variant = serde_json::Map::new();
+        for &v in &e.variants {
+            let vs: Vec<&&TrialRow> = rs.iter().filter(|x| x.variant == v).collect();
+            let mut mj = serde_json::Map::new();
+            let mut line = format!("| {v} ");
+            for m in METRICS {
+                let xs: Vec<f64> = vs.iter().map(|x| x.metric(m)).collect();
+                let s = stats(&xs);
+                csv += &format!(
+                    "{imu},{h},{r},{v},{m},{},{},{},{},{},{}\n",
+                    s.n, s.mean, s.median, s.sd, s.ci_low, s.ci_high
+                );
+                mj.insert(m.into(), serde_json::to_value(s).expect("stats serialise"));
+                if m != "stance_fraction" {
+                    line += &format!("| {:.4} ± {:.4} ", s.mean, 0.5 * (s.ci_high - s.ci_low));
+                }
+            }
+            md += &line;
+            md += "|\n";
+            per_variant.insert(v.to_string(), mj.into());
+        }
+        // paired differences: each variant against the one before it, and against variant 1
+        let mut pairs = Vec::new();
+        md += "\nPaired differences (b − a; negative: b better), mean with 95 % CI, Wilcoxon signed-rank p:\n\n| a → b | eq. 20 position (m) | p | eq. 21 height (m) | p | yaw (deg) | p |\n|---|---|---|---|---|---|---|\n";
+        let mut todo: Vec<(u8, u8)> = e.variants.windows(2).map(|w| (w[0], w[1])).collect();
+        if let Some(&first) = e.variants.first() {
+            for &v in e.variants.iter().skip(2) {
+                todo.push((first, v));
+            }
+        }
+        for (a, b) in todo {
+            let by_trial = |v: u8| -> BTreeMap<usize, &TrialRow> {
+                rs.iter()
+                    .filter(|x| x.variant == v)
+                    .map(|x| (x.trial, *x))
+                    .collect()
+            };
+            let (ta, tb) = (by_trial(a), by_trial(b));
+            let mut pj = serde_json::Map::new();
+            let mut line = format!("| {a} → {b} ");
+            for m in ["pos_rms_m", "height_rms_m", "yaw_rms_deg", "end_error_m"] {
+                let d: Vec<f64> = ta
+                    .iter()
+                    .filter_map(|(t, ra)| tb.get(t).map(|rb| rb.metric(m) - ra.metric(m)))
+                    .collect();
+                let s = stats(&d);
+                let p = wilcoxon(&d);
+                csv += &format!(
+                    "{imu},{h},{r},{a}->{b},{m}_diff,{},{},{},{},{},{}\n",
+                    s.n, s.mean, s.median, s.sd, s.ci_low, s.ci_high
+                );
+                pj.insert(m.into(), serde_json::json!({"stats": s, "wilcoxon_p": p}));
+                if m != "end_error_m" {
+                    line += &format!(
+                        "| {:+.4} [{:+.4}, {:+.4}] | {:.3} ",
+                        s.mean, s.ci_low, s.ci_high, p
+                    );
+                }
+            }
+            md += &line;
+            md += "|\n";
+            pairs.push(serde_json::json!({"a": a, "b": b, "metrics": pj}));
+        }
+        json_cells.push(serde_json::json!({"imu": imu, "harshness": h, "rate_hz": r, "variants": per_variant, "paired": pairs}));
+    }
+    let head = format!("# Monte Carlo summary\n\nScenario `{}`, seed {}, {} trial(s) per cell, variants {:?}. Mean ± half-width of the 95 % confidence interval.\n", e.scenario, e.seed, e.trials, e.variants);
+    write(&dir.join("summary.md"), &(head + &md))?;
+    write(&dir.join("summary.csv"), &csv)?;
+    let j = serde_json::json!({"experiment": e, "cells": json_cells});
+    write(
+        &dir.join("summary.json"),
+        &(serde_json::to_string_pretty(&j).map_err(|er| er.to_string())? + "\n"),
+    )?;
+    Ok(j)
+}
+
+fn write(p: &Path, s: &str) -> Result<(), String> {
+    std::fs::write(p, s).map_err(|e| format!("{}: {e}", p.display()))
+}
+
+fn read_jsonl(p: &Path) -> Result<(Option<Experiment>, Vec<TrialRow>), String> {
+    if !p.exists() {
+        return Ok((None, vec![]));
+    }
+    let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
+    let mut rows = Vec::new();
+    let mut exp = None;
+    for (i, l) in text.lines().enumerate() {
+        if l.trim().is_empty() {
+            continue;
+        }
+        if i == 0 {
+            exp = Some(
+                serde_json::from_str::<Experiment>(l)
+                    .map_err(|e| format!("{}:1: experiment header: {e}", p.display()))?,
+            );
+            continue;
+        }
+        match serde_json::from_str::<Vec<TrialRow>>(l) {
+            Ok(r) => rows.extend(r),
+            // a line cut by an interruption is the last one; it is redone
+            Err(_) if i + 1 == text.lines().count() => {}
+            Err(e) => return Err(format!("{}:{}: {e}", p.display(), i + 1)),
+        }
+    }
+    Ok((exp, rows))
+}
+
+/// Run the command.
+pub fn run(a: McArgs) -> Result<(), String> {
+    let e = experiment_of(&a)?;
+    let (shard_i, shard_n) = match &a.shard {
+        Some(s) => {
+            let (i, n) = s.split_once('/').ok_or("--shard I/N")?;
+            let (i, n): (usize, usize) = (
+                i.parse().map_err(|_| "--shard I/N")?,
+                n.parse().map_err(|_| "--shard I/N")?,
+            );
+            if n == 0 || i >= n {
+                return Err(format!("--shard {s}: need 0 <= I < N"));
+            }
+            (i, n)
+        }
+        None => (0, 1),
+    };
+    let jsonl = a.out.join("trials.jsonl");
+    let mut done: Vec<TrialRow> = Vec::new();
+    if a.resume {
+        let (exp, rows) = read_jsonl(&jsonl)?;
+        if let Some(x) = exp {
+            if x != e {
+                return Err(format!(
+                    "{}: --resume with a different experiment than the one started there",
+                    jsonl.display()
+                ));
+            }
+        }
+        done = rows;
+    } else {
+        simulate::prepare_dir(&a.out, a.force)?;
+        let _ = std::fs::remove_file(&jsonl);
+    }
+    std::fs::create_dir_all(&a.out).map_err(|er| format!("{}: {er}", a.out.display()))?;
+    if !jsonl.exists() {
+        write(
+            &jsonl,
+            &(serde_json::to_string(&e).map_err(|er| er.to_string())? + "\n"),
+        )?;
+    }
+    let finished: std::collections::BTreeSet<usize> = done.iter().map(|r| r.trial).collect();
+    let todo: Vec<TrialId> = trial_ids(&e)
+        .into_iter()
+        .filter(|t| t.trial % shard_n == shard_i && !finished.contains(&t.trial))
+        .collect();
+    let t0 = std::time::Instant::now();
+    let file = Mutex::new(
+        std::fs::OpenOptions::new()
+            .append(true)
+            .open(&jsonl)
+            .map_err(|er| format!("{}: {er}", jsonl.display()))?,
+    );
+    let pb = if std::io::IsTerminal::is_terminal(&std::io::stderr()) {
+        let pb = indicatif::ProgressBar::new(todo.len() as u64);
+        pb.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{bar:40} {pos}/{len} trials, {elapsed} elapsed, ~{eta} left",
+            )
+            .expect("template"),
+        );
+        Some(pb)
+    } else {
+        None
+    };
+    let sim_time = Mutex::new(0.0f64);
+    let results: Vec<Result<Vec<TrialRow>, String>> = todo
+        .par_iter()
+        .map(|id| {
+            let ts = std::time::Instant::now();
+            let (rows, _, _) = run_trial(&e, id, false)?;
+            *sim_time.lock().expect("lock") += ts.elapsed().as_secs_f64();
+            let line = serde_json::to_string(&rows).map_err(|er| er.to_string())? + "\n";
+            file.lock()
+                .expect("lock")
+                .write_all(line.as_bytes())
+                .map_err(|er| er.to_string())?;
+            if let Some(pb) = &pb {
+                pb.inc(1);
+            }
+            Ok(rows)
+        })
+        .collect();
+    if let Some(pb) = pb {
+        pb.finish_and_clear();
+    }
+    for r in results {
+        done.extend(r?);
+    }
+    let wall = t0.elapsed().as_secs_f64();
+    let j = write_summary(&a.out, &e, &done)?;
+    let _ = j;
+    // pictures from the first trial (cheap to redo) and the error bars
+    if shard_n == 1 {
+        pictures(&a.out, &e, &done)?;
+    }
+    let cpu = *sim_time.lock().expect("lock");
+    let run_json = serde_json::json!({
+        "trials_run": todo.len(),
+        "wall_s": wall,
+        "trials_per_s": todo.len() as f64 / wall.max(1e-9),
+        "trial_cpu_s": cpu,
+        "threads": rayon::current_num_threads(),
+        "shard": a.shard,
+    });
+    write(
+        &a.out.join("run.json"),
+        &(serde_json::to_string_pretty(&run_json).map_err(|er| er.to_string())? + "\n"),
+    )?;
+    print!(
+        "{}",
+        std::fs::read_to_string(a.out.join("summary.md")).map_err(|er| er.to_string())?
+    );
+    eprintln!(
+        "{} trials in {wall:.1} s ({:.2} trials/s); results in {}",
+        todo.len(),
+        todo.len() as f64 / wall.max(1e-9),
+        a.out.display()
+    );
+    Ok(())
+}
+
+fn pictures(dir: &Path, e: &Experiment, rows: &[TrialRow]) -> Result<(), String> {
+    use crate::plot::{error_bars, lines, Series};
+    let key = rows.first().map(cell_key);
+    for (m, label) in [
+        ("pos_rms_m", "eq. 20 position error (m)"),
+        ("height_rms_m", "eq. 21 height error (m)"),
+        ("yaw_rms_deg", "yaw error (deg)"),
+    ] {
+        let cats: Vec<(String, f64, f64, f64)> = e
+            .variants
+            .iter()
+            .map(|&v| {
+                let xs: Vec<f64> = rows
+                    .iter()
+                    .filter(|r| r.variant == v && Some(cell_key(r)) == key)
+                    .map(|r| r.metric(m))
+                    .collect();
+                let s = stats(&xs);
+                (format!("No. {v}"), s.mean, s.ci_low.max(0.0), s.ci_high)
+            })
+            .collect();
+        for ext in ["png", "svg"] {
+            error_bars(
+                &dir.join(format!("errorbars_{m}.{ext}")),
+                &format!("{label}: mean and 95 % CI ({} trials)", e.trials),
+                label,
+                &cats,
+            )?;
+        }
+    }
+    let ids = trial_ids(e);
+    let (_, tracks, truth) = run_trial(e, &ids[0], true)?;
+    let tt: Vec<(f64, f64)> = truth.iter().map(|p| (p.2, p.1)).collect();
+    let data: Vec<Vec<(f64, f64)>> = tracks
+        .iter()
+        .map(|t| t.points.iter().map(|p| (p.2, p.1)).collect())
+        .collect();
+    let mut series = vec![Series {
+        label: "truth".into(),
+        points: &tt,
+    }];
+    for (t, d) in tracks.iter().zip(&data) {
+        series.push(Series {
+            label: format!("No. {}", t.variant),
+            points: d,
+        });
+    }
+    for ext in ["png", "svg"] {
+        lines(
+            &dir.join(format!("ground_track.{ext}")),
+            "ground track, trial 0",
+            "east (m)",
+            "north (m)",
+            &series,
+            true,
+        )?;
+    }
+    let th: Vec<(f64, f64)> = truth.iter().map(|p| (p.0, -p.3)).collect();
+    let hd: Vec<Vec<(f64, f64)>> = tracks
+        .iter()
+        .map(|t| t.points.iter().map(|p| (p.0, -p.3)).collect())
+        .collect();
+    let mut series = vec![Series {
+        label: "truth".into(),
+        points: &th,
+    }];
+    for (t, d) in tracks.iter().zip(&hd) {
+        series.push(Series {
+            label: format!("No. {}", t.variant),
+            points: d,
+        });
+    }
+    for ext in ["png", "svg"] {
+        lines(
+            &dir.join(format!("height.{ext}")),
+            "height over time, trial 0",
+            "time (s)",
+            "height (m)",
+            &series,
+            false,
+        )?;
+    }
+    Ok(())
+}
+
+/// `zupt merge`.
+pub fn merge(a: MergeArgs) -> Result<(), String> {
+    let mut exp: Option<Experiment> = None;
+    let mut rows = Vec::new();
+    for d in &a.dirs {
+        let p = d.join("trials.jsonl");
+        let (x, r) = read_jsonl(&p)?;
+        let x = x.ok_or_else(|| format!("{}: missing or empty", p.display()))?;
+        if let Some(e) = &exp {
+            if *e != x {
+                return Err(format!(
+                    "{}: a different experiment than {}",
+                    p.display(),
+                    a.dirs[0].display()
+                ));
+            }
+        }
+        exp = Some(x);
+        rows.extend(r);
+    }
+    let e = exp.ok_or("no shard directories")?;
+    let mut seen = std::collections::BTreeSet::new();
+    rows.retain(|r| seen.insert((r.trial, r.variant)));
+    let expected = trial_ids(&e).len() * e.variants.len();
+    if rows.len() != expected {
+        return Err(format!(
+            "merged {} trial rows, the experiment has {expected}: a shard is missing or incomplete",
+            rows.len()
+        ));
+    }
+    simulate::prepare_dir(&a.out, a.force)?;
+    write_summary(&a.out, &e, &rows)?;
+    let mut lines = serde_json::to_string(&e).map_err(|er| er.to_string())? + "\n";
+    let mut by_trial: BTreeMap<usize, Vec<TrialRow>> = BTreeMap::new();
+    for r in rows {
+        by_trial.entry(r.trial).or_default().push(r);
+    }
+    for r in by_trial.values() {
+        lines += &(serde_json::to_string(r).map_err(|er| er.to_string())? + "\n");
+    }
+    write(&a.out.join("trials.jsonl"), &lines)?;
+    print!(
+        "{}",
+        std::fs::read_to_string(a.out.join("summary.md")).map_err(|er| er.to_string())?
+    );
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Wilcoxon's signed-rank p for a known case: ten positive differences give
+    /// W = 55 of n(n+1)/2 = 55, z = (55 − 27.5 − 0.5)/√96.25, p ≈ 0.0059.
+    #[test]
+    fn wilcoxon_known_values() {
+        let d: Vec<f64> = (1..=10).map(|k| k as f64).collect();
+        let p = wilcoxon(&d);
+        assert!((p - 0.005_93).abs() < 2e-4, "{p}");
+        let sym = [1.0, -1.0, 2.0, -2.0, 3.0, -3.0];
+        assert!(wilcoxon(&sym) > 0.9);
+        assert_eq!(wilcoxon(&[0.0, 0.0]), 1.0);
+    }
+
+    #[test]
+    fn stats_ci() {
+        let s = stats(&[1.0, 2.0, 3.0, 4.0]);
+        assert_eq!(s.median, 2.5);
+        assert!((s.sd - 1.290_994).abs() < 1e-6);
+        assert!((s.ci_high - s.mean - 3.182 * s.sd / 2.0).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,140 @@
+//! `zupt montecarlo` and `zupt merge`: determinism whatever the thread count, shards merging
+//! byte for byte into the unsharded result, resume after an interruption.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn zupt() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_zupt"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("zupt-mc-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn config() -> PathBuf {
+    let p = std::env::temp_dir().join(format!("zupt-mc-{}.toml", std::process::id()));
+    std::fs::write(&p, "trials = 3\nvariants = [1, 2, 4]\nscenario = \"straight\"\nseed = 7\n[scenario_params]\nstrides = 3\n").unwrap();
+    p
+}
+
+fn mc(out: &Path, threads: &str, extra: &[&str]) {
+    let st = zupt()
+        .env("RAYON_NUM_THREADS", threads)
+        .arg("montecarlo")
+        .arg("--config")
+        .arg(config())
+        .arg("--out")
+        .arg(out)
+        .args(extra)
+        .output()
+        .unwrap();
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+}
+
+fn read(p: &Path) -> String {
+    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+const FILES: [&str; 4] = ["trials.csv", "summary.csv", "summary.json", "summary.md"];
+
+#[test]
+fn same_bytes_for_one_and_two_threads_and_for_merged_shards() {
+    let (a, b) = (tmp("one"), tmp("two"));
+    mc(&a, "1", &[]);
+    mc(&b, "2", &[]);
+    for f in FILES {
+        assert_eq!(
+            read(&a.join(f)),
+            read(&b.join(f)),
+            "{f} differs between 1 and 2 threads"
+        );
+    }
+    assert!(read(&a.join("trials.csv")).lines().count() == 1 + 3 * 3);
+    assert!(
+        a.join("errorbars_pos_rms_m.png").exists()
+            && a.join("ground_track.svg").exists()
+            && a.join("height.png").exists()
+    );
+    let run: serde_json::Value = serde_json::from_str(&read(&a.join("run.json"))).unwrap();
+    assert!(run["wall_s"].as_f64().unwrap() > 0.0);
+    assert!(!read(&a.join("summary.json")).contains("wall"));
+    let (s0, s1, m) = (tmp("s0"), tmp("s1"), tmp("merged"));
+    mc(&s0, "2", &["--shard", "0/2"]);
+    mc(&s1, "2", &["--shard", "1/2"]);
+    let st = zupt()
+        .arg("merge")
+        .arg(&s0)
+        .arg(&s1)
+        .arg("--out")
+        .arg(&m)
+        .output()
+        .unwrap();
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+    for f in FILES {
+        assert_eq!(
+            read(&a.join(f)),
+            read(&m.join(f)),
+            "{f} differs between merged shards and one run"
+        );
+    }
+    // merging one shard alone is refused: it is incomplete
+    let st = zupt()
+        .arg("merge")
+        .arg(&s0)
+        .arg("--out")
+        .arg(tmp("bad"))
+        .output()
+        .unwrap();
+    assert!(!st.status.success());
+}
+
+#[test]
+fn resume_continues_an_interrupted_run_and_refuses_overwrite() {
+    let (full, part) = (tmp("full"), tmp("part"));
+    mc(&full, "2", &[]);
+    // an interrupted run: the header and only the first trial's line survive
+    std::fs::create_dir_all(&part).unwrap();
+    let jl = read(&full.join("trials.jsonl"));
+    let mut lines = jl.lines();
+    let head = lines.next().unwrap();
+    let first = lines.next().unwrap();
+    std::fs::write(
+        part.join("trials.jsonl"),
+        format!("{head}\n{first}\n{{\"cut"),
+    )
+    .unwrap();
+    mc(&part, "2", &["--resume"]);
+    for f in FILES {
+        assert_eq!(
+            read(&full.join(f)),
+            read(&part.join(f)),
+            "{f} differs after resume"
+        );
+    }
+    let run: serde_json::Value = serde_json::from_str(&read(&part.join("run.json"))).unwrap();
+    assert_eq!(run["trials_run"], 2);
+    let st = zupt()
+        .arg("montecarlo")
+        .arg("--config")
+        .arg(config())
+        .arg("--out")
+        .arg(&full)
+        .output()
+        .unwrap();
+    assert!(
+        !st.status.success(),
+        "a non-empty directory is not overwritten without --force"
+    );
+    assert!(String::from_utf8_lossy(&st.stderr).contains("--force"));
+}
