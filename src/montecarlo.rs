@@ -433,6 +433,25 @@ fn run_trial(
     Ok((rows, tracks, truth_track))
 }
 
+/// Run every trial of `e` in memory (parallel, deterministic), rows sorted by trial and variant.
+///
+/// # Errors
+/// The first trial's error.
+pub fn run_experiment(e: &Experiment) -> Result<Vec<TrialRow>, String> {
+    let ids = trial_ids(e);
+    let res: Result<Vec<Vec<TrialRow>>, String> = ids.par_iter().map(|id| run_trial(e, id, false).map(|r| r.0)).collect();
+    let mut rows: Vec<TrialRow> = res?.into_iter().flatten().collect();
+    rows.sort_by(|a, b| (a.trial, a.variant).cmp(&(b.trial, b.variant)));
+    Ok(rows)
+}
+
+/// Paired differences `b − a` of a metric over the trials both variants ran.
+pub fn paired(rows: &[TrialRow], a: u8, b: u8, metric: &str) -> Vec<f64> {
+    let by = |v: u8| -> BTreeMap<usize, f64> { rows.iter().filter(|r| r.variant == v).map(|r| (r.trial, r.metric(metric))).collect() };
+    let (ta, tb) = (by(a), by(b));
+    ta.iter().filter_map(|(t, x)| tb.get(t).map(|y| y - x)).collect()
+}
+
 /// Descriptive statistics.
 #[derive(Debug, Clone, Copy, Serialize)]
 pub struct Stats {
