@@ -314,12 +314,15 @@ pub struct Track {
     pub points: Vec<(f64, f64, f64, f64)>,
 }
 
+/// A trial's rows, its variants' tracks and the truth track (t, N, E, D relative to the start).
+type TrialOutcome = (Vec<TrialRow>, Vec<Track>, Vec<(f64, f64, f64, f64)>);
+
 /// Run one trial: simulate, then every variant on the same samples.
 fn run_trial(
     e: &Experiment,
     id: &TrialId,
     keep_tracks: bool,
-) -> Result<(Vec<TrialRow>, Vec<Track>, Vec<(f64, f64, f64, f64)>), String> {
+) -> Result<TrialOutcome, String> {
     let mut imu = simulate::load_imu(&id.imu)?;
     simulate::set_rate(&mut imu, id.rate)?;
     let walk_k = if e.walks > 0 { id.k % e.walks } else { id.k };
@@ -439,17 +442,27 @@ fn run_trial(
 /// The first trial's error.
 pub fn run_experiment(e: &Experiment) -> Result<Vec<TrialRow>, String> {
     let ids = trial_ids(e);
-    let res: Result<Vec<Vec<TrialRow>>, String> = ids.par_iter().map(|id| run_trial(e, id, false).map(|r| r.0)).collect();
+    let res: Result<Vec<Vec<TrialRow>>, String> = ids
+        .par_iter()
+        .map(|id| run_trial(e, id, false).map(|r| r.0))
+        .collect();
     let mut rows: Vec<TrialRow> = res?.into_iter().flatten().collect();
-    rows.sort_by(|a, b| (a.trial, a.variant).cmp(&(b.trial, b.variant)));
+    rows.sort_by_key(|r| (r.trial, r.variant));
     Ok(rows)
 }
 
 /// Paired differences `b − a` of a metric over the trials both variants ran.
 pub fn paired(rows: &[TrialRow], a: u8, b: u8, metric: &str) -> Vec<f64> {
-    let by = |v: u8| -> BTreeMap<usize, f64> { rows.iter().filter(|r| r.variant == v).map(|r| (r.trial, r.metric(metric))).collect() };
+    let by = |v: u8| -> BTreeMap<usize, f64> {
+        rows.iter()
+            .filter(|r| r.variant == v)
+            .map(|r| (r.trial, r.metric(metric)))
+            .collect()
+    };
     let (ta, tb) = (by(a), by(b));
-    ta.iter().filter_map(|(t, x)| tb.get(t).map(|y| y - x)).collect()
+    ta.iter()
+        .filter_map(|(t, x)| tb.get(t).map(|y| y - x))
+        .collect()
 }
 
 /// Descriptive statistics.
@@ -584,7 +597,7 @@ pub fn write_summary(
     rows: &[TrialRow],
 ) -> Result<serde_json::Value, String> {
     let mut rows = rows.to_vec();
-    rows.sort_by(|a, b| (a.trial, a.variant).cmp(&(b.trial, b.variant)));
+    rows.sort_by_key(|r| (r.trial, r.variant));
     let mut w = String::from("trial,imu,harshness,rate_hz,walk,variant,");
     w += &METRICS.join(",");
     w += "\n";

@@ -10,7 +10,16 @@ use zupt_gait_sim::scenario::ScenarioParams;
 fn rows() -> &'static [zupt::montecarlo::TrialRow] {
     static ROWS: std::sync::OnceLock<Vec<zupt::montecarlo::TrialRow>> = std::sync::OnceLock::new();
     ROWS.get_or_init(|| {
-        let e = Experiment { trials: 16, harshness: vec![1.0], seed: 2022, scenario_params: ScenarioParams { strides: 8, ..Default::default() }, ..Default::default() };
+        let e = Experiment {
+            trials: 16,
+            harshness: vec![1.0],
+            seed: 2022,
+            scenario_params: ScenarioParams {
+                strides: 8,
+                ..Default::default()
+            },
+            ..Default::default()
+        };
         run_experiment(&e).unwrap()
     })
 }
@@ -19,7 +28,10 @@ fn diff(a: u8, b: u8, m: &str) -> (f64, f64, f64, f64) {
     let d = paired(rows(), a, b, m);
     let s = stats(&d);
     let p = wilcoxon(&d);
-    eprintln!("{a} -> {b} {m}: mean {:+.4} [{:+.4}, {:+.4}] p {p:.4}", s.mean, s.ci_low, s.ci_high);
+    eprintln!(
+        "{a} -> {b} {m}: mean {:+.4} [{:+.4}, {:+.4}] p {p:.4}",
+        s.mean, s.ci_low, s.ci_high
+    );
     (s.mean, s.ci_low, s.ci_high, p)
 }
 
@@ -30,9 +42,15 @@ fn diff(a: u8, b: u8, m: &str) -> (f64, f64, f64, f64) {
 #[test]
 fn claim_2_worse_than_1() {
     let (_, _, _, p) = diff(1, 2, "pos_rms_m");
-    assert!(p > 0.05, "a significant position difference between 1 and 2 appeared (p = {p})");
+    assert!(
+        p > 0.05,
+        "a significant position difference between 1 and 2 appeared (p = {p})"
+    );
     let (m, _, hi, p) = diff(1, 2, "height_rms_m");
-    assert!(m < 0.0 && hi < 0.0 && p < 0.05, "height: No. 2 no longer better than No. 1");
+    assert!(
+        m < 0.0 && hi < 0.0 && p < 0.05,
+        "height: No. 2 no longer better than No. 1"
+    );
 }
 
 /// Paper: RK4 (No. 3) and the total state (No. 4) recover from No. 2.
@@ -42,10 +60,19 @@ fn claim_2_worse_than_1() {
 fn claim_3_and_4_better_than_2() {
     for b in [3, 4] {
         let (m, lo, _, p) = diff(2, b, "pos_rms_m");
-        assert!(m > 0.0 && lo > 0.0 && p < 0.05, "No. {b} is no longer worse than No. 2 in position");
-        assert!(m < 0.05, "No. {b} worse than No. 2 by {m} m, more than millimetres");
+        assert!(
+            m > 0.0 && lo > 0.0 && p < 0.05,
+            "No. {b} is no longer worse than No. 2 in position"
+        );
+        assert!(
+            m < 0.05,
+            "No. {b} worse than No. 2 by {m} m, more than millimetres"
+        );
         let (m, _, hi, _) = diff(2, b, "height_rms_m");
-        assert!(m < 0.0 && hi < 0.0, "No. {b}'s height no longer better than No. 2's");
+        assert!(
+            m < 0.0 && hi < 0.0,
+            "No. {b}'s height no longer better than No. 2's"
+        );
     }
 }
 
@@ -53,7 +80,10 @@ fn claim_3_and_4_better_than_2() {
 #[test]
 fn claim_4_height_below_1() {
     let (m, _, hi, p) = diff(1, 4, "height_rms_m");
-    assert!(m < 0.0 && hi < 0.0 && p < 0.05, "No. 4's height is not below No. 1's: {m} (p = {p})");
+    assert!(
+        m < 0.0 && hi < 0.0 && p < 0.05,
+        "No. 4's height is not below No. 1's: {m} (p = {p})"
+    );
 }
 
 /// Paper: ZARU (5), Gauss-Markov (6) and RK6 (7) bring no consistent gain.
@@ -64,13 +94,25 @@ fn claim_4_height_below_1() {
 #[test]
 fn claim_5_6_7_no_consistent_gain() {
     let (m, _, hi, p) = diff(4, 5, "pos_rms_m");
-    assert!(m < -0.1 && hi < 0.0 && p < 0.05, "ZARU no longer gives a large gain: {m} (p = {p})");
+    assert!(
+        m < -0.1 && hi < 0.0 && p < 0.05,
+        "ZARU no longer gives a large gain: {m} (p = {p})"
+    );
     let (m, _, hi, p) = diff(4, 5, "yaw_rms_deg");
-    assert!(m < 0.0 && hi < 0.0 && p < 0.05, "ZARU no longer reduces the yaw error: {m} (p = {p})");
+    assert!(
+        m < 0.0 && hi < 0.0 && p < 0.05,
+        "ZARU no longer reduces the yaw error: {m} (p = {p})"
+    );
     for (a, b) in [(5, 6), (6, 7)] {
         // "no consistent gain": not a gain that is both significant and larger than 1 cm
         let (m, _, _, p) = diff(a, b, "pos_rms_m");
-        assert!(!(p < 0.05 && m < -0.01), "No. {b} gains {m} m against No. {a} (p = {p})");
-        assert!(m.abs() < 0.01, "No. {b} changes the mean position error by {m} m against No. {a}");
+        assert!(
+            !(p < 0.05 && m < -0.01),
+            "No. {b} gains {m} m against No. {a} (p = {p})"
+        );
+        assert!(
+            m.abs() < 0.01,
+            "No. {b} changes the mean position error by {m} m against No. {a}"
+        );
     }
 }

@@ -9,12 +9,32 @@ use zupt_gait_sim::imu_model::{ImuModel, TrueImu};
 use zupt_gait_sim::scenario::{self, ScenarioParams};
 
 fn bench(c: &mut Criterion) {
-    let g = GaitParams { rest_s: 1.0, ..Default::default() };
-    let fp = scenario::footprints("straight", &ScenarioParams { strides: 2, ..Default::default() }, &g, 1).unwrap();
+    let g = GaitParams {
+        rest_s: 1.0,
+        ..Default::default()
+    };
+    let fp = scenario::footprints(
+        "straight",
+        &ScenarioParams {
+            strides: 2,
+            ..Default::default()
+        },
+        &g,
+        1,
+    )
+    .unwrap();
     let w = gait::simulate(&fp, &g, 1).unwrap();
     let sim_s = w.truth.last().unwrap().t_s;
     let imu = ImuModel::preset("bmi085").unwrap();
-    let truth: Vec<TrueImu> = w.truth.iter().map(|x| TrueImu { t_s: x.t_s, f_b: x.f_b, w_b: x.w_b }).collect();
+    let truth: Vec<TrueImu> = w
+        .truth
+        .iter()
+        .map(|x| TrueImu {
+            t_s: x.t_s,
+            f_b: x.f_b,
+            w_b: x.w_b,
+        })
+        .collect();
     let mut grp = c.benchmark_group("simulator");
     grp.sample_size(10);
     // Throughput in simulated milliseconds, so that "elem/s" reads as simulated ms per wall second.
@@ -22,11 +42,21 @@ fn bench(c: &mut Criterion) {
     grp.bench_function("physics_8khz_plus_bmi085_sim_ms", |b| {
         b.iter(|| {
             let w = gait::simulate(&fp, &g, 1).unwrap();
-            let t: Vec<TrueImu> = w.truth.iter().map(|x| TrueImu { t_s: x.t_s, f_b: x.f_b, w_b: x.w_b }).collect();
+            let t: Vec<TrueImu> = w
+                .truth
+                .iter()
+                .map(|x| TrueImu {
+                    t_s: x.t_s,
+                    f_b: x.f_b,
+                    w_b: x.w_b,
+                })
+                .collect();
             imu.apply(&t, w.rate_hz, 2).unwrap()
         })
     });
-    grp.bench_function("imu_model_only_bmi085_sim_ms", |b| b.iter(|| imu.apply(&truth, w.rate_hz, 2).unwrap()));
+    grp.bench_function("imu_model_only_bmi085_sim_ms", |b| {
+        b.iter(|| imu.apply(&truth, w.rate_hz, 2).unwrap())
+    });
     grp.finish();
 }
 
