@@ -318,11 +318,7 @@ pub struct Track {
 type TrialOutcome = (Vec<TrialRow>, Vec<Track>, Vec<(f64, f64, f64, f64)>);
 
 /// Run one trial: simulate, then every variant on the same samples.
-fn run_trial(
-    e: &Experiment,
-    id: &TrialId,
-    keep_tracks: bool,
-) -> Result<TrialOutcome, String> {
+fn run_trial(e: &Experiment, id: &TrialId, keep_tracks: bool) -> Result<TrialOutcome, String> {
     let mut imu = simulate::load_imu(&id.imu)?;
     simulate::set_rate(&mut imu, id.rate)?;
     let walk_k = if e.walks > 0 { id.k % e.walks } else { id.k };

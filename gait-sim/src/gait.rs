@@ -465,7 +465,10 @@ pub fn simulate(footprints: &[Footprint], p: &GaitParams, seed: u64) -> Result<W
     let reference = Reference::new(footprints.to_vec(), *p, &mut rng);
     let dt = 1.0 / p.physics_rate_hz;
 
-    let mut world = PhysicsWorld { gravity: rapier3d::math::Vector::new(0.0, 0.0, GRAVITY), ..Default::default() };
+    let mut world = PhysicsWorld {
+        gravity: rapier3d::math::Vector::new(0.0, 0.0, GRAVITY),
+        ..Default::default()
+    };
     world.integration_parameters.dt = dt;
     world.integration_parameters.num_solver_iterations = 1;
     let (_g, ground) = world.insert(
