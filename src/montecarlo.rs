@@ -64,6 +64,13 @@ pub struct McArgs {
     /// Run only trials with index ≡ I (mod N), as `I/N`, and write partial results.
     #[arg(long)]
     pub shard: Option<String>,
+    /// Tune the SHOE threshold γ on separate training walks first (variant 1's mean eq. 20
+    /// error over `--tune-trials` walks, γ on a grid 10^(k/2), k = 4…12), then evaluate with it.
+    #[arg(long)]
+    pub tune_threshold: bool,
+    /// Training walks per grid point for `--tune-threshold`.
+    #[arg(long, default_value_t = 8)]
+    pub tune_trials: usize,
     /// Continue an interrupted run in `--out`.
     #[arg(long)]
     pub resume: bool,
@@ -732,9 +739,44 @@ fn read_jsonl(p: &Path) -> Result<(Option<Experiment>, Vec<TrialRow>), String> {
     Ok((exp, rows))
 }
 
+/// Choose γ on training walks (seeds disjoint from the evaluation's): the grid value with the
+/// smallest mean eq. 20 error of variant 1. Returns γ and the table (γ, mean error).
+pub fn tune_threshold(e: &Experiment, trials: usize) -> Result<(f64, Vec<(f64, f64)>), String> {
+    let mut table = Vec::new();
+    for k in 4..=12 {
+        let gamma = 10f64.powf(k as f64 / 2.0);
+        let t = Experiment {
+            trials: trials.max(1),
+            variants: vec![1],
+            seed: mix(e.seed, 0x7ea1_0000),
+            detector_threshold: gamma,
+            stance: "shoe".into(),
+            ..e.clone()
+        };
+        let rows = run_experiment(&t)?;
+        let m = rows.iter().map(|r| r.pos_rms_m).sum::<f64>() / rows.len().max(1) as f64;
+        table.push((gamma, m));
+    }
+    let best = table
+        .iter()
+        .copied()
+        .filter(|x| x.1.is_finite())
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .ok_or("no finite training result")?;
+    Ok((best.0, table))
+}
+
 /// Run the command.
 pub fn run(a: McArgs) -> Result<(), String> {
-    let e = experiment_of(&a)?;
+    let mut e = experiment_of(&a)?;
+    if a.tune_threshold {
+        let (g, table) = tune_threshold(&e, a.tune_trials)?;
+        for (gamma, m) in &table {
+            eprintln!("tuning: γ = {gamma:.3e}: mean eq. 20 error of variant 1 on {} training walks {m:.4} m", a.tune_trials);
+        }
+        eprintln!("tuning: chose γ = {g:.3e}");
+        e.detector_threshold = g;
+    }
     let (shard_i, shard_n) = match &a.shard {
         Some(s) => {
             let (i, n) = s.split_once('/').ok_or("--shard I/N")?;

@@ -138,3 +138,18 @@ fn resume_continues_an_interrupted_run_and_refuses_overwrite() {
     );
     assert!(String::from_utf8_lossy(&st.stderr).contains("--force"));
 }
+
+/// `--tune-threshold` picks γ on training walks and evaluates with it: the chosen γ is one of the
+/// grid values and is recorded in the summary's experiment.
+#[test]
+fn tune_threshold_records_the_chosen_gamma() {
+    let out = tmp("tune");
+    mc(&out, "2", &["--tune-threshold", "--tune-trials", "1"]);
+    let j: serde_json::Value = serde_json::from_str(&read(&out.join("summary.json"))).unwrap();
+    let g = j["experiment"]["detector_threshold"].as_f64().unwrap();
+    let k = 2.0 * g.log10();
+    assert!(
+        (k - k.round()).abs() < 1e-9 && (4.0..=12.0).contains(&k.round()),
+        "γ = {g}"
+    );
+}
