@@ -104,6 +104,19 @@ fn csv_row(o: &Output) -> String {
     )
 }
 
+/// Write the trajectory CSV to `path` (refusing to replace a file unless `force`).
+pub fn write_trajectory(path: &Path, force: bool, out: &[Output]) -> Result<(), String> {
+    let mut w = std::io::BufWriter::new(create_new(path, force)?);
+    let mut write = || -> std::io::Result<()> {
+        writeln!(w, "{CSV_HEADER}")?;
+        for o in out {
+            writeln!(w, "{}", csv_row(o))?;
+        }
+        w.flush()
+    };
+    write().map_err(|e| format!("{}: {e}", path.display()))
+}
+
 /// Create `path` for writing, refusing to replace an existing file unless `force`.
 pub fn create_new(path: &Path, force: bool) -> Result<std::fs::File, String> {
     let mut oo = std::fs::OpenOptions::new();
@@ -179,16 +192,7 @@ pub fn run(a: RunArgs) -> Result<(), String> {
     let out = navigator::run(&cfg, &rec.samples, stance)
         .map_err(|e| format!("{}: {e}", a.input.display()))?;
     if let Some(p) = &a.output {
-        let f = create_new(p, a.force)?;
-        let mut w = std::io::BufWriter::new(f);
-        let mut write = || -> std::io::Result<()> {
-            writeln!(w, "{CSV_HEADER}")?;
-            for o in &out {
-                writeln!(w, "{}", csv_row(o))?;
-            }
-            w.flush()
-        };
-        write().map_err(|e| format!("{}: {e}", p.display()))?;
+        write_trajectory(p, a.force, &out)?;
     }
     if a.summary_json {
         println!("{}", summary(&cfg, &rec, &out, a.variant.unwrap_or(4)));
@@ -230,16 +234,7 @@ fn run_dir(a: RunArgs) -> Result<(), String> {
     let out = navigator::run(&cfg, &rec.samples, stance)
         .map_err(|e| format!("{}: {e}", imu_path.display()))?;
     if let Some(p) = &a.output {
-        let f = create_new(p, a.force)?;
-        let mut w = std::io::BufWriter::new(f);
-        let mut write = || -> std::io::Result<()> {
-            writeln!(w, "{CSV_HEADER}")?;
-            for o in &out {
-                writeln!(w, "{}", csv_row(o))?;
-            }
-            w.flush()
-        };
-        write().map_err(|e| format!("{}: {e}", p.display()))?;
+        write_trajectory(p, a.force, &out)?;
     }
     if a.summary_json {
         let mut j = summary(&cfg, &rec, &out, a.variant.unwrap_or(4));

@@ -86,6 +86,21 @@ fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
     Some(unsafe { std::slice::from_raw_parts_mut(p, n) })
 }
 
+/// Put `snap` into the host's fmi2FMUstate slot: a new allocation if the slot is NULL, else
+/// overwrite the snapshot it already holds (the standard lets a host pass one back for reuse).
+/// The caller has checked that `state` is non-null.
+fn store_snapshot(state: *mut fmi2FMUstate, snap: Snap) {
+    // SAFETY: `state` is non-null (checked by the caller) and points at the host's slot; a
+    // non-null value in it is a snapshot this library allocated and has not freed.
+    unsafe {
+        if (*state).is_null() {
+            *state = Box::into_raw(Box::new(snap)) as fmi2FMUstate;
+        } else {
+            *((*state) as *mut Snap) = snap;
+        }
+    }
+}
+
 #[no_mangle]
 pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
     c"default".as_ptr()
@@ -340,15 +355,7 @@ pub extern "C" fn fmi2GetFMUstate(c: fmi2Component, state: *mut fmi2FMUstate) ->
             Ok(s) => s,
             Err(s) => return s,
         };
-        // SAFETY: `state` is non-null and points at an fmi2FMUstate slot of the host; a non-null
-        // value in it is a snapshot we returned earlier, which the standard lets us reuse.
-        unsafe {
-            if (*state).is_null() {
-                *state = Box::into_raw(Box::new(snap)) as fmi2FMUstate;
-            } else {
-                *((*state) as *mut Snap) = snap;
-            }
-        }
+        store_snapshot(state, snap);
         Status::Ok
     })
 }
@@ -440,14 +447,7 @@ pub extern "C" fn fmi2DeSerializeFMUstate(
             Ok(s) => s,
             Err(s) => return s,
         };
-        // SAFETY: `state` is non-null; a non-null value in it is one of our snapshots (reused).
-        unsafe {
-            if (*state).is_null() {
-                *state = Box::into_raw(Box::new(snap)) as fmi2FMUstate;
-            } else {
-                *((*state) as *mut Snap) = snap;
-            }
-        }
+        store_snapshot(state, snap);
         Status::Ok
     })
 }
