@@ -47,6 +47,9 @@ pub struct GaitParams {
     pub foot_clearance_m: f64,
     /// Pitch at toe off (deg, negative: toe down).
     pub toe_off_pitch_deg: f64,
+    /// Peak pitch rate of the planned swing (deg/s); when given, the toe-off pitch is set to
+    /// reach it. The measured rate of the physical foot can exceed it (tracking overshoot).
+    pub peak_swing_pitch_rate_dps: Option<f64>,
     /// Pitch at heel strike (deg, positive: toe up).
     pub heel_strike_pitch_deg: f64,
     /// Largest turn per stride (deg); turns are spread over several strides if larger.
@@ -83,6 +86,7 @@ impl Default for GaitParams {
             stance_fraction: 0.6,
             foot_clearance_m: 0.10,
             toe_off_pitch_deg: -60.0,
+            peak_swing_pitch_rate_dps: None,
             heel_strike_pitch_deg: 20.0,
             max_turn_per_stride_deg: 60.0,
             harshness: 0.5,
@@ -106,6 +110,46 @@ impl GaitParams {
         self.pad_frequency_hz
             .unwrap_or(10.0 + 15.0 * self.harshness)
     }
+    /// Toe-off pitch (deg): the given one, or the one whose swing reaches the peak pitch rate.
+    /// The swing pitch is `θ_to + (θ_hs − θ_to)·w(s)`, `w(s) = min_jerk(√s)`, over the swing
+    /// duration `T_sw`, so the peak rate is `(θ_hs − θ_to)·max w′ / T_sw`.
+    pub fn toe_off_pitch(&self) -> f64 {
+        match self.peak_swing_pitch_rate_dps {
+            None => self.toe_off_pitch_deg,
+            Some(rate) => {
+                let t_sw = (1.0 - self.stance_fraction) * self.stride_period_s;
+                let n = 10_000;
+                let w = |s: f64| min_jerk(s.sqrt());
+                let max_slope = (0..n)
+                    .map(|k| (w((k + 1) as f64 / n as f64) - w(k as f64 / n as f64)) * n as f64)
+                    .fold(0.0, f64::max);
+                self.heel_strike_pitch_deg - rate * t_sw / max_slope
+            }
+        }
+    }
+
+    /// Peak pitch rate of the planned swing (deg/s), by differentiating the reference profile.
+    /// The physical foot follows it through the controller and can overshoot it (the walk's
+    /// [`GaitStats::peak_swing_pitch_rate_dps`] is the measured one).
+    pub fn planned_peak_swing_pitch_rate_dps(&self) -> f64 {
+        let t_sw = (1.0 - self.stance_fraction) * self.stride_period_s;
+        let (tto, ths) = (
+            self.toe_off_pitch().to_radians(),
+            self.heel_strike_pitch_deg.to_radians(),
+        );
+        let n = 20_000;
+        (0..n)
+            .map(|k| {
+                (swing_pitch(tto, ths, (k + 1) as f64 / n as f64)
+                    - swing_pitch(tto, ths, k as f64 / n as f64))
+                .abs()
+                    * n as f64
+                    / t_sw
+            })
+            .fold(0.0, f64::max)
+            .to_degrees()
+    }
+
     /// Heel impact speed (m/s).
     pub fn impact_speed(&self) -> f64 {
         self.impact_speed_m_s.unwrap_or(0.3 + 0.7 * self.harshness)
@@ -181,6 +225,11 @@ impl GaitParams {
             self.stance_rocking_rad,
         )?;
         chk("rest_s", (0.0..600.0).contains(&self.rest_s), self.rest_s)?;
+        chk(
+            "peak_swing_pitch_rate_dps",
+            (-170.0..0.0).contains(&self.toe_off_pitch()),
+            self.peak_swing_pitch_rate_dps.unwrap_or(f64::NAN),
+        )?;
         Ok(())
     }
 }
@@ -286,6 +335,11 @@ fn rot(yaw: f64, pitch: f64) -> Rotation3<f64> {
     Rotation3::from_euler_angles(0.0, pitch, yaw)
 }
 
+/// Pitch (rad) at swing fraction `u` from toe off (`tto`) to heel strike (`ths`): fast early.
+fn swing_pitch(tto: f64, ths: f64, u: f64) -> f64 {
+    tto + (ths - tto) * min_jerk(u.powf(0.5))
+}
+
 fn min_jerk(s: f64) -> f64 {
     let s = s.clamp(0.0, 1.0);
     s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
@@ -386,7 +440,7 @@ impl Reference {
         let u = ((t - s.t0) / (s.t1 - s.t0)).clamp(0.0, 1.0);
         let (ths, tto) = (
             self.p.heel_strike_pitch_deg.to_radians(),
-            self.p.toe_off_pitch_deg.to_radians(),
+            self.p.toe_off_pitch().to_radians(),
         );
         match s.phase {
             Phase::Rest | Phase::Flat => {
@@ -422,7 +476,7 @@ impl Reference {
                 let mut p = pa + (pb - pa) * m;
                 p.z -= self.p.foot_clearance_m * (std::f64::consts::PI * u).sin().powi(2);
                 p.z += self.p.impact_speed() * dur * u * u * (u - 1.0);
-                let pitch = tto + (ths - tto) * min_jerk(u.powf(0.5));
+                let pitch = swing_pitch(tto, ths, u);
                 let dyaw = wrap(self.fp[s.i + 1].yaw_rad - self.fp[s.i].yaw_rad);
                 let r = rot(self.fp[s.i].yaw_rad + dyaw * m, pitch);
                 (p, r, false)

@@ -89,3 +89,43 @@ fn foot_flat_is_still() {
     assert!(worst < 1e-3, "foot-flat velocity up to {worst} m/s");
     let _ = Vector3::<f64>::zeros();
 }
+
+/// The peak swing pitch rate, when given, is the planned swing's (within 1 %); the physical
+/// foot, driven through the controller, reaches it at moderate rates (350 °/s: within 5 %) and
+/// overshoots at high ones (500 °/s planned gave 605 °/s measured: reported, not asserted).
+#[test]
+fn peak_swing_pitch_rate_is_a_knob() {
+    for rate in [350.0, 500.0] {
+        let g = GaitParams {
+            peak_swing_pitch_rate_dps: Some(rate),
+            ..Default::default()
+        };
+        let planned = g.planned_peak_swing_pitch_rate_dps();
+        assert!(
+            (planned / rate - 1.0).abs() < 0.01,
+            "asked {rate} °/s, planned {planned} °/s"
+        );
+    }
+    let g = GaitParams {
+        peak_swing_pitch_rate_dps: Some(350.0),
+        ..Default::default()
+    };
+    let fp = scenario::footprints(
+        "straight",
+        &ScenarioParams {
+            strides: 2,
+            ..Default::default()
+        },
+        &g,
+        1,
+    )
+    .unwrap();
+    let got = gait::simulate(&fp, &g, 1)
+        .unwrap()
+        .stats
+        .peak_swing_pitch_rate_dps;
+    assert!(
+        (got / 350.0 - 1.0).abs() < 0.05,
+        "planned 350 °/s, measured {got} °/s"
+    );
+}
