@@ -7,7 +7,7 @@ use clap::Args;
 use serde::{Deserialize, Serialize};
 use zupt_core::ImuSample;
 use zupt_gait_sim::gait::{self, Checkpoint, GaitParams, GaitStats, Walk, GRAVITY};
-use zupt_gait_sim::imu_model::{ImuModel, TrueImu};
+use zupt_gait_sim::imu_model::ImuModel;
 use zupt_gait_sim::scenario::{self, ScenarioParams};
 
 /// Options of `zupt simulate`.
@@ -115,15 +115,7 @@ pub fn imu_of(
     imu: &ImuModel,
     seed: u64,
 ) -> Result<(Vec<ImuSample>, Vec<bool>), String> {
-    let truth: Vec<TrueImu> = walk
-        .truth
-        .iter()
-        .map(|x| TrueImu {
-            t_s: x.t_s,
-            f_b: x.f_b,
-            w_b: x.w_b,
-        })
-        .collect();
+    let truth = walk.true_imu();
     let out = imu
         .apply(&truth, walk.rate_hz, seed)
         .map_err(|e| e.to_string())?;

@@ -103,12 +103,12 @@ fn corr(p: &nalgebra::SMatrix<f64, 15, 15>, i: usize, j: usize) -> f64 {
 /// - b_a,z, b_ω,x, b_ω,y are observable but only through the slow coupling of eq. (24): their σ
 ///   must shrink from their initial σ (end of the last stance below 70 % of it);
 /// - position and yaw are unobservable: a stance removes only the part of their error that is
-///   correlated with the swing's velocity error (measured: position σ falls by up to ~50 % in a
+///   correlated with the swing's velocity error (measured: position σ falls by up to ~67 % in a
 ///   stance, and keeps falling by a few % after the first 50 ms while the velocity converges),
 ///   but no information accumulates across stance phases: at the end of every stance their σ
 ///   is at least what it was at the end of the previous one;
 /// - b_ω,z: with ZARU its σ ends below 20 % of the initial σ, at least 3× lower than without. Without ZARU it still shrinks somewhat
-///   (measured: by 4–5 % within a stance and to 0.81–0.88 over 8 strides), a finding against the
+///   (measured: by 4–6 % within a stance and to 0.81–0.88 over 8 strides), a finding against the
 ///   letter of the Appendix: in swing the pitched foot tips body z away from the vertical, so
 ///   b_ω,z correlates with the velocity error, which each stance then measures. The level-stance
 ///   analysis does not cover that;
@@ -123,6 +123,26 @@ fn check(imu: &str) {
     for (variant, zaru) in [(4u8, false), (5, true)] {
         let ph = stance_covariances(imu, variant);
         let (first, last) = (&ph[0], ph.last().unwrap());
+        // The measured values the doc comment quotes (`cargo test --release --test observability_sim -- --nocapture`).
+        let rho = |a, b| {
+            ph.iter()
+                .map(|p| corr(&p.end, a, b).abs())
+                .fold((1.0f64, 0.0f64), |m, r| (m.0.min(r), m.1.max(r)))
+        };
+        let pos_fall = ph
+            .iter()
+            .map(|p| 1.0 - sd(&p.end, POS) / sd(&p.start, POS))
+            .fold(0.0f64, f64::max);
+        let gz_stance = ph
+            .iter()
+            .map(|p| 1.0 - sd(&p.end, BG + 2) / sd(&p.start, BG + 2))
+            .fold(0.0f64, f64::max);
+        eprintln!(
+            "{imu} v{variant}: |ρ(roll,b_ay)| {:?}, |ρ(pitch,b_ax)| {:?}, largest in-stance fall of σ(r_n) {pos_fall:.3}, of σ(b_gz) {gz_stance:.3}, σ(b_gz) end/prior {:.3}",
+            rho(ATT, BA + 1),
+            rho(ATT + 1, BA),
+            sd(&last.end, BG + 2) / Config::default().initial_sigma.gyro_bias_rad_s
+        );
         for p in &ph {
             for i in 0..3 {
                 assert!(

@@ -5,7 +5,7 @@
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use zupt_gait_sim::gait::{self, GaitParams};
-use zupt_gait_sim::imu_model::{ImuModel, TrueImu};
+use zupt_gait_sim::imu_model::ImuModel;
 use zupt_gait_sim::scenario::{self, ScenarioParams};
 
 fn bench(c: &mut Criterion) {
@@ -26,15 +26,7 @@ fn bench(c: &mut Criterion) {
     let w = gait::simulate(&fp, &g, 1).unwrap();
     let sim_s = w.truth.last().unwrap().t_s;
     let imu = ImuModel::preset("bmi085").unwrap();
-    let truth: Vec<TrueImu> = w
-        .truth
-        .iter()
-        .map(|x| TrueImu {
-            t_s: x.t_s,
-            f_b: x.f_b,
-            w_b: x.w_b,
-        })
-        .collect();
+    let truth = w.true_imu();
     let mut grp = c.benchmark_group("simulator");
     grp.sample_size(10);
     // Throughput in simulated milliseconds, so that "elem/s" reads as simulated ms per wall second.
@@ -42,16 +34,7 @@ fn bench(c: &mut Criterion) {
     grp.bench_function("physics_8khz_plus_bmi085_sim_ms", |b| {
         b.iter(|| {
             let w = gait::simulate(&fp, &g, 1).unwrap();
-            let t: Vec<TrueImu> = w
-                .truth
-                .iter()
-                .map(|x| TrueImu {
-                    t_s: x.t_s,
-                    f_b: x.f_b,
-                    w_b: x.w_b,
-                })
-                .collect();
-            imu.apply(&t, w.rate_hz, 2).unwrap()
+            imu.apply(&w.true_imu(), w.rate_hz, 2).unwrap()
         })
     });
     grp.bench_function("imu_model_only_bmi085_sim_ms", |b| {

@@ -314,6 +314,20 @@ pub struct Walk {
     pub rate_hz: f64,
 }
 
+impl Walk {
+    /// The truth as the IMU model's input: time, specific force and angular rate per sample.
+    pub fn true_imu(&self) -> Vec<crate::imu_model::TrueImu> {
+        self.truth
+            .iter()
+            .map(|x| crate::imu_model::TrueImu {
+                t_s: x.t_s,
+                f_b: x.f_b,
+                w_b: x.w_b,
+            })
+            .collect()
+    }
+}
+
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Phase {
     Rest,
