@@ -114,3 +114,91 @@ fn run_writes_csv_and_refuses_to_overwrite() {
     assert_eq!(std::fs::read_to_string(&output).unwrap(), text);
     assert!(run(&["--force"]).status.success());
 }
+
+/// `zupt simulate` writes the four files and refuses a non-empty directory without --force;
+/// `zupt run --input DIR` reads it and reports the checkpoint metrics with their contract keys.
+#[test]
+fn simulate_then_run_directory() {
+    let dir = std::env::temp_dir().join(format!("zupt-cli-sim-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let sim = |extra: &[&str]| {
+        zupt()
+            .args([
+                "simulate",
+                "--scenario",
+                "straight",
+                "--strides",
+                "2",
+                "--imu",
+                "ideal",
+                "--rate",
+                "500",
+                "--out",
+            ])
+            .arg(&dir)
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let out = sim(&[]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for f in ["imu.csv", "truth.csv", "checkpoints.csv", "config.toml"] {
+        assert!(dir.join(f).exists(), "{f}");
+    }
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(
+        err.contains("stride length") && err.contains("peak heel-strike"),
+        "{err}"
+    );
+    let imu_before = std::fs::read_to_string(dir.join("imu.csv")).unwrap();
+    let again = sim(&[]);
+    assert!(!again.status.success() && String::from_utf8_lossy(&again.stderr).contains("--force"));
+    assert_eq!(
+        std::fs::read_to_string(dir.join("imu.csv")).unwrap(),
+        imu_before,
+        "nothing overwritten"
+    );
+    let run = zupt()
+        .args([
+            "run",
+            "--variant",
+            "4",
+            "--stance",
+            "truth",
+            "--summary-json",
+            "--input",
+        ])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let j: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+    for k in [
+        "samples",
+        "duration_s",
+        "stance_fraction",
+        "end_error_horizontal_m",
+        "end_error_vertical_m",
+        "distance_m",
+        "checkpoint_rms_horizontal_m",
+        "checkpoint_rms_height_m",
+        "checkpoint_rms_yaw_deg",
+    ] {
+        assert!(j[k].is_number(), "{k}: {j}");
+    }
+    assert!((j["distance_m"].as_f64().unwrap() - 2.6).abs() < 1e-9);
+    // sanity, not accuracy: with an ideal IMU and the true stance the checkpoint error stays
+    // below 10 % of the distance (a broken filter is off by metres; measured here: 0.077 m)
+    assert!(
+        j["checkpoint_rms_horizontal_m"].as_f64().unwrap() < 0.26,
+        "{j}"
+    );
+}
