@@ -617,17 +617,6 @@ pub fn simulate(footprints: &[Footprint], p: &GaitParams, seed: u64) -> Result<W
         });
         let (pr, rr, flat) = reference.pose(t);
         poses.push((ps + qs * lever, qs, contact, flat));
-        if std::env::var_os("ZUPT_SIM_DEBUG").is_some() && step % 200 == 0 {
-            let ph = reference.seg_at(t).phase;
-            eprintln!(
-                "t {t:.3} {ph:?} err {:.4} pos {:?} ref {:?} yaw {:.3} ref_yaw {:.3}",
-                (ps - pr).norm(),
-                ps.as_slice(),
-                pr.as_slice(),
-                qs.euler_angles().2,
-                UnitQuaternion::from_rotation_matrix(&rr).euler_angles().2
-            );
-        }
         if (ps - pr).norm() > 0.2 {
             return Err(Error::Simulation(format!(
                 "shoe left the reference by {:.3} m at t = {t:.3} s",
@@ -650,15 +639,6 @@ pub fn simulate(footprints: &[Footprint], p: &GaitParams, seed: u64) -> Result<W
         let e_rot = rotvec(&(rr * r.inverse()));
         let i_w = r.matrix() * inertia * r.matrix().transpose();
         let tau = i_w * (al_ref + e_rot * kp + (w_ref - w) * kd) + w.cross(&(i_w * w));
-        if std::env::var_os("ZUPT_SIM_DEBUG").is_some() && step % 200 == 0 {
-            eprintln!(
-                "   v {:?} w {:?} f {:?} tau {:?}",
-                v.as_slice(),
-                w.as_slice(),
-                f.as_slice(),
-                tau.as_slice()
-            );
-        }
         b.reset_forces(true);
         b.reset_torques(true);
         b.add_force(v3(&f), true);
