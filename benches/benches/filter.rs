@@ -110,6 +110,15 @@ fn riccati_block_vs_dense(c: &mut Criterion) {
             })
         })
     });
+    g.bench_function("fused", |b| {
+        let lins = [lin; 7];
+        let mut ws = zupt_core::covariance::Workspace::default();
+        b.iter(|| {
+            let mut p = black_box(p0);
+            zupt_core::covariance::step(Method::Rk4, &mut p, 0.004, &q, &lins, &mut ws);
+            p
+        })
+    });
     g.bench_function("dense", |b| {
         b.iter(|| {
             integrator::step(Method::Rk4, black_box(&p0), 0.004, |_, p| {

@@ -10,33 +10,13 @@ use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::config::{Architecture, AttitudeCorrection, BiasModel, Config, CovUpdate, Propagation};
+use crate::covariance;
 use crate::error::{Error, Result};
-use crate::integrator::{self, OdeState};
+use crate::integrator;
 use crate::jacobian::{Linearization, NoiseVariances};
 use crate::math;
 use crate::mechanization::{self, BiasRates};
 use crate::state::{ImuSample, NavState, ATT, BA, BG, N15, N9, POS, VEL};
-
-/// State plus covariance, the value the total-state filter integrates jointly.
-#[derive(Debug, Clone, Copy)]
-struct Joint<const N: usize> {
-    x: NavState,
-    p: SMatrix<f64, N, N>,
-}
-
-impl<const N: usize> OdeState for Joint<N> {
-    #[inline]
-    fn add_scaled(&self, terms: &[(f64, &Self)]) -> Self {
-        let mut o = *self;
-        for &(a, d) in terms {
-            if a != 0.0 {
-                o.x = o.x.add_scaled(&[(a, &d.x)]);
-                o.p += d.p * a;
-            }
-        }
-        o
-    }
-}
 
 /// An extended Kalman filter with `N` error states (9 or 15).
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -49,6 +29,9 @@ pub struct Ekf<const N: usize> {
     rates: BiasRates,
     /// Per-sample noise variances σ² (OpenShoe's Q).
     q_discrete: NoiseVariancesSer,
+    /// Scratch of the covariance step; not part of the filter's state.
+    #[serde(skip)]
+    work: covariance::Workspace<N>,
 }
 
 #[derive(Debug, Clone, Copy, Serialize, Deserialize)]
@@ -66,17 +49,6 @@ impl From<NoiseVariancesSer> for NoiseVariances {
             gyro: v.gyro,
             acc_bias: v.acc_bias,
             gyro_bias: v.gyro_bias,
-        }
-    }
-}
-
-#[inline]
-fn symmetrize<const N: usize>(p: &mut SMatrix<f64, N, N>) {
-    for i in 0..N {
-        for j in (i + 1)..N {
-            let m = 0.5 * (p[(i, j)] + p[(j, i)]);
-            p[(i, j)] = m;
-            p[(j, i)] = m;
         }
     }
 }
@@ -116,6 +88,7 @@ impl<const N: usize> Ekf<N> {
                 acc_bias: n.acc_bias_m_s2.powi(2),
                 gyro_bias: n.gyro_bias_rad_s.powi(2),
             },
+            work: covariance::Workspace::default(),
         }
     }
 
@@ -156,12 +129,7 @@ impl<const N: usize> Ekf<N> {
                     f_n,
                     rates: self.rates,
                 };
-                // A = F P; F P Fᵀ = F Aᵀ (P symmetric). Row-block form: measured faster than
-                // the column form here (benches/benches/filter.rs).
-                let a = lin.apply(&self.p);
-                let fpf = lin.apply(&a.transpose());
-                self.p =
-                    self.p + (a + a.transpose()) * ts + fpf * (ts * ts) + lin.gqg(&qd) * (ts * ts);
+                covariance::discrete_step(&mut self.p, &lin, &qd, ts, &mut self.work);
                 self.x = x;
             }
             Propagation::Continuous => {
@@ -170,41 +138,40 @@ impl<const N: usize> Ekf<N> {
                 let prev = self.prev;
                 let rates = self.rates;
                 let method = self.cfg.integrator;
-                match self.cfg.architecture {
+                // The state ODE does not depend on P, so the state is stepped first and the
+                // linearization of each stage recorded; the covariance then takes the fused
+                // one-triangle step of `covariance` with those.
+                let mut lins = [self.lin_at(&self.x, &prev); 7];
+                let x = match self.cfg.architecture {
+                    // Error state: F frozen at (x̂ᵢ, uᵢ) over the interval.
                     Architecture::ErrorState => {
-                        let lin = self.lin_at(&self.x, &prev);
-                        let x = integrator::step(method, &self.x, ts, |c, s| {
-                            mechanization::derivative(s, &prev.lerp(u, c), g, &rates)
-                        });
-                        self.p = integrator::step(method, &self.p, ts, |_, p| lin.riccati(p, &qc));
-                        self.x = x;
+                        integrator::step_in_place(method, &self.x, ts, |c, s, k| {
+                            *k = mechanization::derivative(s, &prev.lerp(u, c), g, &rates);
+                        })
                     }
+                    // Total state: F re-evaluated at every node, jointly with the state.
                     Architecture::TotalState => {
-                        let j0 = Joint {
-                            x: self.x,
-                            p: self.p,
-                        };
-                        let j = integrator::step(method, &j0, ts, |c, s| {
+                        let mut i = 0;
+                        integrator::step_in_place(method, &self.x, ts, |c, s, k| {
                             let uc = prev.lerp(u, c);
-                            let r = s.x.r_nb();
-                            let lin = Linearization {
+                            let r = s.r_nb();
+                            lins[i] = Linearization {
                                 r_nb: r,
-                                f_n: r * (uc.acc_m_s2 - s.x.bias_acc_m_s2),
+                                f_n: r * (uc.acc_m_s2 - s.bias_acc_m_s2),
                                 rates,
                             };
-                            Joint {
-                                x: mechanization::derivative(&s.x, &uc, g, &rates),
-                                p: lin.riccati(&s.p, &qc),
-                            }
-                        });
-                        self.x = j.x;
-                        self.p = j.p;
+                            i += 1;
+                            *k = mechanization::derivative_with_dcm(s, &r, &uc, g, &rates);
+                        })
                     }
-                }
+                };
+                covariance::step(method, &mut self.p, ts, &qc, &lins, &mut self.work);
+                // Exactly symmetric by construction (covariance.rs), so no symmetrisation.
+                debug_assert_eq!(self.p, self.p.transpose());
+                self.x = x;
                 self.x.normalize();
             }
         }
-        symmetrize(&mut self.p);
         if self.cfg.openshoe_bias_zeroing {
             self.x.bias_acc_m_s2 = Vector3::zeros();
             self.x.bias_gyro_rad_s = Vector3::zeros();
@@ -239,7 +206,7 @@ impl<const N: usize> Ekf<N> {
                 a - aht * k.transpose() + krk
             }
         };
-        symmetrize(&mut self.p);
+        covariance::symmetrize(&mut self.p);
         self.inject(dx.as_slice());
         Ok(())
     }

@@ -26,6 +26,31 @@ impl<const R: usize, const C: usize> OdeState for nalgebra::SMatrix<f64, R, C> {
     }
 }
 
+/// An [`OdeState`] that can also be combined in place, for [`chain_step`].
+pub trait OdeStateInPlace: OdeState {
+    /// `self += a k`.
+    fn axpy(&mut self, a: f64, k: &Self);
+    /// `self = base + a k`.
+    fn set_axpy(&mut self, base: &Self, a: f64, k: &Self);
+}
+
+impl<const R: usize, const C: usize> OdeStateInPlace for nalgebra::SMatrix<f64, R, C> {
+    #[inline]
+    fn axpy(&mut self, a: f64, k: &Self) {
+        // Contiguous slices: nalgebra's element iterators are strided and do not vectorise.
+        for (s, k) in self.as_mut_slice().iter_mut().zip(k.as_slice()) {
+            *s += k * a;
+        }
+    }
+    #[inline]
+    fn set_axpy(&mut self, base: &Self, a: f64, k: &Self) {
+        let it = self.as_mut_slice().iter_mut().zip(base.as_slice());
+        for ((s, b), k) in it.zip(k.as_slice()) {
+            *s = b + k * a;
+        }
+    }
+}
+
 /// Which integration method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -154,6 +179,109 @@ pub fn rk_step<Y: OdeState, const S: usize>(
     y.add_scaled(&terms)
 }
 
+/// A tableau whose stage `i` reads only stage `i − 1` (`a[i][j] = 0` for `j < i − 1`), as
+/// Euler, Heun and RK4: it runs in place with three registers (the stage input, its derivative
+/// and the accumulated result) instead of keeping every stage.
+#[derive(Debug, Clone, Copy)]
+pub struct Chain<const S: usize> {
+    /// `sub[i] = a[i][i−1]` (`sub[0]` unused).
+    pub sub: [f64; S],
+    /// Weights.
+    pub b: [f64; S],
+    /// Nodes.
+    pub c: [f64; S],
+}
+
+impl<const S: usize> Tableau<S> {
+    /// The chain form of this tableau, if it has one (and no zero weight, which
+    /// [`chain_step`] does not skip).
+    pub fn chain(&self) -> Option<Chain<S>> {
+        if self.b.contains(&0.0) {
+            return None;
+        }
+        let mut sub = [0.0; S];
+        for i in 0..S {
+            for j in 0..i {
+                if j + 1 < i && self.a[i][j] != 0.0 {
+                    return None;
+                }
+            }
+            if i > 0 {
+                sub[i] = self.a[i][i - 1];
+            }
+        }
+        Some(Chain {
+            sub,
+            b: self.b,
+            c: self.c,
+        })
+    }
+}
+
+/// One step of size `h` of `y' = f(c, y)` with a chain tableau (all weights non-zero, as
+/// [`Tableau::chain`] guarantees), in place: `f(c, y, k)` writes
+/// the derivative at `y` into `k`. The result equals [`rk_step`]'s with the same tableau to the
+/// last bit (the same products are summed in the same order).
+#[inline]
+pub fn chain_step<Y: OdeStateInPlace, const S: usize>(
+    tab: &Chain<S>,
+    y: &Y,
+    h: f64,
+    mut f: impl FnMut(f64, &Y, &mut Y),
+) -> Y {
+    let mut acc = y.clone();
+    let mut k = y.clone();
+    f(tab.c[0], y, &mut k);
+    acc.axpy(h * tab.b[0], &k);
+    let mut stage = y.clone();
+    for i in 1..S {
+        stage.set_axpy(y, h * tab.sub[i], &k);
+        f(tab.c[i], &stage, &mut k);
+        acc.axpy(h * tab.b[i], &k);
+    }
+    acc
+}
+
+/// The chain forms of Euler, Heun and RK4.
+pub const EULER_CHAIN: Chain<1> = Chain {
+    sub: [0.0],
+    b: EULER.b,
+    c: EULER.c,
+};
+/// Heun as a chain.
+pub const HEUN_CHAIN: Chain<2> = Chain {
+    sub: [0.0, 1.0],
+    b: HEUN.b,
+    c: HEUN.c,
+};
+/// RK4 as a chain.
+pub const RK4_CHAIN: Chain<4> = Chain {
+    sub: [0.0, 0.5, 0.5, 1.0],
+    b: RK4.b,
+    c: RK4.c,
+};
+
+/// One step with the method named by `m`, in place where the method allows it ([`chain_step`]
+/// for Euler, Heun and RK4; [`rk_step`] for RK6, whose stages read several earlier ones).
+#[inline]
+pub fn step_in_place<Y: OdeStateInPlace>(
+    m: Method,
+    y: &Y,
+    h: f64,
+    mut f: impl FnMut(f64, &Y, &mut Y),
+) -> Y {
+    match m {
+        Method::Euler => chain_step(&EULER_CHAIN, y, h, f),
+        Method::Heun => chain_step(&HEUN_CHAIN, y, h, f),
+        Method::Rk4 => chain_step(&RK4_CHAIN, y, h, f),
+        Method::Rk6 => rk_step(&RK6, y, h, |c, s| {
+            let mut k = s.clone();
+            f(c, s, &mut k);
+            k
+        }),
+    }
+}
+
 /// One step with the method named by `m`.
 #[inline]
 pub fn step<Y: OdeState>(m: Method, y: &Y, h: f64, f: impl FnMut(f64, &Y) -> Y) -> Y {
@@ -218,5 +346,32 @@ mod tests {
         check(&HEUN);
         check(&RK4);
         check(&RK6);
+    }
+
+    /// The chain constants are the chain forms of the tableaux; RK6 has none.
+    #[test]
+    fn chain_forms() {
+        fn same<const S: usize>(a: Chain<S>, b: Chain<S>) {
+            assert_eq!((a.sub, a.b, a.c), (b.sub, b.b, b.c));
+        }
+        same(EULER.chain().unwrap(), EULER_CHAIN);
+        same(HEUN.chain().unwrap(), HEUN_CHAIN);
+        same(RK4.chain().unwrap(), RK4_CHAIN);
+        assert!(RK6.chain().is_none());
+    }
+
+    /// The in-place chain step gives [`rk_step`]'s result to the last bit, for every method,
+    /// on the forced oscillator of [`global_error`].
+    #[test]
+    fn in_place_equals_generic() {
+        for m in [Method::Euler, Method::Heun, Method::Rk4, Method::Rk6] {
+            let (h, t0) = (0.13, 0.4);
+            let y0 = Vector2::new(0.7, -0.2);
+            let a = step(m, &y0, h, |c, s| Vector2::new(s[1], -s[0] + t0 + c * h));
+            let b = step_in_place(m, &y0, h, |c, s, k| {
+                *k = Vector2::new(s[1], -s[0] + t0 + c * h)
+            });
+            assert_eq!(a, b, "{m:?}");
+        }
     }
 }

@@ -81,34 +81,65 @@ impl Linearization {
     #[inline]
     pub fn mul_ft<const N: usize>(&self, m: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
         let mut out = SMatrix::<f64, N, N>::zeros();
-        let S = crate::math::skew(&self.f_n);
-        let r = &self.r_nb;
-        for i in 0..3 {
-            out.set_column(POS + i, &m.column(VEL + i));
-            let mut v = m.column(ATT) * S[(i, 0)]
-                + m.column(ATT + 1) * S[(i, 1)]
-                + m.column(ATT + 2) * S[(i, 2)];
-            if N == N15 {
-                v -= m.column(BA) * r[(i, 0)]
-                    + m.column(BA + 1) * r[(i, 1)]
-                    + m.column(BA + 2) * r[(i, 2)];
-                out.set_column(
-                    ATT + i,
-                    &(m.column(BG) * r[(i, 0)]
-                        + m.column(BG + 1) * r[(i, 1)]
-                        + m.column(BG + 2) * r[(i, 2)]),
-                );
-                let (ka, kg) = (self.rates.acc_per_s[i], self.rates.gyro_per_s[i]);
-                if ka != 0.0 {
-                    out.set_column(BA + i, &(m.column(BA + i) * -ka));
-                }
-                if kg != 0.0 {
-                    out.set_column(BG + i, &(m.column(BG + i) * -kg));
-                }
-            }
-            out.set_column(VEL + i, &v);
-        }
+        self.mul_ft_into(m, &mut out);
         out
+    }
+
+    /// [`Linearization::mul_ft`] written into `out`, every entry of which is overwritten.
+    ///
+    /// Column `POS+i` of `M Fᵀ` is column `VEL+i` of M; column `VEL+i` is
+    /// `Σₖ [f_n×]ᵢₖ M₍ATT+k₎ − Σₖ Rᵢₖ M₍BA+k₎` (the skew matrix has a zero diagonal, so two terms);
+    /// column `ATT+i` is `Σₖ Rᵢₖ M₍BG+k₎`; the bias columns are `−M₍B+i₎/τᵢ`.
+    #[inline]
+    pub fn mul_ft_into<const N: usize>(
+        &self,
+        m: &SMatrix<f64, N, N>,
+        out: &mut SMatrix<f64, N, N>,
+    ) {
+        let f = &self.f_n;
+        let r = &self.r_nb;
+        // Row i of [f_n×] as (column index, value) of its two non-zero entries.
+        let skew_rows = [
+            [(1, -f.z), (2, f.y)],
+            [(0, f.z), (2, -f.x)],
+            [(0, -f.y), (1, f.x)],
+        ];
+        let c = &m.data.0;
+        let o = &mut out.data.0;
+        for i in 0..3 {
+            o[POS + i] = c[VEL + i];
+            let [(k0, s0), (k1, s1)] = skew_rows[i];
+            let (a0, a1) = (&c[ATT + k0], &c[ATT + k1]);
+            let v = &mut o[VEL + i];
+            if N == N15 {
+                let (r0, r1, r2) = (r[(i, 0)], r[(i, 1)], r[(i, 2)]);
+                let (b0, b1, b2) = (&c[BA], &c[BA + 1], &c[BA + 2]);
+                for e in 0..N {
+                    v[e] = (a0[e] * s0 + a1[e] * s1) - (b0[e] * r0 + b1[e] * r1 + b2[e] * r2);
+                }
+                let (g0, g1, g2) = (&c[BG], &c[BG + 1], &c[BG + 2]);
+                let a = &mut o[ATT + i];
+                for e in 0..N {
+                    a[e] = g0[e] * r0 + g1[e] * r1 + g2[e] * r2;
+                }
+                let (ka, kg) = (self.rates.acc_per_s[i], self.rates.gyro_per_s[i]);
+                for (col, k) in [(BA + i, ka), (BG + i, kg)] {
+                    if k != 0.0 {
+                        let src = c[col];
+                        for e in 0..N {
+                            o[col][e] = src[e] * -k;
+                        }
+                    } else {
+                        o[col] = [0.0; N];
+                    }
+                }
+            } else {
+                for e in 0..N {
+                    v[e] = a0[e] * s0 + a1[e] * s1;
+                }
+                o[ATT + i] = [0.0; N];
+            }
+        }
     }
 
     /// The Riccati derivative `Ṗ = F P + P Fᵀ + G Q Gᵀ` (eq. 7) for symmetric P, using
@@ -119,8 +150,29 @@ impl Linearization {
         p: &SMatrix<f64, N, N>,
         v: &NoiseVariances,
     ) -> SMatrix<f64, N, N> {
-        let b = self.mul_ft(p);
-        let mut out = b + b.transpose();
+        let mut out = SMatrix::<f64, N, N>::zeros();
+        self.riccati_into(p, v, &mut out);
+        out
+    }
+
+    /// [`Linearization::riccati`] written into `out` (no temporary matrix): `out = P Fᵀ`, then
+    /// `out + outᵀ` in place, then the `G Q Gᵀ` blocks. The result is exactly symmetric.
+    #[inline]
+    pub fn riccati_into<const N: usize>(
+        &self,
+        p: &SMatrix<f64, N, N>,
+        v: &NoiseVariances,
+        out: &mut SMatrix<f64, N, N>,
+    ) {
+        self.mul_ft_into(p, out);
+        for j in 0..N {
+            for i in 0..j {
+                let s = out[(i, j)] + out[(j, i)];
+                out[(i, j)] = s;
+                out[(j, i)] = s;
+            }
+            out[(j, j)] += out[(j, j)];
+        }
         let rrt = self.r_nb * self.r_nb.transpose();
         for i in 0..3 {
             for j in 0..3 {
@@ -132,7 +184,6 @@ impl Linearization {
                 out[(BG + i, BG + i)] += v.gyro_bias;
             }
         }
-        out
     }
 
     /// F as a dense matrix.

@@ -1,6 +1,6 @@
 //! Strapdown mechanization in the NED frame: the ODE of eq. (2) and OpenShoe's discrete step.
 
-use nalgebra::{Quaternion, Vector3};
+use nalgebra::{Matrix3, Quaternion, Vector3};
 
 use crate::math;
 use crate::state::{ImuSample, NavState};
@@ -24,12 +24,24 @@ pub struct BiasRates {
 /// `ṙ = v`, `v̇ = R_nb (f̃ − b_a) + g_n`, `q̇ = ½ q ⊗ (ω̃ − b_ω)`, `ḃ = −b/τ`.
 #[inline]
 pub fn derivative(x: &NavState, u: &ImuSample, g_m_s2: f64, rates: &BiasRates) -> NavState {
+    derivative_with_dcm(x, &x.r_nb(), u, g_m_s2, rates)
+}
+
+/// [`derivative`] with `R_nb` of `x` already computed (`r_nb`), for callers that need it too.
+#[inline]
+pub fn derivative_with_dcm(
+    x: &NavState,
+    r_nb: &Matrix3<f64>,
+    u: &ImuSample,
+    g_m_s2: f64,
+    rates: &BiasRates,
+) -> NavState {
     let f = u.acc_m_s2 - x.bias_acc_m_s2;
     let w = u.gyro_rad_s - x.bias_gyro_rad_s;
     let qdot = x.q_nb * Quaternion::from_imag(w) * 0.5;
     NavState {
         pos_m: x.vel_m_s,
-        vel_m_s: x.r_nb() * f + gravity_ned(g_m_s2),
+        vel_m_s: r_nb * f + gravity_ned(g_m_s2),
         q_nb: qdot,
         bias_acc_m_s2: -x.bias_acc_m_s2.component_mul(&rates.acc_per_s),
         bias_gyro_rad_s: -x.bias_gyro_rad_s.component_mul(&rates.gyro_per_s),

@@ -163,3 +163,19 @@ impl OdeState for NavState {
         o
     }
 }
+
+impl crate::integrator::OdeStateInPlace for NavState {
+    #[inline]
+    fn axpy(&mut self, a: f64, d: &Self) {
+        self.pos_m += d.pos_m * a;
+        self.vel_m_s += d.vel_m_s * a;
+        self.q_nb.coords += d.q_nb.coords * a;
+        self.bias_acc_m_s2 += d.bias_acc_m_s2 * a;
+        self.bias_gyro_rad_s += d.bias_gyro_rad_s * a;
+    }
+    #[inline]
+    fn set_axpy(&mut self, base: &Self, a: f64, d: &Self) {
+        *self = *base;
+        self.axpy(a, d);
+    }
+}

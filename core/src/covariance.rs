@@ -1,0 +1,253 @@
+//! Covariance time update by Runge-Kutta: one triangle, fused stages.
+//!
+//! The Riccati equation `Ṗ = F P + P Fᵀ + G Q Gᵀ` (eq. 7) is linear in P, and P is symmetric.
+//! [`chain_step`] integrates it with a chain tableau (Euler, Heun, RK4; see
+//! [`integrator::Chain`]) without any 15×15 temporary per stage:
+//!
+//! 1. `B = P Fᵀ` by F's blocks ([`Linearization::mul_ft_into`]: columns of B are short
+//!    combinations of contiguous columns of P);
+//! 2. for the upper triangle only, `Ṗᵢⱼ = Bᵢⱼ + Bⱼᵢ + (G Q Gᵀ)ᵢⱼ`, added straight into the
+//!    accumulated result and into the next stage's input;
+//! 3. the next stage's input is mirrored into its lower triangle (B needs whole columns).
+//!
+//! The result is bit-for-bit that of [`integrator::rk_step`] with
+//! [`Linearization::riccati`]: the same products are summed in the same order (tested below).
+//! `benches/benches/filter.rs` (`riccati_rk4_15`) measures it against the generic step and
+//! against dense products.
+
+use nalgebra::SMatrix;
+
+use crate::integrator::{self, Chain, Method};
+use crate::jacobian::{Linearization, NoiseVariances};
+use crate::state::{ATT, BA, BG, N15, VEL};
+
+/// Add `G Q Gᵀ` to `out` by its diagonal 3×3 blocks.
+#[inline]
+fn add_gqg<const N: usize>(lin: &Linearization, v: &NoiseVariances, out: &mut SMatrix<f64, N, N>) {
+    let rrt = lin.r_nb * lin.r_nb.transpose();
+    for i in 0..3 {
+        for j in 0..3 {
+            out[(VEL + i, VEL + j)] += rrt[(i, j)] * v.acc;
+            out[(ATT + i, ATT + j)] += rrt[(i, j)] * v.gyro;
+        }
+        if N == N15 {
+            out[(BA + i, BA + i)] += v.acc_bias;
+            out[(BG + i, BG + i)] += v.gyro_bias;
+        }
+    }
+}
+
+/// Scratch matrices of [`chain_step`], held by the caller so that a step neither clears nor
+/// copies them (an `N×N` matrix of `f64` is 1.8 kB at N = 15).
+#[derive(Debug, Clone)]
+pub struct Workspace<const N: usize> {
+    p0: SMatrix<f64, N, N>,
+    b: SMatrix<f64, N, N>,
+    k: SMatrix<f64, N, N>,
+    stage: [SMatrix<f64, N, N>; 2],
+}
+
+impl<const N: usize> Default for Workspace<N> {
+    fn default() -> Self {
+        let z = SMatrix::<f64, N, N>::zeros();
+        Self {
+            p0: z,
+            b: z,
+            k: z,
+            stage: [z; 2],
+        }
+    }
+}
+
+/// One step of size `h_s` (s) of the Riccati equation, in place on the symmetric `p`, with F
+/// and G linearised at `lins[i]` in stage `i` and noise `q` (spectral densities).
+///
+/// The weights of a chain tableau are all non-zero (Euler, Heun, RK4), so no stage is skipped.
+pub fn chain_step<const N: usize, const S: usize>(
+    tab: &Chain<S>,
+    p: &mut SMatrix<f64, N, N>,
+    h_s: f64,
+    q: &NoiseVariances,
+    lins: &[Linearization; S],
+    ws: &mut Workspace<N>,
+) {
+    let Workspace { p0, b, k, stage } = ws;
+    // p accumulates the result; p0 keeps the start value that every stage input is built on.
+    p0.copy_from(p);
+    for i in 0..S {
+        // Stage inputs alternate between two buffers; stage 0 reads p0 itself.
+        let (even, odd) = stage.split_at_mut(1);
+        let (input, next) = if i % 2 == 0 {
+            (&odd[0], &mut even[0])
+        } else {
+            (&even[0], &mut odd[0])
+        };
+        lins[i].mul_ft_into(if i == 0 { &*p0 } else { input }, b);
+        // k = B + Bᵀ in one pass that reads B both ways, then G Q Gᵀ on its blocks; the
+        // combination below then runs over contiguous memory (measured faster than combining
+        // only the upper triangle column by column, or fusing everything into the strided pass).
+        {
+            let (bc, kc) = (&b.data.0, &mut k.data.0);
+            for j in 0..N {
+                for r in 0..N {
+                    kc[j][r] = bc[j][r] + bc[r][j];
+                }
+            }
+        }
+        add_gqg(&lins[i], q, k);
+        let w = h_s * tab.b[i];
+        if i + 1 < S {
+            let a = h_s * tab.sub[i + 1];
+            let it = p.as_mut_slice().iter_mut().zip(next.as_mut_slice());
+            for ((ac, nx), (p, d)) in it.zip(p0.as_slice().iter().zip(k.as_slice())) {
+                *ac += d * w;
+                *nx = p + d * a;
+            }
+        } else {
+            for (ac, d) in p.as_mut_slice().iter_mut().zip(k.as_slice()) {
+                *ac += d * w;
+            }
+        }
+    }
+}
+
+/// One step with method `m`, in place on `p`: [`chain_step`] for Euler, Heun and RK4, the
+/// generic [`integrator::rk_step`] for RK6. `lins[i]` is the linearization of stage `i`.
+pub fn step<const N: usize>(
+    m: Method,
+    p: &mut SMatrix<f64, N, N>,
+    h_s: f64,
+    q: &NoiseVariances,
+    lins: &[Linearization; 7],
+    ws: &mut Workspace<N>,
+) {
+    let l = lins;
+    match m {
+        Method::Euler => chain_step(&integrator::EULER_CHAIN, p, h_s, q, &[l[0]], ws),
+        Method::Heun => chain_step(&integrator::HEUN_CHAIN, p, h_s, q, &[l[0], l[1]], ws),
+        Method::Rk4 => chain_step(
+            &integrator::RK4_CHAIN,
+            p,
+            h_s,
+            q,
+            &[l[0], l[1], l[2], l[3]],
+            ws,
+        ),
+        Method::Rk6 => {
+            let mut i = 0;
+            *p = integrator::rk_step(&integrator::RK6, p, h_s, |_, s| {
+                let k = l[i].riccati(s, q);
+                i += 1;
+                k
+            });
+        }
+    }
+}
+
+/// OpenShoe's discrete covariance step (eqs. 12–13), in place on the symmetric `p`:
+/// `Φ = I + Ts F`, `P ← Φ P Φᵀ + Ts² G Q Gᵀ`, expanded as
+/// `P + Ts (F P + P Fᵀ) + Ts² F P Fᵀ + Ts² G Q Gᵀ` and formed column by column:
+/// `B = P Fᵀ`, `Bᵀ = F P`, `F P Fᵀ = (F P) Fᵀ`, all with F's blocks.
+/// `q` holds the per-sample variances σ². The result is symmetrised.
+pub fn discrete_step<const N: usize>(
+    p: &mut SMatrix<f64, N, N>,
+    lin: &Linearization,
+    q: &NoiseVariances,
+    ts_s: f64,
+    ws: &mut Workspace<N>,
+) {
+    let Workspace { b, k, stage, .. } = ws;
+    let [fp, fpf] = stage;
+    lin.mul_ft_into(p, b);
+    {
+        let (bc, tc) = (&b.data.0, &mut fp.data.0);
+        for j in 0..N {
+            for r in 0..N {
+                tc[j][r] = bc[r][j];
+            }
+        }
+    }
+    lin.mul_ft_into(fp, fpf);
+    k.as_mut_slice().fill(0.0);
+    add_gqg(lin, q, k);
+    let ts2 = ts_s * ts_s;
+    let it = p
+        .as_mut_slice()
+        .iter_mut()
+        .zip(fp.as_slice().iter().zip(b.as_slice()));
+    for ((p, (a, at)), (c, g)) in it.zip(fpf.as_slice().iter().zip(k.as_slice())) {
+        *p = ((*p + (a + at) * ts_s) + c * ts2) + g * ts2;
+    }
+    symmetrize(p);
+}
+
+/// `P ← (P + Pᵀ) / 2`.
+#[inline]
+pub fn symmetrize<const N: usize>(p: &mut SMatrix<f64, N, N>) {
+    let c = &mut p.data.0;
+    for j in 0..N {
+        for i in (j + 1)..N {
+            let m = 0.5 * (c[j][i] + c[i][j]);
+            c[j][i] = m;
+            c[i][j] = m;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math;
+    use crate::mechanization::BiasRates;
+    use nalgebra::Vector3;
+
+    fn lins() -> [Linearization; 7] {
+        std::array::from_fn(|i| {
+            let t = i as f64 * 0.3;
+            Linearization {
+                r_nb: math::dcm_from_euler(0.1 + t, -0.2 * t, 0.7 - t),
+                f_n: Vector3::new(1.0 + t, -2.0, -9.0 + t * t),
+                rates: BiasRates {
+                    acc_per_s: Vector3::new(0.0, 0.01, 0.02),
+                    gyro_per_s: Vector3::new(0.03, 0.0, 0.05),
+                },
+            }
+        })
+    }
+
+    fn spd<const N: usize>() -> SMatrix<f64, N, N> {
+        let m = SMatrix::<f64, N, N>::from_fn(|i, j| ((i * 7 + j * 3) % 11) as f64 * 0.01 - 0.05);
+        m * m.transpose() + SMatrix::<f64, N, N>::identity() * 1e-3
+    }
+
+    /// The fused one-triangle step equals the generic Runge-Kutta step of
+    /// [`Linearization::riccati`] to the last bit, for 9 and 15 states and every method,
+    /// with F different in every stage.
+    #[test]
+    fn fused_equals_generic_bitwise() {
+        fn check<const N: usize>() {
+            let l = lins();
+            let q = NoiseVariances {
+                acc: 0.3,
+                gyro: 0.2,
+                acc_bias: 0.1,
+                gyro_bias: 0.05,
+            };
+            let p0 = spd::<N>();
+            for m in [Method::Euler, Method::Heun, Method::Rk4, Method::Rk6] {
+                let mut i = 0;
+                let generic = integrator::step(m, &p0, 0.004, |_, p| {
+                    let k = l[i].riccati(p, &q);
+                    i += 1;
+                    k
+                });
+                let mut fused = p0;
+                step(m, &mut fused, 0.004, &q, &l, &mut Workspace::default());
+                assert_eq!(generic, fused, "{m:?}, N = {N}");
+                assert_eq!(fused, fused.transpose());
+            }
+        }
+        check::<9>();
+        check::<15>();
+    }
+}
