@@ -15,24 +15,30 @@
 //! `benches/benches/filter.rs` (`riccati_rk4_15`) measures it against the generic step and
 //! against dense products.
 
-use nalgebra::SMatrix;
+use nalgebra::{SMatrix, SVector};
 
 use crate::integrator::{self, Chain, Method};
 use crate::jacobian::{Linearization, NoiseVariances};
 use crate::state::{ATT, BA, BG, N15, VEL};
 
-/// Add `G Q Gᵀ` to `out` by its diagonal 3×3 blocks.
+/// Add `scale · G Q Gᵀ` to `out` by its diagonal 3×3 blocks (`(G Q Gᵀ)ᵢⱼ` is rounded before
+/// it is scaled).
 #[inline]
-fn add_gqg<const N: usize>(lin: &Linearization, v: &NoiseVariances, out: &mut SMatrix<f64, N, N>) {
+fn add_gqg<const N: usize>(
+    lin: &Linearization,
+    v: &NoiseVariances,
+    scale: f64,
+    out: &mut SMatrix<f64, N, N>,
+) {
     let rrt = lin.r_nb * lin.r_nb.transpose();
     for i in 0..3 {
         for j in 0..3 {
-            out[(VEL + i, VEL + j)] += rrt[(i, j)] * v.acc;
-            out[(ATT + i, ATT + j)] += rrt[(i, j)] * v.gyro;
+            out[(VEL + i, VEL + j)] += rrt[(i, j)] * v.acc * scale;
+            out[(ATT + i, ATT + j)] += rrt[(i, j)] * v.gyro * scale;
         }
         if N == N15 {
-            out[(BA + i, BA + i)] += v.acc_bias;
-            out[(BG + i, BG + i)] += v.gyro_bias;
+            out[(BA + i, BA + i)] += v.acc_bias * scale;
+            out[(BG + i, BG + i)] += v.gyro_bias * scale;
         }
     }
 }
@@ -94,7 +100,7 @@ pub fn chain_step<const N: usize, const S: usize>(
                 }
             }
         }
-        add_gqg(&lins[i], q, k);
+        add_gqg(&lins[i], q, 1.0, k);
         let w = h_s * tab.b[i];
         if i + 1 < S {
             let a = h_s * tab.sub[i + 1];
@@ -156,7 +162,7 @@ pub fn discrete_step<const N: usize>(
     ts_s: f64,
     ws: &mut Workspace<N>,
 ) {
-    let Workspace { b, k, stage, .. } = ws;
+    let Workspace { b, stage, .. } = ws;
     let [fp, fpf] = stage;
     lin.mul_ft_into(p, b);
     {
@@ -168,17 +174,87 @@ pub fn discrete_step<const N: usize>(
         }
     }
     lin.mul_ft_into(fp, fpf);
-    k.as_mut_slice().fill(0.0);
-    add_gqg(lin, q, k);
     let ts2 = ts_s * ts_s;
     let it = p
         .as_mut_slice()
         .iter_mut()
         .zip(fp.as_slice().iter().zip(b.as_slice()));
-    for ((p, (a, at)), (c, g)) in it.zip(fpf.as_slice().iter().zip(k.as_slice())) {
-        *p = ((*p + (a + at) * ts_s) + c * ts2) + g * ts2;
+    for ((p, (a, at)), c) in it.zip(fpf.as_slice()) {
+        *p = (*p + (a + at) * ts_s) + c * ts2;
+    }
+    // Ts² G Q Gᵀ last, on its blocks only (elsewhere it is zero, and adding zero is exact).
+    add_gqg(lin, q, ts2, p);
+    symmetrize(p);
+}
+
+/// The measurement update of P for a measurement of the states `idx` themselves (H selects
+/// them, as ZUPT and ZARU do: eqs. 5, 17) with variances `r_var`, in place; returns the gain K
+/// of eq. (9), or `None` if `H P Hᵀ + R` is not positive definite (P is unchanged then).
+///
+/// `P Hᵀ` is P's columns `idx` and `H P Hᵀ` their rows `idx`, so nothing is multiplied by H.
+/// `joseph` selects eq. (11), `(I − K H) P (I − K H)ᵀ + K R Kᵀ`, over OpenShoe's `(I − K H) P`;
+/// every product runs over contiguous columns. The result is symmetrised.
+pub fn selection_update<const N: usize, const M: usize>(
+    p: &mut SMatrix<f64, N, N>,
+    idx: [usize; M],
+    r_var: &SVector<f64, M>,
+    joseph: bool,
+) -> Option<SMatrix<f64, N, M>> {
+    let mut pht = SMatrix::<f64, N, M>::zeros();
+    for (m, &i) in idx.iter().enumerate() {
+        pht.data.0[m] = p.data.0[i];
+    }
+    let s = SMatrix::<f64, M, M>::from_fn(|i, j| {
+        pht[(idx[i], j)] + if i == j { r_var[i] } else { 0.0 }
+    });
+    let s_inv = s.cholesky()?.inverse();
+    // K = P Hᵀ S⁻¹, column by column.
+    let mut k = SMatrix::<f64, N, M>::zeros();
+    for m in 0..M {
+        let col = &mut k.data.0[m];
+        for l in 0..M {
+            let (src, w) = (&pht.data.0[l], s_inv[(l, m)]);
+            for e in 0..N {
+                col[e] += src[e] * w;
+            }
+        }
+    }
+    // (I − K H) P: column c is P₍c₎ − Σₘ Kₘ (P Hᵀ)₍c,m₎.
+    for c in 0..N {
+        let mut t = [0.0; N];
+        for m in 0..M {
+            let (km, w) = (&k.data.0[m], pht[(c, m)]);
+            for e in 0..N {
+                t[e] += km[e] * w;
+            }
+        }
+        for (pe, te) in p.data.0[c].iter_mut().zip(t) {
+            *pe -= te;
+        }
+    }
+    if joseph {
+        // A = (I − K H) P; A (I − K H)ᵀ + K R Kᵀ: column c is A₍c₎ − Σₘ A₍idx m₎ K₍c,m₎ + Σₘ Kₘ rₘ K₍c,m₎.
+        let mut aht = SMatrix::<f64, N, M>::zeros();
+        for (m, &i) in idx.iter().enumerate() {
+            aht.data.0[m] = p.data.0[i];
+        }
+        for c in 0..N {
+            let (mut u, mut v) = ([0.0; N], [0.0; N]);
+            for m in 0..M {
+                let kcm = k[(c, m)];
+                let (am, km, rk) = (&aht.data.0[m], &k.data.0[m], r_var[m] * kcm);
+                for e in 0..N {
+                    u[e] += am[e] * kcm;
+                    v[e] += km[e] * rk;
+                }
+            }
+            for ((pe, ue), ve) in p.data.0[c].iter_mut().zip(u).zip(v) {
+                *pe = (*pe - ue) + ve;
+            }
+        }
     }
     symmetrize(p);
+    Some(k)
 }
 
 /// `P ← (P + Pᵀ) / 2`.
@@ -249,5 +325,36 @@ mod tests {
         }
         check::<9>();
         check::<15>();
+    }
+
+    /// The selection update equals the textbook dense update with H as a matrix, for both forms
+    /// (relative 1e-13: the sums are grouped differently), and the Joseph form stays positive
+    /// definite where the plain form is algebraically identical.
+    #[test]
+    fn selection_update_equals_dense() {
+        let p0 = spd::<15>();
+        let idx = [3, 4, 5, 12, 13, 14];
+        let r = SVector::<f64, 6>::new(1e-4, 2e-4, 3e-4, 1e-3, 2e-3, 3e-3);
+        let mut h = SMatrix::<f64, 6, 15>::zeros();
+        for (m, &i) in idx.iter().enumerate() {
+            h[(m, i)] = 1.0;
+        }
+        let rm = SMatrix::<f64, 6, 6>::from_diagonal(&r);
+        let s = h * p0 * h.transpose() + rm;
+        let k = p0 * h.transpose() * s.try_inverse().unwrap();
+        let ikh = SMatrix::<f64, 15, 15>::identity() - k * h;
+        let simple = ikh * p0;
+        let joseph = ikh * p0 * ikh.transpose() + k * rm * k.transpose();
+        for (form, want) in [(false, simple), (true, joseph)] {
+            let mut p = p0;
+            let kk = selection_update(&mut p, idx, &r, form).unwrap();
+            assert!((kk - k).norm() <= 1e-13 * k.norm());
+            let want = (want + want.transpose()) * 0.5;
+            assert!((p - want).norm() <= 1e-13 * want.norm(), "joseph = {form}");
+        }
+        let mut bad = p0;
+        let neg = SVector::<f64, 6>::repeat(-10.0);
+        assert!(selection_update(&mut bad, idx, &neg, true).is_none());
+        assert_eq!(bad, p0);
     }
 }

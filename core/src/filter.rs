@@ -119,13 +119,14 @@ impl<const N: usize> Ekf<N> {
         match self.cfg.propagation {
             Propagation::Discrete => {
                 // OpenShoe: Φ = I + Ts F, P ← Φ P Φᵀ + G_d Q G_dᵀ with G_d = Ts G (eqs. 12–13).
-                let (mut x, f_n) = mechanization::openshoe_step(&self.x, u, g, ts);
+                let (mut x, f_n, r_nb) = mechanization::openshoe_step(&self.x, u, g, ts);
                 for i in 0..3 {
                     x.bias_acc_m_s2[i] *= 1.0 - ts * self.rates.acc_per_s[i];
                     x.bias_gyro_rad_s[i] *= 1.0 - ts * self.rates.gyro_per_s[i];
                 }
+                // The bias decay leaves the attitude, and so R_nb, as it is.
                 let lin = Linearization {
-                    r_nb: x.r_nb(),
+                    r_nb,
                     f_n,
                     rates: self.rates,
                 };
@@ -186,27 +187,13 @@ impl<const N: usize> Ekf<N> {
         innov: SVector<f64, M>,
         r_var: SVector<f64, M>,
     ) -> Result<()> {
-        // P Hᵀ (N×M) and H P Hᵀ + R (M×M): H selects states, so both are sub-blocks of P.
-        let pht = SMatrix::<f64, N, M>::from_fn(|i, j| self.p[(i, idx[j])]);
-        let s = SMatrix::<f64, M, M>::from_fn(|i, j| {
-            self.p[(idx[i], idx[j])] + if i == j { r_var[i] } else { 0.0 }
-        });
-        let chol = s.cholesky().ok_or_else(|| {
-            Error::Numerical("innovation covariance H P Hᵀ + R is not positive definite".into())
-        })?;
-        let k = chol.solve(&pht.transpose()).transpose(); // eq. (9)
+        let joseph = self.cfg.covariance_update == CovUpdate::Joseph;
+        // eqs. (9), (11) or OpenShoe's (I − K H) P; H selects the states `idx`.
+        let k =
+            covariance::selection_update(&mut self.p, idx, &r_var, joseph).ok_or_else(|| {
+                Error::Numerical("innovation covariance H P Hᵀ + R is not positive definite".into())
+            })?;
         let dx: SVector<f64, N> = k * innov; // eq. (10)
-        let a = self.p - k * pht.transpose(); // (I − K H) P
-        self.p = match self.cfg.covariance_update {
-            CovUpdate::Simple => a,
-            CovUpdate::Joseph => {
-                // eq. (11): (I − K H) P (I − K H)ᵀ + K R Kᵀ
-                let aht = SMatrix::<f64, N, M>::from_fn(|i, j| a[(i, idx[j])]);
-                let krk = k * SMatrix::<f64, M, M>::from_diagonal(&r_var) * k.transpose();
-                a - aht * k.transpose() + krk
-            }
-        };
-        covariance::symmetrize(&mut self.p);
         self.inject(dx.as_slice());
         Ok(())
     }

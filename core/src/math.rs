@@ -19,6 +19,15 @@ pub fn dcm(q: &Quaternion<f64>) -> Matrix3<f64> {
         .into_inner()
 }
 
+/// Rotation matrix of a quaternion that is already of unit norm (not normalised again; use
+/// [`dcm`] for any other).
+#[inline]
+pub fn dcm_unit(q: &Quaternion<f64>) -> Matrix3<f64> {
+    UnitQuaternion::new_unchecked(*q)
+        .to_rotation_matrix()
+        .into_inner()
+}
+
 /// Quaternion of a rotation matrix, OpenShoe's `dcm2q` branch structure (Shepperd's method).
 ///
 /// The matrix is not re-orthonormalised first (as in OpenShoe); the result is not normalised.

@@ -52,22 +52,25 @@ pub fn derivative_with_dcm(
 /// bias estimates, rotate the quaternion by the closed-form exponential of `ω Ts`, take R from the
 /// new quaternion, `a = R f + g`, `p += Ts v + Ts²/2 a`, `v += Ts a`. Biases are held.
 ///
-/// Returns the new state and the specific force in NED, `R f` (m/s²), for the Jacobian.
+/// Returns the new state, the specific force in NED `R f` (m/s²) and the new `R_nb`, the last
+/// two for the Jacobian.
 #[inline]
 pub fn openshoe_step(
     x: &NavState,
     u: &ImuSample,
     g_m_s2: f64,
     ts_s: f64,
-) -> (NavState, Vector3<f64>) {
+) -> (NavState, Vector3<f64>, Matrix3<f64>) {
     let f = u.acc_m_s2 - x.bias_acc_m_s2;
     let w = u.gyro_rad_s - x.bias_gyro_rad_s;
     let mut out = *x;
     out.q_nb = x.q_nb * math::quat_exp(&(w * ts_s));
     out.normalize();
-    let f_n = out.r_nb() * f;
+    // Normalised just above, so R comes straight from it.
+    let r_nb = math::dcm_unit(&out.q_nb);
+    let f_n = r_nb * f;
     let a = f_n + gravity_ned(g_m_s2);
     out.pos_m = x.pos_m + x.vel_m_s * ts_s + a * (0.5 * ts_s * ts_s);
     out.vel_m_s = x.vel_m_s + a * ts_s;
-    (out, f_n)
+    (out, f_n, r_nb)
 }
