@@ -28,30 +28,100 @@ pub struct TrueImu {
     pub w_b: Vector3<f64>,
 }
 
-/// Error parameters of one sensor triad (applied to each axis with independent draws).
+/// A parameter with its own value for each sensor axis x, y, z (body frame of the IMU).
+///
+/// In TOML either one number, which every axis takes, or an array of three: `noise_density =
+/// 1e-3` or `noise_density = [1e-3, 1.2e-3, 0.9e-3]`. Serialised as the array.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PerAxis(pub [f64; 3]);
+
+impl PerAxis {
+    /// The same value on every axis.
+    pub const fn all(v: f64) -> Self {
+        PerAxis([v; 3])
+    }
+
+    /// As a vector (x, y, z).
+    pub fn vector(&self) -> Vector3<f64> {
+        Vector3::from(self.0)
+    }
+}
+
+impl From<f64> for PerAxis {
+    fn from(v: f64) -> Self {
+        PerAxis::all(v)
+    }
+}
+
+impl Serialize for PerAxis {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        self.0.serialize(s)
+    }
+}
+
+impl<'de> Deserialize<'de> for PerAxis {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = PerAxis;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a number or an array of three numbers (x, y, z)")
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> std::result::Result<PerAxis, E> {
+                Ok(PerAxis::all(v))
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> std::result::Result<PerAxis, E> {
+                Ok(PerAxis::all(v as f64))
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> std::result::Result<PerAxis, E> {
+                Ok(PerAxis::all(v as f64))
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> std::result::Result<PerAxis, A::Error> {
+                let mut out = [0.0; 3];
+                for (i, o) in out.iter_mut().enumerate() {
+                    *o = seq
+                        .next_element()?
+                        .ok_or_else(|| serde::de::Error::invalid_length(i, &self))?;
+                }
+                if seq.next_element::<f64>()?.is_some() {
+                    return Err(serde::de::Error::invalid_length(4, &self));
+                }
+                Ok(PerAxis(out))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// Error parameters of one sensor triad. The [`PerAxis`] ones have a value per axis (each axis
+/// also draws its own random values); range, LSB and bandwidth are the triad's.
 /// Units: those of the sensor (m/s² for the accelerometer, rad/s for the gyro).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct TriadErrors {
     /// σ of the turn-on bias drawn per run and axis (unit).
-    pub turn_on_bias: f64,
+    pub turn_on_bias: PerAxis,
     /// White-noise density N (unit/√Hz): per-sample σ = N·√f_s.
-    pub noise_density: f64,
+    pub noise_density: PerAxis,
     /// Bias random-walk density K (unit/s/√Hz = unit/√s per √s): `b += K √Δt w`.
-    pub random_walk_density: f64,
+    pub random_walk_density: PerAxis,
     /// First-order Gauss-Markov bias σ (unit).
-    pub gm_sigma: f64,
+    pub gm_sigma: PerAxis,
     /// Its correlation time τ (s).
-    pub gm_tau_s: f64,
+    pub gm_tau_s: PerAxis,
     /// Bias instability B (unit): modelled as a Gauss-Markov process whose Allan floor is
     /// 0.664·B (σ = 0.664/0.617·B, τ = [`TriadErrors::bias_instability_tau_s`]).
-    pub bias_instability: f64,
+    pub bias_instability: PerAxis,
     /// Correlation time of the bias-instability process (s).
-    pub bias_instability_tau_s: f64,
+    pub bias_instability_tau_s: PerAxis,
     /// σ of the scale-factor error (fraction, per axis).
-    pub scale_factor: f64,
-    /// σ of the cross-axis misalignment angles (rad, per off-diagonal element).
-    pub misalignment_rad: f64,
+    pub scale_factor: PerAxis,
+    /// σ of the cross-axis misalignment angles (rad) of each output axis: the two off-diagonal
+    /// elements of row i of the misalignment matrix draw with σᵢ.
+    pub misalignment_rad: PerAxis,
     /// Measurement range ± (unit); saturation clamps to it.
     pub range: f64,
     /// Quantisation step, one LSB (unit).
@@ -63,15 +133,15 @@ pub struct TriadErrors {
 impl Default for TriadErrors {
     fn default() -> Self {
         Self {
-            turn_on_bias: 0.0,
-            noise_density: 0.0,
-            random_walk_density: 0.0,
-            gm_sigma: 0.0,
-            gm_tau_s: 100.0,
-            bias_instability: 0.0,
-            bias_instability_tau_s: 100.0,
-            scale_factor: 0.0,
-            misalignment_rad: 0.0,
+            turn_on_bias: PerAxis::all(0.0),
+            noise_density: PerAxis::all(0.0),
+            random_walk_density: PerAxis::all(0.0),
+            gm_sigma: PerAxis::all(0.0),
+            gm_tau_s: PerAxis::all(100.0),
+            bias_instability: PerAxis::all(0.0),
+            bias_instability_tau_s: PerAxis::all(100.0),
+            scale_factor: PerAxis::all(0.0),
+            misalignment_rad: PerAxis::all(0.0),
             range: f64::INFINITY,
             lsb: 0.0,
             bandwidth_hz: f64::INFINITY,
@@ -147,8 +217,8 @@ pub struct ImuModel {
     pub acc: TriadErrors,
     /// Gyro triad (rad/s).
     pub gyro: TriadErrors,
-    /// σ of each element of the gyro g-sensitivity matrix ((rad/s) per (m/s²)).
-    pub g_sensitivity: f64,
+    /// σ of the elements of row i (gyro axis i) of the g-sensitivity matrix ((rad/s) per (m/s²)).
+    pub g_sensitivity: PerAxis,
     /// Internal sample rate (Hz); must divide the truth rate.
     pub internal_rate_hz: f64,
     /// Output data rate (Hz); must divide the internal rate.
@@ -196,7 +266,7 @@ impl ImuModel {
                 name: name.into(),
                 acc: TriadErrors::default(),
                 gyro: TriadErrors::default(),
-                g_sensitivity: 0.0,
+                g_sensitivity: PerAxis::all(0.0),
                 internal_rate_hz: 2000.0,
                 output_rate_hz: 2000.0,
                 decimation: Decimation::Subsample,
@@ -210,30 +280,30 @@ impl ImuModel {
             "bmi085" => ImuModel {
                 name: name.into(),
                 acc: TriadErrors {
-                    turn_on_bias: 0.02 * G0,
-                    noise_density: 140e-6 * G0,
-                    random_walk_density: 1e-4,
-                    bias_instability: 40e-6 * G0,
-                    scale_factor: 0.005,
-                    misalignment_rad: 0.5 * DEG,
+                    turn_on_bias: PerAxis::all(0.02 * G0),
+                    noise_density: PerAxis::all(140e-6 * G0),
+                    random_walk_density: PerAxis::all(1e-4),
+                    bias_instability: PerAxis::all(40e-6 * G0),
+                    scale_factor: PerAxis::all(0.005),
+                    misalignment_rad: PerAxis::all(0.5 * DEG),
                     range: 8.0 * G0,
                     lsb: G0 / 4096.0,
                     bandwidth_hz: 353.0,
                     ..Default::default()
                 },
                 gyro: TriadErrors {
-                    turn_on_bias: 1.0 * DEG,
-                    noise_density: 0.014 * DEG,
-                    random_walk_density: 1e-5,
-                    bias_instability: 3.0 * DEG / 3600.0,
-                    scale_factor: 0.005,
-                    misalignment_rad: 0.5 * DEG,
+                    turn_on_bias: PerAxis::all(1.0 * DEG),
+                    noise_density: PerAxis::all(0.014 * DEG),
+                    random_walk_density: PerAxis::all(1e-5),
+                    bias_instability: PerAxis::all(3.0 * DEG / 3600.0),
+                    scale_factor: PerAxis::all(0.005),
+                    misalignment_rad: PerAxis::all(0.5 * DEG),
                     range: 500.0 * DEG,
                     lsb: DEG / 65.536,
                     bandwidth_hz: 532.0,
                     ..Default::default()
                 },
-                g_sensitivity: 0.1 * DEG / G0,
+                g_sensitivity: PerAxis::all(0.1 * DEG / G0),
                 internal_rate_hz: 8000.0,
                 output_rate_hz: 2000.0,
                 decimation: Decimation::Average,
@@ -246,30 +316,30 @@ impl ImuModel {
             "adis16465-2" => ImuModel {
                 name: name.into(),
                 acc: TriadErrors {
-                    turn_on_bias: 2e-3 * G0,
-                    noise_density: 23e-6 * G0,
-                    random_walk_density: 2e-5,
-                    bias_instability: 3.6e-6 * G0,
-                    scale_factor: 0.001,
-                    misalignment_rad: 0.05 * DEG,
+                    turn_on_bias: PerAxis::all(2e-3 * G0),
+                    noise_density: PerAxis::all(23e-6 * G0),
+                    random_walk_density: PerAxis::all(2e-5),
+                    bias_instability: PerAxis::all(3.6e-6 * G0),
+                    scale_factor: PerAxis::all(0.001),
+                    misalignment_rad: PerAxis::all(0.05 * DEG),
                     range: 8.0 * G0,
                     lsb: G0 / 4000.0,
                     bandwidth_hz: 600.0,
                     ..Default::default()
                 },
                 gyro: TriadErrors {
-                    turn_on_bias: 0.2 * DEG,
-                    noise_density: 0.15 / 60.0 * DEG,
-                    random_walk_density: 1e-6,
-                    bias_instability: 2.0 * DEG / 3600.0,
-                    scale_factor: 0.001,
-                    misalignment_rad: 0.05 * DEG,
+                    turn_on_bias: PerAxis::all(0.2 * DEG),
+                    noise_density: PerAxis::all(0.15 / 60.0 * DEG),
+                    random_walk_density: PerAxis::all(1e-6),
+                    bias_instability: PerAxis::all(2.0 * DEG / 3600.0),
+                    scale_factor: PerAxis::all(0.001),
+                    misalignment_rad: PerAxis::all(0.05 * DEG),
                     range: 500.0 * DEG,
                     lsb: DEG / 40.0,
                     bandwidth_hz: 550.0,
                     ..Default::default()
                 },
-                g_sensitivity: 0.01 * DEG / G0,
+                g_sensitivity: PerAxis::all(0.01 * DEG / G0),
                 internal_rate_hz: 2000.0,
                 output_rate_hz: 2000.0,
                 decimation: Decimation::Average,
@@ -281,30 +351,30 @@ impl ImuModel {
             "3dm-gx2" => ImuModel {
                 name: name.into(),
                 acc: TriadErrors {
-                    turn_on_bias: 5e-3 * G0,
-                    noise_density: 80e-6 * G0,
-                    random_walk_density: 5e-5,
-                    bias_instability: 20e-6 * G0,
-                    scale_factor: 0.002,
-                    misalignment_rad: 0.1 * DEG,
+                    turn_on_bias: PerAxis::all(5e-3 * G0),
+                    noise_density: PerAxis::all(80e-6 * G0),
+                    random_walk_density: PerAxis::all(5e-5),
+                    bias_instability: PerAxis::all(20e-6 * G0),
+                    scale_factor: PerAxis::all(0.002),
+                    misalignment_rad: PerAxis::all(0.1 * DEG),
                     range: 18.0 * G0,
                     lsb: 36.0 * G0 / 65536.0,
                     bandwidth_hz: 100.0,
                     ..Default::default()
                 },
                 gyro: TriadErrors {
-                    turn_on_bias: 0.2 * DEG,
-                    noise_density: 0.017 * DEG,
-                    random_walk_density: 5e-6,
-                    bias_instability: 18.0 * DEG / 3600.0,
-                    scale_factor: 0.002,
-                    misalignment_rad: 0.1 * DEG,
+                    turn_on_bias: PerAxis::all(0.2 * DEG),
+                    noise_density: PerAxis::all(0.017 * DEG),
+                    random_walk_density: PerAxis::all(5e-6),
+                    bias_instability: PerAxis::all(18.0 * DEG / 3600.0),
+                    scale_factor: PerAxis::all(0.002),
+                    misalignment_rad: PerAxis::all(0.1 * DEG),
                     range: 1200.0 * DEG,
                     lsb: 2400.0 * DEG / 65536.0,
                     bandwidth_hz: 100.0,
                     ..Default::default()
                 },
-                g_sensitivity: 0.05 * DEG / G0,
+                g_sensitivity: PerAxis::all(0.05 * DEG / G0),
                 internal_rate_hz: 1000.0,
                 output_rate_hz: 250.0,
                 decimation: Decimation::Average,
@@ -355,6 +425,7 @@ impl ImuModel {
                 e.to_string(),
             )
         })?;
+        check_per_axis_shapes(&user, text, path)?;
         let mut merged = toml::Table::try_from(&base).expect("model serialises");
         crate::merge_tables(&mut merged, user);
         let m: ImuModel = toml::from_str(&toml::to_string(&merged).expect("serialises")).map_err(
@@ -364,8 +435,10 @@ impl ImuModel {
                 perr(crate::find_key_line(text, &key), key, msg)
             },
         )?;
-        m.validate()
-            .map_err(|e| perr(1, "imu".into(), e.to_string()))?;
+        m.validate().map_err(|e| match e {
+            Error::Config { field, message } => perr(field_line(text, &field), field, message),
+            other => other,
+        })?;
         Ok(m)
     }
 
@@ -402,27 +475,47 @@ impl ImuModel {
                 ),
             );
         }
-        for (n, t) in [("acc", &self.acc), ("gyro", &self.gyro)] {
-            for (k, v) in [
-                ("turn_on_bias", t.turn_on_bias),
-                ("noise_density", t.noise_density),
-                ("random_walk_density", t.random_walk_density),
-                ("gm_sigma", t.gm_sigma),
-                ("bias_instability", t.bias_instability),
-                ("scale_factor", t.scale_factor),
-                ("misalignment_rad", t.misalignment_rad),
-                ("lsb", t.lsb),
-            ] {
-                if !(v.is_finite() && v >= 0.0) {
-                    return bad(&format!("{n}.{k}"), format!("{v} must be finite and >= 0"));
+        let axes = ["x", "y", "z"];
+        let per_axis = |f: &str, v: &PerAxis, positive: bool| -> Result<()> {
+            for (a, x) in axes.iter().zip(v.0) {
+                let ok = if positive {
+                    !x.is_nan() && x > 0.0
+                } else {
+                    x.is_finite() && x >= 0.0
+                };
+                if !ok {
+                    let need = if positive { "> 0" } else { "finite and >= 0" };
+                    return bad(f, format!("{x} on axis {a} must be {need}"));
                 }
             }
+            Ok(())
+        };
+        per_axis("g_sensitivity", &self.g_sensitivity, false)?;
+        for (n, t) in [("acc", &self.acc), ("gyro", &self.gyro)] {
             for (k, v) in [
-                ("gm_tau_s", t.gm_tau_s),
-                ("bias_instability_tau_s", t.bias_instability_tau_s),
-                ("range", t.range),
-                ("bandwidth_hz", t.bandwidth_hz),
+                ("turn_on_bias", &t.turn_on_bias),
+                ("noise_density", &t.noise_density),
+                ("random_walk_density", &t.random_walk_density),
+                ("gm_sigma", &t.gm_sigma),
+                ("bias_instability", &t.bias_instability),
+                ("scale_factor", &t.scale_factor),
+                ("misalignment_rad", &t.misalignment_rad),
             ] {
+                per_axis(&format!("{n}.{k}"), v, false)?;
+            }
+            for (k, v) in [
+                ("gm_tau_s", &t.gm_tau_s),
+                ("bias_instability_tau_s", &t.bias_instability_tau_s),
+            ] {
+                per_axis(&format!("{n}.{k}"), v, true)?;
+            }
+            if !(t.lsb.is_finite() && t.lsb >= 0.0) {
+                return bad(
+                    &format!("{n}.lsb"),
+                    format!("{} must be finite and >= 0", t.lsb),
+                );
+            }
+            for (k, v) in [("range", t.range), ("bandwidth_hz", t.bandwidth_hz)] {
                 if v.is_nan() || v <= 0.0 {
                     return bad(&format!("{n}.{k}"), format!("{v} must be > 0"));
                 }
@@ -459,7 +552,7 @@ impl ImuModel {
         let mut acc = TriadState::new(&self.acc, e, self.internal_rate_hz, &mut rng);
         let mut gyr = TriadState::new(&self.gyro, e, self.internal_rate_hz, &mut rng);
         let gs = if e.g_sensitivity {
-            Matrix3::from_fn(|_, _| self.g_sensitivity * rng.sample::<f64, _>(StandardNormal))
+            Matrix3::from_fn(|i, _| self.g_sensitivity.0[i] * rng.sample::<f64, _>(StandardNormal))
         } else {
             Matrix3::zeros()
         };
@@ -534,6 +627,75 @@ impl ImuModel {
     }
 }
 
+/// The [`PerAxis`] keys of a triad table.
+const PER_AXIS_KEYS: [&str; 9] = [
+    "turn_on_bias",
+    "noise_density",
+    "random_walk_density",
+    "gm_sigma",
+    "gm_tau_s",
+    "bias_instability",
+    "bias_instability_tau_s",
+    "scale_factor",
+    "misalignment_rad",
+];
+
+/// The line of a dotted field (`gyro.gm_tau_s`) in TOML text: the key inside its `[table]`
+/// section (or at the top for an undotted one); line 1 if it is not written there.
+fn field_line(text: &str, field: &str) -> usize {
+    let (table, key) = field.rsplit_once('.').unwrap_or(("", field));
+    let mut current = String::new();
+    for (i, line) in text.lines().enumerate() {
+        let l = line.trim();
+        if let Some(h) = l.strip_prefix('[').and_then(|h| h.strip_suffix(']')) {
+            current = h.trim().to_string();
+        } else if current == table
+            && l.strip_prefix(key)
+                .is_some_and(|r| r.trim_start().starts_with('='))
+        {
+            return i + 1;
+        }
+    }
+    1
+}
+
+/// Every [`PerAxis`] value the user wrote is a number or an array of three numbers.
+fn check_per_axis_shapes(user: &toml::Table, text: &str, path: &std::path::Path) -> Result<()> {
+    let ok = |v: &toml::Value| match v {
+        toml::Value::Float(_) | toml::Value::Integer(_) => true,
+        toml::Value::Array(a) => {
+            a.len() == 3
+                && a.iter()
+                    .all(|x| matches!(x, toml::Value::Float(_) | toml::Value::Integer(_)))
+        }
+        _ => false,
+    };
+    let mut fields: Vec<(String, &toml::Value)> = Vec::new();
+    if let Some(v) = user.get("g_sensitivity") {
+        fields.push(("g_sensitivity".into(), v));
+    }
+    for t in ["acc", "gyro"] {
+        if let Some(toml::Value::Table(tab)) = user.get(t) {
+            for k in PER_AXIS_KEYS {
+                if let Some(v) = tab.get(k) {
+                    fields.push((format!("{t}.{k}"), v));
+                }
+            }
+        }
+    }
+    for (field, v) in fields {
+        if !ok(v) {
+            return Err(Error::Parse {
+                path: path.to_path_buf(),
+                line: field_line(text, &field),
+                message: format!("{v} is not a number or an array of three numbers (axes x, y, z)"),
+                field,
+            });
+        }
+    }
+    Ok(())
+}
+
 /// Second-order Butterworth low-pass as a biquad (bilinear transform with pre-warping).
 #[derive(Debug, Clone, Copy)]
 struct Biquad {
@@ -566,16 +728,27 @@ impl Biquad {
     }
 }
 
+/// σ of the bias-instability Gauss-Markov process per unit of bias instability B: its Allan
+/// deviation peaks at 0.617·σ (at τ ≈ 1.89 τ_c), which is set to the flicker floor 0.664·B.
+const BI_SIGMA_PER_B: f64 = 0.664 / 0.617;
+
 struct TriadState {
     p: TriadErrors,
     e: Effects,
-    dt: f64,
-    fs: f64,
     transform: Matrix3<f64>,
     turn_on: Vector3<f64>,
     rw: Vector3<f64>,
     gm: Vector3<f64>,
     bi: Vector3<f64>,
+    /// Per-sample σ of the random-walk increment, per axis.
+    rw_step: Vector3<f64>,
+    /// Per-sample decay and driving σ of the Gauss-Markov and bias-instability processes.
+    phi_gm: Vector3<f64>,
+    gm_drive: Vector3<f64>,
+    phi_bi: Vector3<f64>,
+    bi_drive: Vector3<f64>,
+    /// Per-sample σ of the white noise, per axis.
+    white: Vector3<f64>,
     lpf: Option<Biquad>,
     started: bool,
 }
@@ -592,18 +765,17 @@ impl TriadState {
     fn new(p: &TriadErrors, e: &Effects, fs: f64, rng: &mut impl Rng) -> Self {
         // Draws happen whether or not an effect is on, so switching one effect leaves the
         // realisation of the others unchanged.
-        let turn_on = randn3(rng) * p.turn_on_bias;
-        let sf = randn3(rng) * p.scale_factor;
+        let turn_on = randn3(rng).component_mul(&p.turn_on_bias.vector());
+        let sf = randn3(rng).component_mul(&p.scale_factor.vector());
         let mis = Matrix3::from_fn(|i, j| {
             if i == j {
                 0.0
             } else {
-                p.misalignment_rad * Distribution::<f64>::sample(&StandardNormal, rng)
+                p.misalignment_rad.0[i] * Distribution::<f64>::sample(&StandardNormal, rng)
             }
         });
-        let gm = randn3(rng) * p.gm_sigma;
-        let bi_sigma = p.bias_instability * 0.664 / 0.617;
-        let bi = randn3(rng) * bi_sigma;
+        let gm = randn3(rng).component_mul(&p.gm_sigma.vector());
+        let bi = randn3(rng).component_mul(&(p.bias_instability.vector() * BI_SIGMA_PER_B));
         let mut transform = Matrix3::identity();
         if e.scale_factor {
             transform += Matrix3::from_diagonal(&sf);
@@ -616,16 +788,27 @@ impl TriadState {
         } else {
             None
         };
+        let dt = 1.0 / fs;
+        // Exact discretisations of the first-order processes, per axis.
+        let decay = |tau: &PerAxis| tau.vector().map(|t| (-dt / t).exp());
+        let (phi_gm, phi_bi) = (decay(&p.gm_tau_s), decay(&p.bias_instability_tau_s));
+        let drive = |sigma: Vector3<f64>, phi: &Vector3<f64>| {
+            sigma.zip_map(phi, |s, f| s * (1.0 - f * f).sqrt())
+        };
         TriadState {
             p: *p,
             e: *e,
-            dt: 1.0 / fs,
-            fs,
             transform,
             turn_on,
             rw: Vector3::zeros(),
             gm,
             bi,
+            rw_step: p.random_walk_density.vector() * dt.sqrt(),
+            gm_drive: drive(p.gm_sigma.vector(), &phi_gm),
+            bi_drive: drive(p.bias_instability.vector() * BI_SIGMA_PER_B, &phi_bi),
+            phi_gm,
+            phi_bi,
+            white: p.noise_density.vector() * fs.sqrt(),
             lpf,
             started: false,
         }
@@ -637,18 +820,15 @@ impl TriadState {
         extra: Vector3<f64>,
         rng: &mut impl Rng,
     ) -> Vector3<f64> {
-        let (p, e, dt) = (&self.p, &self.e, self.dt);
+        let (p, e) = (&self.p, &self.e);
         // Bias processes advance first (exact discretisations).
         let w_rw = randn3(rng);
         let w_gm = randn3(rng);
         let w_bi = randn3(rng);
         let w_n = randn3(rng);
-        self.rw += w_rw * (p.random_walk_density * dt.sqrt());
-        let phi = (-dt / p.gm_tau_s).exp();
-        self.gm = self.gm * phi + w_gm * (p.gm_sigma * (1.0 - phi * phi).sqrt());
-        let phib = (-dt / p.bias_instability_tau_s).exp();
-        let bsig = p.bias_instability * 0.664 / 0.617;
-        self.bi = self.bi * phib + w_bi * (bsig * (1.0 - phib * phib).sqrt());
+        self.rw += w_rw.component_mul(&self.rw_step);
+        self.gm = self.gm.component_mul(&self.phi_gm) + w_gm.component_mul(&self.gm_drive);
+        self.bi = self.bi.component_mul(&self.phi_bi) + w_bi.component_mul(&self.bi_drive);
         let mut y = self.transform * x + extra;
         if e.turn_on_bias {
             y += self.turn_on;
@@ -663,7 +843,7 @@ impl TriadState {
             y += self.bi;
         }
         if e.white_noise {
-            y += w_n * (p.noise_density * self.fs.sqrt());
+            y += w_n.component_mul(&self.white);
         }
         if e.saturation {
             y = y.map(|v| v.clamp(-p.range, p.range));
@@ -725,7 +905,7 @@ mod tests {
             name: "test".into(),
             acc: tr,
             gyro: tr,
-            g_sensitivity: 0.0,
+            g_sensitivity: PerAxis::all(0.0),
             internal_rate_hz: fs,
             output_rate_hz: fs,
             decimation: Decimation::Subsample,
@@ -740,7 +920,7 @@ mod tests {
         let nd = 0.01;
         let m = model(
             TriadErrors {
-                noise_density: nd,
+                noise_density: PerAxis::all(nd),
                 ..Default::default()
             },
             only(|e| e.white_noise = true),
@@ -762,7 +942,7 @@ mod tests {
         let k = 1e-3;
         let m = model(
             TriadErrors {
-                random_walk_density: k,
+                random_walk_density: PerAxis::all(k),
                 ..Default::default()
             },
             only(|e| e.random_walk = true),
@@ -786,8 +966,8 @@ mod tests {
         let tau = 2.0;
         let m = model(
             TriadErrors {
-                gm_sigma: 1.0,
-                gm_tau_s: tau,
+                gm_sigma: PerAxis::all(1.0),
+                gm_tau_s: PerAxis::all(tau),
                 ..Default::default()
             },
             only(|e| e.gauss_markov = true),
@@ -961,7 +1141,7 @@ mod tests {
         )
         .unwrap();
         assert_eq!(m.output_rate_hz, 1000.0);
-        assert_eq!(m.gyro.noise_density, 1e-4);
+        assert_eq!(m.gyro.noise_density, PerAxis::all(1e-4));
         assert_eq!(m.acc, ImuModel::preset("bmi085").unwrap().acc);
         let e = ImuModel::from_toml("preset = \"bmi085\"\n[gyro]\nnoise = 1e-4\n", p)
             .unwrap_err()
@@ -971,5 +1151,59 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("imu.toml:1") && e.contains("nope"), "{e}");
+    }
+
+    /// Per-axis values: one number for all three axes or an array of three; a wrong shape or
+    /// an out-of-range axis is an error naming the file, the line and the field.
+    #[test]
+    fn per_axis_values_from_toml() {
+        let p = std::path::Path::new("imu.toml");
+        let m = ImuModel::from_toml(
+            "preset = \"bmi085\"\n[acc]\nnoise_density = [1e-3, 2e-3, 3e-3]\n[gyro]\nscale_factor = 0.01\n",
+            p,
+        )
+        .unwrap();
+        assert_eq!(m.acc.noise_density, PerAxis([1e-3, 2e-3, 3e-3]));
+        assert_eq!(m.gyro.scale_factor, PerAxis::all(0.01));
+        assert_eq!(
+            m.gyro.noise_density,
+            ImuModel::preset("bmi085").unwrap().gyro.noise_density
+        );
+        let text = "preset = \"bmi085\"\n[acc]\nrange = 50.0\n[gyro]\ngm_tau_s = [1.0, 2.0]\n";
+        let e = ImuModel::from_toml(text, p).unwrap_err().to_string();
+        assert!(
+            e.contains("imu.toml:5") && e.contains("gyro.gm_tau_s"),
+            "{e}"
+        );
+        let text = "[acc]\ngm_tau_s = 5.0\n[gyro]\ngm_tau_s = [1.0, -2.0, 3.0]\n";
+        let e = ImuModel::from_toml(text, p).unwrap_err().to_string();
+        assert!(
+            e.contains("imu.toml:4") && e.contains("gyro.gm_tau_s") && e.contains("axis y"),
+            "{e}"
+        );
+    }
+
+    /// Each axis takes its own white-noise density: the per-axis standard deviations of a
+    /// stationary record are the configured densities times √f_s (within 3 %, 40 000 samples).
+    #[test]
+    fn per_axis_noise_densities_apply_per_axis() {
+        let fs = 1000.0;
+        let nd = [1e-3, 4e-3, 2e-3];
+        let m = model(
+            TriadErrors {
+                noise_density: PerAxis(nd),
+                ..Default::default()
+            },
+            only(|e| e.white_noise = true),
+            fs,
+        );
+        let out = m.apply(&still(40_000, fs), fs, 9).unwrap();
+        for (i, want) in nd.iter().enumerate() {
+            let y: Vec<f64> = out.iter().map(|s| s.gyro_rad_s[i]).collect();
+            let mean = y.iter().sum::<f64>() / y.len() as f64;
+            let sd = (y.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / y.len() as f64).sqrt();
+            let want = want * fs.sqrt();
+            assert!((sd / want - 1.0).abs() < 0.03, "axis {i}: {sd} vs {want}");
+        }
     }
 }
