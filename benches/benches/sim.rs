@@ -43,5 +43,47 @@ fn bench(c: &mut Criterion) {
     grp.finish();
 }
 
-criterion_group!(benches, bench);
+/// The least a rapier step costs at 8 kHz, for comparison with the simulator's goal of 100×
+/// real time (8 × 10⁵ steps per wall second, 1.25 µs per step): one dynamic ball in free fall
+/// (no contact), and one resting on a fixed ground (one contact). Throughput in simulated ms.
+fn rapier_floor(c: &mut Criterion) {
+    use rapier3d::prelude::{ColliderBuilder, PhysicsWorld, RigidBodyBuilder};
+    let world = |ground: bool| {
+        let mut w = PhysicsWorld {
+            gravity: rapier3d::math::Vector::new(0.0, 0.0, 9.81),
+            ..Default::default()
+        };
+        w.integration_parameters.dt = 1.0 / 8000.0;
+        w.integration_parameters.num_solver_iterations = 1;
+        if ground {
+            w.insert(
+                RigidBodyBuilder::fixed().translation(rapier3d::math::Vector::new(0.0, 0.0, 0.5)),
+                ColliderBuilder::cuboid(500.0, 500.0, 0.5),
+            );
+        }
+        w.insert(
+            RigidBodyBuilder::dynamic()
+                .translation(rapier3d::math::Vector::new(0.0, 0.0, -0.02))
+                .can_sleep(false),
+            ColliderBuilder::ball(0.02),
+        );
+        w
+    };
+    let mut grp = c.benchmark_group("rapier_floor_8khz");
+    grp.throughput(Throughput::Elements(100));
+    for (name, ground) in [("free_ball_sim_ms", false), ("resting_ball_sim_ms", true)] {
+        let mut w = world(ground);
+        grp.bench_function(name, |b| {
+            b.iter(|| {
+                // 100 ms of simulated time.
+                for _ in 0..800 {
+                    w.step();
+                }
+            })
+        });
+    }
+    grp.finish();
+}
+
+criterion_group!(benches, bench, rapier_floor);
 criterion_main!(benches);
