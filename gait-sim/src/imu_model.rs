@@ -3,12 +3,13 @@
 //!
 //! Per internal sample (rate [`ImuModel::internal_rate_hz`], point samples of the truth):
 //! `y = (I + S + M) x + b + G f` (scale factor S, misalignment M, gyro g-sensitivity G), where the
-//! bias b is the turn-on bias plus a random walk, a first-order Gauss-Markov process and a
-//! bias-instability process, then white noise, then the analog range (saturation); then the
+//! bias b is the turn-on bias plus a random walk, a first-order Gauss-Markov process and
+//! flicker (bias-instability) noise, then white noise, then the analog range (saturation); then the
 //! sensor's low-pass (second-order Butterworth, −3 dB at the bandwidth) at the internal rate;
 //! then output at the output data rate by averaging decimation, plain subsampling (aliasing) or
 //! a given FIR; then quantisation (LSB) and the output range. Every effect has its own switch in
-//! [`Effects`]; all randomness comes from one seed.
+//! [`Effects`]; all randomness comes from one seed. Every error parameter of the list in
+//! [`TriadErrors`] is per axis ([`PerAxis`]).
 
 use nalgebra::{Matrix3, Vector3};
 use rand::{Rng, SeedableRng};
@@ -112,10 +113,13 @@ pub struct TriadErrors {
     pub gm_sigma: PerAxis,
     /// Its correlation time τ (s).
     pub gm_tau_s: PerAxis,
-    /// Bias instability B (unit): modelled as a Gauss-Markov process whose Allan floor is
-    /// 0.664·B (σ = 0.664/0.617·B, τ = [`TriadErrors::bias_instability_tau_s`]).
+    /// Bias instability B (unit): flicker (1/f) bias noise, whose Allan deviation is flat at
+    /// `0.664·B`. Modelled as a sum of [`FLICKER_COMPONENTS`] first-order Gauss-Markov
+    /// processes with correlation times spaced two per decade from `τ_max/1000` to `τ_max`
+    /// ([`TriadErrors::bias_instability_tau_s`]), of equal σ calibrated so that the Allan
+    /// deviation is `0.664·B` (within a few per cent) from about `τ_max/300` to `τ_max/2`.
     pub bias_instability: PerAxis,
-    /// Correlation time of the bias-instability process (s).
+    /// `τ_max` of the bias instability: the long end of its flat Allan floor (s).
     pub bias_instability_tau_s: PerAxis,
     /// σ of the scale-factor error (fraction, per axis).
     pub scale_factor: PerAxis,
@@ -549,8 +553,13 @@ impl ImuModel {
         let d = (self.internal_rate_hz / self.output_rate_hz).round() as usize;
         let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
         let e = &self.effects;
-        let mut acc = TriadState::new(&self.acc, e, self.internal_rate_hz, &mut rng);
-        let mut gyr = TriadState::new(&self.gyro, e, self.internal_rate_hz, &mut rng);
+        // The bias-instability components beyond the first draw from their own streams, derived
+        // from the seed (splitmix64 constants), so that they leave the main stream alone.
+        let sub = |k: u64| {
+            seed.wrapping_add(k.wrapping_mul(0x9E37_79B9_7F4A_7C15)) ^ 0xBF58_476D_1CE4_E5B9
+        };
+        let mut acc = TriadState::new(&self.acc, e, self.internal_rate_hz, &mut rng, sub(1));
+        let mut gyr = TriadState::new(&self.gyro, e, self.internal_rate_hz, &mut rng, sub(2));
         let gs = if e.g_sensitivity {
             Matrix3::from_fn(|i, _| self.g_sensitivity.0[i] * rng.sample::<f64, _>(StandardNormal))
         } else {
@@ -728,9 +737,40 @@ impl Biquad {
     }
 }
 
-/// σ of the bias-instability Gauss-Markov process per unit of bias instability B: its Allan
-/// deviation peaks at 0.617·σ (at τ ≈ 1.89 τ_c), which is set to the flicker floor 0.664·B.
-const BI_SIGMA_PER_B: f64 = 0.664 / 0.617;
+/// Decades spanned by the correlation times of the bias-instability processes.
+const FLICKER_DECADES: i32 = 3;
+/// Number of Gauss-Markov processes that make up the bias instability (two per decade).
+pub const FLICKER_COMPONENTS: usize = 2 * FLICKER_DECADES as usize + 1;
+
+/// Allan variance at averaging time `t` of a first-order Gauss-Markov process of unit σ and
+/// correlation time `tc`: `(tc/t)² (2t/tc − 3 + 4e^(−t/tc) − e^(−2t/tc))`.
+fn gm_allan_variance(t: f64, tc: f64) -> f64 {
+    let x = t / tc;
+    (2.0 * x - 3.0 + 4.0 * (-x).exp() - (-2.0 * x).exp()) / (x * x)
+}
+
+/// Correlation time of bias-instability component `k` relative to `τ_max`.
+fn flicker_tau_ratio(k: usize) -> f64 {
+    10f64.powf(-(k as f64) / 2.0)
+}
+
+/// σ of each bias-instability component per unit of B: the Allan deviation of the sum,
+/// averaged (as a variance, over log-spaced times) across `3 τ_min … τ_max/2`, is `0.664 B`.
+/// Scale-free, so one number serves every `τ_max`.
+fn flicker_sigma_per_b() -> f64 {
+    let (lo, hi) = (3.0 * 10f64.powi(-FLICKER_DECADES), 0.5);
+    let n = 60;
+    let mean = (0..=n)
+        .map(|i| {
+            let t = lo * (hi / lo).powf(i as f64 / n as f64);
+            (0..FLICKER_COMPONENTS)
+                .map(|k| gm_allan_variance(t, flicker_tau_ratio(k)))
+                .sum::<f64>()
+        })
+        .sum::<f64>()
+        / (n + 1) as f64;
+    0.664 / mean.sqrt()
+}
 
 struct TriadState {
     p: TriadErrors,
@@ -739,14 +779,17 @@ struct TriadState {
     turn_on: Vector3<f64>,
     rw: Vector3<f64>,
     gm: Vector3<f64>,
-    bi: Vector3<f64>,
+    /// The bias-instability components; component 0 draws from the main stream, the others
+    /// from `flicker_rng`, so the other effects' realisations do not depend on them.
+    bi: [Vector3<f64>; FLICKER_COMPONENTS],
+    flicker_rng: Option<rand::rngs::StdRng>,
     /// Per-sample σ of the random-walk increment, per axis.
     rw_step: Vector3<f64>,
     /// Per-sample decay and driving σ of the Gauss-Markov and bias-instability processes.
     phi_gm: Vector3<f64>,
     gm_drive: Vector3<f64>,
-    phi_bi: Vector3<f64>,
-    bi_drive: Vector3<f64>,
+    phi_bi: [Vector3<f64>; FLICKER_COMPONENTS],
+    bi_drive: [Vector3<f64>; FLICKER_COMPONENTS],
     /// Per-sample σ of the white noise, per axis.
     white: Vector3<f64>,
     lpf: Option<Biquad>,
@@ -762,7 +805,7 @@ fn randn3(rng: &mut impl Rng) -> Vector3<f64> {
 }
 
 impl TriadState {
-    fn new(p: &TriadErrors, e: &Effects, fs: f64, rng: &mut impl Rng) -> Self {
+    fn new(p: &TriadErrors, e: &Effects, fs: f64, rng: &mut impl Rng, flicker_seed: u64) -> Self {
         // Draws happen whether or not an effect is on, so switching one effect leaves the
         // realisation of the others unchanged.
         let turn_on = randn3(rng).component_mul(&p.turn_on_bias.vector());
@@ -775,7 +818,8 @@ impl TriadState {
             }
         });
         let gm = randn3(rng).component_mul(&p.gm_sigma.vector());
-        let bi = randn3(rng).component_mul(&(p.bias_instability.vector() * BI_SIGMA_PER_B));
+        let bi_sigma = p.bias_instability.vector() * flicker_sigma_per_b();
+        let bi0 = randn3(rng).component_mul(&bi_sigma);
         let mut transform = Matrix3::identity();
         if e.scale_factor {
             transform += Matrix3::from_diagonal(&sf);
@@ -791,10 +835,22 @@ impl TriadState {
         let dt = 1.0 / fs;
         // Exact discretisations of the first-order processes, per axis.
         let decay = |tau: &PerAxis| tau.vector().map(|t| (-dt / t).exp());
-        let (phi_gm, phi_bi) = (decay(&p.gm_tau_s), decay(&p.bias_instability_tau_s));
+        let phi_gm = decay(&p.gm_tau_s);
         let drive = |sigma: Vector3<f64>, phi: &Vector3<f64>| {
             sigma.zip_map(phi, |s, f| s * (1.0 - f * f).sqrt())
         };
+        let phi_bi: [Vector3<f64>; FLICKER_COMPONENTS] = std::array::from_fn(|k| {
+            decay(&PerAxis(
+                p.bias_instability_tau_s.0.map(|t| t * flicker_tau_ratio(k)),
+            ))
+        });
+        let flicker_on = e.bias_instability && p.bias_instability.0.iter().any(|&b| b > 0.0);
+        let mut flicker_rng = flicker_on.then(|| rand::rngs::StdRng::seed_from_u64(flicker_seed));
+        let bi = std::array::from_fn(|k| match (k, flicker_rng.as_mut()) {
+            (0, _) => bi0,
+            (_, Some(r)) => randn3(r).component_mul(&bi_sigma),
+            (_, None) => Vector3::zeros(),
+        });
         TriadState {
             p: *p,
             e: *e,
@@ -805,9 +861,10 @@ impl TriadState {
             bi,
             rw_step: p.random_walk_density.vector() * dt.sqrt(),
             gm_drive: drive(p.gm_sigma.vector(), &phi_gm),
-            bi_drive: drive(p.bias_instability.vector() * BI_SIGMA_PER_B, &phi_bi),
+            bi_drive: std::array::from_fn(|k| drive(bi_sigma, &phi_bi[k])),
             phi_gm,
             phi_bi,
+            flicker_rng,
             white: p.noise_density.vector() * fs.sqrt(),
             lpf,
             started: false,
@@ -828,7 +885,15 @@ impl TriadState {
         let w_n = randn3(rng);
         self.rw += w_rw.component_mul(&self.rw_step);
         self.gm = self.gm.component_mul(&self.phi_gm) + w_gm.component_mul(&self.gm_drive);
-        self.bi = self.bi.component_mul(&self.phi_bi) + w_bi.component_mul(&self.bi_drive);
+        self.bi[0] =
+            self.bi[0].component_mul(&self.phi_bi[0]) + w_bi.component_mul(&self.bi_drive[0]);
+        if let Some(r) = self.flicker_rng.as_mut() {
+            for k in 1..FLICKER_COMPONENTS {
+                let w = randn3(r);
+                self.bi[k] =
+                    self.bi[k].component_mul(&self.phi_bi[k]) + w.component_mul(&self.bi_drive[k]);
+            }
+        }
         let mut y = self.transform * x + extra;
         if e.turn_on_bias {
             y += self.turn_on;
@@ -840,7 +905,9 @@ impl TriadState {
             y += self.gm;
         }
         if e.bias_instability {
-            y += self.bi;
+            for b in &self.bi {
+                y += b;
+            }
         }
         if e.white_noise {
             y += w_n.component_mul(&self.white);
@@ -1181,6 +1248,36 @@ mod tests {
             e.contains("imu.toml:4") && e.contains("gyro.gm_tau_s") && e.contains("axis y"),
             "{e}"
         );
+    }
+
+    /// The bias instability is flicker noise: its Allan deviation is flat at 0.664·B across
+    /// the band (within 10 % at 0.5, 1, 2 and 5 s for τ_max = 100 s, from a 3000 s record;
+    /// a single Gauss-Markov process with τ = 100 s would rise as √t there, ×3.2 over the
+    /// decade).
+    #[test]
+    fn bias_instability_has_a_flat_allan_floor() {
+        let (fs, b) = (100.0, 1e-3);
+        let m = model(
+            TriadErrors {
+                bias_instability: PerAxis::all(b),
+                bias_instability_tau_s: PerAxis::all(100.0),
+                ..Default::default()
+            },
+            only(|e| e.bias_instability = true),
+            fs,
+        );
+        let out = m.apply(&still(300_000, fs), fs, 11).unwrap();
+        for axis in 0..3 {
+            let y: Vec<f64> = out.iter().map(|s| s.gyro_rad_s[axis]).collect();
+            for t in [0.5, 1.0, 2.0, 5.0] {
+                let a = allan_deviation(&y, fs, (t * fs) as usize);
+                assert!(
+                    (a / (0.664 * b) - 1.0).abs() < 0.10,
+                    "axis {axis}, τ = {t} s: {a:.3e} vs {:.3e}",
+                    0.664 * b
+                );
+            }
+        }
     }
 
     /// Each axis takes its own white-noise density: the per-axis standard deviations of a
