@@ -18,30 +18,7 @@
 use nalgebra::{SMatrix, SVector};
 
 use crate::integrator::{self, Chain, Method};
-use crate::jacobian::{Linearization, NoiseVariances};
-use crate::state::{ATT, BA, BG, N15, VEL};
-
-/// Add `scale · G Q Gᵀ` to `out` by its diagonal 3×3 blocks (`(G Q Gᵀ)ᵢⱼ` is rounded before
-/// it is scaled).
-#[inline]
-fn add_gqg<const N: usize>(
-    lin: &Linearization,
-    v: &NoiseVariances,
-    scale: f64,
-    out: &mut SMatrix<f64, N, N>,
-) {
-    let rrt = lin.r_nb * lin.r_nb.transpose();
-    for i in 0..3 {
-        for j in 0..3 {
-            out[(VEL + i, VEL + j)] += rrt[(i, j)] * v.acc * scale;
-            out[(ATT + i, ATT + j)] += rrt[(i, j)] * v.gyro * scale;
-        }
-        if N == N15 {
-            out[(BA + i, BA + i)] += v.acc_bias * scale;
-            out[(BG + i, BG + i)] += v.gyro_bias * scale;
-        }
-    }
-}
+use crate::jacobian::{add_transpose_into, Linearization, NoiseVariances};
 
 /// Scratch matrices of [`chain_step`], held by the caller so that a step neither clears nor
 /// copies them (an `N×N` matrix of `f64` is 1.8 kB at N = 15).
@@ -92,15 +69,8 @@ pub fn chain_step<const N: usize, const S: usize>(
         // k = B + Bᵀ in one pass that reads B both ways, then G Q Gᵀ on its blocks; the
         // combination below then runs over contiguous memory (measured faster than combining
         // only the upper triangle column by column, or fusing everything into the strided pass).
-        {
-            let (bc, kc) = (&b.data.0, &mut k.data.0);
-            for j in 0..N {
-                for r in 0..N {
-                    kc[j][r] = bc[j][r] + bc[r][j];
-                }
-            }
-        }
-        add_gqg(&lins[i], q, 1.0, k);
+        add_transpose_into(b, k);
+        lins[i].add_gqg(q, 1.0, k);
         let w = h_s * tab.b[i];
         if i + 1 < S {
             let a = h_s * tab.sub[i + 1];
@@ -183,7 +153,7 @@ pub fn discrete_step<const N: usize>(
         *p = (*p + (a + at) * ts_s) + c * ts2;
     }
     // Ts² G Q Gᵀ last, on its blocks only (elsewhere it is zero, and adding zero is exact).
-    add_gqg(lin, q, ts2, p);
+    lin.add_gqg(q, ts2, p);
     symmetrize(p);
 }
 

@@ -142,48 +142,20 @@ impl Linearization {
         }
     }
 
-    /// The Riccati derivative `Ṗ = F P + P Fᵀ + G Q Gᵀ` (eq. 7) for symmetric P, using
-    /// [`Linearization::mul_ft`] and adding `G Q Gᵀ` by its diagonal 3×3 blocks.
+    /// The Riccati derivative `Ṗ = F P + P Fᵀ + G Q Gᵀ` (eq. 7) for symmetric P:
+    /// `B = P Fᵀ` by [`Linearization::mul_ft`], then `B + Bᵀ` ([`add_transpose_into`]),
+    /// then `G Q Gᵀ` by its diagonal 3×3 blocks. The result is exactly symmetric.
     #[inline]
     pub fn riccati<const N: usize>(
         &self,
         p: &SMatrix<f64, N, N>,
         v: &NoiseVariances,
     ) -> SMatrix<f64, N, N> {
+        let b = self.mul_ft(p);
         let mut out = SMatrix::<f64, N, N>::zeros();
-        self.riccati_into(p, v, &mut out);
+        add_transpose_into(&b, &mut out);
+        self.add_gqg(v, 1.0, &mut out);
         out
-    }
-
-    /// [`Linearization::riccati`] written into `out` (no temporary matrix): `out = P Fᵀ`, then
-    /// `out + outᵀ` in place, then the `G Q Gᵀ` blocks. The result is exactly symmetric.
-    #[inline]
-    pub fn riccati_into<const N: usize>(
-        &self,
-        p: &SMatrix<f64, N, N>,
-        v: &NoiseVariances,
-        out: &mut SMatrix<f64, N, N>,
-    ) {
-        self.mul_ft_into(p, out);
-        for j in 0..N {
-            for i in 0..j {
-                let s = out[(i, j)] + out[(j, i)];
-                out[(i, j)] = s;
-                out[(j, i)] = s;
-            }
-            out[(j, j)] += out[(j, j)];
-        }
-        let rrt = self.r_nb * self.r_nb.transpose();
-        for i in 0..3 {
-            for j in 0..3 {
-                out[(VEL + i, VEL + j)] += rrt[(i, j)] * v.acc;
-                out[(ATT + i, ATT + j)] += rrt[(i, j)] * v.gyro;
-            }
-            if N == N15 {
-                out[(BA + i, BA + i)] += v.acc_bias;
-                out[(BG + i, BG + i)] += v.gyro_bias;
-            }
-        }
     }
 
     /// F as a dense matrix.
@@ -195,18 +167,31 @@ impl Linearization {
     #[inline]
     pub fn gqg<const N: usize>(&self, v: &NoiseVariances) -> SMatrix<f64, N, N> {
         let mut out = SMatrix::<f64, N, N>::zeros();
+        self.add_gqg(v, 1.0, &mut out);
+        out
+    }
+
+    /// Add `scale · G Q Gᵀ` to `out` by its diagonal 3×3 blocks (the only non-zero ones:
+    /// `R Rᵀ σ²_a`, `R Rᵀ σ²_ω`, `σ²_ba I`, `σ²_bω I`); each entry of `G Q Gᵀ` is rounded
+    /// before it is scaled.
+    #[inline]
+    pub fn add_gqg<const N: usize>(
+        &self,
+        v: &NoiseVariances,
+        scale: f64,
+        out: &mut SMatrix<f64, N, N>,
+    ) {
         let rrt = self.r_nb * self.r_nb.transpose();
-        out.fixed_view_mut::<3, 3>(VEL, VEL)
-            .copy_from(&(rrt * v.acc));
-        out.fixed_view_mut::<3, 3>(ATT, ATT)
-            .copy_from(&(rrt * v.gyro));
-        if N == N15 {
-            for i in 0..3 {
-                out[(BA + i, BA + i)] = v.acc_bias;
-                out[(BG + i, BG + i)] = v.gyro_bias;
+        for i in 0..3 {
+            for j in 0..3 {
+                out[(VEL + i, VEL + j)] += rrt[(i, j)] * v.acc * scale;
+                out[(ATT + i, ATT + j)] += rrt[(i, j)] * v.gyro * scale;
+            }
+            if N == N15 {
+                out[(BA + i, BA + i)] += v.acc_bias * scale;
+                out[(BG + i, BG + i)] += v.gyro_bias * scale;
             }
         }
-        out
     }
 
     /// The noise-input matrix G (N×12) for `w = [w_a, w_ω, w_ba, w_bω]`.
@@ -221,6 +206,18 @@ impl Linearization {
                 .copy_from(&Matrix3::identity());
         }
         g
+    }
+}
+
+/// `out = B + Bᵀ` in one pass that reads B both ways and writes `out` contiguously (exactly
+/// symmetric: both triangles add the same two numbers).
+#[inline]
+pub fn add_transpose_into<const N: usize>(b: &SMatrix<f64, N, N>, out: &mut SMatrix<f64, N, N>) {
+    let (bc, oc) = (&b.data.0, &mut out.data.0);
+    for j in 0..N {
+        for r in 0..N {
+            oc[j][r] = bc[j][r] + bc[r][j];
+        }
     }
 }
 
