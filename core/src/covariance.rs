@@ -1,19 +1,20 @@
-//! Covariance time update by Runge-Kutta: one triangle, fused stages.
+//! Covariance time update by Runge-Kutta with fused stages, and the measurement update of P.
 //!
 //! The Riccati equation `Ṗ = F P + P Fᵀ + G Q Gᵀ` (eq. 7) is linear in P, and P is symmetric.
 //! [`chain_step`] integrates it with a chain tableau (Euler, Heun, RK4; see
-//! [`integrator::Chain`]) without any 15×15 temporary per stage:
+//! [`integrator::Chain`]) in place, with the scratch matrices in a caller-held [`Workspace`]:
 //!
 //! 1. `B = P Fᵀ` by F's blocks ([`Linearization::mul_ft_into`]: columns of B are short
 //!    combinations of contiguous columns of P);
-//! 2. for the upper triangle only, `Ṗᵢⱼ = Bᵢⱼ + Bⱼᵢ + (G Q Gᵀ)ᵢⱼ`, added straight into the
-//!    accumulated result and into the next stage's input;
-//! 3. the next stage's input is mirrored into its lower triangle (B needs whole columns).
+//! 2. `Ṗ = B + Bᵀ` in one pass ([`add_transpose_into`]), then `G Q Gᵀ` on its 3×3 blocks;
+//! 3. one pass adds `w Ṗ` to the result and writes the next stage's input `P₀ + a Ṗ`.
 //!
-//! The result is bit-for-bit that of [`integrator::rk_step`] with
-//! [`Linearization::riccati`]: the same products are summed in the same order (tested below).
-//! `benches/benches/filter.rs` (`riccati_rk4_15`) measures it against the generic step and
-//! against dense products.
+//! Working on one triangle only (and mirroring the stage inputs, since B needs whole columns)
+//! was measured slower than these three contiguous passes, and so was fusing 2 and 3 into one
+//! pass with strided reads. The result is bit-for-bit that of [`integrator::rk_step`] with
+//! [`Linearization::riccati`]: the same products are summed in the same order (tested below),
+//! and exactly symmetric. `benches/benches/filter.rs` (`riccati_rk4_15`) measures it against
+//! the generic step and against dense products.
 
 use nalgebra::{SMatrix, SVector};
 
@@ -266,7 +267,7 @@ mod tests {
         m * m.transpose() + SMatrix::<f64, N, N>::identity() * 1e-3
     }
 
-    /// The fused one-triangle step equals the generic Runge-Kutta step of
+    /// The fused step equals the generic Runge-Kutta step of
     /// [`Linearization::riccati`] to the last bit, for 9 and 15 states and every method,
     /// with F different in every stage.
     #[test]

@@ -9,7 +9,7 @@
 //! - [`mechanization`]: the strapdown ODE (eq. 2) and OpenShoe's discrete step.
 //! - [`jacobian`]: F, G, H (eqs. 4, 5, 8, 17, 23), applied block by block.
 //! - [`integrator`]: Euler, Heun, RK4, Butcher's RK6, generic over the ODE.
-//! - [`covariance`]: the Riccati equation by Runge-Kutta, one triangle, fused stages.
+//! - [`covariance`]: the covariance: Riccati equation by fused Runge-Kutta stages, measurement update.
 //! - [`filter`]: the EKF for 9 or 15 error states, error- or total-state, Joseph or `(I − KH)P`.
 //! - [`detector`]: SHOE, ARE, MV, MAG, batch and streaming.
 //! - [`navigator`]: alignment, detection and filtering of a sample stream.
