@@ -214,7 +214,24 @@ impl Linearization {
 #[inline]
 pub fn add_transpose_into<const N: usize>(b: &SMatrix<f64, N, N>, out: &mut SMatrix<f64, N, N>) {
     let (bc, oc) = (&b.data.0, &mut out.data.0);
-    for j in 0..N {
+    // 2×2 blocks: the transposed reads of a block are two contiguous pairs (rows j, j+1 of
+    // columns r and r+1), so they load as vectors; the odd last row and column go one by one.
+    let even = N - N % 2;
+    for j in (0..even).step_by(2) {
+        for r in (0..even).step_by(2) {
+            let (c0, c1) = (&bc[r], &bc[r + 1]);
+            let (t00, t01, t10, t11) = (c0[j], c1[j], c0[j + 1], c1[j + 1]);
+            oc[j][r] = bc[j][r] + t00;
+            oc[j][r + 1] = bc[j][r + 1] + t01;
+            oc[j + 1][r] = bc[j + 1][r] + t10;
+            oc[j + 1][r + 1] = bc[j + 1][r + 1] + t11;
+        }
+        for r in even..N {
+            oc[j][r] = bc[j][r] + bc[r][j];
+            oc[j + 1][r] = bc[j + 1][r] + bc[r][j + 1];
+        }
+    }
+    for j in even..N {
         for r in 0..N {
             oc[j][r] = bc[j][r] + bc[r][j];
         }
@@ -353,6 +370,20 @@ mod tests {
             }
         }
         assert_eq!(h_zupt::<15>(), H.fixed_rows::<3>(0).into_owned());
+    }
+
+    /// `add_transpose_into` is `B + Bᵀ` to the last bit, for even and odd sizes.
+    #[test]
+    fn add_transpose_is_b_plus_bt() {
+        fn check<const N: usize>() {
+            let b = SMatrix::<f64, N, N>::from_fn(|i, j| (i as f64 * 1.7 - j as f64 * 0.3).sin());
+            let mut out = SMatrix::<f64, N, N>::repeat(f64::NAN);
+            add_transpose_into(&b, &mut out);
+            assert_eq!(out, b + b.transpose(), "N = {N}");
+        }
+        check::<9>();
+        check::<15>();
+        check::<4>();
     }
 
     /// `apply` equals the dense product, and the 9-state F is the 15-state F with the bias rows and columns removed.
