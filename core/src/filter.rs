@@ -140,8 +140,8 @@ impl<const N: usize> Ekf<N> {
                 let rates = self.rates;
                 let method = self.cfg.integrator;
                 // The state ODE does not depend on P, so the state is stepped first and the
-                // linearization of each stage recorded; the covariance then takes the fused
-                // fused step of `covariance` with those.
+                // linearization of each stage recorded; the covariance then takes the fused step
+                // of `covariance` with those.
                 let mut lins = [self.lin_at(&self.x, &prev); 7];
                 let x = match self.cfg.architecture {
                     // Error state: F frozen at (x̂ᵢ, uᵢ) over the interval.
