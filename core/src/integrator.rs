@@ -19,7 +19,7 @@ impl<const R: usize, const C: usize> OdeState for nalgebra::SMatrix<f64, R, C> {
         let mut o = *self;
         for &(a, d) in terms {
             if a != 0.0 {
-                o += d * a;
+                OdeStateInPlace::axpy(&mut o, a, d);
             }
         }
         o
