@@ -19,15 +19,17 @@
 use nalgebra::{SMatrix, SVector};
 
 use crate::integrator::{self, Chain, Method};
-use crate::jacobian::{add_transpose_into, Linearization, NoiseVariances};
+use crate::jacobian::{Linearization, NoiseVariances};
 
 /// Scratch matrices of [`chain_step`], held by the caller so that a step neither clears nor
 /// copies them (an `N×N` matrix of `f64` is 1.8 kB at N = 15).
 #[derive(Debug, Clone)]
 pub struct Workspace<const N: usize> {
-    p0: SMatrix<f64, N, N>,
+    /// The running sum `P₀ + Σ wᵢ kᵢ`, upper triangle only.
+    acc: SMatrix<f64, N, N>,
+    /// `B = X Fᵀ + G Q Gᵀ / 2` of the current stage.
     b: SMatrix<f64, N, N>,
-    k: SMatrix<f64, N, N>,
+    /// Stage inputs, alternating.
     stage: [SMatrix<f64, N, N>; 2],
 }
 
@@ -35,16 +37,35 @@ impl<const N: usize> Default for Workspace<N> {
     fn default() -> Self {
         let z = SMatrix::<f64, N, N>::zeros();
         Self {
-            p0: z,
+            acc: z,
             b: z,
-            k: z,
             stage: [z; 2],
         }
     }
 }
 
+/// What the symmetric pass of a stage writes (see [`sym_pass`]).
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Pass {
+    /// The first of several stages: `acc = P₀ + w k`, `next = P₀ + a k`.
+    First,
+    /// A middle stage: `acc += w k`, `next = P₀ + a k`.
+    Middle,
+    /// The last of several stages: `P = acc + w k`.
+    Last,
+    /// The only stage (Euler): `P = P₀ + w k`.
+    Only,
+}
+
 /// One step of size `h_s` (s) of the Riccati equation, in place on the symmetric `p`, with F
-/// and G linearised at `lins[i]` in stage `i` and noise `q` (spectral densities).
+/// and G linearised at `lins[i]` in stage `i < S` (the rest are unused) and noise `q`
+/// (spectral densities).
+///
+/// Each stage forms `B = X Fᵀ + G Q Gᵀ / 2` column by column ([`Linearization::mul_ft_into`],
+/// then [`Linearization::add_gqg`] on its 3×3 blocks), so that the stage derivative is
+/// `k = B + Bᵀ`; one pass over the 2×2 blocks of the upper triangle ([`sym_pass`]) then forms
+/// k, adds `w k` to the running sum and writes the next stage input `P₀ + a k` to both
+/// triangles. Nothing is copied: stage 0 reads `p` itself, and the last pass writes `p`.
 ///
 /// The weights of a chain tableau are all non-zero (Euler, Heun, RK4), so no stage is skipped.
 pub fn chain_step<const N: usize, const S: usize>(
@@ -52,37 +73,125 @@ pub fn chain_step<const N: usize, const S: usize>(
     p: &mut SMatrix<f64, N, N>,
     h_s: f64,
     q: &NoiseVariances,
-    lins: &[Linearization; S],
+    lins: &[Linearization; 7],
     ws: &mut Workspace<N>,
 ) {
-    let Workspace { p0, b, k, stage } = ws;
-    // p accumulates the result; p0 keeps the start value that every stage input is built on.
-    p0.copy_from(p);
+    let Workspace { acc, b, stage } = ws;
+    let [sa, sb] = stage;
     for i in 0..S {
-        // Stage inputs alternate between two buffers; stage 0 reads p0 itself.
-        let (even, odd) = stage.split_at_mut(1);
-        let (input, next) = if i % 2 == 0 {
-            (&odd[0], &mut even[0])
+        // Stage i reads sa when i is odd and sb when i ≥ 2 is even; it writes the other one.
+        let (input, next) = if i % 2 == 1 {
+            (&*sa, &mut *sb)
         } else {
-            (&even[0], &mut odd[0])
+            (&*sb, &mut *sa)
         };
-        lins[i].mul_ft_into(if i == 0 { &*p0 } else { input }, b);
-        // k = B + Bᵀ in one pass that reads B both ways, then G Q Gᵀ on its blocks; the
-        // combination below then runs over contiguous memory (measured faster than combining
-        // only the upper triangle column by column, or fusing everything into the strided pass).
-        add_transpose_into(b, k);
-        lins[i].add_gqg(q, 1.0, k);
+        lins[i].mul_ft_into(if i == 0 { &*p } else { input }, b);
+        lins[i].add_gqg(q, 0.5, b);
         let w = h_s * tab.b[i];
-        if i + 1 < S {
-            let a = h_s * tab.sub[i + 1];
-            let it = p.as_mut_slice().iter_mut().zip(next.as_mut_slice());
-            for ((ac, nx), (p, d)) in it.zip(p0.as_slice().iter().zip(k.as_slice())) {
-                *ac += d * w;
-                *nx = p + d * a;
-            }
-        } else {
-            for (ac, d) in p.as_mut_slice().iter_mut().zip(k.as_slice()) {
-                *ac += d * w;
+        let a = if i + 1 < S { h_s * tab.sub[i + 1] } else { 0.0 };
+        let pass = match (i == 0, i + 1 == S) {
+            (true, true) => Pass::Only,
+            (true, false) => Pass::First,
+            (false, false) => Pass::Middle,
+            (false, true) => Pass::Last,
+        };
+        match pass {
+            Pass::First => sym_pass::<N, 0>(b, p, acc, next, w, a),
+            Pass::Middle => sym_pass::<N, 1>(b, p, acc, next, w, a),
+            Pass::Last => sym_pass::<N, 2>(b, p, acc, next, w, a),
+            Pass::Only => sym_pass::<N, 3>(b, p, acc, next, w, a),
+        }
+    }
+}
+
+/// The combination pass of one stage over the upper triangle, by 2×2 blocks: for `e ≤ c`,
+/// `k = B(e,c) + B(c,e)` (exactly symmetric: the same two numbers are added), then by `MODE`
+/// (0 First, 1 Middle, 2 Last, 3 Only of [`Pass`]):
+/// 0: `acc = P₀ + w k`, `next = P₀ + a k`; 1: `acc += w k`, `next = P₀ + a k`;
+/// 2: `P = acc + w k`; 3: `P = P₀ + w k`. `next` and `P` are written to both triangles (the
+/// value is computed once and mirrored), `acc` to the upper one; P₀ is `p` (read before it is
+/// written in modes 2 and 3, element by element).
+#[inline(always)]
+fn sym_pass<const N: usize, const MODE: u8>(
+    b: &SMatrix<f64, N, N>,
+    p: &mut SMatrix<f64, N, N>,
+    acc: &mut SMatrix<f64, N, N>,
+    next: &mut SMatrix<f64, N, N>,
+    w: f64,
+    a: f64,
+) {
+    let bc = &b.data.0;
+    let (pc, ac, nc) = (&mut p.data.0, &mut acc.data.0, &mut next.data.0);
+    // Blocks (rows j, j+1) × (columns r, r+1), j ≤ r. Reading both columns of P₀ (and acc)
+    // at rows j, j+1 before writing keeps the diagonal blocks right in mode 3, where P₀ is p.
+    for rb in 0..N / 2 {
+        let r = 2 * rb;
+        for jb in 0..=rb {
+            let j = 2 * jb;
+            // k at (j, r), (j+1, r) and at (j, r+1), (j+1, r+1).
+            let kr = [bc[r][j] + bc[j][r], bc[r][j + 1] + bc[j + 1][r]];
+            let kr1 = [
+                bc[r + 1][j] + bc[j][r + 1],
+                bc[r + 1][j + 1] + bc[j + 1][r + 1],
+            ];
+            let (xr, xr1) = match MODE {
+                0 | 1 => {
+                    let p0 = [pc[r][j], pc[r][j + 1]];
+                    let p1 = [pc[r + 1][j], pc[r + 1][j + 1]];
+                    let (a0, a1) = if MODE == 0 {
+                        (p0, p1)
+                    } else {
+                        ([ac[r][j], ac[r][j + 1]], [ac[r + 1][j], ac[r + 1][j + 1]])
+                    };
+                    ac[r][j] = a0[0] + kr[0] * w;
+                    ac[r][j + 1] = a0[1] + kr[1] * w;
+                    ac[r + 1][j] = a1[0] + kr1[0] * w;
+                    ac[r + 1][j + 1] = a1[1] + kr1[1] * w;
+                    (
+                        [p0[0] + kr[0] * a, p0[1] + kr[1] * a],
+                        [p1[0] + kr1[0] * a, p1[1] + kr1[1] * a],
+                    )
+                }
+                _ => {
+                    let src: &[[f64; N]; N] = if MODE == 2 { ac } else { pc };
+                    let s0 = [src[r][j], src[r][j + 1]];
+                    let s1 = [src[r + 1][j], src[r + 1][j + 1]];
+                    (
+                        [s0[0] + kr[0] * w, s0[1] + kr[1] * w],
+                        [s1[0] + kr1[0] * w, s1[1] + kr1[1] * w],
+                    )
+                }
+            };
+            let out: &mut [[f64; N]; N] = if MODE <= 1 { nc } else { pc };
+            out[r][j] = xr[0];
+            out[r][j + 1] = xr[1];
+            out[r + 1][j] = xr1[0];
+            out[r + 1][j + 1] = xr1[1];
+            out[j][r] = xr[0];
+            out[j][r + 1] = xr1[0];
+            out[j + 1][r] = xr[1];
+            out[j + 1][r + 1] = xr1[1];
+        }
+    }
+    // The odd last column, rows 0..=N−1, one by one.
+    for c in 2 * (N / 2)..N {
+        for e in 0..=c {
+            let k = bc[c][e] + bc[e][c];
+            match MODE {
+                0 | 1 => {
+                    let p0 = pc[c][e];
+                    let a0 = if MODE == 0 { p0 } else { ac[c][e] };
+                    ac[c][e] = a0 + k * w;
+                    let x = p0 + k * a;
+                    nc[c][e] = x;
+                    nc[e][c] = x;
+                }
+                _ => {
+                    let s = if MODE == 2 { ac[c][e] } else { pc[c][e] };
+                    let x = s + k * w;
+                    pc[c][e] = x;
+                    pc[e][c] = x;
+                }
             }
         }
     }
@@ -100,16 +209,9 @@ pub fn step<const N: usize>(
 ) {
     let l = lins;
     match m {
-        Method::Euler => chain_step(&integrator::EULER_CHAIN, p, h_s, q, &[l[0]], ws),
-        Method::Heun => chain_step(&integrator::HEUN_CHAIN, p, h_s, q, &[l[0], l[1]], ws),
-        Method::Rk4 => chain_step(
-            &integrator::RK4_CHAIN,
-            p,
-            h_s,
-            q,
-            &[l[0], l[1], l[2], l[3]],
-            ws,
-        ),
+        Method::Euler => chain_step(&integrator::EULER_CHAIN, p, h_s, q, l, ws),
+        Method::Heun => chain_step(&integrator::HEUN_CHAIN, p, h_s, q, l, ws),
+        Method::Rk4 => chain_step(&integrator::RK4_CHAIN, p, h_s, q, l, ws),
         Method::Rk6 => {
             let mut i = 0;
             *p = integrator::rk_step(&integrator::RK6, p, h_s, |_, s| {

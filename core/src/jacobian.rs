@@ -143,18 +143,19 @@ impl Linearization {
     }
 
     /// The Riccati derivative `Ṗ = F P + P Fᵀ + G Q Gᵀ` (eq. 7) for symmetric P:
-    /// `B = P Fᵀ` by [`Linearization::mul_ft`], then `B + Bᵀ` ([`add_transpose_into`]),
-    /// then `G Q Gᵀ` by its diagonal 3×3 blocks. The result is exactly symmetric.
+    /// `B = P Fᵀ + G Q Gᵀ / 2` by [`Linearization::mul_ft`] and [`Linearization::add_gqg`] on
+    /// the diagonal 3×3 blocks, then `B + Bᵀ` ([`add_transpose_into`]). The result is exactly
+    /// symmetric.
     #[inline]
     pub fn riccati<const N: usize>(
         &self,
         p: &SMatrix<f64, N, N>,
         v: &NoiseVariances,
     ) -> SMatrix<f64, N, N> {
-        let b = self.mul_ft(p);
+        let mut b = self.mul_ft(p);
+        self.add_gqg(v, 0.5, &mut b);
         let mut out = SMatrix::<f64, N, N>::zeros();
         add_transpose_into(&b, &mut out);
-        self.add_gqg(v, 1.0, &mut out);
         out
     }
 
