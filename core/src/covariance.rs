@@ -4,16 +4,16 @@
 //! [`chain_step`] integrates it with a chain tableau (Euler, Heun, RK4; see
 //! [`integrator::Chain`]) in place, with the scratch matrices in a caller-held [`Workspace`]:
 //!
-//! 1. `B = P Fᵀ` by F's blocks ([`Linearization::mul_ft_into`]: columns of B are short
-//!    combinations of contiguous columns of P);
-//! 2. `Ṗ = B + Bᵀ` in one pass ([`add_transpose_into`]), then `G Q Gᵀ` on its 3×3 blocks;
-//! 3. one pass adds `w Ṗ` to the result and writes the next stage's input `P₀ + a Ṗ`.
+//! 1. `B = X Fᵀ + G Q Gᵀ / 2` by F's blocks ([`Linearization::mul_ft_into`]: columns of B are
+//!    short combinations of contiguous columns of the stage input X), `G Q Gᵀ` on its 3×3 blocks;
+//! 2. one pass over the 2×2 blocks of the upper triangle forms `Ṗ = B + Bᵀ`, adds `w Ṗ` to the
+//!    running sum and writes the next stage's input `P₀ + a Ṗ` to both triangles.
 //!
-//! Working on one triangle only (and mirroring the stage inputs, since B needs whole columns)
-//! was measured slower than these three contiguous passes, and so was fusing 2 and 3 into one
-//! pass with strided reads. The result is bit-for-bit that of [`integrator::rk_step`] with
-//! [`Linearization::riccati`]: the same products are summed in the same order (tested below),
-//! and exactly symmetric. `benches/benches/filter.rs` (`riccati_rk4_15`) measures it against
+//! Measured slower than this and dropped: separate passes for `B + Bᵀ` and the combination,
+//! working on one triangle column by column, a column pass with gathered transposed reads, and
+//! one fully fused pass with strided reads. The result is bit-for-bit that of
+//! [`integrator::rk_step`] with [`Linearization::riccati`]: the same products are summed in the
+//! same order (tested below), and exactly symmetric. `benches/benches/filter.rs` (`riccati_rk4_15`) measures it against
 //! the generic step and against dense products.
 
 use nalgebra::{SMatrix, SVector};
@@ -63,7 +63,7 @@ enum Pass {
 ///
 /// Each stage forms `B = X Fᵀ + G Q Gᵀ / 2` column by column ([`Linearization::mul_ft_into`],
 /// then [`Linearization::add_gqg`] on its 3×3 blocks), so that the stage derivative is
-/// `k = B + Bᵀ`; one pass over the 2×2 blocks of the upper triangle ([`sym_pass`]) then forms
+/// `k = B + Bᵀ`; one pass over the 2×2 blocks of the upper triangle (`sym_pass`) then forms
 /// k, adds `w k` to the running sum and writes the next stage input `P₀ + a k` to both
 /// triangles. Nothing is copied: stage 0 reads `p` itself, and the last pass writes `p`.
 ///

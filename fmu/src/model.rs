@@ -136,8 +136,9 @@ impl Model {
 
     /// Real value of `field` (Real variables only).
     pub fn get_real(&self, field: Field) -> Result<f64, String> {
-        let o = self.latest;
-        let out = |f: fn(&OutputSer) -> f64| o.as_ref().map(f).unwrap_or(0.0);
+        // By reference: the record is ~140 bytes, and this runs once per value read.
+        let o = self.latest.as_ref();
+        let out = |f: fn(&OutputSer) -> f64| o.map(f).unwrap_or(0.0);
         let k = &self.knobs;
         use OutputField as O;
         use ParamField as P;
