@@ -5,7 +5,7 @@
 //! [`integrator::Chain`]) in place, with the scratch matrices in a caller-held [`Workspace`]:
 //!
 //! 1. `B = X Fᵀ + G Q Gᵀ / 2` by F's blocks ([`Linearization::mul_ft_into`]: columns of B are
-//!    short combinations of contiguous columns of the stage input X), `G Q Gᵀ` on its 3×3 blocks;
+//!    short combinations of contiguous columns of the stage input X), `G Q Gᵀ` on its diagonal;
 //! 2. one pass over the 2×2 blocks of the upper triangle forms `Ṗ = B + Bᵀ`, adds `w Ṗ` to the
 //!    running sum and writes the next stage's input `P₀ + a Ṗ` to both triangles.
 //!
@@ -16,10 +16,11 @@
 //! same order (tested below), and exactly symmetric. `benches/benches/filter.rs` (`riccati_rk4_15`) measures it against
 //! the generic step and against dense products.
 
-use nalgebra::{SMatrix, SVector};
+use nalgebra::{SMatrix, SVector, Vector3};
 
 use crate::integrator::{self, Chain, Method};
 use crate::jacobian::{Linearization, NoiseVariances};
+use crate::state::{BA, BG, N15};
 
 /// Scratch matrices of [`chain_step`], held by the caller so that a step neither clears nor
 /// copies them (an `N×N` matrix of `f64` is 1.8 kB at N = 15).
@@ -31,6 +32,10 @@ pub struct Workspace<const N: usize> {
     b: SMatrix<f64, N, N>,
     /// Stage inputs, alternating.
     stage: [SMatrix<f64, N, N>; 2],
+    /// The bias noise `(σ²_ba, σ²_bω) / 2` with which B's bias columns were last written while
+    /// the bias rates were zero: those columns (`σ²/2` on the diagonal, zero elsewhere) are then
+    /// the same in every stage, and are not written again.
+    bias_cols: Option<[f64; 2]>,
 }
 
 impl<const N: usize> Default for Workspace<N> {
@@ -40,11 +45,12 @@ impl<const N: usize> Default for Workspace<N> {
             acc: z,
             b: z,
             stage: [z; 2],
+            bias_cols: None,
         }
     }
 }
 
-/// What the symmetric pass of a stage writes (see [`sym_pass`]).
+/// What the symmetric pass of a stage writes (see `sym_pass`).
 #[derive(Clone, Copy, PartialEq, Eq)]
 enum Pass {
     /// The first of several stages: `acc = P₀ + w k`, `next = P₀ + a k`.
@@ -62,10 +68,12 @@ enum Pass {
 /// (spectral densities).
 ///
 /// Each stage forms `B = X Fᵀ + G Q Gᵀ / 2` column by column ([`Linearization::mul_ft_into`],
-/// then [`Linearization::add_gqg`] on its 3×3 blocks), so that the stage derivative is
-/// `k = B + Bᵀ`; one pass over the 2×2 blocks of the upper triangle (`sym_pass`) then forms
-/// k, adds `w k` to the running sum and writes the next stage input `P₀ + a k` to both
-/// triangles. Nothing is copied: stage 0 reads `p` itself, and the last pass writes `p`.
+/// then [`Linearization::add_gqg`] on its diagonal; B's bias columns are kept from the last
+/// stage while they cannot change), so that the stage derivative is `k = B + Bᵀ`; one pass over
+/// the 2×2 blocks of the upper triangle (`sym_pass`) then forms k, adds `w k` to the running
+/// sum and writes the next stage input `P₀ + a k` to both triangles. Stage 0 reads `p` itself
+/// and the last pass writes `p`, so P is not copied (except by Euler, whose only pass writes
+/// the stage buffer first).
 ///
 /// The weights of a chain tableau are all non-zero (Euler, Heun, RK4), so no stage is skipped.
 pub fn chain_step<const N: usize, const S: usize>(
@@ -76,7 +84,12 @@ pub fn chain_step<const N: usize, const S: usize>(
     lins: &[Linearization; 7],
     ws: &mut Workspace<N>,
 ) {
-    let Workspace { acc, b, stage } = ws;
+    let Workspace {
+        acc,
+        b,
+        stage,
+        bias_cols,
+    } = ws;
     let [sa, sb] = stage;
     for i in 0..S {
         // Stage i reads sa when i is odd and sb when i ≥ 2 is even; it writes the other one.
@@ -85,8 +98,7 @@ pub fn chain_step<const N: usize, const S: usize>(
         } else {
             (&*sb, &mut *sa)
         };
-        lins[i].mul_ft_into(if i == 0 { &*p } else { input }, b);
-        lins[i].add_gqg(q, 0.5, b);
+        form_b(&lins[i], q, if i == 0 { &*p } else { input }, b, bias_cols);
         let w = h_s * tab.b[i];
         let a = if i + 1 < S { h_s * tab.sub[i + 1] } else { 0.0 };
         let pass = match (i == 0, i + 1 == S) {
@@ -95,104 +107,144 @@ pub fn chain_step<const N: usize, const S: usize>(
             (false, false) => Pass::Middle,
             (false, true) => Pass::Last,
         };
+        let (bc, ac, nc) = (&b.data.0, &mut acc.data.0, &mut next.data.0);
         match pass {
-            Pass::First => sym_pass::<N, 0>(b, p, acc, next, w, a),
-            Pass::Middle => sym_pass::<N, 1>(b, p, acc, next, w, a),
-            Pass::Last => sym_pass::<N, 2>(b, p, acc, next, w, a),
-            Pass::Only => sym_pass::<N, 3>(b, p, acc, next, w, a),
+            Pass::First => sym_pass::<N, 0>(bc, &p.data.0, ac, nc, w, a),
+            Pass::Middle => sym_pass::<N, 1>(bc, &p.data.0, ac, nc, w, a),
+            // The last pass sums into acc and does not read P₀; B stands in for it.
+            Pass::Last => sym_pass::<N, 2>(bc, bc, ac, &mut p.data.0, w, a),
+            Pass::Only => {
+                sym_pass::<N, 3>(bc, &p.data.0, ac, nc, w, a);
+                p.copy_from(next);
+            }
         }
     }
 }
 
-/// The combination pass of one stage over the upper triangle, by 2×2 blocks: for `e ≤ c`,
+/// `B = X Fᵀ + G Q Gᵀ / 2` into `b`, as [`Linearization::mul_ft_into`] and
+/// [`Linearization::add_gqg`] form it, except that B's bias columns are left as they are when
+/// `bias_cols` says they already hold what this stage would write.
+#[inline(always)]
+fn form_b<const N: usize>(
+    lin: &Linearization,
+    q: &NoiseVariances,
+    x: &SMatrix<f64, N, N>,
+    b: &mut SMatrix<f64, N, N>,
+    bias_cols: &mut Option<[f64; 2]>,
+) {
+    lin.mul_ft_nav_into(x, b);
+    lin.add_gqg_nav(q, 0.5, b);
+    if N != N15 {
+        return;
+    }
+    let half = [q.acc_bias * 0.5, q.gyro_bias * 0.5];
+    let rates = [lin.rates.acc_per_s, lin.rates.gyro_per_s];
+    let zero = rates.iter().all(|v| *v == Vector3::zeros());
+    if zero && *bias_cols == Some(half) {
+        return;
+    }
+    lin.mul_ft_bias_into(x, b);
+    for i in 0..3 {
+        b[(BA + i, BA + i)] += half[0];
+        b[(BG + i, BG + i)] += half[1];
+    }
+    *bias_cols = if zero { Some(half) } else { None };
+}
+
+/// The combination of one stage in one pass over the 2×2 blocks of the upper triangle, with
+/// iterators over column pairs so that no index is checked inside the loops: for `e ≤ c`,
 /// `k = B(e,c) + B(c,e)` (exactly symmetric: the same two numbers are added), then by `MODE`
-/// (0 First, 1 Middle, 2 Last, 3 Only of [`Pass`]):
-/// 0: `acc = P₀ + w k`, `next = P₀ + a k`; 1: `acc += w k`, `next = P₀ + a k`;
-/// 2: `P = acc + w k`; 3: `P = P₀ + w k`. `next` and `P` are written to both triangles (the
-/// value is computed once and mirrored), `acc` to the upper one; P₀ is `p` (read before it is
-/// written in modes 2 and 3, element by element).
+/// (first of several stages, middle, last, only) into `out`: 0: `acc = P₀ + w k`,
+/// `out = P₀ + a k`; 1: `acc += w k`, `out = P₀ + a k`; 2: `out = acc + w k`;
+/// 3: `out = P₀ + w k`. `out` is written to both triangles (each value computed once and
+/// mirrored), `acc` to the upper one (and both halves of the diagonal blocks).
 #[inline(always)]
 fn sym_pass<const N: usize, const MODE: u8>(
-    b: &SMatrix<f64, N, N>,
-    p: &mut SMatrix<f64, N, N>,
-    acc: &mut SMatrix<f64, N, N>,
-    next: &mut SMatrix<f64, N, N>,
+    bc: &[[f64; N]; N],
+    p0: &[[f64; N]; N],
+    ac: &mut [[f64; N]; N],
+    out: &mut [[f64; N]; N],
     w: f64,
     a: f64,
 ) {
-    let bc = &b.data.0;
-    let (pc, ac, nc) = (&mut p.data.0, &mut acc.data.0, &mut next.data.0);
-    // Blocks (rows j, j+1) × (columns r, r+1), j ≤ r. Reading both columns of P₀ (and acc)
-    // at rows j, j+1 before writing keeps the diagonal blocks right in mode 3, where P₀ is p.
-    for rb in 0..N / 2 {
-        let r = 2 * rb;
-        for jb in 0..=rb {
-            let j = 2 * jb;
-            // k at (j, r), (j+1, r) and at (j, r+1), (j+1, r+1).
-            let kr = [bc[r][j] + bc[j][r], bc[r][j + 1] + bc[j + 1][r]];
-            let kr1 = [
-                bc[r + 1][j] + bc[j][r + 1],
-                bc[r + 1][j + 1] + bc[j + 1][r + 1],
-            ];
-            let (xr, xr1) = match MODE {
-                0 | 1 => {
-                    let p0 = [pc[r][j], pc[r][j + 1]];
-                    let p1 = [pc[r + 1][j], pc[r + 1][j + 1]];
-                    let (a0, a1) = if MODE == 0 {
-                        (p0, p1)
-                    } else {
-                        ([ac[r][j], ac[r][j + 1]], [ac[r + 1][j], ac[r + 1][j + 1]])
-                    };
-                    ac[r][j] = a0[0] + kr[0] * w;
-                    ac[r][j + 1] = a0[1] + kr[1] * w;
-                    ac[r + 1][j] = a1[0] + kr1[0] * w;
-                    ac[r + 1][j + 1] = a1[1] + kr1[1] * w;
-                    (
-                        [p0[0] + kr[0] * a, p0[1] + kr[1] * a],
-                        [p1[0] + kr1[0] * a, p1[1] + kr1[1] * a],
-                    )
-                }
-                _ => {
-                    let src: &[[f64; N]; N] = if MODE == 2 { ac } else { pc };
-                    let s0 = [src[r][j], src[r][j + 1]];
-                    let s1 = [src[r + 1][j], src[r + 1][j + 1]];
-                    (
-                        [s0[0] + kr[0] * w, s0[1] + kr[1] * w],
-                        [s1[0] + kr1[0] * w, s1[1] + kr1[1] * w],
-                    )
-                }
-            };
-            let out: &mut [[f64; N]; N] = if MODE <= 1 { nc } else { pc };
-            out[r][j] = xr[0];
-            out[r][j + 1] = xr[1];
-            out[r + 1][j] = xr1[0];
-            out[r + 1][j + 1] = xr1[1];
-            out[j][r] = xr[0];
-            out[j][r + 1] = xr1[0];
-            out[j + 1][r] = xr[1];
-            out[j + 1][r + 1] = xr1[1];
+    // The combination of one pair of entries (rows j, j+1 of one column) by MODE.
+    #[inline(always)]
+    fn comb<const MODE: u8>(k: [f64; 2], q: &[f64], acc: &mut [f64], w: f64, a: f64) -> [f64; 2] {
+        match MODE {
+            0 => {
+                acc[0] = q[0] + k[0] * w;
+                acc[1] = q[1] + k[1] * w;
+                [q[0] + k[0] * a, q[1] + k[1] * a]
+            }
+            1 => {
+                acc[0] += k[0] * w;
+                acc[1] += k[1] * w;
+                [q[0] + k[0] * a, q[1] + k[1] * a]
+            }
+            2 => [acc[0] + k[0] * w, acc[1] + k[1] * w],
+            _ => [q[0] + k[0] * w, q[1] + k[1] * w],
         }
     }
+    let even = N - N % 2;
+    let mut r = 0;
+    while r < even {
+        let (b0, b1) = (&bc[r], &bc[r + 1]);
+        let (q0, q1) = (&p0[r], &p0[r + 1]);
+        let (a0, a1) = match &mut ac[r..r + 2] {
+            [x, y] => (x, y),
+            _ => unreachable!(),
+        };
+        let (o_left, o_right) = out.split_at_mut(r);
+        let (o0, o1) = match &mut o_right[..2] {
+            [x, y] => (x, y),
+            _ => unreachable!(),
+        };
+        // Off-diagonal blocks, rows j, j+1 < r: their mirrors are in columns j, j+1 (o_left).
+        let rows = b0[..r]
+            .chunks_exact(2)
+            .zip(b1[..r].chunks_exact(2))
+            .zip(q0[..r].chunks_exact(2).zip(q1[..r].chunks_exact(2)))
+            .zip(a0[..r].chunks_exact_mut(2).zip(a1[..r].chunks_exact_mut(2)))
+            .zip(o0[..r].chunks_exact_mut(2).zip(o1[..r].chunks_exact_mut(2)))
+            .zip(bc[..r].chunks_exact(2).zip(o_left.chunks_exact_mut(2)));
+        for (((((c0, c1), (u0, u1)), (s0, s1)), (x0, x1)), (bj, oj)) in rows {
+            // B(r, j), B(r+1, j) and B(r, j+1), B(r+1, j+1): rows r, r+1 of columns j, j+1.
+            let t0 = [bj[0][r], bj[0][r + 1]];
+            let t1 = [bj[1][r], bj[1][r + 1]];
+            let kr = [c0[0] + t0[0], c0[1] + t1[0]];
+            let kr1 = [c1[0] + t0[1], c1[1] + t1[1]];
+            let xr = comb::<MODE>(kr, u0, s0, w, a);
+            let xr1 = comb::<MODE>(kr1, u1, s1, w, a);
+            x0.copy_from_slice(&xr);
+            x1.copy_from_slice(&xr1);
+            let (m0, m1) = oj.split_at_mut(1);
+            m0[0][r..r + 2].copy_from_slice(&[xr[0], xr1[0]]);
+            m1[0][r..r + 2].copy_from_slice(&[xr[1], xr1[1]]);
+        }
+        // The diagonal block: (r+1, r) mirrors (r, r+1), and the sums are the same numbers.
+        let kr = [b0[r] + b0[r], b0[r + 1] + b1[r]];
+        let kr1 = [b1[r] + b0[r + 1], b1[r + 1] + b1[r + 1]];
+        let xr = comb::<MODE>(kr, &q0[r..r + 2], &mut a0[r..r + 2], w, a);
+        let xr1 = comb::<MODE>(kr1, &q1[r..r + 2], &mut a1[r..r + 2], w, a);
+        o0[r..r + 2].copy_from_slice(&xr);
+        o1[r..r + 2].copy_from_slice(&xr1);
+        r += 2;
+    }
     // The odd last column, rows 0..=N−1, one by one.
-    for c in 2 * (N / 2)..N {
+    for c in even..N {
         for e in 0..=c {
             let k = bc[c][e] + bc[e][c];
-            match MODE {
+            let x = match MODE {
                 0 | 1 => {
-                    let p0 = pc[c][e];
-                    let a0 = if MODE == 0 { p0 } else { ac[c][e] };
+                    let a0 = if MODE == 0 { p0[c][e] } else { ac[c][e] };
                     ac[c][e] = a0 + k * w;
-                    let x = p0 + k * a;
-                    nc[c][e] = x;
-                    nc[e][c] = x;
+                    p0[c][e] + k * a
                 }
-                _ => {
-                    let s = if MODE == 2 { ac[c][e] } else { pc[c][e] };
-                    let x = s + k * w;
-                    pc[c][e] = x;
-                    pc[e][c] = x;
-                }
-            }
+                2 => ac[c][e] + k * w,
+                _ => p0[c][e] + k * w,
+            };
+            out[c][e] = x;
+            out[e][c] = x;
         }
     }
 }
@@ -235,6 +287,8 @@ pub fn discrete_step<const N: usize>(
     ts_s: f64,
     ws: &mut Workspace<N>,
 ) {
+    // B's columns are overwritten here, so the kept bias columns of `chain_step` are gone.
+    ws.bias_cols = None;
     let Workspace { b, stage, .. } = ws;
     let [fp, fpf] = stage;
     lin.mul_ft_into(p, b);
@@ -398,6 +452,50 @@ mod tests {
         }
         check::<9>();
         check::<15>();
+    }
+
+    /// A workspace reused over many steps (which keeps B's bias columns while the bias rates
+    /// are zero) gives the generic step's result to the last bit, also when the rates and the
+    /// noise change between steps and when a discrete step uses the workspace in between.
+    #[test]
+    fn reused_workspace_equals_generic_bitwise() {
+        let mut l = lins();
+        let mut q = NoiseVariances {
+            acc: 0.3,
+            gyro: 0.2,
+            acc_bias: 0.1,
+            gyro_bias: 0.05,
+        };
+        let mut ws = Workspace::<15>::default();
+        let (mut fused, mut generic) = (spd::<15>(), spd::<15>());
+        for step_no in 0..12 {
+            let random_walk = !(4..6).contains(&step_no);
+            for lin in l.iter_mut() {
+                lin.rates = if random_walk {
+                    BiasRates::default()
+                } else {
+                    BiasRates {
+                        acc_per_s: Vector3::new(0.0, 0.01, 0.02),
+                        gyro_per_s: Vector3::new(0.03, 0.0, 0.05),
+                    }
+                };
+            }
+            if step_no == 8 {
+                q.acc_bias *= 2.0;
+            }
+            if step_no == 10 {
+                let mut scratch = generic;
+                discrete_step(&mut scratch, &l[0], &q, 0.004, &mut ws);
+            }
+            let mut i = 0;
+            generic = integrator::step(Method::Rk4, &generic, 0.004, |_, p| {
+                let k = l[i].riccati(p, &q);
+                i += 1;
+                k
+            });
+            step(Method::Rk4, &mut fused, 0.004, &q, &l, &mut ws);
+            assert_eq!(generic, fused, "step {step_no}");
+        }
     }
 
     /// The selection update equals the textbook dense update with H as a matrix, for both forms

@@ -15,7 +15,7 @@ use crate::state::{ATT, BA, BG, N15, POS, VEL};
 /// The linearization reference of F and G: R̂_nb and the specific force in NED.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Linearization {
-    /// R̂_nb.
+    /// R̂_nb, a rotation matrix (body of the IMU to NED).
     pub r_nb: Matrix3<f64>,
     /// Specific force in NED `R̂ (f̃ − b̂_a)` (m/s²).
     pub f_n: Vector3<f64>,
@@ -96,9 +96,46 @@ impl Linearization {
         m: &SMatrix<f64, N, N>,
         out: &mut SMatrix<f64, N, N>,
     ) {
+        self.mul_ft_nav_into(m, out);
+        self.mul_ft_bias_into(m, out);
+    }
+
+    /// The bias columns of [`Linearization::mul_ft_into`] alone (none for N = 9), written into
+    /// `out`: `−M₍B+i₎/τᵢ`, or zero for a random walk.
+    #[inline]
+    pub fn mul_ft_bias_into<const N: usize>(
+        &self,
+        m: &SMatrix<f64, N, N>,
+        out: &mut SMatrix<f64, N, N>,
+    ) {
+        if N == N15 {
+            let (c, o) = (&m.data.0, &mut out.data.0);
+            for i in 0..3 {
+                let (ka, kg) = (self.rates.acc_per_s[i], self.rates.gyro_per_s[i]);
+                for (col, k) in [(BA + i, ka), (BG + i, kg)] {
+                    if k != 0.0 {
+                        let src = c[col];
+                        for e in 0..N {
+                            o[col][e] = src[e] * -k;
+                        }
+                    } else {
+                        o[col] = [0.0; N];
+                    }
+                }
+            }
+        }
+    }
+
+    /// The position, velocity and attitude columns of [`Linearization::mul_ft_into`] alone,
+    /// written into `out` (its bias columns are left as they are).
+    #[inline]
+    pub fn mul_ft_nav_into<const N: usize>(
+        &self,
+        m: &SMatrix<f64, N, N>,
+        out: &mut SMatrix<f64, N, N>,
+    ) {
         let f = &self.f_n;
         let r = &self.r_nb;
-        // Row i of [f_n×] as (column index, value) of its two non-zero entries.
         let skew_rows = [
             [(1, -f.z), (2, f.y)],
             [(0, f.z), (2, -f.x)],
@@ -122,17 +159,6 @@ impl Linearization {
                 for e in 0..N {
                     a[e] = g0[e] * r0 + g1[e] * r1 + g2[e] * r2;
                 }
-                let (ka, kg) = (self.rates.acc_per_s[i], self.rates.gyro_per_s[i]);
-                for (col, k) in [(BA + i, ka), (BG + i, kg)] {
-                    if k != 0.0 {
-                        let src = c[col];
-                        for e in 0..N {
-                            o[col][e] = src[e] * -k;
-                        }
-                    } else {
-                        o[col] = [0.0; N];
-                    }
-                }
             } else {
                 for e in 0..N {
                     v[e] = a0[e] * s0 + a1[e] * s1;
@@ -144,7 +170,7 @@ impl Linearization {
 
     /// The Riccati derivative `Ṗ = F P + P Fᵀ + G Q Gᵀ` (eq. 7) for symmetric P:
     /// `B = P Fᵀ + G Q Gᵀ / 2` by [`Linearization::mul_ft`] and [`Linearization::add_gqg`] on
-    /// the diagonal 3×3 blocks, then `B + Bᵀ` ([`add_transpose_into`]). The result is exactly
+    /// the diagonal, then `B + Bᵀ` ([`add_transpose_into`]). The result is exactly
     /// symmetric.
     #[inline]
     pub fn riccati<const N: usize>(
@@ -164,7 +190,7 @@ impl Linearization {
         self.apply(&SMatrix::<f64, N, N>::identity())
     }
 
-    /// `G Q Gᵀ` for the diagonal Q of `v` (per-triad variances).
+    /// `G Q Gᵀ` for the diagonal Q of `v` (per-triad variances); see [`Self::add_gqg`].
     #[inline]
     pub fn gqg<const N: usize>(&self, v: &NoiseVariances) -> SMatrix<f64, N, N> {
         let mut out = SMatrix::<f64, N, N>::zeros();
@@ -172,9 +198,10 @@ impl Linearization {
         out
     }
 
-    /// Add `scale · G Q Gᵀ` to `out` by its diagonal 3×3 blocks (the only non-zero ones:
-    /// `R Rᵀ σ²_a`, `R Rᵀ σ²_ω`, `σ²_ba I`, `σ²_bω I`); each entry of `G Q Gᵀ` is rounded
-    /// before it is scaled.
+    /// Add `scale · G Q Gᵀ` to `out`. G's blocks are `−R`, `R` and `I` ([`Self::g_matrix`]) with
+    /// R a rotation, and Q is `σ² I` per triad, so `G Q Gᵀ` is diagonal:
+    /// `diag(0, σ²_a I, σ²_ω I, σ²_ba I, σ²_bω I)` (`R Rᵀ = I`; forming it numerically would only
+    /// add its rounding, ~1e-16).
     #[inline]
     pub fn add_gqg<const N: usize>(
         &self,
@@ -182,16 +209,26 @@ impl Linearization {
         scale: f64,
         out: &mut SMatrix<f64, N, N>,
     ) {
-        let rrt = self.r_nb * self.r_nb.transpose();
+        self.add_gqg_nav(v, scale, out);
         for i in 0..3 {
-            for j in 0..3 {
-                out[(VEL + i, VEL + j)] += rrt[(i, j)] * v.acc * scale;
-                out[(ATT + i, ATT + j)] += rrt[(i, j)] * v.gyro * scale;
-            }
             if N == N15 {
                 out[(BA + i, BA + i)] += v.acc_bias * scale;
                 out[(BG + i, BG + i)] += v.gyro_bias * scale;
             }
+        }
+    }
+
+    /// The velocity and attitude part of [`Linearization::add_gqg`] alone.
+    #[inline]
+    pub fn add_gqg_nav<const N: usize>(
+        &self,
+        v: &NoiseVariances,
+        scale: f64,
+        out: &mut SMatrix<f64, N, N>,
+    ) {
+        for i in 0..3 {
+            out[(VEL + i, VEL + i)] += v.acc * scale;
+            out[(ATT + i, ATT + i)] += v.gyro * scale;
         }
     }
 

@@ -11,12 +11,28 @@ pub fn skew(a: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -a.z, a.y, a.z, 0.0, -a.x, -a.y, a.x, 0.0)
 }
 
-/// Rotation matrix R_nb of a (not necessarily unit) quaternion; the result is orthonormal.
+/// Rotation matrix R_nb of a (not necessarily unit) quaternion `q = w + x i + y j + z k`; the
+/// result is orthonormal. It is the homogeneous form, every entry a quadratic in q divided by
+/// `|q|²` (`[w²+x²−y²−z², 2(xy−wz), 2(xz+wy); …]`), which is the rotation of `q / |q|` without
+/// the square root of normalising q first.
 #[inline]
 pub fn dcm(q: &Quaternion<f64>) -> Matrix3<f64> {
-    UnitQuaternion::from_quaternion(*q)
-        .to_rotation_matrix()
-        .into_inner()
+    let (w, x, y, z) = (q.w, q.i, q.j, q.k);
+    let (ww, xx, yy, zz) = (w * w, x * x, y * y, z * z);
+    let s = 1.0 / (ww + xx + yy + zz);
+    let (xy, wz, xz, wy, yz, wx) = (x * y, w * z, x * z, w * y, y * z, w * x);
+    let d = 2.0 * s;
+    Matrix3::new(
+        (ww + xx - yy - zz) * s,
+        (xy - wz) * d,
+        (xz + wy) * d,
+        (xy + wz) * d,
+        (ww - xx + yy - zz) * s,
+        (yz - wx) * d,
+        (xz - wy) * d,
+        (yz + wx) * d,
+        (ww - xx - yy + zz) * s,
+    )
 }
 
 /// Rotation matrix of a quaternion that is already of unit norm (not normalised again; use
@@ -115,6 +131,23 @@ mod tests {
             assert!((dcm(&q) - m).norm() < 1e-12, "{r} {p} {y}");
             let e = euler_from_dcm(&m);
             assert!((dcm_from_euler(e.x, e.y, e.z) - m).norm() < 1e-12);
+        }
+    }
+
+    /// The homogeneous form of `dcm` is the rotation of the normalised quaternion (nalgebra's)
+    /// to rounding, and orthonormal with determinant 1, for quaternions far from unit norm.
+    #[test]
+    fn dcm_of_non_unit_quaternion_is_the_rotation() {
+        for (k, scale) in [1.0, 0.5, 1.7, 1e-3, 40.0].into_iter().enumerate() {
+            let t = k as f64;
+            let q = Quaternion::new(0.3 - t, 0.5 * t + 0.1, -0.7, 0.2 + t * t) * scale;
+            let want = UnitQuaternion::from_quaternion(q)
+                .to_rotation_matrix()
+                .into_inner();
+            let r = dcm(&q);
+            assert!((r - want).norm() < 1e-15, "{q:?}");
+            assert!((r * r.transpose() - Matrix3::identity()).norm() < 1e-15);
+            assert!((r.determinant() - 1.0).abs() < 1e-15);
         }
     }
 }
