@@ -27,4 +27,4 @@ pub mod variables;
 pub const GUID: &str = "{5a1e9c2e-7a3b-4d0b-9a57-3f1e2d4c5b60}";
 
 /// Magic prefix of serialised FMU states (versioned).
-pub const STATE_MAGIC: &[u8] = b"ZUPTFMU1";
+pub const STATE_MAGIC: &[u8] = b"ZUPTFMU2";

@@ -6,7 +6,7 @@ use zupt_core::detector::DetectorKind;
 use zupt_core::{Config, ImuSample, Navigator, Output};
 
 use crate::instance::{CoSimModel, Phase, StepError};
-use crate::variables::{Field, OutputField, ParamField, ValueRef};
+use crate::variables::{Field, OutputField, ParamField, ValueRef, OUTPUT_REALS};
 
 /// Relative tolerance with which a communication step must equal the sample period.
 pub const STEP_TOLERANCE: f64 = 1e-6;
@@ -23,30 +23,32 @@ pub struct Model {
     latest: Option<OutputSer>,
 }
 
-/// The fields of [`Output`] the FMU reports.
+/// The fields of [`Output`] the FMU reports: the Real outputs flat, in the order of
+/// [`crate::variables::OutputField::real_slot`], and the stance flag.
 #[derive(Debug, Clone, Copy, Serialize, Deserialize)]
 struct OutputSer {
-    pos: [f64; 3],
-    vel: [f64; 3],
-    euler: [f64; 3],
-    bias_acc: [f64; 3],
-    bias_gyro: [f64; 3],
-    pos_std: [f64; 3],
-    yaw_std: f64,
+    reals: [f64; OUTPUT_REALS],
     stance: bool,
 }
 
 impl From<&Output> for OutputSer {
     fn from(o: &Output) -> Self {
-        let a = |v: &nalgebra::Vector3<f64>| [v.x, v.y, v.z];
+        let s = &o.state;
+        let triads = [
+            s.pos_m,
+            s.vel_m_s,
+            o.euler_rad,
+            s.bias_acc_m_s2,
+            s.bias_gyro_rad_s,
+            o.pos_std_m,
+        ];
+        let mut reals = [0.0; OUTPUT_REALS];
+        for (t, v) in triads.iter().enumerate() {
+            reals[3 * t..3 * t + 3].copy_from_slice(v.as_slice());
+        }
+        reals[OUTPUT_REALS - 1] = o.yaw_std_rad;
         OutputSer {
-            pos: a(&o.state.pos_m),
-            vel: a(&o.state.vel_m_s),
-            euler: a(&o.euler_rad),
-            bias_acc: a(&o.state.bias_acc_m_s2),
-            bias_gyro: a(&o.state.bias_gyro_rad_s),
-            pos_std: a(&o.pos_std_m),
-            yaw_std: o.yaw_std_rad,
+            reals,
             stance: o.stance,
         }
     }
@@ -134,25 +136,22 @@ impl Model {
         self.nav.is_some()
     }
 
+    /// Real output `slot` of the latest output record (zero before the first output).
+    #[inline]
+    fn output_real(&self, slot: usize) -> f64 {
+        self.latest.as_ref().map_or(0.0, |o| o.reals[slot])
+    }
+
     /// Real value of `field` (Real variables only).
+    #[inline]
     pub fn get_real(&self, field: Field) -> Result<f64, String> {
-        // By reference: the record is ~140 bytes, and this runs once per value read.
-        let o = self.latest.as_ref();
-        let out = |f: fn(&OutputSer) -> f64| o.map(f).unwrap_or(0.0);
         let k = &self.knobs;
-        use OutputField as O;
         use ParamField as P;
         Ok(match field {
             Field::Input(i) => f64::from_bits(self.input_bits[i]),
-            Field::Output(of) => match of {
-                O::Pos(i) => o.map(|o| o.pos[i]).unwrap_or(0.0),
-                O::Vel(i) => o.map(|o| o.vel[i]).unwrap_or(0.0),
-                O::Euler(i) => o.map(|o| o.euler[i]).unwrap_or(0.0),
-                O::BiasAcc(i) => o.map(|o| o.bias_acc[i]).unwrap_or(0.0),
-                O::BiasGyro(i) => o.map(|o| o.bias_gyro[i]).unwrap_or(0.0),
-                O::PosStd(i) => o.map(|o| o.pos_std[i]).unwrap_or(0.0),
-                O::YawStd => out(|o| o.yaw_std),
-                O::Stance | O::Samples => return Err("not a Real variable".into()),
+            Field::Output(of) => match of.real_slot() {
+                Some(s) => self.output_real(s),
+                None => return Err("not a Real variable".into()),
             },
             Field::Param(p) => match p {
                 P::SamplePeriod => k.sample_period_s,
@@ -361,6 +360,7 @@ impl Model {
     }
 }
 
+#[inline]
 fn lookup(vr: ValueRef) -> Result<(Field, &'static str), String> {
     crate::variables::table()
         .get(vr as usize)
@@ -374,8 +374,13 @@ fn is_param(f: Field) -> bool {
 
 impl CoSimModel for Model {
     fn get_real(&self, vr: ValueRef) -> Result<f64, String> {
-        let (f, n) = lookup(vr)?;
-        Model::get_real(self, f).map_err(|e| format!("{n} (vr {vr}): {e}"))
+        let v = crate::variables::table()
+            .get(vr as usize)
+            .ok_or_else(|| format!("unknown value reference {vr}"))?;
+        if let Some(s) = v.real_slot {
+            return Ok(self.output_real(s));
+        }
+        Model::get_real(self, v.field).map_err(|e| format!("{} (vr {vr}): {e}", v.name))
     }
     fn get_integer(&self, vr: ValueRef) -> Result<i32, String> {
         let (f, n) = lookup(vr)?;
@@ -423,5 +428,64 @@ impl CoSimModel for Model {
     }
     fn from_bytes(b: &[u8]) -> Result<Self, String> {
         Model::from_bytes(b)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Vector3;
+    use zupt_core::NavState;
+
+    /// Every Real output variable reads its own field of the latest output through the
+    /// precomputed slot: each field gets a distinct value, and the name of the variable says
+    /// which one it must return.
+    #[test]
+    fn real_outputs_read_their_own_fields() {
+        let v3 = |b: f64| Vector3::new(b, b + 0.1, b + 0.2);
+        let o = Output {
+            index: 7,
+            t_s: 1.0,
+            state: NavState {
+                pos_m: v3(1.0),
+                vel_m_s: v3(2.0),
+                bias_acc_m_s2: v3(4.0),
+                bias_gyro_rad_s: v3(5.0),
+                ..Default::default()
+            },
+            euler_rad: v3(3.0),
+            stance: true,
+            pos_std_m: v3(6.0),
+            yaw_std_rad: 7.0,
+        };
+        let m = Model {
+            latest: Some((&o).into()),
+            ..Default::default()
+        };
+        let mut seen = 0;
+        for v in crate::variables::table() {
+            let Field::Output(of) = v.field else { continue };
+            let want = match of {
+                OutputField::Pos(i) => o.state.pos_m[i],
+                OutputField::Vel(i) => o.state.vel_m_s[i],
+                OutputField::Euler(i) => o.euler_rad[i],
+                OutputField::BiasAcc(i) => o.state.bias_acc_m_s2[i],
+                OutputField::BiasGyro(i) => o.state.bias_gyro_rad_s[i],
+                OutputField::PosStd(i) => o.pos_std_m[i],
+                OutputField::YawStd => o.yaw_std_rad,
+                OutputField::Stance | OutputField::Samples => continue,
+            };
+            assert_eq!(CoSimModel::get_real(&m, v.vr), Ok(want), "{}", v.name);
+            seen += 1;
+        }
+        assert_eq!(seen, OUTPUT_REALS);
+        // Before any output every Real output reads zero.
+        let fresh = Model::default();
+        let vr = crate::variables::table()
+            .iter()
+            .find(|v| v.real_slot == Some(OUTPUT_REALS - 1))
+            .unwrap()
+            .vr;
+        assert_eq!(CoSimModel::get_real(&fresh, vr), Ok(0.0));
     }
 }

@@ -64,6 +64,27 @@ pub enum OutputField {
     Samples,
 }
 
+/// Number of Real outputs: position, velocity, roll/pitch/yaw, accelerometer bias, gyro bias,
+/// position σ (three each) and yaw σ.
+pub const OUTPUT_REALS: usize = 19;
+
+impl OutputField {
+    /// Index of a Real output in the model's flat output record (`None` for the non-Real ones),
+    /// in the order of [`OUTPUT_REALS`].
+    pub const fn real_slot(self) -> Option<usize> {
+        match self {
+            OutputField::Pos(i) => Some(i),
+            OutputField::Vel(i) => Some(3 + i),
+            OutputField::Euler(i) => Some(6 + i),
+            OutputField::BiasAcc(i) => Some(9 + i),
+            OutputField::BiasGyro(i) => Some(12 + i),
+            OutputField::PosStd(i) => Some(15 + i),
+            OutputField::YawStd => Some(18),
+            OutputField::Stance | OutputField::Samples => None,
+        }
+    }
+}
+
 /// Parameters; each maps onto a field of [`zupt_core::Config`] (or the variant number).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ParamField {
@@ -136,6 +157,9 @@ pub struct Variable {
     pub unit: Option<&'static str>,
     /// Start value as written in the XML.
     pub start: Option<String>,
+    /// For a Real output, its index in the flat output record ([`OutputField::real_slot`]),
+    /// looked up once here so that `fmi2GetReal` does not dispatch on the field per value.
+    pub real_slot: Option<usize>,
     /// Description.
     pub description: String,
     /// What it stands for.
@@ -191,6 +215,10 @@ pub fn variables() -> Vec<Variable> {
                 unit,
                 start,
                 description: description.into(),
+                real_slot: match field {
+                    Field::Output(o) => o.real_slot(),
+                    _ => None,
+                },
                 field,
             });
             vr += 1;
