@@ -24,7 +24,12 @@ fn walk() -> (Vec<ImuSample>, Vec<bool>) {
         .join("../../shared/data/openshoe-100521-44/data_inert.txt");
     let rec = io::read(&p, Format::Openshoe).expect("OpenShoe data in ../shared/data");
     let cfg = Config::default();
-    let (stance, _) = detector::detect(&rec.samples, &cfg.detector, cfg.gravity_m_s2);
+    let (stance, _) = detector::detect(
+        &rec.samples,
+        &cfg.detector,
+        cfg.gravity_m_s2,
+        cfg.sample_period_s,
+    );
     (rec.samples, stance)
 }
 

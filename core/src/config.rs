@@ -116,30 +116,97 @@ impl Default for InitialSigma {
     }
 }
 
-/// Stance-detector settings (BRIEF §3).
+/// Settings of the adaptive detector ([`DetectorKind::Adaptive`]): SHOE's statistic with a
+/// threshold from the statistic's own distribution (see [`crate::detector::adaptive`]).
+/// None of these values was fitted to a recording; each has the physical reason given.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct AdaptiveParams {
+    /// Window of the statistic as a duration (s); W = round(window_s / Ts), at least 1. Default
+    /// 0.02 s: the same time span at every rate, and short against the shortest foot-flat (about
+    /// 0.1 s in running), so a stance phase holds several whole windows. 0 uses
+    /// [`DetectorConfig::window`] (samples) instead.
+    pub window_s: f64,
+    /// Length of the sliding history the threshold is taken from (s). Default 4 s: two strides
+    /// of slow walking (stride period up to 2 s), so the history holds stance and swing.
+    pub history_s: f64,
+    /// Separation of the two classes' mean log₁₀ T (decades) below which the history counts as
+    /// one cluster, and margin of the floor rule. Default 2 decades, a factor 10 in RMS signal:
+    /// swing rates (several rad/s) exceed stance rates (hundredths) by far more, while sensor
+    /// noise alone spreads log₁₀ T by a few tenths of a decade.
+    pub min_separation_decades: f64,
+    /// How far below Otsu's split γ is put (decades), towards the stance class: a ZUPT in
+    /// motion costs more than a stance sample missed. Default 0.5 decades. This is the one
+    /// fitted value: chosen on the 8 PyShoe training trials (grid 0, 0.25, 0.5, 1 decades;
+    /// median ARMSE ratio 2.2, 1.7, 1.7, 2.3), not on the walks the results are judged on.
+    pub stance_margin_decades: f64,
+    /// Quantile of the history taken as its quiet floor before a split exists (0..1). Default
+    /// 0.05: robust to single quiet samples, below any stance share of a walk.
+    pub floor_quantile: f64,
+}
+
+impl Default for AdaptiveParams {
+    fn default() -> Self {
+        Self {
+            window_s: 0.02,
+            history_s: 4.0,
+            min_separation_decades: 2.0,
+            stance_margin_decades: 0.5,
+            floor_quantile: 0.05,
+        }
+    }
+}
+
+/// Stance-detector settings (paper §II.B; Skog et al.'s detectors).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct DetectorConfig {
-    /// Which test statistic, or `external` for a given stance sequence.
+    /// Which detector: `adaptive` (default), a fixed-threshold statistic, or `external` for a
+    /// given stance sequence.
     pub kind: DetectorKind,
-    /// Window length W (samples), ≥ 1.
+    /// Window length W (samples), ≥ 1; the adaptive detector uses
+    /// [`AdaptiveParams::window_s`] unless that is 0.
     pub window: usize,
-    /// Threshold γ: stance when the statistic is below it (dimensionless).
+    /// Threshold γ of the fixed detectors: stance when the statistic is below it
+    /// (dimensionless). The adaptive detector sets its own.
     pub threshold: f64,
     /// Accelerometer noise σ_a of the detector (m/s²).
     pub sigma_acc_m_s2: f64,
     /// Gyro noise σ_ω of the detector (rad/s).
     pub sigma_gyro_rad_s: f64,
+    /// Settings of the adaptive detector.
+    pub adaptive: AdaptiveParams,
 }
 
 impl Default for DetectorConfig {
     fn default() -> Self {
         Self {
-            kind: DetectorKind::Shoe,
+            kind: DetectorKind::Adaptive,
             window: 3,
             threshold: 0.3e5,
             sigma_acc_m_s2: 0.01,
             sigma_gyro_rad_s: 0.1f64.to_radians(),
+            adaptive: AdaptiveParams::default(),
+        }
+    }
+}
+
+impl DetectorConfig {
+    /// OpenShoe's detector: SHOE, W = 3, γ = 3·10⁴ (the paper's fixed detector).
+    pub fn openshoe() -> Self {
+        Self {
+            kind: DetectorKind::Shoe,
+            ..Self::default()
+        }
+    }
+
+    /// The window W (samples) at sample period `ts_s` (s): [`AdaptiveParams::window_s`] for the
+    /// adaptive detector (unless 0), [`DetectorConfig::window`] otherwise.
+    pub fn window_samples(&self, ts_s: f64) -> usize {
+        if self.kind == DetectorKind::Adaptive && self.adaptive.window_s > 0.0 {
+            ((self.adaptive.window_s / ts_s).round() as usize).clamp(1, crate::detector::MAX_WINDOW)
+        } else {
+            self.window
         }
     }
 }
@@ -363,6 +430,45 @@ impl Config {
         pos("detector.threshold", d.threshold)?;
         pos("detector.sigma_acc_m_s2", d.sigma_acc_m_s2)?;
         pos("detector.sigma_gyro_rad_s", d.sigma_gyro_rad_s)?;
+        let a = &d.adaptive;
+        nonneg("detector.adaptive.window_s", a.window_s)?;
+        if a.window_s / self.sample_period_s > crate::detector::MAX_WINDOW as f64 {
+            return bad(
+                "detector.adaptive.window_s",
+                format!(
+                    "{} s is more than {} samples at {} s",
+                    a.window_s,
+                    crate::detector::MAX_WINDOW,
+                    self.sample_period_s
+                ),
+            );
+        }
+        pos("detector.adaptive.history_s", a.history_s)?;
+        if a.history_s / self.sample_period_s > crate::detector::adaptive::MAX_HISTORY as f64 {
+            return bad(
+                "detector.adaptive.history_s",
+                format!(
+                    "{} s is more than {} samples at {} s",
+                    a.history_s,
+                    crate::detector::adaptive::MAX_HISTORY,
+                    self.sample_period_s
+                ),
+            );
+        }
+        pos(
+            "detector.adaptive.min_separation_decades",
+            a.min_separation_decades,
+        )?;
+        nonneg(
+            "detector.adaptive.stance_margin_decades",
+            a.stance_margin_decades,
+        )?;
+        if !(a.floor_quantile > 0.0 && a.floor_quantile < 1.0) {
+            return bad(
+                "detector.adaptive.floor_quantile",
+                format!("{} must be in (0, 1)", a.floor_quantile),
+            );
+        }
         if self.zaru && !self.bias_states {
             return bad(
                 "zaru",

@@ -113,6 +113,18 @@ impl<const N: usize> Ekf<N> {
 
     /// Time update over the interval from the previous sample to `u`.
     pub fn propagate(&mut self, u: &ImuSample) {
+        self.propagate_inner(u, None);
+    }
+
+    /// [`Ekf::propagate`], also writing the error-state transition matrix Φ of the interval
+    /// into `phi`: `I + Ts F` for the discrete step, and for the continuous one Φ' = F Φ
+    /// integrated with the same method over the same linearizations as the covariance. For the
+    /// smoother ([`crate::smoother`]); the filter's own result is unchanged.
+    pub fn propagate_with_transition(&mut self, u: &ImuSample, phi: &mut SMatrix<f64, N, N>) {
+        self.propagate_inner(u, Some(phi));
+    }
+
+    fn propagate_inner(&mut self, u: &ImuSample, phi: Option<&mut SMatrix<f64, N, N>>) {
         let ts = self.cfg.sample_period_s;
         let g = self.cfg.gravity_m_s2;
         let qd: NoiseVariances = self.q_discrete.into();
@@ -131,6 +143,9 @@ impl<const N: usize> Ekf<N> {
                     rates: self.rates,
                 };
                 covariance::discrete_step(&mut self.p, &lin, &qd, ts, &mut self.work);
+                if let Some(phi) = phi {
+                    *phi = SMatrix::<f64, N, N>::identity() + lin.dense::<N>() * ts;
+                }
                 self.x = x;
             }
             Propagation::Continuous => {
@@ -167,6 +182,15 @@ impl<const N: usize> Ekf<N> {
                     }
                 };
                 covariance::step(method, &mut self.p, ts, &qc, &lins, &mut self.work);
+                if let Some(phi) = phi {
+                    let mut i = 0;
+                    let eye = SMatrix::<f64, N, N>::identity();
+                    *phi = integrator::step(method, &eye, ts, |_, y| {
+                        let k = lins[i].apply(y);
+                        i += 1;
+                        k
+                    });
+                }
                 // Exactly symmetric by construction (covariance.rs), so no symmetrisation.
                 debug_assert_eq!(self.p, self.p.transpose());
                 self.x = x;

@@ -13,6 +13,7 @@
 //! - [`filter`]: the EKF for 9 or 15 error states, error- or total-state, Joseph or `(I − KH)P`.
 //! - [`detector`]: SHOE, ARE, MV, MAG, batch and streaming.
 //! - [`navigator`]: alignment, detection and filtering of a sample stream.
+//! - [`smoother`]: Rauch–Tung–Striebel smoothing of a whole record.
 //! - [`observability`]: B of eq. (6) and the Appendix's classification.
 //! - [`config`]: every knob, and the seven variants as presets.
 //! - [`io`], [`metrics`]: readers and error metrics.
@@ -49,6 +50,7 @@ pub mod mechanization;
 pub mod metrics;
 pub mod navigator;
 pub mod observability;
+pub mod smoother;
 pub mod state;
 
 pub use config::Config;

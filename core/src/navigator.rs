@@ -42,6 +42,24 @@ pub fn align(f_mean: &Vector3<f64>) -> (f64, f64) {
     (roll, pitch)
 }
 
+/// The initial state from the alignment samples: roll and pitch from their mean specific force
+/// ([`align`]), the configured heading, zero position, velocity and biases.
+pub fn initial_state<'a>(cfg: &Config, samples: impl Iterator<Item = &'a ImuSample>) -> NavState {
+    let (mut sum, mut n) = (Vector3::zeros(), 0usize);
+    for s in samples {
+        sum += s.acc_m_s2;
+        n += 1;
+    }
+    let (roll, pitch) = align(&(sum / n.max(1) as f64));
+    let r = math::dcm_from_euler(roll, pitch, cfg.initial_heading_rad);
+    let mut x0 = NavState {
+        q_nb: math::quat_from_dcm(&r),
+        ..Default::default()
+    };
+    x0.normalize();
+    x0
+}
+
 /// Alignment, detection and filtering of a sample stream.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Navigator {
@@ -64,7 +82,7 @@ impl Navigator {
         cfg.validate()?;
         Ok(Self {
             cfg: *cfg,
-            detector: StreamingDetector::new(&cfg.detector, cfg.gravity_m_s2),
+            detector: StreamingDetector::new(&cfg.detector, cfg.gravity_m_s2, cfg.sample_period_s),
             align_buf: Vec::with_capacity(cfg.alignment_samples),
             filter: None,
             last_t: None,
@@ -167,17 +185,7 @@ impl Navigator {
     /// (the first sample is the initial state, as in OpenShoe).
     fn start_filter(&mut self, sink: &mut impl FnMut(&Output)) -> Result<()> {
         let buf = std::mem::take(&mut self.align_buf);
-        let mean = buf
-            .iter()
-            .fold(Vector3::zeros(), |a, (s, _)| a + s.acc_m_s2)
-            / buf.len() as f64;
-        let (roll, pitch) = align(&mean);
-        let r = math::dcm_from_euler(roll, pitch, self.cfg.initial_heading_rad);
-        let mut x0 = NavState {
-            q_nb: math::quat_from_dcm(&r),
-            ..Default::default()
-        };
-        x0.normalize();
+        let x0 = initial_state(&self.cfg, buf.iter().map(|b| &b.0));
         self.filter = Some(Filter::new(&self.cfg, x0, buf[0].0));
         self.emit(&buf[0].0, buf[0].1, sink);
         for (s, st) in &buf[1..] {

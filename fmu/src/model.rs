@@ -72,6 +72,7 @@ fn detector_code(k: DetectorKind) -> i32 {
         DetectorKind::Are => 2,
         DetectorKind::Mv => 3,
         DetectorKind::Mag => 4,
+        DetectorKind::Adaptive => 5,
         DetectorKind::External => 0,
     }
 }
@@ -159,6 +160,8 @@ impl Model {
                 P::DetectorThreshold => k.detector.threshold,
                 P::DetectorSigmaAcc => k.detector.sigma_acc_m_s2,
                 P::DetectorSigmaGyro => k.detector.sigma_gyro_rad_s,
+                P::DetectorWindowS => k.detector.adaptive.window_s,
+                P::DetectorHistory => k.detector.adaptive.history_s,
                 P::InitialHeading => k.initial_heading_rad,
                 P::NoiseAcc => k.process_noise.acc_m_s2,
                 P::NoiseGyro => k.process_noise.gyro_rad_s,
@@ -195,6 +198,8 @@ impl Model {
                 P::DetectorThreshold => k.detector.threshold = finite_pos(name, v)?,
                 P::DetectorSigmaAcc => k.detector.sigma_acc_m_s2 = finite_pos(name, v)?,
                 P::DetectorSigmaGyro => k.detector.sigma_gyro_rad_s = finite_pos(name, v)?,
+                P::DetectorWindowS => k.detector.adaptive.window_s = finite_nonneg(name, v)?,
+                P::DetectorHistory => k.detector.adaptive.history_s = finite_pos(name, v)?,
                 P::InitialHeading => {
                     if !v.is_finite() {
                         return Err(format!("{name} = {v} refused: must be finite"));
@@ -261,7 +266,12 @@ impl Model {
                     2 => DetectorKind::Are,
                     3 => DetectorKind::Mv,
                     4 => DetectorKind::Mag,
-                    _ => return Err(format!("{name} = {v} refused: 1 SHOE, 2 ARE, 3 MV, 4 MAG")),
+                    5 => DetectorKind::Adaptive,
+                    _ => {
+                        return Err(format!(
+                            "{name} = {v} refused: 1 SHOE, 2 ARE, 3 MV, 4 MAG, 5 ADAPTIVE"
+                        ))
+                    }
                 }
             }
             Field::Param(ParamField::DetectorWindow) => {

@@ -94,7 +94,7 @@ pub enum ParamField {
     SamplePeriod,
     /// `gravity_m_s2`.
     Gravity,
-    /// `detector.kind` (1 SHOE, 2 ARE, 3 MV, 4 MAG).
+    /// `detector.kind` (1 SHOE, 2 ARE, 3 MV, 4 MAG, 5 ADAPTIVE).
     Detector,
     /// `detector.threshold`.
     DetectorThreshold,
@@ -104,6 +104,10 @@ pub enum ParamField {
     DetectorSigmaAcc,
     /// `detector.sigma_gyro_rad_s`.
     DetectorSigmaGyro,
+    /// `detector.adaptive.window_s`.
+    DetectorWindowS,
+    /// `detector.adaptive.history_s`.
+    DetectorHistory,
     /// `initial_heading_rad`.
     InitialHeading,
     /// `alignment_samples`.
@@ -375,8 +379,8 @@ pub fn variables() -> Vec<Variable> {
         Enumeration,
         Parameter,
         None,
-        Some("1".into()),
-        "stance detector: 1 SHOE, 2 ARE, 3 MV, 4 MAG",
+        Some("5".into()),
+        "stance detector: 5 ADAPTIVE (default: SHOE with a threshold from its own distribution), or at the fixed threshold 1 SHOE, 2 ARE, 3 MV, 4 MAG",
         Field::Param(P::Detector),
     );
     push(
@@ -385,7 +389,7 @@ pub fn variables() -> Vec<Variable> {
         Parameter,
         None,
         Some(real(d.detector.threshold)),
-        "detector threshold γ (stance when the statistic is below it)",
+        "fixed detectors' threshold γ (stance when the statistic is below it); the adaptive detector sets its own",
         Field::Param(P::DetectorThreshold),
     );
     push(
@@ -394,8 +398,26 @@ pub fn variables() -> Vec<Variable> {
         Parameter,
         None,
         Some(d.detector.window.to_string()),
-        "detector window W (samples); outputs lag the inputs by W-1 samples",
+        "fixed detectors' window W (samples); outputs lag the inputs by W-1 samples",
         Field::Param(P::DetectorWindow),
+    );
+    push(
+        "detector_window_s",
+        Real,
+        Parameter,
+        Some("s"),
+        Some(real(d.detector.adaptive.window_s)),
+        "adaptive detector's window as a duration (s), W = round(detector_window_s/sample_period); 0 uses detector_window",
+        Field::Param(P::DetectorWindowS),
+    );
+    push(
+        "detector_history",
+        Real,
+        Parameter,
+        Some("s"),
+        Some(real(d.detector.adaptive.history_s)),
+        "adaptive detector's history (s) from which it takes its threshold",
+        Field::Param(P::DetectorHistory),
     );
     push(
         "detector_sigma_acc",
@@ -586,7 +608,7 @@ pub fn model_description_xml() -> String {
     x += "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
     x += "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"ZuptEstimator\" guid=\"";
     x += crate::GUID;
-    x += "\"\n  description=\"ZUPT-aided foot-mounted INS (Wagner, Kohl, Gyorfi 2022): the paper's seven EKF variants. Step at the IMU sample period; each doStep consumes the inputs set at its start; outputs lag the inputs by detector_window-1 samples (and by alignment_samples at the start): the output samples counts the samples the filter has processed.\"\n";
+    x += "\"\n  description=\"ZUPT-aided foot-mounted INS (Wagner, Kohl, Gyorfi 2022): the paper's seven EKF variants. Step at the IMU sample period; each doStep consumes the inputs set at its start; outputs lag the inputs by W-1 samples of the detector window (and by alignment_samples at the start): the output samples counts the samples the filter has processed.\"\n";
     x += "  generationTool=\"zupt xtask\" variableNamingConvention=\"flat\" numberOfEventIndicators=\"0\">\n";
     x += "  <CoSimulation modelIdentifier=\"ZuptEstimator\" canHandleVariableCommunicationStepSize=\"false\" canInterpolateInputs=\"false\" maxOutputDerivativeOrder=\"0\" canRunAsynchronuously=\"false\" canBeInstantiatedOnlyOncePerProcess=\"false\" canNotUseMemoryManagementFunctions=\"true\" canGetAndSetFMUstate=\"true\" canSerializeFMUstate=\"true\" providesDirectionalDerivative=\"false\"/>\n";
     x += "  <UnitDefinitions>\n";
@@ -611,6 +633,10 @@ pub fn model_description_xml() -> String {
         ("ARE", "angular rate energy"),
         ("MV", "acceleration moving variance"),
         ("MAG", "acceleration magnitude"),
+        (
+            "ADAPTIVE",
+            "SHOE with a threshold from its own distribution over the last seconds",
+        ),
     ]
     .iter()
     .enumerate()

@@ -1,4 +1,5 @@
-//! Zero-velocity (stance) detectors of Skog et al. (BRIEF §3), batch and streaming.
+//! Zero-velocity (stance) detectors of Skog et al. (paper §II.B), batch and streaming, and the
+//! adaptive detector ([`adaptive`]), the default.
 //!
 //! For a window Ω of W samples with mean specific force ā, stance is decided when the
 //! statistic T is below the threshold γ. As OpenShoe, every sample of a window whose statistic
@@ -13,6 +14,9 @@ use serde::{Deserialize, Serialize};
 use crate::config::DetectorConfig;
 use crate::state::ImuSample;
 
+pub mod adaptive;
+use adaptive::AdaptiveThreshold;
+
 /// Largest window accepted (samples).
 pub const MAX_WINDOW: usize = 1024;
 
@@ -20,7 +24,10 @@ pub const MAX_WINDOW: usize = 1024;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum DetectorKind {
-    /// Stance hypothesis optimal detector (GLRT).
+    /// SHOE's statistic with a threshold from its own distribution over the last seconds
+    /// ([`adaptive`]): needs no per-walk γ. The default.
+    Adaptive,
+    /// Stance hypothesis optimal detector (GLRT) at the fixed threshold γ.
     Shoe,
     /// Angular rate energy.
     Are,
@@ -36,6 +43,7 @@ impl std::str::FromStr for DetectorKind {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
         Ok(match s.to_ascii_lowercase().as_str() {
+            "adaptive" => DetectorKind::Adaptive,
             "shoe" | "glrt" => DetectorKind::Shoe,
             "are" => DetectorKind::Are,
             "mv" => DetectorKind::Mv,
@@ -43,7 +51,7 @@ impl std::str::FromStr for DetectorKind {
             "external" | "file" | "truth" => DetectorKind::External,
             _ => {
                 return Err(format!(
-                    "unknown detector `{s}` (shoe, are, mv, mag, external)"
+                    "unknown detector `{s}` (adaptive, shoe, are, mv, mag, file)"
                 ))
             }
         })
@@ -71,7 +79,7 @@ pub fn statistic<'a>(
     mean /= n as f64;
     let w = n as f64;
     match kind {
-        DetectorKind::Shoe => {
+        DetectorKind::Shoe | DetectorKind::Adaptive => {
             let dir = mean * (g_m_s2 / mean.norm());
             window
                 .map(|s| {
@@ -97,16 +105,25 @@ pub fn statistic<'a>(
     }
 }
 
-/// Batch detection over a whole record, exactly OpenShoe's `zero_velocity_detector`.
-/// Returns the per-sample stance flags and the statistic of each window start (length N − W + 1).
-pub fn detect(samples: &[ImuSample], cfg: &DetectorConfig, g_m_s2: f64) -> (Vec<bool>, Vec<f64>) {
-    let w = cfg.window;
+/// Batch detection over a whole record at sample period `ts_s` (s); for the fixed detectors
+/// exactly OpenShoe's `zero_velocity_detector`. Returns the per-sample stance flags and the
+/// statistic of each window start (length N − W + 1). Equal to [`StreamingDetector`]'s flags.
+pub fn detect(
+    samples: &[ImuSample],
+    cfg: &DetectorConfig,
+    g_m_s2: f64,
+    ts_s: f64,
+) -> (Vec<bool>, Vec<f64>) {
+    let w = cfg.window_samples(ts_s);
+    let mut adaptive =
+        (cfg.kind == DetectorKind::Adaptive).then(|| AdaptiveThreshold::new(&cfg.adaptive, ts_s));
     let mut stance = vec![false; samples.len()];
     let mut t = Vec::new();
     if samples.len() >= w {
         for k in 0..=samples.len() - w {
             let s = statistic(cfg.kind, samples[k..k + w].iter(), cfg, g_m_s2);
-            if s < cfg.threshold {
+            let gamma = adaptive.as_mut().map_or(cfg.threshold, |a| a.push(s));
+            if s < gamma {
                 stance[k..k + w].iter_mut().for_each(|b| *b = true);
             }
             t.push(s);
@@ -121,17 +138,26 @@ pub fn detect(samples: &[ImuSample], cfg: &DetectorConfig, g_m_s2: f64) -> (Vec<
 pub struct StreamingDetector {
     cfg: DetectorConfig,
     g_m_s2: f64,
+    /// The window W (samples).
+    window: usize,
+    /// The adaptive threshold, for [`DetectorKind::Adaptive`].
+    adaptive: Option<AdaptiveThreshold>,
     /// Samples not yet final, oldest first, with their stance flag so far (at most W).
     pending: VecDeque<(ImuSample, bool)>,
 }
 
 impl StreamingDetector {
-    /// A detector for `cfg`; `g_m_s2` is the gravity magnitude (m/s²).
-    pub fn new(cfg: &DetectorConfig, g_m_s2: f64) -> Self {
+    /// A detector for `cfg`; `g_m_s2` is the gravity magnitude (m/s²), `ts_s` the sample
+    /// period (s).
+    pub fn new(cfg: &DetectorConfig, g_m_s2: f64, ts_s: f64) -> Self {
+        let window = cfg.window_samples(ts_s).max(1);
         Self {
             cfg: *cfg,
             g_m_s2,
-            pending: VecDeque::with_capacity(cfg.window.max(1)),
+            window,
+            adaptive: (cfg.kind == DetectorKind::Adaptive)
+                .then(|| AdaptiveThreshold::new(&cfg.adaptive, ts_s)),
+            pending: VecDeque::with_capacity(window),
         }
     }
 
@@ -140,8 +166,13 @@ impl StreamingDetector {
         if self.cfg.kind == DetectorKind::External {
             0
         } else {
-            self.cfg.window - 1
+            self.window - 1
         }
+    }
+
+    /// The adaptive threshold's current log₁₀ γ and its source, for the adaptive detector.
+    pub fn adaptive_threshold(&self) -> Option<(f64, adaptive::ThresholdSource)> {
+        self.adaptive.as_ref().map(AdaptiveThreshold::current)
     }
 
     /// Push one sample with an optional external stance flag; returns the sample that became
@@ -151,14 +182,18 @@ impl StreamingDetector {
             return Some((s, external.unwrap_or(false)));
         }
         self.pending.push_back((s, false));
-        if self.pending.len() == self.cfg.window {
+        if self.pending.len() == self.window {
             let t = statistic(
                 self.cfg.kind,
                 self.pending.iter().map(|p| &p.0),
                 &self.cfg,
                 self.g_m_s2,
             );
-            if t < self.cfg.threshold {
+            let gamma = self
+                .adaptive
+                .as_mut()
+                .map_or(self.cfg.threshold, |a| a.push(t));
+            if t < gamma {
                 self.pending.iter_mut().for_each(|p| p.1 = true);
             }
             return self.pending.pop_front();
@@ -194,6 +229,7 @@ mod tests {
     #[test]
     fn streaming_equals_batch() {
         for kind in [
+            DetectorKind::Adaptive,
             DetectorKind::Shoe,
             DetectorKind::Are,
             DetectorKind::Mv,
@@ -204,11 +240,16 @@ mod tests {
                     kind,
                     window: w,
                     threshold: 1e3,
+                    adaptive: crate::config::AdaptiveParams {
+                        window_s: 0.0,
+                        history_s: 0.4,
+                        ..Default::default()
+                    },
                     ..Default::default()
                 };
                 let rec = record();
-                let (batch, _) = detect(&rec, &cfg, 9.81);
-                let mut sd = StreamingDetector::new(&cfg, 9.81);
+                let (batch, _) = detect(&rec, &cfg, 9.81, 0.004);
+                let mut sd = StreamingDetector::new(&cfg, 9.81, 0.004);
                 let mut out: Vec<bool> = rec
                     .iter()
                     .filter_map(|s| sd.push(*s, None))
@@ -230,7 +271,7 @@ mod tests {
     /// A still IMU has SHOE statistic equal to the noise energy; a moving one is far above.
     #[test]
     fn shoe_separates_still_from_moving() {
-        let cfg = DetectorConfig::default();
+        let cfg = DetectorConfig::openshoe();
         let still: Vec<_> = (0..3)
             .map(|_| ImuSample::new(0.0, [0.0, 0.0, -9.81], [0.0; 3]))
             .collect();

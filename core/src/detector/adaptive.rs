@@ -1,0 +1,247 @@
+//! The threshold of the adaptive detector: SHOE's statistic split into stance and motion by
+//! its own distribution over the last seconds of the walk.
+//!
+//! A fixed γ fails on walks it was not tuned for because the statistic's two levels move: the
+//! stance level with the sensor's noise density, its bandwidth (the sample rate) and the foot's
+//! residual motion; the swing level with the gait speed. On a logarithmic axis both moves are
+//! shifts, and the two levels stay decades apart (swing rates of several rad/s against stance
+//! rates of hundredths). So the detector keeps a histogram of log₁₀ T over a sliding history and
+//! puts γ at Otsu's split of it (the split that maximises the between-class variance, a
+//! two-cluster decision), lowered by a margin towards the stance class. When the history is not bimodal (standing still, or
+//! the first seconds of a record) it keeps the last split it trusted; before it has one, it
+//! places γ a fixed number of decades above the quietest part of the history.
+//!
+//! Everything is causal and integer-counted, so the batch and the streaming detector agree
+//! bit for bit, and the result does not depend on how the record is cut.
+
+use std::collections::VecDeque;
+
+use serde::{Deserialize, Serialize};
+
+use crate::config::AdaptiveParams;
+
+/// Lowest log₁₀ T binned; below it everything falls in the first bin.
+pub const LOG_MIN: f64 = -6.0;
+/// Highest log₁₀ T binned; above it (and NaN) everything falls in the last bin.
+pub const LOG_MAX: f64 = 14.0;
+/// Bin width (decades).
+pub const BIN_DECADES: f64 = 0.05;
+/// Number of bins.
+pub const BINS: usize = ((LOG_MAX - LOG_MIN) / BIN_DECADES) as usize;
+/// Largest history accepted (samples): 60 s at 10 kHz.
+pub const MAX_HISTORY: usize = 600_000;
+
+fn bin_of(t: f64) -> u16 {
+    let l = t.log10();
+    if l.is_nan() {
+        return (BINS - 1) as u16;
+    }
+    let b = ((l - LOG_MIN) / BIN_DECADES).floor();
+    b.clamp(0.0, (BINS - 1) as f64) as u16
+}
+
+fn upper_edge(bin: usize) -> f64 {
+    LOG_MIN + (bin + 1) as f64 * BIN_DECADES
+}
+
+fn centre(bin: usize) -> f64 {
+    LOG_MIN + (bin as f64 + 0.5) * BIN_DECADES
+}
+
+/// Where the current threshold came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ThresholdSource {
+    /// Otsu's split of a bimodal history.
+    Split,
+    /// The last trusted split, kept while the history is unimodal.
+    Kept,
+    /// No split yet: the quiet floor of the history plus the separation.
+    Floor,
+}
+
+/// The sliding histogram of log₁₀ T and the threshold it gives.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct AdaptiveThreshold {
+    params: AdaptiveParams,
+    capacity: usize,
+    /// Bins of the samples in the history, oldest first.
+    ring: VecDeque<u16>,
+    /// Counts per bin of `ring`.
+    counts: Vec<u32>,
+    /// log₁₀ γ of the last trusted split.
+    last_split: Option<f64>,
+    /// The current log₁₀ γ and its source.
+    current: (f64, ThresholdSource),
+}
+
+impl AdaptiveThreshold {
+    /// A tracker with `params` for a sample period `ts_s` (s).
+    pub fn new(params: &AdaptiveParams, ts_s: f64) -> Self {
+        let capacity = history_samples(params, ts_s);
+        Self {
+            params: *params,
+            capacity,
+            ring: VecDeque::with_capacity(capacity),
+            counts: vec![0; BINS],
+            last_split: None,
+            current: (LOG_MIN, ThresholdSource::Floor),
+        }
+    }
+
+    /// Add the statistic `t` of the newest window and return the threshold γ (linear) that
+    /// decides it.
+    pub fn push(&mut self, t: f64) -> f64 {
+        if self.ring.len() == self.capacity {
+            let old = self.ring.pop_front().expect("full ring") as usize;
+            self.counts[old] -= 1;
+        }
+        let b = bin_of(t);
+        self.ring.push_back(b);
+        self.counts[b as usize] += 1;
+        self.current = self.decide();
+        10f64.powf(self.current.0)
+    }
+
+    /// The current threshold: log₁₀ γ and where it came from.
+    pub fn current(&self) -> (f64, ThresholdSource) {
+        self.current
+    }
+
+    fn decide(&mut self) -> (f64, ThresholdSource) {
+        let n = self.ring.len() as f64;
+        let (total, _) = self.moments(BINS);
+        // Otsu over the bins: maximise w0 w1 (μ1 − μ0)². Empty bins between the classes give
+        // the same value bit for bit; the split is the middle of such a plateau.
+        let mut best: Option<(f64, usize, usize, f64)> = None; // (between, first, last, separation)
+        let (mut w0, mut s0) = (0.0, 0.0);
+        for i in 0..BINS - 1 {
+            let c = self.counts[i] as f64;
+            w0 += c;
+            s0 += c * centre(i);
+            let w1 = n - w0;
+            if w0 == 0.0 {
+                continue;
+            }
+            if w1 == 0.0 {
+                break;
+            }
+            let (m0, m1) = (s0 / w0, (total - s0) / w1);
+            let between = w0 * w1 * (m1 - m0) * (m1 - m0);
+            match &mut best {
+                Some(b) if between == b.0 && b.2 + 1 == i => b.2 = i,
+                Some(b) if between <= b.0 => {}
+                _ => best = Some((between, i, i, m1 - m0)),
+            }
+        }
+        if let Some((_, first, last, sep)) = best {
+            if sep >= self.params.min_separation_decades {
+                let split = 0.5 * (upper_edge(first) + upper_edge(last));
+                let g = split - self.params.stance_margin_decades;
+                self.last_split = Some(g);
+                return (g, ThresholdSource::Split);
+            }
+        }
+        if let Some(g) = self.last_split {
+            return (g, ThresholdSource::Kept);
+        }
+        // The quiet floor: the bin holding the `floor_quantile` of the history.
+        let target = (self.params.floor_quantile * n).max(1.0);
+        let mut acc = 0.0;
+        let mut floor = BINS - 1;
+        for (i, c) in self.counts.iter().enumerate() {
+            acc += *c as f64;
+            if acc >= target {
+                floor = i;
+                break;
+            }
+        }
+        (
+            upper_edge(floor) + self.params.min_separation_decades,
+            ThresholdSource::Floor,
+        )
+    }
+
+    /// Σ count·centre and the count of the bins below `end`.
+    fn moments(&self, end: usize) -> (f64, f64) {
+        let mut s = 0.0;
+        let mut w = 0.0;
+        for i in 0..end {
+            let c = self.counts[i] as f64;
+            w += c;
+            s += c * centre(i);
+        }
+        (s, w)
+    }
+}
+
+/// Samples in the history for `params` at sample period `ts_s` (s), at least 1, at most
+/// [`MAX_HISTORY`].
+pub fn history_samples(params: &AdaptiveParams, ts_s: f64) -> usize {
+    ((params.history_s / ts_s).round() as usize).clamp(1, MAX_HISTORY)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn params() -> AdaptiveParams {
+        AdaptiveParams::default()
+    }
+
+    /// Two clusters four decades apart: the split falls between them, whatever their level.
+    #[test]
+    fn split_lies_between_the_clusters_at_any_level() {
+        for shift in [-3.0, 0.0, 2.5, 5.0] {
+            let mut a = AdaptiveThreshold::new(&params(), 0.005);
+            let mut g = 0.0;
+            for k in 0..2000 {
+                let jitter = 0.2 * ((k as f64) * 0.37).sin();
+                let l = if (k / 60) % 2 == 0 { 1.0 } else { 5.0 } + shift + jitter;
+                g = a.push(10f64.powf(l));
+            }
+            let lg = g.log10() - shift;
+            assert!(lg > 1.2 && lg < 4.8, "shift {shift}: log γ {lg}");
+            assert_eq!(a.current().1, ThresholdSource::Split);
+        }
+    }
+
+    /// Noise only (standing still) is unimodal: no split; the floor rule puts γ the separation
+    /// above the quiet level, so the noise is stance.
+    #[test]
+    fn standing_still_is_stance_from_the_first_sample() {
+        let mut a = AdaptiveThreshold::new(&params(), 0.004);
+        for k in 0..3000 {
+            let t = 10f64.powf(1.0 + 0.3 * ((k as f64) * 1.3).sin());
+            let g = a.push(t);
+            assert!(t < g, "sample {k}: T {t} γ {g}");
+        }
+        assert_eq!(a.current().1, ThresholdSource::Floor);
+    }
+
+    /// After walking, a long stand keeps the walk's split (the history turns unimodal).
+    #[test]
+    fn a_stand_after_walking_keeps_the_split() {
+        let p = params();
+        let mut a = AdaptiveThreshold::new(&p, 0.01);
+        for k in 0..1000 {
+            let l = if (k / 30) % 2 == 0 { 1.0 } else { 6.0 };
+            a.push(10f64.powf(l));
+        }
+        let walking = a.current().0;
+        for _ in 0..history_samples(&p, 0.01) + 10 {
+            a.push(10.0);
+        }
+        assert_eq!(a.current(), (walking, ThresholdSource::Kept));
+    }
+
+    /// Zero, NaN and infinite statistics land in the end bins rather than panicking.
+    #[test]
+    fn degenerate_statistics_are_binned() {
+        assert_eq!(bin_of(0.0), 0);
+        assert_eq!(bin_of(f64::NAN) as usize, BINS - 1);
+        assert_eq!(bin_of(f64::INFINITY) as usize, BINS - 1);
+        let mut a = AdaptiveThreshold::new(&params(), 0.004);
+        assert!(a.push(0.0).is_finite());
+    }
+}
