@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="2.0" modelName="ZuptEstimator" guid="{5a1e9c2e-7a3b-4d0b-9a57-3f1e2d4c5b60}"
-  description="ZUPT-aided foot-mounted INS (Wagner, Kohl, Gyorfi 2022): the paper's seven EKF variants. Step at the IMU sample period; each doStep consumes the inputs set at its start; outputs lag the inputs by detector_window-1 samples (and by alignment_samples at the start): the output samples counts the samples the filter has processed."
+  description="ZUPT-aided foot-mounted INS (Wagner, Kohl, Gyorfi 2022): the paper's seven EKF variants. Step at the IMU sample period; each doStep consumes the inputs set at its start; outputs lag the inputs by W-1 samples of the detector window (and by alignment_samples at the start): the output samples counts the samples the filter has processed."
   generationTool="zupt xtask" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ZuptEstimator" canHandleVariableCommunicationStepSize="false" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
@@ -18,6 +18,7 @@
         <Item name="ARE" value="2" description="angular rate energy"/>
         <Item name="MV" value="3" description="acceleration moving variance"/>
         <Item name="MAG" value="4" description="acceleration magnitude"/>
+        <Item name="ADAPTIVE" value="5" description="SHOE with a threshold from its own distribution over the last seconds"/>
       </Enumeration>
     </SimpleType>
   </TypeDefinitions>
@@ -111,7 +112,7 @@
       <Integer start="0"/>
     </ScalarVariable>
     <ScalarVariable name="variant" valueReference="27" causality="parameter" variability="fixed" initial="exact" description="the paper's software variant, 1 to 7">
-      <Integer start="4"/>
+      <Integer start="1"/>
     </ScalarVariable>
     <ScalarVariable name="sample_period" valueReference="28" causality="parameter" variability="fixed" initial="exact" description="IMU sample period Ts (s); the communication step must equal it">
       <Real unit="s" start="0.004"/>
@@ -119,79 +120,85 @@
     <ScalarVariable name="gravity" valueReference="29" causality="parameter" variability="fixed" initial="exact" description="gravity magnitude g (m/s²)">
       <Real unit="m/s2" start="9.817269086191379"/>
     </ScalarVariable>
-    <ScalarVariable name="detector" valueReference="30" causality="parameter" variability="fixed" initial="exact" description="stance detector: 1 SHOE, 2 ARE, 3 MV, 4 MAG">
-      <Enumeration declaredType="DetectorKind" start="1"/>
+    <ScalarVariable name="detector" valueReference="30" causality="parameter" variability="fixed" initial="exact" description="stance detector: 5 ADAPTIVE (default: SHOE with a threshold from its own distribution), or at the fixed threshold 1 SHOE, 2 ARE, 3 MV, 4 MAG">
+      <Enumeration declaredType="DetectorKind" start="5"/>
     </ScalarVariable>
-    <ScalarVariable name="detector_threshold" valueReference="31" causality="parameter" variability="fixed" initial="exact" description="detector threshold γ (stance when the statistic is below it)">
+    <ScalarVariable name="detector_threshold" valueReference="31" causality="parameter" variability="fixed" initial="exact" description="fixed detectors' threshold γ (stance when the statistic is below it); the adaptive detector sets its own">
       <Real start="30000.0"/>
     </ScalarVariable>
-    <ScalarVariable name="detector_window" valueReference="32" causality="parameter" variability="fixed" initial="exact" description="detector window W (samples); outputs lag the inputs by W-1 samples">
+    <ScalarVariable name="detector_window" valueReference="32" causality="parameter" variability="fixed" initial="exact" description="fixed detectors' window W (samples); outputs lag the inputs by W-1 samples">
       <Integer start="3"/>
     </ScalarVariable>
-    <ScalarVariable name="detector_sigma_acc" valueReference="33" causality="parameter" variability="fixed" initial="exact" description="detector accelerometer noise σ_a (m/s²)">
+    <ScalarVariable name="detector_window_s" valueReference="33" causality="parameter" variability="fixed" initial="exact" description="adaptive detector's window as a duration (s), W = round(detector_window_s/sample_period); 0 uses detector_window">
+      <Real unit="s" start="0.02"/>
+    </ScalarVariable>
+    <ScalarVariable name="detector_history" valueReference="34" causality="parameter" variability="fixed" initial="exact" description="adaptive detector's history (s) from which it takes its threshold">
+      <Real unit="s" start="4.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="detector_sigma_acc" valueReference="35" causality="parameter" variability="fixed" initial="exact" description="detector accelerometer noise σ_a (m/s²)">
       <Real unit="m/s2" start="0.01"/>
     </ScalarVariable>
-    <ScalarVariable name="detector_sigma_gyro" valueReference="34" causality="parameter" variability="fixed" initial="exact" description="detector gyro noise σ_ω (rad/s)">
+    <ScalarVariable name="detector_sigma_gyro" valueReference="36" causality="parameter" variability="fixed" initial="exact" description="detector gyro noise σ_ω (rad/s)">
       <Real unit="rad/s" start="0.0017453292519943296"/>
     </ScalarVariable>
-    <ScalarVariable name="initial_heading" valueReference="35" causality="parameter" variability="fixed" initial="exact" description="initial heading (rad)">
+    <ScalarVariable name="initial_heading" valueReference="37" causality="parameter" variability="fixed" initial="exact" description="initial heading (rad)">
       <Real unit="rad" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="alignment_samples" valueReference="36" causality="parameter" variability="fixed" initial="exact" description="samples averaged for the initial roll and pitch">
+    <ScalarVariable name="alignment_samples" valueReference="38" causality="parameter" variability="fixed" initial="exact" description="samples averaged for the initial roll and pitch">
       <Integer start="20"/>
     </ScalarVariable>
-    <ScalarVariable name="process_noise_acc" valueReference="37" causality="parameter" variability="fixed" initial="exact" description="accelerometer process noise σ per sample (m/s²)">
+    <ScalarVariable name="process_noise_acc" valueReference="39" causality="parameter" variability="fixed" initial="exact" description="accelerometer process noise σ per sample (m/s²)">
       <Real unit="m/s2" start="0.5"/>
     </ScalarVariable>
-    <ScalarVariable name="process_noise_gyro" valueReference="38" causality="parameter" variability="fixed" initial="exact" description="gyro process noise σ per sample (rad/s)">
+    <ScalarVariable name="process_noise_gyro" valueReference="40" causality="parameter" variability="fixed" initial="exact" description="gyro process noise σ per sample (rad/s)">
       <Real unit="rad/s" start="0.008726646259971648"/>
     </ScalarVariable>
-    <ScalarVariable name="process_noise_acc_bias" valueReference="39" causality="parameter" variability="fixed" initial="exact" description="accelerometer-bias driving noise σ per sample (m/s²)">
+    <ScalarVariable name="process_noise_acc_bias" valueReference="41" causality="parameter" variability="fixed" initial="exact" description="accelerometer-bias driving noise σ per sample (m/s²)">
       <Real unit="m/s2" start="1e-7"/>
     </ScalarVariable>
-    <ScalarVariable name="process_noise_gyro_bias" valueReference="40" causality="parameter" variability="fixed" initial="exact" description="gyro-bias driving noise σ per sample (rad/s)">
+    <ScalarVariable name="process_noise_gyro_bias" valueReference="42" causality="parameter" variability="fixed" initial="exact" description="gyro-bias driving noise σ per sample (rad/s)">
       <Real unit="rad/s" start="1.7453292519943295e-9"/>
     </ScalarVariable>
-    <ScalarVariable name="zupt_sigma" valueReference="41" causality="parameter" variability="fixed" initial="exact" description="ZUPT measurement σ per axis (m/s)">
+    <ScalarVariable name="zupt_sigma" valueReference="43" causality="parameter" variability="fixed" initial="exact" description="ZUPT measurement σ per axis (m/s)">
       <Real unit="m/s" start="0.01"/>
     </ScalarVariable>
-    <ScalarVariable name="zaru_sigma" valueReference="42" causality="parameter" variability="fixed" initial="exact" description="ZARU measurement σ per axis (rad/s)">
+    <ScalarVariable name="zaru_sigma" valueReference="44" causality="parameter" variability="fixed" initial="exact" description="ZARU measurement σ per axis (rad/s)">
       <Real unit="rad/s" start="0.1"/>
     </ScalarVariable>
-    <ScalarVariable name="initial_sigma_pos" valueReference="43" causality="parameter" variability="fixed" initial="exact" description="initial position σ (m)">
+    <ScalarVariable name="initial_sigma_pos" valueReference="45" causality="parameter" variability="fixed" initial="exact" description="initial position σ (m)">
       <Real unit="m" start="1e-5"/>
     </ScalarVariable>
-    <ScalarVariable name="initial_sigma_vel" valueReference="44" causality="parameter" variability="fixed" initial="exact" description="initial velocity σ (m/s)">
+    <ScalarVariable name="initial_sigma_vel" valueReference="46" causality="parameter" variability="fixed" initial="exact" description="initial velocity σ (m/s)">
       <Real unit="m/s" start="1e-5"/>
     </ScalarVariable>
-    <ScalarVariable name="initial_sigma_att" valueReference="45" causality="parameter" variability="fixed" initial="exact" description="initial attitude σ per axis (rad)">
+    <ScalarVariable name="initial_sigma_att" valueReference="47" causality="parameter" variability="fixed" initial="exact" description="initial attitude σ per axis (rad)">
       <Real unit="rad" start="0.0017453292519943296"/>
     </ScalarVariable>
-    <ScalarVariable name="initial_sigma_acc_bias" valueReference="46" causality="parameter" variability="fixed" initial="exact" description="initial accelerometer-bias σ (m/s²)">
+    <ScalarVariable name="initial_sigma_acc_bias" valueReference="48" causality="parameter" variability="fixed" initial="exact" description="initial accelerometer-bias σ (m/s²)">
       <Real unit="m/s2" start="0.3"/>
     </ScalarVariable>
-    <ScalarVariable name="initial_sigma_gyro_bias" valueReference="47" causality="parameter" variability="fixed" initial="exact" description="initial gyro-bias σ (rad/s)">
+    <ScalarVariable name="initial_sigma_gyro_bias" valueReference="49" causality="parameter" variability="fixed" initial="exact" description="initial gyro-bias σ (rad/s)">
       <Real unit="rad/s" start="0.005235987755982988"/>
     </ScalarVariable>
-    <ScalarVariable name="gm_tau_acc_x" valueReference="48" causality="parameter" variability="fixed" initial="exact" description="Gauss-Markov time constant, accelerometer x (s; variants 6, 7)">
+    <ScalarVariable name="gm_tau_acc_x" valueReference="50" causality="parameter" variability="fixed" initial="exact" description="Gauss-Markov time constant, accelerometer x (s; variants 6, 7)">
       <Real unit="s" start="100.0"/>
     </ScalarVariable>
-    <ScalarVariable name="gm_tau_acc_y" valueReference="49" causality="parameter" variability="fixed" initial="exact" description="Gauss-Markov time constant, accelerometer y (s; variants 6, 7)">
+    <ScalarVariable name="gm_tau_acc_y" valueReference="51" causality="parameter" variability="fixed" initial="exact" description="Gauss-Markov time constant, accelerometer y (s; variants 6, 7)">
       <Real unit="s" start="100.0"/>
     </ScalarVariable>
-    <ScalarVariable name="gm_tau_acc_z" valueReference="50" causality="parameter" variability="fixed" initial="exact" description="Gauss-Markov time constant, accelerometer z (s; variants 6, 7)">
+    <ScalarVariable name="gm_tau_acc_z" valueReference="52" causality="parameter" variability="fixed" initial="exact" description="Gauss-Markov time constant, accelerometer z (s; variants 6, 7)">
       <Real unit="s" start="100.0"/>
     </ScalarVariable>
-    <ScalarVariable name="gm_tau_gyro_x" valueReference="51" causality="parameter" variability="fixed" initial="exact" description="Gauss-Markov time constant, gyro x (s; variants 6, 7)">
+    <ScalarVariable name="gm_tau_gyro_x" valueReference="53" causality="parameter" variability="fixed" initial="exact" description="Gauss-Markov time constant, gyro x (s; variants 6, 7)">
       <Real unit="s" start="100.0"/>
     </ScalarVariable>
-    <ScalarVariable name="gm_tau_gyro_y" valueReference="52" causality="parameter" variability="fixed" initial="exact" description="Gauss-Markov time constant, gyro y (s; variants 6, 7)">
+    <ScalarVariable name="gm_tau_gyro_y" valueReference="54" causality="parameter" variability="fixed" initial="exact" description="Gauss-Markov time constant, gyro y (s; variants 6, 7)">
       <Real unit="s" start="100.0"/>
     </ScalarVariable>
-    <ScalarVariable name="gm_tau_gyro_z" valueReference="53" causality="parameter" variability="fixed" initial="exact" description="Gauss-Markov time constant, gyro z (s; variants 6, 7)">
+    <ScalarVariable name="gm_tau_gyro_z" valueReference="55" causality="parameter" variability="fixed" initial="exact" description="Gauss-Markov time constant, gyro z (s; variants 6, 7)">
       <Real unit="s" start="100.0"/>
     </ScalarVariable>
-    <ScalarVariable name="openshoe_bias_zeroing" valueReference="54" causality="parameter" variability="fixed" initial="exact" description="OpenShoe's quirk: zero the bias estimates after every time update">
+    <ScalarVariable name="openshoe_bias_zeroing" valueReference="56" causality="parameter" variability="fixed" initial="exact" description="OpenShoe's quirk: zero the bias estimates after every time update">
       <Boolean start="false"/>
     </ScalarVariable>
   </ModelVariables>

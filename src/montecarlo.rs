@@ -49,9 +49,12 @@ pub struct McArgs {
     /// Experiment seed.
     #[arg(long)]
     pub seed: Option<u64>,
-    /// Stance: shoe (the estimator's detector, default) or truth.
+    /// Stance: adaptive (the estimator's default detector), shoe (fixed threshold) or truth.
     #[arg(long)]
     pub stance: Option<String>,
+    /// Evaluate the smoothed tracks (Rauch–Tung–Striebel) instead of the forward filter's.
+    #[arg(long)]
+    pub smooth: bool,
     /// Distinct walks per cell; each is reused across `--noise-seeds` IMU realisations.
     #[arg(long)]
     pub walks: Option<usize>,
@@ -113,8 +116,10 @@ pub struct Experiment {
     pub scenario_params: ScenarioParams,
     /// Experiment seed.
     pub seed: u64,
-    /// `shoe` or `truth`.
+    /// `adaptive`, `shoe` or `truth`.
     pub stance: String,
+    /// Smoothed tracks instead of the forward filter's.
+    pub smooth: bool,
     /// SHOE threshold γ.
     pub detector_threshold: f64,
     /// Distinct walks per cell (0: one per trial).
@@ -135,7 +140,8 @@ impl Default for Experiment {
                 ..Default::default()
             },
             seed: 1,
-            stance: "shoe".into(),
+            stance: "adaptive".into(),
+            smooth: false,
             detector_threshold: Config::default().detector.threshold,
             walks: 0,
         }
@@ -249,6 +255,9 @@ pub fn experiment_of(a: &McArgs) -> Result<Experiment, String> {
     if let Some(v) = &a.stance {
         e.stance = v.clone();
     }
+    if a.smooth {
+        e.smooth = true;
+    }
     if let Some(w) = a.walks {
         e.walks = w;
     }
@@ -269,8 +278,8 @@ pub fn experiment_of(a: &McArgs) -> Result<Experiment, String> {
     for i in &e.imu {
         simulate::load_imu(i)?;
     }
-    if !["shoe", "truth"].contains(&e.stance.as_str()) {
-        return Err(format!("--stance {}: shoe or truth", e.stance));
+    if !["adaptive", "shoe", "truth"].contains(&e.stance.as_str()) {
+        return Err(format!("--stance {}: adaptive, shoe or truth", e.stance));
     }
     Ok(e)
 }
@@ -369,11 +378,18 @@ fn run_trial(e: &Experiment, id: &TrialId, keep_tracks: bool) -> Result<TrialOut
         cfg.sample_period_s = 1.0 / spec.imu.output_rate_hz;
         cfg.detector.threshold = e.detector_threshold;
         let ext = e.stance == "truth";
-        if ext {
-            cfg.detector.kind = DetectorKind::External;
+        cfg.detector.kind = match e.stance.as_str() {
+            "truth" => DetectorKind::External,
+            "shoe" => DetectorKind::Shoe,
+            _ => DetectorKind::Adaptive,
+        };
+        let stance_in = ext.then_some(&stance[..]);
+        let out = if e.smooth {
+            zupt_core::smoother::run(&cfg, &samples, stance_in)
+        } else {
+            navigator::run(&cfg, &samples, stance_in)
         }
-        let out = navigator::run(&cfg, &samples, ext.then_some(&stance[..]))
-            .map_err(|er| er.to_string())?;
+        .map_err(|er| er.to_string())?;
         let (h, z, y) =
             crate::run::checkpoint_errors(&out, cps).ok_or("no checkpoints after the start")?;
         let mut max_err: f64 = 0.0;

@@ -19,13 +19,14 @@ pub struct RunArgs {
     /// Input format: openshoe, pyshoe or csv (guessed from the file when absent).
     #[arg(long)]
     pub format: Option<Format>,
-    /// The paper's variant, 1 to 7 (default 4: total state, RK4). `zupt variants` lists them.
+    /// The paper's variant, 1 to 7 (default 1: OpenShoe's 9-state filter, the one that holds best on walks nobody tuned for). `zupt variants` lists them.
     #[arg(long)]
     pub variant: Option<u8>,
-    /// Stance detector: shoe, are, mv, mag, or file / truth (the stance column of the input).
+    /// Stance detector: adaptive (default: needs no threshold), shoe, are, mv, mag at a fixed
+    /// threshold, or file / truth (the stance column of the input).
     #[arg(long)]
     pub stance: Option<String>,
-    /// Detector threshold γ (overrides the configuration).
+    /// Fixed detector threshold γ (overrides the configuration; not used by `adaptive`).
     #[arg(long)]
     pub threshold: Option<f64>,
     /// Detector window W in samples (overrides the configuration).
@@ -46,11 +47,18 @@ pub struct RunArgs {
     /// Print a JSON summary on stdout.
     #[arg(long)]
     pub summary_json: bool,
+    /// Smooth the whole record (Rauch–Tung–Striebel, offline) instead of the forward filter.
+    #[arg(long)]
+    pub smooth: bool,
+    /// Warn when no stance is detected for longer than this (s).
+    #[arg(long, default_value_t = 5.0)]
+    pub max_stance_gap: f64,
 }
 
 /// The configuration for a run: variant, then the data set's own settings, then the file, then flags.
 pub fn build_config(a: &RunArgs, format: Format, rec: &io::Record) -> Result<Config, String> {
-    let mut cfg = Config::variant(a.variant.unwrap_or(4)).map_err(|e| e.to_string())?;
+    let mut cfg = Config::variant(a.variant.unwrap_or(zupt_core::config::DEFAULT_VARIANT))
+        .map_err(|e| e.to_string())?;
     match format {
         // PyShoe's settings for its data (BRIEF §6).
         Format::Pyshoe => {
@@ -76,6 +84,8 @@ pub fn build_config(a: &RunArgs, format: Format, rec: &io::Record) -> Result<Con
     }
     if let Some(w) = a.window {
         cfg.detector.window = w;
+        // An explicit window in samples replaces the adaptive detector's duration.
+        cfg.detector.adaptive.window_s = 0.0;
     }
     if a.openshoe_bias_zeroing {
         cfg.openshoe_bias_zeroing = true;
@@ -168,8 +178,33 @@ pub fn checkpoint_errors(
     ))
 }
 
+/// The forward filter, or with `smooth` the smoother, over a record.
+///
+/// # Errors
+/// The estimator's error, prefixed by `path`.
+pub fn estimate(
+    cfg: &Config,
+    samples: &[zupt_core::ImuSample],
+    stance: Option<&[bool]>,
+    smooth: bool,
+    path: &Path,
+) -> Result<Vec<Output>, String> {
+    let r = if smooth {
+        zupt_core::smoother::run(cfg, samples, stance)
+    } else {
+        navigator::run(cfg, samples, stance)
+    };
+    r.map_err(|e| format!("{}: {e}", path.display()))
+}
+
 /// Run the command.
 pub fn run(a: RunArgs) -> Result<(), String> {
+    if !(a.max_stance_gap.is_finite() && a.max_stance_gap > 0.0) {
+        return Err(format!(
+            "--max-stance-gap {}: must be finite and > 0 (s)",
+            a.max_stance_gap
+        ));
+    }
     if a.input.is_dir() {
         return run_dir(a);
     }
@@ -189,13 +224,20 @@ pub fn run(a: RunArgs) -> Result<(), String> {
     } else {
         None
     };
-    let out = navigator::run(&cfg, &rec.samples, stance)
-        .map_err(|e| format!("{}: {e}", a.input.display()))?;
+    let out = estimate(&cfg, &rec.samples, stance, a.smooth, &a.input)?;
+    let j = summary(
+        &cfg,
+        &rec,
+        &out,
+        a.variant.unwrap_or(zupt_core::config::DEFAULT_VARIANT),
+        a.max_stance_gap,
+    );
+    report_warnings(&j);
     if let Some(p) = &a.output {
         write_trajectory(p, a.force, &out)?;
     }
     if a.summary_json {
-        println!("{}", summary(&cfg, &rec, &out, a.variant.unwrap_or(4)));
+        print_json(&j)?;
     }
     Ok(())
 }
@@ -231,13 +273,19 @@ fn run_dir(a: RunArgs) -> Result<(), String> {
     } else {
         None
     };
-    let out = navigator::run(&cfg, &rec.samples, stance)
-        .map_err(|e| format!("{}: {e}", imu_path.display()))?;
+    let out = estimate(&cfg, &rec.samples, stance, a.smooth, &imu_path)?;
+    let mut j = summary(
+        &cfg,
+        &rec,
+        &out,
+        a.variant.unwrap_or(zupt_core::config::DEFAULT_VARIANT),
+        a.max_stance_gap,
+    );
+    report_warnings(&j);
     if let Some(p) = &a.output {
         write_trajectory(p, a.force, &out)?;
     }
     if a.summary_json {
-        let mut j = summary(&cfg, &rec, &out, a.variant.unwrap_or(4));
         let cps = crate::simulate::read_checkpoints(&dir.join("checkpoints.csv"))?;
         j["distance_m"] = spec.stats.map(|s| s.distance_m).unwrap_or(f64::NAN).into();
         if let Some((h, v, y)) = checkpoint_errors(&out, &cps) {
@@ -245,7 +293,7 @@ fn run_dir(a: RunArgs) -> Result<(), String> {
             j["checkpoint_rms_height_m"] = v.into();
             j["checkpoint_rms_yaw_deg"] = y.into();
         }
-        println!("{j}");
+        print_json(&j)?;
     }
     Ok(())
 }
@@ -264,16 +312,87 @@ impl RunArgs {
             output: self.output.clone(),
             force: self.force,
             summary_json: self.summary_json,
+            smooth: self.smooth,
+            max_stance_gap: self.max_stance_gap,
         }
     }
 }
 
-/// The summary object of a run.
-pub fn summary(cfg: &Config, rec: &io::Record, out: &[Output], variant: u8) -> serde_json::Value {
+/// Print a JSON value and a newline on stdout; a closed or full stdout is an error, not a panic.
+///
+/// # Errors
+/// The write error.
+pub fn print_json(j: &serde_json::Value) -> Result<(), String> {
+    let mut o = std::io::stdout().lock();
+    writeln!(o, "{j}")
+        .and_then(|_| o.flush())
+        .map_err(|e| format!("stdout: {e}"))
+}
+
+/// Print the summary's `warnings` on stderr, one line each.
+pub fn report_warnings(j: &serde_json::Value) {
+    for w in j["warnings"].as_array().into_iter().flatten() {
+        if let Some(w) = w.as_str() {
+            eprintln!("zupt: warning: {w}");
+        }
+    }
+}
+
+/// Warnings about the input and the run: stance gaps longer than `max_gap_s` (s), and
+/// specific force or angular rate that look like the wrong unit.
+pub fn warnings(cfg: &Config, rec: &io::Record, out: &[Output], max_gap_s: f64) -> Vec<String> {
+    let mut w = Vec::new();
+    let gaps = metrics::stance_gaps(out.iter().map(|o| (o.t_s, o.stance)), max_gap_s);
+    for (a, b) in &gaps.long_gaps {
+        w.push(format!(
+            "no stance detected from t = {a:.3} s to {b:.3} s ({:.1} s, more than --max-stance-gap {max_gap_s} s): the filter ran without zero-velocity updates and its position drifts; check the units and axes of the input, or try --stance shoe --threshold γ",
+            b - a
+        ));
+    }
+    let n_align = cfg.alignment_samples.min(rec.samples.len());
+    if n_align > 0 {
+        let f = rec.samples[..n_align]
+            .iter()
+            .map(|s| s.acc_m_s2.norm())
+            .sum::<f64>()
+            / n_align as f64;
+        let g = cfg.gravity_m_s2;
+        if (f - 1.0).abs() < 0.2 {
+            w.push(format!(
+                "the mean |specific force| over the first {n_align} samples is {f:.3}, near 1: the accelerometer looks like it is in g; multiply by {g} to give m/s²"
+            ));
+        } else if (f - g).abs() > 0.2 * g {
+            w.push(format!(
+                "the mean |specific force| over the first {n_align} samples is {f:.3} m/s², not near g = {g} m/s²: check the accelerometer's unit, or that the record starts at rest"
+            ));
+        }
+    }
+    let peak = rec
+        .samples
+        .iter()
+        .map(|s| s.gyro_rad_s.norm())
+        .fold(0.0, f64::max);
+    if peak > 50.0 {
+        w.push(format!(
+            "the peak |angular rate| is {peak:.1}, far above a foot's (about 10 rad/s at most): the gyro looks like it is in °/s; multiply by π/180 to give rad/s"
+        ));
+    }
+    w
+}
+
+/// The summary object of a run; `max_gap_s` (s) is the stance-gap limit of its warnings.
+pub fn summary(
+    cfg: &Config,
+    rec: &io::Record,
+    out: &[Output],
+    variant: u8,
+    max_gap_s: f64,
+) -> serde_json::Value {
     let first = out.first().map(|o| o.state.pos_m).unwrap_or_default();
     let last = out.last().map(|o| o.state.pos_m).unwrap_or_default();
     let (eh, ev) = metrics::end_error(&first, &last);
     let stance_fraction = out.iter().filter(|o| o.stance).count() as f64 / out.len().max(1) as f64;
+    let gaps = metrics::stance_gaps(out.iter().map(|o| (o.t_s, o.stance)), max_gap_s);
     let mut j = serde_json::json!({
         "variant": variant,
         "samples": out.len(),
@@ -284,6 +403,9 @@ pub fn summary(cfg: &Config, rec: &io::Record, out: &[Output], variant: u8) -> s
         "end_position_ned_m": [last.x, last.y, last.z],
         "detector": cfg.detector.kind,
         "detector_threshold": cfg.detector.threshold,
+        "stance_count": gaps.count,
+        "longest_stance_gap_s": gaps.longest_gap_s,
+        "warnings": warnings(cfg, rec, out, max_gap_s),
     });
     if let Some(truth) = &rec.truth_pos_m {
         // As PyShoe's `compute_error`: the estimate's (n, e) against the truth's (x, y) directly.

@@ -29,6 +29,8 @@ fn args(input: PathBuf, variant: u8, stance: Option<&str>, quirk: bool) -> RunAr
         output: None,
         force: false,
         summary_json: true,
+        smooth: false,
+        max_stance_gap: 5.0,
     }
 }
 
@@ -40,8 +42,8 @@ fn summarize(a: &RunArgs) -> serde_json::Value {
         .stance
         .as_deref()
         .filter(|_| cfg.detector.kind == zupt_core::detector::DetectorKind::External);
-    let out = zupt_core::navigator::run(&cfg, &rec.samples, stance).unwrap();
-    summary(&cfg, &rec, &out, a.variant.unwrap())
+    let out = zupt::run::estimate(&cfg, &rec.samples, stance, a.smooth, &a.input).unwrap();
+    summary(&cfg, &rec, &out, a.variant.unwrap(), a.max_stance_gap)
 }
 
 fn openshoe() -> PathBuf {
@@ -50,7 +52,7 @@ fn openshoe() -> PathBuf {
 
 #[test]
 fn openshoe_variant1_reproduces_openshoe_9_states() {
-    let s = summarize(&args(openshoe(), 1, None, false));
+    let s = summarize(&args(openshoe(), 1, Some("shoe"), false));
     let (h, v) = (
         s["end_error_horizontal_m"].as_f64().unwrap(),
         s["end_error_vertical_m"].as_f64().unwrap(),
@@ -64,7 +66,7 @@ fn openshoe_variant1_reproduces_openshoe_9_states() {
 
 #[test]
 fn openshoe_variant2_with_quirk_reproduces_openshoe_15_states() {
-    let s = summarize(&args(openshoe(), 2, None, true));
+    let s = summarize(&args(openshoe(), 2, Some("shoe"), true));
     let (h, v) = (
         s["end_error_horizontal_m"].as_f64().unwrap(),
         s["end_error_vertical_m"].as_f64().unwrap(),
@@ -77,8 +79,8 @@ fn openshoe_variant2_with_quirk_reproduces_openshoe_15_states() {
 /// (0.433 m, 0.738 m) so that a change to it is seen.
 #[test]
 fn openshoe_variant2_without_quirk_is_worse_than_variant1() {
-    let s1 = summarize(&args(openshoe(), 1, None, false));
-    let s2 = summarize(&args(openshoe(), 2, None, false));
+    let s1 = summarize(&args(openshoe(), 1, Some("shoe"), false));
+    let s2 = summarize(&args(openshoe(), 2, Some("shoe"), false));
     let h2 = s2["end_error_horizontal_m"].as_f64().unwrap();
     assert!(h2 > s1["end_error_horizontal_m"].as_f64().unwrap());
     assert!((h2 - 0.433).abs() < 0.005, "{h2}");
@@ -98,4 +100,48 @@ fn pyshoe_variant1_armse_within_10_percent() {
         io::sniff(&data("pyshoe-vicon/2017-11-22-11-23-25.csv")).unwrap(),
         Format::Pyshoe
     );
+}
+
+/// The guards of the summary on a real walk: OpenShoe's walk has a stance phase every stride
+/// (about 1 s apart), so with the default detector no gap comes near the 5 s limit.
+#[test]
+fn openshoe_default_detector_counts_stances_without_warnings() {
+    let s = summarize(&args(openshoe(), 4, None, false));
+    assert_eq!(s["detector"], "adaptive");
+    let n = s["stance_count"].as_u64().unwrap();
+    let gap = s["longest_stance_gap_s"].as_f64().unwrap();
+    assert!((40..=80).contains(&n), "stance phases {n}");
+    assert!(gap > 0.3 && gap < 3.0, "longest gap {gap} s");
+    assert_eq!(s["warnings"], serde_json::json!([]));
+}
+
+/// With the fixed threshold far too strict, stance vanishes and the summary says so: a gap
+/// warning with its time span.
+#[test]
+fn a_detector_that_finds_no_stance_is_reported() {
+    let mut a = args(openshoe(), 1, Some("shoe"), false);
+    a.threshold = Some(1e-3);
+    let s = summarize(&a);
+    assert_eq!(s["stance_count"], 0);
+    let w = s["warnings"].as_array().unwrap();
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(w[0]
+        .as_str()
+        .unwrap()
+        .contains("no stance detected from t ="));
+}
+
+/// The smoother on the PyShoe walk with its labels, variant 1: a smaller ARMSE than the forward
+/// filter's (0.024 against 0.025 m). (Variant 4's smoothed ARMSE on this walk is larger than its
+/// forward one, 0.044 against 0.036 m: a finding reported in docs/RESULTS.md, not asserted.)
+#[test]
+fn pyshoe_smoothed_armse_beats_forward() {
+    let p = data("pyshoe-vicon/2017-11-22-11-23-25.csv");
+    let fwd = summarize(&args(p.clone(), 1, Some("file"), false))["armse_2d_m"]
+        .as_f64()
+        .unwrap();
+    let mut a = args(p, 1, Some("file"), false);
+    a.smooth = true;
+    let sm = summarize(&a)["armse_2d_m"].as_f64().unwrap();
+    assert!(sm < fwd, "smoothed {sm} forward {fwd}");
 }

@@ -289,6 +289,13 @@ impl Default for Config {
     }
 }
 
+/// The variant `zupt run` and the FMU use when none is given: No. 1, OpenShoe's 9-state filter.
+/// It holds best on walks nobody tuned for: on the PyShoe trials with their stance labels its
+/// median ARMSE ratio to PyShoe's is 0.97 (worst 1.07) against 0.99–1.14 (worst 1.9–2.7) for
+/// Nos. 2–4, and on OpenShoe walks other than the one in this repository the bias-estimating
+/// variants drift (docs/RESULTS.md, "Default variant").
+pub const DEFAULT_VARIANT: u8 = 1;
+
 /// One line per variant: number and what the paper changes (Section IV.A).
 pub const VARIANTS: [(u8, &str); 7] = [
     (

@@ -71,9 +71,80 @@ pub fn wrap_pi(a: f64) -> f64 {
     x
 }
 
+/// Stance phases of a run and the gaps between them.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct StanceGaps {
+    /// Number of stance phases (maximal runs of stance samples).
+    pub count: usize,
+    /// Longest time without a stance sample (s): between two phases, or from the first sample
+    /// to the first phase, or from the last phase to the last sample.
+    pub longest_gap_s: f64,
+    /// Every gap longer than the limit given, as (start, end) times (s).
+    pub long_gaps: Vec<(f64, f64)>,
+}
+
+/// The stance phases of `(t_s, stance)` pairs in time order, and the gaps longer than `max_gap_s` (s).
+pub fn stance_gaps(samples: impl IntoIterator<Item = (f64, bool)>, max_gap_s: f64) -> StanceGaps {
+    let mut g = StanceGaps::default();
+    let mut gap_start: Option<f64> = None;
+    let mut prev: Option<(f64, bool)> = None;
+    let close = |g: &mut StanceGaps, a: f64, b: f64| {
+        let d = b - a;
+        g.longest_gap_s = g.longest_gap_s.max(d);
+        if d > max_gap_s {
+            g.long_gaps.push((a, b));
+        }
+    };
+    for (t, st) in samples {
+        match (prev, st) {
+            (None, false) => gap_start = Some(t),
+            (Some((_, true)), false) => gap_start = prev.map(|p| p.0),
+            (Some((_, false)), true) => {
+                if let Some(a) = gap_start.take() {
+                    close(&mut g, a, t);
+                }
+            }
+            _ => {}
+        }
+        if st && prev.is_none_or(|p| !p.1) {
+            g.count += 1;
+        }
+        prev = Some((t, st));
+    }
+    if let (Some(a), Some((t, false))) = (gap_start, prev) {
+        close(&mut g, a, t);
+    }
+    g
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Phases are counted once each; gaps run from the last stance sample to the next one, and
+    /// the record's start and end count as gap ends.
+    #[test]
+    fn stance_gaps_count_phases_and_measure_gaps() {
+        let seq = [
+            (0.0, false),
+            (1.0, true),
+            (2.0, true),
+            (3.0, false),
+            (9.0, false),
+            (10.0, true),
+            (11.0, false),
+            (12.5, false),
+        ];
+        let g = stance_gaps(seq, 5.0);
+        assert_eq!(g.count, 2);
+        assert_eq!(g.longest_gap_s, 8.0);
+        assert_eq!(g.long_gaps, vec![(2.0, 10.0)]);
+        let none = stance_gaps([(0.0, false), (7.0, false)], 5.0);
+        assert_eq!((none.count, none.longest_gap_s), (0, 7.0));
+        assert_eq!(none.long_gaps, vec![(0.0, 7.0)]);
+        let all = stance_gaps([(0.0, true), (7.0, true)], 5.0);
+        assert_eq!((all.count, all.longest_gap_s), (1, 0.0));
+    }
 
     /// A track rotated and shifted relative to the truth has zero ARMSE; a 0.1 m offset after the
     /// start gives 0.1/√2 per sample where it applies.

@@ -171,7 +171,7 @@ pub struct Variable {
 }
 
 /// Default variant of the FMU (the paper's recommendation: total state, RK4).
-pub const DEFAULT_VARIANT: i32 = 4;
+pub const DEFAULT_VARIANT: i32 = zupt_core::config::DEFAULT_VARIANT as i32;
 
 /// Units: name and SI base-unit exponents (kg, m, s, rad).
 pub const UNITS: [(&str, i32, i32, i32); 5] = [
