@@ -1,4 +1,4 @@
-//! Prints the README's real-data tables: the seven variants on the OpenShoe walk (end-point
+//! Prints the real-data tables of docs/RESULTS.md: the seven variants on the OpenShoe walk (end-point
 //! errors) and on the PyShoe walk (ARMSE), and each detector at its best threshold on PyShoe.
 //!
 //! Run: `cargo run --release --example real_data_tables`
@@ -37,7 +37,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("| variant | OpenShoe end error, horizontal (m) | OpenShoe end error, vertical (m) | PyShoe ARMSE, zv_shoe_opt (m) |");
     println!("|---|---|---|---|");
     for v in 1..=7u8 {
-        let cfg = Config::variant(v)?;
+        let mut cfg = Config::variant(v)?;
+        cfg.detector.kind = DetectorKind::Shoe; // OpenShoe's fixed detector
         let out = navigator::run(&cfg, &os.samples, None)?;
         let (h, z) = metrics::end_error(&out[0].state.pos_m, &out.last().unwrap().state.pos_m);
         let mut pc = pyshoe_cfg(v);
@@ -46,6 +47,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         println!("| {v} | {h:.4} | {z:.4} | {a:.4} |");
     }
     let mut cfg = Config::variant(2)?;
+    cfg.detector.kind = DetectorKind::Shoe;
     cfg.openshoe_bias_zeroing = true;
     let out = navigator::run(&cfg, &os.samples, None)?;
     let (h, z) = metrics::end_error(&out[0].state.pos_m, &out.last().unwrap().state.pos_m);

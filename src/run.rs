@@ -32,7 +32,7 @@ pub struct RunArgs {
     /// Detector window W in samples (overrides the configuration).
     #[arg(long)]
     pub window: Option<usize>,
-    /// OpenShoe's bias-zeroing quirk (BRIEF §4).
+    /// OpenShoe's bias-zeroing quirk: zero the bias estimates after every time update.
     #[arg(long)]
     pub openshoe_bias_zeroing: bool,
     /// TOML configuration on top of the variant and the format's defaults.
@@ -60,7 +60,7 @@ pub fn build_config(a: &RunArgs, format: Format, rec: &io::Record) -> Result<Con
     let mut cfg = Config::variant(a.variant.unwrap_or(zupt_core::config::DEFAULT_VARIANT))
         .map_err(|e| e.to_string())?;
     match format {
-        // PyShoe's settings for its data (BRIEF §6).
+        // PyShoe's settings for its data (its published configuration).
         Format::Pyshoe => {
             cfg.gravity_m_s2 = 9.8029;
             cfg.sample_period_s = 1.0 / 200.0;

@@ -1,4 +1,4 @@
-//! The paper's headline claims (BRIEF §2) on simulated walks: bmi085 preset at 2 kHz, harsh heel
+//! The paper's headline claims (its §IV–V) on simulated walks: bmi085 preset at 2 kHz, harsh heel
 //! strikes (harshness 1), the estimator's own SHOE detector, 16 paired trials with fixed seeds
 //! (deterministic: the same numbers on every run). Where a claim holds with significance
 //! (Wilcoxon p < 0.05) it is asserted; where it does not in our simulation, the test asserts what
@@ -14,6 +14,8 @@ fn rows() -> &'static [zupt::montecarlo::TrialRow] {
             trials: 16,
             harshness: vec![1.0],
             seed: 2022,
+            // The paper's fixed detector, as these claims were measured with.
+            stance: "shoe".into(),
             scenario_params: ScenarioParams {
                 strides: 8,
                 ..Default::default()

@@ -532,7 +532,7 @@ fn wrong_state_calls_are_refused_and_logged() {
         // a step of the wrong size
         expect_err((a.fmi2DoStep)(f.c, 0.0, 0.01, 0));
     }
-    let want = reference(4, &s[..300]);
+    let want = reference(zupt_core::config::DEFAULT_VARIANT, &s[..300]);
     for (k, smp) in s[..300].iter().enumerate() {
         assert_eq!(f.step(k, smp), OK);
         assert_eq!((bits(&f.outputs().0), f.outputs().1), want[k]);

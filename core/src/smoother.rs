@@ -230,6 +230,14 @@ mod tests {
     use super::*;
     use crate::navigator;
 
+    /// Bytes per sample: time and flag (16), two states (2 × 128) and three N×N matrices.
+    #[test]
+    fn bytes_per_sample_is_the_step_record() {
+        assert_eq!(bytes_per_sample(15), 16 + 2 * 128 + 3 * 15 * 15 * 8);
+        assert_eq!(bytes_per_sample(9), 16 + 2 * 128 + 3 * 9 * 9 * 8);
+        assert_eq!(bytes_per_sample(15), 5672);
+    }
+
     /// A short synthetic walk: stance, a forward swing with pitch motion, stance again.
     fn walk(ts: f64) -> Vec<ImuSample> {
         let g = Config::default().gravity_m_s2;
