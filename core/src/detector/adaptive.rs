@@ -7,9 +7,16 @@
 //! shifts, and the two levels stay decades apart (swing rates of several rad/s against stance
 //! rates of hundredths). So the detector keeps a histogram of log₁₀ T over a sliding history and
 //! puts γ at Otsu's split of it (the split that maximises the between-class variance, a
-//! two-cluster decision), lowered by a margin towards the stance class. When the history is not bimodal (standing still, or
-//! the first seconds of a record) it keeps the last split it trusted; before it has one, it
-//! places γ a fixed number of decades above the quietest part of the history.
+//! two-cluster decision), lowered by a margin towards the stance class. When the history is
+//! not bimodal (standing still, or the first seconds of a record) it keeps the last split it
+//! trusted; before it has one, it places γ a fixed number of decades above the quietest part
+//! of the history. Two rules keep every stride's stance:
+//!
+//! - a stand longer than a foot-flat stops feeding the history, so that it does not outweigh
+//!   the walk's own two levels;
+//! - when no stance has been seen for longer than any swing lasts, and the span shows stride
+//!   structure (a swing level well above its quietest window), windows near that quietest
+//!   window are stance too: fast walking and running have a noisier stance than the split.
 //!
 //! Everything is causal and integer-counted, so the batch and the streaming detector agree
 //! bit for bit, and the result does not depend on how the record is cut.
@@ -65,6 +72,21 @@ pub enum ThresholdSource {
 pub struct AdaptiveThreshold {
     params: AdaptiveParams,
     capacity: usize,
+    /// Consecutive stance windows after which windows stop entering the history.
+    quiet_cap: usize,
+    /// Consecutive stance windows so far.
+    quiet_run: usize,
+    /// Windows pushed so far.
+    index: u64,
+    /// Windows since the last stance window.
+    since_stance: usize,
+
+    /// Windows in the stride span.
+    stride_span: usize,
+    /// Sliding minimum over the stride span: (index, bin), increasing bins.
+    recent_min: VecDeque<(u64, u16)>,
+    /// Sliding maximum over the stride span: (index, bin), decreasing bins.
+    recent_max: VecDeque<(u64, u16)>,
     /// Bins of the samples in the history, oldest first.
     ring: VecDeque<u16>,
     /// Counts per bin of `ring`.
@@ -79,9 +101,18 @@ impl AdaptiveThreshold {
     /// A tracker with `params` for a sample period `ts_s` (s).
     pub fn new(params: &AdaptiveParams, ts_s: f64) -> Self {
         let capacity = history_samples(params, ts_s);
+        let stride_span = ((params.max_swing_s / ts_s).round() as usize).clamp(1, MAX_HISTORY);
         Self {
             params: *params,
             capacity,
+            quiet_cap: ((params.max_foot_flat_s / ts_s).round() as usize).max(1),
+            quiet_run: 0,
+            index: 0,
+            since_stance: 0,
+            stride_span,
+            // A monotonic deque holds at most the span plus the window just pushed.
+            recent_min: VecDeque::with_capacity(stride_span + 1),
+            recent_max: VecDeque::with_capacity(stride_span + 1),
             ring: VecDeque::with_capacity(capacity),
             counts: vec![0; BINS],
             last_split: None,
@@ -92,15 +123,74 @@ impl AdaptiveThreshold {
     /// Add the statistic `t` of the newest window and return the threshold γ (linear) that
     /// decides it.
     pub fn push(&mut self, t: f64) -> f64 {
-        if self.ring.len() == self.capacity {
-            let old = self.ring.pop_front().expect("full ring") as usize;
-            self.counts[old] -= 1;
+        // Standing still longer than a foot-flat says nothing about the walk's two levels and
+        // would outweigh them: such windows are decided but not added to the history.
+        let capped = self.quiet_run >= self.quiet_cap;
+        if !capped {
+            if self.ring.len() == self.capacity {
+                let old = self.ring.pop_front().expect("full ring") as usize;
+                self.counts[old] -= 1;
+            }
+            let b = bin_of(t);
+            self.ring.push_back(b);
+            self.counts[b as usize] += 1;
+            self.current = self.decide();
         }
+        // Every stride has a stance: the quietest window of the last stride (a span longer than
+        // any swing phase) plus the margin is stance, whatever the split says.
+        self.index += 1;
         let b = bin_of(t);
-        self.ring.push_back(b);
-        self.counts[b as usize] += 1;
-        self.current = self.decide();
-        10f64.powf(self.current.0)
+        while self.recent_min.back().is_some_and(|x| x.1 >= b) {
+            self.recent_min.pop_back();
+        }
+        self.recent_min.push_back((self.index, b));
+        while self
+            .recent_min
+            .front()
+            .is_some_and(|x| x.0 + self.stride_span as u64 <= self.index)
+        {
+            self.recent_min.pop_front();
+        }
+        while self.recent_max.back().is_some_and(|x| x.1 <= b) {
+            self.recent_max.pop_back();
+        }
+        self.recent_max.push_back((self.index, b));
+        while self
+            .recent_max
+            .front()
+            .is_some_and(|x| x.0 + self.stride_span as u64 <= self.index)
+        {
+            self.recent_max.pop_front();
+        }
+        let quietest = self
+            .recent_min
+            .front()
+            .map_or(LOG_MAX, |x| centre(x.1 as usize));
+        let loudest = self
+            .recent_max
+            .front()
+            .map_or(LOG_MIN, |x| centre(x.1 as usize));
+        let floor = quietest + self.params.stance_margin_decades;
+        // A missed stance shows as a gap longer than a swing in a span that holds strides (a
+        // swing level the separation above its quietest window; slow continuous motion has
+        // none): then the stride's quietest windows are stance.
+        let strides = loudest - quietest >= self.params.min_separation_decades;
+        let gamma = if strides && self.since_stance >= self.stride_span {
+            10f64.powf(self.current.0.max(floor))
+        } else {
+            10f64.powf(self.current.0)
+        };
+        if t < gamma {
+            self.since_stance = 0;
+        } else {
+            self.since_stance = self.since_stance.saturating_add(1);
+        }
+        if t < gamma {
+            self.quiet_run = self.quiet_run.saturating_add(1);
+        } else {
+            self.quiet_run = 0;
+        }
+        gamma
     }
 
     /// The current threshold: log₁₀ γ and where it came from.
@@ -232,7 +322,60 @@ mod tests {
         for _ in 0..history_samples(&p, 0.01) + 10 {
             a.push(10.0);
         }
-        assert_eq!(a.current(), (walking, ThresholdSource::Kept));
+        // (The stand stops entering the history after a foot-flat, so the split stays as it was.)
+        assert_eq!(a.current().0, walking);
+        assert_ne!(a.current().1, ThresholdSource::Floor);
+    }
+
+    /// After a long quiet stand, strides whose stance is four decades noisier than the stand
+    /// (fast walking: log T 5.3 against 1.5; swing 7.5) still get a stance in every stride once
+    /// the gap exceeds `max_swing_s`; slow continuous motion (log T 4–5.5, no swing level above
+    /// it) is never taken for stance.
+    #[test]
+    fn every_stride_keeps_its_stance_but_slow_motion_is_motion() {
+        let p = params();
+        let ts = 0.005;
+        let mut a = AdaptiveThreshold::new(&p, ts);
+        for _ in 0..600 {
+            a.push(10f64.powf(1.5)); // 3 s standing
+        }
+        // 20 strides of 0.8 s: 0.25 s stance at 10^5.3, 0.55 s swing at 10^7.5.
+        let mut stance_per_stride = Vec::new();
+        for _ in 0..20 {
+            let mut n = 0;
+            for k in 0..160 {
+                let l = if k < 50 {
+                    5.3 + 0.1 * (k as f64).sin()
+                } else {
+                    7.5
+                };
+                let t = 10f64.powf(l);
+                if t < a.push(t) {
+                    n += 1;
+                }
+            }
+            stance_per_stride.push(n);
+        }
+        // No gap grows much past max_swing_s (1.5 s, two strides): the first two strides may
+        // pass, then of two strides in a row one has stance; once the stand has left the
+        // history (4 s), every stride has.
+        assert!(stance_per_stride[2] > 0, "{stance_per_stride:?}");
+        assert!(
+            stance_per_stride[2..].windows(2).all(|w| w[0] + w[1] > 0),
+            "{stance_per_stride:?}"
+        );
+        assert!(
+            stance_per_stride[6..].iter().all(|n| *n > 0),
+            "{stance_per_stride:?}"
+        );
+        let mut b = AdaptiveThreshold::new(&p, ts);
+        for _ in 0..600 {
+            b.push(10f64.powf(1.5));
+        }
+        for k in 0..2000 {
+            let t = 10f64.powf(4.0 + 1.5 * ((k as f64) * 0.01).sin().abs());
+            assert!(t >= b.push(t), "slow motion taken for stance at window {k}");
+        }
     }
 
     /// Zero, NaN and infinite statistics land in the end bins rather than panicking.
