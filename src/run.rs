@@ -338,11 +338,15 @@ pub fn report_warnings(j: &serde_json::Value) {
     }
 }
 
-/// Warnings about the input and the run: stance gaps longer than `max_gap_s` (s), and
-/// specific force or angular rate that look like the wrong unit.
-pub fn warnings(cfg: &Config, rec: &io::Record, out: &[Output], max_gap_s: f64) -> Vec<String> {
+/// Warnings about the input and the run: the stance gaps longer than `max_gap_s` (s) of
+/// `gaps`, and specific force or angular rate that look like the wrong unit.
+pub fn warnings(
+    cfg: &Config,
+    rec: &io::Record,
+    gaps: &metrics::StanceGaps,
+    max_gap_s: f64,
+) -> Vec<String> {
     let mut w = Vec::new();
-    let gaps = metrics::stance_gaps(out.iter().map(|o| (o.t_s, o.stance)), max_gap_s);
     for (a, b) in &gaps.long_gaps {
         w.push(format!(
             "no stance detected from t = {a:.3} s to {b:.3} s ({:.1} s, more than --max-stance-gap {max_gap_s} s): the filter ran without zero-velocity updates and its position drifts; check the units and axes of the input, or try --stance shoe --threshold γ",
@@ -405,7 +409,7 @@ pub fn summary(
         "detector_threshold": cfg.detector.threshold,
         "stance_count": gaps.count,
         "longest_stance_gap_s": gaps.longest_gap_s,
-        "warnings": warnings(cfg, rec, out, max_gap_s),
+        "warnings": warnings(cfg, rec, &gaps, max_gap_s),
     });
     if let Some(truth) = &rec.truth_pos_m {
         // As PyShoe's `compute_error`: the estimate's (n, e) against the truth's (x, y) directly.

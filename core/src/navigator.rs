@@ -60,6 +60,25 @@ pub fn initial_state<'a>(cfg: &Config, samples: impl Iterator<Item = &'a ImuSamp
     x0
 }
 
+/// Check sample number `index` (0-based): finite, and later than the previous time `last_t` (s).
+///
+/// # Errors
+/// [`Error::Sample`] naming the sample.
+pub fn check_sample(s: &ImuSample, index: u64, last_t: Option<f64>) -> Result<()> {
+    if !s.is_finite() {
+        return Err(Error::Sample(format!(
+            "sample {index} is not finite: {s:?}"
+        )));
+    }
+    match last_t {
+        Some(t) if s.t_s <= t => Err(Error::Sample(format!(
+            "time {} s of sample {index} does not increase (previous {t} s)",
+            s.t_s
+        ))),
+        _ => Ok(()),
+    }
+}
+
 /// Alignment, detection and filtering of a sample stream.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Navigator {
@@ -123,20 +142,7 @@ impl Navigator {
         external_stance: Option<bool>,
         mut sink: impl FnMut(&Output),
     ) -> Result<()> {
-        if !s.is_finite() {
-            return Err(Error::Sample(format!(
-                "sample {} is not finite: {s:?}",
-                self.pushed
-            )));
-        }
-        if let Some(t) = self.last_t {
-            if s.t_s <= t {
-                return Err(Error::Sample(format!(
-                    "time {} s of sample {} does not increase (previous {t} s)",
-                    s.t_s, self.pushed
-                )));
-            }
-        }
+        check_sample(&s, self.pushed, self.last_t)?;
         self.last_t = Some(s.t_s);
         self.pushed += 1;
         if let Some((fs, st)) = self.detector.push(s, external_stance) {

@@ -26,7 +26,7 @@ use crate::detector::StreamingDetector;
 use crate::error::{Error, Result};
 use crate::filter::{Ekf, Filter};
 use crate::math;
-use crate::navigator::{initial_state, Output};
+use crate::navigator::{check_sample, initial_state, Output};
 use crate::state::{ImuSample, NavState, ATT, BA, BG, N15, POS, VEL};
 
 /// What the forward pass keeps of one sample.
@@ -70,16 +70,7 @@ pub fn run(cfg: &Config, samples: &[ImuSample], stance: Option<&[bool]>) -> Resu
     let mut det = StreamingDetector::new(&cfg.detector, cfg.gravity_m_s2, cfg.sample_period_s);
     let mut flags = Vec::with_capacity(samples.len());
     for (k, s) in samples.iter().enumerate() {
-        if !s.is_finite() {
-            return Err(Error::Sample(format!("sample {k} is not finite: {s:?}")));
-        }
-        if k > 0 && s.t_s <= samples[k - 1].t_s {
-            return Err(Error::Sample(format!(
-                "time {} s of sample {k} does not increase (previous {} s)",
-                s.t_s,
-                samples[k - 1].t_s
-            )));
-        }
+        check_sample(s, k as u64, k.checked_sub(1).map(|j| samples[j].t_s))?;
         if let Some((_, st)) = det.push(*s, stance.map(|z| z[k])) {
             flags.push(st);
         }
