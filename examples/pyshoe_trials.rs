@@ -27,6 +27,12 @@ fn args(input: PathBuf, variant: u8, stance: &str, smooth: bool) -> RunArgs {
         summary_json: true,
         smooth,
         max_stance_gap: 5.0,
+        columns: None,
+        acc_unit: Default::default(),
+        gyro_unit: Default::default(),
+        time_unit: Default::default(),
+        axes: Default::default(),
+        rate: None,
     }
 }
 

@@ -53,6 +53,47 @@ pub struct RunArgs {
     /// Warn when no stance is detected for longer than this (s).
     #[arg(long, default_value_t = 5.0)]
     pub max_stance_gap: f64,
+    /// Which file columns hold the inputs: t=NAME,ax=NAME,ay=NAME,az=NAME,gx=NAME,gy=NAME,gz=NAME
+    /// (a leading * matches any prefix). Default: t_s,ax,ay,az,gx,gy,gz.
+    #[arg(long)]
+    pub columns: Option<zupt_core::input::ColumnMap>,
+    /// Unit of the specific force: m/s2, g or auto (from the at-rest |f|).
+    #[arg(long, default_value = "auto")]
+    pub acc_unit: zupt_core::input::AccUnit,
+    /// Unit of the angular rate: rad/s, deg/s or auto (from the peak |ω|).
+    #[arg(long, default_value = "auto")]
+    pub gyro_unit: zupt_core::input::GyroUnit,
+    /// Unit of the time column: s, ms, us, ns or auto (from the mean interval).
+    #[arg(long, default_value = "auto")]
+    pub time_unit: zupt_core::input::TimeUnit,
+    /// Body axes from sensor axes, x=…,y=…,z=… (for a z-up sensor x=x,y=-y,z=-z), or auto.
+    #[arg(long, default_value = "auto")]
+    pub axes: zupt_core::input::Axes,
+    /// Force a uniform time base at this rate (Hz); time stamps are then only checked for order.
+    #[arg(long)]
+    pub rate: Option<f64>,
+}
+
+impl RunArgs {
+    /// The input declarations of these options.
+    ///
+    /// # Errors
+    /// A message for a rate that is not finite and positive.
+    pub fn input_spec(&self) -> Result<zupt_core::input::InputSpec, String> {
+        if let Some(r) = self.rate {
+            if !(r.is_finite() && r > 0.0) {
+                return Err(format!("--rate {r}: must be finite and > 0 (Hz)"));
+            }
+        }
+        Ok(zupt_core::input::InputSpec {
+            columns: self.columns.clone(),
+            acc_unit: self.acc_unit,
+            gyro_unit: self.gyro_unit,
+            time_unit: self.time_unit,
+            axes: self.axes,
+            rate_hz: self.rate,
+        })
+    }
 }
 
 /// The configuration for a run: variant, then the data set's own settings, then the file, then flags.
@@ -66,7 +107,7 @@ pub fn build_config(a: &RunArgs, format: Format, rec: &io::Record) -> Result<Con
             cfg.sample_period_s = 1.0 / 200.0;
         }
         Format::Csv => {
-            if let Some(dt) = rec.median_dt_s() {
+            if let Some(dt) = rec.mean_dt_s() {
                 cfg.sample_period_s = dt;
             }
         }
@@ -212,7 +253,8 @@ pub fn run(a: RunArgs) -> Result<(), String> {
         Some(f) => f,
         None => io::sniff(&a.input).map_err(|e| e.to_string())?,
     };
-    let rec = io::read(&a.input, format).map_err(|e| e.to_string())?;
+    let rec = io::read_with(&a.input, format, &a.input_spec()?).map_err(|e| e.to_string())?;
+    report_notes(&rec);
     let cfg = build_config(&a, format, &rec)?;
     let stance = if cfg.detector.kind == DetectorKind::External {
         Some(rec.stance.as_deref().ok_or_else(|| {
@@ -248,6 +290,7 @@ fn run_dir(a: RunArgs) -> Result<(), String> {
     let spec = crate::simulate::read_spec(&dir.join("config.toml"))?;
     let imu_path = dir.join("imu.csv");
     let rec = io::read(&imu_path, Format::Csv).map_err(|e| e.to_string())?;
+    report_notes(&rec);
     let mut cfg = build_config(
         &RunArgs {
             input: imu_path.clone(),
@@ -314,6 +357,12 @@ impl RunArgs {
             summary_json: self.summary_json,
             smooth: self.smooth,
             max_stance_gap: self.max_stance_gap,
+            columns: self.columns.clone(),
+            acc_unit: self.acc_unit,
+            gyro_unit: self.gyro_unit,
+            time_unit: self.time_unit,
+            axes: self.axes,
+            rate: self.rate,
         }
     }
 }
@@ -338,47 +387,21 @@ pub fn report_warnings(j: &serde_json::Value) {
     }
 }
 
-/// Warnings about the input and the run: the stance gaps longer than `max_gap_s` (s) of
-/// `gaps`, and specific force or angular rate that look like the wrong unit.
-pub fn warnings(
-    cfg: &Config,
-    rec: &io::Record,
-    gaps: &metrics::StanceGaps,
-    max_gap_s: f64,
-) -> Vec<String> {
-    let mut w = Vec::new();
+/// Print the reader's decisions on stderr, one line each.
+pub fn report_notes(rec: &io::Record) {
+    for n in &rec.notes {
+        eprintln!("zupt: note: {n}");
+    }
+}
+
+/// Warnings about the input and the run: the reader's (units, axes, truncated lines), then the
+/// stance gaps longer than `max_gap_s` (s) of `gaps`.
+pub fn warnings(rec: &io::Record, gaps: &metrics::StanceGaps, max_gap_s: f64) -> Vec<String> {
+    let mut w = rec.warnings.clone();
     for (a, b) in &gaps.long_gaps {
         w.push(format!(
             "no stance detected from t = {a:.3} s to {b:.3} s ({:.1} s, more than --max-stance-gap {max_gap_s} s): the filter ran without zero-velocity updates and its position drifts; check the units and axes of the input, or try --stance shoe --threshold γ",
             b - a
-        ));
-    }
-    let n_align = cfg.alignment_samples.min(rec.samples.len());
-    if n_align > 0 {
-        let f = rec.samples[..n_align]
-            .iter()
-            .map(|s| s.acc_m_s2.norm())
-            .sum::<f64>()
-            / n_align as f64;
-        let g = cfg.gravity_m_s2;
-        if (f - 1.0).abs() < 0.2 {
-            w.push(format!(
-                "the mean |specific force| over the first {n_align} samples is {f:.3}, near 1: the accelerometer looks like it is in g; multiply by {g} to give m/s²"
-            ));
-        } else if (f - g).abs() > 0.2 * g {
-            w.push(format!(
-                "the mean |specific force| over the first {n_align} samples is {f:.3} m/s², not near g = {g} m/s²: check the accelerometer's unit, or that the record starts at rest"
-            ));
-        }
-    }
-    let peak = rec
-        .samples
-        .iter()
-        .map(|s| s.gyro_rad_s.norm())
-        .fold(0.0, f64::max);
-    if peak > 50.0 {
-        w.push(format!(
-            "the peak |angular rate| is {peak:.1}, far above a foot's (about 10 rad/s at most): the gyro looks like it is in °/s; multiply by π/180 to give rad/s"
         ));
     }
     w
@@ -409,7 +432,7 @@ pub fn summary(
         "detector_threshold": cfg.detector.threshold,
         "stance_count": gaps.count,
         "longest_stance_gap_s": gaps.longest_gap_s,
-        "warnings": warnings(cfg, rec, &gaps, max_gap_s),
+        "warnings": warnings(rec, &gaps, max_gap_s),
     });
     if let Some(truth) = &rec.truth_pos_m {
         // As PyShoe's `compute_error`: the estimate's (n, e) against the truth's (x, y) directly.

@@ -202,3 +202,111 @@ fn simulate_then_run_directory() {
         "{j}"
     );
 }
+
+/// A user's own export: byte-order mark, `;` delimiter, vendor column names, g and °/s with
+/// time in ms, and a last line cut mid-way. Declared with `--columns` (units left to `auto`), it
+/// gives the trajectory of the same walk written in SI units, and the summary lists the dropped
+/// line; the decisions are printed on stderr. OpenShoe's sensor is z up: `auto` turns it z
+/// down, as `--axes x=x,y=-y,z=-z` does.
+#[test]
+fn own_data_columns_units_and_axes() {
+    let dir = std::env::temp_dir().join(format!("zupt-own-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let src = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/data/openshoe-100521-44/data_inert.txt");
+    let rec = zupt_core::io::read(&src, zupt_core::io::Format::Openshoe).unwrap();
+    let g = zupt_core::io::STANDARD_GRAVITY;
+    let (mut si, mut own) = (
+        String::from("t_s,ax,ay,az,gx,gy,gz\n"),
+        String::from("\u{feff}Time[ms];IMU.AccX;IMU.AccY;IMU.AccZ;IMU.GyrX;IMU.GyrY;IMU.GyrZ\n"),
+    );
+    for s in &rec.samples[..6000] {
+        let (f, w) = (s.acc_m_s2, s.gyro_rad_s);
+        si += &format!(
+            "{},{},{},{},{},{},{}\n",
+            s.t_s, f.x, f.y, f.z, w.x, w.y, w.z
+        );
+        own += &format!(
+            "{};{};{};{};{};{};{}\n",
+            s.t_s * 1e3,
+            f.x / g,
+            f.y / g,
+            f.z / g,
+            w.x.to_degrees(),
+            w.y.to_degrees(),
+            w.z.to_degrees()
+        );
+    }
+    own += "24000;0.01;";
+    let (a, b) = (dir.join("si.csv"), dir.join("own.csv"));
+    std::fs::write(&a, si).unwrap();
+    std::fs::write(&b, own).unwrap();
+    let run = |args: &[&str], p: &std::path::Path| {
+        let out = zupt()
+            .args(["run", "--summary-json", "--input"])
+            .arg(p)
+            .args(args)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        (j, String::from_utf8(out.stderr).unwrap())
+    };
+    let (ja, err_a) = run(&[], &a);
+    assert!(err_a.contains("z up"), "{err_a}");
+    let (jd, _) = run(&["--axes", "x=x,y=-y,z=-z"], &a);
+    assert_eq!(ja["end_position_ned_m"], jd["end_position_ned_m"]);
+    let (jb, err) = run(
+        &[
+            "--columns",
+            "t=Time[ms],ax=*AccX,ay=*AccY,az=*AccZ,gx=*GyrX,gy=*GyrY,gz=*GyrZ",
+        ],
+        &b,
+    );
+    for n in [
+        "time unit auto: ms",
+        "accelerometer unit auto: g",
+        "gyro unit auto: °/s",
+        "z up",
+    ] {
+        assert!(err.contains(n), "{n}: {err}");
+    }
+    assert_eq!(ja["samples"], jb["samples"]);
+    assert_eq!(ja["stance_count"], jb["stance_count"]);
+    for i in 0..3 {
+        let (pa, pb) = (
+            ja["end_position_ned_m"][i].as_f64().unwrap(),
+            jb["end_position_ned_m"][i].as_f64().unwrap(),
+        );
+        assert!((pa - pb).abs() < 1e-6, "axis {i}: {pa} vs {pb}");
+    }
+    let w = jb["warnings"].as_array().unwrap();
+    assert!(
+        w.iter().any(|x| x
+            .as_str()
+            .unwrap()
+            .contains("the last line has 3 of 7 fields")),
+        "{w:?}"
+    );
+    assert_eq!(ja["warnings"], serde_json::json!([]));
+    // Declaring a unit the data contradict is a warning that names the fix.
+    let (jc, _) = run(
+        &[
+            "--columns",
+            "t=Time[ms],ax=*AccX,ay=*AccY,az=*AccZ,gx=*GyrX,gy=*GyrY,gz=*GyrZ",
+            "--acc-unit",
+            "m/s2",
+        ],
+        &b,
+    );
+    let w = jc["warnings"].as_array().unwrap();
+    assert!(
+        w.iter()
+            .any(|x| x.as_str().unwrap().contains("--acc-unit g")),
+        "{w:?}"
+    );
+}

@@ -31,6 +31,12 @@ fn args(input: PathBuf, variant: u8, stance: Option<&str>, quirk: bool) -> RunAr
         summary_json: true,
         smooth: false,
         max_stance_gap: 5.0,
+        columns: None,
+        acc_unit: Default::default(),
+        gyro_unit: Default::default(),
+        time_unit: Default::default(),
+        axes: Default::default(),
+        rate: None,
     }
 }
 

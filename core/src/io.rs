@@ -2,7 +2,7 @@
 //!
 //! A malformed file is an [`Error::Parse`] naming the file, the line and the column; nothing is
 //! skipped in silence. A time stamp that does not increase, or a gap longer than
-//! [`GAP_FACTOR`] times the median sample interval, is an error too: it is reported, not integrated over.
+//! [`GAP_FACTOR`] times the mean sample interval, is an error too: it is reported, not integrated over.
 
 use std::path::Path;
 
@@ -10,9 +10,10 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
+use crate::input::{self, ColumnMap, InputSpec};
 use crate::state::ImuSample;
 
-/// A gap is an interval longer than this many median sample intervals.
+/// A gap is an interval longer than this many mean sample intervals.
 pub const GAP_FACTOR: f64 = 2.0;
 
 /// Standard gravity (m/s²), the unit of OpenShoe's accelerometer columns.
@@ -53,9 +54,20 @@ pub struct Record {
     pub truth_pos_m: Option<Vec<Vector3<f64>>>,
     /// 1-based line number of each sample in the file.
     pub lines: Vec<usize>,
+    /// Decisions taken while reading (units, axes, time base), for the user to see.
+    pub notes: Vec<String>,
+    /// Input that looks wrong, each with the fix.
+    pub warnings: Vec<String>,
 }
 
 impl Record {
+    /// Mean sample interval (s): the span over the number of intervals, which time-stamp
+    /// jitter does not move.
+    pub fn mean_dt_s(&self) -> Option<f64> {
+        let n = self.samples.len();
+        (n > 1).then(|| (self.samples[n - 1].t_s - self.samples[0].t_s) / (n - 1) as f64)
+    }
+
     /// Median sample interval (s).
     pub fn median_dt_s(&self) -> Option<f64> {
         let mut d: Vec<f64> = self
@@ -92,16 +104,31 @@ fn num(path: &Path, line: usize, field: &str, tok: Option<&str>) -> Result<f64> 
 /// # Errors
 /// [`Error::Io`] if it cannot be read, [`Error::Parse`] for malformed content, gaps or non-increasing time.
 pub fn read(path: &Path, format: Format) -> Result<Record> {
+    read_with(path, format, &InputSpec::default())
+}
+
+/// Read a file in the given format with the user's declarations (columns, units, axes, rate;
+/// CSV formats only, OpenShoe's format has fixed ones).
+///
+/// # Errors
+/// As [`read`].
+pub fn read_with(path: &Path, format: Format, spec: &InputSpec) -> Result<Record> {
     let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
         path: path.to_path_buf(),
         source,
     })?;
-    let rec = match format {
+    let mut rec = match format {
         Format::Openshoe => parse_openshoe(path, &text)?,
-        Format::Pyshoe => parse_csv(path, &text, true)?,
-        Format::Csv => parse_csv(path, &text, false)?,
+        Format::Pyshoe => parse_csv_with(path, &text, true, spec)?,
+        Format::Csv => parse_csv_with(path, &text, false, spec)?,
     };
-    check_time(path, &rec)?;
+    if format != Format::Openshoe {
+        check_order(path, &rec)?;
+        input::apply(&mut rec, spec);
+    }
+    if spec.rate_hz.is_none() || format == Format::Openshoe {
+        check_time(path, &rec)?;
+    }
     Ok(rec)
 }
 
@@ -111,16 +138,20 @@ pub fn sniff(path: &Path) -> Result<Format> {
         path: path.to_path_buf(),
         source,
     })?;
+    let text = text.strip_prefix('\u{feff}').unwrap_or(&text);
     let first = text.lines().find(|l| !l.trim().is_empty()).unwrap_or("");
-    Ok(
-        if first.contains("zv_shoe_opt") || first.contains("ax_mps2") {
-            Format::Pyshoe
-        } else if first.contains(',') {
-            Format::Csv
-        } else {
-            Format::Openshoe
-        },
-    )
+    // OpenShoe's rows start with a hex packet id (after a few header lines).
+    let openshoe = text
+        .lines()
+        .take(50)
+        .any(|l| l.split_whitespace().next().is_some_and(|t| t.starts_with("0x")));
+    Ok(if first.contains("zv_shoe_opt") || first.contains("ax_mps2") {
+        Format::Pyshoe
+    } else if openshoe {
+        Format::Openshoe
+    } else {
+        Format::Csv
+    })
 }
 
 /// OpenShoe's 17 whitespace-separated columns; see `../shared/data/openshoe-100521-44/README.md`.
@@ -149,6 +180,12 @@ pub fn parse_openshoe(path: &Path, text: &str) -> Result<Record> {
     let mut rec = Record::default();
     let mut started = false;
     let mut last_nr: Option<i64> = None;
+    let last_line = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty())
+        .last()
+        .map_or(0, |(i, _)| i + 1);
     for (i, line) in text.lines().enumerate() {
         let ln = i + 1;
         let toks: Vec<&str> = line.split_whitespace().collect();
@@ -161,6 +198,15 @@ pub fn parse_openshoe(path: &Path, text: &str) -> Result<Record> {
         }
         if toks.is_empty() {
             continue;
+        }
+        if toks.len() < COLS.len() && ln == last_line {
+            rec.warnings.push(format!(
+                "{}:{ln}: the last line has {} of {} fields (the logger stopped mid-line): dropped",
+                path.display(),
+                toks.len(),
+                COLS.len()
+            ));
+            break;
         }
         if toks.len() != COLS.len() {
             return Err(perr(
@@ -212,33 +258,111 @@ pub fn parse_openshoe(path: &Path, text: &str) -> Result<Record> {
 }
 
 /// A CSV with a header row. PyShoe's columns (`pyshoe = true`) or the plain `t_s,ax,ay,az,gx,gy,gz`
-/// with an optional `stance` column (0/1).
+/// with an optional `stance` column (0/1), in the file's own units (see [`read_with`]).
+///
+/// # Errors
+/// [`Error::Parse`] naming the line and column.
 pub fn parse_csv(path: &Path, text: &str, pyshoe: bool) -> Result<Record> {
+    parse_csv_with(path, text, pyshoe, &InputSpec::default())
+}
+
+/// The delimiter of a header line: `,` `;` or tab, whichever it has most of; none of them means
+/// whitespace.
+fn delimiter(header: &str) -> Option<char> {
+    [',', ';', '\t']
+        .into_iter()
+        .map(|c| (header.matches(c).count(), c))
+        .filter(|x| x.0 > 0)
+        .max_by_key(|x| x.0)
+        .map(|x| x.1)
+}
+
+fn split_line(line: &str, delim: Option<char>) -> Vec<&str> {
+    match delim {
+        Some(c) => line.split(c).map(str::trim).collect(),
+        None => line.split_whitespace().collect(),
+    }
+}
+
+/// [`parse_csv`] with the user's column names (`spec.columns`). A last line with fewer fields
+/// than the header (a logger stopped mid-line) is dropped with a warning; anywhere else it is
+/// an error.
+///
+/// # Errors
+/// [`Error::Parse`] naming the line and column.
+pub fn parse_csv_with(path: &Path, text: &str, pyshoe: bool, spec: &InputSpec) -> Result<Record> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut lines = text
         .lines()
         .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty());
+        .filter(|(_, l)| !l.trim().is_empty())
+        .peekable();
     let (hl, header) = lines
         .next()
         .ok_or_else(|| perr(path, 1, "header", "empty file"))?;
-    let names: Vec<&str> = header.split(',').map(str::trim).collect();
-    let want: &[&str] = if pyshoe {
-        &[
+    let delim = delimiter(header);
+    let names: Vec<&str> = split_line(header, delim);
+    for (j, n) in names.iter().enumerate() {
+        if let Some(i) = names[..j].iter().position(|m| m == n) {
+            return Err(perr(
+                path,
+                hl + 1,
+                *n,
+                format!(
+                    "column name `{n}` appears twice (columns {} and {})",
+                    i + 1,
+                    j + 1
+                ),
+            ));
+        }
+    }
+    let defaults: [&str; 7] = if pyshoe {
+        [
             "t_s", "ax_mps2", "ay_mps2", "az_mps2", "gx_rps", "gy_rps", "gz_rps",
         ]
     } else {
-        &["t_s", "ax", "ay", "az", "gx", "gy", "gz"]
+        ["t_s", "ax", "ay", "az", "gx", "gy", "gz"]
+    };
+    let patterns: Vec<String> = match &spec.columns {
+        Some(c) => c.names.to_vec(),
+        None => defaults.iter().map(|s| s.to_string()).collect(),
     };
     let mut idx = [0usize; 7];
-    for (k, w) in want.iter().enumerate() {
-        idx[k] = names.iter().position(|n| n == w).ok_or_else(|| {
-            perr(
-                path,
-                hl + 1,
-                *w,
-                format!("header lacks column `{w}` (has: {header})"),
-            )
-        })?;
+    for (k, w) in patterns.iter().enumerate() {
+        let found: Vec<usize> = names
+            .iter()
+            .enumerate()
+            .filter(|(_, n)| ColumnMap::matches(w, n))
+            .map(|(i, _)| i)
+            .collect();
+        idx[k] = match found[..] {
+            [i] => i,
+            [] => {
+                return Err(perr(
+                    path,
+                    hl + 1,
+                    w.as_str(),
+                    format!(
+                        "header lacks column `{w}` for input {} (has: {}); the inputs are {} (s, m/s², rad/s), or name yours with --columns t=NAME,ax=NAME,…",
+                        input::INPUTS[k],
+                        names.join(", "),
+                        defaults.join(", ")
+                    ),
+                ))
+            }
+            _ => {
+                return Err(perr(
+                    path,
+                    hl + 1,
+                    w.as_str(),
+                    format!(
+                        "`{w}` matches several columns ({}) for input {}",
+                        found.iter().map(|i| names[*i]).collect::<Vec<_>>().join(", "),
+                        input::INPUTS[k]
+                    ),
+                ))
+            }
+        };
     }
     let col = |n: &str| names.iter().position(|c| *c == n);
     let stance_col = if pyshoe {
@@ -261,10 +385,19 @@ pub fn parse_csv(path: &Path, text: &str, pyshoe: bool) -> Result<Record> {
         truth_pos_m: gt.map(|_| Vec::new()),
         ..Default::default()
     };
-    for (i, line) in lines {
+    while let Some((i, line)) = lines.next() {
         let ln = i + 1;
-        let toks: Vec<&str> = line.split(',').collect();
+        let toks: Vec<&str> = split_line(line, delim);
         if toks.len() != names.len() {
+            if toks.len() < names.len() && lines.peek().is_none() {
+                rec.warnings.push(format!(
+                    "{}:{ln}: the last line has {} of {} fields (the logger stopped mid-line): dropped",
+                    path.display(),
+                    toks.len(),
+                    names.len()
+                ));
+                break;
+            }
             return Err(perr(
                 path,
                 ln,
@@ -279,7 +412,11 @@ pub fn parse_csv(path: &Path, text: &str, pyshoe: bool) -> Result<Record> {
             [v(idx[4])?, v(idx[5])?, v(idx[6])?],
         );
         if !s.is_finite() {
-            return Err(perr(path, ln, "t_s..gz", "not finite"));
+            let bad = idx
+                .iter()
+                .find(|&&c| !v(c).is_ok_and(f64::is_finite))
+                .map_or("t_s..gz", |&c| names[c]);
+            return Err(perr(path, ln, bad, "not finite"));
         }
         rec.samples.push(s);
         rec.lines.push(ln);
@@ -305,8 +442,27 @@ pub fn parse_csv(path: &Path, text: &str, pyshoe: bool) -> Result<Record> {
     Ok(rec)
 }
 
+/// Time stamps that go backwards are an error (equal ones are not: a forced rate replaces them).
+fn check_order(path: &Path, rec: &Record) -> Result<()> {
+    for k in 1..rec.samples.len() {
+        if rec.samples[k].t_s < rec.samples[k - 1].t_s {
+            return Err(perr(
+                path,
+                rec.lines[k],
+                "t_s",
+                format!(
+                    "time {} goes backwards (previous {})",
+                    rec.samples[k].t_s,
+                    rec.samples[k - 1].t_s
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 fn check_time(path: &Path, rec: &Record) -> Result<()> {
-    let Some(med) = rec.median_dt_s() else {
+    let Some(mean) = rec.mean_dt_s() else {
         return Ok(());
     };
     for k in 1..rec.samples.len() {
@@ -323,8 +479,16 @@ fn check_time(path: &Path, rec: &Record) -> Result<()> {
                 ),
             ));
         }
-        if dt > GAP_FACTOR * med {
-            return Err(perr(path, rec.lines[k], "t_s", format!("gap of {dt:.6} s before this sample ({GAP_FACTOR}× the median interval {med:.6} s)")));
+        if dt > GAP_FACTOR * mean {
+            return Err(perr(
+                path,
+                rec.lines[k],
+                "t_s",
+                format!(
+                    "gap of {dt:.6} s before this sample, {:.1}× the mean interval {mean:.6} s (more than {GAP_FACTOR}×); for bursty time stamps of a fixed-rate sensor, give --rate HZ",
+                    dt / mean
+                ),
+            ));
         }
     }
     Ok(())
@@ -349,10 +513,61 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("walk.csv:1") && e.contains("gz"), "{e}");
-        let e = parse_csv(p, "t_s,ax,ay,az,gx,gy,gz\n0,0,0,-9.8,0,0\n", false)
+        let e = parse_csv(
+            p,
+            "t_s,ax,ay,az,gx,gy,gz\n0,0,0,-9.8,0,0\n0.01,0,0,-9.8,0,0,0\n",
+            false,
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("walk.csv:2"), "{e}");
+    }
+
+    /// A byte-order mark, `;` or tab delimiters and declared columns with a `*` prefix read;
+    /// duplicate names and ambiguous patterns are errors naming line and column; a truncated
+    /// last line is dropped with a warning.
+    #[test]
+    fn csv_dialects_and_declared_columns() {
+        let p = Path::new("v.csv");
+        let r = parse_csv(
+            p,
+            "\u{feff}t_s;ax;ay;az;gx;gy;gz\n0;0;0;-9.8;0;0;0\n",
+            false,
+        )
+        .unwrap();
+        assert_eq!(r.samples[0].acc_m_s2.z, -9.8);
+        let r = parse_csv(
+            p,
+            "t_s\tax\tay\taz\tgx\tgy\tgz\n0\t1\t0\t-9.8\t0\t0\t0\n",
+            false,
+        )
+        .unwrap();
+        assert_eq!(r.samples[0].acc_m_s2.x, 1.0);
+        let r = parse_csv(p, "t_s ax ay az gx gy gz\n0  1 0 -9.8 0 0 0\n", false).unwrap();
+        assert_eq!(r.samples[0].acc_m_s2.x, 1.0);
+        let e = parse_csv(p, "t_s,ax,ax,az,gx,gy,gz\n", false)
             .unwrap_err()
             .to_string();
-        assert!(e.contains("walk.csv:2"), "{e}");
+        assert!(e.starts_with("v.csv:1: ax:") && e.contains("twice"), "{e}");
+        let spec = InputSpec {
+            columns: Some(
+                "t=time,ax=*AccX,ay=*AccY,az=*AccZ,gx=*GyrX,gy=*GyrY,gz=*GyrZ"
+                    .parse()
+                    .unwrap(),
+            ),
+            ..Default::default()
+        };
+        let text = "time,s.AccX,s.AccY,s.AccZ,s.GyrX,s.GyrY,s.GyrZ\n0,0,0,-9.8,0,0,0.5\n0.01,0,0,-9.8,0,0,0.5\n0.02,0,0\n";
+        let r = parse_csv_with(p, text, false, &spec).unwrap();
+        assert_eq!(r.samples.len(), 2);
+        assert_eq!(r.samples[1].gyro_rad_s.z, 0.5);
+        assert!(
+            r.warnings[0].contains("v.csv:4: the last line has 3 of 7"),
+            "{:?}",
+            r.warnings
+        );
+        let e = parse_csv(p, "t,ax\n0,0\n", false).unwrap_err().to_string();
+        assert!(e.contains("--columns"), "{e}");
     }
 
     #[test]
@@ -388,10 +603,15 @@ mod tests {
             .unwrap_err()
             .to_string()
             .starts_with("d.txt:3: Nr"));
-        let short = format!("x\n{}0xcb 1 2\n", row(1));
+        // A short line in the middle is an error; as the last line it is dropped with a warning.
+        let short = format!("x\n{}0xcb 1 2\n{}", row(1), row(2));
         assert!(parse_openshoe(p, &short)
             .unwrap_err()
             .to_string()
             .starts_with("d.txt:3:"));
+        let cut = format!("x\n{}{}0xcb 1 2\n", row(1), row(2));
+        let r = parse_openshoe(p, &cut).unwrap();
+        assert_eq!(r.samples.len(), 2);
+        assert!(r.warnings[0].contains("d.txt:4: the last line has 3 of 17"));
     }
 }

@@ -42,6 +42,7 @@ pub mod detector;
 mod error;
 pub mod filter;
 pub mod gravity;
+pub mod input;
 pub mod integrator;
 pub mod io;
 pub mod jacobian;

@@ -1,0 +1,518 @@
+//! What the user declares about a CSV file: which columns hold the seven inputs, their units,
+//! how the sensor's axes map onto the body frame, and whether the time base is forced to a
+//! rate. Each choice left at `auto` is decided from the data, and the decision is reported in
+//! [`crate::io::Record::notes`]; a declaration that the data contradict is a warning in
+//! [`crate::io::Record::warnings`] that names the fix.
+
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+use crate::io::{Record, STANDARD_GRAVITY};
+
+/// The seven inputs, in the order of [`ColumnMap::names`].
+pub const INPUTS: [&str; 7] = ["t", "ax", "ay", "az", "gx", "gy", "gz"];
+
+/// File column names for the seven inputs; a leading `*` matches any prefix
+/// (`*scaledAccelX` matches `IMU.scaledAccelX`).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ColumnMap {
+    /// Patterns for t, ax, ay, az, gx, gy, gz.
+    pub names: [String; 7],
+}
+
+impl std::str::FromStr for ColumnMap {
+    type Err = String;
+    /// `t=NAME,ax=NAME,ay=NAME,az=NAME,gx=NAME,gy=NAME,gz=NAME`, every key once.
+    fn from_str(s: &str) -> Result<Self, String> {
+        let mut names: [Option<String>; 7] = Default::default();
+        for part in s.split(',') {
+            let (k, v) = part
+                .split_once('=')
+                .ok_or_else(|| format!("--columns: `{part}` is not KEY=NAME"))?;
+            let i = INPUTS.iter().position(|x| *x == k.trim()).ok_or_else(|| {
+                format!("--columns: unknown key `{k}` (t, ax, ay, az, gx, gy, gz)")
+            })?;
+            if names[i].is_some() {
+                return Err(format!("--columns: `{k}` given twice"));
+            }
+            names[i] = Some(v.trim().to_string());
+        }
+        let mut out: [String; 7] = Default::default();
+        for (i, n) in names.into_iter().enumerate() {
+            out[i] = n.ok_or_else(|| format!("--columns: `{}` missing", INPUTS[i]))?;
+        }
+        Ok(ColumnMap { names: out })
+    }
+}
+
+impl ColumnMap {
+    /// Does the header name `col` match `pattern`?
+    pub fn matches(pattern: &str, col: &str) -> bool {
+        match pattern.strip_prefix('*') {
+            Some(suffix) => col.ends_with(suffix),
+            None => col == pattern,
+        }
+    }
+}
+
+/// Unit of the specific-force columns.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum AccUnit {
+    /// Decide from the at-rest |f|: near g means m/s², near 1 means g.
+    #[default]
+    Auto,
+    /// m/s².
+    MPerS2,
+    /// Standard gravities (9.80665 m/s²).
+    G,
+}
+
+impl std::str::FromStr for AccUnit {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "auto" => Ok(AccUnit::Auto),
+            "m/s2" | "m/s^2" | "mps2" => Ok(AccUnit::MPerS2),
+            "g" => Ok(AccUnit::G),
+            _ => Err(format!("--acc-unit {s}: m/s2, g or auto")),
+        }
+    }
+}
+
+/// Unit of the angular-rate columns.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum GyroUnit {
+    /// Decide from the peak |ω|: a foot turns at up to about 20 rad/s, so a peak above 50
+    /// means °/s.
+    #[default]
+    Auto,
+    /// rad/s.
+    RadPerS,
+    /// °/s.
+    DegPerS,
+}
+
+impl std::str::FromStr for GyroUnit {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "auto" => Ok(GyroUnit::Auto),
+            "rad/s" | "rps" => Ok(GyroUnit::RadPerS),
+            "deg/s" | "dps" => Ok(GyroUnit::DegPerS),
+            _ => Err(format!("--gyro-unit {s}: rad/s, deg/s or auto")),
+        }
+    }
+}
+
+/// Unit of the time column.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum TimeUnit {
+    /// Decide from the mean interval: foot-mounted IMUs run at 50 Hz to 10 kHz, so the mean
+    /// interval in seconds lies in [1e-4, 0.02]; the unit whose reading falls there is taken.
+    #[default]
+    Auto,
+    /// Seconds.
+    S,
+    /// Milliseconds.
+    Ms,
+    /// Microseconds.
+    Us,
+    /// Nanoseconds.
+    Ns,
+}
+
+impl TimeUnit {
+    fn seconds(self) -> f64 {
+        match self {
+            TimeUnit::Auto | TimeUnit::S => 1.0,
+            TimeUnit::Ms => 1e-3,
+            TimeUnit::Us => 1e-6,
+            TimeUnit::Ns => 1e-9,
+        }
+    }
+    fn name(self) -> &'static str {
+        match self {
+            TimeUnit::Auto | TimeUnit::S => "s",
+            TimeUnit::Ms => "ms",
+            TimeUnit::Us => "us",
+            TimeUnit::Ns => "ns",
+        }
+    }
+}
+
+impl std::str::FromStr for TimeUnit {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "auto" => Ok(TimeUnit::Auto),
+            "s" => Ok(TimeUnit::S),
+            "ms" => Ok(TimeUnit::Ms),
+            "us" | "µs" => Ok(TimeUnit::Us),
+            "ns" => Ok(TimeUnit::Ns),
+            _ => Err(format!("--time-unit {s}: s, ms, us, ns or auto")),
+        }
+    }
+}
+
+/// How sensor axes map onto the body frame: body axis i = `sign[i]` × sensor axis `axis[i]`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct AxisMap {
+    /// Sensor axis (0 x, 1 y, 2 z) of body x, y, z.
+    pub axis: [usize; 3],
+    /// Sign applied, ±1.
+    pub sign: [i8; 3],
+}
+
+/// The axes declaration.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum Axes {
+    /// Identity, except that a sensor whose z reads +g at rest (z up) is turned z down
+    /// (`x=x,y=-y,z=-z`).
+    #[default]
+    Auto,
+    /// As given.
+    Map(AxisMap),
+}
+
+impl std::str::FromStr for Axes {
+    type Err = String;
+    /// `auto`, or `x=…,y=…,z=…` with each of `x y z -x -y -z` once.
+    fn from_str(s: &str) -> Result<Self, String> {
+        if s == "auto" {
+            return Ok(Axes::Auto);
+        }
+        let mut m = AxisMap {
+            axis: [9; 3],
+            sign: [1; 3],
+        };
+        for part in s.split(',') {
+            let (k, v) = part
+                .split_once('=')
+                .ok_or_else(|| format!("--axes: `{part}` is not AXIS=±AXIS"))?;
+            let i = ["x", "y", "z"]
+                .iter()
+                .position(|a| *a == k.trim())
+                .ok_or_else(|| format!("--axes: unknown body axis `{k}` (x, y, z)"))?;
+            let v = v.trim();
+            let (sign, name) = match v.strip_prefix('-') {
+                Some(n) => (-1, n),
+                None => (1, v.strip_prefix('+').unwrap_or(v)),
+            };
+            let j = ["x", "y", "z"]
+                .iter()
+                .position(|a| *a == name)
+                .ok_or_else(|| format!("--axes: unknown sensor axis `{v}`"))?;
+            m.axis[i] = j;
+            m.sign[i] = sign;
+        }
+        let mut seen = [false; 3];
+        for a in m.axis {
+            if a > 2 || seen[a] {
+                return Err(format!(
+                    "--axes {s}: give x, y and z once each, each from a different sensor axis"
+                ));
+            }
+            seen[a] = true;
+        }
+        Ok(Axes::Map(m))
+    }
+}
+
+impl AxisMap {
+    /// The identity.
+    pub const IDENTITY: AxisMap = AxisMap {
+        axis: [0, 1, 2],
+        sign: [1, 1, 1],
+    };
+    /// A z-up sensor turned z down about x.
+    pub const Z_UP: AxisMap = AxisMap {
+        axis: [0, 1, 2],
+        sign: [1, -1, -1],
+    };
+
+    fn apply(&self, v: &Vector3<f64>) -> Vector3<f64> {
+        Vector3::from_fn(|i, _| self.sign[i] as f64 * v[self.axis[i]])
+    }
+
+    fn describe(&self) -> String {
+        let n = ["x", "y", "z"];
+        (0..3)
+            .map(|i| {
+                format!(
+                    "{}={}{}",
+                    n[i],
+                    if self.sign[i] < 0 { "-" } else { "" },
+                    n[self.axis[i]]
+                )
+            })
+            .collect::<Vec<_>>()
+            .join(",")
+    }
+
+    /// Is this a proper rotation (determinant +1)? A reflection makes a left-handed frame.
+    pub fn is_rotation(&self) -> bool {
+        let m = nalgebra::Matrix3::from_fn(|i, j| {
+            if self.axis[i] == j {
+                self.sign[i] as f64
+            } else {
+                0.0
+            }
+        });
+        m.determinant() > 0.0
+    }
+}
+
+/// Everything the user declares about a CSV input; the default decides everything from the data.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct InputSpec {
+    /// Column names; `None` takes the format's own names.
+    pub columns: Option<ColumnMap>,
+    /// Specific-force unit.
+    pub acc_unit: AccUnit,
+    /// Angular-rate unit.
+    pub gyro_unit: GyroUnit,
+    /// Time unit.
+    pub time_unit: TimeUnit,
+    /// Axis mapping.
+    pub axes: Axes,
+    /// Force a uniform time base at this rate (Hz); time stamps are then only checked for order.
+    pub rate_hz: Option<f64>,
+}
+
+/// Duration of the start taken as "at rest" for the unit and axis decisions (s): the
+/// alignment's own assumption.
+pub const REST_S: f64 = 0.2;
+
+/// Bring a freshly parsed record to seconds, m/s², rad/s and the body frame as `spec` says,
+/// recording each decision and each contradiction.
+pub fn apply(rec: &mut Record, spec: &InputSpec) {
+    let n = rec.samples.len();
+    if n == 0 {
+        return;
+    }
+    // Time.
+    let span = rec.samples[n - 1].t_s - rec.samples[0].t_s;
+    let mean_raw = if n > 1 { span / (n - 1) as f64 } else { 0.0 };
+    let unit = match spec.time_unit {
+        TimeUnit::Auto => {
+            let u = [TimeUnit::S, TimeUnit::Ms, TimeUnit::Us, TimeUnit::Ns]
+                .into_iter()
+                .find(|u| {
+                    let dt = mean_raw * u.seconds();
+                    (1e-4..=0.02).contains(&dt)
+                })
+                .unwrap_or(TimeUnit::S);
+            if n > 1 {
+                rec.notes.push(format!(
+                    "time unit auto: {} (mean interval {mean_raw} {}; --time-unit to declare it)",
+                    u.name(),
+                    u.name()
+                ));
+            }
+            u
+        }
+        u => u,
+    };
+    let k = unit.seconds();
+    if k != 1.0 {
+        for s in &mut rec.samples {
+            s.t_s *= k;
+        }
+    }
+    if let Some(rate) = spec.rate_hz {
+        let t0 = rec.samples[0].t_s;
+        for (i, s) in rec.samples.iter_mut().enumerate() {
+            s.t_s = t0 + i as f64 / rate;
+        }
+        rec.notes
+            .push(format!("time base forced to {rate} Hz (--rate)"));
+    }
+    // The at-rest start, in the sensor's own units.
+    let dt = rec.mean_dt_s().unwrap_or(0.01);
+    let n_rest = ((REST_S / dt).round() as usize).clamp(1, n);
+    let mean_f = rec.samples[..n_rest]
+        .iter()
+        .fold(Vector3::zeros(), |a, s| a + s.acc_m_s2)
+        / n_rest as f64;
+    let fnorm = mean_f.norm();
+    let looks_g = (fnorm - 1.0).abs() < 0.25;
+    let looks_si = (fnorm - STANDARD_GRAVITY).abs() < 0.25 * STANDARD_GRAVITY;
+    let acc_scale = match spec.acc_unit {
+        AccUnit::Auto => {
+            let (scale, name) = if looks_g {
+                (STANDARD_GRAVITY, "g")
+            } else {
+                (1.0, "m/s²")
+            };
+            rec.notes.push(format!(
+                "accelerometer unit auto: {name} (at-rest |f| = {fnorm:.3} over the first {n_rest} samples; --acc-unit to declare it)"
+            ));
+            if !looks_g && !looks_si {
+                rec.warnings.push(format!(
+                    "the at-rest |specific force| is {fnorm:.3}, near neither 1 g nor 9.8 m/s²: the record does not start at rest, or its accelerometer unit is neither; declare it with --acc-unit"
+                ));
+            }
+            scale
+        }
+        AccUnit::MPerS2 => {
+            if looks_g {
+                rec.warnings.push(format!(
+                    "declared m/s² but the at-rest |specific force| is {fnorm:.3}, near 1: the accelerometer looks like it is in g; use --acc-unit g"
+                ));
+            }
+            1.0
+        }
+        AccUnit::G => {
+            if looks_si {
+                rec.warnings.push(format!(
+                    "declared g but the at-rest |specific force| is {fnorm:.3}, near 9.8: the accelerometer looks like it is in m/s²; use --acc-unit m/s2"
+                ));
+            }
+            STANDARD_GRAVITY
+        }
+    };
+    let peak = rec
+        .samples
+        .iter()
+        .map(|s| s.gyro_rad_s.norm())
+        .fold(0.0, f64::max);
+    let deg = std::f64::consts::PI / 180.0;
+    let gyro_scale = match spec.gyro_unit {
+        GyroUnit::Auto => {
+            let (scale, name) = if peak > 50.0 {
+                (deg, "°/s")
+            } else {
+                (1.0, "rad/s")
+            };
+            rec.notes.push(format!(
+                "gyro unit auto: {name} (peak |ω| = {peak:.1}; --gyro-unit to declare it)"
+            ));
+            scale
+        }
+        GyroUnit::RadPerS => {
+            if peak > 50.0 {
+                rec.warnings.push(format!(
+                    "declared rad/s but the peak |angular rate| is {peak:.1}, far above a foot's (about 20 rad/s): the gyro looks like it is in °/s; use --gyro-unit deg/s"
+                ));
+            }
+            1.0
+        }
+        GyroUnit::DegPerS => deg,
+    };
+    // Axes, decided on the at-rest specific force in the sensor frame.
+    let map = match spec.axes {
+        Axes::Map(m) => {
+            if !m.is_rotation() {
+                rec.warnings.push(format!(
+                    "--axes {} is a reflection (a left-handed body frame): negate one more axis",
+                    m.describe()
+                ));
+            }
+            m
+        }
+        Axes::Auto => {
+            let fz = mean_f.z * acc_scale;
+            if fz > 0.5 * STANDARD_GRAVITY {
+                rec.notes.push(format!(
+                    "axes auto: z reads {fz:+.2} m/s² at rest (z up), turned z down with x=x,y=-y,z=-z (--axes to declare it)"
+                ));
+                AxisMap::Z_UP
+            } else {
+                AxisMap::IDENTITY
+            }
+        }
+    };
+    for s in &mut rec.samples {
+        s.acc_m_s2 = map.apply(&(s.acc_m_s2 * acc_scale));
+        s.gyro_rad_s = map.apply(&(s.gyro_rad_s * gyro_scale));
+    }
+    let f_body = map.apply(&(mean_f * acc_scale));
+    rec.notes.push(format!(
+        "at-rest specific force, body frame: [{:.3}, {:.3}, {:.3}] m/s² (level and z down reads about [0, 0, -9.8])",
+        f_body.x, f_body.y, f_body.z
+    ));
+    if f_body.z > -0.5 * STANDARD_GRAVITY && fnorm > 0.0 {
+        rec.warnings.push(format!(
+            "the at-rest specific force in the body frame is [{:.2}, {:.2}, {:.2}] m/s²: the body z axis does not point down; declare the mapping with --axes (for a z-up sensor x=x,y=-y,z=-z)",
+            f_body.x, f_body.y, f_body.z
+        ));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::state::ImuSample;
+
+    fn rec(f: [f64; 3], w_peak: f64, dt: f64) -> Record {
+        let samples = (0..400)
+            .map(|k| {
+                let w = if k > 200 { w_peak } else { 0.0 };
+                ImuSample::new(k as f64 * dt, f, [0.0, w, 0.0])
+            })
+            .collect();
+        Record {
+            samples,
+            ..Default::default()
+        }
+    }
+
+    /// A z-up sensor in g with rates in °/s and time in ms comes out in SI, z down, with every
+    /// decision noted and no warning.
+    #[test]
+    fn auto_decides_units_axes_and_time() {
+        let mut r = rec([0.0, 0.0, 1.0], 400.0, 4.0);
+        apply(&mut r, &InputSpec::default());
+        let s = &r.samples[300];
+        assert!((s.t_s - 1.2).abs() < 1e-12);
+        assert!((s.acc_m_s2.z + STANDARD_GRAVITY).abs() < 1e-12, "{s:?}");
+        assert!((s.gyro_rad_s.y + 400f64.to_radians()).abs() < 1e-12);
+        assert!(r.warnings.is_empty(), "{:?}", r.warnings);
+        assert!(r.notes.iter().any(|n| n.contains("time unit auto: ms")));
+        assert!(r.notes.iter().any(|n| n.contains("z up")));
+    }
+
+    /// Declared m/s² with at-rest |f| ≈ 1 warns and names the fix; so does rad/s with a peak
+    /// of 400; SI data pass untouched and silent.
+    #[test]
+    fn contradictions_warn_with_the_fix() {
+        let mut r = rec([0.0, 0.0, -1.0], 400.0, 0.004);
+        let spec = InputSpec {
+            acc_unit: AccUnit::MPerS2,
+            gyro_unit: GyroUnit::RadPerS,
+            ..Default::default()
+        };
+        apply(&mut r, &spec);
+        assert!(
+            r.warnings.iter().any(|w| w.contains("--acc-unit g")),
+            "{:?}",
+            r.warnings
+        );
+        assert!(r.warnings.iter().any(|w| w.contains("--gyro-unit deg/s")));
+        let mut ok = rec([0.1, 0.0, -9.8], 8.0, 0.004);
+        let before = ok.samples.clone();
+        apply(&mut ok, &InputSpec::default());
+        assert_eq!(ok.samples, before);
+        assert!(ok.warnings.is_empty(), "{:?}", ok.warnings);
+    }
+
+    #[test]
+    fn column_and_axis_declarations_parse() {
+        let c: ColumnMap = "t=time,ax=*AccX,ay=*AccY,az=*AccZ,gx=gx,gy=gy,gz=gz"
+            .parse()
+            .unwrap();
+        assert!(ColumnMap::matches(&c.names[1], "IMU.scaledAccX"));
+        assert!(!ColumnMap::matches(&c.names[0], "times"));
+        assert!("t=a,ax=b".parse::<ColumnMap>().is_err());
+        let Axes::Map(m) = "x=x,y=-y,z=-z".parse::<Axes>().unwrap() else {
+            panic!()
+        };
+        assert_eq!(m, AxisMap::Z_UP);
+        assert!(m.is_rotation());
+        assert!("x=x,y=x,z=z".parse::<Axes>().is_err());
+        let Axes::Map(r) = "x=x,y=y,z=-z".parse::<Axes>().unwrap() else {
+            panic!()
+        };
+        assert!(!r.is_rotation());
+    }
+}
