@@ -40,12 +40,12 @@ fn main() -> ExitCode {
         Command::Simulate(a) => simulate::run(a),
         Command::Montecarlo(a) => montecarlo::run(a),
         Command::Merge(a) => montecarlo::merge(a),
-        Command::Variants => {
-            for (n, d) in zupt_core::config::VARIANTS {
-                println!("{n}  {d}");
-            }
-            Ok(())
-        }
+        Command::Variants => zupt::run::print_text(
+            &zupt_core::config::VARIANTS
+                .iter()
+                .map(|(n, d)| format!("{n}  {d}\n"))
+                .collect::<String>(),
+        ),
     };
     match res {
         Ok(()) => ExitCode::SUCCESS,

@@ -899,10 +899,9 @@ pub fn run(a: McArgs) -> Result<(), String> {
         &a.out.join("run.json"),
         &(serde_json::to_string_pretty(&run_json).map_err(|er| er.to_string())? + "\n"),
     )?;
-    print!(
-        "{}",
-        std::fs::read_to_string(a.out.join("summary.md")).map_err(|er| er.to_string())?
-    );
+    crate::run::print_text(
+        &std::fs::read_to_string(a.out.join("summary.md")).map_err(|er| er.to_string())?,
+    )?;
     eprintln!(
         "{} trials in {wall:.1} s ({:.2} trials/s); results in {}",
         todo.len(),
@@ -1038,10 +1037,9 @@ pub fn merge(a: MergeArgs) -> Result<(), String> {
         lines += &(serde_json::to_string(r).map_err(|er| er.to_string())? + "\n");
     }
     write(&a.out.join("trials.jsonl"), &lines)?;
-    print!(
-        "{}",
-        std::fs::read_to_string(a.out.join("summary.md")).map_err(|er| er.to_string())?
-    );
+    crate::run::print_text(
+        &std::fs::read_to_string(a.out.join("summary.md")).map_err(|er| er.to_string())?,
+    )?;
     Ok(())
 }
 

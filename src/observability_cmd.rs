@@ -55,24 +55,25 @@ pub fn run(a: ObsArgs) -> Result<(), String> {
                 serde_json::to_value(s).map_err(|e| e.to_string())?,
             );
         }
-        println!("{}", serde_json::Value::Object(m));
+        crate::run::print_json(&serde_json::Value::Object(m))?;
     } else {
-        println!(
-            "stance at roll {} deg, pitch {} deg, yaw {} deg; aiding: ZUPT{}",
+        let mut t = format!(
+            "stance at roll {} deg, pitch {} deg, yaw {} deg; aiding: ZUPT{}\n",
             a.roll,
             a.pitch,
             a.yaw,
             if a.zaru { " + ZARU" } else { "" }
         );
-        println!("rank of B: {} of 15 (tolerance {:.3e})", an.rank, an.tol);
+        t += &format!("rank of B: {} of 15 (tolerance {:.3e})\n", an.rank, an.tol);
         for (name, s) in STATE_NAMES.iter().zip(&an.states) {
             let c = match s.class {
                 Class::Observable => "observable".to_string(),
                 Class::Unobservable => "unobservable".to_string(),
                 Class::Indistinguishable => format!("indistinguishable from {}", s.with.join(", ")),
             };
-            println!("{name:>6}  {c}");
+            t += &format!("{name:>6}  {c}\n");
         }
+        crate::run::print_text(&t)?;
     }
     Ok(())
 }

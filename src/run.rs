@@ -1,6 +1,6 @@
 //! `zupt run`.
 
-use std::io::Write;
+use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
 use clap::Args;
@@ -13,7 +13,7 @@ use zupt_core::{metrics, navigator, Output};
 /// Options of `zupt run`.
 #[derive(Args)]
 pub struct RunArgs {
-    /// IMU log to process, or a directory written by `zupt simulate`.
+    /// IMU log to process, `-` for standard input, or a directory written by `zupt simulate`.
     #[arg(long)]
     pub input: PathBuf,
     /// Input format: openshoe, pyshoe or csv (guessed from the file when absent).
@@ -72,6 +72,12 @@ pub struct RunArgs {
     /// Force a uniform time base at this rate (Hz); time stamps are then only checked for order.
     #[arg(long)]
     pub rate: Option<f64>,
+    /// Exit non-zero when the run has warnings (after writing its outputs).
+    #[arg(long)]
+    pub strict: bool,
+    /// Print the effective configuration as TOML (every default included) and exit.
+    #[arg(long)]
+    pub print_config: bool,
 }
 
 impl RunArgs {
@@ -249,13 +255,28 @@ pub fn run(a: RunArgs) -> Result<(), String> {
     if a.input.is_dir() {
         return run_dir(a);
     }
-    let format = match a.format {
-        Some(f) => f,
-        None => io::sniff(&a.input).map_err(|e| e.to_string())?,
+    // The input is read once, whole: a pipe or FIFO cannot be read twice.
+    let text = if a.input.as_os_str() == "-" {
+        let mut t = String::new();
+        std::io::stdin()
+            .read_to_string(&mut t)
+            .map_err(|e| format!("<stdin>: {e}"))?;
+        t
+    } else {
+        std::fs::read_to_string(&a.input).map_err(|e| format!("{}: {e}", a.input.display()))?
     };
-    let rec = io::read_with(&a.input, format, &a.input_spec()?).map_err(|e| e.to_string())?;
+    let label = if a.input.as_os_str() == "-" {
+        PathBuf::from("<stdin>")
+    } else {
+        a.input.clone()
+    };
+    let format = a.format.unwrap_or_else(|| io::sniff_text(&text));
+    let rec = io::parse_text(&label, &text, format, &a.input_spec()?).map_err(|e| e.to_string())?;
     report_notes(&rec);
     let cfg = build_config(&a, format, &rec)?;
+    if a.print_config {
+        return print_config(&cfg);
+    }
     let stance = if cfg.detector.kind == DetectorKind::External {
         Some(rec.stance.as_deref().ok_or_else(|| {
             format!(
@@ -281,7 +302,21 @@ pub fn run(a: RunArgs) -> Result<(), String> {
     if a.summary_json {
         print_json(&j)?;
     }
+    strict(&a, &j)
+}
+
+/// With `--strict`, an error when the summary has warnings.
+fn strict(a: &RunArgs, j: &serde_json::Value) -> Result<(), String> {
+    let n = j["warnings"].as_array().map_or(0, Vec::len);
+    if a.strict && n > 0 {
+        return Err(format!("--strict: {n} warnings (above)"));
+    }
     Ok(())
+}
+
+/// Print `cfg` as TOML on stdout.
+fn print_config(cfg: &Config) -> Result<(), String> {
+    print_text(&toml::to_string(cfg).map_err(|e| e.to_string())?)
 }
 
 /// `zupt run --input DIR` on a directory written by `zupt simulate`.
@@ -306,6 +341,9 @@ fn run_dir(a: RunArgs) -> Result<(), String> {
     if let Some(p) = &a.config {
         let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
         cfg = Config::from_toml_over(&cfg, &text, p).map_err(|e| e.to_string())?;
+    }
+    if a.print_config {
+        return print_config(&cfg);
     }
     let stance = if cfg.detector.kind == DetectorKind::External {
         Some(
@@ -338,7 +376,7 @@ fn run_dir(a: RunArgs) -> Result<(), String> {
         }
         print_json(&j)?;
     }
-    Ok(())
+    strict(&a, &j)
 }
 
 impl RunArgs {
@@ -363,6 +401,8 @@ impl RunArgs {
             time_unit: self.time_unit,
             axes: self.axes,
             rate: self.rate,
+            strict: self.strict,
+            print_config: self.print_config,
         }
     }
 }
@@ -372,14 +412,42 @@ impl RunArgs {
 /// # Errors
 /// The write error.
 pub fn print_json(j: &serde_json::Value) -> Result<(), String> {
+    print_text(&format!("{j}\n"))
+}
+
+/// Write `text` on stdout; a closed or full stdout is an error, not a panic.
+///
+/// # Errors
+/// The write error.
+pub fn print_text(text: &str) -> Result<(), String> {
     let mut o = std::io::stdout().lock();
-    writeln!(o, "{j}")
+    o.write_all(text.as_bytes())
         .and_then(|_| o.flush())
         .map_err(|e| format!("stdout: {e}"))
 }
 
-/// Print the summary's `warnings` on stderr, one line each.
+/// Print the summary's sanity report on stderr in two lines, then its `warnings`, one a line.
 pub fn report_warnings(j: &serde_json::Value) {
+    let c = &j["checks"];
+    let f = |k: &str| c[k].as_f64().unwrap_or(f64::NAN);
+    let b = |i: usize| c["gyro_bias_at_rest_rad_s"][i].as_f64().unwrap_or(f64::NAN);
+    eprintln!(
+        "zupt: checks: {:.2} Hz (jitter {:.1} %), at-rest |f| {:.3} m/s² against g = {:.4}, at-rest rate [{:.4}, {:.4}, {:.4}] rad/s",
+        f("rate_hz"),
+        100.0 * f("jitter_fraction"),
+        f("gravity_at_rest_m_s2"),
+        f("gravity_configured_m_s2"),
+        b(0),
+        b(1),
+        b(2)
+    );
+    eprintln!(
+        "zupt: checks: stance {:.1} % in {} phases, longest gap {:.2} s, {} warnings",
+        100.0 * f("stance_fraction"),
+        c["stance_count"],
+        f("longest_stance_gap_s"),
+        j["warnings"].as_array().map_or(0, Vec::len)
+    );
     for w in j["warnings"].as_array().into_iter().flatten() {
         if let Some(w) = w.as_str() {
             eprintln!("zupt: warning: {w}");
@@ -394,19 +462,6 @@ pub fn report_notes(rec: &io::Record) {
     }
 }
 
-/// Warnings about the input and the run: the reader's (units, axes, truncated lines), then the
-/// stance gaps longer than `max_gap_s` (s) of `gaps`.
-pub fn warnings(rec: &io::Record, gaps: &metrics::StanceGaps, max_gap_s: f64) -> Vec<String> {
-    let mut w = rec.warnings.clone();
-    for (a, b) in &gaps.long_gaps {
-        w.push(format!(
-            "no stance detected from t = {a:.3} s to {b:.3} s ({:.1} s, more than --max-stance-gap {max_gap_s} s): the filter ran without zero-velocity updates and its position drifts; check the units and axes of the input, or try --stance shoe --threshold γ",
-            b - a
-        ));
-    }
-    w
-}
-
 /// The summary object of a run; `max_gap_s` (s) is the stance-gap limit of its warnings.
 pub fn summary(
     cfg: &Config,
@@ -418,21 +473,23 @@ pub fn summary(
     let first = out.first().map(|o| o.state.pos_m).unwrap_or_default();
     let last = out.last().map(|o| o.state.pos_m).unwrap_or_default();
     let (eh, ev) = metrics::end_error(&first, &last);
-    let stance_fraction = out.iter().filter(|o| o.stance).count() as f64 / out.len().max(1) as f64;
-    let gaps = metrics::stance_gaps(out.iter().map(|o| (o.t_s, o.stance)), max_gap_s);
+    let stance: Vec<(f64, bool)> = out.iter().map(|o| (o.t_s, o.stance)).collect();
+    let checks =
+        zupt_core::checks::check(cfg, &rec.samples, &stance, rec.warnings.clone(), max_gap_s);
     let mut j = serde_json::json!({
         "variant": variant,
         "samples": out.len(),
         "duration_s": out.last().map(|o| o.t_s).unwrap_or(0.0) - out.first().map(|o| o.t_s).unwrap_or(0.0),
-        "stance_fraction": stance_fraction,
+        "stance_fraction": checks.stance_fraction,
         "end_error_horizontal_m": eh,
         "end_error_vertical_m": ev,
         "end_position_ned_m": [last.x, last.y, last.z],
         "detector": cfg.detector.kind,
         "detector_threshold": cfg.detector.threshold,
-        "stance_count": gaps.count,
-        "longest_stance_gap_s": gaps.longest_gap_s,
-        "warnings": warnings(rec, &gaps, max_gap_s),
+        "stance_count": checks.stance_count,
+        "longest_stance_gap_s": checks.longest_stance_gap_s,
+        "warnings": checks.warnings,
+        "checks": checks,
     });
     if let Some(truth) = &rec.truth_pos_m {
         // As PyShoe's `compute_error`: the estimate's (n, e) against the truth's (x, y) directly.

@@ -260,6 +260,27 @@ fn own_data_columns_units_and_axes() {
     assert!(err_a.contains("z up"), "{err_a}");
     let (jd, _) = run(&["--axes", "x=x,y=-y,z=-z"], &a);
     assert_eq!(ja["end_position_ned_m"], jd["end_position_ned_m"]);
+    // Standard input (`--input -`) is read once and gives the file's result.
+    let mut child = zupt()
+        .args(["run", "--summary-json", "--input", "-"])
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    {
+        use std::io::Write;
+        let mut stdin = child.stdin.take().unwrap();
+        stdin.write_all(&std::fs::read(&a).unwrap()).unwrap();
+    }
+    let out = child.wait_with_output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let js: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(ja["end_position_ned_m"], js["end_position_ned_m"]);
     let (jb, err) = run(
         &[
             "--columns",
@@ -309,4 +330,73 @@ fn own_data_columns_units_and_axes() {
             .any(|x| x.as_str().unwrap().contains("--acc-unit g")),
         "{w:?}"
     );
+    // --strict makes those warnings an exit code, after the outputs.
+    let out = zupt()
+        .args(["run", "--strict", "--acc-unit", "m/s2", "--input"])
+        .arg(&b)
+        .args([
+            "--columns",
+            "t=Time[ms],ax=*AccX,ay=*AccY,az=*AccZ,gx=*GyrX,gy=*GyrY,gz=*GyrZ",
+        ])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8(out.stderr)
+        .unwrap()
+        .contains("--strict: "));
+    // --print-config prints the effective TOML and nothing else runs.
+    let out = zupt()
+        .args(["run", "--print-config", "--input"])
+        .arg(&a)
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let t: toml::Table = toml::from_str(&String::from_utf8(out.stdout).unwrap()).unwrap();
+    assert_eq!(t["detector"]["kind"].as_str(), Some("adaptive"));
+    assert!((t["sample_period_s"].as_float().unwrap() - 0.004).abs() < 1e-6);
+}
+
+/// A spike of 10⁶ m/s² is refused before the filter meets it, naming the file, line, field
+/// and time (not a "numerical failure").
+#[test]
+fn implausible_samples_are_errors_with_line_and_time() {
+    let dir = std::env::temp_dir().join(format!("zupt-spike-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join("spike.csv");
+    let mut text = String::from("t_s,ax,ay,az,gx,gy,gz\n");
+    for k in 0..100 {
+        let az = if k == 60 { 1e6 } else { -9.8 };
+        text += &format!("{},0,0,{az},0,0,0\n", k as f64 * 0.01);
+    }
+    std::fs::write(&p, text).unwrap();
+    let out = zupt().args(["run", "--input"]).arg(&p).output().unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        err.contains("spike.csv:62: ax..az: implausible sample at t = 0.6 s"),
+        "{err}"
+    );
+}
+
+/// A closed stdout (`/dev/full` here) is an error with a message and a non-zero exit, never a
+/// panic, for every command that prints.
+#[test]
+fn a_full_stdout_is_an_error_not_a_panic() {
+    for args in [
+        vec!["variants"],
+        vec!["observability"],
+        vec!["observability", "--json"],
+    ] {
+        let out = zupt()
+            .args(&args)
+            .stdout(std::fs::File::create("/dev/full").unwrap())
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(1), "{args:?}");
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert!(
+            err.contains("zupt: error: stdout:") && !err.contains("panicked"),
+            "{err}"
+        );
+    }
 }

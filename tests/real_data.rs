@@ -37,6 +37,8 @@ fn args(input: PathBuf, variant: u8, stance: Option<&str>, quirk: bool) -> RunAr
         time_unit: Default::default(),
         axes: Default::default(),
         rate: None,
+        strict: false,
+        print_config: false,
     }
 }
 
@@ -130,11 +132,16 @@ fn a_detector_that_finds_no_stance_is_reported() {
     let s = summarize(&a);
     assert_eq!(s["stance_count"], 0);
     let w = s["warnings"].as_array().unwrap();
-    assert_eq!(w.len(), 1, "{w:?}");
+    assert_eq!(w.len(), 2, "{w:?}");
     assert!(w[0]
         .as_str()
         .unwrap()
+        .contains("stance on 0 % of the samples"));
+    assert!(w[1]
+        .as_str()
+        .unwrap()
         .contains("no stance detected from t ="));
+    assert_eq!(s["checks"]["stance_count"], 0);
 }
 
 /// The smoother on the PyShoe walk with its labels, variant 1: a smaller ARMSE than the forward

@@ -117,41 +117,61 @@ pub fn read_with(path: &Path, format: Format, spec: &InputSpec) -> Result<Record
         path: path.to_path_buf(),
         source,
     })?;
+    parse_text(path, &text, format, spec)
+}
+
+/// Parse a whole input already read (a file or standard input; `path` names it in messages),
+/// with the checks of [`read_with`].
+///
+/// # Errors
+/// As [`read`].
+pub fn parse_text(path: &Path, text: &str, format: Format, spec: &InputSpec) -> Result<Record> {
     let mut rec = match format {
-        Format::Openshoe => parse_openshoe(path, &text)?,
-        Format::Pyshoe => parse_csv_with(path, &text, true, spec)?,
-        Format::Csv => parse_csv_with(path, &text, false, spec)?,
+        Format::Openshoe => parse_openshoe(path, text)?,
+        Format::Pyshoe => parse_csv_with(path, text, true, spec)?,
+        Format::Csv => parse_csv_with(path, text, false, spec)?,
     };
     if format != Format::Openshoe {
         check_order(path, &rec)?;
         input::apply(&mut rec, spec);
     }
+    check_plausible(path, &rec)?;
     if spec.rate_hz.is_none() || format == Format::Openshoe {
         check_time(path, &rec)?;
     }
     Ok(rec)
 }
 
-/// Guess the format from the file name and first line.
+/// Guess the format of a file from its contents.
+///
+/// # Errors
+/// [`Error::Io`] if it cannot be read.
 pub fn sniff(path: &Path) -> Result<Format> {
     let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
         path: path.to_path_buf(),
         source,
     })?;
-    let text = text.strip_prefix('\u{feff}').unwrap_or(&text);
+    Ok(sniff_text(&text))
+}
+
+/// Guess the format from an input's text: PyShoe's column names, OpenShoe's hex packet ids, or
+/// else a plain CSV.
+pub fn sniff_text(text: &str) -> Format {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let first = text.lines().find(|l| !l.trim().is_empty()).unwrap_or("");
     // OpenShoe's rows start with a hex packet id (after a few header lines).
-    let openshoe = text
-        .lines()
-        .take(50)
-        .any(|l| l.split_whitespace().next().is_some_and(|t| t.starts_with("0x")));
-    Ok(if first.contains("zv_shoe_opt") || first.contains("ax_mps2") {
+    let openshoe = text.lines().take(50).any(|l| {
+        l.split_whitespace()
+            .next()
+            .is_some_and(|t| t.starts_with("0x"))
+    });
+    if first.contains("zv_shoe_opt") || first.contains("ax_mps2") {
         Format::Pyshoe
     } else if openshoe {
         Format::Openshoe
     } else {
         Format::Csv
-    })
+    }
 }
 
 /// OpenShoe's 17 whitespace-separated columns; see `../shared/data/openshoe-100521-44/README.md`.
@@ -440,6 +460,42 @@ pub fn parse_csv_with(path: &Path, text: &str, pyshoe: bool, spec: &InputSpec) -
         return Err(perr(path, hl + 1, "data", "no data rows after the header"));
     }
     Ok(rec)
+}
+
+/// Largest plausible |specific force| of a foot-mounted IMU (m/s², about 100 g).
+pub const MAX_SPECIFIC_FORCE_M_S2: f64 = 1000.0;
+/// Largest plausible |angular rate| (rad/s, about 5,700 °/s).
+pub const MAX_ANGULAR_RATE_RAD_S: f64 = 100.0;
+
+/// A sample beyond what a foot can do (a spike, a wrong unit) is an error naming its line and
+/// time, before the filter meets it.
+fn check_plausible(path: &Path, rec: &Record) -> Result<()> {
+    for (s, ln) in rec.samples.iter().zip(&rec.lines) {
+        let (f, w) = (s.acc_m_s2.norm(), s.gyro_rad_s.norm());
+        if f > MAX_SPECIFIC_FORCE_M_S2 {
+            return Err(perr(
+                path,
+                *ln,
+                "ax..az",
+                format!(
+                    "implausible sample at t = {} s: |f| = {f:.4e} m/s², more than {MAX_SPECIFIC_FORCE_M_S2} m/s² (a spike, or a wrong --acc-unit)",
+                    s.t_s
+                ),
+            ));
+        }
+        if w > MAX_ANGULAR_RATE_RAD_S {
+            return Err(perr(
+                path,
+                *ln,
+                "gx..gz",
+                format!(
+                    "implausible sample at t = {} s: |ω| = {w:.4e} rad/s, more than {MAX_ANGULAR_RATE_RAD_S} rad/s (a spike, or a wrong --gyro-unit)",
+                    s.t_s
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Time stamps that go backwards are an error (equal ones are not: a forced rate replaces them).

@@ -36,6 +36,7 @@
 
 #![forbid(unsafe_code)]
 
+pub mod checks;
 pub mod config;
 pub mod covariance;
 pub mod detector;

@@ -1,0 +1,203 @@
+//! The sanity report of a run: what the input and the stance detection look like, and a
+//! warning, naming the fix, for each thing that looks wrong.
+
+use nalgebra::Vector3;
+use serde::Serialize;
+
+use crate::config::Config;
+use crate::metrics;
+use crate::state::ImuSample;
+
+/// Duration of the start taken as at rest (s), as for the alignment.
+pub const REST_S: f64 = crate::input::REST_S;
+/// Largest relative deviation of the at-rest |f| from the configured g before a warning.
+pub const GRAVITY_TOLERANCE: f64 = 0.05;
+/// Largest time-stamp jitter (standard deviation of the intervals over their mean).
+pub const JITTER_TOLERANCE: f64 = 0.10;
+/// Plausible range of the stance fraction of a walk: below it stance is being missed, above
+/// it motion is taken for stance (or the record is mostly standing).
+pub const STANCE_FRACTION_RANGE: (f64, f64) = (0.10, 0.80);
+/// A value repeated at an axis' extreme this many times counts as saturation (a real peak is
+/// reached once).
+pub const SATURATION_REPEATS: usize = 3;
+
+/// The report; serialised as the summary's `checks`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Checks {
+    /// Sample rate, from the mean interval (Hz).
+    pub rate_hz: f64,
+    /// Standard deviation of the sample intervals over their mean.
+    pub jitter_fraction: f64,
+    /// Mean |specific force| over the at-rest start (m/s²).
+    pub gravity_at_rest_m_s2: f64,
+    /// The gravity the filter uses (m/s²).
+    pub gravity_configured_m_s2: f64,
+    /// Mean angular rate over the at-rest start, body frame (rad/s).
+    pub gyro_bias_at_rest_rad_s: [f64; 3],
+    /// Samples at a repeated extreme, per axis ax, ay, az, gx, gy, gz.
+    pub saturated_samples: [usize; 6],
+    /// Share of samples in stance.
+    pub stance_fraction: f64,
+    /// Stance phases.
+    pub stance_count: usize,
+    /// Longest time without stance (s).
+    pub longest_stance_gap_s: f64,
+    /// What looks wrong, each with its fix.
+    pub warnings: Vec<String>,
+}
+
+/// Check `samples` (SI, body frame) and the run's `(t_s, stance)` outputs against `cfg`;
+/// `warnings` are the reader's, which come first. A stance gap longer than `max_gap_s` (s)
+/// is a warning with its time span.
+pub fn check(
+    cfg: &Config,
+    samples: &[ImuSample],
+    stance: &[(f64, bool)],
+    mut warnings: Vec<String>,
+    max_gap_s: f64,
+) -> Checks {
+    let n = samples.len();
+    let dts: Vec<f64> = samples.windows(2).map(|w| w[1].t_s - w[0].t_s).collect();
+    let mean_dt = dts.iter().sum::<f64>() / dts.len().max(1) as f64;
+    let sd =
+        (dts.iter().map(|d| (d - mean_dt).powi(2)).sum::<f64>() / dts.len().max(1) as f64).sqrt();
+    let jitter = if mean_dt > 0.0 { sd / mean_dt } else { 0.0 };
+    if jitter > JITTER_TOLERANCE {
+        warnings.push(format!(
+            "time-stamp jitter is {:.0} % of the mean interval {mean_dt:.6} s (more than {:.0} %): if the sensor samples at a fixed rate and only the stamps are bursty, give --rate HZ",
+            100.0 * jitter,
+            100.0 * JITTER_TOLERANCE
+        ));
+    }
+    let n_rest = if mean_dt > 0.0 {
+        ((REST_S / mean_dt).round() as usize).clamp(1, n.max(1))
+    } else {
+        n.max(1)
+    }
+    .min(n);
+    let rest = &samples[..n_rest];
+    let k = rest.len().max(1) as f64;
+    let g_rest = rest.iter().map(|s| s.acc_m_s2.norm()).sum::<f64>() / k;
+    let w_rest = rest.iter().fold(Vector3::zeros(), |a, s| a + s.gyro_rad_s) / k;
+    let g = cfg.gravity_m_s2;
+    if n > 0 && ((g_rest - g) / g).abs() > GRAVITY_TOLERANCE {
+        warnings.push(format!(
+            "the at-rest |specific force| is {g_rest:.3} m/s², {:+.1} % off the configured g = {g} m/s²: the record does not start at rest, or the accelerometer's unit or scale is off (--acc-unit)",
+            100.0 * (g_rest - g) / g
+        ));
+    }
+    let mut saturated = [0usize; 6];
+    for (ax, count) in saturated.iter_mut().enumerate() {
+        let v = |s: &ImuSample| {
+            if ax < 3 {
+                s.acc_m_s2[ax].abs()
+            } else {
+                s.gyro_rad_s[ax - 3].abs()
+            }
+        };
+        let peak = samples.iter().map(v).fold(0.0, f64::max);
+        if peak > 0.0 {
+            let at_peak = samples
+                .iter()
+                .filter(|s| v(s) >= peak * (1.0 - 1e-9))
+                .count();
+            // (A channel that sits at its extreme most of the time is constant, not clipped.)
+            if at_peak >= SATURATION_REPEATS && 2 * at_peak < samples.len() {
+                *count = at_peak;
+            }
+        }
+    }
+    let names = ["ax", "ay", "az", "gx", "gy", "gz"];
+    for (i, c) in saturated.iter().enumerate() {
+        if *c > 0 {
+            warnings.push(format!(
+                "{c} samples of {} sit at its extreme value: the sensor saturates there, and the filter integrates a clipped signal; use a larger range if the sensor has one",
+                names[i]
+            ));
+        }
+    }
+    let gaps = metrics::stance_gaps(stance.iter().copied(), max_gap_s);
+    let frac = stance.iter().filter(|x| x.1).count() as f64 / stance.len().max(1) as f64;
+    if !stance.is_empty() && !(STANCE_FRACTION_RANGE.0..=STANCE_FRACTION_RANGE.1).contains(&frac) {
+        warnings.push(format!(
+            "stance on {:.0} % of the samples, outside the {:.0}–{:.0} % of a walk: check the detector (--stance) and the input's units",
+            100.0 * frac,
+            100.0 * STANCE_FRACTION_RANGE.0,
+            100.0 * STANCE_FRACTION_RANGE.1
+        ));
+    }
+    for (a, b) in &gaps.long_gaps {
+        warnings.push(format!(
+            "no stance detected from t = {a:.3} s to {b:.3} s ({:.1} s, more than --max-stance-gap {max_gap_s} s): the filter ran without zero-velocity updates and its position drifts; check the units and axes of the input, or try --stance shoe --threshold γ",
+            b - a
+        ));
+    }
+    Checks {
+        rate_hz: if mean_dt > 0.0 { 1.0 / mean_dt } else { 0.0 },
+        jitter_fraction: jitter,
+        gravity_at_rest_m_s2: g_rest,
+        gravity_configured_m_s2: g,
+        gyro_bias_at_rest_rad_s: [w_rest.x, w_rest.y, w_rest.z],
+        saturated_samples: saturated,
+        stance_fraction: frac,
+        stance_count: gaps.count,
+        longest_stance_gap_s: gaps.longest_gap_s,
+        warnings,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn walk(g: f64, jitter: f64, clip: bool) -> (Vec<ImuSample>, Vec<(f64, bool)>) {
+        let s: Vec<ImuSample> = (0..2000)
+            .map(|k| {
+                let t = k as f64 * 0.004 + if k % 2 == 1 { jitter } else { 0.0 };
+                let mut w = if k > 100 {
+                    8.0 * (k as f64 * 0.05).sin()
+                } else {
+                    0.0
+                };
+                if clip {
+                    w = w.clamp(-6.0, 6.0);
+                }
+                ImuSample::new(t, [0.0, 0.0, -g], [0.0, w, 0.0])
+            })
+            .collect();
+        let st = s
+            .iter()
+            .enumerate()
+            .map(|(k, x)| (x.t_s, (k / 100) % 2 == 0))
+            .collect();
+        (s, st)
+    }
+
+    /// A clean walk gives no warning; each defect gives exactly its own.
+    #[test]
+    fn each_defect_warns_once() {
+        let cfg = Config::default();
+        let g = cfg.gravity_m_s2;
+        let (s, st) = walk(g, 0.0, false);
+        let c = check(&cfg, &s, &st, Vec::new(), 5.0);
+        assert!(c.warnings.is_empty(), "{:?}", c.warnings);
+        assert!((c.rate_hz - 250.0).abs() < 1e-6);
+        let (s, st) = walk(g * 1.08, 0.0, false);
+        let w = check(&cfg, &s, &st, Vec::new(), 5.0).warnings;
+        assert!(w.len() == 1 && w[0].contains("+8.0 % off"), "{w:?}");
+        let (s, st) = walk(g, 0.0008, false);
+        let w = check(&cfg, &s, &st, Vec::new(), 5.0).warnings;
+        assert!(w.len() == 1 && w[0].contains("jitter is 20 %"), "{w:?}");
+        let (s, st) = walk(g, 0.0, true);
+        let c = check(&cfg, &s, &st, Vec::new(), 5.0);
+        assert!(
+            c.saturated_samples[4] > 0 && c.warnings.len() == 1,
+            "{:?}",
+            c.warnings
+        );
+        let none: Vec<(f64, bool)> = st.iter().map(|x| (x.0, false)).collect();
+        let w = check(&cfg, &s[..1], &none, Vec::new(), 5.0).warnings;
+        assert!(w.iter().any(|x| x.contains("stance on 0 %")), "{w:?}");
+        assert!(w.iter().any(|x| x.contains("no stance detected")), "{w:?}");
+    }
+}
