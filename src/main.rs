@@ -24,6 +24,8 @@ enum Command {
     Observability(observability_cmd::ObsArgs),
     /// List the paper's seven variants, one line each.
     Variants,
+    /// List the input formats with their columns and units.
+    Formats,
     /// Simulate a walk and its IMU (rapier3d foot, IMU error model) into a directory.
     Simulate(simulate::SimArgs),
     /// Monte Carlo comparison of the variants on simulated walks (the main job; defaults built in).
@@ -40,6 +42,12 @@ fn main() -> ExitCode {
         Command::Simulate(a) => simulate::run(a),
         Command::Montecarlo(a) => montecarlo::run(a),
         Command::Merge(a) => montecarlo::merge(a),
+        Command::Formats => zupt::run::print_text(
+            &zupt_core::io::FORMATS
+                .iter()
+                .map(|(n, d)| format!("{n:<14} {d}\n"))
+                .collect::<String>(),
+        ),
         Command::Variants => zupt::run::print_text(
             &zupt_core::config::VARIANTS
                 .iter()

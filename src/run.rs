@@ -16,7 +16,8 @@ pub struct RunArgs {
     /// IMU log to process, `-` for standard input, or a directory written by `zupt simulate`.
     #[arg(long)]
     pub input: PathBuf,
-    /// Input format: openshoe, pyshoe or csv (guessed from the file when absent).
+    /// Input format: csv, openshoe, pyshoe, sensorconnect or xio (`zupt formats` lists them;
+    /// recognised from the contents when absent).
     #[arg(long)]
     pub format: Option<Format>,
     /// The paper's variant, 1 to 7 (default 1: OpenShoe's 9-state filter, the one that holds best on walks nobody tuned for). `zupt variants` lists them.
@@ -98,6 +99,7 @@ impl RunArgs {
             time_unit: self.time_unit,
             axes: self.axes,
             rate_hz: self.rate,
+            skip_empty_rows: false,
         })
     }
 }
@@ -112,7 +114,7 @@ pub fn build_config(a: &RunArgs, format: Format, rec: &io::Record) -> Result<Con
             cfg.gravity_m_s2 = 9.8029;
             cfg.sample_period_s = 1.0 / 200.0;
         }
-        Format::Csv => {
+        Format::Csv | Format::Sensorconnect | Format::Xio => {
             if let Some(dt) = rec.mean_dt_s() {
                 cfg.sample_period_s = dt;
             }

@@ -400,3 +400,84 @@ fn a_full_stdout_is_an_error_not_a_panic() {
         );
     }
 }
+
+/// The vendor presets are recognised from their headers and give the trajectory of the same walk
+/// in SI units: SensorConnect (`Time` in s, `<device>:scaledAccel*` in g, `scaledGyro*` in
+/// rad/s, rows with an empty value skipped and counted) and x-io (µs, g, °/s). `zupt formats`
+/// lists them.
+#[test]
+fn vendor_presets_read_without_conversion() {
+    let dir = std::env::temp_dir().join(format!("zupt-presets-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let src = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/data/openshoe-100521-44/data_inert.txt");
+    let rec = zupt_core::io::read(&src, zupt_core::io::Format::Openshoe).unwrap();
+    let g = zupt_core::io::STANDARD_GRAVITY;
+    let mut si = String::from("t_s,ax,ay,az,gx,gy,gz\n");
+    let mut sc = String::from("Time,6251.1:scaledAccelX,6251.1:scaledAccelY,6251.1:scaledAccelZ,6251.1:scaledGyroX,6251.1:scaledGyroY,6251.1:scaledGyroZ,6251.1:valid\n");
+    let mut xio = String::from("Timestamp (us),Gyroscope X (deg/s),Gyroscope Y (deg/s),Gyroscope Z (deg/s),Accelerometer X (g),Accelerometer Y (g),Accelerometer Z (g)\n");
+    for (k, s) in rec.samples[..4000].iter().enumerate() {
+        let (f, w) = (s.acc_m_s2, s.gyro_rad_s);
+        si += &format!(
+            "{},{},{},{},{},{},{}\n",
+            s.t_s, f.x, f.y, f.z, w.x, w.y, w.z
+        );
+        sc += &format!(
+            "{},{},{},{},{},{},{},1\n",
+            s.t_s,
+            f.x / g,
+            f.y / g,
+            f.z / g,
+            w.x,
+            w.y,
+            w.z
+        );
+        if k % 1000 == 500 {
+            sc += &format!("{},,,,,,,0\n", s.t_s + 0.001);
+        }
+        xio += &format!(
+            "{},{},{},{},{},{},{}\n",
+            s.t_s * 1e6,
+            w.x.to_degrees(),
+            w.y.to_degrees(),
+            w.z.to_degrees(),
+            f.x / g,
+            f.y / g,
+            f.z / g
+        );
+    }
+    let files = [("si.csv", si), ("sc.csv", sc), ("xio.csv", xio)];
+    let mut res = Vec::new();
+    for (name, text) in &files {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        let out = zupt()
+            .args(["run", "--summary-json", "--input"])
+            .arg(&p)
+            .output()
+            .unwrap();
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert!(out.status.success(), "{name}: {err}");
+        let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        res.push((j, err));
+    }
+    assert!(
+        res[1].1.contains("skipped 4 rows with empty values"),
+        "{}",
+        res[1].1
+    );
+    for (j, _) in &res[1..] {
+        assert_eq!(j["samples"], res[0].0["samples"]);
+        assert_eq!(j["stance_count"], res[0].0["stance_count"]);
+        for i in 0..3 {
+            let (a, b) = (
+                res[0].0["end_position_ned_m"][i].as_f64().unwrap(),
+                j["end_position_ned_m"][i].as_f64().unwrap(),
+            );
+            assert!((a - b).abs() < 1e-6, "axis {i}: {a} vs {b}");
+        }
+    }
+    let out = zupt().arg("formats").output().unwrap();
+    let t = String::from_utf8(out.stdout).unwrap();
+    assert!(t.contains("sensorconnect") && t.contains("xio") && t.contains("scaledAccelX"));
+}

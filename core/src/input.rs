@@ -277,6 +277,9 @@ pub struct InputSpec {
     pub axes: Axes,
     /// Force a uniform time base at this rate (Hz); time stamps are then only checked for order.
     pub rate_hz: Option<f64>,
+    /// Skip (and count) rows where one of the seven inputs is empty, as SensorConnect writes
+    /// for channels not sampled on a row; otherwise such a row is an error.
+    pub skip_empty_rows: bool,
 }
 
 /// Duration of the start taken as "at rest" for the unit and axis decisions (s): the

@@ -29,7 +29,37 @@ pub enum Format {
     Pyshoe,
     /// `t_s,ax,ay,az,gx,gy,gz` in SI units (optional `stance` column).
     Csv,
+    /// MicroStrain SensorConnect CSV: `Time` (s) and `<device>:<channel>` columns, either
+    /// `scaledAccelX..Z` (g) with `scaledGyroX..Z` (rad/s) or `estCompensatedAccelX..Z` (m/s²)
+    /// with `estAngularRateX..Z` (rad/s); rows with empty values are skipped and counted.
+    Sensorconnect,
+    /// x-io x-IMU3 CSV: `Timestamp (us)`, `Gyroscope X (deg/s)`…, `Accelerometer X (g)`….
+    Xio,
 }
+
+/// One line per format: name and what it holds (`zupt formats`).
+pub const FORMATS: [(&str, &str); 5] = [
+    (
+        "csv",
+        "header t_s,ax,ay,az,gx,gy,gz (s, m/s², rad/s; optional stance 0/1); other names with --columns, units with --acc-unit/--gyro-unit/--time-unit (default auto)",
+    ),
+    (
+        "openshoe",
+        "OpenShoe data_inert.txt: 17 whitespace-separated columns, rows start with a hex packet id; specific force in g, rate in rad/s, 250 Hz",
+    ),
+    (
+        "pyshoe",
+        "PyShoe CSV: t_s, ax_mps2..az_mps2 (m/s²), gx_rps..gz_rps (rad/s), Vicon gt_x_m..gt_z_m (m), zv_shoe_opt (0/1)",
+    ),
+    (
+        "sensorconnect",
+        "MicroStrain SensorConnect: Time (s), <device>:scaledAccelX..Z (g) with <device>:scaledGyroX..Z (rad/s), or <device>:estCompensatedAccelX..Z (m/s²) with <device>:estAngularRateX..Z (rad/s); rows with empty values skipped and counted",
+    ),
+    (
+        "xio",
+        "x-io x-IMU3: Timestamp (us) (µs), Gyroscope X..Z (deg/s) (°/s), Accelerometer X..Z (g) (g)",
+    ),
+];
 
 impl std::str::FromStr for Format {
     type Err = String;
@@ -38,7 +68,11 @@ impl std::str::FromStr for Format {
             "openshoe" => Ok(Format::Openshoe),
             "pyshoe" => Ok(Format::Pyshoe),
             "csv" => Ok(Format::Csv),
-            _ => Err(format!("unknown format `{s}` (openshoe, pyshoe, csv)")),
+            "sensorconnect" => Ok(Format::Sensorconnect),
+            "xio" => Ok(Format::Xio),
+            _ => Err(format!(
+                "unknown format `{s}` (csv, openshoe, pyshoe, sensorconnect, xio; `zupt formats` lists them)"
+            )),
         }
     }
 }
@@ -126,10 +160,20 @@ pub fn read_with(path: &Path, format: Format, spec: &InputSpec) -> Result<Record
 /// # Errors
 /// As [`read`].
 pub fn parse_text(path: &Path, text: &str, format: Format, spec: &InputSpec) -> Result<Record> {
+    let preset;
+    let spec = match format {
+        Format::Sensorconnect | Format::Xio => {
+            preset = preset_spec(format, text, spec);
+            &preset
+        }
+        _ => spec,
+    };
     let mut rec = match format {
         Format::Openshoe => parse_openshoe(path, text)?,
         Format::Pyshoe => parse_csv_with(path, text, true, spec)?,
-        Format::Csv => parse_csv_with(path, text, false, spec)?,
+        Format::Csv | Format::Sensorconnect | Format::Xio => {
+            parse_csv_with(path, text, false, spec)?
+        }
     };
     if format != Format::Openshoe {
         check_order(path, &rec)?;
@@ -167,6 +211,10 @@ pub fn sniff_text(text: &str) -> Format {
     });
     if first.contains("zv_shoe_opt") || first.contains("ax_mps2") {
         Format::Pyshoe
+    } else if first.contains(":scaledAccelX") || first.contains(":estCompensatedAccelX") {
+        Format::Sensorconnect
+    } else if first.contains("Accelerometer X (g)") && first.contains("Timestamp (us)") {
+        Format::Xio
     } else if openshoe {
         Format::Openshoe
     } else {
@@ -275,6 +323,85 @@ pub fn parse_openshoe(path: &Path, text: &str) -> Result<Record> {
         ));
     }
     Ok(rec)
+}
+
+/// The columns and units of a vendor preset, where the user declared none of their own.
+fn preset_spec(format: Format, text: &str, user: &InputSpec) -> InputSpec {
+    use input::{AccUnit, GyroUnit, TimeUnit};
+    let cols = |v: [&str; 7]| ColumnMap {
+        names: v.map(str::to_string),
+    };
+    let header = text
+        .strip_prefix('\u{feff}')
+        .unwrap_or(text)
+        .lines()
+        .find(|l| !l.trim().is_empty())
+        .unwrap_or("");
+    let (columns, acc, gyro, time) = match format {
+        Format::Sensorconnect if header.contains(":estCompensatedAccelX") => (
+            cols([
+                "Time",
+                "*:estCompensatedAccelX",
+                "*:estCompensatedAccelY",
+                "*:estCompensatedAccelZ",
+                "*:estAngularRateX",
+                "*:estAngularRateY",
+                "*:estAngularRateZ",
+            ]),
+            AccUnit::MPerS2,
+            GyroUnit::RadPerS,
+            TimeUnit::S,
+        ),
+        Format::Sensorconnect => (
+            cols([
+                "Time",
+                "*:scaledAccelX",
+                "*:scaledAccelY",
+                "*:scaledAccelZ",
+                "*:scaledGyroX",
+                "*:scaledGyroY",
+                "*:scaledGyroZ",
+            ]),
+            AccUnit::G,
+            GyroUnit::RadPerS,
+            TimeUnit::S,
+        ),
+        _ => (
+            cols([
+                "Timestamp (us)",
+                "Accelerometer X (g)",
+                "Accelerometer Y (g)",
+                "Accelerometer Z (g)",
+                "Gyroscope X (deg/s)",
+                "Gyroscope Y (deg/s)",
+                "Gyroscope Z (deg/s)",
+            ]),
+            AccUnit::G,
+            GyroUnit::DegPerS,
+            TimeUnit::Us,
+        ),
+    };
+    InputSpec {
+        columns: user.columns.clone().or(Some(columns)),
+        acc_unit: if user.acc_unit == AccUnit::Auto {
+            acc
+        } else {
+            user.acc_unit
+        },
+        gyro_unit: if user.gyro_unit == GyroUnit::Auto {
+            gyro
+        } else {
+            user.gyro_unit
+        },
+        time_unit: if user.time_unit == TimeUnit::Auto {
+            time
+        } else {
+            user.time_unit
+        },
+        axes: user.axes,
+        rate_hz: user.rate_hz,
+        skip_empty_rows: format == Format::Sensorconnect || user.skip_empty_rows,
+    }
 }
 
 /// A CSV with a header row. PyShoe's columns (`pyshoe = true`) or the plain `t_s,ax,ay,az,gx,gy,gz`
@@ -405,9 +532,17 @@ pub fn parse_csv_with(path: &Path, text: &str, pyshoe: bool, spec: &InputSpec) -
         truth_pos_m: gt.map(|_| Vec::new()),
         ..Default::default()
     };
+    let mut skipped = 0usize;
     while let Some((i, line)) = lines.next() {
         let ln = i + 1;
         let toks: Vec<&str> = split_line(line, delim);
+        if spec.skip_empty_rows
+            && toks.len() == names.len()
+            && idx.iter().any(|&c| toks[c].is_empty())
+        {
+            skipped += 1;
+            continue;
+        }
         if toks.len() != names.len() {
             if toks.len() < names.len() && lines.peek().is_none() {
                 rec.warnings.push(format!(
@@ -455,6 +590,11 @@ pub fn parse_csv_with(path: &Path, text: &str, pyshoe: bool, spec: &InputSpec) -
         if let (Some(g), Some(tp)) = (gt, rec.truth_pos_m.as_mut()) {
             tp.push(Vector3::new(v(g[0])?, v(g[1])?, v(g[2])?));
         }
+    }
+    if skipped > 0 {
+        rec.notes.push(format!(
+            "skipped {skipped} rows with empty values (a channel not sampled on those rows)"
+        ));
     }
     if rec.samples.is_empty() {
         return Err(perr(path, hl + 1, "data", "no data rows after the header"));
