@@ -33,6 +33,7 @@ fn args(input: PathBuf, variant: u8, stance: &str, smooth: bool) -> RunArgs {
         time_unit: Default::default(),
         axes: Default::default(),
         rate: None,
+        plot: None,
         strict: false,
         print_config: false,
     }

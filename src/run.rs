@@ -73,6 +73,9 @@ pub struct RunArgs {
     /// Force a uniform time base at this rate (Hz); time stamps are then only checked for order.
     #[arg(long)]
     pub rate: Option<f64>,
+    /// Draw the ground track, the height and the stance over time into this directory (PNG and SVG).
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
     /// Exit non-zero when the run has warnings (after writing its outputs).
     #[arg(long)]
     pub strict: bool,
@@ -301,10 +304,63 @@ pub fn run(a: RunArgs) -> Result<(), String> {
     if let Some(p) = &a.output {
         write_trajectory(p, a.force, &out)?;
     }
+    if let Some(d) = &a.plot {
+        plot_run(d, a.force, &out)?;
+    }
     if a.summary_json {
         print_json(&j)?;
     }
     strict(&a, &j)
+}
+
+/// `--plot DIR`: `ground_track`, `height` and `stance` over time, each as PNG and SVG; a
+/// non-empty directory is refused unless `force`.
+///
+/// # Errors
+/// A message naming the directory or file.
+pub fn plot_run(dir: &Path, force: bool, out: &[Output]) -> Result<(), String> {
+    use crate::plot::{lines, Series};
+    crate::simulate::prepare_dir(dir, force)?;
+    let step = (out.len() / 20_000).max(1);
+    let pick = |f: &dyn Fn(&Output) -> (f64, f64)| -> Vec<(f64, f64)> {
+        out.iter().step_by(step).map(f).collect()
+    };
+    let track = pick(&|o| (o.state.pos_m.y, o.state.pos_m.x));
+    let height = pick(&|o| (o.t_s, -o.state.pos_m.z));
+    let stance = pick(&|o| (o.t_s, o.stance as u8 as f64));
+    for ext in ["png", "svg"] {
+        let one = |points| {
+            [Series {
+                label: "estimate".into(),
+                points,
+            }]
+        };
+        lines(
+            &dir.join(format!("ground_track.{ext}")),
+            "ground track",
+            "east (m)",
+            "north (m)",
+            &one(&track),
+            true,
+        )?;
+        lines(
+            &dir.join(format!("height.{ext}")),
+            "height over time",
+            "time (s)",
+            "height (m)",
+            &one(&height),
+            false,
+        )?;
+        lines(
+            &dir.join(format!("stance.{ext}")),
+            "stance (1) over time",
+            "time (s)",
+            "stance",
+            &one(&stance),
+            false,
+        )?;
+    }
+    Ok(())
 }
 
 /// With `--strict`, an error when the summary has warnings.
@@ -403,6 +459,7 @@ impl RunArgs {
             time_unit: self.time_unit,
             axes: self.axes,
             rate: self.rate,
+            plot: self.plot.clone(),
             strict: self.strict,
             print_config: self.print_config,
         }

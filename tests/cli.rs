@@ -481,3 +481,38 @@ fn vendor_presets_read_without_conversion() {
     let t = String::from_utf8(out.stdout).unwrap();
     assert!(t.contains("sensorconnect") && t.contains("xio") && t.contains("scaledAccelX"));
 }
+
+/// `--plot DIR` draws the ground track, the height and the stance, PNG and SVG, and refuses a
+/// non-empty directory without `--force`.
+#[test]
+fn run_plot_draws_three_pictures() {
+    let dir = std::env::temp_dir().join(format!("zupt-plot-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let src = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/data/openshoe-100521-44/data_inert.txt");
+    let run = |force: bool| {
+        let mut c = zupt();
+        c.args(["run", "--input"]).arg(&src).arg("--plot").arg(&dir);
+        if force {
+            c.arg("--force");
+        }
+        c.output().unwrap()
+    };
+    assert!(run(false).status.success());
+    for f in ["ground_track", "height", "stance"] {
+        for ext in ["png", "svg"] {
+            let p = dir.join(format!("{f}.{ext}"));
+            assert!(
+                std::fs::metadata(&p).unwrap().len() > 1000,
+                "{}",
+                p.display()
+            );
+        }
+    }
+    let again = run(false);
+    assert!(!again.status.success());
+    assert!(String::from_utf8(again.stderr)
+        .unwrap()
+        .contains("not empty"));
+    assert!(run(true).status.success());
+}

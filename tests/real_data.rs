@@ -37,6 +37,7 @@ fn args(input: PathBuf, variant: u8, stance: Option<&str>, quirk: bool) -> RunAr
         time_unit: Default::default(),
         axes: Default::default(),
         rate: None,
+        plot: None,
         strict: false,
         print_config: false,
     }
