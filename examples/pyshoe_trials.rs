@@ -4,7 +4,8 @@
 //! and the smoother (`--smooth`). The same code path as `zupt run --summary-json`.
 //! Prints Markdown tables.
 //!
-//! `cargo run --release --example pyshoe_trials`
+//! `cargo run --release --example pyshoe_trials [-- CONFIG.toml]` (a configuration on top of
+//! each variant, as `zupt run --config`).
 
 use std::path::{Path, PathBuf};
 
@@ -12,7 +13,13 @@ use zupt::run::{build_config, estimate, summary, RunArgs};
 use zupt_core::detector::DetectorKind;
 use zupt_core::io::{self, Format};
 
-fn args(input: PathBuf, variant: u8, stance: &str, smooth: bool) -> RunArgs {
+fn args(
+    input: PathBuf,
+    variant: u8,
+    stance: &str,
+    smooth: bool,
+    config: Option<PathBuf>,
+) -> RunArgs {
     RunArgs {
         input,
         format: Some(Format::Pyshoe),
@@ -21,7 +28,7 @@ fn args(input: PathBuf, variant: u8, stance: &str, smooth: bool) -> RunArgs {
         threshold: None,
         window: None,
         openshoe_bias_zeroing: false,
-        config: None,
+        config,
         output: None,
         force: false,
         summary_json: true,
@@ -50,6 +57,7 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 fn main() -> Result<(), String> {
+    let config = std::env::args().nth(1).map(PathBuf::from);
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data");
     let index: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(root.join("pyshoe-vicon-train/index.json"))
@@ -93,7 +101,7 @@ fn main() -> Result<(), String> {
         for v in 1..=7u8 {
             let mut ratios = Vec::new();
             for (_, path, published, _) in &trials {
-                let a = args(path.clone(), v, stance, smooth);
+                let a = args(path.clone(), v, stance, smooth, config.clone());
                 let rec = io::read(path, Format::Pyshoe).map_err(|e| e.to_string())?;
                 let cfg = build_config(&a, Format::Pyshoe, &rec)?;
                 let st = rec
