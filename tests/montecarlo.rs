@@ -153,3 +153,34 @@ fn tune_threshold_records_the_chosen_gamma() {
         "γ = {g}"
     );
 }
+
+/// `--smooth` evaluates the smoothed tracks: recorded in the experiment, with other errors than
+/// the forward filter's, and a predicted σ at the checkpoints no larger than the forward one
+/// (the smoother uses every measurement) for every trial and variant.
+#[test]
+fn smooth_evaluates_smoothed_tracks() {
+    let (f, s) = (tmp("fwd"), tmp("smooth"));
+    mc(&f, "2", &[]);
+    mc(&s, "2", &["--smooth"]);
+    let j: serde_json::Value = serde_json::from_str(&read(&s.join("summary.json"))).unwrap();
+    assert_eq!(j["experiment"]["smooth"], true);
+    let rows = |d: &Path| -> Vec<Vec<String>> {
+        read(&d.join("trials.csv"))
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').map(str::to_string).collect())
+            .collect()
+    };
+    let (rf, rs) = (rows(&f), rows(&s));
+    assert_eq!(rf.len(), rs.len());
+    let mut differ = 0;
+    for (a, b) in rf.iter().zip(&rs) {
+        let num = |r: &Vec<String>, i: usize| r[i].parse::<f64>().unwrap();
+        // columns: 6 pos_rms_m, 11 predicted_sigma_m
+        if num(a, 6) != num(b, 6) {
+            differ += 1;
+        }
+        assert!(num(b, 11) <= num(a, 11) * (1.0 + 1e-9), "{a:?} {b:?}");
+    }
+    assert!(differ > 0);
+}
