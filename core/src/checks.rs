@@ -17,8 +17,8 @@ pub const JITTER_TOLERANCE: f64 = 0.10;
 /// Plausible range of the stance fraction of a walk: below it stance is being missed, above
 /// it motion is taken for stance (or the record is mostly standing).
 pub const STANCE_FRACTION_RANGE: (f64, f64) = (0.10, 0.80);
-/// A value repeated at an axis' extreme this many times counts as saturation (a real peak is
-/// reached once).
+/// An axis' extreme value held for this many consecutive samples counts as saturation (a flat
+/// top: a real peak passes its extreme within a sample or two).
 pub const SATURATION_REPEATS: usize = 3;
 
 /// The report; serialised as the summary's `checks`.
@@ -34,7 +34,8 @@ pub struct Checks {
     pub gravity_configured_m_s2: f64,
     /// Mean angular rate over the at-rest start, body frame (rad/s).
     pub gyro_bias_at_rest_rad_s: [f64; 3],
-    /// Samples at a repeated extreme, per axis ax, ay, az, gx, gy, gz.
+    /// Samples in runs of at least [`SATURATION_REPEATS`] consecutive samples at the axis'
+    /// extreme value, per axis ax, ay, az, gx, gy, gz.
     pub saturated_samples: [usize; 6],
     /// Share of samples in stance.
     pub stance_fraction: f64,
@@ -97,13 +98,23 @@ pub fn check(
         };
         let peak = samples.iter().map(v).fold(0.0, f64::max);
         if peak > 0.0 {
-            let at_peak = samples
-                .iter()
-                .filter(|s| v(s) >= peak * (1.0 - 1e-9))
-                .count();
+            let mut run = 0usize;
+            for s in samples {
+                if v(s) >= peak * (1.0 - 1e-9) {
+                    run += 1;
+                } else {
+                    if run >= SATURATION_REPEATS {
+                        *count += run;
+                    }
+                    run = 0;
+                }
+            }
+            if run >= SATURATION_REPEATS {
+                *count += run;
+            }
             // (A channel that sits at its extreme most of the time is constant, not clipped.)
-            if at_peak >= SATURATION_REPEATS && 2 * at_peak < samples.len() {
-                *count = at_peak;
+            if 2 * *count >= samples.len() {
+                *count = 0;
             }
         }
     }
@@ -173,7 +184,8 @@ mod tests {
         (s, st)
     }
 
-    /// A clean walk gives no warning; each defect gives exactly its own.
+    /// A clean walk gives no warning; each defect gives exactly its own. A peak value reached
+    /// again and again, one sample at a time (a repeated walk), is not saturation.
     #[test]
     fn each_defect_warns_once() {
         let cfg = Config::default();
@@ -195,6 +207,20 @@ mod tests {
             "{:?}",
             c.warnings
         );
+        let (s2, _) = walk(g, 0.0, false);
+        let mut rep = s2.clone();
+        for k in 1..4 {
+            rep.extend(s2.iter().map(|x| ImuSample {
+                t_s: x.t_s + 8.0 * k as f64,
+                ..*x
+            }));
+        }
+        let st2: Vec<(f64, bool)> = rep
+            .iter()
+            .enumerate()
+            .map(|(k, x)| (x.t_s, (k / 100) % 2 == 0))
+            .collect();
+        assert!(check(&cfg, &rep, &st2, Vec::new(), 5.0).warnings.is_empty());
         let none: Vec<(f64, bool)> = st.iter().map(|x| (x.0, false)).collect();
         let w = check(&cfg, &s[..1], &none, Vec::new(), 5.0).warnings;
         assert!(w.iter().any(|x| x.contains("stance on 0 %")), "{w:?}");
