@@ -90,6 +90,33 @@ fn detectors(c: &mut Criterion) {
     g.finish();
 }
 
+/// The streaming detector per sample over the OpenShoe walk: the fixed SHOE (W = 3) against
+/// the adaptive one (W = 5 at 250 Hz, the histogram split and the stride rule).
+fn streaming_detectors(c: &mut Criterion) {
+    let (samples, _) = walk();
+    let mut g = c.benchmark_group("streaming_detector");
+    g.throughput(Throughput::Elements(samples.len() as u64));
+    for kind in [DetectorKind::Shoe, DetectorKind::Adaptive] {
+        let cfg = zupt_core::config::DetectorConfig {
+            kind,
+            ..Default::default()
+        };
+        g.bench_function(format!("{kind:?}").to_lowercase(), |b| {
+            b.iter(|| {
+                let mut d = detector::StreamingDetector::new(&cfg, 9.81, 0.004);
+                let mut n = 0usize;
+                for s in &samples {
+                    if d.push(*s, None).is_some_and(|x| x.1) {
+                        n += 1;
+                    }
+                }
+                n
+            })
+        });
+    }
+    g.finish();
+}
+
 /// One RK4 step of the 15×15 Riccati equation (eq. 7): F applied by blocks against dense products.
 fn riccati_block_vs_dense(c: &mut Criterion) {
     let lin = Linearization {
@@ -134,5 +161,11 @@ fn riccati_block_vs_dense(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, filter_steps, detectors, riccati_block_vs_dense);
+criterion_group!(
+    benches,
+    filter_steps,
+    detectors,
+    streaming_detectors,
+    riccati_block_vs_dense
+);
 criterion_main!(benches);
