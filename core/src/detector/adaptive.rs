@@ -91,6 +91,9 @@ pub struct AdaptiveThreshold {
     ring: VecDeque<u16>,
     /// Counts per bin of `ring`.
     counts: Vec<u32>,
+    /// Lowest and highest occupied bin.
+    lo: u16,
+    hi: u16,
     /// log₁₀ γ of the last trusted split.
     last_split: Option<f64>,
     /// The current log₁₀ γ and its source.
@@ -115,6 +118,8 @@ impl AdaptiveThreshold {
             recent_max: VecDeque::with_capacity(stride_span + 1),
             ring: VecDeque::with_capacity(capacity),
             counts: vec![0; BINS],
+            lo: 0,
+            hi: 0,
             last_split: None,
             current: (LOG_MIN, ThresholdSource::Floor),
         }
@@ -130,8 +135,21 @@ impl AdaptiveThreshold {
             if self.ring.len() == self.capacity {
                 let old = self.ring.pop_front().expect("full ring") as usize;
                 self.counts[old] -= 1;
+                if self.counts[old] == 0 && !self.ring.is_empty() {
+                    while self.counts[self.lo as usize] == 0 {
+                        self.lo += 1;
+                    }
+                    while self.counts[self.hi as usize] == 0 {
+                        self.hi -= 1;
+                    }
+                }
             }
             let b = bin_of(t);
+            if self.ring.is_empty() {
+                (self.lo, self.hi) = (b, b);
+            } else {
+                (self.lo, self.hi) = (self.lo.min(b), self.hi.max(b));
+            }
             self.ring.push_back(b);
             self.counts[b as usize] += 1;
             self.current = self.decide();
@@ -199,29 +217,33 @@ impl AdaptiveThreshold {
     }
 
     fn decide(&mut self) -> (f64, ThresholdSource) {
-        let n = self.ring.len() as f64;
-        let (total, _) = self.moments(BINS);
-        // Otsu over the bins: maximise w0 w1 (μ1 − μ0)². Empty bins between the classes give
-        // the same value bit for bit; the split is the middle of such a plateau.
+        let n = self.ring.len() as u64;
+        // Otsu over the occupied bins, in bin units and integer sums (exact): the split after
+        // bin i maximises w0 w1 (μ1 − μ0)² = (S w0 − s0 n)² / (w0 w1). Empty bins between the
+        // classes give the same value bit for bit; the split is the middle of such a plateau.
+        let (lo, hi) = (self.lo as usize, self.hi as usize);
+        let total: u64 = (lo..=hi).map(|i| self.counts[i] as u64 * i as u64).sum();
         let mut best: Option<(f64, usize, usize, f64)> = None; // (between, first, last, separation)
-        let (mut w0, mut s0) = (0.0, 0.0);
-        for i in 0..BINS - 1 {
-            let c = self.counts[i] as f64;
+        let (mut w0, mut s0) = (0u64, 0u64);
+        for i in lo..hi {
+            let c = self.counts[i] as u64;
             w0 += c;
-            s0 += c * centre(i);
+            s0 += c * i as u64;
             let w1 = n - w0;
-            if w0 == 0.0 {
+            if w0 == 0 {
                 continue;
             }
-            if w1 == 0.0 {
+            if w1 == 0 {
                 break;
             }
-            let (m0, m1) = (s0 / w0, (total - s0) / w1);
-            let between = w0 * w1 * (m1 - m0) * (m1 - m0);
+            // Exact in f64: both products stay below 2⁵³ for the bounded history.
+            let num = total as f64 * w0 as f64 - s0 as f64 * n as f64;
+            let den = w0 as f64 * w1 as f64;
+            let between = num * num / den;
             match &mut best {
                 Some(b) if between == b.0 && b.2 + 1 == i => b.2 = i,
                 Some(b) if between <= b.0 => {}
-                _ => best = Some((between, i, i, m1 - m0)),
+                _ => best = Some((between, i, i, BIN_DECADES * num / den)),
             }
         }
         if let Some((_, first, last, sep)) = best {
@@ -236,7 +258,7 @@ impl AdaptiveThreshold {
             return (g, ThresholdSource::Kept);
         }
         // The quiet floor: the bin holding the `floor_quantile` of the history.
-        let target = (self.params.floor_quantile * n).max(1.0);
+        let target = (self.params.floor_quantile * n as f64).max(1.0);
         let mut acc = 0.0;
         let mut floor = BINS - 1;
         for (i, c) in self.counts.iter().enumerate() {
@@ -250,18 +272,6 @@ impl AdaptiveThreshold {
             upper_edge(floor) + self.params.min_separation_decades,
             ThresholdSource::Floor,
         )
-    }
-
-    /// Σ count·centre and the count of the bins below `end`.
-    fn moments(&self, end: usize) -> (f64, f64) {
-        let mut s = 0.0;
-        let mut w = 0.0;
-        for i in 0..end {
-            let c = self.counts[i] as f64;
-            w += c;
-            s += c * centre(i);
-        }
-        (s, w)
     }
 }
 
