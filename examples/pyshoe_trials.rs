@@ -21,28 +21,13 @@ fn args(
     config: Option<PathBuf>,
 ) -> RunArgs {
     RunArgs {
-        input,
         format: Some(Format::Pyshoe),
         variant: Some(variant),
         stance: Some(stance.into()),
-        threshold: None,
-        window: None,
-        openshoe_bias_zeroing: false,
         config,
-        output: None,
-        force: false,
         summary_json: true,
         smooth,
-        max_stance_gap: 5.0,
-        columns: None,
-        acc_unit: Default::default(),
-        gyro_unit: Default::default(),
-        time_unit: Default::default(),
-        axes: Default::default(),
-        rate: None,
-        plot: None,
-        strict: false,
-        print_config: false,
+        ..RunArgs::new(input)
     }
 }
 

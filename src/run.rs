@@ -11,7 +11,7 @@ use zupt_core::io::{self, Format};
 use zupt_core::{metrics, navigator, Output};
 
 /// Options of `zupt run`.
-#[derive(Args)]
+#[derive(Args, Clone)]
 pub struct RunArgs {
     /// IMU log to process, `-` for standard input, or a directory written by `zupt simulate`.
     #[arg(long)]
@@ -85,6 +85,35 @@ pub struct RunArgs {
 }
 
 impl RunArgs {
+    /// The options of `zupt run --input INPUT` with nothing else given (the command line's
+    /// defaults).
+    pub fn new(input: PathBuf) -> Self {
+        Self {
+            input,
+            format: None,
+            variant: None,
+            stance: None,
+            threshold: None,
+            window: None,
+            openshoe_bias_zeroing: false,
+            config: None,
+            output: None,
+            force: false,
+            summary_json: false,
+            smooth: false,
+            max_stance_gap: 5.0,
+            columns: None,
+            acc_unit: Default::default(),
+            gyro_unit: Default::default(),
+            time_unit: Default::default(),
+            axes: Default::default(),
+            rate: None,
+            plot: None,
+            strict: false,
+            print_config: false,
+        }
+    }
+
     /// The input declarations of these options.
     ///
     /// # Errors
@@ -389,7 +418,7 @@ fn run_dir(a: RunArgs) -> Result<(), String> {
             input: imu_path.clone(),
             format: Some(Format::Csv),
             config: None,
-            ..a.clone_args()
+            ..a.clone()
         },
         Format::Csv,
         &rec,
@@ -435,35 +464,6 @@ fn run_dir(a: RunArgs) -> Result<(), String> {
         print_json(&j)?;
     }
     strict(&a, &j)
-}
-
-impl RunArgs {
-    fn clone_args(&self) -> RunArgs {
-        RunArgs {
-            input: self.input.clone(),
-            format: self.format,
-            variant: self.variant,
-            stance: self.stance.clone(),
-            threshold: self.threshold,
-            window: self.window,
-            openshoe_bias_zeroing: self.openshoe_bias_zeroing,
-            config: self.config.clone(),
-            output: self.output.clone(),
-            force: self.force,
-            summary_json: self.summary_json,
-            smooth: self.smooth,
-            max_stance_gap: self.max_stance_gap,
-            columns: self.columns.clone(),
-            acc_unit: self.acc_unit,
-            gyro_unit: self.gyro_unit,
-            time_unit: self.time_unit,
-            axes: self.axes,
-            rate: self.rate,
-            plot: self.plot.clone(),
-            strict: self.strict,
-            print_config: self.print_config,
-        }
-    }
 }
 
 /// Print a JSON value and a newline on stdout; a closed or full stdout is an error, not a panic.

@@ -18,28 +18,11 @@ fn data(rel: &str) -> PathBuf {
 
 fn args(input: PathBuf, variant: u8, stance: Option<&str>, quirk: bool) -> RunArgs {
     RunArgs {
-        input,
-        format: None,
         variant: Some(variant),
         stance: stance.map(str::to_string),
-        threshold: None,
-        window: None,
         openshoe_bias_zeroing: quirk,
-        config: None,
-        output: None,
-        force: false,
         summary_json: true,
-        smooth: false,
-        max_stance_gap: 5.0,
-        columns: None,
-        acc_unit: Default::default(),
-        gyro_unit: Default::default(),
-        time_unit: Default::default(),
-        axes: Default::default(),
-        rate: None,
-        plot: None,
-        strict: false,
-        print_config: false,
+        ..RunArgs::new(input)
     }
 }
 

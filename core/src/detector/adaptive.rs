@@ -83,10 +83,10 @@ pub struct AdaptiveThreshold {
 
     /// Windows in the stride span.
     stride_span: usize,
-    /// Sliding minimum over the stride span: (index, bin), increasing bins.
-    recent_min: VecDeque<(u64, u16)>,
-    /// Sliding maximum over the stride span: (index, bin), decreasing bins.
-    recent_max: VecDeque<(u64, u16)>,
+    /// Sliding minimum of the bins over the stride span.
+    recent_min: SlidingExtreme,
+    /// Sliding maximum of the bins over the stride span.
+    recent_max: SlidingExtreme,
     /// Bins of the samples in the history, oldest first.
     ring: VecDeque<u16>,
     /// Counts per bin of `ring`.
@@ -114,8 +114,8 @@ impl AdaptiveThreshold {
             since_stance: 0,
             stride_span,
             // A monotonic deque holds at most the span plus the window just pushed.
-            recent_min: VecDeque::with_capacity(stride_span + 1),
-            recent_max: VecDeque::with_capacity(stride_span + 1),
+            recent_min: SlidingExtreme::new(false, stride_span + 1),
+            recent_max: SlidingExtreme::new(true, stride_span + 1),
             ring: VecDeque::with_capacity(capacity),
             counts: vec![0; BINS],
             lo: 0,
@@ -158,36 +158,9 @@ impl AdaptiveThreshold {
         // any swing phase) plus the margin is stance, whatever the split says.
         self.index += 1;
         let b = bin_of(t);
-        while self.recent_min.back().is_some_and(|x| x.1 >= b) {
-            self.recent_min.pop_back();
-        }
-        self.recent_min.push_back((self.index, b));
-        while self
-            .recent_min
-            .front()
-            .is_some_and(|x| x.0 + self.stride_span as u64 <= self.index)
-        {
-            self.recent_min.pop_front();
-        }
-        while self.recent_max.back().is_some_and(|x| x.1 <= b) {
-            self.recent_max.pop_back();
-        }
-        self.recent_max.push_back((self.index, b));
-        while self
-            .recent_max
-            .front()
-            .is_some_and(|x| x.0 + self.stride_span as u64 <= self.index)
-        {
-            self.recent_max.pop_front();
-        }
-        let quietest = self
-            .recent_min
-            .front()
-            .map_or(LOG_MAX, |x| centre(x.1 as usize));
-        let loudest = self
-            .recent_max
-            .front()
-            .map_or(LOG_MIN, |x| centre(x.1 as usize));
+        let span = self.stride_span as u64;
+        let quietest = centre(self.recent_min.push(self.index, b, span) as usize);
+        let loudest = centre(self.recent_max.push(self.index, b, span) as usize);
         let floor = quietest + self.params.stance_margin_decades;
         // A missed stance shows as a gap longer than a swing in a span that holds strides (a
         // swing level the separation above its quietest window; slow continuous motion has
@@ -272,6 +245,41 @@ impl AdaptiveThreshold {
             upper_edge(floor) + self.params.min_separation_decades,
             ThresholdSource::Floor,
         )
+    }
+}
+
+/// The minimum (or maximum) of the last `span` values pushed, by a monotonic deque: O(1)
+/// amortised a push, no allocation after the first `capacity` entries.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct SlidingExtreme {
+    max: bool,
+    /// (index, value), values increasing (min) or decreasing (max) from the front.
+    q: VecDeque<(u64, u16)>,
+}
+
+impl SlidingExtreme {
+    fn new(max: bool, capacity: usize) -> Self {
+        Self {
+            max,
+            q: VecDeque::with_capacity(capacity),
+        }
+    }
+
+    /// Push value `v` at `index`; returns the extreme over the indices `index − span + 1 ..= index`.
+    fn push(&mut self, index: u64, v: u16, span: u64) -> u16 {
+        let max = self.max;
+        while self
+            .q
+            .back()
+            .is_some_and(|x| if max { x.1 <= v } else { x.1 >= v })
+        {
+            self.q.pop_back();
+        }
+        self.q.push_back((index, v));
+        while self.q.front().is_some_and(|x| x.0 + span <= index) {
+            self.q.pop_front();
+        }
+        self.q.front().expect("just pushed").1
     }
 }
 
