@@ -1,4 +1,4 @@
-//! The estimator on the real recordings in `../shared/data` (BRIEF §4, §6).
+//! The estimator on the real recordings in `../shared/data`, against OpenShoe's and PyShoe's own results.
 //!
 //! Reference figures: OpenShoe's own MATLAB code under GNU Octave 7.3 with its defaults ends
 //! 0.0449 m horizontally and 0.678 m vertically from the start with 9 states, and 0.309 m and

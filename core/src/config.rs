@@ -1,6 +1,6 @@
 //! One configuration type for every knob of the estimator, the seven variants as presets of it.
 //!
-//! Defaults are OpenShoe's `settings.m` (BRIEF §4). Noise sigmas follow OpenShoe's per-sample
+//! Defaults are OpenShoe's `settings.m`. Noise sigmas follow OpenShoe's per-sample
 //! semantics: the discrete filter adds `G_d Q G_dᵀ` with `G_d = Ts·G_c` and `Q = diag(σ²)`;
 //! the continuous Riccati equation uses the spectral density `Ts·σ²` that adds the same
 //! covariance per step (the paper: "Q had to be replaced by Q/Δt").
@@ -275,7 +275,7 @@ pub struct Config {
     pub initial_heading_rad: f64,
     /// Number of samples whose mean specific force gives the initial roll and pitch.
     pub alignment_samples: usize,
-    /// OpenShoe's quirk: zero the bias estimates after every time update (BRIEF §4). Off by default.
+    /// OpenShoe's quirk: zero the bias estimates after every time update. Off by default.
     pub openshoe_bias_zeroing: bool,
     /// Stance detector.
     pub detector: DetectorConfig,

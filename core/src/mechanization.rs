@@ -48,7 +48,7 @@ pub fn derivative_with_dcm(
     }
 }
 
-/// OpenShoe's discrete navigation step for one sample (BRIEF §4): compensate the sample with the
+/// OpenShoe's discrete navigation step for one sample (OpenShoe's `Navigation_equations.m`): compensate the sample with the
 /// bias estimates, rotate the quaternion by the closed-form exponential of `ω Ts`, take R from the
 /// new quaternion, `a = R f + g`, `p += Ts v + Ts²/2 a`, `v += Ts a`. Biases are held.
 ///

@@ -1,4 +1,4 @@
-//! Error metrics: end-point error, PyShoe's ARMSE (BRIEF §6), checkpoint RMS (eqs. 20–21).
+//! Error metrics: end-point error, PyShoe's ARMSE (its `compute_error`), checkpoint RMS (eqs. 20–21).
 
 use nalgebra::{Rotation3, Vector3};
 

@@ -4,7 +4,7 @@
 //! navigation frame; the shoe's body frame is forward-right-down. The shoe is a dynamic box
 //! (0.28 m × 0.10 m × 0.06 m) with a toe contact (a ball at the front of the sole) and a compliant
 //! heel pad: a small dynamic body on a prismatic joint whose force-based motor is a spring and
-//! damper (`k = m ω_n²`, `c = 2 ζ m ω_n`, BRIEF §7). A PD controller with feed-forward applies
+//! damper (`k = m ω_n²`, `c = 2 ζ m ω_n`). A PD controller with feed-forward applies
 //! force and torque to the shoe to follow a reference pose through heel strike, loading, foot
 //! flat, heel off, toe off and swing; contacts with the ground are rapier's.
 

@@ -246,7 +246,7 @@ const G0: f64 = 9.80665;
 const DEG: f64 = std::f64::consts::PI / 180.0;
 
 impl ImuModel {
-    /// A preset by name: `ideal`, `bmi085`, `adis16465-2`, `3dm-gx2` (BRIEF §8).
+    /// A preset by name: `ideal`, `bmi085`, `adis16465-2`, `3dm-gx2`.
     ///
     /// # Errors
     /// [`Error::Config`] for an unknown name.
