@@ -276,7 +276,20 @@ pub fn experiment_of(a: &McArgs) -> Result<Experiment, String> {
         Config::variant(*v).map_err(|er| er.to_string())?;
     }
     for i in &e.imu {
-        simulate::load_imu(i)?;
+        let imu = simulate::load_imu(i)?;
+        for &r in &e.rate_hz {
+            let mut m = imu.clone();
+            simulate::set_rate(&mut m, r).map_err(|er| format!("--rate: {er}"))?;
+        }
+    }
+    // Everything a trial needs is checked here, before any file is written.
+    for &h in &e.harshness {
+        GaitParams {
+            harshness: h,
+            ..Default::default()
+        }
+        .validate()
+        .map_err(|er| format!("--harshness {h}: {er}"))?;
     }
     if !["adaptive", "shoe", "truth"].contains(&e.stance.as_str()) {
         return Err(format!("--stance {}: adaptive, shoe or truth", e.stance));
@@ -746,7 +759,28 @@ fn read_jsonl(p: &Path) -> Result<(Option<Experiment>, Vec<TrialRow>), String> {
             continue;
         }
         match serde_json::from_str::<Vec<TrialRow>>(l) {
-            Ok(r) => rows.extend(r),
+            Ok(r) => {
+                // A trial written twice (a copy, a merge gone wrong) counts once; two different
+                // results for one trial are an error.
+                for row in r {
+                    match rows
+                        .iter()
+                        .find(|x: &&TrialRow| x.trial == row.trial && x.variant == row.variant)
+                    {
+                        Some(x) if *x == row => {}
+                        Some(_) => {
+                            return Err(format!(
+                                "{}:{}: trial {} variant {} appears twice with different results",
+                                p.display(),
+                                i + 1,
+                                row.trial,
+                                row.variant
+                            ))
+                        }
+                        None => rows.push(row),
+                    }
+                }
+            }
             // a line cut by an interruption is the last one; it is redone
             Err(_) if i + 1 == text.lines().count() => {}
             Err(e) => return Err(format!("{}:{}: {e}", p.display(), i + 1)),

@@ -557,6 +557,8 @@ fn nan_and_out_of_range() {
     assert_eq!(f.set_real("gravity", f64::INFINITY), ERROR);
     assert_eq!(f.set_int("detector", 7), ERROR);
     assert_eq!(f.set_int("detector_window", 0), ERROR);
+    // a legal Integer that would ask for gigabytes is refused when set, not aborted on later
+    assert_eq!(f.set_int("alignment_samples", c_int::MAX), ERROR);
     // a combination only the whole configuration can refuse: ZARU without bias states is not
     // reachable from the variants, but a zero ZUPT σ is refused when set
     assert_eq!(f.set_real("zupt_sigma", 0.0), ERROR);

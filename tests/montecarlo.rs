@@ -184,3 +184,49 @@ fn smooth_evaluates_smoothed_tracks() {
     }
     assert!(differ > 0);
 }
+
+/// A trial line written twice into `trials.jsonl` counts once on `--resume` (the summary is the
+/// uninterrupted run's, byte for byte); an out-of-range harshness is refused before any file is
+/// written, and a walk too long to hold is refused, not aborted on.
+#[test]
+fn resume_counts_a_duplicated_trial_once_and_bad_experiments_write_nothing() {
+    let a = tmp("dup-a");
+    mc(&a, "2", &[]);
+    let jsonl = a.join("trials.jsonl");
+    let text = read(&jsonl);
+    let second = text.lines().nth(1).unwrap().to_string();
+    std::fs::write(&jsonl, format!("{text}{second}\n")).unwrap();
+    let want = read(&a.join("summary.json"));
+    mc(&a, "2", &["--resume"]);
+    assert_eq!(read(&a.join("summary.json")), want);
+    let out_dir = tmp("bad");
+    let st = zupt()
+        .arg("montecarlo")
+        .arg("--config")
+        .arg(config())
+        .arg("--out")
+        .arg(&out_dir)
+        .args(["--harshness", "2"])
+        .output()
+        .unwrap();
+    assert!(!st.status.success());
+    let err = String::from_utf8(st.stderr).unwrap();
+    assert!(err.contains("--harshness 2"), "{err}");
+    assert!(!out_dir.join("trials.jsonl").exists());
+    // A walk of 100,000 strides (about 30 h) is refused at once, not an abort on allocation.
+    let st = zupt()
+        .args([
+            "simulate",
+            "--scenario",
+            "straight",
+            "--strides",
+            "100000",
+            "--out",
+        ])
+        .arg(&out_dir)
+        .output()
+        .unwrap();
+    assert!(!st.status.success());
+    let err = String::from_utf8(st.stderr).unwrap();
+    assert!(err.contains("more than 7200 s"), "{err}");
+}

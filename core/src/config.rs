@@ -316,6 +316,10 @@ impl Default for Config {
 /// variants drift (docs/RESULTS.md, "Default variant").
 pub const DEFAULT_VARIANT: u8 = 1;
 
+/// Most alignment samples accepted: 100,000 (400 s at 250 Hz); they are buffered before the
+/// filter starts, so the bound keeps a configuration from asking for gigabytes.
+pub const MAX_ALIGNMENT_SAMPLES: usize = 100_000;
+
 /// One line per variant: number and what the paper changes (Section IV.A).
 pub const VARIANTS: [(u8, &str); 7] = [
     (
@@ -440,8 +444,14 @@ impl Config {
         if !self.initial_heading_rad.is_finite() {
             return bad("initial_heading_rad", "must be finite".into());
         }
-        if self.alignment_samples == 0 {
-            return bad("alignment_samples", "must be >= 1".into());
+        if self.alignment_samples == 0 || self.alignment_samples > MAX_ALIGNMENT_SAMPLES {
+            return bad(
+                "alignment_samples",
+                format!(
+                    "{} must be in 1..={MAX_ALIGNMENT_SAMPLES}",
+                    self.alignment_samples
+                ),
+            );
         }
         let d = &self.detector;
         if d.window == 0 || d.window > crate::detector::MAX_WINDOW {
@@ -638,6 +648,17 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("c.toml:3") && e.contains("windoww"), "{e}");
+        let e = Config::from_toml_over(
+            &base,
+            "alignment_samples = 2147483647\n",
+            Path::new("c.toml"),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("c.toml:1") && e.contains("alignment_samples"),
+            "{e}"
+        );
         let e = Config::from_toml_over(&base, "variant = 9\n", Path::new("c.toml"))
             .unwrap_err()
             .to_string();

@@ -284,8 +284,9 @@ impl Model {
                 self.knobs.detector.window = v as usize;
             }
             Field::Param(ParamField::AlignmentSamples) => {
-                if v < 1 {
-                    return Err(format!("{name} = {v} refused: must be >= 1"));
+                let max = zupt_core::config::MAX_ALIGNMENT_SAMPLES;
+                if v < 1 || v as usize > max {
+                    return Err(format!("{name} = {v} refused: must be 1 to {max}"));
                 }
                 self.knobs.alignment_samples = v as usize;
             }

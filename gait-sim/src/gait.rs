@@ -32,6 +32,9 @@ pub const PAD_MASS: f64 = 0.03;
 /// Standard gravity used by the world (m/s²).
 pub const GRAVITY: f64 = 9.80665;
 
+/// Longest walk simulated (s): at the default 8 kHz its truth holds about 2 GB.
+pub const MAX_WALK_S: f64 = 7200.0;
+
 /// Gait parameters, each with its unit. `harshness` in 0..1 sets the heel-pad natural frequency
 /// (10–25 Hz) and the impact speed (0.3–1.0 m/s) unless they are given explicitly.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -599,6 +602,16 @@ pub fn simulate(footprints: &[Footprint], p: &GaitParams, seed: u64) -> Result<W
     let (kp, kd) = (wc * wc, 2.0 * wc);
     let lever = Vector3::from(p.lever_arm_m);
     let h = 2e-4;
+    if !(reference.duration() <= MAX_WALK_S) {
+        return Err(Error::Config {
+            field: "footprints".into(),
+            message: format!(
+                "the walk would last {:.0} s, more than {MAX_WALK_S} s (its truth at {} Hz would not fit in memory); use fewer strides or shorter pauses",
+                reference.duration(),
+                p.physics_rate_hz
+            ),
+        });
+    }
     let n_steps = (reference.duration() / dt).floor() as usize;
     let mut poses: Vec<(Vector3<f64>, UnitQuaternion<f64>, bool, bool)> =
         Vec::with_capacity(n_steps + 1);

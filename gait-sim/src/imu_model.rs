@@ -463,6 +463,24 @@ impl ImuModel {
                 format!("{} must be > 0", self.internal_rate_hz),
             );
         }
+        if let Decimation::Fir(taps) = &self.decimation {
+            if taps.is_empty() || taps.len() > 100_000 {
+                return bad(
+                    "decimation.fir",
+                    format!("{} taps: give 1 to 100000", taps.len()),
+                );
+            }
+            if let Some(t) = taps.iter().find(|t| !t.is_finite()) {
+                return bad("decimation.fir", format!("tap {t} is not finite"));
+            }
+            let sum: f64 = taps.iter().sum();
+            if sum.abs() < 1e-6 {
+                return bad(
+                    "decimation.fir",
+                    format!("the taps sum to {sum}: a filter without DC gain outputs zeros"),
+                );
+            }
+        }
         if !(self.output_rate_hz.is_finite() && self.output_rate_hz > 0.0) {
             return bad(
                 "output_rate_hz",
@@ -1248,6 +1266,25 @@ mod tests {
             e.contains("imu.toml:4") && e.contains("gyro.gm_tau_s") && e.contains("axis y"),
             "{e}"
         );
+    }
+
+    /// An FIR decimation with no taps, a non-finite tap or no DC gain is refused, naming the
+    /// file, line and field (it would write all-zero or all-NaN samples).
+    #[test]
+    fn bad_fir_taps_are_refused() {
+        let p = std::path::Path::new("imu.toml");
+        for (taps, what) in [
+            ("[]", "0 taps"),
+            ("[0.5, nan]", "not finite"),
+            ("[1.0, -1.0]", "sum to 0"),
+        ] {
+            let text = format!("preset = \"bmi085\"\ndecimation = {{ fir = {taps} }}\n");
+            let e = ImuModel::from_toml(&text, p).unwrap_err().to_string();
+            assert!(
+                e.contains("decimation.fir") && e.contains(what),
+                "{taps}: {e}"
+            );
+        }
     }
 
     /// The bias instability is flicker noise: its Allan deviation is flat at 0.664·B across
