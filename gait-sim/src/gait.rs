@@ -602,7 +602,8 @@ pub fn simulate(footprints: &[Footprint], p: &GaitParams, seed: u64) -> Result<W
     let (kp, kd) = (wc * wc, 2.0 * wc);
     let lever = Vector3::from(p.lever_arm_m);
     let h = 2e-4;
-    if !(reference.duration() <= MAX_WALK_S) {
+    let duration = reference.duration();
+    if duration.is_nan() || duration > MAX_WALK_S {
         return Err(Error::Config {
             field: "footprints".into(),
             message: format!(
