@@ -573,6 +573,10 @@ fn nan_and_out_of_range() {
             assert_eq!(f.step(k, &bad), DISCARD);
             let after = f.outputs();
             assert_eq!(bits(&before.0), bits(&after.0));
+            // The slave asks to terminate: a host that retried the same input would loop.
+            let mut term = 0;
+            unsafe { assert_eq!((a.fmi2GetBooleanStatus)(f.c, 3, &mut term), OK) };
+            assert_eq!(term, 1);
             let mut inf = *smp;
             inf.acc_m_s2.x = f64::INFINITY;
             assert_eq!(f.step(k, &inf), DISCARD);

@@ -580,7 +580,7 @@ pub extern "C" fn fmi2GetBooleanStatus(
     status_query(c, "fmi2GetBooleanStatus", kind, |i, k| {
         let out = slice_mut(value, 1).ok_or("NULL value")?;
         if k == 3 {
-            out[0] = (i.state() == crate::instance::FmiState::Terminated) as fmi2Boolean;
+            out[0] = i.terminated_status() as fmi2Boolean;
             Ok(())
         } else {
             Err(format!("status kind {k} not available as Boolean"))

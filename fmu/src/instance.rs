@@ -153,6 +153,10 @@ pub struct Instance<M: CoSimModel> {
     logging_on: bool,
     state: FmiState,
     last_successful_time: f64,
+    /// The last doStep was discarded for its input: the slave asks the host to terminate
+    /// (fmi2GetBooleanStatus(fmi2Terminated) answers true), since a retry of the same step
+    /// with the same input cannot succeed and hosts retry a discarded step for ever otherwise.
+    wants_to_terminate: bool,
     model: M,
 }
 
@@ -165,6 +169,7 @@ impl<M: CoSimModel> Instance<M> {
             logging_on,
             state: FmiState::Instantiated,
             last_successful_time: 0.0,
+            wants_to_terminate: false,
             model: M::default(),
         }
     }
@@ -293,6 +298,7 @@ impl<M: CoSimModel> Instance<M> {
         self.model = M::default();
         self.state = FmiState::Instantiated;
         self.last_successful_time = 0.0;
+        self.wants_to_terminate = false;
         Status::Ok
     }
 
@@ -353,14 +359,26 @@ impl<M: CoSimModel> Instance<M> {
         match self.model.do_step(t, h) {
             Ok(()) => {
                 self.last_successful_time = t + h;
+                self.wants_to_terminate = false;
                 Status::Ok
             }
             Err(StepError::Discard(m)) => {
-                self.log(Status::Discard, &format!("fmi2DoStep: {m}"));
+                self.wants_to_terminate = true;
+                self.log(
+                    Status::Discard,
+                    &format!(
+                        "fmi2DoStep: {m}; fmi2Terminated is now true (the same input cannot succeed on a retry; a corrected input can)"
+                    ),
+                );
                 Status::Discard
             }
             Err(StepError::Error(m)) => self.error(&format!("fmi2DoStep: {m}")),
         }
+    }
+
+    /// fmi2Terminated of fmi2GetBooleanStatus: terminated, or the last step was discarded.
+    pub fn terminated_status(&self) -> bool {
+        self.state == FmiState::Terminated || self.wants_to_terminate
     }
 
     /// Time of the last completed step's end (for fmi2GetRealStatus(fmi2LastSuccessfulTime)).
@@ -385,6 +403,7 @@ impl<M: CoSimModel> Instance<M> {
         }
         self.state = s.state;
         self.last_successful_time = s.last_successful_time;
+        self.wants_to_terminate = false;
         self.model = s.model.clone();
         Status::Ok
     }

@@ -139,3 +139,29 @@ def test_serialized_state_continues_identically_in_another_process(fmu_path, ope
     there = subprocess.run([sys.executable, "-c", CONTINUE, fmu_path, str(f), str(pathlib.Path(__file__).parent)], check=True, capture_output=True, text=True).stdout
     assert json.loads(there) == here
     assert float.fromhex(here[-1][0]) != 0.0
+
+
+def test_fmpy_stops_at_a_nan_input_instead_of_retrying_for_ever(fmu_path, openshoe):
+    """A NaN sample is discarded with fmi2Terminated true: fmpy ends the simulation at the last
+    successful time instead of retrying the same step for ever (a hang before)."""
+    import signal
+
+    from fmpy import simulate_fmu
+
+    samples = openshoe[:400].copy()
+    samples[100, 4] = np.nan
+    signal.alarm(120)  # a hang fails the test instead of blocking CI
+    try:
+        res = simulate_fmu(
+            fmu_path,
+            fmi_type="CoSimulation",
+            start_time=0.0,
+            stop_time=400 * TS,
+            output_interval=TS,
+            input=input_array(samples),
+            output=["pos_n", "samples"],
+        )
+    finally:
+        signal.alarm(0)
+    t_end = res["time"][-1]
+    assert abs(t_end - 100 * TS) < 1.5 * TS, t_end
