@@ -177,12 +177,19 @@ pub struct TrialRow {
     pub predicted_sigma_m: f64,
     /// Mean normalised estimation error squared of the 3-D position at the checkpoints.
     pub nees: f64,
+    /// Mean normalised estimation error squared of the yaw at the checkpoints (1 dof).
+    #[serde(default = "nan")]
+    pub nees_yaw: f64,
     /// Fraction of samples the detector flagged.
     pub stance_fraction: f64,
 }
 
+fn nan() -> f64 {
+    f64::NAN
+}
+
 /// Metric names, in table order.
-pub const METRICS: [&str; 8] = [
+pub const METRICS: [&str; 9] = [
     "pos_rms_m",
     "height_rms_m",
     "yaw_rms_deg",
@@ -190,6 +197,7 @@ pub const METRICS: [&str; 8] = [
     "max_error_m",
     "predicted_sigma_m",
     "nees",
+    "nees_yaw",
     "stance_fraction",
 ];
 
@@ -203,6 +211,7 @@ impl TrialRow {
             "max_error_m" => self.max_error_m,
             "predicted_sigma_m" => self.predicted_sigma_m,
             "nees" => self.nees,
+            "nees_yaw" => self.nees_yaw,
             _ => self.stance_fraction,
         }
     }
@@ -418,11 +427,14 @@ fn run_trial(e: &Experiment, id: &TrialId, keep_tracks: bool) -> Result<TrialOut
         // block is nearly diagonal here; NEES uses the diagonal).
         let mut s2 = 0.0;
         let mut nees = 0.0;
+        let mut nees_yaw = 0.0;
         let mut n = 0.0;
         for c in cps.iter().skip(1) {
             let k = out.partition_point(|o| o.t_s < c.t_s).min(out.len() - 1);
             let o = &out[k];
             let d = o.state.pos_m - (Vector3::from(c.pos_m) - p0);
+            let dyaw = zupt_core::metrics::wrap_pi(o.euler_rad.z - (c.yaw_rad - start.yaw_rad));
+            nees_yaw += (dyaw / o.yaw_std_rad.max(1e-12)).powi(2);
             s2 += o.pos_std_m.x.powi(2) + o.pos_std_m.y.powi(2);
             nees += (0..3)
                 .map(|i| (d[i] / o.pos_std_m[i].max(1e-12)).powi(2))
@@ -443,6 +455,7 @@ fn run_trial(e: &Experiment, id: &TrialId, keep_tracks: bool) -> Result<TrialOut
             max_error_m: max_err,
             predicted_sigma_m: (s2 / n).sqrt(),
             nees: nees / n,
+            nees_yaw: nees_yaw / n,
             stance_fraction: out.iter().filter(|o| o.stance).count() as f64 / out.len() as f64,
         });
         if keep_tracks {
@@ -659,7 +672,7 @@ pub fn write_summary(
             rs.len() / e.variants.len(),
             e.stance
         );
-        md += "| variant | eq. 20 position (m) | eq. 21 height (m) | yaw (deg) | end (m) | largest (m) | predicted σ (m) | NEES (3) |\n|---|---|---|---|---|---|---|---|\n";
+        md += "| variant | eq. 20 position (m) | eq. 21 height (m) | yaw (deg) | end (m) | largest (m) | predicted σ (m) | NEES (3) | yaw NEES (1) |\n|---|---|---|---|---|---|---|---|---|\n";
         let mut per_variant = serde_json::Map::new();
         for &v in &e.variants {
             let vs: Vec<&&TrialRow> = rs.iter().filter(|x| x.variant == v).collect();

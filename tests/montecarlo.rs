@@ -164,6 +164,11 @@ fn smooth_evaluates_smoothed_tracks() {
     mc(&s, "2", &["--smooth"]);
     let j: serde_json::Value = serde_json::from_str(&read(&s.join("summary.json"))).unwrap();
     assert_eq!(j["experiment"]["smooth"], true);
+    // The yaw NEES (1 dof) stands beside the position NEES for every variant.
+    for v in j["cells"][0]["variants"].as_object().unwrap().values() {
+        let m = v["nees_yaw"]["mean"].as_f64().unwrap();
+        assert!(m.is_finite() && m > 0.0, "{v}");
+    }
     let rows = |d: &Path| -> Vec<Vec<String>> {
         read(&d.join("trials.csv"))
             .lines()
