@@ -6,6 +6,20 @@ fn zupt() -> Command {
     Command::new(env!("CARGO_BIN_EXE_zupt"))
 }
 
+/// A fresh directory for one test under the system's temporary directory.
+fn temp_dir(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("zupt-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// OpenShoe's walk in `../shared/data`.
+fn openshoe_walk() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/data/openshoe-100521-44/data_inert.txt")
+}
+
 #[test]
 fn observability_json_has_a_key_per_state() {
     let out = zupt().args(["observability", "--json"]).output().unwrap();
@@ -210,10 +224,8 @@ fn simulate_then_run_directory() {
 /// down, as `--axes x=x,y=-y,z=-z` does.
 #[test]
 fn own_data_columns_units_and_axes() {
-    let dir = std::env::temp_dir().join(format!("zupt-own-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let src = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/data/openshoe-100521-44/data_inert.txt");
+    let dir = temp_dir("own");
+    let src = openshoe_walk();
     let rec = zupt_core::io::read(&src, zupt_core::io::Format::Openshoe).unwrap();
     let g = zupt_core::io::STANDARD_GRAVITY;
     let (mut si, mut own) = (
@@ -360,8 +372,7 @@ fn own_data_columns_units_and_axes() {
 /// and time (not a "numerical failure").
 #[test]
 fn implausible_samples_are_errors_with_line_and_time() {
-    let dir = std::env::temp_dir().join(format!("zupt-spike-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = temp_dir("spike");
     let p = dir.join("spike.csv");
     let mut text = String::from("t_s,ax,ay,az,gx,gy,gz\n");
     for k in 0..100 {
@@ -407,10 +418,8 @@ fn a_full_stdout_is_an_error_not_a_panic() {
 /// lists them.
 #[test]
 fn vendor_presets_read_without_conversion() {
-    let dir = std::env::temp_dir().join(format!("zupt-presets-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let src = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/data/openshoe-100521-44/data_inert.txt");
+    let dir = temp_dir("presets");
+    let src = openshoe_walk();
     let rec = zupt_core::io::read(&src, zupt_core::io::Format::Openshoe).unwrap();
     let g = zupt_core::io::STANDARD_GRAVITY;
     let mut si = String::from("t_s,ax,ay,az,gx,gy,gz\n");
@@ -486,10 +495,9 @@ fn vendor_presets_read_without_conversion() {
 /// non-empty directory without `--force`.
 #[test]
 fn run_plot_draws_three_pictures() {
-    let dir = std::env::temp_dir().join(format!("zupt-plot-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    let src = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/data/openshoe-100521-44/data_inert.txt");
+    let dir = temp_dir("plot");
+    std::fs::remove_dir(&dir).unwrap(); // `--plot` creates it
+    let src = openshoe_walk();
     let run = |force: bool| {
         let mut c = zupt();
         c.args(["run", "--input"]).arg(&src).arg("--plot").arg(&dir);
