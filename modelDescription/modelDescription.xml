@@ -171,7 +171,7 @@
     <ScalarVariable name="initial_sigma_vel" valueReference="46" causality="parameter" variability="fixed" initial="exact" description="initial velocity σ (m/s)">
       <Real unit="m/s" start="1e-5"/>
     </ScalarVariable>
-    <ScalarVariable name="initial_sigma_att" valueReference="47" causality="parameter" variability="fixed" initial="exact" description="initial attitude σ per axis (rad)">
+    <ScalarVariable name="initial_sigma_att" valueReference="47" causality="parameter" variability="fixed" initial="exact" description="initial roll and pitch σ (rad)">
       <Real unit="rad" start="0.0017453292519943296"/>
     </ScalarVariable>
     <ScalarVariable name="initial_sigma_acc_bias" valueReference="48" causality="parameter" variability="fixed" initial="exact" description="initial accelerometer-bias σ (m/s²)">
@@ -200,6 +200,12 @@
     </ScalarVariable>
     <ScalarVariable name="openshoe_bias_zeroing" valueReference="56" causality="parameter" variability="fixed" initial="exact" description="OpenShoe's quirk: zero the bias estimates after every time update">
       <Boolean start="false"/>
+    </ScalarVariable>
+    <ScalarVariable name="initial_sigma_yaw" valueReference="57" causality="parameter" variability="fixed" initial="exact" description="initial yaw σ (rad)">
+      <Real unit="rad" start="0.0017453292519943296"/>
+    </ScalarVariable>
+    <ScalarVariable name="detector_stance_margin" valueReference="58" causality="parameter" variability="fixed" initial="exact" description="adaptive detector: how far below the split of its history the threshold is put (decades of the statistic)">
+      <Real start="0.5"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

@@ -3,8 +3,10 @@
 
 #![forbid(unsafe_code)]
 
+pub mod filter_noise;
 pub mod montecarlo;
 pub mod observability_cmd;
 pub mod plot;
 pub mod run;
 pub mod simulate;
+pub mod tune;

@@ -2,7 +2,7 @@
 
 #![forbid(unsafe_code)]
 
-use zupt::{montecarlo, observability_cmd, run, simulate};
+use zupt::{montecarlo, observability_cmd, run, simulate, tune};
 
 use std::process::ExitCode;
 
@@ -32,6 +32,8 @@ enum Command {
     Montecarlo(montecarlo::McArgs),
     /// Merge the partial results of `zupt montecarlo --shard` runs.
     Merge(montecarlo::MergeArgs),
+    /// Choose the filter's noise values and the detector's margin on training walks with ground truth; write a TOML configuration.
+    Tune(tune::TuneArgs),
 }
 
 fn main() -> ExitCode {
@@ -42,6 +44,7 @@ fn main() -> ExitCode {
         Command::Simulate(a) => simulate::run(a),
         Command::Montecarlo(a) => montecarlo::run(a),
         Command::Merge(a) => montecarlo::merge(a),
+        Command::Tune(a) => tune::run(a),
         Command::Formats => zupt::run::print_text(
             &zupt_core::io::FORMATS
                 .iter()

@@ -20,6 +20,7 @@ use zupt_core::{navigator, Config};
 use zupt_gait_sim::gait::{GaitParams, GRAVITY};
 use zupt_gait_sim::scenario::ScenarioParams;
 
+use crate::filter_noise::{self, FilterNoise, StanceResidual};
 use crate::simulate::{self, SimSpec};
 
 /// Options of `zupt montecarlo`.
@@ -55,6 +56,10 @@ pub struct McArgs {
     /// Evaluate the smoothed tracks (Rauch–Tung–Striebel) instead of the forward filter's.
     #[arg(long)]
     pub smooth: bool,
+    /// The filter's noise values: OpenShoe's (default), or matched to the simulated IMU's
+    /// error model and the simulator's residual stance motion.
+    #[arg(long, value_enum)]
+    pub filter_noise: Option<FilterNoise>,
     /// Distinct walks per cell; each is reused across `--noise-seeds` IMU realisations.
     #[arg(long)]
     pub walks: Option<usize>,
@@ -124,6 +129,8 @@ pub struct Experiment {
     pub detector_threshold: f64,
     /// Distinct walks per cell (0: one per trial).
     pub walks: usize,
+    /// Where the filter's noise values come from.
+    pub filter_noise: FilterNoise,
 }
 
 impl Default for Experiment {
@@ -144,6 +151,7 @@ impl Default for Experiment {
             smooth: false,
             detector_threshold: Config::default().detector.threshold,
             walks: 0,
+            filter_noise: FilterNoise::Openshoe,
         }
     }
 }
@@ -182,7 +190,20 @@ pub struct TrialRow {
     pub nees_yaw: f64,
     /// Fraction of samples the detector flagged.
     pub stance_fraction: f64,
+    /// Position NEES (3 dof) every [`NEES_STEP_S`] from the start, for the NEES-over-time
+    /// picture (`trials.jsonl` only).
+    #[serde(default)]
+    pub nees_over_time: Vec<f64>,
+    /// Yaw NEES (1 dof) at the same times.
+    #[serde(default)]
+    pub nees_yaw_over_time: Vec<f64>,
 }
+
+/// Lowest log₁₀ NEES drawn in the NEES-over-time pictures.
+const NEES_PLOT_FLOOR_LOG10: f64 = -2.0;
+
+/// Spacing of [`TrialRow::nees_over_time`] (s).
+pub const NEES_STEP_S: f64 = 0.5;
 
 fn nan() -> f64 {
     f64::NAN
@@ -270,6 +291,9 @@ pub fn experiment_of(a: &McArgs) -> Result<Experiment, String> {
     if let Some(w) = a.walks {
         e.walks = w;
     }
+    if let Some(f) = a.filter_noise {
+        e.filter_noise = f;
+    }
     if let (Some(k), Some(w)) = (a.noise_seeds, a.walks) {
         e.trials = k * w;
     }
@@ -355,8 +379,8 @@ pub struct Track {
 /// A trial's rows, its variants' tracks and the truth track (t, N, E, D relative to the start).
 type TrialOutcome = (Vec<TrialRow>, Vec<Track>, Vec<(f64, f64, f64, f64)>);
 
-/// Run one trial: simulate, then every variant on the same samples.
-fn run_trial(e: &Experiment, id: &TrialId, keep_tracks: bool) -> Result<TrialOutcome, String> {
+/// The simulation of a trial: its cell's gait, sensor and rate, its walk's and noise seeds.
+fn trial_spec(e: &Experiment, id: &TrialId) -> Result<(SimSpec, usize), String> {
     let mut imu = simulate::load_imu(&id.imu)?;
     simulate::set_rate(&mut imu, id.rate)?;
     let walk_k = if e.walks > 0 { id.k % e.walks } else { id.k };
@@ -381,6 +405,55 @@ fn run_trial(e: &Experiment, id: &TrialId, keep_tracks: bool) -> Result<TrialOut
         imu,
         stats: None,
     };
+    Ok((spec, walk_k))
+}
+
+fn detector_kind(stance: &str) -> DetectorKind {
+    match stance {
+        "truth" => DetectorKind::External,
+        "shoe" => DetectorKind::Shoe,
+        _ => DetectorKind::Adaptive,
+    }
+}
+
+/// Key of a cell: IMU, harshness and rate.
+type CellId = (String, u64, u64);
+
+/// The stance residual of every cell, for `--filter-noise matched` (empty otherwise), measured
+/// on calibration walks of each cell ([`filter_noise::stance_residual`]).
+pub type Calibration = BTreeMap<CellId, StanceResidual>;
+
+/// Measure [`Calibration`] for `e`: cells in parallel, deterministic.
+///
+/// # Errors
+/// A simulation error.
+pub fn calibrate(e: &Experiment) -> Result<Calibration, String> {
+    if e.filter_noise == FilterNoise::Openshoe {
+        return Ok(Calibration::new());
+    }
+    let cells: Vec<TrialId> = trial_ids(e).into_iter().filter(|t| t.k == 0).collect();
+    cells
+        .par_iter()
+        .map(|id| {
+            let (spec, _) = trial_spec(e, id)?;
+            let r = filter_noise::stance_residual(&spec, detector_kind(&e.stance))?;
+            Ok((
+                (id.imu.clone(), id.harshness.to_bits(), id.rate.to_bits()),
+                r,
+            ))
+        })
+        .collect()
+}
+
+/// Run one trial: simulate, then every variant on the same samples.
+fn run_trial(
+    e: &Experiment,
+    cal: &Calibration,
+    id: &TrialId,
+    keep_tracks: bool,
+) -> Result<TrialOutcome, String> {
+    let (spec, walk_k) = trial_spec(e, id)?;
+    let noise_seed = spec.imu_seed;
     let walk = simulate::walk(&spec)?;
     let (samples, stance) = simulate::imu_of(&walk, &spec.imu, noise_seed)?;
     let cps = &walk.checkpoints;
@@ -400,11 +473,13 @@ fn run_trial(e: &Experiment, id: &TrialId, keep_tracks: bool) -> Result<TrialOut
         cfg.sample_period_s = 1.0 / spec.imu.output_rate_hz;
         cfg.detector.threshold = e.detector_threshold;
         let ext = e.stance == "truth";
-        cfg.detector.kind = match e.stance.as_str() {
-            "truth" => DetectorKind::External,
-            "shoe" => DetectorKind::Shoe,
-            _ => DetectorKind::Adaptive,
-        };
+        cfg.detector.kind = detector_kind(&e.stance);
+        if e.filter_noise == FilterNoise::Matched {
+            let r = cal
+                .get(&(id.imu.clone(), id.harshness.to_bits(), id.rate.to_bits()))
+                .ok_or("no calibration for the cell")?;
+            filter_noise::apply(e.filter_noise, &spec, r, &mut cfg);
+        }
         let stance_in = ext.then_some(&stance[..]);
         let out = if e.smooth {
             zupt_core::smoother::run(&cfg, &samples, stance_in)
@@ -441,6 +516,24 @@ fn run_trial(e: &Experiment, id: &TrialId, keep_tracks: bool) -> Result<TrialOut
                 .sum::<f64>();
             n += 1.0;
         }
+        let (mut nees_over_time, mut nees_yaw_over_time) = (Vec::new(), Vec::new());
+        let yaw0 = start.yaw_rad;
+        let mut t = out[0].t_s + NEES_STEP_S;
+        while t <= last.t_s {
+            let k = out.partition_point(|o| o.t_s < t).min(out.len() - 1);
+            let o = &out[k];
+            let tr = truth_at(o.t_s);
+            let d = o.state.pos_m - (tr.pos_m - p0);
+            nees_over_time.push(
+                (0..3)
+                    .map(|i| (d[i] / o.pos_std_m[i].max(1e-12)).powi(2))
+                    .sum::<f64>(),
+            );
+            let true_yaw = tr.q_nb.euler_angles().2;
+            let dyaw = zupt_core::metrics::wrap_pi(o.euler_rad.z - (true_yaw - yaw0));
+            nees_yaw_over_time.push((dyaw / o.yaw_std_rad.max(1e-12)).powi(2));
+            t += NEES_STEP_S;
+        }
         rows.push(TrialRow {
             trial: id.trial,
             imu: id.imu.clone(),
@@ -457,6 +550,8 @@ fn run_trial(e: &Experiment, id: &TrialId, keep_tracks: bool) -> Result<TrialOut
             nees: nees / n,
             nees_yaw: nees_yaw / n,
             stance_fraction: out.iter().filter(|o| o.stance).count() as f64 / out.len() as f64,
+            nees_over_time,
+            nees_yaw_over_time,
         });
         if keep_tracks {
             tracks.push(Track {
@@ -487,13 +582,28 @@ fn run_trial(e: &Experiment, id: &TrialId, keep_tracks: bool) -> Result<TrialOut
 /// The first trial's error.
 pub fn run_experiment(e: &Experiment) -> Result<Vec<TrialRow>, String> {
     let ids = trial_ids(e);
+    let cal = calibrate(e)?;
     let res: Result<Vec<Vec<TrialRow>>, String> = ids
         .par_iter()
-        .map(|id| run_trial(e, id, false).map(|r| r.0))
+        .map(|id| run_trial(e, &cal, id, false).map(|r| r.0))
         .collect();
     let mut rows: Vec<TrialRow> = res?.into_iter().flatten().collect();
     rows.sort_by_key(|r| (r.trial, r.variant));
     Ok(rows)
+}
+
+/// Two-sided 95 % band of the mean of `n` independent NEES values of `dof` degrees of freedom
+/// each: the 2.5 % and 97.5 % quantiles of χ²(n·dof), divided by n (Wilson–Hilferty; within
+/// 0.5 % of the exact quantiles from 30 degrees of freedom on). For 64 trials of 3 dof:
+/// [2.43, 3.63]; of 1 dof: [0.68, 1.38].
+pub fn chi2_mean_band(dof: f64, n: usize) -> (f64, f64) {
+    let k = dof * n.max(1) as f64;
+    let q = |z: f64| {
+        let a = 2.0 / (9.0 * k);
+        k * (1.0 - a + z * a.sqrt()).powi(3)
+    };
+    let n = n.max(1) as f64;
+    (q(-1.959_964) / n, q(1.959_964) / n)
 }
 
 /// Paired differences `b − a` of a metric over the trials both variants ran.
@@ -884,6 +994,23 @@ pub fn run(a: McArgs) -> Result<(), String> {
         .filter(|t| t.trial % shard_n == shard_i && !finished.contains(&t.trial))
         .collect();
     let t0 = std::time::Instant::now();
+    let cal = if todo.is_empty() {
+        Calibration::new()
+    } else {
+        calibrate(&e)?
+    };
+    for ((imu, h, r), c) in &cal {
+        eprintln!(
+            "matched filter noise: {imu}, harshness {}, {} Hz: stance residual {:.4} m/s, {:.4} rad/s RMS per axis over {} samples; strapdown integration error {:.4} m/s², {:.5} rad/s per sample",
+            f64::from_bits(*h),
+            f64::from_bits(*r),
+            c.vel_rms_m_s,
+            c.rate_rms_rad_s,
+            c.samples,
+            c.mechanization_acc_m_s2,
+            c.mechanization_gyro_rad_s,
+        );
+    }
     let file = Mutex::new(
         std::fs::OpenOptions::new()
             .append(true)
@@ -907,7 +1034,7 @@ pub fn run(a: McArgs) -> Result<(), String> {
         .par_iter()
         .map(|id| {
             let ts = std::time::Instant::now();
-            let (rows, _, _) = run_trial(&e, id, false)?;
+            let (rows, _, _) = run_trial(&e, &cal, id, false)?;
             *sim_time.lock().expect("lock") += ts.elapsed().as_secs_f64();
             let line = serde_json::to_string(&rows).map_err(|er| er.to_string())? + "\n";
             file.lock()
@@ -931,7 +1058,7 @@ pub fn run(a: McArgs) -> Result<(), String> {
     let _ = j;
     // pictures from the first trial (cheap to redo) and the error bars
     if shard_n == 1 {
-        pictures(&a.out, &e, &done)?;
+        pictures(&a.out, &e, &cal, &done)?;
     }
     let cpu = *sim_time.lock().expect("lock");
     let run_json = serde_json::json!({
@@ -958,7 +1085,12 @@ pub fn run(a: McArgs) -> Result<(), String> {
     Ok(())
 }
 
-fn pictures(dir: &Path, e: &Experiment, rows: &[TrialRow]) -> Result<(), String> {
+fn pictures(
+    dir: &Path,
+    e: &Experiment,
+    cal: &Calibration,
+    rows: &[TrialRow],
+) -> Result<(), String> {
     use crate::plot::{error_bars, lines, Series};
     let key = rows.first().map(cell_key);
     for (m, label) in [
@@ -988,8 +1120,91 @@ fn pictures(dir: &Path, e: &Experiment, rows: &[TrialRow]) -> Result<(), String>
             )?;
         }
     }
+    for (field, dof, name, label) in [
+        (0usize, 3.0, "nees_over_time", "position NEES (3 dof)"),
+        (1, 1.0, "nees_yaw_over_time", "yaw NEES (1 dof)"),
+    ] {
+        let mut series_data: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
+        let mut band: Vec<(f64, f64, f64)> = Vec::new();
+        for &v in &e.variants {
+            let mut sum: Vec<(f64, usize)> = Vec::new();
+            for r in rows
+                .iter()
+                .filter(|r| r.variant == v && Some(cell_key(r)) == key)
+            {
+                let xs = if field == 0 {
+                    &r.nees_over_time
+                } else {
+                    &r.nees_yaw_over_time
+                };
+                for (i, x) in xs.iter().enumerate() {
+                    if sum.len() <= i {
+                        sum.push((0.0, 0));
+                    }
+                    sum[i].0 += x;
+                    sum[i].1 += 1;
+                }
+            }
+            if band.is_empty() {
+                band = sum
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &(_, n))| {
+                        let (lo, hi) = chi2_mean_band(dof, n);
+                        ((i + 1) as f64 * NEES_STEP_S, lo, hi)
+                    })
+                    .collect();
+            }
+            series_data.push((
+                format!("No. {v}"),
+                sum.iter()
+                    .enumerate()
+                    .filter(|(_, &(x, n))| n > 0 && x > 0.0)
+                    // Below 0.01 (a filter at rest, errors far inside σ) drawn at 0.01, so the
+                    // scale shows the band.
+                    .map(|(i, &(x, n))| {
+                        (
+                            (i + 1) as f64 * NEES_STEP_S,
+                            (x / n as f64).log10().max(NEES_PLOT_FLOOR_LOG10),
+                        )
+                    })
+                    .collect(),
+            ));
+        }
+        let lo: Vec<(f64, f64)> = band.iter().map(|b| (b.0, b.1.log10())).collect();
+        let hi: Vec<(f64, f64)> = band.iter().map(|b| (b.0, b.2.log10())).collect();
+        let mut series: Vec<Series> = series_data
+            .iter()
+            .map(|(l, p)| Series {
+                label: l.clone(),
+                points: p,
+            })
+            .collect();
+        series.push(Series {
+            label: "χ² 95 % band, low".into(),
+            points: &lo,
+        });
+        series.push(Series {
+            label: "χ² 95 % band, high".into(),
+            points: &hi,
+        });
+        for ext in ["png", "svg"] {
+            lines(
+                &dir.join(format!("{name}.{ext}")),
+                &format!(
+                    "mean {label} over {} trials, and the two-sided 95 % band of that mean",
+                    e.trials
+                ),
+                "time (s)",
+                &format!("log₁₀ mean {label} (floor −2)"),
+                &series,
+                false,
+            )?;
+        }
+    }
     let ids = trial_ids(e);
-    let (_, tracks, truth) = run_trial(e, &ids[0], true)?;
+    let cal = if cal.is_empty() { &calibrate(e)? } else { cal };
+    let (_, tracks, truth) = run_trial(e, cal, &ids[0], true)?;
     let tt: Vec<(f64, f64)> = truth.iter().map(|p| (p.2, p.1)).collect();
     let data: Vec<Vec<(f64, f64)>> = tracks
         .iter()
@@ -1104,6 +1319,22 @@ mod tests {
         let sym = [1.0, -1.0, 2.0, -2.0, 3.0, -3.0];
         assert!(wilcoxon(&sym) > 0.9);
         assert_eq!(wilcoxon(&[0.0, 0.0]), 1.0);
+    }
+
+    /// The band of the mean NEES over 64 trials is the issue's [2.43, 3.63] for 3 dof and
+    /// [0.68, 1.38] for 1 dof.
+    #[test]
+    fn chi2_band_of_64_trials() {
+        let (lo, hi) = chi2_mean_band(3.0, 64);
+        assert!(
+            (lo - 2.43).abs() < 0.005 && (hi - 3.63).abs() < 0.005,
+            "{lo} {hi}"
+        );
+        let (lo, hi) = chi2_mean_band(1.0, 64);
+        assert!(
+            (lo - 0.68).abs() < 0.01 && (hi - 1.38).abs() < 0.01,
+            "{lo} {hi}"
+        );
     }
 
     #[test]

@@ -4,6 +4,8 @@ use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
 use clap::Args;
+
+use crate::filter_noise::{self, FilterNoise};
 use nalgebra::Vector3;
 use zupt_core::config::Config;
 use zupt_core::detector::DetectorKind;
@@ -51,6 +53,11 @@ pub struct RunArgs {
     /// Smooth the whole record (Rauch–Tung–Striebel, offline) instead of the forward filter.
     #[arg(long)]
     pub smooth: bool,
+    /// With `--input SIMDIR` only: the filter's noise values from OpenShoe (default) or
+    /// matched to the directory's simulated IMU and the simulator's residual stance motion
+    /// (applied before `--config`).
+    #[arg(long, value_enum)]
+    pub filter_noise: Option<crate::filter_noise::FilterNoise>,
     /// Warn when no stance is detected for longer than this (s).
     #[arg(long, default_value_t = 5.0)]
     pub max_stance_gap: f64,
@@ -101,6 +108,7 @@ impl RunArgs {
             force: false,
             summary_json: false,
             smooth: false,
+            filter_noise: None,
             max_stance_gap: 5.0,
             columns: None,
             acc_unit: Default::default(),
@@ -289,6 +297,12 @@ pub fn run(a: RunArgs) -> Result<(), String> {
     if a.input.is_dir() {
         return run_dir(a);
     }
+    if a.filter_noise == Some(FilterNoise::Matched) {
+        return Err(format!(
+            "{}: --filter-noise matched needs a directory written by `zupt simulate` (its IMU model); for a recording use --config or `zupt tune`",
+            a.input.display()
+        ));
+    }
     // The input is read once, whole: a pipe or FIFO cannot be read twice.
     let text = if a.input.as_os_str() == "-" {
         let mut t = String::new();
@@ -425,6 +439,19 @@ fn run_dir(a: RunArgs) -> Result<(), String> {
     )?;
     cfg.gravity_m_s2 = spec.gravity_m_s2;
     cfg.sample_period_s = 1.0 / spec.imu.output_rate_hz;
+    let noise = a.filter_noise.unwrap_or_default();
+    if noise == FilterNoise::Matched {
+        let r = filter_noise::stance_residual(&spec, cfg.detector.kind)?;
+        eprintln!(
+            "matched filter noise: stance residual {:.4} m/s, {:.4} rad/s RMS per axis; unmodelled sensor and integration error {:.4} m/s², {:.5} rad/s per sample ({} calibration walks)",
+            r.vel_rms_m_s,
+            r.rate_rms_rad_s,
+            r.mechanization_acc_m_s2,
+            r.mechanization_gyro_rad_s,
+            filter_noise::CALIBRATION_WALKS
+        );
+        filter_noise::apply(noise, &spec, &r, &mut cfg);
+    }
     if let Some(p) = &a.config {
         let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
         cfg = Config::from_toml_over(&cfg, &text, p).map_err(|e| e.to_string())?;

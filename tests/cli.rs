@@ -215,6 +215,133 @@ fn simulate_then_run_directory() {
         j["checkpoint_rms_horizontal_m"].as_f64().unwrap() < 0.26,
         "{j}"
     );
+    // Matched noise: calibrated on walks of its own, reported, and the σ it gives differ.
+    let sigma = |extra: &[&str]| {
+        let out = zupt()
+            .args([
+                "run",
+                "--variant",
+                "2",
+                "--summary-json",
+                "--print-config",
+                "--input",
+            ])
+            .arg(&dir)
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let cfg: zupt_core::Config =
+            toml::from_str(&String::from_utf8(out.stdout).unwrap()).unwrap();
+        (cfg, String::from_utf8(out.stderr).unwrap())
+    };
+    let (open, _) = sigma(&[]);
+    let (matched, err) = sigma(&["--filter-noise", "matched"]);
+    assert!(
+        err.contains("matched filter noise: stance residual"),
+        "{err}"
+    );
+    assert_eq!(
+        open,
+        zupt_core::Config {
+            sample_period_s: open.sample_period_s,
+            gravity_m_s2: open.gravity_m_s2,
+            ..zupt_core::Config::variant(2).unwrap()
+        }
+    );
+    // the ideal IMU has no turn-on bias: the initial bias σ falls to the floor
+    assert!(matched.initial_sigma.gyro_bias_rad_s < 1e-6, "{matched:?}");
+    assert_ne!(matched.zupt_sigma_m_s, open.zupt_sigma_m_s);
+    // a recording has no error model to match
+    let out = zupt()
+        .args(["run", "--filter-noise", "matched", "--input"])
+        .arg(dir.join("imu.csv"))
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr)
+        .contains("needs a directory written by `zupt simulate`"));
+}
+
+/// `zupt tune` on two PyShoe training trials, evaluated on the PyShoe walk: it writes a
+/// configuration `zupt run --config` accepts, reports train and test errors, refuses a walk
+/// that is both training and test, and never overwrites its output unasked.
+#[test]
+fn tune_writes_a_config_run_accepts() {
+    let data = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data");
+    let train = [
+        data.join("pyshoe-vicon-train/2017-11-22-11-30-14.csv"),
+        data.join("pyshoe-vicon-train/2017-11-27-11-13-41.csv"),
+    ];
+    let test = data.join("pyshoe-vicon/2017-11-22-11-23-25.csv");
+    let dir = temp_dir("tune");
+    let out_toml = dir.join("tuned.toml");
+    let tune = |extra: &[&std::ffi::OsStr]| {
+        zupt()
+            .arg("tune")
+            .arg("--train")
+            .args(&train)
+            .arg("--out")
+            .arg(&out_toml)
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let out = tune(&["--test".as_ref(), test.as_os_str()]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for k in [
+        "error_m_before",
+        "error_m_after",
+        "nees_per_dof_before",
+        "nees_per_dof_after",
+    ] {
+        assert!(
+            j["train"][k].is_number() && j["test"][k].is_number(),
+            "{k}: {j}"
+        );
+    }
+    // coordinate descent keeps a change only if it lowers the criterion
+    assert!(
+        j["train"]["error_m_after"].as_f64().unwrap()
+            <= j["train"]["error_m_before"].as_f64().unwrap() * 2.0
+    );
+    let text = std::fs::read_to_string(&out_toml).unwrap();
+    assert!(
+        text.contains("[process_noise]") && text.contains("stance_margin_decades"),
+        "{text}"
+    );
+    let run = zupt()
+        .args(["run", "--summary-json", "--config"])
+        .arg(&out_toml)
+        .arg("--input")
+        .arg(&test)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let again = tune(&[]);
+    assert!(!again.status.success());
+    assert!(String::from_utf8_lossy(&again.stderr).contains("--force"));
+    assert_eq!(
+        std::fs::read_to_string(&out_toml).unwrap(),
+        text,
+        "nothing overwritten"
+    );
+    let both = tune(&["--force".as_ref(), "--test".as_ref(), train[0].as_os_str()]);
+    assert!(!both.status.success());
+    assert!(String::from_utf8_lossy(&both.stderr).contains("both a training and a test walk"));
 }
 
 /// A user's own export: byte-order mark, `;` delimiter, vendor column names, g and °/s with

@@ -141,6 +141,36 @@ fn resume_continues_an_interrupted_run_and_refuses_overwrite() {
 
 /// `--tune-threshold` picks γ on training walks and evaluates with it: the chosen γ is one of the
 /// grid values and is recorded in the summary's experiment.
+/// `--filter-noise matched` is recorded in the experiment, deterministic across thread
+/// counts, draws the NEES-over-time pictures, and widens variant 2's σ: OpenShoe's values rule
+/// out bmi085's 1 °/s turn-on bias, so their NEES is far above the matched filter's.
+#[test]
+fn matched_filter_noise_lowers_the_nees() {
+    let (a, b, o) = (tmp("matched1"), tmp("matched2"), tmp("openshoe"));
+    mc(&a, "1", &["--filter-noise", "matched"]);
+    mc(&b, "2", &["--filter-noise", "matched"]);
+    mc(&o, "2", &[]);
+    for f in FILES {
+        assert_eq!(read(&a.join(f)), read(&b.join(f)), "{f}");
+    }
+    for f in ["nees_over_time.png", "nees_yaw_over_time.svg"] {
+        assert!(a.join(f).exists(), "{f}");
+    }
+    let s: serde_json::Value = serde_json::from_str(&read(&a.join("summary.json"))).unwrap();
+    assert_eq!(s["experiment"]["filter_noise"], "matched");
+    let nees = |d: &Path, v: u8| -> f64 {
+        let rows: Vec<f64> = read(&d.join("trials.csv"))
+            .lines()
+            .skip(1)
+            .filter(|l| l.split(',').nth(5) == Some(&v.to_string()))
+            .map(|l| l.split(',').nth(12).unwrap().parse().unwrap())
+            .collect();
+        rows.iter().sum::<f64>() / rows.len() as f64
+    };
+    let (m, op) = (nees(&a, 2), nees(&o, 2));
+    assert!(m * 5.0 < op, "matched NEES {m}, OpenShoe's {op}");
+}
+
 #[test]
 fn tune_threshold_records_the_chosen_gamma() {
     let out = tmp("tune");

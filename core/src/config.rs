@@ -96,8 +96,11 @@ pub struct InitialSigma {
     pub pos_m: f64,
     /// Velocity σ (m/s).
     pub vel_m_s: f64,
-    /// Attitude σ (rad), each axis.
+    /// Roll and pitch σ (rad).
     pub att_rad: f64,
+    /// Yaw σ (rad). Default 0.1°, as roll and pitch: the track is expressed relative to the
+    /// initial heading, so the heading error at the start is only the alignment's.
+    pub yaw_rad: f64,
     /// Accelerometer-bias σ (m/s²).
     pub acc_bias_m_s2: f64,
     /// Gyro-bias σ (rad/s).
@@ -110,6 +113,7 @@ impl Default for InitialSigma {
             pos_m: 1e-5,
             vel_m_s: 1e-5,
             att_rad: 0.1f64.to_radians(),
+            yaw_rad: 0.1f64.to_radians(),
             acc_bias_m_s2: 0.3,
             gyro_bias_rad_s: 0.3f64.to_radians(),
         }
@@ -439,6 +443,7 @@ impl Config {
         nonneg("initial_sigma.pos_m", s.pos_m)?;
         nonneg("initial_sigma.vel_m_s", s.vel_m_s)?;
         nonneg("initial_sigma.att_rad", s.att_rad)?;
+        nonneg("initial_sigma.yaw_rad", s.yaw_rad)?;
         nonneg("initial_sigma.acc_bias_m_s2", s.acc_bias_m_s2)?;
         nonneg("initial_sigma.gyro_bias_rad_s", s.gyro_bias_rad_s)?;
         if !self.initial_heading_rad.is_finite() {

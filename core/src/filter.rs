@@ -62,7 +62,8 @@ impl<const N: usize> Ekf<N> {
         for i in 0..3 {
             p[(POS + i, POS + i)] = s.pos_m * s.pos_m;
             p[(VEL + i, VEL + i)] = s.vel_m_s * s.vel_m_s;
-            p[(ATT + i, ATT + i)] = s.att_rad * s.att_rad;
+            let att = if i == 2 { s.yaw_rad } else { s.att_rad };
+            p[(ATT + i, ATT + i)] = att * att;
             if N == N15 {
                 p[(BA + i, BA + i)] = s.acc_bias_m_s2 * s.acc_bias_m_s2;
                 p[(BG + i, BG + i)] = s.gyro_bias_rad_s * s.gyro_bias_rad_s;
@@ -373,6 +374,7 @@ mod tests {
             pos_m: 0.0,
             vel_m_s: 0.0,
             att_rad: 0.0,
+            yaw_rad: 0.0,
             acc_bias_m_s2: 0.0,
             gyro_bias_rad_s: 0.0,
         };

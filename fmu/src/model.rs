@@ -162,6 +162,7 @@ impl Model {
                 P::DetectorSigmaGyro => k.detector.sigma_gyro_rad_s,
                 P::DetectorWindowS => k.detector.adaptive.window_s,
                 P::DetectorHistory => k.detector.adaptive.history_s,
+                P::DetectorMargin => k.detector.adaptive.stance_margin_decades,
                 P::InitialHeading => k.initial_heading_rad,
                 P::NoiseAcc => k.process_noise.acc_m_s2,
                 P::NoiseGyro => k.process_noise.gyro_rad_s,
@@ -172,6 +173,7 @@ impl Model {
                 P::InitSigmaPos => k.initial_sigma.pos_m,
                 P::InitSigmaVel => k.initial_sigma.vel_m_s,
                 P::InitSigmaAtt => k.initial_sigma.att_rad,
+                P::InitSigmaYaw => k.initial_sigma.yaw_rad,
                 P::InitSigmaAccBias => k.initial_sigma.acc_bias_m_s2,
                 P::InitSigmaGyroBias => k.initial_sigma.gyro_bias_rad_s,
                 P::GmTauAcc(i) => k.gm_tau_acc_s[i],
@@ -200,6 +202,9 @@ impl Model {
                 P::DetectorSigmaGyro => k.detector.sigma_gyro_rad_s = finite_pos(name, v)?,
                 P::DetectorWindowS => k.detector.adaptive.window_s = finite_nonneg(name, v)?,
                 P::DetectorHistory => k.detector.adaptive.history_s = finite_pos(name, v)?,
+                P::DetectorMargin => {
+                    k.detector.adaptive.stance_margin_decades = finite_nonneg(name, v)?
+                }
                 P::InitialHeading => {
                     if !v.is_finite() {
                         return Err(format!("{name} = {v} refused: must be finite"));
@@ -215,6 +220,7 @@ impl Model {
                 P::InitSigmaPos => k.initial_sigma.pos_m = finite_nonneg(name, v)?,
                 P::InitSigmaVel => k.initial_sigma.vel_m_s = finite_nonneg(name, v)?,
                 P::InitSigmaAtt => k.initial_sigma.att_rad = finite_nonneg(name, v)?,
+                P::InitSigmaYaw => k.initial_sigma.yaw_rad = finite_nonneg(name, v)?,
                 P::InitSigmaAccBias => k.initial_sigma.acc_bias_m_s2 = finite_nonneg(name, v)?,
                 P::InitSigmaGyroBias => k.initial_sigma.gyro_bias_rad_s = finite_nonneg(name, v)?,
                 P::GmTauAcc(i) | P::GmTauGyro(i) => {

@@ -108,6 +108,8 @@ pub enum ParamField {
     DetectorWindowS,
     /// `detector.adaptive.history_s`.
     DetectorHistory,
+    /// `detector.adaptive.stance_margin_decades`.
+    DetectorMargin,
     /// `initial_heading_rad`.
     InitialHeading,
     /// `alignment_samples`.
@@ -130,6 +132,8 @@ pub enum ParamField {
     InitSigmaVel,
     /// `initial_sigma.att_rad`.
     InitSigmaAtt,
+    /// `initial_sigma.yaw_rad`.
+    InitSigmaYaw,
     /// `initial_sigma.acc_bias_m_s2`.
     InitSigmaAccBias,
     /// `initial_sigma.gyro_bias_rad_s`.
@@ -533,7 +537,7 @@ pub fn variables() -> Vec<Variable> {
         Parameter,
         Some("rad"),
         Some(real(d.initial_sigma.att_rad)),
-        "initial attitude σ per axis (rad)",
+        "initial roll and pitch σ (rad)",
         Field::Param(P::InitSigmaAtt),
     );
     push(
@@ -584,6 +588,24 @@ pub fn variables() -> Vec<Variable> {
         Some("false".into()),
         "OpenShoe's quirk: zero the bias estimates after every time update",
         Field::Param(P::BiasZeroing),
+    );
+    push(
+        "initial_sigma_yaw",
+        Real,
+        Parameter,
+        Some("rad"),
+        Some(real(d.initial_sigma.yaw_rad)),
+        "initial yaw σ (rad)",
+        Field::Param(P::InitSigmaYaw),
+    );
+    push(
+        "detector_stance_margin",
+        Real,
+        Parameter,
+        None,
+        Some(real(d.detector.adaptive.stance_margin_decades)),
+        "adaptive detector: how far below the split of its history the threshold is put (decades of the statistic)",
+        Field::Param(P::DetectorMargin),
     );
     v
 }

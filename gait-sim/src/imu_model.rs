@@ -775,7 +775,7 @@ fn flicker_tau_ratio(k: usize) -> f64 {
 /// σ of each bias-instability component per unit of B: the Allan deviation of the sum,
 /// averaged (as a variance, over log-spaced times) across `3 τ_min … τ_max/2`, is `0.664 B`.
 /// Scale-free, so one number serves every `τ_max`.
-fn flicker_sigma_per_b() -> f64 {
+pub(crate) fn flicker_sigma_per_b() -> f64 {
     let (lo, hi) = (3.0 * 10f64.powi(-FLICKER_DECADES), 0.5);
     let n = 60;
     let mean = (0..=n)

@@ -10,6 +10,7 @@
 #![forbid(unsafe_code)]
 
 mod error;
+pub mod filter_noise;
 pub mod gait;
 pub mod imu_model;
 pub mod scenario;
