@@ -331,6 +331,11 @@ pub fn run(a: SimArgs) -> Result<(), String> {
         "{}: {} strides, stride length {:.3} m, stride period {:.3} s, stance fraction {:.3}, peak swing pitch rate {:.0} deg/s, peak heel-strike specific force {:.1} g; {:.1} m, {dur:.1} s simulated in {wall:.1} s",
         spec.scenario, s.strides, s.stride_length_m, s.stride_period_s, s.stance_fraction, s.peak_swing_pitch_rate_dps, s.peak_heel_strike_g, s.distance_m
     );
+    let pk = s.phase_peaks_g;
+    eprintln!(
+        "{}: peak |f| per phase: heel strike {:.1} g, loading {:.1} g, foot flat {:.2} g, heel off {:.1} g, toe off {:.1} g, swing {:.1} g",
+        spec.scenario, pk.heel_strike, pk.loading, pk.foot_flat, pk.heel_off, pk.toe_off, pk.swing
+    );
     if a.plot {
         let track: Vec<(f64, f64)> = r
             .walk

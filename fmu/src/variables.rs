@@ -755,8 +755,10 @@ mod tests {
                     };
                     assert_eq!(got.to_bits(), want.to_bits(), "{}", v.name);
                     assert!(
-                        v.unit.is_some() || v.name == "detector_threshold",
-                        "{} has a unit (the threshold is dimensionless)",
+                        v.unit.is_some()
+                            || ["detector_threshold", "detector_stance_margin"]
+                                .contains(&v.name.as_str()),
+                        "{} has a unit (only the threshold and the margin are dimensionless)",
                         v.name
                     );
                 }

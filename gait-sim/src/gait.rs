@@ -11,7 +11,8 @@
 use ::nalgebra::{Matrix3, Quaternion, Rotation3, UnitQuaternion, Vector3};
 use rand::{Rng, SeedableRng};
 use rapier3d::prelude::{
-    ColliderBuilder, MotorModel, PhysicsWorld, PrismaticJointBuilder, RigidBodyBuilder,
+    ColliderBuilder, InteractionGroups, MotorModel, PhysicsWorld, PrismaticJointBuilder,
+    RigidBodyBuilder,
 };
 use serde::{Deserialize, Serialize};
 
@@ -114,7 +115,7 @@ impl GaitParams {
             .unwrap_or(10.0 + 15.0 * self.harshness)
     }
     /// Toe-off pitch (deg): the given one, or the one whose swing reaches the peak pitch rate.
-    /// The swing pitch is `θ_to + (θ_hs − θ_to)·w(s)`, `w(s) = min_jerk(√s)`, over the swing
+    /// The swing pitch is `θ_to + (θ_hs − θ_to)·w(s)`, `w(s) = min_jerk(1 − (1 − s)²)`, over the swing
     /// duration `T_sw`, so the peak rate is `(θ_hs − θ_to)·max w′ / T_sw`.
     pub fn toe_off_pitch(&self) -> f64 {
         match self.peak_swing_pitch_rate_dps {
@@ -122,7 +123,7 @@ impl GaitParams {
             Some(rate) => {
                 let t_sw = (1.0 - self.stance_fraction) * self.stride_period_s;
                 let n = 10_000;
-                let w = |s: f64| min_jerk(s.sqrt());
+                let w = swing_weight;
                 let max_slope = (0..n)
                     .map(|k| (w((k + 1) as f64 / n as f64) - w(k as f64 / n as f64)) * n as f64)
                     .fold(0.0, f64::max);
@@ -302,7 +303,34 @@ pub struct GaitStats {
     pub peak_heel_strike_g: f64,
     /// Path length (m).
     pub distance_m: f64,
+    /// Largest |f| of each phase of the step over the walk (g units).
+    #[serde(default)]
+    pub phase_peaks_g: PhasePeaks,
 }
+
+/// Largest specific-force magnitude |f| (g units, 1 g = [`GRAVITY`]) in each phase of the step,
+/// over all strides. Windows, from the reference's schedule: heel strike from 10 ms before the
+/// swing ends to 50 ms after; loading the rest of the loading phase; foot flat the flat phase;
+/// heel off the heel-off phase up to 30 ms before its end; toe off ±30 ms around the end of
+/// heel off; swing from 30 ms after toe off to 10 ms before heel strike.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct PhasePeaks {
+    /// Heel strike.
+    pub heel_strike: f64,
+    /// Loading.
+    pub loading: f64,
+    /// Foot flat.
+    pub foot_flat: f64,
+    /// Heel off.
+    pub heel_off: f64,
+    /// Toe off.
+    pub toe_off: f64,
+    /// Swing.
+    pub swing: f64,
+}
+
+/// Heel-strike window of [`PhasePeaks`] after the swing's end (s).
+pub const HEEL_STRIKE_WINDOW_S: f64 = 0.05;
 
 /// A whole simulated walk.
 #[derive(Debug, Clone)]
@@ -352,9 +380,18 @@ fn rot(yaw: f64, pitch: f64) -> Rotation3<f64> {
     Rotation3::from_euler_angles(0.0, pitch, yaw)
 }
 
-/// Pitch (rad) at swing fraction `u` from toe off (`tto`) to heel strike (`ths`): fast early.
+/// Weight of the heel-strike pitch at swing fraction `u`: `min_jerk(1 − (1 − u)²)`, fast
+/// early (the foot swings through most of its pitch in the first half), with zero rate and
+/// zero angular acceleration at toe off and at heel strike. (The earlier `min_jerk(√u)` had an
+/// unbounded angular acceleration at toe off, a 7 g jolt while the toe still touched.)
+fn swing_weight(u: f64) -> f64 {
+    let u = u.clamp(0.0, 1.0);
+    min_jerk(1.0 - (1.0 - u) * (1.0 - u))
+}
+
+/// Pitch (rad) at swing fraction `u` from toe off (`tto`) to heel strike (`ths`).
 fn swing_pitch(tto: f64, ths: f64, u: f64) -> f64 {
-    tto + (ths - tto) * min_jerk(u.powf(0.5))
+    tto + (ths - tto) * swing_weight(u)
 }
 
 fn min_jerk(s: f64) -> f64 {
@@ -375,7 +412,8 @@ struct Reference {
 }
 
 const HEEL: Vector3<f64> = Vector3::new(-CONTACT_X, 0.0, FLAT_HEIGHT);
-const TOE: Vector3<f64> = Vector3::new(CONTACT_X, 0.0, FLAT_HEIGHT);
+/// Centre of the toe ball in the shoe frame.
+const TOE_CENTRE: Vector3<f64> = Vector3::new(CONTACT_X, 0.0, SHOE_HALF[2]);
 
 impl Reference {
     fn new(fp: Vec<Footprint>, p: GaitParams, rng: &mut impl Rng) -> Reference {
@@ -443,6 +481,18 @@ impl Reference {
         )
     }
 
+    /// Pose rolling on the toe ball (centre `TOE_CENTRE`, radius `CONTACT_RADIUS`) without
+    /// slip from the flat pose of footprint `i` to `pitch`: the ball stays tangent to the ground
+    /// and its centre advances by `−r·pitch` along the heading. (Pivoting about the ball's lowest
+    /// point instead would push the ball `r(1 − cos pitch)` into the ground, 6 mm at −60°, and
+    /// the contact's push-out at heel off was a 220 m/s² one-step spike.)
+    fn roll_on_toe(&self, i: usize, pitch: f64) -> (Vector3<f64>, Rotation3<f64>) {
+        let (p0, r0) = self.flat_pose(i);
+        let centre = p0 + r0 * TOE_CENTRE - r0 * Vector3::x() * (CONTACT_RADIUS * pitch);
+        let r = rot(self.fp[i].yaw_rad, pitch);
+        (centre - r * TOE_CENTRE, r)
+    }
+
     /// Pose pivoting about a contact point `c` (shoe frame) that stays where it is when flat.
     fn pivot(&self, i: usize, c: &Vector3<f64>, pitch: f64) -> (Vector3<f64>, Rotation3<f64>) {
         let (p0, r0) = self.flat_pose(i);
@@ -482,11 +532,11 @@ impl Reference {
                 (p, r, false)
             }
             Phase::HeelOff => {
-                let (p, r) = self.pivot(s.i, &TOE, tto * min_jerk(u));
+                let (p, r) = self.roll_on_toe(s.i, tto * min_jerk(u));
                 (p, r, false)
             }
             Phase::Swing => {
-                let (pa, _) = self.pivot(s.i, &TOE, tto);
+                let (pa, _) = self.roll_on_toe(s.i, tto);
                 let (pb, _) = self.pivot(s.i + 1, &HEEL, ths);
                 let m = min_jerk(u);
                 let dur = s.t1 - s.t0;
@@ -555,9 +605,13 @@ pub fn simulate(footprints: &[Footprint], p: &GaitParams, seed: u64) -> Result<W
         .build();
     let (shoe, _) = world.insert(
         shoe_body,
+        // The box gives the shoe its mass and inertia; the ground touches only the toe ball and
+        // the heel pad. (A box colliding with the ground hit it with its front-bottom edge at
+        // about 37° of toe-down pitch, 8 mm ahead of the toe ball: a 28 g one-step spike in the
+        // middle of every heel off, whatever the harshness.)
         ColliderBuilder::cuboid(SHOE_HALF[0], SHOE_HALF[1], SHOE_HALF[2])
             .mass(p.shoe_mass_kg)
-            .friction(1.0),
+            .collision_groups(InteractionGroups::none()),
     );
     let toe = world.insert_collider(
         ColliderBuilder::ball(CONTACT_RADIUS)
@@ -804,6 +858,37 @@ fn stats_of(r: &Reference, truth: &[TruthSample]) -> GaitStats {
         peaks.push(pk);
     }
     peaks.sort_by(f64::total_cmp);
+    let mut pp = PhasePeaks::default();
+    let peak_in = |a: f64, b: f64| {
+        let k0 = truth.partition_point(|x| x.t_s < a);
+        truth[k0..]
+            .iter()
+            .take_while(|x| x.t_s < b)
+            .map(|x| x.f_b.norm() / GRAVITY)
+            .fold(0.0, f64::max)
+    };
+    for (k, s) in r.segs.iter().enumerate() {
+        let next_is_swing = r.segs.get(k + 1).is_some_and(|n| n.phase == Phase::Swing);
+        match s.phase {
+            Phase::Swing => {
+                pp.swing = pp.swing.max(peak_in(s.t0 + 0.03, s.t1 - 0.01));
+                pp.heel_strike = pp
+                    .heel_strike
+                    .max(peak_in(s.t1 - 0.01, s.t1 + HEEL_STRIKE_WINDOW_S));
+            }
+            Phase::Loading => {
+                pp.loading = pp.loading.max(peak_in(s.t0 + HEEL_STRIKE_WINDOW_S, s.t1));
+            }
+            Phase::Flat => pp.foot_flat = pp.foot_flat.max(peak_in(s.t0, s.t1)),
+            Phase::HeelOff => {
+                pp.heel_off = pp.heel_off.max(peak_in(s.t0, s.t1 - 0.03));
+                if next_is_swing {
+                    pp.toe_off = pp.toe_off.max(peak_in(s.t1 - 0.03, s.t1 + 0.03));
+                }
+            }
+            Phase::Rest => {}
+        }
+    }
     let walking: Vec<&TruthSample> = match (swings.first(), swings.last()) {
         (Some(a), Some(b)) => truth
             .iter()
@@ -834,5 +919,6 @@ fn stats_of(r: &Reference, truth: &[TruthSample]) -> GaitStats {
         peak_swing_pitch_rate_dps: peak_rate,
         peak_heel_strike_g: peaks.get(peaks.len() / 2).copied().unwrap_or(0.0),
         distance_m: dist,
+        phase_peaks_g: pp,
     }
 }

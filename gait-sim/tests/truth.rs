@@ -129,3 +129,63 @@ fn peak_swing_pitch_rate_is_a_knob() {
         "planned 350 °/s, measured {got} °/s"
     );
 }
+
+/// Heel-strike windows of a walk: from 10 ms before each first contact after a swing (≥ 0.1 s
+/// without contact) to [`gait::HEEL_STRIKE_WINDOW_S`] after it.
+fn heel_strikes(tr: &[gait::TruthSample]) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    let mut last_contact = 0.0;
+    for k in 1..tr.len() {
+        if tr[k].contact && !tr[k - 1].contact && tr[k].t_s - last_contact > 0.1 {
+            out.push((tr[k].t_s - 0.01, tr[k].t_s + gait::HEEL_STRIKE_WINDOW_S));
+        }
+        if tr[k].contact {
+            last_contact = tr[k].t_s;
+        }
+    }
+    out
+}
+
+/// No solver artifact in the truth at the 8 kHz physics rate (the ideal IMU): outside heel
+/// strike no sample exceeds 6 g (a foot's swing and push-off stay below it) and the velocity
+/// never changes by more than 0.02 m/s in one step (within heel strike it may: 24.7 g at
+/// harshness 0.9 is 0.03 m/s per 125 µs step); the walk's largest |f| is the heel strike and
+/// grows with harshness. (The shoe box once hit the ground with its front edge in
+/// the middle of heel off: 28 g in one step at every harshness.)
+#[test]
+fn no_solver_artifacts_and_peaks_grow_with_harshness() {
+    let mut peaks = Vec::new();
+    for h in [0.1, 0.5, 0.9] {
+        let w = still_walk(h);
+        let tr = &w.truth;
+        let hs = heel_strikes(tr);
+        assert!(hs.len() >= 2, "harshness {h}: {} heel strikes", hs.len());
+        let in_hs = |t: f64| hs.iter().any(|&(a, b)| t >= a && t < b);
+        let mut peak: f64 = 0.0;
+        for k in 1..tr.len() {
+            let f = tr[k].f_b.norm();
+            peak = peak.max(f);
+            let dv = (tr[k].vel_m_s - tr[k - 1].vel_m_s).norm();
+            if !in_hs(tr[k].t_s) {
+                assert!(
+                    f <= 6.0 * GRAVITY,
+                    "harshness {h}: |f| = {:.1} g at t = {:.4} s outside heel strike",
+                    f / GRAVITY,
+                    tr[k].t_s
+                );
+                assert!(
+                    dv <= 0.02,
+                    "harshness {h}: velocity step {dv:.4} m/s at t = {:.4} s",
+                    tr[k].t_s
+                );
+            }
+        }
+        let pk = w.stats.phase_peaks_g;
+        assert!(
+            (pk.heel_strike - peak / GRAVITY).abs() < 1e-9,
+            "harshness {h}: the largest |f| is not the heel strike: {pk:?}"
+        );
+        peaks.push(peak);
+    }
+    assert!(peaks[0] < peaks[1] && peaks[1] < peaks[2], "{peaks:?}");
+}
