@@ -17,7 +17,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use zupt_core::detector::DetectorKind;
 use zupt_core::{navigator, Config};
-use zupt_gait_sim::gait::{GaitParams, GRAVITY};
+use zupt_gait_sim::gait::{GaitKind, GaitParams, GRAVITY};
 use zupt_gait_sim::scenario::ScenarioParams;
 
 use crate::filter_noise::{self, FilterNoise, StanceResidual};
@@ -44,6 +44,13 @@ pub struct McArgs {
     /// IMU output rates (Hz), comma-separated.
     #[arg(long)]
     pub rate: Option<String>,
+    /// Gait speeds (m/s), comma-separated: one cell each (0.5–2.0 walking, 2.5–4.0 running;
+    /// `GaitParams::at_speed`). Default: the simulator's default walk.
+    #[arg(long)]
+    pub speed: Option<String>,
+    /// Gait of `--speed`: walk or run.
+    #[arg(long)]
+    pub gait: Option<GaitKind>,
     /// Scenario.
     #[arg(long)]
     pub scenario: Option<String>,
@@ -131,6 +138,10 @@ pub struct Experiment {
     pub walks: usize,
     /// Where the filter's noise values come from.
     pub filter_noise: FilterNoise,
+    /// Gait of `speed_m_s`.
+    pub gait: GaitKind,
+    /// Gait speeds (m/s), a cell each; empty: the default walk.
+    pub speed_m_s: Vec<f64>,
 }
 
 impl Default for Experiment {
@@ -152,6 +163,8 @@ impl Default for Experiment {
             detector_threshold: Config::default().detector.threshold,
             walks: 0,
             filter_noise: FilterNoise::Openshoe,
+            gait: GaitKind::Walk,
+            speed_m_s: vec![],
         }
     }
 }
@@ -197,6 +210,9 @@ pub struct TrialRow {
     /// Yaw NEES (1 dof) at the same times.
     #[serde(default)]
     pub nees_yaw_over_time: Vec<f64>,
+    /// Gait speed of the cell (m/s); absent for the default walk.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed_m_s: Option<f64>,
 }
 
 /// Lowest log₁₀ NEES drawn in the NEES-over-time pictures.
@@ -294,6 +310,12 @@ pub fn experiment_of(a: &McArgs) -> Result<Experiment, String> {
     if let Some(f) = a.filter_noise {
         e.filter_noise = f;
     }
+    if let Some(v) = &a.speed {
+        e.speed_m_s = parse_list("speed", v)?;
+    }
+    if let Some(g) = a.gait {
+        e.gait = g;
+    }
     if let (Some(k), Some(w)) = (a.noise_seeds, a.walks) {
         e.trials = k * w;
     }
@@ -324,6 +346,11 @@ pub fn experiment_of(a: &McArgs) -> Result<Experiment, String> {
         .validate()
         .map_err(|er| format!("--harshness {h}: {er}"))?;
     }
+    for &v in &e.speed_m_s {
+        GaitParams::default()
+            .at_speed(e.gait, v)
+            .map_err(|er| format!("--speed {v}: {er}"))?;
+    }
     if !["adaptive", "shoe", "truth"].contains(&e.stance.as_str()) {
         return Err(format!("--stance {}: adaptive, shoe or truth", e.stance));
     }
@@ -337,6 +364,8 @@ struct TrialId {
     imu: String,
     harshness: f64,
     rate: f64,
+    /// Gait speed (m/s); `None`: the default walk.
+    speed: Option<f64>,
     k: usize,
 }
 
@@ -345,14 +374,22 @@ fn trial_ids(e: &Experiment) -> Vec<TrialId> {
     for imu in &e.imu {
         for &h in &e.harshness {
             for &r in &e.rate_hz {
-                for k in 0..e.trials {
-                    out.push(TrialId {
-                        trial: out.len(),
-                        imu: imu.clone(),
-                        harshness: h,
-                        rate: r,
-                        k,
-                    });
+                let speeds: Vec<Option<f64>> = if e.speed_m_s.is_empty() {
+                    vec![None]
+                } else {
+                    e.speed_m_s.iter().map(|&v| Some(v)).collect()
+                };
+                for speed in speeds {
+                    for k in 0..e.trials {
+                        out.push(TrialId {
+                            trial: out.len(),
+                            imu: imu.clone(),
+                            harshness: h,
+                            rate: r,
+                            speed,
+                            k,
+                        });
+                    }
                 }
             }
         }
@@ -384,17 +421,23 @@ fn trial_spec(e: &Experiment, id: &TrialId) -> Result<(SimSpec, usize), String> 
     let mut imu = simulate::load_imu(&id.imu)?;
     simulate::set_rate(&mut imu, id.rate)?;
     let walk_k = if e.walks > 0 { id.k % e.walks } else { id.k };
-    let cell = mix(
+    let mut cell = mix(
         e.seed,
         (id.harshness.to_bits() ^ id.rate.to_bits()).rotate_left(7)
             ^ mix(id.imu.len() as u64, id.imu.bytes().map(u64::from).sum()),
     );
+    if let Some(v) = id.speed {
+        cell = mix(cell, v.to_bits());
+    }
     let walk_seed = mix(cell, walk_k as u64);
     let noise_seed = mix(cell ^ 0xdead_beef, id.k as u64);
-    let gait = GaitParams {
+    let mut gait = GaitParams {
         harshness: id.harshness,
         ..Default::default()
     };
+    if let Some(v) = id.speed {
+        gait = gait.at_speed(e.gait, v).map_err(|er| er.to_string())?;
+    }
     let spec = SimSpec {
         scenario: e.scenario.clone(),
         seed: walk_seed,
@@ -416,8 +459,12 @@ fn detector_kind(stance: &str) -> DetectorKind {
     }
 }
 
-/// Key of a cell: IMU, harshness and rate.
-type CellId = (String, u64, u64);
+/// Key of a cell: IMU, harshness, rate and speed (bits; `u64::MAX` for the default walk).
+type CellId = (String, u64, u64, u64);
+
+fn speed_bits(v: Option<f64>) -> u64 {
+    v.map_or(u64::MAX, f64::to_bits)
+}
 
 /// The stance residual of every cell, for `--filter-noise matched` (empty otherwise), measured
 /// on calibration walks of each cell ([`filter_noise::stance_residual`]).
@@ -438,7 +485,12 @@ pub fn calibrate(e: &Experiment) -> Result<Calibration, String> {
             let (spec, _) = trial_spec(e, id)?;
             let r = filter_noise::stance_residual(&spec, detector_kind(&e.stance))?;
             Ok((
-                (id.imu.clone(), id.harshness.to_bits(), id.rate.to_bits()),
+                (
+                    id.imu.clone(),
+                    id.harshness.to_bits(),
+                    id.rate.to_bits(),
+                    speed_bits(id.speed),
+                ),
                 r,
             ))
         })
@@ -476,7 +528,12 @@ fn run_trial(
         cfg.detector.kind = detector_kind(&e.stance);
         if e.filter_noise == FilterNoise::Matched {
             let r = cal
-                .get(&(id.imu.clone(), id.harshness.to_bits(), id.rate.to_bits()))
+                .get(&(
+                    id.imu.clone(),
+                    id.harshness.to_bits(),
+                    id.rate.to_bits(),
+                    speed_bits(id.speed),
+                ))
                 .ok_or("no calibration for the cell")?;
             filter_noise::apply(e.filter_noise, &spec, r, &mut cfg);
         }
@@ -552,6 +609,7 @@ fn run_trial(
             stance_fraction: out.iter().filter(|o| o.stance).count() as f64 / out.len() as f64,
             nees_over_time,
             nees_yaw_over_time,
+            speed_m_s: id.speed,
         });
         if keep_tracks {
             tracks.push(Track {
@@ -739,10 +797,24 @@ fn normal_cdf(z: f64) -> f64 {
     0.5 * (1.0 + if x >= 0.0 { y } else { -y })
 }
 
-type CellKey = (String, u64, u64);
+type CellKey = CellId;
 
 fn cell_key(r: &TrialRow) -> CellKey {
-    (r.imu.clone(), r.harshness.to_bits(), r.rate_hz.to_bits())
+    (
+        r.imu.clone(),
+        r.harshness.to_bits(),
+        r.rate_hz.to_bits(),
+        speed_bits(r.speed_m_s),
+    )
+}
+
+/// A speed as a CSV field: empty for the default walk.
+fn speed_field(bits: u64) -> String {
+    if bits == u64::MAX {
+        String::new()
+    } else {
+        f64::from_bits(bits).to_string()
+    }
 }
 
 /// Write `trials.csv` and `summary.{csv,json,md}`; deterministic (no times, dates or hosts).
@@ -755,7 +827,7 @@ pub fn write_summary(
     rows.sort_by_key(|r| (r.trial, r.variant));
     let mut w = String::from("trial,imu,harshness,rate_hz,walk,variant,");
     w += &METRICS.join(",");
-    w += "\n";
+    w += ",speed_m_s\n";
     for r in &rows {
         w += &format!(
             "{},{},{},{},{},{}",
@@ -764,21 +836,32 @@ pub fn write_summary(
         for m in METRICS {
             w += &format!(",{}", r.metric(m));
         }
-        w += "\n";
+        w += &format!(",{}\n", speed_field(speed_bits(r.speed_m_s)));
     }
     write(&dir.join("trials.csv"), &w)?;
     let mut cells: BTreeMap<CellKey, Vec<&TrialRow>> = BTreeMap::new();
     for r in &rows {
         cells.entry(cell_key(r)).or_default().push(r);
     }
-    let mut csv =
-        String::from("imu,harshness,rate_hz,variant,metric,n,mean,median,sd,ci_low,ci_high\n");
+    let mut csv = String::from(
+        "imu,harshness,rate_hz,variant,metric,n,mean,median,sd,ci_low,ci_high,speed_m_s\n",
+    );
     let mut json_cells = Vec::new();
     let mut md = String::new();
-    for ((imu, h, r), rs) in &cells {
+    for ((imu, h, r, sp), rs) in &cells {
         let (h, r) = (f64::from_bits(*h), f64::from_bits(*r));
+        let spf = speed_field(*sp);
+        let speed_label = if spf.is_empty() {
+            String::new()
+        } else {
+            let g = match e.gait {
+                GaitKind::Walk => "walking",
+                GaitKind::Run => "running",
+            };
+            format!(", {g} at {spf} m/s")
+        };
         md += &format!(
-            "\n### {imu}, harshness {h}, {r} Hz, {} trials, stance: {}\n\n",
+            "\n### {imu}, harshness {h}, {r} Hz{speed_label}, {} trials, stance: {}\n\n",
             rs.len() / e.variants.len(),
             e.stance
         );
@@ -792,7 +875,7 @@ pub fn write_summary(
                 let xs: Vec<f64> = vs.iter().map(|x| x.metric(m)).collect();
                 let s = stats(&xs);
                 csv += &format!(
-                    "{imu},{h},{r},{v},{m},{},{},{},{},{},{}\n",
+                    "{imu},{h},{r},{v},{m},{},{},{},{},{},{},{spf}\n",
                     s.n, s.mean, s.median, s.sd, s.ci_low, s.ci_high
                 );
                 mj.insert(m.into(), serde_json::to_value(s).expect("stats serialise"));
@@ -831,7 +914,7 @@ pub fn write_summary(
                 let s = stats(&d);
                 let p = wilcoxon(&d);
                 csv += &format!(
-                    "{imu},{h},{r},{a}->{b},{m}_diff,{},{},{},{},{},{}\n",
+                    "{imu},{h},{r},{a}->{b},{m}_diff,{},{},{},{},{},{},{spf}\n",
                     s.n, s.mean, s.median, s.sd, s.ci_low, s.ci_high
                 );
                 pj.insert(m.into(), serde_json::json!({"stats": s, "wilcoxon_p": p}));
@@ -846,7 +929,8 @@ pub fn write_summary(
             md += "|\n";
             pairs.push(serde_json::json!({"a": a, "b": b, "metrics": pj}));
         }
-        json_cells.push(serde_json::json!({"imu": imu, "harshness": h, "rate_hz": r, "variants": per_variant, "paired": pairs}));
+        let speed = (*sp != u64::MAX).then(|| f64::from_bits(*sp));
+        json_cells.push(serde_json::json!({"imu": imu, "harshness": h, "rate_hz": r, "speed_m_s": speed, "variants": per_variant, "paired": pairs}));
     }
     let head = format!("# Monte Carlo summary\n\nScenario `{}`, seed {}, {} trial(s) per cell, variants {:?}. Mean ± half-width of the 95 % confidence interval.\n", e.scenario, e.seed, e.trials, e.variants);
     write(&dir.join("summary.md"), &(head + &md))?;
@@ -999,11 +1083,16 @@ pub fn run(a: McArgs) -> Result<(), String> {
     } else {
         calibrate(&e)?
     };
-    for ((imu, h, r), c) in &cal {
+    for ((imu, h, r, sp), c) in &cal {
         eprintln!(
-            "matched filter noise: {imu}, harshness {}, {} Hz: stance residual {:.4} m/s, {:.4} rad/s RMS per axis over {} samples; strapdown integration error {:.4} m/s², {:.5} rad/s per sample",
+            "matched filter noise: {imu}, harshness {}, {} Hz{}: stance residual {:.4} m/s, {:.4} rad/s RMS per axis over {} samples; strapdown integration error {:.4} m/s², {:.5} rad/s per sample",
             f64::from_bits(*h),
             f64::from_bits(*r),
+            if *sp == u64::MAX {
+                String::new()
+            } else {
+                format!(", {} m/s", f64::from_bits(*sp))
+            },
             c.vel_rms_m_s,
             c.rate_rms_rad_s,
             c.samples,

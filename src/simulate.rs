@@ -31,6 +31,13 @@ pub struct SimArgs {
     /// Strides for `straight` and `random`.
     #[arg(long)]
     pub strides: Option<usize>,
+    /// Gait speed (m/s): 0.5–2.0 walking, 2.5–4.0 running; stride length, period and stance
+    /// fraction follow from it (`GaitParams::at_speed`). Default: the 1.3 m, 1.1 s walk.
+    #[arg(long)]
+    pub speed: Option<f64>,
+    /// Gait: walk or run (with `--speed`; default walk).
+    #[arg(long, default_value = "walk")]
+    pub gait: zupt_gait_sim::gait::GaitKind,
     /// Output directory.
     #[arg(long, default_value = "sim")]
     pub out: PathBuf,
@@ -292,6 +299,13 @@ pub fn spec_of(a: &SimArgs) -> Result<SimSpec, String> {
     let mut g = GaitParams::default();
     if let Some(h) = a.harshness {
         g.harshness = h;
+    }
+    if let Some(v) = a.speed {
+        g = g
+            .at_speed(a.gait, v)
+            .map_err(|e| format!("--speed {v}: {e}"))?;
+    } else if a.gait == zupt_gait_sim::gait::GaitKind::Run {
+        return Err("--gait run needs --speed (2.5–4.0 m/s)".into());
     }
     g.validate().map_err(|e| e.to_string())?;
     let mut sp = ScenarioParams::default();

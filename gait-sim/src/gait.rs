@@ -33,6 +33,14 @@ pub const PAD_MASS: f64 = 0.03;
 /// Standard gravity used by the world (m/s²).
 pub const GRAVITY: f64 = 9.80665;
 
+/// Largest feed-forward acceleration of the controller (m/s²): the reference's second
+/// difference is capped here, at its phase junctions (the heel strike's kink above all: a
+/// higher cap drives the heel harder into the ground, 24 g instead of 16 g at harshness 0.5
+/// with 150 m/s²). Beyond it, in the swing of fast walking and running, the PD loop tracks.
+const MAX_FEED_FORWARD_ACC_M_S2: f64 = 60.0;
+/// Largest feed-forward angular acceleration of the controller (rad/s²).
+const MAX_FEED_FORWARD_ANG_ACC_RAD_S2: f64 = 800.0;
+
 /// Longest walk simulated (s): at the default 8 kHz its truth holds about 2 GB.
 pub const MAX_WALK_S: f64 = 7200.0;
 
@@ -185,7 +193,7 @@ impl GaitParams {
         )?;
         chk(
             "stance_fraction",
-            self.stance_fraction > 0.3 && self.stance_fraction < 0.9,
+            self.stance_fraction > 0.2 && self.stance_fraction < 0.9,
             self.stance_fraction,
         )?;
         chk(
@@ -329,6 +337,92 @@ pub struct PhasePeaks {
     pub swing: f64,
 }
 
+/// Walking or running (`--gait`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GaitKind {
+    /// Walking, 0.5–2.0 m/s: always one foot on the ground.
+    Walk,
+    /// Running, 2.5–4.0 m/s: a flight phase, 0.2–0.3 s of stance.
+    Run,
+}
+
+impl std::str::FromStr for GaitKind {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        match s {
+            "walk" => Ok(GaitKind::Walk),
+            "run" => Ok(GaitKind::Run),
+            _ => Err(format!("`{s}`: walk or run")),
+        }
+    }
+}
+
+/// Speed range of walking (m/s).
+pub const WALK_SPEED_M_S: (f64, f64) = (0.5, 2.0);
+/// Speed range of running (m/s).
+pub const RUN_SPEED_M_S: (f64, f64) = (2.5, 4.0);
+/// Reference walking speed of the relations (m/s): the default gait's 1.3 m in 1.1 s.
+const WALK_V0_M_S: f64 = 1.3 / 1.1;
+/// Exponent of stride length over speed in walking: Kuo (2001) finds preferred step length
+/// ∝ v^0.42 in Grieve's data.
+const WALK_LENGTH_EXPONENT: f64 = 0.42;
+/// Ground-contact length of running (m): contact time ≈ L_c / v falls inversely with speed
+/// (Weyand et al. 2000); 0.8 m gives 0.32 s at 2.5 m/s and 0.20 s at 4 m/s.
+const RUN_CONTACT_LENGTH_M: f64 = 0.8;
+
+impl GaitParams {
+    /// The gait at `speed_m_s` (m/s) for `kind`, other parameters kept. Relations to speed:
+    /// - walking: stride length `1.3 m·(v/v₀)^0.42` with v₀ = 1.18 m/s, the default gait
+    ///   (Kuo 2001: step length ∝ v^0.42); period = length / v; stance fraction
+    ///   `0.6 − 0.06·(v − v₀)`, falling with speed from about 0.64 at 0.5 m/s to 0.55 at 2 m/s
+    ///   (stance is about 60 % of the cycle at preferred speed and shortens as walking
+    ///   speeds up; an assumed linear slope, not fitted to data);
+    /// - running: stride frequency `1.3 + 0.05·v` Hz (cadence rises little; runners speed up
+    ///   mostly by longer strides), contact time `0.8 m / v` (Weyand et al. 2000), so the
+    ///   stance fraction falls from 0.47 to 0.30 over 2.5–4 m/s and there is a flight phase;
+    ///   heel-strike pitch 10° (a flatter, mid-foot landing).
+    ///
+    /// # Errors
+    /// [`Error::Config`] for a speed outside [`WALK_SPEED_M_S`] or [`RUN_SPEED_M_S`].
+    pub fn at_speed(&self, kind: GaitKind, speed_m_s: f64) -> Result<GaitParams> {
+        let (lo, hi) = match kind {
+            GaitKind::Walk => WALK_SPEED_M_S,
+            GaitKind::Run => RUN_SPEED_M_S,
+        };
+        if !(speed_m_s >= lo && speed_m_s <= hi) {
+            return Err(Error::Config {
+                field: "speed".into(),
+                message: format!(
+                    "{speed_m_s} m/s is outside {lo}–{hi} m/s for {}",
+                    if kind == GaitKind::Walk {
+                        "walking"
+                    } else {
+                        "running"
+                    }
+                ),
+            });
+        }
+        let mut g = *self;
+        let v = speed_m_s;
+        match kind {
+            GaitKind::Walk => {
+                g.stride_length_m = 1.3 * (v / WALK_V0_M_S).powf(WALK_LENGTH_EXPONENT);
+                g.stride_period_s = g.stride_length_m / v;
+                g.stance_fraction = 0.6 - 0.06 * (v - WALK_V0_M_S);
+            }
+            GaitKind::Run => {
+                g.stride_period_s = 1.0 / (1.3 + 0.05 * v);
+                g.stride_length_m = v * g.stride_period_s;
+                g.stance_fraction = RUN_CONTACT_LENGTH_M / v / g.stride_period_s;
+                g.heel_strike_pitch_deg = 10.0;
+            }
+        }
+        g.validate()?;
+        Ok(g)
+    }
+}
+
 /// Heel-strike window of [`PhasePeaks`] after the swing's end (s).
 pub const HEEL_STRIKE_WINDOW_S: f64 = 0.05;
 
@@ -419,8 +513,11 @@ impl Reference {
     fn new(fp: Vec<Footprint>, p: GaitParams, rng: &mut impl Rng) -> Reference {
         let t = p.stride_period_s;
         let stance = p.stance_fraction * t;
-        let (load, heel_off) = (0.15 * t, 0.2 * t);
-        let flat = (stance - load - heel_off).max(0.05);
+        // Loading a quarter and heel off a third of the stance (at the default stance fraction
+        // 0.6, 0.15 and 0.2 of the stride), foot flat the rest: the phases shrink with the
+        // stance in fast walking and running.
+        let (load, heel_off) = (stance / 4.0, stance / 3.0);
+        let flat = (stance - load - heel_off).max(0.02);
         let swing = t - stance;
         let mut segs = Vec::new();
         let mut now = 0.0;
@@ -695,11 +792,11 @@ pub fn simulate(footprints: &[Footprint], p: &GaitParams, seed: u64) -> Result<W
         let (pm, rm, _) = reference.pose(t - h);
         let (pp, rp, _) = reference.pose(t + h);
         let v_ref = (pp - pm) / (2.0 * h);
-        let a_ref = ((pp - 2.0 * pr + pm) / (h * h)).cap_magnitude(60.0);
+        let a_ref = ((pp - 2.0 * pr + pm) / (h * h)).cap_magnitude(MAX_FEED_FORWARD_ACC_M_S2);
         let w_ref = rotvec(&(rp * rm.transpose())) / (2.0 * h);
         let w_m = rotvec(&(rr * rm.transpose())) / h;
         let w_p = rotvec(&(rp * rr.transpose())) / h;
-        let al_ref = ((w_p - w_m) / h).cap_magnitude(800.0);
+        let al_ref = ((w_p - w_m) / h).cap_magnitude(MAX_FEED_FORWARD_ANG_ACC_RAD_S2);
         let b = &mut world.bodies[shoe];
         let (v, w) = (n3(b.linvel()), n3(b.angvel()));
         let f = (a_ref + (pr - ps) * kp + (v_ref - v) * kd) * m_tot - gvec * m_tot;

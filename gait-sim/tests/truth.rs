@@ -189,3 +189,60 @@ fn no_solver_artifacts_and_peaks_grow_with_harshness() {
     }
     assert!(peaks[0] < peaks[1] && peaks[1] < peaks[2], "{peaks:?}");
 }
+
+/// The gait follows its speed: walking at the reference speed is the default gait; faster
+/// walking takes longer and quicker strides with less stance; running has a flight phase
+/// (stance under half the stride) and 0.2–0.32 s of contact; speeds outside the ranges are
+/// refused. A 3 m/s run simulates and moves at its speed.
+#[test]
+fn gait_follows_speed() {
+    use gait::GaitKind::{Run, Walk};
+    let d = GaitParams::default();
+    let w = d.at_speed(Walk, 1.3 / 1.1).unwrap();
+    assert!((w.stride_length_m - d.stride_length_m).abs() < 1e-12);
+    assert!((w.stride_period_s - d.stride_period_s).abs() < 1e-12);
+    assert!((w.stance_fraction - d.stance_fraction).abs() < 1e-12);
+    let (slow, fast) = (
+        d.at_speed(Walk, 0.5).unwrap(),
+        d.at_speed(Walk, 2.0).unwrap(),
+    );
+    assert!(slow.stride_length_m < fast.stride_length_m);
+    assert!(slow.stride_period_s > fast.stride_period_s);
+    assert!(slow.stance_fraction > fast.stance_fraction);
+    for v in [2.5, 3.0, 4.0] {
+        let r = d.at_speed(Run, v).unwrap();
+        let contact = r.stance_fraction * r.stride_period_s;
+        assert!(r.stance_fraction < 0.5, "{v} m/s: no flight phase");
+        assert!(
+            (0.2..=0.32 + 1e-9).contains(&contact),
+            "{v} m/s: {contact} s of stance"
+        );
+        assert!((r.stride_length_m / r.stride_period_s - v).abs() < 1e-12);
+    }
+    for (k, v) in [
+        (Walk, 0.4),
+        (Walk, 2.1),
+        (Run, 2.4),
+        (Run, 4.1),
+        (Walk, f64::NAN),
+    ] {
+        assert!(d.at_speed(k, v).is_err(), "{k:?} {v}");
+    }
+    let g = d.at_speed(Run, 3.0).unwrap();
+    let fp = scenario::footprints(
+        "straight",
+        &ScenarioParams {
+            strides: 4,
+            ..Default::default()
+        },
+        &g,
+        1,
+    )
+    .unwrap();
+    let walk = gait::simulate(&fp, &g, 1).unwrap();
+    let s = walk.stats;
+    assert!(
+        (s.stride_length_m / s.stride_period_s - 3.0).abs() < 0.05,
+        "{s:?}"
+    );
+}
