@@ -154,7 +154,7 @@ pub fn build_config(a: &RunArgs, format: Format, rec: &io::Record) -> Result<Con
             cfg.gravity_m_s2 = 9.8029;
             cfg.sample_period_s = 1.0 / 200.0;
         }
-        Format::Csv | Format::Sensorconnect | Format::Xio => {
+        Format::Csv | Format::Sensorconnect | Format::Xio | Format::Sensorlogger => {
             if let Some(dt) = rec.mean_dt_s() {
                 cfg.sample_period_s = dt;
             }
@@ -286,24 +286,9 @@ pub fn estimate(
     r.map_err(|e| format!("{}: {e}", path.display()))
 }
 
-/// Run the command.
-pub fn run(a: RunArgs) -> Result<(), String> {
-    if !(a.max_stance_gap.is_finite() && a.max_stance_gap > 0.0) {
-        return Err(format!(
-            "--max-stance-gap {}: must be finite and > 0 (s)",
-            a.max_stance_gap
-        ));
-    }
-    if a.input.is_dir() {
-        return run_dir(a);
-    }
-    if a.filter_noise == Some(FilterNoise::Matched) {
-        return Err(format!(
-            "{}: --filter-noise matched needs a directory written by `zupt simulate` (its IMU model); for a recording use --config or `zupt tune`",
-            a.input.display()
-        ));
-    }
-    // The input is read once, whole: a pipe or FIFO cannot be read twice.
+/// Read a text input (a file, or `-` for standard input) once, whole (a pipe or FIFO cannot be
+/// read twice), and parse it in its format (`--format`, or recognised from the text).
+fn read_text_input(a: &RunArgs) -> Result<(io::Record, Format), String> {
     let text = if a.input.as_os_str() == "-" {
         let mut t = String::new();
         std::io::stdin()
@@ -320,6 +305,35 @@ pub fn run(a: RunArgs) -> Result<(), String> {
     };
     let format = a.format.unwrap_or_else(|| io::sniff_text(&text));
     let rec = io::parse_text(&label, &text, format, &a.input_spec()?).map_err(|e| e.to_string())?;
+    Ok((rec, format))
+}
+
+/// Run the command.
+pub fn run(a: RunArgs) -> Result<(), String> {
+    if !(a.max_stance_gap.is_finite() && a.max_stance_gap > 0.0) {
+        return Err(format!(
+            "--max-stance-gap {}: must be finite and > 0 (s)",
+            a.max_stance_gap
+        ));
+    }
+    let sensorlogger = a.format == Some(Format::Sensorlogger)
+        || (a.format.is_none() && zupt_core::sensorlogger::is_export(&a.input));
+    if a.input.is_dir() && !sensorlogger {
+        return run_dir(a);
+    }
+    if a.filter_noise == Some(FilterNoise::Matched) {
+        return Err(format!(
+            "{}: --filter-noise matched needs a directory written by `zupt simulate` (its IMU model); for a recording use --config or `zupt tune`",
+            a.input.display()
+        ));
+    }
+    let (rec, format) = if sensorlogger {
+        let rec =
+            zupt_core::sensorlogger::read(&a.input, &a.input_spec()?).map_err(|e| e.to_string())?;
+        (rec, Format::Sensorlogger)
+    } else {
+        read_text_input(&a)?
+    };
     report_notes(&rec);
     let cfg = build_config(&a, format, &rec)?;
     if a.print_config {

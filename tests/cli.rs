@@ -344,6 +344,127 @@ fn tune_writes_a_config_run_accepts() {
     assert!(String::from_utf8_lossy(&both.stderr).contains("both a training and a test walk"));
 }
 
+/// A Sensor Logger phone export (Android's TotalAcceleration.csv, iOS's Accelerometer.csv +
+/// Gravity.csv with the opposite sign, and the zip of the Android one) of the OpenShoe walk's
+/// first 24 s gives the trajectory of the same samples as a plain SI CSV; gyroscope samples
+/// outside the accelerometer's span are dropped with a note.
+#[test]
+fn sensorlogger_exports_read_without_conversion() {
+    let dir = temp_dir("sensorlogger");
+    let rec = zupt_core::io::read(&openshoe_walk(), zupt_core::io::Format::Openshoe).unwrap();
+    let samples = &rec.samples[..6000];
+    let mut si = String::from("t_s,ax,ay,az,gx,gy,gz\n");
+    let csv = |rows: &mut dyn Iterator<Item = (f64, [f64; 3])>| {
+        let mut t = String::from("time,seconds_elapsed,z,y,x\n");
+        for (ts, v) in rows {
+            t += &format!(
+                "{},{ts},{},{},{}\n",
+                1_700_000_000_000_000_000u64 + (ts * 1e9) as u64,
+                v[2],
+                v[1],
+                v[0]
+            );
+        }
+        t
+    };
+    for s in samples {
+        let (f, w) = (s.acc_m_s2, s.gyro_rad_s);
+        si += &format!(
+            "{},{},{},{},{},{},{}\n",
+            s.t_s, f.x, f.y, f.z, w.x, w.y, w.z
+        );
+    }
+    let android = dir.join("android");
+    let ios = dir.join("ios");
+    std::fs::create_dir_all(&android).unwrap();
+    std::fs::create_dir_all(&ios).unwrap();
+    std::fs::write(dir.join("si.csv"), si).unwrap();
+    let gyro = csv(&mut samples.iter().map(|s| (s.t_s, s.gyro_rad_s.into())));
+    // One gyroscope sample after the accelerometer's last: dropped.
+    let gyro_extra = gyro.clone() + "1700000024000000000,24.5,0,0,0\n";
+    std::fs::write(android.join("Gyroscope.csv"), &gyro_extra).unwrap();
+    std::fs::write(
+        android.join("TotalAcceleration.csv"),
+        csv(&mut samples.iter().map(|s| (s.t_s, s.acc_m_s2.into()))),
+    )
+    .unwrap();
+    let g0 = samples[0].acc_m_s2;
+    std::fs::write(ios.join("Gyroscope.csv"), &gyro).unwrap();
+    std::fs::write(
+        ios.join("Accelerometer.csv"),
+        csv(&mut samples.iter().map(|s| (s.t_s, (-(s.acc_m_s2 - g0)).into()))),
+    )
+    .unwrap();
+    std::fs::write(
+        ios.join("Gravity.csv"),
+        csv(&mut samples.iter().map(|s| (s.t_s, (-g0).into()))),
+    )
+    .unwrap();
+    std::fs::write(
+        ios.join("metadata.csv"),
+        "version,device name,recording time,platform\n3,phone,2026-12-15,ios\n",
+    )
+    .unwrap();
+    let zip_path = dir.join("android.zip");
+    {
+        use std::io::Write;
+        let mut z = zip::ZipWriter::new(std::fs::File::create(&zip_path).unwrap());
+        for f in ["Gyroscope.csv", "TotalAcceleration.csv"] {
+            z.start_file(
+                format!("export/{f}"),
+                zip::write::SimpleFileOptions::default(),
+            )
+            .unwrap();
+            z.write_all(&std::fs::read(android.join(f)).unwrap())
+                .unwrap();
+        }
+        z.finish().unwrap();
+    }
+    let run = |p: &std::path::Path| {
+        let out = zupt()
+            .args(["run", "--summary-json", "--input"])
+            .arg(p)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}: {}",
+            p.display(),
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        (j, String::from_utf8(out.stderr).unwrap())
+    };
+    let (plain, _) = run(&dir.join("si.csv"));
+    let (a, err) = run(&android);
+    assert_eq!(a["end_position_ned_m"], plain["end_position_ned_m"]);
+    assert!(
+        err.contains("TotalAcceleration.csv") && err.contains("1 gyroscope samples outside"),
+        "{err}"
+    );
+    let (z, _) = run(&zip_path);
+    assert_eq!(z["end_position_ned_m"], plain["end_position_ned_m"]);
+    let (i, err) = run(&ios);
+    assert!(err.contains("negated: metadata.csv says iOS"), "{err}");
+    let end = |j: &serde_json::Value| -> Vec<f64> {
+        j["end_position_ned_m"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect()
+    };
+    for (x, y) in end(&i).iter().zip(end(&plain)) {
+        assert!((x - y).abs() < 1e-6, "{:?} {:?}", end(&i), end(&plain));
+    }
+    std::fs::remove_file(ios.join("Gravity.csv")).unwrap();
+    let out = zupt().args(["run", "--input"]).arg(&ios).output().unwrap();
+    assert!(!out.status.success());
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("needs Gravity.csv beside Accelerometer.csv")
+    );
+}
+
 /// A user's own export: byte-order mark, `;` delimiter, vendor column names, g and °/s with
 /// time in ms, and a last line cut mid-way. Declared with `--columns` (units left to `auto`), it
 /// gives the trajectory of the same walk written in SI units, and the summary lists the dropped

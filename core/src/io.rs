@@ -35,10 +35,13 @@ pub enum Format {
     Sensorconnect,
     /// x-io x-IMU3 CSV: `Timestamp (us)`, `Gyroscope X (deg/s)`…, `Accelerometer X (g)`….
     Xio,
+    /// Sensor Logger (phone app) export, a directory or its zip: `Gyroscope.csv` with
+    /// `TotalAcceleration.csv`, or `Accelerometer.csv` + `Gravity.csv` ([`crate::sensorlogger`]).
+    Sensorlogger,
 }
 
 /// One line per format: name and what it holds (`zupt formats`).
-pub const FORMATS: [(&str, &str); 5] = [
+pub const FORMATS: [(&str, &str); 6] = [
     (
         "csv",
         "header t_s,ax,ay,az,gx,gy,gz (s, m/s², rad/s; optional stance 0/1); other names with --columns, units with --acc-unit/--gyro-unit/--time-unit (default auto)",
@@ -59,6 +62,10 @@ pub const FORMATS: [(&str, &str); 5] = [
         "xio",
         "x-io x-IMU3: Timestamp (us) (µs), Gyroscope X..Z (deg/s) (°/s), Accelerometer X..Z (g) (g)",
     ),
+    (
+        "sensorlogger",
+        "Sensor Logger phone export (directory or .zip): Gyroscope.csv (rad/s) with TotalAcceleration.csv (Android) or Accelerometer.csv + Gravity.csv (m/s², iOS negated); columns seconds_elapsed (s), x, y, z; phone axes (z out of the screen)",
+    ),
 ];
 
 impl std::str::FromStr for Format {
@@ -70,8 +77,9 @@ impl std::str::FromStr for Format {
             "csv" => Ok(Format::Csv),
             "sensorconnect" => Ok(Format::Sensorconnect),
             "xio" => Ok(Format::Xio),
+            "sensorlogger" => Ok(Format::Sensorlogger),
             _ => Err(format!(
-                "unknown format `{s}` (csv, openshoe, pyshoe, sensorconnect, xio; `zupt formats` lists them)"
+                "unknown format `{s}` (csv, openshoe, pyshoe, sensorconnect, xio, sensorlogger; `zupt formats` lists them)"
             )),
         }
     }
@@ -169,6 +177,14 @@ pub fn parse_text(path: &Path, text: &str, format: Format, spec: &InputSpec) -> 
         _ => spec,
     };
     let mut rec = match format {
+        Format::Sensorlogger => {
+            return Err(perr(
+                path,
+                0,
+                "format",
+                "a Sensor Logger export is a directory or a zip of CSV files, not one text: give its path (crate::sensorlogger::read)",
+            ))
+        }
         Format::Openshoe => parse_openshoe(path, text)?,
         Format::Pyshoe => parse_csv_with(path, text, true, spec)?,
         Format::Csv | Format::Sensorconnect | Format::Xio => {
@@ -609,7 +625,7 @@ pub const MAX_ANGULAR_RATE_RAD_S: f64 = 100.0;
 
 /// A sample beyond what a foot can do (a spike, a wrong unit) is an error naming its line and
 /// time, before the filter meets it.
-fn check_plausible(path: &Path, rec: &Record) -> Result<()> {
+pub(crate) fn check_plausible(path: &Path, rec: &Record) -> Result<()> {
     for (s, ln) in rec.samples.iter().zip(&rec.lines) {
         let (f, w) = (s.acc_m_s2.norm(), s.gyro_rad_s.norm());
         if f > MAX_SPECIFIC_FORCE_M_S2 {
@@ -639,7 +655,7 @@ fn check_plausible(path: &Path, rec: &Record) -> Result<()> {
 }
 
 /// Time stamps that go backwards are an error (equal ones are not: a forced rate replaces them).
-fn check_order(path: &Path, rec: &Record) -> Result<()> {
+pub(crate) fn check_order(path: &Path, rec: &Record) -> Result<()> {
     for k in 1..rec.samples.len() {
         if rec.samples[k].t_s < rec.samples[k - 1].t_s {
             return Err(perr(
@@ -657,7 +673,7 @@ fn check_order(path: &Path, rec: &Record) -> Result<()> {
     Ok(())
 }
 
-fn check_time(path: &Path, rec: &Record) -> Result<()> {
+pub(crate) fn check_time(path: &Path, rec: &Record) -> Result<()> {
     let Some(mean) = rec.mean_dt_s() else {
         return Ok(());
     };
