@@ -804,3 +804,122 @@ fn fuzz_random_call_sequences() {
         }
     }
 }
+
+/// Serialise a state of `f` (the FMU's own bytes).
+fn serialized(f: &Fmu) -> Vec<c_char> {
+    let a = api();
+    let mut st: *mut c_void = std::ptr::null_mut();
+    let mut size = 0usize;
+    // SAFETY (test host): a live instance and buffers of the sizes the FMU asks for.
+    unsafe {
+        assert_eq!((a.fmi2GetFMUstate)(f.c, &mut st), OK);
+        assert_eq!((a.fmi2SerializedFMUstateSize)(f.c, st, &mut size), OK);
+        let mut buf = vec![0 as c_char; size];
+        assert_eq!(
+            (a.fmi2SerializeFMUstate)(f.c, st, buf.as_mut_ptr(), size),
+            OK
+        );
+        assert_eq!((a.fmi2FreeFMUstate)(f.c, &mut st), OK);
+        buf
+    }
+}
+
+/// A serialised state carries a version, a length and a checksum: a Gauss-Markov τ of INF
+/// (a random walk, as the FMU's own message suggests) round-trips exactly and continues
+/// bit-identically, and every single flipped bit of the buffer is refused with fmi2Error (the
+/// instance stays usable).
+#[test]
+fn serialized_state_keeps_inf_and_refuses_flipped_bits() {
+    let s = walk();
+    let a = api();
+    let f = Fmu::new(11);
+    unsafe {
+        assert_eq!((a.fmi2SetupExperiment)(f.c, 0, 0.0, 0.0, 0, 0.0), OK);
+        assert_eq!((a.fmi2EnterInitializationMode)(f.c), OK);
+        assert_eq!(f.set_int("variant", 6), OK);
+        assert_eq!(f.set_real("gm_tau_gyro_z", f64::INFINITY), OK);
+        assert_eq!((a.fmi2ExitInitializationMode)(f.c), OK);
+    }
+    for (k, smp) in s[..600].iter().enumerate() {
+        assert_eq!(f.step(k, smp), OK);
+    }
+    let buf = serialized(&f);
+    let g = Fmu::new(11);
+    let restore = |g: &Fmu, b: &[c_char]| -> c_int {
+        let mut st: *mut c_void = std::ptr::null_mut();
+        // SAFETY (test host): `b` is a live buffer of its length.
+        unsafe {
+            let r = (a.fmi2DeSerializeFMUstate)(g.c, b.as_ptr(), b.len(), &mut st);
+            if r == OK {
+                assert_eq!((a.fmi2SetFMUstate)(g.c, st), OK);
+                assert_eq!((a.fmi2FreeFMUstate)(g.c, &mut st), OK);
+            } else {
+                assert!(st.is_null());
+            }
+            r
+        }
+    };
+    assert_eq!(restore(&g, &buf), OK);
+    let mut x = 0.0;
+    let r = vr("gm_tau_gyro_z");
+    unsafe { assert_eq!((a.fmi2GetReal)(g.c, &r, 1, &mut x), OK) };
+    assert_eq!(x, f64::INFINITY);
+    for k in 600..900 {
+        assert_eq!(f.step(k, &s[k]), OK);
+        assert_eq!(g.step(k, &s[k]), OK);
+        assert_eq!(bits(&f.outputs().0), bits(&g.outputs().0));
+    }
+    let h = Fmu::new(11);
+    h.setup(1);
+    // Every bit of the frame's head and checksum, and 3,000 seeded random bits of the rest.
+    let mut rng = rand::rngs::StdRng::seed_from_u64(20261215);
+    let n = buf.len();
+    let positions: Vec<usize> = (0..20 * 8)
+        .chain((n - 4) * 8..n * 8)
+        .chain((0..3000).map(|_| rng.random_range(0..n * 8)))
+        .collect();
+    let mut accepted = Vec::new();
+    for p in positions {
+        let mut b = buf.clone();
+        b[p / 8] ^= (1u8 << (p % 8)) as c_char;
+        if restore(&h, &b) == OK {
+            accepted.push(p);
+        }
+    }
+    assert!(
+        accepted.is_empty(),
+        "flipped bits accepted: {accepted:?} of {n} bytes"
+    );
+    assert_eq!(restore(&h, &buf[..buf.len() - 1]), ERROR);
+    assert_eq!(h.step(0, &s[0]), OK);
+}
+
+/// With debug logging on for `logCalls`, every call is logged with its status; with it off,
+/// or on for another category only, successful calls are not.
+#[test]
+fn log_calls_logs_every_call() {
+    let a = api();
+    let s = walk();
+    let env = 12;
+    let f = Fmu::new(env);
+    let count = |needle: &str| {
+        LOGS.lock()
+            .unwrap()
+            .iter()
+            .filter(|(e, _, m)| *e == env && m.contains(needle))
+            .count()
+    };
+    f.setup(1);
+    assert_eq!(f.step(0, &s[0]), OK);
+    assert_eq!(count("fmi2DoStep"), 0, "logging off");
+    let cats = [c"logCalls".as_ptr()];
+    unsafe { assert_eq!((a.fmi2SetDebugLogging)(f.c, 1, 1, cats.as_ptr()), OK) };
+    assert_eq!(f.step(1, &s[1]), OK);
+    assert!(count("fmi2DoStep -> Ok") >= 1, "{:?}", LOGS.lock().unwrap());
+    assert!(count("fmi2SetReal -> Ok") >= 1);
+    let other = [c"logStatusError".as_ptr()];
+    unsafe { assert_eq!((a.fmi2SetDebugLogging)(f.c, 1, 1, other.as_ptr()), OK) };
+    let before = count("fmi2DoStep");
+    assert_eq!(f.step(2, &s[2]), OK);
+    assert_eq!(count("fmi2DoStep"), before, "logCalls not enabled");
+}

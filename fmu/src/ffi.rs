@@ -55,7 +55,10 @@ fn with_instance(c: fmi2Component, func: &str, f: impl FnOnce(&mut Inst) -> Stat
     // and not yet freed; the standard forbids concurrent calls on one instance.
     let inst = unsafe { &mut *(c as *mut Inst) };
     match catch_unwind(AssertUnwindSafe(|| f(&mut *inst))) {
-        Ok(s) => s as fmi2Status,
+        Ok(s) => {
+            inst.log_call(func, s);
+            s as fmi2Status
+        }
         Err(_) => {
             let _ = catch_unwind(AssertUnwindSafe(|| inst.poison(func)));
             ERROR

@@ -151,6 +151,8 @@ pub struct Instance<M: CoSimModel> {
     pub name: String,
     log: LogSink,
     logging_on: bool,
+    /// Categories debug logging is on for (empty: all), from fmi2SetDebugLogging.
+    categories: Vec<String>,
     state: FmiState,
     last_successful_time: f64,
     /// The last doStep was discarded for its input: the slave asks the host to terminate
@@ -167,6 +169,7 @@ impl<M: CoSimModel> Instance<M> {
             name,
             log,
             logging_on,
+            categories: Vec::new(),
             state: FmiState::Instantiated,
             last_successful_time: 0.0,
             wants_to_terminate: false,
@@ -192,8 +195,19 @@ impl<M: CoSimModel> Instance<M> {
             Status::Fatal => "logStatusFatal",
             _ => "logCalls",
         };
-        if self.logging_on || matches!(status, Status::Discard | Status::Error | Status::Fatal) {
+        let enabled = self.logging_on
+            && (self.categories.is_empty() || self.categories.iter().any(|c| c == cat));
+        if enabled || matches!(status, Status::Discard | Status::Error | Status::Fatal) {
             (self.log)(status, cat, msg);
+        }
+    }
+
+    /// Log a call and its status under `logCalls`, when debug logging has it on.
+    pub fn log_call(&self, func: &str, status: Status) {
+        if self.logging_on
+            && (self.categories.is_empty() || self.categories.iter().any(|c| c == "logCalls"))
+        {
+            (self.log)(status, "logCalls", &format!("{func} -> {status:?}"));
         }
     }
 
@@ -229,6 +243,7 @@ impl<M: CoSimModel> Instance<M> {
             }
         }
         self.logging_on = on;
+        self.categories = categories.to_vec();
         Status::Ok
     }
 
@@ -408,24 +423,53 @@ impl<M: CoSimModel> Instance<M> {
         Status::Ok
     }
 
-    /// Serialise a snapshot: state byte, time, model bytes.
+    /// Serialise a snapshot, framed as [`crate::STATE_VERSION`] says.
     pub fn serialize(s: &Snapshot<M>) -> Vec<u8> {
-        let mut b = vec![s.state as u8];
+        let model = s.model.to_bytes();
+        let mut b = crate::STATE_MAGIC.to_vec();
+        b.extend_from_slice(&crate::STATE_VERSION.to_le_bytes());
+        b.extend_from_slice(&((1 + 8 + model.len()) as u64).to_le_bytes());
+        b.push(s.state as u8);
         b.extend_from_slice(&s.last_successful_time.to_le_bytes());
-        b.extend(s.model.to_bytes());
+        b.extend(model);
+        let crc = crc32fast::hash(&b);
+        b.extend_from_slice(&crc.to_le_bytes());
         b
     }
 
-    /// Deserialise a snapshot.
+    /// Deserialise a snapshot: magic, version, length and checksum first, so that a truncated,
+    /// foreign or corrupted buffer (a flipped bit) is refused before anything is decoded.
     pub fn deserialize(&self, b: &[u8]) -> Result<Snapshot<M>, Status> {
         self.check("fmi2DeSerializeFMUstate", allowed::ANY)?;
         let bad = |m: &str| self.error(&format!("fmi2DeSerializeFMUstate: {m}"));
-        if b.len() < 9 {
-            return Err(bad("too few bytes"));
+        const HEAD: usize = 8 + 4 + 8;
+        if b.len() < HEAD + 1 + 8 + 4 {
+            return Err(bad(&format!("{} bytes are too few for a state", b.len())));
         }
-        let state = FmiState::from_u8(b[0]).ok_or_else(|| bad("bad state byte"))?;
-        let t = f64::from_le_bytes(b[1..9].try_into().expect("8 bytes"));
-        let model = M::from_bytes(&b[9..]).map_err(|e| bad(&e))?;
+        if &b[..8] != crate::STATE_MAGIC {
+            return Err(bad("not a ZuptEstimator FMU state"));
+        }
+        let version = u32::from_le_bytes(b[8..12].try_into().expect("4 bytes"));
+        if version != crate::STATE_VERSION {
+            return Err(bad(&format!(
+                "state layout version {version}, this FMU reads {}",
+                crate::STATE_VERSION
+            )));
+        }
+        let len = u64::from_le_bytes(b[12..20].try_into().expect("8 bytes"));
+        if len != (b.len() - HEAD - 4) as u64 {
+            return Err(bad(&format!(
+                "length field {len} does not match the {} bytes given",
+                b.len()
+            )));
+        }
+        let (body, crc) = b.split_at(b.len() - 4);
+        if crc32fast::hash(body) != u32::from_le_bytes(crc.try_into().expect("4 bytes")) {
+            return Err(bad("checksum mismatch: the state is corrupted"));
+        }
+        let state = FmiState::from_u8(b[HEAD]).ok_or_else(|| bad("bad state byte"))?;
+        let t = f64::from_le_bytes(b[HEAD + 1..HEAD + 9].try_into().expect("8 bytes"));
+        let model = M::from_bytes(&body[HEAD + 9..]).map_err(|e| bad(&e))?;
         Ok(Snapshot {
             state,
             last_successful_time: t,

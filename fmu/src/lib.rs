@@ -24,7 +24,12 @@ pub mod model;
 pub mod variables;
 
 /// The GUID of this FMU (changes when the variables change).
-pub const GUID: &str = "{5a1e9c2e-7a3b-4d0b-9a57-3f1e2d4c5b60}";
+pub const GUID: &str = "{5a1e9c2e-7a3b-4d0b-9a57-3f1e2d4c5b61}";
 
-/// Magic prefix of serialised FMU states (versioned).
-pub const STATE_MAGIC: &[u8] = b"ZUPTFMU2";
+/// Magic prefix of serialised FMU states.
+pub const STATE_MAGIC: &[u8; 8] = b"ZUPTFMU\0";
+/// Layout version of serialised FMU states: magic, this version (u32 LE), the length of what
+/// follows up to the checksum (u64 LE), the state byte, the last successful time (f64 LE), the
+/// model's bytes (CBOR: every float exactly, INF and NaN included), and a CRC-32 of everything
+/// before it (u32 LE).
+pub const STATE_VERSION: u32 = 3;

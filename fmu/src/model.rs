@@ -358,22 +358,32 @@ impl Model {
         Ok(())
     }
 
-    /// The state as bytes (versioned JSON; floats round-trip exactly).
+    /// The state as bytes: CBOR, which keeps every float exactly (INF and NaN included); the
+    /// instance frames it with a version, a length and a checksum.
     pub fn to_bytes(&self) -> Vec<u8> {
-        let mut b = crate::STATE_MAGIC.to_vec();
-        b.extend(serde_json::to_vec(self).expect("model serialises"));
+        let mut b = Vec::new();
+        ciborium::into_writer(self, &mut b).expect("model serialises");
         b
     }
 
-    /// A model from [`Model::to_bytes`].
+    /// A model from [`Model::to_bytes`], checked as a configuration from the host would be.
     ///
     /// # Errors
-    /// A message if the bytes are not a state of this FMU version.
+    /// A message if the bytes do not decode, or decode to settings out of range.
     pub fn from_bytes(b: &[u8]) -> Result<Self, String> {
-        let body = b
-            .strip_prefix(crate::STATE_MAGIC)
-            .ok_or("not a ZuptEstimator FMU state of this version")?;
-        serde_json::from_slice(body).map_err(|e| format!("corrupt FMU state: {e}"))
+        let m: Model = ciborium::from_reader(b).map_err(|e| format!("corrupt FMU state: {e}"))?;
+        if !(1..=7).contains(&m.variant) {
+            return Err(format!("corrupt FMU state: variant {}", m.variant));
+        }
+        m.knobs
+            .validate()
+            .map_err(|e| format!("corrupt FMU state: {e}"))?;
+        if let Some(nav) = &m.nav {
+            nav.config()
+                .validate()
+                .map_err(|e| format!("corrupt FMU state: {e}"))?;
+        }
+        Ok(m)
     }
 }
 
