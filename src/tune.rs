@@ -8,12 +8,14 @@
 //! run --summary-json` reports `armse_2d_m`); for a simulated walk, eq. 20 at its checkpoints.
 //! **Consistency**: the mean NEES of the position per degree of freedom, against the same
 //! reference after the same alignment (2 dof, horizontal, for recordings; 3 dof at the
-//! checkpoints for simulated walks); 1 for a consistent filter.
+//! checkpoints for simulated walks); 1 for a consistent filter. Over the walks it is
+//! averaged geometrically, so that one walk with a large heading error does not stand for all.
 //!
-//! **Criterion**, minimised: `ln(geometric mean of the walks' errors) + max(0, ln(NEES/dof ÷ 2))`.
-//! Inside "NEES ≤ 2× nominal" only the error counts; beyond it, every factor e of excess
-//! weighs like a factor e of error (a soft constraint, since on real walks with heading drift
-//! no setting may reach it). The geometric mean keeps long walks from outweighing short ones.
+//! **Criterion**, minimised: `ln(geometric mean of the walks' errors) + max(0, |ln(NEES/dof)| − ln 2)`.
+//! Inside "NEES within a factor 2 of nominal" (both ways: a σ far too wide is as useless as
+//! one far too narrow) only the error counts; beyond it, every factor e of excess weighs like a
+//! factor e of error (a soft constraint, since on real walks with heading drift no setting may
+//! reach it). The geometric mean keeps long walks from outweighing short ones.
 //!
 //! **Search**: coordinate descent from the variant's defaults, two passes over the knobs in
 //! the order below, each knob tried at ×¼, ×½, ×1, ×2, ×4 of its current value (the margin at
@@ -205,18 +207,18 @@ fn evaluate(w: &Walk, k: &Knobs) -> Result<(f64, f64), String> {
     }
 }
 
-/// Geometric-mean error, mean NEES per dof and the criterion over `walks`.
+/// Geometric-mean error, geometric-mean NEES per dof and the criterion over `walks`.
 fn score(walks: &[Walk], k: &Knobs) -> Result<(f64, f64, f64), String> {
     let mut log_e = 0.0;
-    let mut nees = 0.0;
+    let mut log_n = 0.0;
     for w in walks {
         let (e, n) = evaluate(w, k)?;
         log_e += e.max(1e-9).ln();
-        nees += n;
+        log_n += n.max(1e-12).ln();
     }
     let m = walks.len() as f64;
-    let (g, n) = ((log_e / m).exp(), nees / m);
-    Ok((g, n, (log_e / m) + (n / 2.0).ln().max(0.0)))
+    let (g, n) = ((log_e / m).exp(), (log_n / m).exp());
+    Ok((g, n, (log_e / m) + (n.ln().abs() - 2f64.ln()).max(0.0)))
 }
 
 /// Run the command.
@@ -265,8 +267,17 @@ pub fn run(a: TuneArgs) -> Result<(), String> {
             if knob == 4 && base.detector.kind != DetectorKind::Adaptive {
                 continue;
             }
+            // The grid is around the knob's value at the start of its turn.
+            let around = best;
             for i in 0..5 {
                 let mut k = best;
+                match knob {
+                    0 => k.acc = around.acc,
+                    1 => k.gyro = around.gyro,
+                    2 => k.zupt = around.zupt,
+                    3 => k.gyro_bias0 = around.gyro_bias0,
+                    _ => {}
+                }
                 match knob {
                     0 => k.acc *= factors[i],
                     1 => k.gyro *= factors[i],
@@ -290,7 +301,7 @@ pub fn run(a: TuneArgs) -> Result<(), String> {
     }
     let mut text = format!(
         "# zupt tune, variant {variant}: trained on {} walks ({}).\n\
-         # Criterion: ln(geometric-mean error) + max(0, ln(NEES per dof / 2)).\n\
+         # Criterion: ln(geometric-mean error) + max(0, |ln(NEES per dof)| - ln 2).\n\
          # Train: error {start_err:.4} -> {best_err:.4} m, NEES/dof {start_nees:.2} -> {best_nees:.2}.\n",
         train.len(),
         a.train

@@ -13,7 +13,7 @@
 //! - **Quantisation** adds white noise of σ `LSB/√12` per sample, in quadrature.
 //! - **Bias.** The simulated bias is a turn-on bias, a random walk of density K, a
 //!   Gauss-Markov process (σ_GM, τ_GM) and the bias instability, a sum of
-//!   [`FLICKER_COMPONENTS`](crate::imu_model::FLICKER_COMPONENTS) Gauss-Markov processes whose
+//!   [`FLICKER_COMPONENTS`] Gauss-Markov processes whose
 //!   total σ is σ_BI and whose longest τ is τ_BI. A Gauss-Markov process of σ and τ drives its
 //!   state with spectral density `2σ²/τ`.
 //!   - Random-walk filters (variants 2–5): density `K² + 2σ_GM²/τ_GM + 2σ_BI²/τ_BI` (each
