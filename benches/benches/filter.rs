@@ -106,9 +106,7 @@ fn streaming_detectors(c: &mut Criterion) {
                 let mut d = detector::StreamingDetector::new(&cfg, 9.81, 0.004);
                 let mut n = 0usize;
                 for s in &samples {
-                    if d.push(*s, None).is_some_and(|x| x.1) {
-                        n += 1;
-                    }
+                    d.push(*s, None, |_, st| n += usize::from(st));
                 }
                 n
             })

@@ -120,6 +120,9 @@ impl Default for InitialSigma {
     }
 }
 
+/// Default of [`AdaptiveParams::min_stance_s`] (s).
+pub const MIN_STANCE_S_DEFAULT: f64 = 0.0;
+
 /// Settings of the adaptive detector ([`DetectorKind::Adaptive`]): SHOE's statistic with a
 /// threshold from the statistic's own distribution (see [`crate::detector::adaptive`]).
 /// None of these values was fitted to a recording; each has the physical reason given.
@@ -165,6 +168,13 @@ pub struct AdaptiveParams {
     /// Quantile of the history taken as its quiet floor before a split exists (0..1). Default
     /// 0.05: robust to single quiet samples, below any stance share of a walk.
     pub floor_quantile: f64,
+    /// Shortest stance (s): a run of stance samples shorter than this is taken for motion that
+    /// looks quiet (a swing at nearly constant velocity, the rate's zero crossing at toe off).
+    /// Stance decisions wait up to this long. Default 0 (off): 0.08 s removes the false stances
+    /// of simulated slow walking (0.5 m/s: eq. 20 error 5.3 → 0.06 m), but on the PyShoe
+    /// trials, whose detected stances come in short pieces, it raises the median ARMSE ratio
+    /// of variant 1 from 1.12 to 2.78 (0.05 s: 2.78 too); docs/RESULTS.md.
+    pub min_stance_s: f64,
 }
 
 impl Default for AdaptiveParams {
@@ -177,6 +187,7 @@ impl Default for AdaptiveParams {
             max_foot_flat_s: 0.5,
             max_swing_s: 1.5,
             floor_quantile: 0.05,
+            min_stance_s: MIN_STANCE_S_DEFAULT,
         }
     }
 }
@@ -503,6 +514,17 @@ impl Config {
         )?;
         pos("detector.adaptive.max_foot_flat_s", a.max_foot_flat_s)?;
         pos("detector.adaptive.max_swing_s", a.max_swing_s)?;
+        nonneg("detector.adaptive.min_stance_s", a.min_stance_s)?;
+        if a.min_stance_s / self.sample_period_s > crate::detector::MAX_MIN_STANCE as f64 {
+            return bad(
+                "detector.adaptive.min_stance_s",
+                format!(
+                    "{} s is more than {} samples",
+                    a.min_stance_s,
+                    crate::detector::MAX_MIN_STANCE
+                ),
+            );
+        }
         if a.max_swing_s / self.sample_period_s > crate::detector::adaptive::MAX_HISTORY as f64 {
             return bad(
                 "detector.adaptive.max_swing_s",

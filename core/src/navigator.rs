@@ -90,6 +90,9 @@ pub struct Navigator {
     last_t: Option<f64>,
     pushed: u64,
     processed: u64,
+    /// Samples the detector released in one push (reused).
+    #[serde(skip, default)]
+    ready: Vec<(ImuSample, bool)>,
 }
 
 impl Navigator {
@@ -107,6 +110,7 @@ impl Navigator {
             last_t: None,
             pushed: 0,
             processed: 0,
+            ready: Vec::new(),
         })
     }
 
@@ -145,10 +149,17 @@ impl Navigator {
         check_sample(&s, self.pushed, self.last_t)?;
         self.last_t = Some(s.t_s);
         self.pushed += 1;
-        if let Some((fs, st)) = self.detector.push(s, external_stance) {
-            self.process(fs, st, &mut sink)?;
+        let mut ready = std::mem::take(&mut self.ready);
+        self.detector
+            .push(s, external_stance, |x, st| ready.push((x, st)));
+        let mut res = Ok(());
+        for (x, st) in ready.drain(..) {
+            if res.is_ok() {
+                res = self.process(x, st, &mut sink);
+            }
         }
-        Ok(())
+        self.ready = ready;
+        res
     }
 
     /// End of the stream: release the samples the detector still holds.
@@ -156,7 +167,8 @@ impl Navigator {
     /// # Errors
     /// As [`Navigator::push`].
     pub fn finish(&mut self, mut sink: impl FnMut(&Output)) -> Result<()> {
-        let rest: Vec<_> = self.detector.finish().collect();
+        let mut rest = Vec::new();
+        self.detector.finish(|x, st| rest.push((x, st)));
         for (s, st) in rest {
             self.process(s, st, &mut sink)?;
         }

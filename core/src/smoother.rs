@@ -71,11 +71,9 @@ pub fn run(cfg: &Config, samples: &[ImuSample], stance: Option<&[bool]>) -> Resu
     let mut flags = Vec::with_capacity(samples.len());
     for (k, s) in samples.iter().enumerate() {
         check_sample(s, k as u64, k.checked_sub(1).map(|j| samples[j].t_s))?;
-        if let Some((_, st)) = det.push(*s, stance.map(|z| z[k])) {
-            flags.push(st);
-        }
+        det.push(*s, stance.map(|z| z[k]), |_, st| flags.push(st));
     }
-    flags.extend(det.finish().map(|p| p.1));
+    det.finish(|_, st| flags.push(st));
     if samples.is_empty() {
         return Ok(Vec::new());
     }
@@ -294,12 +292,11 @@ mod tests {
         let s = walk(cfg.sample_period_s);
         let fwd = navigator::run(&cfg, &s, None).unwrap();
         let mut det = StreamingDetector::new(&cfg.detector, cfg.gravity_m_s2, cfg.sample_period_s);
-        let mut flags: Vec<bool> = s
-            .iter()
-            .filter_map(|x| det.push(*x, None))
-            .map(|p| p.1)
-            .collect();
-        flags.extend(det.finish().map(|p| p.1));
+        let mut flags = Vec::new();
+        for x in &s {
+            det.push(*x, None, |_, st| flags.push(st));
+        }
+        det.finish(|_, st| flags.push(st));
         let x0 = initial_state(&cfg, s[..cfg.alignment_samples].iter());
         let Filter::Fifteen(mut f) = Filter::new(&cfg, x0, s[0]) else {
             panic!("15 states")

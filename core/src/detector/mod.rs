@@ -128,12 +128,88 @@ pub fn detect(
             }
             t.push(s);
         }
+        let min = min_stance_samples(cfg, ts_s);
+        if min > 1 {
+            let mut rule = MinStance::new(min);
+            let mut out = Vec::with_capacity(stance.len());
+            for (s, st) in samples.iter().zip(&stance) {
+                rule.push(*s, *st, &mut |_, f| out.push(f));
+            }
+            rule.finish(&mut |_, f| out.push(f));
+            stance = out;
+        }
     }
     (stance, t)
 }
 
+/// Most samples a stance run may need before it counts ([`crate::config::AdaptiveParams::min_stance_s`]).
+pub const MAX_MIN_STANCE: usize = 100_000;
+
+/// The shortest-stance rule of the adaptive detector: stance runs shorter than `min` samples
+/// become motion. Streaming: flags go in in order and come out in order, held back only while
+/// a run is shorter than `min`.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+struct MinStance {
+    min: usize,
+    /// A stance run not yet `min` long.
+    run: Vec<(ImuSample, bool)>,
+    /// The current run has reached `min`: its samples pass straight through.
+    confirmed: bool,
+}
+
+impl MinStance {
+    fn new(min: usize) -> Self {
+        Self {
+            min,
+            run: Vec::new(),
+            confirmed: false,
+        }
+    }
+
+    fn push(&mut self, s: ImuSample, stance: bool, out: &mut impl FnMut(ImuSample, bool)) {
+        if self.min <= 1 {
+            return out(s, stance);
+        }
+        if stance {
+            if self.confirmed {
+                return out(s, true);
+            }
+            self.run.push((s, true));
+            if self.run.len() >= self.min {
+                self.confirmed = true;
+                for (x, _) in self.run.drain(..) {
+                    out(x, true);
+                }
+            }
+        } else {
+            self.confirmed = false;
+            for (x, _) in self.run.drain(..) {
+                out(x, false);
+            }
+            out(s, false);
+        }
+    }
+
+    /// End of the record: a run still short is motion.
+    fn finish(&mut self, out: &mut impl FnMut(ImuSample, bool)) {
+        for (x, _) in self.run.drain(..) {
+            out(x, false);
+        }
+    }
+}
+
+/// Samples of the shortest stance for `cfg` at `ts_s` (1: no rule).
+fn min_stance_samples(cfg: &DetectorConfig, ts_s: f64) -> usize {
+    if cfg.kind == DetectorKind::Adaptive {
+        ((cfg.adaptive.min_stance_s / ts_s).round() as usize).clamp(1, MAX_MIN_STANCE)
+    } else {
+        1
+    }
+}
+
 /// Streaming form of [`detect`]: push samples, receive them back with their final stance flag
-/// W − 1 samples later; [`StreamingDetector::finish`] releases the rest. Equal to the batch result.
+/// W − 1 samples later (and, for the adaptive detector, up to its shortest stance later);
+/// [`StreamingDetector::finish`] releases the rest. Equal to the batch result.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct StreamingDetector {
     cfg: DetectorConfig,
@@ -144,6 +220,9 @@ pub struct StreamingDetector {
     adaptive: Option<AdaptiveThreshold>,
     /// Samples not yet final, oldest first, with their stance flag so far (at most W).
     pending: VecDeque<(ImuSample, bool)>,
+    /// The shortest-stance rule after the window.
+    #[serde(default)]
+    min_stance: MinStance,
 }
 
 impl StreamingDetector {
@@ -158,6 +237,7 @@ impl StreamingDetector {
             adaptive: (cfg.kind == DetectorKind::Adaptive)
                 .then(|| AdaptiveThreshold::new(&cfg.adaptive, ts_s)),
             pending: VecDeque::with_capacity(window),
+            min_stance: MinStance::new(min_stance_samples(cfg, ts_s)),
         }
     }
 
@@ -175,9 +255,31 @@ impl StreamingDetector {
         self.adaptive.as_ref().map(AdaptiveThreshold::current)
     }
 
-    /// Push one sample with an optional external stance flag; returns the sample that became
-    /// final, if any. With [`DetectorKind::External`] the flag is used as given (absent = false).
-    pub fn push(&mut self, s: ImuSample, external: Option<bool>) -> Option<(ImuSample, bool)> {
+    /// Push one sample with an optional external stance flag; `out` receives, in order, every
+    /// sample whose flag became final (none, one, or a held-back stance run). With
+    /// [`DetectorKind::External`] the flag is used as given (absent = false).
+    pub fn push(
+        &mut self,
+        s: ImuSample,
+        external: Option<bool>,
+        mut out: impl FnMut(ImuSample, bool),
+    ) {
+        if let Some((x, st)) = self.push_window(s, external) {
+            self.min_stance.push(x, st, &mut out);
+        }
+    }
+
+    /// Release the samples still pending (end of the record), oldest first.
+    pub fn finish(&mut self, mut out: impl FnMut(ImuSample, bool)) {
+        let rest: Vec<_> = self.pending.drain(..).collect();
+        for (x, st) in rest {
+            self.min_stance.push(x, st, &mut out);
+        }
+        self.min_stance.finish(&mut out);
+    }
+
+    /// The window stage: the sample that left the window, with its flag.
+    fn push_window(&mut self, s: ImuSample, external: Option<bool>) -> Option<(ImuSample, bool)> {
         if self.cfg.kind == DetectorKind::External {
             return Some((s, external.unwrap_or(false)));
         }
@@ -199,11 +301,6 @@ impl StreamingDetector {
             return self.pending.pop_front();
         }
         None
-    }
-
-    /// Release the samples still pending (end of the record), oldest first.
-    pub fn finish(&mut self) -> impl Iterator<Item = (ImuSample, bool)> + '_ {
-        self.pending.drain(..)
     }
 }
 
@@ -250,12 +347,11 @@ mod tests {
                 let rec = record();
                 let (batch, _) = detect(&rec, &cfg, 9.81, 0.004);
                 let mut sd = StreamingDetector::new(&cfg, 9.81, 0.004);
-                let mut out: Vec<bool> = rec
-                    .iter()
-                    .filter_map(|s| sd.push(*s, None))
-                    .map(|p| p.1)
-                    .collect();
-                out.extend(sd.finish().map(|p| p.1));
+                let mut out = Vec::new();
+                for s in &rec {
+                    sd.push(*s, None, |_, st| out.push(st));
+                }
+                sd.finish(|_, st| out.push(st));
                 assert_eq!(out, batch, "{kind:?} W={w}");
                 // (MV over one sample is identically zero: every sample is stance.)
                 if !(kind == DetectorKind::Mv && w == 1) {
@@ -265,6 +361,48 @@ mod tests {
                     );
                 }
             }
+        }
+    }
+
+    /// The shortest-stance rule turns stance runs shorter than its length into motion and
+    /// keeps longer ones whole, in batch and streaming alike, and holds nothing back at the
+    /// end of a record.
+    #[test]
+    fn short_stance_runs_become_motion() {
+        let s = ImuSample::new(0.0, [0.0; 3], [0.0; 3]);
+        let flags = [1, 1, 0, 1, 1, 1, 0, 0, 1, 1, 1, 1, 1, 0, 1, 1];
+        let mut rule = MinStance::new(3);
+        let mut out = Vec::new();
+        for f in flags {
+            rule.push(s, f == 1, &mut |_, st| out.push(u8::from(st)));
+        }
+        rule.finish(&mut |_, st| out.push(u8::from(st)));
+        assert_eq!(out, [0, 0, 0, 1, 1, 1, 0, 0, 1, 1, 1, 1, 1, 0, 0, 0]);
+        for min_stance_s in [0.0, 0.04, 0.2] {
+            let cfg = DetectorConfig {
+                adaptive: crate::config::AdaptiveParams {
+                    window_s: 0.0,
+                    history_s: 0.4,
+                    min_stance_s,
+                    ..Default::default()
+                },
+                ..Default::default()
+            };
+            let rec = record();
+            let (batch, _) = detect(&rec, &cfg, 9.81, 0.004);
+            let mut sd = StreamingDetector::new(&cfg, 9.81, 0.004);
+            let mut streamed = Vec::new();
+            for x in &rec {
+                sd.push(*x, None, |_, st| streamed.push(st));
+            }
+            sd.finish(|_, st| streamed.push(st));
+            assert_eq!(streamed, batch, "{min_stance_s}");
+            // The record's stances last 25 samples (0.1 s): kept below that, gone above.
+            assert_eq!(
+                batch.iter().any(|b| *b),
+                min_stance_s < 0.1,
+                "{min_stance_s}"
+            );
         }
     }
 
