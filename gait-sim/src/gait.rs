@@ -80,6 +80,9 @@ pub struct GaitParams {
     pub stance_rocking_rad: f64,
     /// Physics rate (Hz).
     pub physics_rate_hz: f64,
+    /// Solver substeps per physics step (rapier's `num_solver_iterations` of its soft TGS
+    /// solver), 1–16. Default 1.
+    pub solver_iterations: usize,
     /// Shoe mass with the foot (kg).
     pub shoe_mass_kg: f64,
     /// IMU position in the shoe frame (m, forward-right-down from the shoe's centre).
@@ -108,6 +111,7 @@ impl Default for GaitParams {
             stance_tremor_m: 1e-4,
             stance_rocking_rad: 1e-3,
             physics_rate_hz: 8000.0,
+            solver_iterations: 1,
             shoe_mass_kg: 0.8,
             lever_arm_m: [0.05, 0.0, -0.01],
             rest_s: 2.0,
@@ -215,6 +219,11 @@ impl GaitParams {
             "impact_speed_m_s",
             self.impact_speed() >= 0.0 && self.impact_speed() < 5.0,
             self.impact_speed(),
+        )?;
+        chk(
+            "solver_iterations",
+            (1..=16).contains(&self.solver_iterations),
+            self.solver_iterations as f64,
         )?;
         chk(
             "physics_rate_hz",
@@ -688,7 +697,7 @@ pub fn simulate(footprints: &[Footprint], p: &GaitParams, seed: u64) -> Result<W
         ..Default::default()
     };
     world.integration_parameters.dt = dt;
-    world.integration_parameters.num_solver_iterations = 1;
+    world.integration_parameters.num_solver_iterations = p.solver_iterations;
     let (_g, ground) = world.insert(
         RigidBodyBuilder::fixed().translation(rapier3d::math::Vector::new(0.0, 0.0, 0.5)),
         ColliderBuilder::cuboid(500.0, 500.0, 0.5).friction(1.0),
