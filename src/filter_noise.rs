@@ -16,6 +16,7 @@ use zupt_core::detector::{self, DetectorKind};
 use zupt_core::{mechanization, Config, NavState};
 use zupt_gait_sim::filter_noise::{match_sensor, TriadNoise};
 
+use crate::montecarlo::mix;
 use crate::simulate::{self, SimSpec};
 
 /// Source of the filter's noise values.
@@ -48,13 +49,6 @@ pub struct StanceResidual {
     pub mechanization_acc_m_s2: f64,
     /// Equivalent white gyro noise of the strapdown integration itself (rad/s, per sample).
     pub mechanization_gyro_rad_s: f64,
-}
-
-fn mix(a: u64, b: u64) -> u64 {
-    let mut z = a.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ b.wrapping_add(0x632b_e59b_d9b4_e019);
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    z ^ (z >> 31)
 }
 
 /// Measure the residual stance motion on [`CALIBRATION_WALKS`] walks of `spec` (its gait,
