@@ -28,6 +28,10 @@ pub enum FilterNoise {
     Openshoe,
     /// From the simulated IMU's error model and the simulator's residual stance motion.
     Matched,
+    /// `matched`, with clipping-aware propagation: the sensor's ranges, and extra noise over a
+    /// clipped sample ([`zupt_core::config::Clipping`]) instead of clipping in the white
+    /// equivalent.
+    MatchedClipping,
 }
 
 /// Calibration walks per gait, sensor and rate.
@@ -64,14 +68,22 @@ pub struct StanceResidual {
 ///
 /// # Errors
 /// A simulation error, or no stance sample at all.
-pub fn stance_residual(spec: &SimSpec, kind: DetectorKind) -> Result<StanceResidual, String> {
+pub fn stance_residual(
+    spec: &SimSpec,
+    kind: DetectorKind,
+    noise: FilterNoise,
+) -> Result<StanceResidual, String> {
     let mut cfg = Config::default();
     cfg.detector.kind = kind;
     let ts = 1.0 / spec.imu.output_rate_hz;
     let (mut v2, mut w2, mut n) = (0.0, 0.0, 0usize);
     let (mut dv2, mut dth2, mut swing_s) = (0.0, 0.0, 0.0);
     let mut clean = spec.imu.clone();
-    // The bias processes are the filter's states; everything else is not.
+    // The bias processes are the filter's states (and with `matched-clipping` so is clipping,
+    // through `Config::clipping`); everything else is not.
+    if noise == FilterNoise::MatchedClipping {
+        clean.effects.saturation = false;
+    }
     clean.effects.turn_on_bias = false;
     clean.effects.random_walk = false;
     clean.effects.gauss_markov = false;
@@ -172,6 +184,9 @@ pub fn apply(noise: FilterNoise, spec: &SimSpec, residual: &StanceResidual, cfg:
         return;
     }
     match_sensor(&spec.imu, cfg);
+    if noise == FilterNoise::MatchedClipping {
+        zupt_gait_sim::filter_noise::match_clipping(&spec.imu, cfg);
+    }
     let n = &mut cfg.process_noise;
     n.acc_m_s2 = n.acc_m_s2.max(residual.mechanization_acc_m_s2);
     n.gyro_rad_s = n.gyro_rad_s.max(residual.mechanization_gyro_rad_s);

@@ -483,7 +483,7 @@ pub fn calibrate(e: &Experiment) -> Result<Calibration, String> {
         .par_iter()
         .map(|id| {
             let (spec, _) = trial_spec(e, id)?;
-            let r = filter_noise::stance_residual(&spec, detector_kind(&e.stance))?;
+            let r = filter_noise::stance_residual(&spec, detector_kind(&e.stance), e.filter_noise)?;
             Ok((
                 (
                     id.imu.clone(),
@@ -526,7 +526,7 @@ fn run_trial(
         cfg.detector.threshold = e.detector_threshold;
         let ext = e.stance == "truth";
         cfg.detector.kind = detector_kind(&e.stance);
-        if e.filter_noise == FilterNoise::Matched {
+        if e.filter_noise != FilterNoise::Openshoe {
             let r = cal
                 .get(&(
                     id.imu.clone(),

@@ -321,7 +321,7 @@ pub fn run(a: RunArgs) -> Result<(), String> {
     if a.input.is_dir() && !sensorlogger {
         return run_dir(a);
     }
-    if a.filter_noise == Some(FilterNoise::Matched) {
+    if a.filter_noise.is_some_and(|n| n != FilterNoise::Openshoe) {
         return Err(format!(
             "{}: --filter-noise matched needs a directory written by `zupt simulate` (its IMU model); for a recording use --config or `zupt tune`",
             a.input.display()
@@ -454,8 +454,8 @@ fn run_dir(a: RunArgs) -> Result<(), String> {
     cfg.gravity_m_s2 = spec.gravity_m_s2;
     cfg.sample_period_s = 1.0 / spec.imu.output_rate_hz;
     let noise = a.filter_noise.unwrap_or_default();
-    if noise == FilterNoise::Matched {
-        let r = filter_noise::stance_residual(&spec, cfg.detector.kind)?;
+    if noise != FilterNoise::Openshoe {
+        let r = filter_noise::stance_residual(&spec, cfg.detector.kind, noise)?;
         eprintln!(
             "matched filter noise: stance residual {:.4} m/s, {:.4} rad/s RMS per axis; unmodelled sensor and integration error {:.4} m/s², {:.5} rad/s per sample ({} calibration walks)",
             r.vel_rms_m_s,

@@ -88,6 +88,37 @@ impl Default for ProcessNoise {
     }
 }
 
+/// Clipping-aware propagation: a sample at a sensor's range has lost an unknown part of the
+/// motion, so the time update over it adds more noise. Off by default (infinite ranges).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Clipping {
+    /// Accelerometer range ± (m/s²): a sample with an axis at [`CLIP_FRACTION`] of it or more
+    /// counts as clipped. Default ∞ (never).
+    pub acc_range_m_s2: f64,
+    /// Gyro range ± (rad/s). Default ∞.
+    pub gyro_range_rad_s: f64,
+    /// Accelerometer noise σ (m/s², per sample as [`ProcessNoise`]) added over a clipped sample.
+    pub acc_sigma_m_s2: f64,
+    /// Gyro noise σ (rad/s, per sample) added over a clipped sample.
+    pub gyro_sigma_rad_s: f64,
+}
+
+impl Default for Clipping {
+    fn default() -> Self {
+        Self {
+            acc_range_m_s2: f64::INFINITY,
+            gyro_range_rad_s: f64::INFINITY,
+            acc_sigma_m_s2: 0.0,
+            gyro_sigma_rad_s: 0.0,
+        }
+    }
+}
+
+/// Share of the range at which a sample counts as clipped: averaging decimation puts a block
+/// that clipped only in part just below the range.
+pub const CLIP_FRACTION: f64 = 0.99;
+
 /// Initial standard deviations of the error state.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -286,6 +317,8 @@ pub struct Config {
     pub process_noise: ProcessNoise,
     /// Initial error-state σ.
     pub initial_sigma: InitialSigma,
+    /// Clipping-aware propagation (off by default).
+    pub clipping: Clipping,
     /// Initial heading (rad, from North towards East).
     pub initial_heading_rad: f64,
     /// Number of samples whose mean specific force gives the initial roll and pitch.
@@ -316,6 +349,7 @@ impl Default for Config {
             zaru_sigma_rad_s: 0.1,
             process_noise: ProcessNoise::default(),
             initial_sigma: InitialSigma::default(),
+            clipping: Clipping::default(),
             initial_heading_rad: 0.0,
             alignment_samples: 20,
             openshoe_bias_zeroing: false,
@@ -455,6 +489,17 @@ impl Config {
         nonneg("initial_sigma.vel_m_s", s.vel_m_s)?;
         nonneg("initial_sigma.att_rad", s.att_rad)?;
         nonneg("initial_sigma.yaw_rad", s.yaw_rad)?;
+        let c = &self.clipping;
+        for (field, v) in [
+            ("clipping.acc_range_m_s2", c.acc_range_m_s2),
+            ("clipping.gyro_range_rad_s", c.gyro_range_rad_s),
+        ] {
+            if v.is_nan() || v <= 0.0 {
+                return bad(field, format!("{v} must be > 0 (inf for no clipping)"));
+            }
+        }
+        nonneg("clipping.acc_sigma_m_s2", c.acc_sigma_m_s2)?;
+        nonneg("clipping.gyro_sigma_rad_s", c.gyro_sigma_rad_s)?;
         nonneg("initial_sigma.acc_bias_m_s2", s.acc_bias_m_s2)?;
         nonneg("initial_sigma.gyro_bias_rad_s", s.gyro_bias_rad_s)?;
         if !self.initial_heading_rad.is_finite() {

@@ -128,7 +128,16 @@ impl<const N: usize> Ekf<N> {
     fn propagate_inner(&mut self, u: &ImuSample, phi: Option<&mut SMatrix<f64, N, N>>) {
         let ts = self.cfg.sample_period_s;
         let g = self.cfg.gravity_m_s2;
-        let qd: NoiseVariances = self.q_discrete.into();
+        let mut qd: NoiseVariances = self.q_discrete.into();
+        let c = &self.cfg.clipping;
+        let at = |v: &Vector3<f64>, range: f64| v.amax() >= crate::config::CLIP_FRACTION * range;
+        // A clipped sample hides part of the motion (the noise is isotropic per triad).
+        if at(&u.acc_m_s2, c.acc_range_m_s2) {
+            qd.acc += c.acc_sigma_m_s2 * c.acc_sigma_m_s2;
+        }
+        if at(&u.gyro_rad_s, c.gyro_range_rad_s) {
+            qd.gyro += c.gyro_sigma_rad_s * c.gyro_sigma_rad_s;
+        }
         match self.cfg.propagation {
             Propagation::Discrete => {
                 // OpenShoe: Φ = I + Ts F, P ← Φ P Φᵀ + G_d Q G_dᵀ with G_d = Ts G (eqs. 12–13).
@@ -358,6 +367,38 @@ mod tests {
     /// Over one step with F = 0 (zero specific force, random-walk biases) the continuous Riccati
     /// equation integrated with Euler adds exactly the covariance that OpenShoe's discrete step
     /// (variant 2) adds: `Ts · (Ts σ²) = Ts² σ²` (equal up to rounding, relative 1e-14).
+    /// Clipping-aware propagation: a sample at the accelerometer's range adds the configured
+    /// noise to the velocity covariance (Ts² σ² per axis, as the process noise), one below it
+    /// adds nothing, and the default (infinite ranges) never does.
+    #[test]
+    fn a_clipped_sample_adds_its_noise() {
+        let mut cfg = Config::variant(2).unwrap();
+        let x0 = NavState::default();
+        let u0 = ImuSample::new(0.0, [0.0, 0.0, -9.8], [0.0; 3]);
+        let vel_var = |cfg: &Config, acc_x: f64| {
+            let mut f = Ekf::<15>::new(cfg, x0, u0);
+            f.propagate(&ImuSample::new(
+                cfg.sample_period_s,
+                [acc_x, 0.0, -9.8],
+                [0.0; 3],
+            ));
+            f.covariance()[(VEL + 1, VEL + 1)]
+        };
+        let plain = vel_var(&cfg, 78.0);
+        cfg.clipping.acc_range_m_s2 = 78.0;
+        cfg.clipping.acc_sigma_m_s2 = 50.0;
+        let clipped = vel_var(&cfg, 78.0);
+        let ts = cfg.sample_period_s;
+        assert!(
+            ((clipped - plain) - ts * ts * 2500.0).abs() < 1e-12,
+            "{plain} {clipped}"
+        );
+        assert_eq!(
+            vel_var(&cfg, 70.0),
+            vel_var(&Config::variant(2).unwrap(), 70.0)
+        );
+    }
+
     #[test]
     fn discrete_continuous_noise_equivalence() {
         let mut d = Config::variant(2).unwrap();

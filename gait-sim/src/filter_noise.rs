@@ -26,6 +26,10 @@
 //! - **Initial roll and pitch σ**: the initial accelerometer-bias σ over g (the alignment takes
 //!   a horizontal bias for tilt), with the white noise averaged over the alignment samples.
 //!
+//! - **Clipping** ([`match_clipping`], optional): the filter learns the ranges, and a sample at
+//!   a range adds a per-sample σ equal to the range on that triad (the part of a heel strike
+//!   beyond a ±8 g range is of the order of the range itself; [`zupt_core::config::Clipping`]).
+//!
 //! Per-axis values are combined by taking the largest axis. Scale factor, misalignment and the
 //! g-sensitivity in motion are not in the filter's state and are left out: they act in
 //! proportion to the motion, not as white noise (docs/DESIGN.md).
@@ -136,6 +140,20 @@ pub fn match_sensor(imu: &ImuModel, cfg: &mut Config) {
     s.gyro_bias_rad_s = gyro.initial_bias().hypot(g_sens).max(1e-9);
     let m = cfg.alignment_samples.max(1) as f64;
     s.att_rad = (acc.initial_bias().powi(2) + acc.white.powi(2) / m).sqrt() / g;
+}
+
+/// Set `cfg.clipping` from `imu`'s ranges (when its saturation is on): a clipped sample adds a
+/// per-sample σ of the range on its triad.
+pub fn match_clipping(imu: &ImuModel, cfg: &mut Config) {
+    if imu.effects.saturation {
+        let sigma = |r: f64| if r.is_finite() { r } else { 0.0 };
+        cfg.clipping = zupt_core::config::Clipping {
+            acc_range_m_s2: imu.acc.range,
+            gyro_range_rad_s: imu.gyro.range,
+            acc_sigma_m_s2: sigma(imu.acc.range),
+            gyro_sigma_rad_s: sigma(imu.gyro.range),
+        };
+    }
 }
 
 #[cfg(test)]
