@@ -169,6 +169,13 @@ fn matched_filter_noise_lowers_the_nees() {
     };
     let (m, op) = (nees(&a, 2), nees(&o, 2));
     assert!(m * 5.0 < op, "matched NEES {m}, OpenShoe's {op}");
+    // With the clipping model the bmi085's clipped heel strikes are noise of their own, and
+    // saturation leaves the white equivalent: a different filter, recorded as such.
+    let c = tmp("matched_clipping");
+    mc(&c, "2", &["--filter-noise", "matched-clipping"]);
+    let s: serde_json::Value = serde_json::from_str(&read(&c.join("summary.json"))).unwrap();
+    assert_eq!(s["experiment"]["filter_noise"], "matched_clipping");
+    assert_ne!(nees(&c, 2), m);
 }
 
 #[test]
