@@ -6,6 +6,7 @@
 pub mod filter_noise;
 pub mod montecarlo;
 pub mod observability_cmd;
+pub mod pipeline;
 pub mod plot;
 pub mod run;
 pub mod simulate;

@@ -1,11 +1,12 @@
 //! `zupt run`.
 
-use std::io::{Read, Write};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use clap::Args;
 
 use crate::filter_noise::{self, FilterNoise};
+use crate::pipeline::{stream, Prepared, Source, Stats, TrajectoryWriter};
 use nalgebra::Vector3;
 use zupt_core::config::Config;
 use zupt_core::detector::DetectorKind;
@@ -146,6 +147,18 @@ impl RunArgs {
 
 /// The configuration for a run: variant, then the data set's own settings, then the file, then flags.
 pub fn build_config(a: &RunArgs, format: Format, rec: &io::Record) -> Result<Config, String> {
+    build_config_dt(a, format, rec.mean_dt_s())
+}
+
+/// [`build_config`] for an input whose mean sample interval is `mean_dt_s` (s).
+///
+/// # Errors
+/// A message for an invalid variant, configuration file or flag.
+pub fn build_config_dt(
+    a: &RunArgs,
+    format: Format,
+    mean_dt_s: Option<f64>,
+) -> Result<Config, String> {
     let mut cfg = Config::variant(a.variant.unwrap_or(zupt_core::config::DEFAULT_VARIANT))
         .map_err(|e| e.to_string())?;
     match format {
@@ -155,7 +168,7 @@ pub fn build_config(a: &RunArgs, format: Format, rec: &io::Record) -> Result<Con
             cfg.sample_period_s = 1.0 / 200.0;
         }
         Format::Csv | Format::Sensorconnect | Format::Xio | Format::Sensorlogger => {
-            if let Some(dt) = rec.mean_dt_s() {
+            if let Some(dt) = mean_dt_s {
                 cfg.sample_period_s = dt;
             }
         }
@@ -186,34 +199,16 @@ pub fn build_config(a: &RunArgs, format: Format, rec: &io::Record) -> Result<Con
 /// Header of the trajectory CSV.
 pub const CSV_HEADER: &str = "t_s,pos_n_m,pos_e_m,pos_d_m,vel_n_m_s,vel_e_m_s,vel_d_m_s,roll_rad,pitch_rad,yaw_rad,bias_acc_x_m_s2,bias_acc_y_m_s2,bias_acc_z_m_s2,bias_gyro_x_rad_s,bias_gyro_y_rad_s,bias_gyro_z_rad_s,stance,pos_std_n_m,pos_std_e_m,pos_std_d_m,yaw_std_rad";
 
-fn csv_row(o: &Output) -> String {
-    let s = &o.state;
-    let v = |x: &Vector3<f64>| format!("{},{},{}", x.x, x.y, x.z);
-    format!(
-        "{},{},{},{},{},{},{},{},{}",
-        o.t_s,
-        v(&s.pos_m),
-        v(&s.vel_m_s),
-        v(&o.euler_rad),
-        v(&s.bias_acc_m_s2),
-        v(&s.bias_gyro_rad_s),
-        o.stance as u8,
-        v(&o.pos_std_m),
-        o.yaw_std_rad
-    )
-}
-
 /// Write the trajectory CSV to `path` (refusing to replace a file unless `force`).
+///
+/// # Errors
+/// A message naming the file.
 pub fn write_trajectory(path: &Path, force: bool, out: &[Output]) -> Result<(), String> {
-    let mut w = std::io::BufWriter::new(create_new(path, force)?);
-    let mut write = || -> std::io::Result<()> {
-        writeln!(w, "{CSV_HEADER}")?;
-        for o in out {
-            writeln!(w, "{}", csv_row(o))?;
-        }
-        w.flush()
-    };
-    write().map_err(|e| format!("{}: {e}", path.display()))
+    let mut w = TrajectoryWriter::create(path, force)?;
+    for o in out {
+        w.row(o)?;
+    }
+    w.commit()
 }
 
 /// Create `path` for writing, refusing to replace an existing file unless `force`.
@@ -286,28 +281,6 @@ pub fn estimate(
     r.map_err(|e| format!("{}: {e}", path.display()))
 }
 
-/// Read a text input (a file, or `-` for standard input) once, whole (a pipe or FIFO cannot be
-/// read twice), and parse it in its format (`--format`, or recognised from the text).
-fn read_text_input(a: &RunArgs) -> Result<(io::Record, Format), String> {
-    let text = if a.input.as_os_str() == "-" {
-        let mut t = String::new();
-        std::io::stdin()
-            .read_to_string(&mut t)
-            .map_err(|e| format!("<stdin>: {e}"))?;
-        t
-    } else {
-        std::fs::read_to_string(&a.input).map_err(|e| format!("{}: {e}", a.input.display()))?
-    };
-    let label = if a.input.as_os_str() == "-" {
-        PathBuf::from("<stdin>")
-    } else {
-        a.input.clone()
-    };
-    let format = a.format.unwrap_or_else(|| io::sniff_text(&text));
-    let rec = io::parse_text(&label, &text, format, &a.input_spec()?).map_err(|e| e.to_string())?;
-    Ok((rec, format))
-}
-
 /// Run the command.
 pub fn run(a: RunArgs) -> Result<(), String> {
     if !(a.max_stance_gap.is_finite() && a.max_stance_gap > 0.0) {
@@ -327,42 +300,69 @@ pub fn run(a: RunArgs) -> Result<(), String> {
             a.input.display()
         ));
     }
-    let (rec, format) = if sensorlogger {
-        let rec =
-            zupt_core::sensorlogger::read(&a.input, &a.input_spec()?).map_err(|e| e.to_string())?;
-        (rec, Format::Sensorlogger)
+    let spec = a.input_spec()?;
+    let (input, label) = if sensorlogger {
+        let rec = zupt_core::sensorlogger::read(&a.input, &spec).map_err(|e| e.to_string())?;
+        (Prepared::record(rec, Format::Sensorlogger), a.input.clone())
     } else {
-        read_text_input(&a)?
+        let source = Source::new(&a.input)?;
+        let label = source.label().to_path_buf();
+        let format = match a.format {
+            Some(f) => f,
+            None => io::sniff_text(&source.head()?),
+        };
+        let input = if format == Format::Openshoe {
+            let rec = io::parse_text(&label, &source.text()?, format, &spec)
+                .map_err(|e| e.to_string())?;
+            Prepared::record(rec, format)
+        } else {
+            Prepared::csv(source, format, &spec)?
+        };
+        (input, label)
     };
-    report_notes(&rec);
-    let cfg = build_config(&a, format, &rec)?;
+    for n in &input.notes {
+        eprintln!("zupt: note: {n}");
+    }
+    let cfg = build_config_dt(&a, input.format, input.mean_dt_s)?;
     if a.print_config {
         return print_config(&cfg);
     }
-    let stance = if cfg.detector.kind == DetectorKind::External {
-        Some(rec.stance.as_deref().ok_or_else(|| {
-            format!(
-                "{}: --stance file needs a stance column (zv_shoe_opt or stance)",
-                a.input.display()
-            )
-        })?)
-    } else {
-        None
-    };
-    let out = estimate(&cfg, &rec.samples, stance, a.smooth, &a.input)?;
-    let j = summary(
-        &cfg,
-        &rec,
-        &out,
-        a.variant.unwrap_or(zupt_core::config::DEFAULT_VARIANT),
-        a.max_stance_gap,
-    );
-    report_warnings(&j);
-    if let Some(p) = &a.output {
-        write_trajectory(p, a.force, &out)?;
+    let external = cfg.detector.kind == DetectorKind::External;
+    if external && !input.has_stance {
+        return Err(format!(
+            "{}: --stance file needs a stance column (zv_shoe_opt or stance)",
+            label.display()
+        ));
     }
-    if let Some(d) = &a.plot {
-        plot_run(d, a.force, &out)?;
+    let mut writer = a
+        .output
+        .as_deref()
+        .map(|p| TrajectoryWriter::create(p, a.force))
+        .transpose()?;
+    let mut stats = Stats::new(
+        input.n,
+        input.mean_dt_s.unwrap_or(0.0),
+        a.max_stance_gap,
+        input.has_truth,
+        a.plot.is_some(),
+    );
+    stream(
+        &input,
+        &label,
+        &cfg,
+        external,
+        a.smooth,
+        writer.as_mut(),
+        &mut stats,
+    )?;
+    let variant = a.variant.unwrap_or(zupt_core::config::DEFAULT_VARIANT);
+    let j = stats.summary(&cfg, input.warnings.clone(), variant);
+    report_warnings(&j);
+    if let Some(w) = writer {
+        w.commit()?;
+    }
+    if let (Some(d), Some(p)) = (&a.plot, &stats.plot) {
+        plot_points(d, a.force, &p.points)?;
     }
     if a.summary_json {
         print_json(&j)?;
@@ -376,15 +376,32 @@ pub fn run(a: RunArgs) -> Result<(), String> {
 /// # Errors
 /// A message naming the directory or file.
 pub fn plot_run(dir: &Path, force: bool, out: &[Output]) -> Result<(), String> {
+    let step = (out.len() / crate::pipeline::PLOT_POINTS).max(1);
+    let points: Vec<_> = out
+        .iter()
+        .step_by(step)
+        .map(|o| (o.t_s, o.state.pos_m, o.stance))
+        .collect();
+    plot_points(dir, force, &points)
+}
+
+/// [`plot_run`] on `(t_s, position NED m, stance)` points.
+///
+/// # Errors
+/// A message naming the directory or file.
+pub fn plot_points(
+    dir: &Path,
+    force: bool,
+    points: &[crate::pipeline::PlotPoint],
+) -> Result<(), String> {
     use crate::plot::{lines, Series};
     crate::simulate::prepare_dir(dir, force)?;
-    let step = (out.len() / 20_000).max(1);
-    let pick = |f: &dyn Fn(&Output) -> (f64, f64)| -> Vec<(f64, f64)> {
-        out.iter().step_by(step).map(f).collect()
+    let pick = |f: &dyn Fn(&crate::pipeline::PlotPoint) -> (f64, f64)| -> Vec<(f64, f64)> {
+        points.iter().map(f).collect()
     };
-    let track = pick(&|o| (o.state.pos_m.y, o.state.pos_m.x));
-    let height = pick(&|o| (o.t_s, -o.state.pos_m.z));
-    let stance = pick(&|o| (o.t_s, o.stance as u8 as f64));
+    let track = pick(&|o| (o.1.y, o.1.x));
+    let height = pick(&|o| (o.0, -o.1.z));
+    let stance = pick(&|o| (o.0, o.2 as u8 as f64));
     for ext in ["png", "svg"] {
         let one = |points| {
             [Series {
@@ -570,35 +587,14 @@ pub fn summary(
     variant: u8,
     max_gap_s: f64,
 ) -> serde_json::Value {
-    let first = out.first().map(|o| o.state.pos_m).unwrap_or_default();
-    let last = out.last().map(|o| o.state.pos_m).unwrap_or_default();
-    let (eh, ev) = metrics::end_error(&first, &last);
-    let stance: Vec<(f64, bool)> = out.iter().map(|o| (o.t_s, o.stance)).collect();
-    let checks =
-        zupt_core::checks::check(cfg, &rec.samples, &stance, rec.warnings.clone(), max_gap_s);
-    let mut j = serde_json::json!({
-        "variant": variant,
-        "samples": out.len(),
-        "duration_s": out.last().map(|o| o.t_s).unwrap_or(0.0) - out.first().map(|o| o.t_s).unwrap_or(0.0),
-        "stance_fraction": checks.stance_fraction,
-        "end_error_horizontal_m": eh,
-        "end_error_vertical_m": ev,
-        "end_position_ned_m": [last.x, last.y, last.z],
-        "detector": cfg.detector.kind,
-        "detector_threshold": cfg.detector.threshold,
-        "stance_count": checks.stance_count,
-        "longest_stance_gap_s": checks.longest_stance_gap_s,
-        "warnings": checks.warnings,
-        "checks": checks,
-    });
-    if let Some(truth) = &rec.truth_pos_m {
-        // As PyShoe's `compute_error`: the estimate's (n, e) against the truth's (x, y) directly.
-        // (Mirroring e, as if the Vicon frame were z-up with x-y of opposite handedness, gives
-        // 1.01 m on the PyShoe walk instead of 0.025 m: the frames share their handedness.)
-        let est: Vec<Vector3<f64>> = out.iter().map(|o| o.state.pos_m).collect();
-        if let Some(a) = metrics::armse_2d(&est, truth, 0.8) {
-            j["armse_2d_m"] = a.into();
-        }
+    let n = rec.samples.len();
+    let mean_dt = rec.mean_dt_s().unwrap_or(0.0);
+    let mut stats = Stats::new(n, mean_dt, max_gap_s, rec.truth_pos_m.is_some(), false);
+    for (k, s) in rec.samples.iter().enumerate() {
+        stats.input(s, rec.truth_pos_m.as_ref().map(|p| p[k]));
     }
-    j
+    for o in out {
+        stats.output(o);
+    }
+    stats.summary(cfg, rec.warnings.clone(), variant)
 }

@@ -49,111 +49,200 @@ pub struct Checks {
 
 /// Check `samples` (SI, body frame) and the run's `(t_s, stance)` outputs against `cfg`;
 /// `warnings` are the reader's, which come first. A stance gap longer than `max_gap_s` (s)
-/// is a warning with its time span.
+/// is a warning with its time span. The whole-record form of [`Accumulator`].
 pub fn check(
     cfg: &Config,
     samples: &[ImuSample],
     stance: &[(f64, bool)],
-    mut warnings: Vec<String>,
+    warnings: Vec<String>,
     max_gap_s: f64,
 ) -> Checks {
-    let n = samples.len();
-    let dts: Vec<f64> = samples.windows(2).map(|w| w[1].t_s - w[0].t_s).collect();
-    let mean_dt = dts.iter().sum::<f64>() / dts.len().max(1) as f64;
-    let sd =
-        (dts.iter().map(|d| (d - mean_dt).powi(2)).sum::<f64>() / dts.len().max(1) as f64).sqrt();
-    let jitter = if mean_dt > 0.0 { sd / mean_dt } else { 0.0 };
-    if jitter > JITTER_TOLERANCE {
-        warnings.push(format!(
-            "time-stamp jitter is {:.0} % of the mean interval {mean_dt:.6} s (more than {:.0} %): if the sensor samples at a fixed rate and only the stamps are bursty, give --rate HZ",
-            100.0 * jitter,
-            100.0 * JITTER_TOLERANCE
-        ));
+    // The mean interval as the readers give it: the span over the number of intervals.
+    let mean_dt = match samples {
+        [a, .., b] => (b.t_s - a.t_s) / (samples.len() - 1) as f64,
+        _ => 0.0,
+    };
+    let mut acc = Accumulator::new(mean_dt, samples.len(), max_gap_s);
+    for s in samples {
+        acc.push_sample(s);
     }
-    let n_rest = if mean_dt > 0.0 {
-        ((REST_S / mean_dt).round() as usize).clamp(1, n.max(1))
-    } else {
-        n.max(1)
+    for &(t, st) in stance {
+        acc.push_stance(t, st);
     }
-    .min(n);
-    let rest = &samples[..n_rest];
-    let k = rest.len().max(1) as f64;
-    let g_rest = rest.iter().map(|s| s.acc_m_s2.norm()).sum::<f64>() / k;
-    let w_rest = rest.iter().fold(Vector3::zeros(), |a, s| a + s.gyro_rad_s) / k;
-    let g = cfg.gravity_m_s2;
-    if n > 0 && ((g_rest - g) / g).abs() > GRAVITY_TOLERANCE {
-        warnings.push(format!(
-            "the at-rest |specific force| is {g_rest:.3} m/s², {:+.1} % off the configured g = {g} m/s²: the record does not start at rest, or the accelerometer's unit or scale is off (--acc-unit)",
-            100.0 * (g_rest - g) / g
-        ));
-    }
-    let mut saturated = [0usize; 6];
-    for (ax, count) in saturated.iter_mut().enumerate() {
-        let v = |s: &ImuSample| {
-            if ax < 3 {
-                s.acc_m_s2[ax].abs()
-            } else {
-                s.gyro_rad_s[ax - 3].abs()
+    acc.finish(cfg, warnings)
+}
+
+/// A saturation counter of one axis: runs at the largest |value| seen so far.
+#[derive(Debug, Clone, Copy, Default)]
+struct Saturation {
+    peak: f64,
+    count: usize,
+    run: usize,
+}
+
+/// Values within this relative distance of an axis' peak count as at the peak.
+const PEAK_TOLERANCE: f64 = 1e-9;
+
+impl Saturation {
+    fn push(&mut self, v: f64) {
+        if v > self.peak {
+            if self.peak < v * (1.0 - PEAK_TOLERANCE) {
+                // A new extreme: the runs at the old one were not at the axis' extreme.
+                self.count = 0;
+                self.run = 0;
             }
-        };
-        let peak = samples.iter().map(v).fold(0.0, f64::max);
-        if peak > 0.0 {
-            let mut run = 0usize;
-            for s in samples {
-                if v(s) >= peak * (1.0 - 1e-9) {
-                    run += 1;
-                } else {
-                    if run >= SATURATION_REPEATS {
-                        *count += run;
-                    }
-                    run = 0;
-                }
-            }
-            if run >= SATURATION_REPEATS {
-                *count += run;
-            }
-            // (A channel that sits at its extreme most of the time is constant, not clipped.)
-            if 2 * *count >= samples.len() {
-                *count = 0;
-            }
+            self.peak = v;
+        }
+        if self.peak > 0.0 && v >= self.peak * (1.0 - PEAK_TOLERANCE) {
+            self.run += 1;
+        } else {
+            self.end_run();
         }
     }
-    let names = ["ax", "ay", "az", "gx", "gy", "gz"];
-    for (i, c) in saturated.iter().enumerate() {
-        if *c > 0 {
+
+    fn end_run(&mut self) {
+        if self.run >= SATURATION_REPEATS {
+            self.count += self.run;
+        }
+        self.run = 0;
+    }
+}
+
+/// The sanity report gathered one sample and one output at a time, in memory that does not
+/// grow with the record; [`Accumulator::finish`] gives the [`Checks`].
+#[derive(Debug, Clone)]
+pub struct Accumulator {
+    mean_dt: f64,
+    n_rest: usize,
+    max_gap_s: f64,
+    n: usize,
+    last_t: Option<f64>,
+    dev_sq: f64,
+    f_rest: f64,
+    w_rest: Vector3<f64>,
+    saturation: [Saturation; 6],
+    gaps: metrics::GapTracker,
+    stance_samples: usize,
+    outputs: usize,
+}
+
+impl Accumulator {
+    /// An accumulator for a record of `n` samples whose mean interval is `mean_dt` (s); a
+    /// stance gap longer than `max_gap_s` (s) will be a warning.
+    pub fn new(mean_dt: f64, n: usize, max_gap_s: f64) -> Self {
+        let n_rest = if mean_dt > 0.0 {
+            ((REST_S / mean_dt).round() as usize).clamp(1, n.max(1))
+        } else {
+            n.max(1)
+        }
+        .min(n);
+        Self {
+            mean_dt,
+            n_rest,
+            max_gap_s,
+            n: 0,
+            last_t: None,
+            dev_sq: 0.0,
+            f_rest: 0.0,
+            w_rest: Vector3::zeros(),
+            saturation: [Saturation::default(); 6],
+            gaps: metrics::GapTracker::new(max_gap_s),
+            stance_samples: 0,
+            outputs: 0,
+        }
+    }
+
+    /// The next input sample (SI units, body frame).
+    pub fn push_sample(&mut self, s: &ImuSample) {
+        if let Some(t) = self.last_t {
+            self.dev_sq += (s.t_s - t - self.mean_dt).powi(2);
+        }
+        self.last_t = Some(s.t_s);
+        if self.n < self.n_rest {
+            self.f_rest += s.acc_m_s2.norm();
+            self.w_rest += s.gyro_rad_s;
+        }
+        for ax in 0..3 {
+            self.saturation[ax].push(s.acc_m_s2[ax].abs());
+            self.saturation[3 + ax].push(s.gyro_rad_s[ax].abs());
+        }
+        self.n += 1;
+    }
+
+    /// The next output's time (s) and stance decision.
+    pub fn push_stance(&mut self, t_s: f64, stance: bool) {
+        self.gaps.push(t_s, stance);
+        self.stance_samples += usize::from(stance);
+        self.outputs += 1;
+    }
+
+    /// The report against `cfg`; `warnings` are the reader's, which come first.
+    pub fn finish(self, cfg: &Config, mut warnings: Vec<String>) -> Checks {
+        let (n, mean_dt) = (self.n, self.mean_dt);
+        let sd = (self.dev_sq / n.saturating_sub(1).max(1) as f64).sqrt();
+        let jitter = if mean_dt > 0.0 { sd / mean_dt } else { 0.0 };
+        if jitter > JITTER_TOLERANCE {
             warnings.push(format!(
-                "{c} samples of {} sit at its extreme value: the sensor saturates there, and the filter integrates a clipped signal; use a larger range if the sensor has one",
-                names[i]
+                "time-stamp jitter is {:.0} % of the mean interval {mean_dt:.6} s (more than {:.0} %): if the sensor samples at a fixed rate and only the stamps are bursty, give --rate HZ",
+                100.0 * jitter,
+                100.0 * JITTER_TOLERANCE
             ));
         }
-    }
-    let gaps = metrics::stance_gaps(stance.iter().copied(), max_gap_s);
-    let frac = stance.iter().filter(|x| x.1).count() as f64 / stance.len().max(1) as f64;
-    if !stance.is_empty() && !(STANCE_FRACTION_RANGE.0..=STANCE_FRACTION_RANGE.1).contains(&frac) {
-        warnings.push(format!(
-            "stance on {:.0} % of the samples, outside the {:.0}–{:.0} % of a walk: check the detector (--stance) and the input's units",
-            100.0 * frac,
-            100.0 * STANCE_FRACTION_RANGE.0,
-            100.0 * STANCE_FRACTION_RANGE.1
-        ));
-    }
-    for (a, b) in &gaps.long_gaps {
-        warnings.push(format!(
-            "no stance detected from t = {a:.3} s to {b:.3} s ({:.1} s, more than --max-stance-gap {max_gap_s} s): the filter ran without zero-velocity updates and its position drifts; check the units and axes of the input, or try --stance shoe --threshold γ",
-            b - a
-        ));
-    }
-    Checks {
-        rate_hz: if mean_dt > 0.0 { 1.0 / mean_dt } else { 0.0 },
-        jitter_fraction: jitter,
-        gravity_at_rest_m_s2: g_rest,
-        gravity_configured_m_s2: g,
-        gyro_bias_at_rest_rad_s: [w_rest.x, w_rest.y, w_rest.z],
-        saturated_samples: saturated,
-        stance_fraction: frac,
-        stance_count: gaps.count,
-        longest_stance_gap_s: gaps.longest_gap_s,
-        warnings,
+        let k = self.n_rest.min(n).max(1) as f64;
+        let g_rest = self.f_rest / k;
+        let w_rest = self.w_rest / k;
+        let g = cfg.gravity_m_s2;
+        if n > 0 && ((g_rest - g) / g).abs() > GRAVITY_TOLERANCE {
+            warnings.push(format!(
+                "the at-rest |specific force| is {g_rest:.3} m/s², {:+.1} % off the configured g = {g} m/s²: the record does not start at rest, or the accelerometer's unit or scale is off (--acc-unit)",
+                100.0 * (g_rest - g) / g
+            ));
+        }
+        let mut saturated = [0usize; 6];
+        for (count, mut sat) in saturated.iter_mut().zip(self.saturation) {
+            sat.end_run();
+            // (A channel that sits at its extreme most of the time is constant, not clipped.)
+            *count = if 2 * sat.count >= n { 0 } else { sat.count };
+        }
+        let names = ["ax", "ay", "az", "gx", "gy", "gz"];
+        for (i, c) in saturated.iter().enumerate() {
+            if *c > 0 {
+                warnings.push(format!(
+                    "{c} samples of {} sit at its extreme value: the sensor saturates there, and the filter integrates a clipped signal; use a larger range if the sensor has one",
+                    names[i]
+                ));
+            }
+        }
+        let max_gap_s = self.max_gap_s;
+        let gaps = self.gaps.finish();
+        let frac = self.stance_samples as f64 / self.outputs.max(1) as f64;
+        if self.outputs > 0 && !(STANCE_FRACTION_RANGE.0..=STANCE_FRACTION_RANGE.1).contains(&frac)
+        {
+            warnings.push(format!(
+                "stance on {:.0} % of the samples, outside the {:.0}–{:.0} % of a walk: check the detector (--stance) and the input's units",
+                100.0 * frac,
+                100.0 * STANCE_FRACTION_RANGE.0,
+                100.0 * STANCE_FRACTION_RANGE.1
+            ));
+        }
+        for (a, b) in &gaps.long_gaps {
+            warnings.push(format!(
+                "no stance detected from t = {a:.3} s to {b:.3} s ({:.1} s, more than --max-stance-gap {max_gap_s} s): the filter ran without zero-velocity updates and its position drifts; check the units and axes of the input, or try --stance shoe --threshold γ",
+                b - a
+            ));
+        }
+        Checks {
+            rate_hz: if mean_dt > 0.0 { 1.0 / mean_dt } else { 0.0 },
+            jitter_fraction: jitter,
+            gravity_at_rest_m_s2: g_rest,
+            gravity_configured_m_s2: g,
+            gyro_bias_at_rest_rad_s: [w_rest.x, w_rest.y, w_rest.z],
+            saturated_samples: saturated,
+            stance_fraction: frac,
+            stance_count: gaps.count,
+            longest_stance_gap_s: gaps.longest_gap_s,
+            warnings,
+        }
     }
 }
 

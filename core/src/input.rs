@@ -8,6 +8,7 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 use crate::io::{Record, STANDARD_GRAVITY};
+use crate::state::ImuSample;
 
 /// The seven inputs, in the order of [`ColumnMap::names`].
 pub const INPUTS: [&str; 7] = ["t", "ax", "ay", "az", "gx", "gy", "gz"];
@@ -286,15 +287,116 @@ pub struct InputSpec {
 /// alignment's own assumption.
 pub const REST_S: f64 = 0.2;
 
+/// Most at-rest samples a [`Scan`] keeps: at least [`REST_S`] at rates up to 250 kHz.
+pub const REST_CAP: usize = 50_000;
+
+/// What the unit, axis and time-base decisions need of a whole input, gathered in one pass
+/// over its rows in the file's own units (so a file can be decided on, then streamed).
+#[derive(Debug, Clone, Default)]
+pub struct Scan {
+    /// Rows seen.
+    pub n: usize,
+    /// First and last row (raw units).
+    pub first: Option<ImuSample>,
+    /// The last row seen.
+    pub last: Option<ImuSample>,
+    /// Specific force of the first rows (raw units), at most [`REST_CAP`].
+    pub rest_acc: Vec<Vector3<f64>>,
+    /// Largest |angular rate| (raw units).
+    pub peak_gyro: f64,
+}
+
+impl Scan {
+    /// Take one row into account.
+    pub fn push(&mut self, s: &ImuSample) {
+        if self.first.is_none() {
+            self.first = Some(*s);
+        }
+        self.last = Some(*s);
+        self.n += 1;
+        if self.rest_acc.len() < REST_CAP {
+            self.rest_acc.push(s.acc_m_s2);
+        }
+        self.peak_gyro = self.peak_gyro.max(s.gyro_rad_s.norm());
+    }
+
+    /// The scan of a record's samples.
+    pub fn of(samples: &[ImuSample]) -> Self {
+        let mut s = Self::default();
+        for x in samples {
+            s.push(x);
+        }
+        s
+    }
+
+    /// Mean interval (s) of the samples once `tr` brought them to seconds: the span over the
+    /// number of intervals, which time-stamp jitter does not move.
+    pub fn mean_dt_s(&self, tr: &Transform) -> Option<f64> {
+        let (a, b) = (self.first?, self.last?);
+        (self.n > 1).then(|| (tr.time(self.n - 1, b.t_s) - tr.time(0, a.t_s)) / (self.n - 1) as f64)
+    }
+}
+
+/// The unit scales, time base and axis mapping decided for an input ([`decide`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Transform {
+    /// Seconds per time unit.
+    pub time_scale: f64,
+    /// A forced time base: first time (s) and rate (Hz).
+    pub forced: Option<(f64, f64)>,
+    /// m/s² per accelerometer unit.
+    pub acc_scale: f64,
+    /// rad/s per gyro unit.
+    pub gyro_scale: f64,
+    /// Sensor axes onto the body frame.
+    pub map: AxisMap,
+}
+
+impl Transform {
+    /// Time (s) of row `i` (0-based) stamped `t` in the file's unit.
+    pub fn time(&self, i: usize, t: f64) -> f64 {
+        match self.forced {
+            Some((t0, rate)) => t0 + i as f64 / rate,
+            None if self.time_scale != 1.0 => t * self.time_scale,
+            None => t,
+        }
+    }
+
+    /// Row `i` (0-based) in seconds, m/s², rad/s and the body frame.
+    pub fn apply(&self, i: usize, s: &ImuSample) -> ImuSample {
+        ImuSample {
+            t_s: self.time(i, s.t_s),
+            acc_m_s2: self.map.apply(&(s.acc_m_s2 * self.acc_scale)),
+            gyro_rad_s: self.map.apply(&(s.gyro_rad_s * self.gyro_scale)),
+        }
+    }
+}
+
 /// Bring a freshly parsed record to seconds, m/s², rad/s and the body frame as `spec` says,
 /// recording each decision and each contradiction.
 pub fn apply(rec: &mut Record, spec: &InputSpec) {
-    let n = rec.samples.len();
-    if n == 0 {
+    let scan = Scan::of(&rec.samples);
+    let Some(tr) = decide(&scan, spec, &mut rec.notes, &mut rec.warnings) else {
         return;
+    };
+    for (i, s) in rec.samples.iter_mut().enumerate() {
+        *s = tr.apply(i, s);
     }
+}
+
+/// Decide the units, time base and axes of an input from its [`Scan`] and the user's `spec`,
+/// recording each decision in `notes` and each contradiction, with its fix, in `warnings`.
+/// `None` for an input without rows.
+pub fn decide(
+    scan: &Scan,
+    spec: &InputSpec,
+    notes: &mut Vec<String>,
+    warnings: &mut Vec<String>,
+) -> Option<Transform> {
+    let n = scan.n;
+    let (first, last) = (scan.first?, scan.last?);
     // Time.
-    let span = rec.samples[n - 1].t_s - rec.samples[0].t_s;
+    let span = last.t_s - first.t_s;
     let mean_raw = if n > 1 { span / (n - 1) as f64 } else { 0.0 };
     let unit = match spec.time_unit {
         TimeUnit::Auto => {
@@ -306,7 +408,7 @@ pub fn apply(rec: &mut Record, spec: &InputSpec) {
                 })
                 .unwrap_or(TimeUnit::S);
             if n > 1 {
-                rec.notes.push(format!(
+                notes.push(format!(
                     "time unit auto: {} (mean interval {mean_raw} {}; --time-unit to declare it)",
                     u.name(),
                     u.name()
@@ -317,41 +419,41 @@ pub fn apply(rec: &mut Record, spec: &InputSpec) {
         u => u,
     };
     let k = unit.seconds();
-    if k != 1.0 {
-        for s in &mut rec.samples {
-            s.t_s *= k;
-        }
-    }
+    let mut tr = Transform {
+        time_scale: k,
+        forced: None,
+        acc_scale: 1.0,
+        gyro_scale: 1.0,
+        map: AxisMap::IDENTITY,
+    };
     if let Some(rate) = spec.rate_hz {
-        let t0 = rec.samples[0].t_s;
-        for (i, s) in rec.samples.iter_mut().enumerate() {
-            s.t_s = t0 + i as f64 / rate;
-        }
-        rec.notes
-            .push(format!("time base forced to {rate} Hz (--rate)"));
+        tr.forced = Some((tr.time(0, first.t_s), rate));
+        notes.push(format!("time base forced to {rate} Hz (--rate)"));
     }
     // The at-rest start, in the sensor's own units.
-    let dt = rec.mean_dt_s().unwrap_or(0.01);
-    let n_rest = ((REST_S / dt).round() as usize).clamp(1, n);
-    let mean_f = rec.samples[..n_rest]
+    let dt = scan.mean_dt_s(&tr).unwrap_or(0.01);
+    let n_rest = ((REST_S / dt).round() as usize)
+        .clamp(1, n)
+        .min(scan.rest_acc.len());
+    let mean_f = scan.rest_acc[..n_rest]
         .iter()
-        .fold(Vector3::zeros(), |a, s| a + s.acc_m_s2)
+        .fold(Vector3::zeros(), |a, f| a + f)
         / n_rest as f64;
     let fnorm = mean_f.norm();
     let looks_g = (fnorm - 1.0).abs() < 0.25;
     let looks_si = (fnorm - STANDARD_GRAVITY).abs() < 0.25 * STANDARD_GRAVITY;
-    let acc_scale = match spec.acc_unit {
+    tr.acc_scale = match spec.acc_unit {
         AccUnit::Auto => {
             let (scale, name) = if looks_g {
                 (STANDARD_GRAVITY, "g")
             } else {
                 (1.0, "m/s²")
             };
-            rec.notes.push(format!(
+            notes.push(format!(
                 "accelerometer unit auto: {name} (at-rest |f| = {fnorm:.3} over the first {n_rest} samples; --acc-unit to declare it)"
             ));
             if !looks_g && !looks_si {
-                rec.warnings.push(format!(
+                warnings.push(format!(
                     "the at-rest |specific force| is {fnorm:.3}, near neither 1 g nor 9.8 m/s²: the record does not start at rest, or its accelerometer unit is neither; declare it with --acc-unit"
                 ));
             }
@@ -359,7 +461,7 @@ pub fn apply(rec: &mut Record, spec: &InputSpec) {
         }
         AccUnit::MPerS2 => {
             if looks_g {
-                rec.warnings.push(format!(
+                warnings.push(format!(
                     "declared m/s² but the at-rest |specific force| is {fnorm:.3}, near 1: the accelerometer looks like it is in g; use --acc-unit g"
                 ));
             }
@@ -367,34 +469,30 @@ pub fn apply(rec: &mut Record, spec: &InputSpec) {
         }
         AccUnit::G => {
             if looks_si {
-                rec.warnings.push(format!(
+                warnings.push(format!(
                     "declared g but the at-rest |specific force| is {fnorm:.3}, near 9.8: the accelerometer looks like it is in m/s²; use --acc-unit m/s2"
                 ));
             }
             STANDARD_GRAVITY
         }
     };
-    let peak = rec
-        .samples
-        .iter()
-        .map(|s| s.gyro_rad_s.norm())
-        .fold(0.0, f64::max);
+    let peak = scan.peak_gyro;
     let deg = std::f64::consts::PI / 180.0;
-    let gyro_scale = match spec.gyro_unit {
+    tr.gyro_scale = match spec.gyro_unit {
         GyroUnit::Auto => {
             let (scale, name) = if peak > 50.0 {
                 (deg, "°/s")
             } else {
                 (1.0, "rad/s")
             };
-            rec.notes.push(format!(
+            notes.push(format!(
                 "gyro unit auto: {name} (peak |ω| = {peak:.1}; --gyro-unit to declare it)"
             ));
             scale
         }
         GyroUnit::RadPerS => {
             if peak > 50.0 {
-                rec.warnings.push(format!(
+                warnings.push(format!(
                     "declared rad/s but the peak |angular rate| is {peak:.1}, far above a foot's (about 20 rad/s): the gyro looks like it is in °/s; use --gyro-unit deg/s"
                 ));
             }
@@ -403,10 +501,10 @@ pub fn apply(rec: &mut Record, spec: &InputSpec) {
         GyroUnit::DegPerS => deg,
     };
     // Axes, decided on the at-rest specific force in the sensor frame.
-    let map = match spec.axes {
+    tr.map = match spec.axes {
         Axes::Map(m) => {
             if !m.is_rotation() {
-                rec.warnings.push(format!(
+                warnings.push(format!(
                     "--axes {} is a reflection (a left-handed body frame): negate one more axis",
                     m.describe()
                 ));
@@ -414,9 +512,9 @@ pub fn apply(rec: &mut Record, spec: &InputSpec) {
             m
         }
         Axes::Auto => {
-            let fz = mean_f.z * acc_scale;
+            let fz = mean_f.z * tr.acc_scale;
             if fz > 0.5 * STANDARD_GRAVITY {
-                rec.notes.push(format!(
+                notes.push(format!(
                     "axes auto: z reads {fz:+.2} m/s² at rest (z up), turned z down with x=x,y=-y,z=-z (--axes to declare it)"
                 ));
                 AxisMap::Z_UP
@@ -425,21 +523,18 @@ pub fn apply(rec: &mut Record, spec: &InputSpec) {
             }
         }
     };
-    for s in &mut rec.samples {
-        s.acc_m_s2 = map.apply(&(s.acc_m_s2 * acc_scale));
-        s.gyro_rad_s = map.apply(&(s.gyro_rad_s * gyro_scale));
-    }
-    let f_body = map.apply(&(mean_f * acc_scale));
-    rec.notes.push(format!(
+    let f_body = tr.map.apply(&(mean_f * tr.acc_scale));
+    notes.push(format!(
         "at-rest specific force, body frame: [{:.3}, {:.3}, {:.3}] m/s² (level and z down reads about [0, 0, -9.8])",
         f_body.x, f_body.y, f_body.z
     ));
     if f_body.z > -0.5 * STANDARD_GRAVITY && fnorm > 0.0 {
-        rec.warnings.push(format!(
+        warnings.push(format!(
             "the at-rest specific force in the body frame is [{:.2}, {:.2}, {:.2}] m/s²: the body z axis does not point down; declare the mapping with --axes (for a z-up sensor x=x,y=-y,z=-z)",
             f_body.x, f_body.y, f_body.z
         ));
     }
+    Some(tr)
 }
 
 #[cfg(test)]

@@ -9,6 +9,7 @@ use std::path::Path;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
+use crate::csv_reader::CsvReader;
 use crate::error::{Error, Result};
 use crate::input::{self, ColumnMap, InputSpec};
 use crate::state::ImuSample;
@@ -342,7 +343,7 @@ pub fn parse_openshoe(path: &Path, text: &str) -> Result<Record> {
 }
 
 /// The columns and units of a vendor preset, where the user declared none of their own.
-fn preset_spec(format: Format, text: &str, user: &InputSpec) -> InputSpec {
+pub fn preset_spec(format: Format, text: &str, user: &InputSpec) -> InputSpec {
     use input::{AccUnit, GyroUnit, TimeUnit};
     let cols = |v: [&str; 7]| ColumnMap {
         names: v.map(str::to_string),
@@ -429,193 +430,53 @@ pub fn parse_csv(path: &Path, text: &str, pyshoe: bool) -> Result<Record> {
     parse_csv_with(path, text, pyshoe, &InputSpec::default())
 }
 
-/// The delimiter of a header line: `,` `;` or tab, whichever it has most of; none of them means
-/// whitespace.
-fn delimiter(header: &str) -> Option<char> {
-    [',', ';', '\t']
-        .into_iter()
-        .map(|c| (header.matches(c).count(), c))
-        .filter(|x| x.0 > 0)
-        .max_by_key(|x| x.0)
-        .map(|x| x.1)
-}
-
-fn split_line(line: &str, delim: Option<char>) -> Vec<&str> {
-    match delim {
-        Some(c) => line.split(c).map(str::trim).collect(),
-        None => line.split_whitespace().collect(),
-    }
-}
-
-/// [`parse_csv`] with the user's column names (`spec.columns`). A last line with fewer fields
-/// than the header (a logger stopped mid-line) is dropped with a warning; anywhere else it is
-/// an error.
+/// [`parse_csv`] with the user's column names (`spec.columns`): the rows of a
+/// [`CsvReader`], collected. A last line with fewer fields than the header (a logger stopped
+/// mid-line) is dropped with a warning; anywhere else it is an error.
 ///
 /// # Errors
 /// [`Error::Parse`] naming the line and column.
 pub fn parse_csv_with(path: &Path, text: &str, pyshoe: bool, spec: &InputSpec) -> Result<Record> {
-    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty())
-        .peekable();
-    let (hl, header) = lines
-        .next()
-        .ok_or_else(|| perr(path, 1, "header", "empty file"))?;
-    let delim = delimiter(header);
-    let names: Vec<&str> = split_line(header, delim);
-    for (j, n) in names.iter().enumerate() {
-        if let Some(i) = names[..j].iter().position(|m| m == n) {
-            return Err(perr(
-                path,
-                hl + 1,
-                *n,
-                format!(
-                    "column name `{n}` appears twice (columns {} and {})",
-                    i + 1,
-                    j + 1
-                ),
-            ));
-        }
-    }
-    let defaults: [&str; 7] = if pyshoe {
-        [
-            "t_s", "ax_mps2", "ay_mps2", "az_mps2", "gx_rps", "gy_rps", "gz_rps",
-        ]
-    } else {
-        ["t_s", "ax", "ay", "az", "gx", "gy", "gz"]
-    };
-    let patterns: Vec<String> = match &spec.columns {
-        Some(c) => c.names.to_vec(),
-        None => defaults.iter().map(|s| s.to_string()).collect(),
-    };
-    let mut idx = [0usize; 7];
-    for (k, w) in patterns.iter().enumerate() {
-        let found: Vec<usize> = names
-            .iter()
-            .enumerate()
-            .filter(|(_, n)| ColumnMap::matches(w, n))
-            .map(|(i, _)| i)
-            .collect();
-        idx[k] = match found[..] {
-            [i] => i,
-            [] => {
-                return Err(perr(
-                    path,
-                    hl + 1,
-                    w.as_str(),
-                    format!(
-                        "header lacks column `{w}` for input {} (has: {}); the inputs are {} (s, m/s², rad/s), or name yours with --columns t=NAME,ax=NAME,…",
-                        input::INPUTS[k],
-                        names.join(", "),
-                        defaults.join(", ")
-                    ),
-                ))
-            }
-            _ => {
-                return Err(perr(
-                    path,
-                    hl + 1,
-                    w.as_str(),
-                    format!(
-                        "`{w}` matches several columns ({}) for input {}",
-                        found.iter().map(|i| names[*i]).collect::<Vec<_>>().join(", "),
-                        input::INPUTS[k]
-                    ),
-                ))
-            }
-        };
-    }
-    let col = |n: &str| names.iter().position(|c| *c == n);
-    let stance_col = if pyshoe {
-        col("zv_shoe_opt")
-    } else {
-        col("stance")
-    };
-    let gt = if pyshoe {
-        [col("gt_x_m"), col("gt_y_m"), col("gt_z_m")]
-    } else {
-        [col("gt_n_m"), col("gt_e_m"), col("gt_d_m")]
-    };
-    let gt = if gt.iter().all(Option::is_some) {
-        Some(gt.map(|c| c.expect("checked")))
-    } else {
-        None
-    };
+    let mut r = CsvReader::new(path, text.as_bytes(), pyshoe, spec)?;
     let mut rec = Record {
-        stance: stance_col.map(|_| Vec::new()),
-        truth_pos_m: gt.map(|_| Vec::new()),
+        stance: r.has_stance().then(Vec::new),
+        truth_pos_m: r.has_truth().then(Vec::new),
         ..Default::default()
     };
-    let mut skipped = 0usize;
-    while let Some((i, line)) = lines.next() {
-        let ln = i + 1;
-        let toks: Vec<&str> = split_line(line, delim);
-        if spec.skip_empty_rows
-            && toks.len() == names.len()
-            && idx.iter().any(|&c| toks[c].is_empty())
-        {
-            skipped += 1;
-            continue;
+    while let Some(row) = r.next_row()? {
+        rec.samples.push(row.sample);
+        rec.lines.push(row.line);
+        if let (Some(z), Some(st)) = (row.stance, rec.stance.as_mut()) {
+            st.push(z);
         }
-        if toks.len() != names.len() {
-            if toks.len() < names.len() && lines.peek().is_none() {
-                rec.warnings.push(format!(
-                    "{}:{ln}: the last line has {} of {} fields (the logger stopped mid-line): dropped",
-                    path.display(),
-                    toks.len(),
-                    names.len()
-                ));
-                break;
-            }
-            return Err(perr(
-                path,
-                ln,
-                format!("column {}", toks.len().min(names.len()) + 1),
-                format!("expected {} columns, found {}", names.len(), toks.len()),
-            ));
-        }
-        let v = |k: usize| num(path, ln, names[k], toks.get(k).copied());
-        let s = ImuSample::new(
-            v(idx[0])?,
-            [v(idx[1])?, v(idx[2])?, v(idx[3])?],
-            [v(idx[4])?, v(idx[5])?, v(idx[6])?],
-        );
-        if !s.is_finite() {
-            let bad = idx
-                .iter()
-                .find(|&&c| !v(c).is_ok_and(f64::is_finite))
-                .map_or("t_s..gz", |&c| names[c]);
-            return Err(perr(path, ln, bad, "not finite"));
-        }
-        rec.samples.push(s);
-        rec.lines.push(ln);
-        if let (Some(c), Some(st)) = (stance_col, rec.stance.as_mut()) {
-            let z = v(c)?;
-            if z != 0.0 && z != 1.0 {
-                return Err(perr(
-                    path,
-                    ln,
-                    names[c],
-                    format!("`{}` is not 0 or 1", toks[c]),
-                ));
-            }
-            st.push(z == 1.0);
-        }
-        if let (Some(g), Some(tp)) = (gt, rec.truth_pos_m.as_mut()) {
-            tp.push(Vector3::new(v(g[0])?, v(g[1])?, v(g[2])?));
+        if let (Some(p), Some(tp)) = (row.truth_pos_m, rec.truth_pos_m.as_mut()) {
+            tp.push(p);
         }
     }
-    if skipped > 0 {
-        rec.notes.push(format!(
-            "skipped {skipped} rows with empty values (a channel not sampled on those rows)"
-        ));
+    finish_rows(path, &r, &mut rec)?;
+    Ok(rec)
+}
+
+/// The reader's warnings and skipped-row count into `rec`; an error if it had no rows.
+fn finish_rows<R: std::io::BufRead>(path: &Path, r: &CsvReader<R>, rec: &mut Record) -> Result<()> {
+    rec.warnings.extend(r.warnings().iter().cloned());
+    if r.skipped() > 0 {
+        rec.notes.push(skipped_note(r.skipped()));
     }
     if rec.samples.is_empty() {
-        return Err(perr(path, hl + 1, "data", "no data rows after the header"));
+        return Err(perr(
+            path,
+            r.header_line(),
+            "data",
+            "no data rows after the header",
+        ));
     }
-    Ok(rec)
+    Ok(())
+}
+
+/// The note on rows skipped for empty values.
+pub fn skipped_note(skipped: usize) -> String {
+    format!("skipped {skipped} rows with empty values (a channel not sampled on those rows)")
 }
 
 /// Largest plausible |specific force| of a foot-mounted IMU (m/s², about 100 g).
@@ -627,29 +488,39 @@ pub const MAX_ANGULAR_RATE_RAD_S: f64 = 100.0;
 /// time, before the filter meets it.
 pub(crate) fn check_plausible(path: &Path, rec: &Record) -> Result<()> {
     for (s, ln) in rec.samples.iter().zip(&rec.lines) {
-        let (f, w) = (s.acc_m_s2.norm(), s.gyro_rad_s.norm());
-        if f > MAX_SPECIFIC_FORCE_M_S2 {
-            return Err(perr(
-                path,
-                *ln,
-                "ax..az",
-                format!(
-                    "implausible sample at t = {} s: |f| = {f:.4e} m/s², more than {MAX_SPECIFIC_FORCE_M_S2} m/s² (a spike, or a wrong --acc-unit)",
-                    s.t_s
-                ),
-            ));
-        }
-        if w > MAX_ANGULAR_RATE_RAD_S {
-            return Err(perr(
-                path,
-                *ln,
-                "gx..gz",
-                format!(
-                    "implausible sample at t = {} s: |ω| = {w:.4e} rad/s, more than {MAX_ANGULAR_RATE_RAD_S} rad/s (a spike, or a wrong --gyro-unit)",
-                    s.t_s
-                ),
-            ));
-        }
+        plausible(path, *ln, s)?;
+    }
+    Ok(())
+}
+
+/// Sample `s` (SI units) of line `line` is within [`MAX_SPECIFIC_FORCE_M_S2`] and
+/// [`MAX_ANGULAR_RATE_RAD_S`].
+///
+/// # Errors
+/// [`Error::Parse`] naming the line, the field and the time.
+pub fn plausible(path: &Path, line: usize, s: &ImuSample) -> Result<()> {
+    let (f, w) = (s.acc_m_s2.norm(), s.gyro_rad_s.norm());
+    if f > MAX_SPECIFIC_FORCE_M_S2 {
+        return Err(perr(
+            path,
+            line,
+            "ax..az",
+            format!(
+                "implausible sample at t = {} s: |f| = {f:.4e} m/s², more than {MAX_SPECIFIC_FORCE_M_S2} m/s² (a spike, or a wrong --acc-unit)",
+                s.t_s
+            ),
+        ));
+    }
+    if w > MAX_ANGULAR_RATE_RAD_S {
+        return Err(perr(
+            path,
+            line,
+            "gx..gz",
+            format!(
+                "implausible sample at t = {} s: |ω| = {w:.4e} rad/s, more than {MAX_ANGULAR_RATE_RAD_S} rad/s (a spike, or a wrong --gyro-unit)",
+                s.t_s
+            ),
+        ));
     }
     Ok(())
 }
@@ -657,18 +528,28 @@ pub(crate) fn check_plausible(path: &Path, rec: &Record) -> Result<()> {
 /// Time stamps that go backwards are an error (equal ones are not: a forced rate replaces them).
 pub(crate) fn check_order(path: &Path, rec: &Record) -> Result<()> {
     for k in 1..rec.samples.len() {
-        if rec.samples[k].t_s < rec.samples[k - 1].t_s {
-            return Err(perr(
-                path,
-                rec.lines[k],
-                "t_s",
-                format!(
-                    "time {} goes backwards (previous {})",
-                    rec.samples[k].t_s,
-                    rec.samples[k - 1].t_s
-                ),
-            ));
-        }
+        in_order(
+            path,
+            rec.lines[k],
+            rec.samples[k - 1].t_s,
+            rec.samples[k].t_s,
+        )?;
+    }
+    Ok(())
+}
+
+/// Time `t` of line `line` does not go back from the previous row's `prev` (file units).
+///
+/// # Errors
+/// [`Error::Parse`] naming the line.
+pub fn in_order(path: &Path, line: usize, prev: f64, t: f64) -> Result<()> {
+    if t < prev {
+        return Err(perr(
+            path,
+            line,
+            "t_s",
+            format!("time {t} goes backwards (previous {prev})"),
+        ));
     }
     Ok(())
 }
@@ -678,30 +559,42 @@ pub(crate) fn check_time(path: &Path, rec: &Record) -> Result<()> {
         return Ok(());
     };
     for k in 1..rec.samples.len() {
-        let dt = rec.samples[k].t_s - rec.samples[k - 1].t_s;
-        if dt.is_nan() || dt <= 0.0 {
-            return Err(perr(
-                path,
-                rec.lines[k],
-                "t_s",
-                format!(
-                    "time {} s does not increase (previous {} s)",
-                    rec.samples[k].t_s,
-                    rec.samples[k - 1].t_s
-                ),
-            ));
-        }
-        if dt > GAP_FACTOR * mean {
-            return Err(perr(
-                path,
-                rec.lines[k],
-                "t_s",
-                format!(
-                    "gap of {dt:.6} s before this sample, {:.1}× the mean interval {mean:.6} s (more than {GAP_FACTOR}×); for bursty time stamps of a fixed-rate sensor, give --rate HZ",
-                    dt / mean
-                ),
-            ));
-        }
+        interval(
+            path,
+            rec.lines[k],
+            rec.samples[k - 1].t_s,
+            rec.samples[k].t_s,
+            mean,
+        )?;
+    }
+    Ok(())
+}
+
+/// The interval from `prev` to `t` (s) before line `line` is positive and at most
+/// [`GAP_FACTOR`] times the record's `mean` interval (s).
+///
+/// # Errors
+/// [`Error::Parse`] naming the line, with the ratio to the mean.
+pub fn interval(path: &Path, line: usize, prev: f64, t: f64, mean: f64) -> Result<()> {
+    let dt = t - prev;
+    if dt.is_nan() || dt <= 0.0 {
+        return Err(perr(
+            path,
+            line,
+            "t_s",
+            format!("time {t} s does not increase (previous {prev} s)"),
+        ));
+    }
+    if dt > GAP_FACTOR * mean {
+        return Err(perr(
+            path,
+            line,
+            "t_s",
+            format!(
+                "gap of {dt:.6} s before this sample, {:.1}× the mean interval {mean:.6} s (more than {GAP_FACTOR}×); for bursty time stamps of a fixed-rate sensor, give --rate HZ",
+                dt / mean
+            ),
+        ));
     }
     Ok(())
 }

@@ -39,6 +39,7 @@
 pub mod checks;
 pub mod config;
 pub mod covariance;
+pub mod csv_reader;
 pub mod detector;
 mod error;
 pub mod filter;

@@ -85,36 +85,64 @@ pub struct StanceGaps {
 
 /// The stance phases of `(t_s, stance)` pairs in time order, and the gaps longer than `max_gap_s` (s).
 pub fn stance_gaps(samples: impl IntoIterator<Item = (f64, bool)>, max_gap_s: f64) -> StanceGaps {
-    let mut g = StanceGaps::default();
-    let mut gap_start: Option<f64> = None;
-    let mut prev: Option<(f64, bool)> = None;
-    let close = |g: &mut StanceGaps, a: f64, b: f64| {
-        let d = b - a;
-        g.longest_gap_s = g.longest_gap_s.max(d);
-        if d > max_gap_s {
-            g.long_gaps.push((a, b));
-        }
-    };
+    let mut g = GapTracker::new(max_gap_s);
     for (t, st) in samples {
-        match (prev, st) {
-            (None, false) => gap_start = Some(t),
-            (Some((_, true)), false) => gap_start = prev.map(|p| p.0),
+        g.push(t, st);
+    }
+    g.finish()
+}
+
+/// [`stance_gaps`] one sample at a time.
+#[derive(Debug, Clone, Default)]
+pub struct GapTracker {
+    max_gap_s: f64,
+    g: StanceGaps,
+    gap_start: Option<f64>,
+    prev: Option<(f64, bool)>,
+}
+
+impl GapTracker {
+    /// A tracker reporting gaps longer than `max_gap_s` (s).
+    pub fn new(max_gap_s: f64) -> Self {
+        Self {
+            max_gap_s,
+            ..Default::default()
+        }
+    }
+
+    fn close(&mut self, a: f64, b: f64) {
+        let d = b - a;
+        self.g.longest_gap_s = self.g.longest_gap_s.max(d);
+        if d > self.max_gap_s {
+            self.g.long_gaps.push((a, b));
+        }
+    }
+
+    /// The next sample's time (s) and stance flag.
+    pub fn push(&mut self, t: f64, st: bool) {
+        match (self.prev, st) {
+            (None, false) => self.gap_start = Some(t),
+            (Some((_, true)), false) => self.gap_start = self.prev.map(|p| p.0),
             (Some((_, false)), true) => {
-                if let Some(a) = gap_start.take() {
-                    close(&mut g, a, t);
+                if let Some(a) = self.gap_start.take() {
+                    self.close(a, t);
                 }
             }
             _ => {}
         }
-        if st && prev.is_none_or(|p| !p.1) {
-            g.count += 1;
+        if st && self.prev.is_none_or(|p| !p.1) {
+            self.g.count += 1;
         }
-        prev = Some((t, st));
+        self.prev = Some((t, st));
     }
-    if let (Some(a), Some((t, false))) = (gap_start, prev) {
-        close(&mut g, a, t);
+
+    /// The phases and gaps, the record's end closing an open gap.
+    pub fn finish(mut self) -> StanceGaps {
+        if let (Some(a), Some((t, false))) = (self.gap_start, self.prev) {
+            self.close(a, t);
+        }
+        self.g
     }
-    g
 }
 
 #[cfg(test)]

@@ -104,7 +104,7 @@ impl Navigator {
         cfg.validate()?;
         Ok(Self {
             cfg: *cfg,
-            detector: StreamingDetector::new(&cfg.detector, cfg.gravity_m_s2, cfg.sample_period_s),
+            detector: detector(cfg),
             align_buf: Vec::with_capacity(cfg.alignment_samples),
             filter: None,
             last_t: None,
@@ -160,6 +160,36 @@ impl Navigator {
         }
         self.ready = ready;
         res
+    }
+
+    /// Push one sample whose stance a detector of its own decided ([`detector`], run apart,
+    /// for example in another thread), in the order that detector releases them. A navigator
+    /// fed this way gives, output for output, what [`Navigator::push`] gives for the samples
+    /// its own detector would have seen; end with [`Navigator::finish_detected`].
+    ///
+    /// # Errors
+    /// As [`Navigator::push`].
+    pub fn push_detected(
+        &mut self,
+        s: ImuSample,
+        stance: bool,
+        mut sink: impl FnMut(&Output),
+    ) -> Result<()> {
+        check_sample(&s, self.pushed, self.last_t)?;
+        self.last_t = Some(s.t_s);
+        self.pushed += 1;
+        self.process(s, stance, &mut sink)
+    }
+
+    /// End of a stream fed by [`Navigator::push_detected`] (after its detector's own finish).
+    ///
+    /// # Errors
+    /// [`Error::Numerical`] if a filter update fails.
+    pub fn finish_detected(&mut self, mut sink: impl FnMut(&Output)) -> Result<()> {
+        if self.filter.is_none() && !self.align_buf.is_empty() {
+            self.start_filter(&mut sink)?;
+        }
+        Ok(())
     }
 
     /// End of the stream: release the samples the detector still holds.
@@ -230,6 +260,12 @@ impl Navigator {
     }
 }
 
+/// The stance detector a [`Navigator`] for `cfg` runs, for a caller that runs it apart and
+/// feeds [`Navigator::push_detected`].
+pub fn detector(cfg: &Config) -> StreamingDetector {
+    StreamingDetector::new(&cfg.detector, cfg.gravity_m_s2, cfg.sample_period_s)
+}
+
 /// Run a navigator over a whole record and collect its outputs.
 ///
 /// # Errors
@@ -242,4 +278,44 @@ pub fn run(cfg: &Config, samples: &[ImuSample], stance: Option<&[bool]>) -> Resu
     }
     nav.finish(|o| out.push(*o))?;
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Detection run apart and fed through `push_detected` gives the outputs of `push`, bit
+    /// for bit: the navigator is the same pipeline cut between the detector and the filter.
+    #[test]
+    fn detection_apart_is_the_same_pipeline() {
+        for variant in [1, 4] {
+            let cfg = Config::variant(variant).unwrap();
+            let samples: Vec<ImuSample> = (0..3000)
+                .map(|k| {
+                    let t = k as f64 * cfg.sample_period_s;
+                    let swing = (k / 140) % 2 == 1;
+                    let w = if swing { 3.0 * (t * 9.0).sin() } else { 0.0 };
+                    ImuSample::new(t, [0.5 * w, 0.1, -9.81 + w], [0.01, w, 0.002])
+                })
+                .collect();
+            let whole = run(&cfg, &samples, None).unwrap();
+            let mut det = detector(&cfg);
+            let mut nav = Navigator::new(&cfg).unwrap();
+            let mut decided = Vec::new();
+            for s in &samples {
+                det.push(*s, None, |x, st| decided.push((x, st)));
+            }
+            det.finish(|x, st| decided.push((x, st)));
+            let mut apart = Vec::new();
+            for (x, st) in decided {
+                nav.push_detected(x, st, |o| apart.push(*o)).unwrap();
+            }
+            nav.finish_detected(|o| apart.push(*o)).unwrap();
+            assert_eq!(whole.len(), apart.len());
+            assert!(whole.iter().any(|o| o.stance) && whole.iter().any(|o| !o.stance));
+            for (a, b) in whole.iter().zip(&apart) {
+                assert_eq!(a, b, "variant {variant}");
+            }
+        }
+    }
 }

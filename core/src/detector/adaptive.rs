@@ -209,9 +209,12 @@ impl AdaptiveThreshold {
             if w1 == 0 {
                 break;
             }
-            // Exact in f64: both products stay below 2⁵³ for the bounded history.
-            let num = total as f64 * w0 as f64 - s0 as f64 * n as f64;
-            let den = w0 as f64 * w1 as f64;
+            // Exact in f64: both products stay below 2⁵³ for the bounded history. (The counts
+            // go through i64, whose conversion is one instruction; u64's takes several on
+            // x86-64. The values are the same: all stay far below 2⁶³.)
+            let f = |x: u64| x as i64 as f64;
+            let num = f(total) * f(w0) - f(s0) * f(n);
+            let den = f(w0) * f(w1);
             let between = num * num / den;
             match &mut best {
                 Some(b) if between == b.0 && b.2 + 1 == i => b.2 = i,

@@ -1,0 +1,462 @@
+//! A streaming reader of delimited IMU files: one row at a time from any [`BufRead`], in the
+//! file's own units, with the header's columns matched once. Memory does not grow with the
+//! file; [`crate::io::parse_csv_with`] collects its rows into a [`crate::io::Record`].
+//!
+//! A malformed row is an [`Error::Parse`] naming the file, the line and the column; a last line
+//! with fewer fields than the header (a logger stopped mid-line) is dropped with a warning.
+
+use std::io::BufRead;
+use std::path::{Path, PathBuf};
+
+use nalgebra::Vector3;
+
+use crate::error::{Error, Result};
+use crate::input::{self, ColumnMap, InputSpec};
+use crate::state::ImuSample;
+
+/// One data row, in the file's own units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Row {
+    /// 1-based line number in the file.
+    pub line: usize,
+    /// Time and the six inertial values, as written (units not yet applied).
+    pub sample: ImuSample,
+    /// The stance column (0/1), if the file has one.
+    pub stance: Option<bool>,
+    /// Ground-truth position (m, the file's frame), if the file has it.
+    pub truth_pos_m: Option<Vector3<f64>>,
+}
+
+/// Column slots of a row: the seven inputs, then stance, then three truth columns.
+const SLOT_STANCE: usize = 7;
+const SLOT_TRUTH: usize = 8;
+const SLOTS: usize = 11;
+const NO_SLOT: u8 = u8::MAX;
+
+/// The reader; see the module documentation.
+#[derive(Debug)]
+pub struct CsvReader<R> {
+    path: PathBuf,
+    input: R,
+    /// The line last read (1-based).
+    line_no: usize,
+    /// The header's line (1-based).
+    header_line: usize,
+    buf: Vec<u8>,
+    delim: Option<u8>,
+    names: Vec<String>,
+    /// Slot of each file column ([`NO_SLOT`] for columns not read).
+    slot_of: Vec<u8>,
+    has_stance: bool,
+    has_truth: bool,
+    skip_empty_rows: bool,
+    skipped: usize,
+    warnings: Vec<String>,
+    done: bool,
+}
+
+fn perr(path: &Path, line: usize, field: impl Into<String>, message: impl Into<String>) -> Error {
+    Error::Parse {
+        path: path.to_path_buf(),
+        line,
+        field: field.into(),
+        message: message.into(),
+    }
+}
+
+/// The delimiter of a header line: `,` `;` or tab, whichever it has most of; none of them means
+/// whitespace.
+pub fn delimiter(header: &str) -> Option<char> {
+    [',', ';', '\t']
+        .into_iter()
+        .map(|c| (header.matches(c).count(), c))
+        .filter(|x| x.0 > 0)
+        .max_by_key(|x| x.0)
+        .map(|x| x.1)
+}
+
+/// Split `line` at `delim` (trimming each field) or, for `None`, at runs of whitespace.
+fn fields(line: &str, delim: Option<u8>) -> impl Iterator<Item = &str> {
+    let (a, b) = match delim {
+        Some(c) => (Some(line.split(c as char).map(str::trim)), None),
+        None => (None, Some(line.split_ascii_whitespace())),
+    };
+    a.into_iter().flatten().chain(b.into_iter().flatten())
+}
+
+impl<R: BufRead> CsvReader<R> {
+    /// Read the header of `input` (`path` names it in messages) and match its columns: PyShoe's
+    /// names (`pyshoe`), `spec.columns`, or the plain `t_s,ax,ay,az,gx,gy,gz`; an optional
+    /// `stance` (PyShoe: `zv_shoe_opt`) column and truth position `gt_n_m,gt_e_m,gt_d_m`
+    /// (PyShoe: `gt_x_m,gt_y_m,gt_z_m`).
+    ///
+    /// # Errors
+    /// [`Error::Parse`] for an empty input, a duplicate column name, or an input column that is
+    /// missing or matched more than once; [`Error::Io`] if it cannot be read.
+    pub fn new(path: &Path, input: R, pyshoe: bool, spec: &InputSpec) -> Result<Self> {
+        let mut r = Self {
+            path: path.to_path_buf(),
+            input,
+            line_no: 0,
+            header_line: 0,
+            buf: Vec::with_capacity(256),
+            delim: None,
+            names: Vec::new(),
+            slot_of: Vec::new(),
+            has_stance: false,
+            has_truth: false,
+            skip_empty_rows: spec.skip_empty_rows,
+            skipped: 0,
+            warnings: Vec::new(),
+            done: false,
+        };
+        if !r.next_line()? {
+            return Err(perr(path, 1, "header", "empty file"));
+        }
+        let hl = r.line_no;
+        r.header_line = hl;
+        let header = r.line_str()?.to_string();
+        let header = header.strip_prefix('\u{feff}').unwrap_or(&header);
+        r.delim = delimiter(header).map(|c| c as u8);
+        let names: Vec<String> = fields(header, r.delim).map(str::to_string).collect();
+        for (j, n) in names.iter().enumerate() {
+            if let Some(i) = names[..j].iter().position(|m| m == n) {
+                return Err(perr(
+                    path,
+                    hl,
+                    n.as_str(),
+                    format!(
+                        "column name `{n}` appears twice (columns {} and {})",
+                        i + 1,
+                        j + 1
+                    ),
+                ));
+            }
+        }
+        let defaults: [&str; 7] = if pyshoe {
+            [
+                "t_s", "ax_mps2", "ay_mps2", "az_mps2", "gx_rps", "gy_rps", "gz_rps",
+            ]
+        } else {
+            ["t_s", "ax", "ay", "az", "gx", "gy", "gz"]
+        };
+        let patterns: Vec<String> = match &spec.columns {
+            Some(c) => c.names.to_vec(),
+            None => defaults.iter().map(|s| s.to_string()).collect(),
+        };
+        let mut slot_of = vec![NO_SLOT; names.len()];
+        for (k, w) in patterns.iter().enumerate() {
+            let found: Vec<usize> = names
+                .iter()
+                .enumerate()
+                .filter(|(_, n)| ColumnMap::matches(w, n))
+                .map(|(i, _)| i)
+                .collect();
+            match found[..] {
+                [i] => slot_of[i] = k as u8,
+                [] => {
+                    return Err(perr(
+                        path,
+                        hl,
+                        w.as_str(),
+                        format!(
+                            "header lacks column `{w}` for input {} (has: {}); the inputs are {} (s, m/s², rad/s), or name yours with --columns t=NAME,ax=NAME,…",
+                            input::INPUTS[k],
+                            names.join(", "),
+                            defaults.join(", ")
+                        ),
+                    ))
+                }
+                _ => {
+                    return Err(perr(
+                        path,
+                        hl,
+                        w.as_str(),
+                        format!(
+                            "`{w}` matches several columns ({}) for input {}",
+                            found
+                                .iter()
+                                .map(|i| names[*i].as_str())
+                                .collect::<Vec<_>>()
+                                .join(", "),
+                            input::INPUTS[k]
+                        ),
+                    ))
+                }
+            }
+        }
+        let col = |n: &str| names.iter().position(|c| c == n);
+        // A column already taken by an input is not read again as stance or truth.
+        let free = |c: Option<usize>, slot_of: &[u8]| c.filter(|&i| slot_of[i] == NO_SLOT);
+        if let Some(c) = free(col(if pyshoe { "zv_shoe_opt" } else { "stance" }), &slot_of) {
+            slot_of[c] = SLOT_STANCE as u8;
+            r.has_stance = true;
+        }
+        let gt = if pyshoe {
+            [col("gt_x_m"), col("gt_y_m"), col("gt_z_m")]
+        } else {
+            [col("gt_n_m"), col("gt_e_m"), col("gt_d_m")]
+        };
+        if gt.iter().all(|c| free(*c, &slot_of).is_some()) {
+            for (k, c) in gt.iter().enumerate() {
+                slot_of[c.expect("checked")] = (SLOT_TRUTH + k) as u8;
+            }
+            r.has_truth = true;
+        }
+        r.names = names;
+        r.slot_of = slot_of;
+        Ok(r)
+    }
+
+    /// The header's line (1-based).
+    pub fn header_line(&self) -> usize {
+        self.header_line
+    }
+
+    /// The header's column names.
+    pub fn names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// Does the file have a stance column?
+    pub fn has_stance(&self) -> bool {
+        self.has_stance
+    }
+
+    /// Does the file have ground-truth position columns?
+    pub fn has_truth(&self) -> bool {
+        self.has_truth
+    }
+
+    /// Rows skipped because one of the seven inputs was empty (`skip_empty_rows`).
+    pub fn skipped(&self) -> usize {
+        self.skipped
+    }
+
+    /// Warnings so far (a dropped truncated last line).
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
+    }
+
+    /// Read the next non-blank line into `buf` (without its line end); false at the end.
+    fn next_line(&mut self) -> Result<bool> {
+        loop {
+            self.buf.clear();
+            let n = self
+                .input
+                .read_until(b'\n', &mut self.buf)
+                .map_err(|source| Error::Io {
+                    path: self.path.clone(),
+                    source,
+                })?;
+            if n == 0 {
+                return Ok(false);
+            }
+            self.line_no += 1;
+            while matches!(self.buf.last(), Some(b'\n' | b'\r')) {
+                self.buf.pop();
+            }
+            if self.buf.iter().any(|b| !b.is_ascii_whitespace()) {
+                return Ok(true);
+            }
+        }
+    }
+
+    fn line_str(&self) -> Result<&str> {
+        std::str::from_utf8(&self.buf).map_err(|e| {
+            perr(
+                &self.path,
+                self.line_no,
+                format!("byte {}", e.valid_up_to() + 1),
+                "not UTF-8 text",
+            )
+        })
+    }
+
+    /// The next data row, or `None` at the end of the file.
+    ///
+    /// # Errors
+    /// [`Error::Parse`] naming the line and column of a row with the wrong number of fields
+    /// (but a truncated last line), a value that is not a number or not finite, or a stance
+    /// value other than 0 and 1; [`Error::Io`] if the input cannot be read.
+    pub fn next_row(&mut self) -> Result<Option<Row>> {
+        self.read_row(Fields::All)
+    }
+
+    /// [`CsvReader::next_row`] reading only the time and the angular rates; the specific force
+    /// is left at zero and the stance and truth columns unread (a pass that only scans).
+    ///
+    /// # Errors
+    /// As [`CsvReader::next_row`], for the columns read.
+    pub fn next_row_time_gyro(&mut self) -> Result<Option<Row>> {
+        self.read_row(Fields::TimeGyro)
+    }
+
+    fn read_row(&mut self, which: Fields) -> Result<Option<Row>> {
+        loop {
+            if self.done || !self.next_line()? {
+                self.done = true;
+                return Ok(None);
+            }
+            let ln = self.line_no;
+            let n_names = self.names.len();
+            let mut spans = [(0usize, 0usize); SLOTS];
+            let count = split(&self.buf, self.delim, &self.slot_of, &mut spans);
+            if count != n_names {
+                if count < n_names && !self.next_line()? {
+                    self.warnings.push(format!(
+                        "{}:{ln}: the last line has {count} of {n_names} fields (the logger stopped mid-line): dropped",
+                        self.path.display(),
+                    ));
+                    self.done = true;
+                    return Ok(None);
+                }
+                return Err(perr(
+                    &self.path,
+                    ln,
+                    format!("column {}", count.min(n_names) + 1),
+                    format!("expected {n_names} columns, found {count}"),
+                ));
+            }
+            if self.skip_empty_rows && spans[..7].iter().any(|(a, b)| a == b) {
+                self.skipped += 1;
+                continue;
+            }
+            let mut v = [0.0f64; SLOTS];
+            for k in 0..SLOTS {
+                let wanted = match which {
+                    Fields::All => {
+                        k < 7
+                            || (k == SLOT_STANCE && self.has_stance)
+                            || (k >= SLOT_TRUTH && self.has_truth)
+                    }
+                    Fields::TimeGyro => k == 0 || (4..7).contains(&k),
+                };
+                if wanted {
+                    v[k] = self.value(ln, k, spans[k])?;
+                }
+            }
+            let stance = if self.has_stance && which == Fields::All {
+                let z = v[SLOT_STANCE];
+                if z != 0.0 && z != 1.0 {
+                    let (a, b) = spans[SLOT_STANCE];
+                    return Err(perr(
+                        &self.path,
+                        ln,
+                        self.slot_name(SLOT_STANCE),
+                        format!(
+                            "`{}` is not 0 or 1",
+                            String::from_utf8_lossy(&self.buf[a..b])
+                        ),
+                    ));
+                }
+                Some(z == 1.0)
+            } else {
+                None
+            };
+            return Ok(Some(Row {
+                line: ln,
+                sample: ImuSample::new(v[0], [v[1], v[2], v[3]], [v[4], v[5], v[6]]),
+                stance,
+                truth_pos_m: (self.has_truth && which == Fields::All)
+                    .then(|| Vector3::new(v[SLOT_TRUTH], v[SLOT_TRUTH + 1], v[SLOT_TRUTH + 2])),
+            }));
+        }
+    }
+
+    /// The column name of `slot`.
+    fn slot_name(&self, slot: usize) -> &str {
+        let c = self
+            .slot_of
+            .iter()
+            .position(|&s| s as usize == slot)
+            .expect("slot has a column");
+        self.names[c].as_str()
+    }
+
+    /// The number in `slot`, at bytes `a..b` of the current line.
+    fn value(&self, ln: usize, slot: usize, (a, b): (usize, usize)) -> Result<f64> {
+        let bytes = &self.buf[a..b];
+        let bad = |m: String| perr(&self.path, ln, self.slot_name(slot), m);
+        if bytes.is_empty() {
+            return Err(bad("missing value".into()));
+        }
+        let tok = std::str::from_utf8(bytes).map_err(|_| {
+            bad(format!(
+                "`{}` is not a number",
+                String::from_utf8_lossy(bytes)
+            ))
+        })?;
+        // `+1.5` is a number in every CSV writer; Rust's parser takes it too.
+        let x = tok
+            .parse::<f64>()
+            .map_err(|_| bad(format!("`{tok}` is not a number")))?;
+        if slot < 7 && !x.is_finite() {
+            return Err(bad("not finite".into()));
+        }
+        Ok(x)
+    }
+}
+
+/// Which columns a row read parses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Fields {
+    All,
+    TimeGyro,
+}
+
+/// Split `line` at `delim` (each field trimmed of ASCII whitespace) or, for `None`, at runs of
+/// whitespace; the byte span of each field with a slot goes to `spans`. Returns the number of
+/// fields.
+fn split(
+    line: &[u8],
+    delim: Option<u8>,
+    slot_of: &[u8],
+    spans: &mut [(usize, usize); SLOTS],
+) -> usize {
+    let mut put = |i: usize, mut a: usize, mut b: usize| {
+        if let Some(&s) = slot_of.get(i) {
+            if s != NO_SLOT {
+                while a < b && line[a].is_ascii_whitespace() {
+                    a += 1;
+                }
+                while b > a && line[b - 1].is_ascii_whitespace() {
+                    b -= 1;
+                }
+                spans[s as usize] = (a, b);
+            }
+        }
+    };
+    match delim {
+        Some(d) => {
+            let (mut i, mut start) = (0usize, 0usize);
+            for (k, &c) in line.iter().enumerate() {
+                if c == d {
+                    put(i, start, k);
+                    i += 1;
+                    start = k + 1;
+                }
+            }
+            put(i, start, line.len());
+            i + 1
+        }
+        None => {
+            let (mut i, mut k) = (0usize, 0usize);
+            while k < line.len() {
+                while k < line.len() && line[k].is_ascii_whitespace() {
+                    k += 1;
+                }
+                if k == line.len() {
+                    break;
+                }
+                let start = k;
+                while k < line.len() && !line[k].is_ascii_whitespace() {
+                    k += 1;
+                }
+                put(i, start, k);
+                i += 1;
+            }
+            i
+        }
+    }
+}

@@ -1,0 +1,710 @@
+//! The streaming `zupt run`: an input read in two passes, its trajectory written as it is
+//! estimated, in memory that does not grow with the input.
+//!
+//! - **Pass 1** reads the rows in the file's own units, checks their order, and gathers what
+//!   the unit, axis and time-base decisions need ([`zupt_core::input::Scan`]).
+//! - **Pass 2** reads them again, brings each to SI units and the body frame, checks it
+//!   ([`zupt_core::io::plausible`], [`zupt_core::io::interval`]), and pushes it through the
+//!   [`Navigator`]; every output goes to the trajectory file and to the summary's statistics
+//!   ([`Stats`]) at once.
+//!
+//! A regular file is opened twice. Anything else (standard input, a pipe, a FIFO, process
+//! substitution) is read once into memory as bytes (about 100 B a sample, not the parsed
+//! samples), so it is never read twice. `--smooth` needs the whole record and holds it.
+
+use std::io::{BufRead, Read, Write};
+use std::path::{Path, PathBuf};
+
+use nalgebra::Vector3;
+use zupt_core::checks::Accumulator;
+use zupt_core::config::Config;
+use zupt_core::csv_reader::CsvReader;
+use zupt_core::input::{self, Scan};
+use zupt_core::io::{self, Format};
+use zupt_core::navigator::Navigator;
+use zupt_core::{metrics, ImuSample, Output};
+
+/// Bytes of a file looked at to recognise its format and preset.
+pub const HEAD_BYTES: usize = 64 * 1024;
+/// Read buffer of an input file (bytes).
+const READ_BUFFER: usize = 1 << 20;
+/// Write buffer of the trajectory file (bytes).
+const WRITE_BUFFER: usize = 1 << 20;
+/// Most points a `--plot` picture draws: outputs are taken at a fixed stride to stay below.
+pub const PLOT_POINTS: usize = 20_000;
+
+/// Where a run's input comes from.
+#[derive(Debug)]
+pub enum Source {
+    /// A regular file, opened once per pass.
+    File(PathBuf),
+    /// Standard input, a pipe or a FIFO, read once.
+    Memory {
+        /// Its name in messages.
+        label: PathBuf,
+        /// Its bytes.
+        bytes: Vec<u8>,
+    },
+}
+
+impl Source {
+    /// The source of `--input` (`-` for standard input).
+    ///
+    /// # Errors
+    /// A message naming the input when it cannot be read.
+    pub fn new(input: &Path) -> Result<Self, String> {
+        if input.as_os_str() == "-" {
+            let mut bytes = Vec::new();
+            std::io::stdin()
+                .read_to_end(&mut bytes)
+                .map_err(|e| format!("<stdin>: {e}"))?;
+            return Ok(Source::Memory {
+                label: PathBuf::from("<stdin>"),
+                bytes,
+            });
+        }
+        let md = std::fs::metadata(input).map_err(|e| format!("{}: {e}", input.display()))?;
+        if md.is_file() {
+            return Ok(Source::File(input.to_path_buf()));
+        }
+        let mut bytes = Vec::new();
+        std::fs::File::open(input)
+            .and_then(|mut f| f.read_to_end(&mut bytes))
+            .map_err(|e| format!("{}: {e}", input.display()))?;
+        Ok(Source::Memory {
+            label: input.to_path_buf(),
+            bytes,
+        })
+    }
+
+    /// Its name in messages.
+    pub fn label(&self) -> &Path {
+        match self {
+            Source::File(p) => p,
+            Source::Memory { label, .. } => label,
+        }
+    }
+
+    /// A reader from its start.
+    ///
+    /// # Errors
+    /// A message naming the file when it cannot be opened.
+    pub fn open(&self) -> Result<Box<dyn BufRead + '_>, String> {
+        match self {
+            Source::File(p) => {
+                let f = std::fs::File::open(p).map_err(|e| format!("{}: {e}", p.display()))?;
+                Ok(Box::new(std::io::BufReader::with_capacity(READ_BUFFER, f)))
+            }
+            Source::Memory { bytes, .. } => Ok(Box::new(&bytes[..])),
+        }
+    }
+
+    /// Its first [`HEAD_BYTES`] bytes, cut at the last line end, as text (invalid UTF-8
+    /// replaced; the readers report it with its line).
+    ///
+    /// # Errors
+    /// A message naming the file when it cannot be read.
+    pub fn head(&self) -> Result<String, String> {
+        let mut buf = Vec::with_capacity(HEAD_BYTES);
+        self.open()?
+            .take(HEAD_BYTES as u64)
+            .read_to_end(&mut buf)
+            .map_err(|e| format!("{}: {e}", self.label().display()))?;
+        if buf.len() == HEAD_BYTES {
+            if let Some(end) = buf.iter().rposition(|&b| b == b'\n') {
+                buf.truncate(end + 1);
+            }
+        }
+        Ok(String::from_utf8_lossy(&buf).into_owned())
+    }
+
+    /// The whole input as text.
+    ///
+    /// # Errors
+    /// A message naming the input when it cannot be read or is not UTF-8.
+    pub fn text(&self) -> Result<String, String> {
+        let mut s = String::new();
+        self.open()?
+            .read_to_string(&mut s)
+            .map_err(|e| format!("{}: {e}", self.label().display()))?;
+        Ok(s)
+    }
+}
+
+/// The trajectory CSV, written to a temporary file beside its path and moved there when the
+/// run succeeds: a failed run leaves nothing, and never a half-replaced file.
+pub struct TrajectoryWriter {
+    path: PathBuf,
+    /// The temporary file (`None` when writing straight to a device such as `/dev/null`).
+    tmp: Option<PathBuf>,
+    force: bool,
+    w: std::io::BufWriter<std::fs::File>,
+    line: Vec<u8>,
+    num: zmij::Buffer,
+    committed: bool,
+}
+
+impl TrajectoryWriter {
+    /// Start writing the trajectory to `path`, refusing an existing file unless `force`.
+    ///
+    /// # Errors
+    /// A message naming the file.
+    pub fn create(path: &Path, force: bool) -> Result<Self, String> {
+        let existing = std::fs::metadata(path).ok();
+        if existing.is_some() && !force {
+            return Err(format!(
+                "{}: exists; pass --force to overwrite it",
+                path.display()
+            ));
+        }
+        let device = existing.is_some_and(|m| !m.is_file());
+        let (file, tmp) = if device {
+            let f = std::fs::OpenOptions::new()
+                .write(true)
+                .open(path)
+                .map_err(|e| format!("{}: {e}", path.display()))?;
+            (f, None)
+        } else {
+            let name = path
+                .file_name()
+                .ok_or_else(|| format!("{}: not a file name", path.display()))?;
+            let tmp = path.with_file_name(format!(
+                ".{}.partial-{}",
+                name.to_string_lossy(),
+                std::process::id()
+            ));
+            let f = std::fs::OpenOptions::new()
+                .write(true)
+                .create(true)
+                .truncate(true)
+                .open(&tmp)
+                .map_err(|e| format!("{}: {e}", tmp.display()))?;
+            (f, Some(tmp))
+        };
+        let mut w = Self {
+            path: path.to_path_buf(),
+            tmp,
+            force,
+            w: std::io::BufWriter::with_capacity(WRITE_BUFFER, file),
+            line: Vec::with_capacity(512),
+            num: zmij::Buffer::new(),
+            committed: false,
+        };
+        writeln!(w.w, "{}", crate::run::CSV_HEADER).map_err(|e| w.err(e))?;
+        Ok(w)
+    }
+
+    fn err(&self, e: std::io::Error) -> String {
+        format!("{}: {e}", self.path.display())
+    }
+
+    fn num(&mut self, x: f64) {
+        let s = if x.is_finite() {
+            self.num.format_finite(x)
+        } else {
+            self.num.format(x)
+        };
+        // A byte loop: for ~20 bytes it beats a call to memcpy.
+        for &b in s.as_bytes() {
+            self.line.push(b);
+        }
+        self.line.push(b',');
+    }
+
+    fn vec3(&mut self, v: &Vector3<f64>) {
+        self.num(v.x);
+        self.num(v.y);
+        self.num(v.z);
+    }
+
+    /// Append the row of one output (columns as [`crate::run::CSV_HEADER`]).
+    ///
+    /// # Errors
+    /// A message naming the file.
+    pub fn row(&mut self, o: &Output) -> Result<(), String> {
+        self.line.clear();
+        let s = &o.state;
+        self.num(o.t_s);
+        self.vec3(&s.pos_m);
+        self.vec3(&s.vel_m_s);
+        self.vec3(&o.euler_rad);
+        self.vec3(&s.bias_acc_m_s2);
+        self.vec3(&s.bias_gyro_rad_s);
+        self.line.push(if o.stance { b'1' } else { b'0' });
+        self.line.push(b',');
+        self.vec3(&o.pos_std_m);
+        self.num(o.yaw_std_rad);
+        *self.line.last_mut().expect("a row") = b'\n';
+        let r = self.w.write_all(&self.line);
+        r.map_err(|e| self.err(e))
+    }
+
+    /// Flush and move the file to its path.
+    ///
+    /// # Errors
+    /// A message naming the file.
+    pub fn commit(mut self) -> Result<(), String> {
+        let r = self.w.flush();
+        r.map_err(|e| self.err(e))?;
+        if let Some(tmp) = &self.tmp {
+            let r = if self.force {
+                std::fs::rename(tmp, &self.path)
+            } else {
+                // No --force: a file that appeared at the path meanwhile is not replaced.
+                std::fs::hard_link(tmp, &self.path).and_then(|_| std::fs::remove_file(tmp))
+            };
+            r.map_err(|e| {
+                if e.kind() == std::io::ErrorKind::AlreadyExists {
+                    format!(
+                        "{}: exists; pass --force to overwrite it",
+                        self.path.display()
+                    )
+                } else {
+                    format!("{}: {e}", self.path.display())
+                }
+            })?;
+        }
+        self.committed = true;
+        Ok(())
+    }
+}
+
+impl Drop for TrajectoryWriter {
+    fn drop(&mut self) {
+        if let (false, Some(tmp)) = (self.committed, &self.tmp) {
+            let _ = std::fs::remove_file(tmp);
+        }
+    }
+}
+
+/// Estimated and true positions of an input with ground truth (m).
+pub type TruthTrack = (Vec<Vector3<f64>>, Vec<Vector3<f64>>);
+
+/// One `--plot` point: time (s), position NED (m), stance.
+pub type PlotPoint = (f64, Vector3<f64>, bool);
+
+/// Points of the `--plot` pictures, at most [`PLOT_POINTS`] (north, east, down in m).
+#[derive(Debug, Clone, Default)]
+pub struct PlotPoints {
+    /// Take every `stride`-th output.
+    pub stride: u64,
+    /// (t_s, position NED m, stance).
+    pub points: Vec<PlotPoint>,
+}
+
+/// What a run's summary needs of its inputs and outputs, gathered one at a time.
+#[derive(Debug, Clone)]
+pub struct Stats {
+    /// The sanity report's accumulator.
+    pub checks: Accumulator,
+    /// Outputs.
+    pub outputs: usize,
+    /// First and last output time (s) and position (m, NED).
+    pub first: Option<(f64, Vector3<f64>)>,
+    /// The last output.
+    pub last: Option<(f64, Vector3<f64>)>,
+    /// Estimated and true positions, kept when the input has ground truth.
+    pub truth: Option<TruthTrack>,
+    /// The `--plot` points, when asked for.
+    pub plot: Option<PlotPoints>,
+}
+
+impl Stats {
+    /// Statistics for `n` samples at a mean interval of `mean_dt` (s); stance gaps longer than
+    /// `max_gap_s` (s) are warnings.
+    pub fn new(n: usize, mean_dt: f64, max_gap_s: f64, truth: bool, plot: bool) -> Self {
+        Self {
+            checks: Accumulator::new(mean_dt, n, max_gap_s),
+            outputs: 0,
+            first: None,
+            last: None,
+            truth: truth.then(|| (Vec::with_capacity(n), Vec::with_capacity(n))),
+            plot: plot.then(|| PlotPoints {
+                stride: (n / PLOT_POINTS).max(1) as u64,
+                points: Vec::new(),
+            }),
+        }
+    }
+
+    /// The next input sample (SI, body frame) and its true position, if any.
+    pub fn input(&mut self, s: &ImuSample, truth_pos_m: Option<Vector3<f64>>) {
+        self.checks.push_sample(s);
+        if let (Some((_, t)), Some(p)) = (self.truth.as_mut(), truth_pos_m) {
+            t.push(p);
+        }
+    }
+
+    /// The next output.
+    pub fn output(&mut self, o: &Output) {
+        self.checks.push_stance(o.t_s, o.stance);
+        let p = o.state.pos_m;
+        if self.first.is_none() {
+            self.first = Some((o.t_s, p));
+        }
+        self.last = Some((o.t_s, p));
+        self.outputs += 1;
+        if let Some((e, _)) = self.truth.as_mut() {
+            e.push(p);
+        }
+        if let Some(pl) = self.plot.as_mut() {
+            if o.index % pl.stride == 0 {
+                pl.points.push((o.t_s, p, o.stance));
+            }
+        }
+    }
+
+    /// The summary object (see [`crate::run::summary`]); `warnings` are the reader's.
+    pub fn summary(&self, cfg: &Config, warnings: Vec<String>, variant: u8) -> serde_json::Value {
+        let first = self.first.map(|x| x.1).unwrap_or_default();
+        let last = self.last.map(|x| x.1).unwrap_or_default();
+        let (eh, ev) = metrics::end_error(&first, &last);
+        let checks = self.checks.clone().finish(cfg, warnings);
+        let mut j = serde_json::json!({
+            "variant": variant,
+            "samples": self.outputs,
+            "duration_s": self.last.map_or(0.0, |x| x.0) - self.first.map_or(0.0, |x| x.0),
+            "stance_fraction": checks.stance_fraction,
+            "end_error_horizontal_m": eh,
+            "end_error_vertical_m": ev,
+            "end_position_ned_m": [last.x, last.y, last.z],
+            "detector": cfg.detector.kind,
+            "detector_threshold": cfg.detector.threshold,
+            "stance_count": checks.stance_count,
+            "longest_stance_gap_s": checks.longest_stance_gap_s,
+            "warnings": checks.warnings,
+            "checks": checks,
+        });
+        if let Some((est, truth)) = &self.truth {
+            // As PyShoe's `compute_error`: the estimate's (n, e) against the truth's (x, y)
+            // directly. (Mirroring e, as if the Vicon frame were z-up with x-y of opposite
+            // handedness, gives 1.01 m on the PyShoe walk instead of 0.025 m: the frames share
+            // their handedness.)
+            if let Some(a) = metrics::armse_2d(est, truth, 0.8) {
+                j["armse_2d_m"] = a.into();
+            }
+        }
+        j
+    }
+}
+
+/// One row of pass 2: the sample (SI, body frame), its stance flag and true position if the
+/// file has them.
+pub type FedRow = (ImuSample, Option<bool>, Option<Vector3<f64>>);
+
+/// A run's input, decided on and ready to stream.
+pub struct Prepared {
+    /// Its format.
+    pub format: Format,
+    /// Samples.
+    pub n: usize,
+    /// Mean sample interval (s).
+    pub mean_dt_s: Option<f64>,
+    /// Does it carry a stance column?
+    pub has_stance: bool,
+    /// Does it carry ground truth?
+    pub has_truth: bool,
+    /// The reader's decisions, for the user.
+    pub notes: Vec<String>,
+    /// The reader's warnings.
+    pub warnings: Vec<String>,
+    kind: Kind,
+}
+
+/// A delimited file and what pass 1 decided for it.
+struct Delimited {
+    source: Source,
+    spec: input::InputSpec,
+    pyshoe: bool,
+    transform: input::Transform,
+}
+
+enum Kind {
+    /// A delimited file streamed in pass 2.
+    Csv(Box<Delimited>),
+    /// A record parsed whole (OpenShoe's format, a Sensor Logger export).
+    Record(Box<io::Record>),
+}
+
+impl Prepared {
+    /// Pass 1 over a delimited `source` in `format` with the user's declarations.
+    ///
+    /// # Errors
+    /// The reader's error, or a time that goes backwards, naming the line.
+    pub fn csv(source: Source, format: Format, user: &input::InputSpec) -> Result<Self, String> {
+        let label = source.label().to_path_buf();
+        let spec = match format {
+            Format::Sensorconnect | Format::Xio => io::preset_spec(format, &source.head()?, user),
+            _ => user.clone(),
+        };
+        let pyshoe = format == Format::Pyshoe;
+        let e = |e: zupt_core::Error| e.to_string();
+        let mut r = CsvReader::new(&label, source.open()?, pyshoe, &spec).map_err(e)?;
+        let mut scan = Scan::default();
+        loop {
+            // Past the at-rest start, the scan needs only the time and the angular rates.
+            let row = if scan.n < input::REST_CAP {
+                r.next_row()
+            } else {
+                r.next_row_time_gyro()
+            };
+            let Some(row) = row.map_err(e)? else { break };
+            if let Some(p) = scan.last {
+                io::in_order(&label, row.line, p.t_s, row.sample.t_s).map_err(e)?;
+            }
+            scan.push(&row.sample);
+        }
+        if scan.n == 0 {
+            return Err(format!(
+                "{}:{}: data: no data rows after the header",
+                label.display(),
+                r.header_line()
+            ));
+        }
+        let mut notes = Vec::new();
+        let mut warnings = r.warnings().to_vec();
+        if r.skipped() > 0 {
+            notes.push(io::skipped_note(r.skipped()));
+        }
+        let transform =
+            input::decide(&scan, &spec, &mut notes, &mut warnings).expect("rows were read");
+        let (has_stance, has_truth) = (r.has_stance(), r.has_truth());
+        drop(r);
+        Ok(Self {
+            format,
+            n: scan.n,
+            mean_dt_s: scan.mean_dt_s(&transform),
+            has_stance,
+            has_truth,
+            notes,
+            warnings,
+            kind: Kind::Csv(Box::new(Delimited {
+                source,
+                spec,
+                pyshoe,
+                transform,
+            })),
+        })
+    }
+
+    /// A record parsed whole (already in SI units and checked).
+    pub fn record(rec: io::Record, format: Format) -> Self {
+        Self {
+            format,
+            n: rec.samples.len(),
+            mean_dt_s: rec.mean_dt_s(),
+            has_stance: rec.stance.is_some(),
+            has_truth: rec.truth_pos_m.is_some(),
+            notes: rec.notes.clone(),
+            warnings: rec.warnings.clone(),
+            kind: Kind::Record(Box::new(rec)),
+        }
+    }
+
+    /// Pass 2: every row in SI units and the body frame, checked, to `f`.
+    ///
+    /// # Errors
+    /// The reader's error or an implausible sample or gap (naming the line), or `f`'s error.
+    pub fn feed(&self, mut f: impl FnMut(FedRow) -> Result<(), String>) -> Result<(), String> {
+        match &self.kind {
+            Kind::Record(rec) => {
+                for (k, s) in rec.samples.iter().enumerate() {
+                    f((
+                        *s,
+                        rec.stance.as_ref().map(|z| z[k]),
+                        rec.truth_pos_m.as_ref().map(|p| p[k]),
+                    ))?;
+                }
+                Ok(())
+            }
+            Kind::Csv(d) => {
+                let Delimited {
+                    source,
+                    spec,
+                    pyshoe,
+                    transform,
+                } = &**d;
+                let label = source.label();
+                let e = |e: zupt_core::Error| e.to_string();
+                let mut r = CsvReader::new(label, source.open()?, *pyshoe, spec).map_err(e)?;
+                let gaps = spec.rate_hz.is_none().then_some(self.mean_dt_s).flatten();
+                let (mut i, mut prev) = (0usize, None);
+                while let Some(row) = r.next_row().map_err(e)? {
+                    let s = transform.apply(i, &row.sample);
+                    io::plausible(label, row.line, &s).map_err(e)?;
+                    if let (Some(p), Some(mean)) = (prev, gaps) {
+                        io::interval(label, row.line, p, s.t_s, mean).map_err(e)?;
+                    }
+                    prev = Some(s.t_s);
+                    f((s, row.stance, row.truth_pos_m))?;
+                    i += 1;
+                }
+                Ok(())
+            }
+        }
+    }
+}
+
+/// Samples (or outputs) handed between the threads of [`stream`] at a time.
+const BATCH: usize = 8192;
+/// Batches in flight between two threads: memory stays a few MB whatever the input.
+const IN_FLIGHT: usize = 4;
+
+/// Stream `input` through a navigator for `cfg` (or, with `smooth`, the smoother over the
+/// whole record): each output to `writer` and `stats`. `external` feeds the file's stance
+/// column to the detector.
+///
+/// Three threads share the work: one reads and checks the input and runs the stance detector,
+/// one runs the filter ([`Navigator::push_detected`]) and the statistics, one formats and
+/// writes the trajectory. They hand each other batches of
+/// [`BATCH`] in order through bounded channels, so results do not depend on the threads'
+/// timing and memory does not grow with the input.
+///
+/// # Errors
+/// The input's, the estimator's (prefixed by the input's name) or the writer's error.
+pub fn stream(
+    input: &Prepared,
+    label: &Path,
+    cfg: &Config,
+    external: bool,
+    smooth: bool,
+    writer: Option<&mut TrajectoryWriter>,
+    stats: &mut Stats,
+) -> Result<(), String> {
+    use std::sync::mpsc::sync_channel;
+    let est = |e: zupt_core::Error| format!("{}: {e}", label.display());
+    std::thread::scope(|scope| {
+        let (tx_out, rx_out) = sync_channel::<Vec<Output>>(IN_FLIGHT);
+        let written = writer.map(|w| {
+            scope.spawn(move || -> Result<(), String> {
+                for batch in rx_out {
+                    for o in &batch {
+                        w.row(o)?;
+                    }
+                }
+                Ok(())
+            })
+        });
+        let mut out = Outbox {
+            tx: written.is_some().then_some(tx_out),
+            batch: Vec::with_capacity(BATCH),
+            stopped: false,
+        };
+        let run = if smooth {
+            smooth_whole(input, cfg, external, stats, &mut out, &est)
+        } else {
+            let (tx_in, rx_in) = sync_channel::<Result<Vec<Decided>, String>>(IN_FLIGHT);
+            scope.spawn(move || {
+                let mut det = zupt_core::navigator::detector(cfg);
+                // True positions wait here while the detector holds their samples.
+                let mut truths = std::collections::VecDeque::new();
+                let mut batch = Vec::with_capacity(BATCH);
+                let send = |batch: &mut Vec<Decided>| {
+                    let full = std::mem::replace(batch, Vec::with_capacity(BATCH));
+                    // A closed channel: the navigator stopped, and says why.
+                    tx_in.send(Ok(full)).map_err(|_| String::new())
+                };
+                let r = input.feed(|(s, st, truth)| {
+                    truths.push_back(truth);
+                    det.push(s, st.filter(|_| external), |x, z| {
+                        batch.push((x, z, truths.pop_front().flatten()));
+                    });
+                    if batch.len() >= BATCH {
+                        send(&mut batch)?;
+                    }
+                    Ok(())
+                });
+                let r = r.map(|()| {
+                    det.finish(|x, z| batch.push((x, z, truths.pop_front().flatten())));
+                    batch
+                });
+                let _ = tx_in.send(r);
+            });
+            navigate(rx_in, cfg, stats, &mut out, &est)
+        };
+        out.flush();
+        drop(out);
+        let wrote = written.map_or(Ok(()), |h| {
+            h.join()
+                .unwrap_or_else(|_| Err("writer thread failed".into()))
+        });
+        // The first error in stream order: the input's or the estimator's, else the writer's.
+        run.and(wrote)
+    })
+}
+
+/// Outputs on their way to the writer thread, a batch at a time.
+struct Outbox {
+    tx: Option<std::sync::mpsc::SyncSender<Vec<Output>>>,
+    batch: Vec<Output>,
+    /// The writer hung up (its error comes from its thread).
+    stopped: bool,
+}
+
+impl Outbox {
+    fn push(&mut self, o: &Output, stats: &mut Stats) {
+        stats.output(o);
+        if self.tx.is_some() {
+            self.batch.push(*o);
+            if self.batch.len() == BATCH {
+                self.flush();
+            }
+        }
+    }
+
+    fn flush(&mut self) {
+        if let Some(tx) = &self.tx {
+            if !self.batch.is_empty() {
+                let full = std::mem::replace(&mut self.batch, Vec::with_capacity(BATCH));
+                self.stopped |= tx.send(full).is_err();
+            }
+        }
+    }
+}
+
+/// A sample (SI, body frame) with its stance decision and true position.
+type Decided = (ImuSample, bool, Option<Vector3<f64>>);
+
+/// The navigator over the decided batches of the reader thread.
+fn navigate(
+    rx: std::sync::mpsc::Receiver<Result<Vec<Decided>, String>>,
+    cfg: &Config,
+    stats: &mut Stats,
+    out: &mut Outbox,
+    est: &dyn Fn(zupt_core::Error) -> String,
+) -> Result<(), String> {
+    let mut nav = Navigator::new(cfg).map_err(est)?;
+    for batch in rx {
+        for (s, st, truth) in batch? {
+            stats.input(&s, truth);
+            nav.push_detected(s, st, |o| out.push(o, stats))
+                .map_err(est)?;
+        }
+        if out.stopped {
+            return Ok(());
+        }
+    }
+    nav.finish_detected(|o| out.push(o, stats)).map_err(est)
+}
+
+/// `--smooth`: the whole record through the smoother.
+fn smooth_whole(
+    input: &Prepared,
+    cfg: &Config,
+    external: bool,
+    stats: &mut Stats,
+    out: &mut Outbox,
+    est: &dyn Fn(zupt_core::Error) -> String,
+) -> Result<(), String> {
+    let (mut samples, mut stance) = (Vec::with_capacity(input.n), Vec::new());
+    input.feed(|(s, st, truth)| {
+        stats.input(&s, truth);
+        samples.push(s);
+        stance.push(st.unwrap_or(false));
+        Ok(())
+    })?;
+    let res = zupt_core::smoother::run(cfg, &samples, external.then_some(&stance[..]));
+    for o in &res.map_err(est)? {
+        out.push(o, stats);
+    }
+    Ok(())
+}

@@ -1,0 +1,166 @@
+//! `zupt run` streams its input and its trajectory: what the released binary writes is the
+//! library navigator's output bit for bit, from a file or from standard input, and a run that
+//! fails leaves no file behind and replaces none.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+
+use zupt::run::{build_config, RunArgs};
+use zupt_core::io::{self, Format};
+
+fn zupt() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_zupt"))
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("zupt-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// OpenShoe's walk (12,239 samples: more than one batch of the pipeline) as a plain CSV in SI
+/// units, every value written in a form that reads back to the same bits.
+fn walk_csv(dir: &Path) -> PathBuf {
+    let walk = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/data/openshoe-100521-44/data_inert.txt");
+    let rec = io::read(&walk, Format::Openshoe).unwrap();
+    let mut text = String::from("t_s,ax,ay,az,gx,gy,gz\n");
+    for s in &rec.samples {
+        let (f, w) = (s.acc_m_s2, s.gyro_rad_s);
+        text += &format!(
+            "{},{},{},{},{},{},{}\n",
+            s.t_s, f.x, f.y, f.z, w.x, w.y, w.z
+        );
+    }
+    let p = dir.join("walk.csv");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn run_ok(cmd: &mut Command) -> Vec<u8> {
+    let out = cmd.output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out.stdout
+}
+
+/// The trajectory file of the streaming, threaded run is the library's `navigator::run` over
+/// the same record, every column of every row to the bit (the formatter is shortest
+/// round-trip), and standard input gives the same bytes and the same summary as the file.
+#[test]
+fn streamed_trajectory_is_the_navigator_bit_for_bit() {
+    let dir = temp_dir("stream");
+    let csv = walk_csv(&dir);
+    for variant in [1u8, 4] {
+        let from_file = dir.join(format!("file{variant}.csv"));
+        let j1 = run_ok(
+            zupt()
+                .args(["run", "--summary-json", "--variant", &variant.to_string()])
+                .arg("--input")
+                .arg(&csv)
+                .arg("--output")
+                .arg(&from_file),
+        );
+        let rec = io::read(&csv, Format::Csv).unwrap();
+        let mut a = RunArgs::new(csv.clone());
+        a.variant = Some(variant);
+        let cfg = build_config(&a, Format::Csv, &rec).unwrap();
+        let want = zupt_core::navigator::run(&cfg, &rec.samples, None).unwrap();
+        let text = std::fs::read_to_string(&from_file).unwrap();
+        let rows: Vec<Vec<f64>> = text
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+            .collect();
+        assert_eq!(rows.len(), want.len());
+        for (r, o) in rows.iter().zip(&want) {
+            let s = &o.state;
+            let mut expect = vec![o.t_s];
+            for v in [
+                s.pos_m,
+                s.vel_m_s,
+                o.euler_rad,
+                s.bias_acc_m_s2,
+                s.bias_gyro_rad_s,
+            ] {
+                expect.extend([v.x, v.y, v.z]);
+            }
+            expect.push(f64::from(u8::from(o.stance)));
+            expect.extend([o.pos_std_m.x, o.pos_std_m.y, o.pos_std_m.z, o.yaw_std_rad]);
+            assert_eq!(r.len(), expect.len());
+            for (x, y) in r.iter().zip(&expect) {
+                assert_eq!(x.to_bits(), y.to_bits(), "t = {}", o.t_s);
+            }
+        }
+        let from_stdin = dir.join(format!("stdin{variant}.csv"));
+        let j2 = run_ok(
+            zupt()
+                .args(["run", "--summary-json", "--variant", &variant.to_string()])
+                .args(["--input", "-", "--output"])
+                .arg(&from_stdin)
+                .stdin(Stdio::from(std::fs::File::open(&csv).unwrap())),
+        );
+        assert_eq!(std::fs::read(&from_stdin).unwrap(), text.as_bytes());
+        assert_eq!(j1, j2);
+    }
+}
+
+/// An input that fails late (a spike in its last row, after many rows were written) is an
+/// error naming the line; the output path stays absent, an existing file under `--force` keeps
+/// its bytes, and no temporary file is left in the directory.
+#[test]
+fn a_failed_run_leaves_no_file_and_replaces_none() {
+    let dir = temp_dir("stream-fail");
+    let csv = walk_csv(&dir);
+    let mut text = std::fs::read_to_string(&csv).unwrap();
+    let lines = text.lines().count();
+    let t_last: f64 = text
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    text += &format!("{},0,0,2000,0,0,0\n", t_last + 0.004);
+    let bad = dir.join("bad.csv");
+    std::fs::write(&bad, text).unwrap();
+    let out_path = dir.join("traj.csv");
+    let out = zupt()
+        .args(["run", "--input"])
+        .arg(&bad)
+        .arg("--output")
+        .arg(&out_path)
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        err.contains(&format!(
+            "bad.csv:{}: ax..az: implausible sample",
+            lines + 1
+        )),
+        "{err}"
+    );
+    assert!(!out_path.exists());
+    std::fs::write(&out_path, "keep me\n").unwrap();
+    let out = zupt()
+        .args(["run", "--force", "--input"])
+        .arg(&bad)
+        .arg("--output")
+        .arg(&out_path)
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert_eq!(std::fs::read_to_string(&out_path).unwrap(), "keep me\n");
+    let names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(names.iter().all(|n| !n.contains("partial")), "{names:?}");
+}
