@@ -12,7 +12,7 @@ use zupt_core::config::Config;
 use zupt_core::io::{self, Format};
 use zupt_core::navigator;
 
-fn main() -> Result<(), String> {
+fn main() -> Result<(), Box<dyn std::error::Error>> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let rec = io::read(
         &root.join("../shared/data/openshoe-100521-44/data_inert.txt"),

@@ -11,7 +11,7 @@ use zupt_core::detector;
 use zupt_gait_sim::gait::{GaitParams, GRAVITY};
 use zupt_gait_sim::scenario::ScenarioParams;
 
-fn main() -> Result<(), String> {
+fn main() -> Result<(), Box<dyn std::error::Error>> {
     // (name, stride length m, stride period s, stance fraction): speed = length / period.
     let gaits = [
         ("slow walk 0.8 m/s", 1.0, 1.25, 0.65),

@@ -55,7 +55,7 @@ fn spectrum(w: &gait::Walk) -> Vec<f64> {
         .collect()
 }
 
-fn main() -> Result<(), String> {
+fn main() -> Result<(), Box<dyn std::error::Error>> {
     let base = GaitParams::default();
     let fp = scenario::footprints("straight", &ScenarioParams::default(), &base, 1)
         .map_err(|e| e.to_string())?;

@@ -41,7 +41,7 @@ fn median(mut v: Vec<f64>) -> f64 {
     }
 }
 
-fn main() -> Result<(), String> {
+fn main() -> Result<(), Box<dyn std::error::Error>> {
     let config = std::env::args().nth(1).map(PathBuf::from);
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data");
     let index: serde_json::Value = serde_json::from_str(

@@ -9,6 +9,7 @@
 //! the ZARU σ the RMS true angular rate, with the gyro's white noise in quadrature (the ZARU
 //! innovation is the measured rate).
 
+use crate::error::Result;
 use clap::ValueEnum;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
@@ -72,7 +73,7 @@ pub fn stance_residual(
     spec: &SimSpec,
     kind: DetectorKind,
     noise: FilterNoise,
-) -> Result<StanceResidual, String> {
+) -> Result<StanceResidual> {
     let mut cfg = Config::default();
     cfg.detector.kind = kind;
     let ts = 1.0 / spec.imu.output_rate_hz;

@@ -3,6 +3,7 @@
 
 #![forbid(unsafe_code)]
 
+pub mod error;
 pub mod filter_noise;
 pub mod montecarlo;
 pub mod observability_cmd;

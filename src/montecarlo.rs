@@ -6,6 +6,7 @@
 //! of threads, and the output is sorted by trial. Finished trials are appended to
 //! `DIR/trials.jsonl` as they finish, so an interrupted run keeps them and `--resume` continues.
 
+use crate::error::Result;
 use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -254,18 +255,18 @@ impl TrialRow {
     }
 }
 
-fn parse_list<T: std::str::FromStr>(flag: &str, s: &str) -> Result<Vec<T>, String> {
+fn parse_list<T: std::str::FromStr>(flag: &str, s: &str) -> Result<Vec<T>> {
     s.split(',')
         .map(|x| {
             x.trim()
                 .parse::<T>()
-                .map_err(|_| format!("--{flag}: `{x}` is not valid"))
+                .map_err(|_| format!("--{flag}: `{x}` is not valid").into())
         })
         .collect()
 }
 
 /// The experiment from defaults, the config file and the flags.
-pub fn experiment_of(a: &McArgs) -> Result<Experiment, String> {
+pub fn experiment_of(a: &McArgs) -> Result<Experiment> {
     let mut e = Experiment::default();
     if let Some(p) = &a.config {
         let text = std::fs::read_to_string(p).map_err(|er| format!("{}: {er}", p.display()))?;
@@ -352,7 +353,7 @@ pub fn experiment_of(a: &McArgs) -> Result<Experiment, String> {
             .map_err(|er| format!("--speed {v}: {er}"))?;
     }
     if !["adaptive", "shoe", "truth"].contains(&e.stance.as_str()) {
-        return Err(format!("--stance {}: adaptive, shoe or truth", e.stance));
+        return Err(format!("--stance {}: adaptive, shoe or truth", e.stance).into());
     }
     Ok(e)
 }
@@ -417,7 +418,7 @@ pub struct Track {
 type TrialOutcome = (Vec<TrialRow>, Vec<Track>, Vec<(f64, f64, f64, f64)>);
 
 /// The simulation of a trial: its cell's gait, sensor and rate, its walk's and noise seeds.
-fn trial_spec(e: &Experiment, id: &TrialId) -> Result<(SimSpec, usize), String> {
+fn trial_spec(e: &Experiment, id: &TrialId) -> Result<(SimSpec, usize)> {
     let mut imu = simulate::load_imu(&id.imu)?;
     simulate::set_rate(&mut imu, id.rate)?;
     let walk_k = if e.walks > 0 { id.k % e.walks } else { id.k };
@@ -474,7 +475,7 @@ pub type Calibration = BTreeMap<CellId, StanceResidual>;
 ///
 /// # Errors
 /// A simulation error.
-pub fn calibrate(e: &Experiment) -> Result<Calibration, String> {
+pub fn calibrate(e: &Experiment) -> Result<Calibration> {
     if e.filter_noise == FilterNoise::Openshoe {
         return Ok(Calibration::new());
     }
@@ -503,7 +504,7 @@ fn run_trial(
     cal: &Calibration,
     id: &TrialId,
     keep_tracks: bool,
-) -> Result<TrialOutcome, String> {
+) -> Result<TrialOutcome> {
     let (spec, walk_k) = trial_spec(e, id)?;
     let noise_seed = spec.imu_seed;
     let walk = simulate::walk(&spec)?;
@@ -638,10 +639,10 @@ fn run_trial(
 ///
 /// # Errors
 /// The first trial's error.
-pub fn run_experiment(e: &Experiment) -> Result<Vec<TrialRow>, String> {
+pub fn run_experiment(e: &Experiment) -> Result<Vec<TrialRow>> {
     let ids = trial_ids(e);
     let cal = calibrate(e)?;
-    let res: Result<Vec<Vec<TrialRow>>, String> = ids
+    let res: Result<Vec<Vec<TrialRow>>> = ids
         .par_iter()
         .map(|id| run_trial(e, &cal, id, false).map(|r| r.0))
         .collect();
@@ -818,11 +819,7 @@ fn speed_field(bits: u64) -> String {
 }
 
 /// Write `trials.csv` and `summary.{csv,json,md}`; deterministic (no times, dates or hosts).
-pub fn write_summary(
-    dir: &Path,
-    e: &Experiment,
-    rows: &[TrialRow],
-) -> Result<serde_json::Value, String> {
+pub fn write_summary(dir: &Path, e: &Experiment, rows: &[TrialRow]) -> Result<serde_json::Value> {
     let mut rows = rows.to_vec();
     rows.sort_by_key(|r| (r.trial, r.variant));
     let mut w = String::from("trial,imu,harshness,rate_hz,walk,variant,");
@@ -943,15 +940,15 @@ pub fn write_summary(
     Ok(j)
 }
 
-fn write(p: &Path, s: &str) -> Result<(), String> {
-    std::fs::write(p, s).map_err(|e| format!("{}: {e}", p.display()))
+fn write(p: &Path, s: &str) -> Result<()> {
+    std::fs::write(p, s).map_err(|e| crate::error::Error::io(p, e))
 }
 
-fn read_jsonl(p: &Path) -> Result<(Option<Experiment>, Vec<TrialRow>), String> {
+fn read_jsonl(p: &Path) -> Result<(Option<Experiment>, Vec<TrialRow>)> {
     if !p.exists() {
         return Ok((None, vec![]));
     }
-    let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
+    let text = std::fs::read_to_string(p).map_err(|e| crate::error::Error::io(p, e))?;
     let mut rows = Vec::new();
     let mut exp = None;
     for (i, l) in text.lines().enumerate() {
@@ -982,7 +979,8 @@ fn read_jsonl(p: &Path) -> Result<(Option<Experiment>, Vec<TrialRow>), String> {
                                 i + 1,
                                 row.trial,
                                 row.variant
-                            ))
+                            )
+                            .into())
                         }
                         None => rows.push(row),
                     }
@@ -990,7 +988,7 @@ fn read_jsonl(p: &Path) -> Result<(Option<Experiment>, Vec<TrialRow>), String> {
             }
             // a line cut by an interruption is the last one; it is redone
             Err(_) if i + 1 == text.lines().count() => {}
-            Err(e) => return Err(format!("{}:{}: {e}", p.display(), i + 1)),
+            Err(e) => return Err(format!("{}:{}: {e}", p.display(), i + 1).into()),
         }
     }
     Ok((exp, rows))
@@ -998,7 +996,7 @@ fn read_jsonl(p: &Path) -> Result<(Option<Experiment>, Vec<TrialRow>), String> {
 
 /// Choose γ on training walks (seeds disjoint from the evaluation's): the grid value with the
 /// smallest mean eq. 20 error of variant 1. Returns γ and the table (γ, mean error).
-pub fn tune_threshold(e: &Experiment, trials: usize) -> Result<(f64, Vec<(f64, f64)>), String> {
+pub fn tune_threshold(e: &Experiment, trials: usize) -> Result<(f64, Vec<(f64, f64)>)> {
     let mut table = Vec::new();
     for k in 4..=12 {
         let gamma = 10f64.powf(k as f64 / 2.0);
@@ -1024,7 +1022,7 @@ pub fn tune_threshold(e: &Experiment, trials: usize) -> Result<(f64, Vec<(f64, f
 }
 
 /// Run the command.
-pub fn run(a: McArgs) -> Result<(), String> {
+pub fn run(a: McArgs) -> Result<()> {
     let mut e = experiment_of(&a)?;
     if a.tune_threshold {
         let (g, table) = tune_threshold(&e, a.tune_trials)?;
@@ -1042,7 +1040,7 @@ pub fn run(a: McArgs) -> Result<(), String> {
                 n.parse().map_err(|_| "--shard I/N")?,
             );
             if n == 0 || i >= n {
-                return Err(format!("--shard {s}: need 0 <= I < N"));
+                return Err(format!("--shard {s}: need 0 <= I < N").into());
             }
             (i, n)
         }
@@ -1057,7 +1055,8 @@ pub fn run(a: McArgs) -> Result<(), String> {
                 return Err(format!(
                     "{}: --resume with a different experiment than the one started there",
                     jsonl.display()
-                ));
+                )
+                .into());
             }
         }
         done = rows;
@@ -1119,7 +1118,7 @@ pub fn run(a: McArgs) -> Result<(), String> {
         None
     };
     let sim_time = Mutex::new(0.0f64);
-    let results: Vec<Result<Vec<TrialRow>, String>> = todo
+    let results: Vec<Result<Vec<TrialRow>>> = todo
         .par_iter()
         .map(|id| {
             let ts = std::time::Instant::now();
@@ -1174,12 +1173,7 @@ pub fn run(a: McArgs) -> Result<(), String> {
     Ok(())
 }
 
-fn pictures(
-    dir: &Path,
-    e: &Experiment,
-    cal: &Calibration,
-    rows: &[TrialRow],
-) -> Result<(), String> {
+fn pictures(dir: &Path, e: &Experiment, cal: &Calibration, rows: &[TrialRow]) -> Result<()> {
     use crate::plot::{error_bars, lines, Series};
     let key = rows.first().map(cell_key);
     for (m, label) in [
@@ -1348,7 +1342,7 @@ fn pictures(
 }
 
 /// `zupt merge`.
-pub fn merge(a: MergeArgs) -> Result<(), String> {
+pub fn merge(a: MergeArgs) -> Result<()> {
     let mut exp: Option<Experiment> = None;
     let mut rows = Vec::new();
     for d in &a.dirs {
@@ -1361,7 +1355,8 @@ pub fn merge(a: MergeArgs) -> Result<(), String> {
                     "{}: a different experiment than {}",
                     p.display(),
                     a.dirs[0].display()
-                ));
+                )
+                .into());
             }
         }
         exp = Some(x);
@@ -1375,7 +1370,8 @@ pub fn merge(a: MergeArgs) -> Result<(), String> {
         return Err(format!(
             "merged {} trial rows, the experiment has {expected}: a shard is missing or incomplete",
             rows.len()
-        ));
+        )
+        .into());
     }
     simulate::prepare_dir(&a.out, a.force)?;
     write_summary(&a.out, &e, &rows)?;

@@ -1,5 +1,6 @@
 //! `zupt observability`.
 
+use crate::error::Result;
 use clap::Args;
 use zupt_core::observability::{stance_model, Analysis, Class};
 use zupt_core::state::STATE_NAMES;
@@ -28,7 +29,7 @@ pub struct ObsArgs {
 }
 
 /// Run the command.
-pub fn run(a: ObsArgs) -> Result<(), String> {
+pub fn run(a: ObsArgs) -> Result<()> {
     for (n, v) in [
         ("roll", a.roll),
         ("pitch", a.pitch),
@@ -36,7 +37,7 @@ pub fn run(a: ObsArgs) -> Result<(), String> {
         ("gravity", a.gravity),
     ] {
         if !v.is_finite() {
-            return Err(format!("--{n} must be finite"));
+            return Err(format!("--{n} must be finite").into());
         }
     }
     let (f, h) = stance_model(
@@ -50,10 +51,7 @@ pub fn run(a: ObsArgs) -> Result<(), String> {
     if a.json {
         let mut m = serde_json::Map::new();
         for (name, s) in STATE_NAMES.iter().zip(&an.states) {
-            m.insert(
-                name.to_string(),
-                serde_json::to_value(s).map_err(|e| e.to_string())?,
-            );
+            m.insert(name.to_string(), serde_json::to_value(s)?);
         }
         crate::run::print_json(&serde_json::Value::Object(m))?;
     } else {

@@ -12,6 +12,7 @@
 //! substitution) is read once into memory as bytes (about 100 B a sample, not the parsed
 //! samples), so it is never read twice. `--smooth` needs the whole record and holds it.
 
+use crate::error::{Error, Result};
 use std::io::{BufRead, Read, Write};
 use std::path::{Path, PathBuf};
 
@@ -52,7 +53,7 @@ impl Source {
     ///
     /// # Errors
     /// A message naming the input when it cannot be read.
-    pub fn new(input: &Path) -> Result<Self, String> {
+    pub fn new(input: &Path) -> Result<Self> {
         if input.as_os_str() == "-" {
             let mut bytes = Vec::new();
             std::io::stdin()
@@ -63,14 +64,14 @@ impl Source {
                 bytes,
             });
         }
-        let md = std::fs::metadata(input).map_err(|e| format!("{}: {e}", input.display()))?;
+        let md = std::fs::metadata(input).map_err(|e| crate::error::Error::io(input, e))?;
         if md.is_file() {
             return Ok(Source::File(input.to_path_buf()));
         }
         let mut bytes = Vec::new();
         std::fs::File::open(input)
             .and_then(|mut f| f.read_to_end(&mut bytes))
-            .map_err(|e| format!("{}: {e}", input.display()))?;
+            .map_err(|e| crate::error::Error::io(input, e))?;
         Ok(Source::Memory {
             label: input.to_path_buf(),
             bytes,
@@ -89,10 +90,10 @@ impl Source {
     ///
     /// # Errors
     /// A message naming the file when it cannot be opened.
-    pub fn open(&self) -> Result<Box<dyn BufRead + '_>, String> {
+    pub fn open(&self) -> Result<Box<dyn BufRead + '_>> {
         match self {
             Source::File(p) => {
-                let f = std::fs::File::open(p).map_err(|e| format!("{}: {e}", p.display()))?;
+                let f = std::fs::File::open(p).map_err(|e| crate::error::Error::io(p, e))?;
                 Ok(Box::new(std::io::BufReader::with_capacity(READ_BUFFER, f)))
             }
             Source::Memory { bytes, .. } => Ok(Box::new(&bytes[..])),
@@ -104,12 +105,12 @@ impl Source {
     ///
     /// # Errors
     /// A message naming the file when it cannot be read.
-    pub fn head(&self) -> Result<String, String> {
+    pub fn head(&self) -> Result<String> {
         let mut buf = Vec::with_capacity(HEAD_BYTES);
         self.open()?
             .take(HEAD_BYTES as u64)
             .read_to_end(&mut buf)
-            .map_err(|e| format!("{}: {e}", self.label().display()))?;
+            .map_err(|e| crate::error::Error::io(self.label(), e))?;
         if buf.len() == HEAD_BYTES {
             if let Some(end) = buf.iter().rposition(|&b| b == b'\n') {
                 buf.truncate(end + 1);
@@ -122,11 +123,11 @@ impl Source {
     ///
     /// # Errors
     /// A message naming the input when it cannot be read or is not UTF-8.
-    pub fn text(&self) -> Result<String, String> {
+    pub fn text(&self) -> Result<String> {
         let mut s = String::new();
         self.open()?
             .read_to_string(&mut s)
-            .map_err(|e| format!("{}: {e}", self.label().display()))?;
+            .map_err(|e| crate::error::Error::io(self.label(), e))?;
         Ok(s)
     }
 }
@@ -149,20 +150,19 @@ impl TrajectoryWriter {
     ///
     /// # Errors
     /// A message naming the file.
-    pub fn create(path: &Path, force: bool) -> Result<Self, String> {
+    pub fn create(path: &Path, force: bool) -> Result<Self> {
         let existing = std::fs::metadata(path).ok();
         if existing.is_some() && !force {
-            return Err(format!(
-                "{}: exists; pass --force to overwrite it",
-                path.display()
-            ));
+            return Err(Error::Exists {
+                path: path.to_path_buf(),
+            });
         }
         let device = existing.is_some_and(|m| !m.is_file());
         let (file, tmp) = if device {
             let f = std::fs::OpenOptions::new()
                 .write(true)
                 .open(path)
-                .map_err(|e| format!("{}: {e}", path.display()))?;
+                .map_err(|e| crate::error::Error::io(path, e))?;
             (f, None)
         } else {
             let name = path
@@ -178,7 +178,7 @@ impl TrajectoryWriter {
                 .create(true)
                 .truncate(true)
                 .open(&tmp)
-                .map_err(|e| format!("{}: {e}", tmp.display()))?;
+                .map_err(|e| crate::error::Error::io(&tmp, e))?;
             (f, Some(tmp))
         };
         let mut w = Self {
@@ -194,8 +194,8 @@ impl TrajectoryWriter {
         Ok(w)
     }
 
-    fn err(&self, e: std::io::Error) -> String {
-        format!("{}: {e}", self.path.display())
+    fn err(&self, e: std::io::Error) -> Error {
+        Error::io(&self.path, e)
     }
 
     fn num(&mut self, x: f64) {
@@ -221,7 +221,7 @@ impl TrajectoryWriter {
     ///
     /// # Errors
     /// A message naming the file.
-    pub fn row(&mut self, o: &Output) -> Result<(), String> {
+    pub fn row(&mut self, o: &Output) -> Result<()> {
         self.line.clear();
         let s = &o.state;
         self.num(o.t_s);
@@ -243,7 +243,7 @@ impl TrajectoryWriter {
     ///
     /// # Errors
     /// A message naming the file.
-    pub fn commit(mut self) -> Result<(), String> {
+    pub fn commit(mut self) -> Result<()> {
         let r = self.w.flush();
         r.map_err(|e| self.err(e))?;
         if let Some(tmp) = &self.tmp {
@@ -255,12 +255,11 @@ impl TrajectoryWriter {
             };
             r.map_err(|e| {
                 if e.kind() == std::io::ErrorKind::AlreadyExists {
-                    format!(
-                        "{}: exists; pass --force to overwrite it",
-                        self.path.display()
-                    )
+                    Error::Exists {
+                        path: self.path.clone(),
+                    }
                 } else {
-                    format!("{}: {e}", self.path.display())
+                    Error::io(&self.path, e)
                 }
             })?;
         }
@@ -430,14 +429,14 @@ impl Prepared {
     ///
     /// # Errors
     /// The reader's error, or a time that goes backwards, naming the line.
-    pub fn csv(source: Source, format: Format, user: &input::InputSpec) -> Result<Self, String> {
+    pub fn csv(source: Source, format: Format, user: &input::InputSpec) -> Result<Self> {
         let label = source.label().to_path_buf();
         let spec = match format {
             Format::Sensorconnect | Format::Xio => io::preset_spec(format, &source.head()?, user),
             _ => user.clone(),
         };
         let pyshoe = format == Format::Pyshoe;
-        let e = |e: zupt_core::Error| e.to_string();
+        let e = Error::from;
         let mut r = CsvReader::new(&label, source.open()?, pyshoe, &spec).map_err(e)?;
         let mut scan = Scan::default();
         loop {
@@ -458,7 +457,8 @@ impl Prepared {
                 "{}:{}: data: no data rows after the header",
                 label.display(),
                 r.header_line()
-            ));
+            )
+            .into());
         }
         let mut notes = Vec::new();
         let mut warnings = r.warnings().to_vec();
@@ -504,7 +504,7 @@ impl Prepared {
     ///
     /// # Errors
     /// The reader's error or an implausible sample or gap (naming the line), or `f`'s error.
-    pub fn feed(&self, mut f: impl FnMut(FedRow) -> Result<(), String>) -> Result<(), String> {
+    pub fn feed(&self, mut f: impl FnMut(FedRow) -> Result<()>) -> Result<()> {
         match &self.kind {
             Kind::Record(rec) => {
                 for (k, s) in rec.samples.iter().enumerate() {
@@ -524,7 +524,7 @@ impl Prepared {
                     transform,
                 } = &**d;
                 let label = source.label();
-                let e = |e: zupt_core::Error| e.to_string();
+                let e = Error::from;
                 let mut r = CsvReader::new(label, source.open()?, *pyshoe, spec).map_err(e)?;
                 let gaps = spec.rate_hz.is_none().then_some(self.mean_dt_s).flatten();
                 let (mut i, mut prev) = (0usize, None);
@@ -556,7 +556,7 @@ const IN_FLIGHT: usize = 4;
 /// Three threads share the work: one reads and checks the input and runs the stance detector,
 /// one runs the filter ([`Navigator::push_detected`]) and the statistics, one formats and
 /// writes the trajectory. They hand each other batches of
-/// [`BATCH`] in order through bounded channels, so results do not depend on the threads'
+/// 8,192 in order through bounded channels, so results do not depend on the threads'
 /// timing and memory does not grow with the input.
 ///
 /// # Errors
@@ -569,13 +569,16 @@ pub fn stream(
     smooth: bool,
     writer: Option<&mut TrajectoryWriter>,
     stats: &mut Stats,
-) -> Result<(), String> {
+) -> Result<()> {
     use std::sync::mpsc::sync_channel;
-    let est = |e: zupt_core::Error| format!("{}: {e}", label.display());
+    let est = |source: zupt_core::Error| Error::Estimator {
+        path: label.to_path_buf(),
+        source,
+    };
     std::thread::scope(|scope| {
         let (tx_out, rx_out) = sync_channel::<Vec<Output>>(IN_FLIGHT);
         let written = writer.map(|w| {
-            scope.spawn(move || -> Result<(), String> {
+            scope.spawn(move || -> Result<()> {
                 for batch in rx_out {
                     for o in &batch {
                         w.row(o)?;
@@ -592,7 +595,7 @@ pub fn stream(
         let run = if smooth {
             smooth_whole(input, cfg, external, stats, &mut out, &est)
         } else {
-            let (tx_in, rx_in) = sync_channel::<Result<Vec<Decided>, String>>(IN_FLIGHT);
+            let (tx_in, rx_in) = sync_channel::<Result<Vec<Decided>>>(IN_FLIGHT);
             scope.spawn(move || {
                 let mut det = zupt_core::navigator::detector(cfg);
                 // True positions wait here while the detector holds their samples.
@@ -601,7 +604,9 @@ pub fn stream(
                 let send = |batch: &mut Vec<Decided>| {
                     let full = std::mem::replace(batch, Vec::with_capacity(BATCH));
                     // A closed channel: the navigator stopped, and says why.
-                    tx_in.send(Ok(full)).map_err(|_| String::new())
+                    tx_in
+                        .send(Ok(full))
+                        .map_err(|_| Error::Invalid(String::new()))
                 };
                 let r = input.feed(|(s, st, truth)| {
                     truths.push_back(truth);
@@ -666,12 +671,12 @@ type Decided = (ImuSample, bool, Option<Vector3<f64>>);
 
 /// The navigator over the decided batches of the reader thread.
 fn navigate(
-    rx: std::sync::mpsc::Receiver<Result<Vec<Decided>, String>>,
+    rx: std::sync::mpsc::Receiver<Result<Vec<Decided>>>,
     cfg: &Config,
     stats: &mut Stats,
     out: &mut Outbox,
-    est: &dyn Fn(zupt_core::Error) -> String,
-) -> Result<(), String> {
+    est: &dyn Fn(zupt_core::Error) -> Error,
+) -> Result<()> {
     let mut nav = Navigator::new(cfg).map_err(est)?;
     for batch in rx {
         for (s, st, truth) in batch? {
@@ -693,8 +698,8 @@ fn smooth_whole(
     external: bool,
     stats: &mut Stats,
     out: &mut Outbox,
-    est: &dyn Fn(zupt_core::Error) -> String,
-) -> Result<(), String> {
+    est: &dyn Fn(zupt_core::Error) -> Error,
+) -> Result<()> {
     let (mut samples, mut stance) = (Vec::with_capacity(input.n), Vec::new());
     input.feed(|(s, st, truth)| {
         stats.input(&s, truth);

@@ -1,6 +1,7 @@
 //! PNG and SVG line plots with plotters; text uses the DejaVu Sans font of the system
 //! (Debian's fonts-dejavu-core), loaded once at run time.
 
+use crate::error::Result;
 use std::path::Path;
 
 use plotters::prelude::*;
@@ -18,9 +19,9 @@ const FONT_PATHS: [&str; 2] = [
     "/usr/share/fonts/dejavu/DejaVuSans.ttf",
 ];
 
-fn register_font() -> Result<(), String> {
+fn register_font() -> Result<()> {
     use std::sync::OnceLock;
-    static DONE: OnceLock<Result<(), String>> = OnceLock::new();
+    static DONE: OnceLock<std::result::Result<(), String>> = OnceLock::new();
     DONE.get_or_init(|| {
         let bytes = FONT_PATHS
             .iter()
@@ -36,6 +37,7 @@ fn register_font() -> Result<(), String> {
             .map_err(|_| "font not usable".to_string())
     })
     .clone()
+    .map_err(crate::error::Error::from)
 }
 
 fn bounds(series: &[Series], equal: bool) -> ((f64, f64), (f64, f64)) {
@@ -77,7 +79,7 @@ pub fn lines(
     ylabel: &str,
     series: &[Series],
     equal_axes: bool,
-) -> Result<(), String> {
+) -> Result<()> {
     register_font()?;
     let size = if equal_axes { (800, 800) } else { (1000, 500) };
     let err = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
@@ -138,7 +140,7 @@ pub fn error_bars(
     title: &str,
     ylabel: &str,
     cats: &[(String, f64, f64, f64)],
-) -> Result<(), String> {
+) -> Result<()> {
     register_font()?;
     let err = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
     let svg = path.extension().is_some_and(|e| e == "svg");

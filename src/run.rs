@@ -1,5 +1,6 @@
 //! `zupt run`.
 
+use crate::error::Result;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -127,10 +128,10 @@ impl RunArgs {
     ///
     /// # Errors
     /// A message for a rate that is not finite and positive.
-    pub fn input_spec(&self) -> Result<zupt_core::input::InputSpec, String> {
+    pub fn input_spec(&self) -> Result<zupt_core::input::InputSpec> {
         if let Some(r) = self.rate {
             if !(r.is_finite() && r > 0.0) {
-                return Err(format!("--rate {r}: must be finite and > 0 (Hz)"));
+                return Err(format!("--rate {r}: must be finite and > 0 (Hz)").into());
             }
         }
         Ok(zupt_core::input::InputSpec {
@@ -146,7 +147,7 @@ impl RunArgs {
 }
 
 /// The configuration for a run: variant, then the data set's own settings, then the file, then flags.
-pub fn build_config(a: &RunArgs, format: Format, rec: &io::Record) -> Result<Config, String> {
+pub fn build_config(a: &RunArgs, format: Format, rec: &io::Record) -> Result<Config> {
     build_config_dt(a, format, rec.mean_dt_s())
 }
 
@@ -154,13 +155,8 @@ pub fn build_config(a: &RunArgs, format: Format, rec: &io::Record) -> Result<Con
 ///
 /// # Errors
 /// A message for an invalid variant, configuration file or flag.
-pub fn build_config_dt(
-    a: &RunArgs,
-    format: Format,
-    mean_dt_s: Option<f64>,
-) -> Result<Config, String> {
-    let mut cfg = Config::variant(a.variant.unwrap_or(zupt_core::config::DEFAULT_VARIANT))
-        .map_err(|e| e.to_string())?;
+pub fn build_config_dt(a: &RunArgs, format: Format, mean_dt_s: Option<f64>) -> Result<Config> {
+    let mut cfg = Config::variant(a.variant.unwrap_or(zupt_core::config::DEFAULT_VARIANT))?;
     match format {
         // PyShoe's settings for its data (its published configuration).
         Format::Pyshoe => {
@@ -175,8 +171,8 @@ pub fn build_config_dt(
         Format::Openshoe => {}
     }
     if let Some(p) = &a.config {
-        let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
-        cfg = Config::from_toml_over(&cfg, &text, p).map_err(|e| e.to_string())?;
+        let text = std::fs::read_to_string(p).map_err(|e| crate::error::Error::io(p, e))?;
+        cfg = Config::from_toml_over(&cfg, &text, p)?;
     }
     if let Some(s) = &a.stance {
         cfg.detector.kind = s.parse::<DetectorKind>()?;
@@ -192,7 +188,7 @@ pub fn build_config_dt(
     if a.openshoe_bias_zeroing {
         cfg.openshoe_bias_zeroing = true;
     }
-    cfg.validate().map_err(|e| e.to_string())?;
+    cfg.validate()?;
     Ok(cfg)
 }
 
@@ -203,7 +199,7 @@ pub const CSV_HEADER: &str = "t_s,pos_n_m,pos_e_m,pos_d_m,vel_n_m_s,vel_e_m_s,ve
 ///
 /// # Errors
 /// A message naming the file.
-pub fn write_trajectory(path: &Path, force: bool, out: &[Output]) -> Result<(), String> {
+pub fn write_trajectory(path: &Path, force: bool, out: &[Output]) -> Result<()> {
     let mut w = TrajectoryWriter::create(path, force)?;
     for o in out {
         w.row(o)?;
@@ -212,7 +208,7 @@ pub fn write_trajectory(path: &Path, force: bool, out: &[Output]) -> Result<(), 
 }
 
 /// Create `path` for writing, refusing to replace an existing file unless `force`.
-pub fn create_new(path: &Path, force: bool) -> Result<std::fs::File, String> {
+pub fn create_new(path: &Path, force: bool) -> Result<std::fs::File> {
     let mut oo = std::fs::OpenOptions::new();
     oo.write(true);
     if force {
@@ -222,9 +218,11 @@ pub fn create_new(path: &Path, force: bool) -> Result<std::fs::File, String> {
     }
     oo.open(path).map_err(|e| {
         if e.kind() == std::io::ErrorKind::AlreadyExists {
-            format!("{}: exists; pass --force to overwrite it", path.display())
+            crate::error::Error::Exists {
+                path: path.to_path_buf(),
+            }
         } else {
-            format!("{}: {e}", path.display())
+            crate::error::Error::io(path, e)
         }
     })
 }
@@ -272,22 +270,26 @@ pub fn estimate(
     stance: Option<&[bool]>,
     smooth: bool,
     path: &Path,
-) -> Result<Vec<Output>, String> {
+) -> Result<Vec<Output>> {
     let r = if smooth {
         zupt_core::smoother::run(cfg, samples, stance)
     } else {
         navigator::run(cfg, samples, stance)
     };
-    r.map_err(|e| format!("{}: {e}", path.display()))
+    r.map_err(|source| crate::error::Error::Estimator {
+        path: path.to_path_buf(),
+        source,
+    })
 }
 
 /// Run the command.
-pub fn run(a: RunArgs) -> Result<(), String> {
+pub fn run(a: RunArgs) -> Result<()> {
     if !(a.max_stance_gap.is_finite() && a.max_stance_gap > 0.0) {
         return Err(format!(
             "--max-stance-gap {}: must be finite and > 0 (s)",
             a.max_stance_gap
-        ));
+        )
+        .into());
     }
     let sensorlogger = a.format == Some(Format::Sensorlogger)
         || (a.format.is_none() && zupt_core::sensorlogger::is_export(&a.input));
@@ -298,11 +300,11 @@ pub fn run(a: RunArgs) -> Result<(), String> {
         return Err(format!(
             "{}: --filter-noise matched needs a directory written by `zupt simulate` (its IMU model); for a recording use --config or `zupt tune`",
             a.input.display()
-        ));
+        ).into());
     }
     let spec = a.input_spec()?;
     let (input, label) = if sensorlogger {
-        let rec = zupt_core::sensorlogger::read(&a.input, &spec).map_err(|e| e.to_string())?;
+        let rec = zupt_core::sensorlogger::read(&a.input, &spec)?;
         (Prepared::record(rec, Format::Sensorlogger), a.input.clone())
     } else {
         let source = Source::new(&a.input)?;
@@ -312,8 +314,7 @@ pub fn run(a: RunArgs) -> Result<(), String> {
             None => io::sniff_text(&source.head()?),
         };
         let input = if format == Format::Openshoe {
-            let rec = io::parse_text(&label, &source.text()?, format, &spec)
-                .map_err(|e| e.to_string())?;
+            let rec = io::parse_text(&label, &source.text()?, format, &spec)?;
             Prepared::record(rec, format)
         } else {
             Prepared::csv(source, format, &spec)?
@@ -332,7 +333,8 @@ pub fn run(a: RunArgs) -> Result<(), String> {
         return Err(format!(
             "{}: --stance file needs a stance column (zv_shoe_opt or stance)",
             label.display()
-        ));
+        )
+        .into());
     }
     let mut writer = a
         .output
@@ -375,7 +377,7 @@ pub fn run(a: RunArgs) -> Result<(), String> {
 ///
 /// # Errors
 /// A message naming the directory or file.
-pub fn plot_run(dir: &Path, force: bool, out: &[Output]) -> Result<(), String> {
+pub fn plot_run(dir: &Path, force: bool, out: &[Output]) -> Result<()> {
     let step = (out.len() / crate::pipeline::PLOT_POINTS).max(1);
     let points: Vec<_> = out
         .iter()
@@ -389,11 +391,7 @@ pub fn plot_run(dir: &Path, force: bool, out: &[Output]) -> Result<(), String> {
 ///
 /// # Errors
 /// A message naming the directory or file.
-pub fn plot_points(
-    dir: &Path,
-    force: bool,
-    points: &[crate::pipeline::PlotPoint],
-) -> Result<(), String> {
+pub fn plot_points(dir: &Path, force: bool, points: &[crate::pipeline::PlotPoint]) -> Result<()> {
     use crate::plot::{lines, Series};
     crate::simulate::prepare_dir(dir, force)?;
     let pick = |f: &dyn Fn(&crate::pipeline::PlotPoint) -> (f64, f64)| -> Vec<(f64, f64)> {
@@ -438,25 +436,25 @@ pub fn plot_points(
 }
 
 /// With `--strict`, an error when the summary has warnings.
-fn strict(a: &RunArgs, j: &serde_json::Value) -> Result<(), String> {
+fn strict(a: &RunArgs, j: &serde_json::Value) -> Result<()> {
     let n = j["warnings"].as_array().map_or(0, Vec::len);
     if a.strict && n > 0 {
-        return Err(format!("--strict: {n} warnings (above)"));
+        return Err(format!("--strict: {n} warnings (above)").into());
     }
     Ok(())
 }
 
 /// Print `cfg` as TOML on stdout.
-fn print_config(cfg: &Config) -> Result<(), String> {
-    print_text(&toml::to_string(cfg).map_err(|e| e.to_string())?)
+fn print_config(cfg: &Config) -> Result<()> {
+    print_text(&toml::to_string(cfg)?)
 }
 
 /// `zupt run --input DIR` on a directory written by `zupt simulate`.
-fn run_dir(a: RunArgs) -> Result<(), String> {
+fn run_dir(a: RunArgs) -> Result<()> {
     let dir = a.input.clone();
     let spec = crate::simulate::read_spec(&dir.join("config.toml"))?;
     let imu_path = dir.join("imu.csv");
-    let rec = io::read(&imu_path, Format::Csv).map_err(|e| e.to_string())?;
+    let rec = io::read(&imu_path, Format::Csv)?;
     report_notes(&rec);
     let mut cfg = build_config(
         &RunArgs {
@@ -484,8 +482,8 @@ fn run_dir(a: RunArgs) -> Result<(), String> {
         filter_noise::apply(noise, &spec, &r, &mut cfg);
     }
     if let Some(p) = &a.config {
-        let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
-        cfg = Config::from_toml_over(&cfg, &text, p).map_err(|e| e.to_string())?;
+        let text = std::fs::read_to_string(p).map_err(|e| crate::error::Error::io(p, e))?;
+        cfg = Config::from_toml_over(&cfg, &text, p)?;
     }
     if a.print_config {
         return print_config(&cfg);
@@ -528,7 +526,7 @@ fn run_dir(a: RunArgs) -> Result<(), String> {
 ///
 /// # Errors
 /// The write error.
-pub fn print_json(j: &serde_json::Value) -> Result<(), String> {
+pub fn print_json(j: &serde_json::Value) -> Result<()> {
     print_text(&format!("{j}\n"))
 }
 
@@ -536,11 +534,11 @@ pub fn print_json(j: &serde_json::Value) -> Result<(), String> {
 ///
 /// # Errors
 /// The write error.
-pub fn print_text(text: &str) -> Result<(), String> {
+pub fn print_text(text: &str) -> Result<()> {
     let mut o = std::io::stdout().lock();
     o.write_all(text.as_bytes())
         .and_then(|_| o.flush())
-        .map_err(|e| format!("stdout: {e}"))
+        .map_err(crate::error::Error::Stdout)
 }
 
 /// Print the summary's sanity report on stderr in two lines, then its `warnings`, one a line.

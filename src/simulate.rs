@@ -1,5 +1,6 @@
 //! `zupt simulate`: a simulated walk and its IMU, written as a directory that `zupt run --input DIR` reads.
 
+use crate::error::Result;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -86,46 +87,39 @@ pub struct SimRun {
 ///
 /// # Errors
 /// A message naming the preset or the file, line and key.
-pub fn load_imu(spec: &str) -> Result<ImuModel, String> {
+pub fn load_imu(spec: &str) -> Result<ImuModel> {
     if spec.ends_with(".toml") {
         let p = Path::new(spec);
-        let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
-        ImuModel::from_toml(&text, p).map_err(|e| e.to_string())
+        let text = std::fs::read_to_string(p).map_err(|e| crate::error::Error::io(p, e))?;
+        ImuModel::from_toml(&text, p).map_err(crate::error::Error::from)
     } else {
-        ImuModel::preset(spec).map_err(|e| e.to_string())
+        ImuModel::preset(spec).map_err(crate::error::Error::from)
     }
 }
 
 /// Set the output rate (Hz), raising the internal rate where the rate does not divide it.
-pub fn set_rate(imu: &mut ImuModel, rate: f64) -> Result<(), String> {
+pub fn set_rate(imu: &mut ImuModel, rate: f64) -> Result<()> {
     if !(rate.is_finite() && rate > 0.0) {
-        return Err(format!("--rate {rate}: must be > 0"));
+        return Err(format!("--rate {rate}: must be > 0").into());
     }
     imu.output_rate_hz = rate;
     let d = imu.internal_rate_hz / rate;
     if (d - d.round()).abs() > 1e-9 || d < 1.0 {
         imu.internal_rate_hz = rate * (imu.internal_rate_hz / rate).ceil().max(1.0);
     }
-    imu.validate().map_err(|e| e.to_string())
+    imu.validate().map_err(crate::error::Error::from)
 }
 
 /// The walk only (the expensive part), reusable across IMU realisations.
-pub fn walk(spec: &SimSpec) -> Result<Walk, String> {
-    let fp = scenario::footprints(&spec.scenario, &spec.scenario_params, &spec.gait, spec.seed)
-        .map_err(|e| e.to_string())?;
-    gait::simulate(&fp, &spec.gait, spec.seed).map_err(|e| e.to_string())
+pub fn walk(spec: &SimSpec) -> Result<Walk> {
+    let fp = scenario::footprints(&spec.scenario, &spec.scenario_params, &spec.gait, spec.seed)?;
+    gait::simulate(&fp, &spec.gait, spec.seed).map_err(crate::error::Error::from)
 }
 
 /// One IMU realisation of a walk.
-pub fn imu_of(
-    walk: &Walk,
-    imu: &ImuModel,
-    seed: u64,
-) -> Result<(Vec<ImuSample>, Vec<bool>), String> {
+pub fn imu_of(walk: &Walk, imu: &ImuModel, seed: u64) -> Result<(Vec<ImuSample>, Vec<bool>)> {
     let truth = walk.true_imu();
-    let out = imu
-        .apply(&truth, walk.rate_hz, seed)
-        .map_err(|e| e.to_string())?;
+    let out = imu.apply(&truth, walk.rate_hz, seed)?;
     let dt = 1.0 / walk.rate_hz;
     let stance = out
         .iter()
@@ -143,7 +137,7 @@ pub fn imu_of(
 ///
 /// # Errors
 /// A message from the simulator or the IMU model.
-pub fn run_spec(spec: &SimSpec) -> Result<SimRun, String> {
+pub fn run_spec(spec: &SimSpec) -> Result<SimRun> {
     let w = walk(spec)?;
     let (imu, stance) = imu_of(&w, &spec.imu, spec.imu_seed)?;
     Ok(SimRun {
@@ -154,35 +148,33 @@ pub fn run_spec(spec: &SimSpec) -> Result<SimRun, String> {
 }
 
 /// Refuse a non-empty directory unless `force`; create it.
-pub fn prepare_dir(dir: &Path, force: bool) -> Result<(), String> {
+pub fn prepare_dir(dir: &Path, force: bool) -> Result<()> {
     if dir.exists() {
         let non_empty = std::fs::read_dir(dir)
-            .map_err(|e| format!("{}: {e}", dir.display()))?
+            .map_err(|e| crate::error::Error::io(dir, e))?
             .next()
             .is_some();
         if non_empty && !force {
             return Err(format!(
                 "{}: not empty; pass --force to write into it",
                 dir.display()
-            ));
+            )
+            .into());
         }
     }
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))
+    std::fs::create_dir_all(dir).map_err(|e| crate::error::Error::io(dir, e))
 }
 
-fn write_file(
-    path: &Path,
-    f: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
-) -> Result<(), String> {
-    let file = std::fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
+fn write_file(path: &Path, f: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) -> Result<()> {
+    let file = std::fs::File::create(path).map_err(|e| crate::error::Error::io(path, e))?;
     let mut w = std::io::BufWriter::new(file);
     f(&mut w)
         .and_then(|_| w.flush())
-        .map_err(|e| format!("{}: {e}", path.display()))
+        .map_err(|e| crate::error::Error::io(path, e))
 }
 
 /// Write a simulated run to `dir` (imu.csv, truth.csv, checkpoints.csv, config.toml).
-pub fn write_dir(dir: &Path, spec: &SimSpec, run: &SimRun) -> Result<(), String> {
+pub fn write_dir(dir: &Path, spec: &SimSpec, run: &SimRun) -> Result<()> {
     write_file(&dir.join("imu.csv"), |w| {
         writeln!(w, "t_s,ax,ay,az,gx,gy,gz,stance")?;
         for (s, st) in run.imu.iter().zip(&run.stance) {
@@ -234,11 +226,11 @@ pub fn write_dir(dir: &Path, spec: &SimSpec, run: &SimRun) -> Result<(), String>
     write_checkpoints(&dir.join("checkpoints.csv"), &run.walk.checkpoints)?;
     let mut s = spec.clone();
     s.stats = Some(run.walk.stats);
-    let text = toml::to_string(&s).map_err(|e| e.to_string())?;
+    let text = toml::to_string(&s)?;
     write_file(&dir.join("config.toml"), |w| w.write_all(text.as_bytes()))
 }
 
-fn write_checkpoints(path: &Path, cps: &[Checkpoint]) -> Result<(), String> {
+fn write_checkpoints(path: &Path, cps: &[Checkpoint]) -> Result<()> {
     write_file(path, |w| {
         writeln!(w, "t_s,pos_n_m,pos_e_m,pos_d_m,yaw_rad")?;
         for c in cps {
@@ -253,8 +245,8 @@ fn write_checkpoints(path: &Path, cps: &[Checkpoint]) -> Result<(), String> {
 }
 
 /// Read `DIR/checkpoints.csv`.
-pub fn read_checkpoints(path: &Path) -> Result<Vec<Checkpoint>, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+pub fn read_checkpoints(path: &Path) -> Result<Vec<Checkpoint>> {
+    let text = std::fs::read_to_string(path).map_err(|e| crate::error::Error::io(path, e))?;
     let mut out = Vec::new();
     for (i, l) in text.lines().enumerate().skip(1) {
         if l.trim().is_empty() {
@@ -267,7 +259,8 @@ pub fn read_checkpoints(path: &Path) -> Result<Vec<Checkpoint>, String> {
                 "{}:{}: expected 5 columns t_s,pos_n_m,pos_e_m,pos_d_m,yaw_rad",
                 path.display(),
                 i + 1
-            ));
+            )
+            .into());
         }
         out.push(Checkpoint {
             t_s: v[0],
@@ -279,19 +272,19 @@ pub fn read_checkpoints(path: &Path) -> Result<Vec<Checkpoint>, String> {
 }
 
 /// Read `DIR/config.toml`.
-pub fn read_spec(path: &Path) -> Result<SimSpec, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+pub fn read_spec(path: &Path) -> Result<SimSpec> {
+    let text = std::fs::read_to_string(path).map_err(|e| crate::error::Error::io(path, e))?;
     toml::from_str(&text).map_err(|e: toml::de::Error| {
         let line = e
             .span()
             .map(|s| text[..s.start.min(text.len())].lines().count().max(1))
             .unwrap_or(1);
-        format!("{}:{line}: {}", path.display(), e.message())
+        format!("{}:{line}: {}", path.display(), e.message()).into()
     })
 }
 
 /// The spec from the command line.
-pub fn spec_of(a: &SimArgs) -> Result<SimSpec, String> {
+pub fn spec_of(a: &SimArgs) -> Result<SimSpec> {
     let mut imu = load_imu(&a.imu)?;
     if let Some(r) = a.rate {
         set_rate(&mut imu, r)?;
@@ -307,7 +300,7 @@ pub fn spec_of(a: &SimArgs) -> Result<SimSpec, String> {
     } else if a.gait == zupt_gait_sim::gait::GaitKind::Run {
         return Err("--gait run needs --speed (2.5–4.0 m/s)".into());
     }
-    g.validate().map_err(|e| e.to_string())?;
+    g.validate()?;
     let mut sp = ScenarioParams::default();
     if let Some(n) = a.strides {
         sp.strides = n;
@@ -317,7 +310,8 @@ pub fn spec_of(a: &SimArgs) -> Result<SimSpec, String> {
             "--scenario {}: one of {}",
             a.scenario,
             scenario::SCENARIOS.join(", ")
-        ));
+        )
+        .into());
     }
     Ok(SimSpec {
         scenario: a.scenario.clone(),
@@ -332,7 +326,7 @@ pub fn spec_of(a: &SimArgs) -> Result<SimSpec, String> {
 }
 
 /// Run the command.
-pub fn run(a: SimArgs) -> Result<(), String> {
+pub fn run(a: SimArgs) -> Result<()> {
     let spec = spec_of(&a)?;
     prepare_dir(&a.out, a.force)?;
     let t0 = std::time::Instant::now();

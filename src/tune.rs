@@ -24,6 +24,7 @@
 //! `zupt_sigma_m_s`, `initial_sigma.gyro_bias_rad_s` (15-state variants),
 //! `detector.adaptive.stance_margin_decades` (adaptive detector).
 
+use crate::error::Result;
 use std::path::{Path, PathBuf};
 
 use clap::Args;
@@ -105,11 +106,11 @@ impl Knobs {
     }
 }
 
-fn load(path: &Path, a: &TuneArgs, variant: u8) -> Result<Walk, String> {
+fn load(path: &Path, a: &TuneArgs, variant: u8) -> Result<Walk> {
     if path.is_dir() {
         let spec = crate::simulate::read_spec(&path.join("config.toml"))?;
         let imu = path.join("imu.csv");
-        let rec = io::read(&imu, Format::Csv).map_err(|e| e.to_string())?;
+        let rec = io::read(&imu, Format::Csv)?;
         let mut base = build_config(
             &RunArgs {
                 variant: Some(variant),
@@ -128,15 +129,14 @@ fn load(path: &Path, a: &TuneArgs, variant: u8) -> Result<Walk, String> {
             reference: Reference::Checkpoints(cps),
         });
     }
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let text = std::fs::read_to_string(path).map_err(|e| crate::error::Error::io(path, e))?;
     let format = a.format.unwrap_or_else(|| io::sniff_text(&text));
     let args = RunArgs {
         variant: Some(variant),
         format: Some(format),
         ..RunArgs::new(path.to_path_buf())
     };
-    let rec =
-        io::parse_text(path, &text, format, &args.input_spec()?).map_err(|e| e.to_string())?;
+    let rec = io::parse_text(path, &text, format, &args.input_spec()?)?;
     let base = build_config(&args, format, &rec)?;
     let truth = rec.truth_pos_m.clone().ok_or_else(|| {
         format!(
@@ -148,7 +148,8 @@ fn load(path: &Path, a: &TuneArgs, variant: u8) -> Result<Walk, String> {
         return Err(format!(
             "{}: zupt tune runs a detector; --stance file is not tunable",
             path.display()
-        ));
+        )
+        .into());
     }
     Ok(Walk {
         path: path.to_path_buf(),
@@ -159,12 +160,16 @@ fn load(path: &Path, a: &TuneArgs, variant: u8) -> Result<Walk, String> {
 }
 
 /// Error (m) and NEES per degree of freedom of one walk under `k`.
-fn evaluate(w: &Walk, k: &Knobs) -> Result<(f64, f64), String> {
+fn evaluate(w: &Walk, k: &Knobs) -> Result<(f64, f64)> {
     let mut cfg = w.base;
     k.apply(&mut cfg);
-    cfg.validate().map_err(|e| e.to_string())?;
-    let out =
-        navigator::run(&cfg, &w.samples, None).map_err(|e| format!("{}: {e}", w.path.display()))?;
+    cfg.validate()?;
+    let out = navigator::run(&cfg, &w.samples, None).map_err(|source| {
+        crate::error::Error::Estimator {
+            path: w.path.clone(),
+            source,
+        }
+    })?;
     match &w.reference {
         Reference::Checkpoints(cps) => {
             let (h, _, _) = crate::run::checkpoint_errors(&out, cps)
@@ -208,7 +213,7 @@ fn evaluate(w: &Walk, k: &Knobs) -> Result<(f64, f64), String> {
 }
 
 /// Geometric-mean error, geometric-mean NEES per dof and the criterion over `walks`.
-fn score(walks: &[Walk], k: &Knobs) -> Result<(f64, f64, f64), String> {
+fn score(walks: &[Walk], k: &Knobs) -> Result<(f64, f64, f64)> {
     let mut log_e = 0.0;
     let mut log_n = 0.0;
     for w in walks {
@@ -222,20 +227,17 @@ fn score(walks: &[Walk], k: &Knobs) -> Result<(f64, f64, f64), String> {
 }
 
 /// Run the command.
-pub fn run(a: TuneArgs) -> Result<(), String> {
+pub fn run(a: TuneArgs) -> Result<()> {
     let variant = a.variant.unwrap_or(zupt_core::config::DEFAULT_VARIANT);
     if a.out.exists() && !a.force {
-        return Err(format!(
-            "{}: exists; pass --force to overwrite it",
-            a.out.display()
-        ));
+        return Err(format!("{}: exists; pass --force to overwrite it", a.out.display()).into());
     }
     for t in &a.test {
         if a.train.iter().any(|x| x == t) {
             return Err(format!(
                 "{}: is both a training and a test walk; a result is never judged on the data it was tuned on",
                 t.display()
-            ));
+            ).into());
         }
     }
     let train: Vec<Walk> = a
@@ -345,10 +347,8 @@ pub fn run(a: TuneArgs) -> Result<(), String> {
             best.margin
         );
     }
-    std::fs::write(&a.out, &text).map_err(|e| format!("{}: {e}", a.out.display()))?;
-    crate::run::print_text(
-        &(serde_json::to_string_pretty(&report).map_err(|e| e.to_string())? + "\n"),
-    )?;
+    std::fs::write(&a.out, &text).map_err(|e| crate::error::Error::io(&a.out, e))?;
+    crate::run::print_text(&(serde_json::to_string_pretty(&report)? + "\n"))?;
     eprintln!("tune: wrote {}", a.out.display());
     Ok(())
 }
