@@ -204,10 +204,7 @@ impl TrajectoryWriter {
         } else {
             self.num.format(x)
         };
-        // A byte loop: for ~20 bytes it beats a call to memcpy.
-        for &b in s.as_bytes() {
-            self.line.push(b);
-        }
+        self.line.extend_from_slice(s.as_bytes());
         self.line.push(b',');
     }
 

@@ -439,7 +439,7 @@ pub fn plot_points(dir: &Path, force: bool, points: &[crate::pipeline::PlotPoint
 fn strict(a: &RunArgs, j: &serde_json::Value) -> Result<()> {
     let n = j["warnings"].as_array().map_or(0, Vec::len);
     if a.strict && n > 0 {
-        return Err(format!("--strict: {n} warnings (above)").into());
+        return Err(crate::error::Error::Strict(n));
     }
     Ok(())
 }
