@@ -5,6 +5,7 @@
 
 pub mod error;
 pub mod filter_noise;
+pub mod gait_validation;
 pub mod montecarlo;
 pub mod observability_cmd;
 pub mod pipeline;
