@@ -18,7 +18,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use zupt_core::detector::DetectorKind;
 use zupt_core::{navigator, Config};
-use zupt_gait_sim::gait::{GaitKind, GaitParams, GRAVITY};
+use zupt_gait_sim::gait::{FootMotion, GaitKind, GaitParams, GRAVITY};
 use zupt_gait_sim::scenario::ScenarioParams;
 
 use crate::filter_noise::{self, FilterNoise, StanceResidual};
@@ -52,6 +52,10 @@ pub struct McArgs {
     /// Gait of `--speed`: walk or run.
     #[arg(long)]
     pub gait: Option<GaitKind>,
+    /// Out-of-plane foot motion of the simulated walks: planar (default) or natural
+    /// (`zupt simulate --foot-motion`).
+    #[arg(long)]
+    pub foot_motion: Option<FootMotion>,
     /// Scenario.
     #[arg(long)]
     pub scenario: Option<String>,
@@ -143,6 +147,8 @@ pub struct Experiment {
     pub gait: GaitKind,
     /// Gait speeds (m/s), a cell each; empty: the default walk.
     pub speed_m_s: Vec<f64>,
+    /// Out-of-plane foot motion of the walks.
+    pub foot_motion: FootMotion,
 }
 
 impl Default for Experiment {
@@ -166,6 +172,7 @@ impl Default for Experiment {
             filter_noise: FilterNoise::Openshoe,
             gait: GaitKind::Walk,
             speed_m_s: vec![],
+            foot_motion: FootMotion::Planar,
         }
     }
 }
@@ -317,6 +324,9 @@ pub fn experiment_of(a: &McArgs) -> Result<Experiment> {
     if let Some(g) = a.gait {
         e.gait = g;
     }
+    if let Some(m) = a.foot_motion {
+        e.foot_motion = m;
+    }
     if let (Some(k), Some(w)) = (a.noise_seeds, a.walks) {
         e.trials = k * w;
     }
@@ -435,7 +445,8 @@ fn trial_spec(e: &Experiment, id: &TrialId) -> Result<(SimSpec, usize)> {
     let mut gait = GaitParams {
         harshness: id.harshness,
         ..Default::default()
-    };
+    }
+    .with_foot_motion(e.foot_motion);
     if let Some(v) = id.speed {
         gait = gait.at_speed(e.gait, v).map_err(|er| er.to_string())?;
     }

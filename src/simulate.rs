@@ -39,6 +39,10 @@ pub struct SimArgs {
     /// Gait: walk or run (with `--speed`; default walk).
     #[arg(long, default_value = "walk")]
     pub gait: zupt_gait_sim::gait::GaitKind,
+    /// Out-of-plane foot motion: planar (default) or natural (toe-out, inversion, sway, swing
+    /// yaw and stride variation from the gait literature; `FootMotion`).
+    #[arg(long, default_value = "planar")]
+    pub foot_motion: zupt_gait_sim::gait::FootMotion,
     /// Output directory.
     #[arg(long, default_value = "sim")]
     pub out: PathBuf,
@@ -289,7 +293,7 @@ pub fn spec_of(a: &SimArgs) -> Result<SimSpec> {
     if let Some(r) = a.rate {
         set_rate(&mut imu, r)?;
     }
-    let mut g = GaitParams::default();
+    let mut g = GaitParams::default().with_foot_motion(a.foot_motion);
     if let Some(h) = a.harshness {
         g.harshness = h;
     }

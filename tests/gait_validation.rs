@@ -58,3 +58,28 @@ fn the_default_walk_pitches_like_a_real_one() {
         c.correlation[pitch]
     );
 }
+
+/// The natural foot motion (`--foot-motion natural`: toe-out, inversion, sway, swing yaw and
+/// stride variation at literature values, none fitted) brings the lateral specific force and
+/// the yaw rate of the mean stride to the PyShoe walk's shape (correlations 0.73 and 0.74
+/// measured, goal ≥ 0.5) where the planar foot has none (≈ 0), and keeps the pitch.
+#[test]
+fn natural_foot_motion_leaves_the_plane() {
+    let (r, rst) = recorded(&pyshoe_walk()).unwrap();
+    let real = profile(&r, &rst).unwrap();
+    let (s, st) = simulated(&[]).unwrap();
+    let planar = compare(&profile(&s, &st).unwrap(), &real);
+    let (s, st) = simulated(&["--foot-motion", "natural"]).unwrap();
+    let natural = compare(&profile(&s, &st).unwrap(), &real);
+    for k in [2, 6] {
+        assert!(planar.correlation[k].abs() < 0.2, "{}", CHANNELS[k]);
+        assert!(
+            natural.correlation[k] >= GOAL_CORRELATION[k],
+            "{}: {}",
+            CHANNELS[k],
+            natural.correlation[k]
+        );
+        assert!(natural.peak_ratio[k] > 5.0 * planar.peak_ratio[k]);
+    }
+    assert!(natural.correlation[5] >= GOAL_CORRELATION[5]);
+}

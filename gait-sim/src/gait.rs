@@ -91,6 +91,25 @@ pub struct GaitParams {
     pub rest_s: f64,
     /// Controller bandwidth (Hz).
     pub control_bandwidth_hz: f64,
+    /// Foot progression angle (deg): the foot's long axis turned outward from the walking
+    /// direction, through stance and swing (the simulated foot is a right foot: positive turns
+    /// its toe to the right). Default 0 (planar); [`FootMotion::Natural`] sets 6°.
+    pub toe_out_deg: f64,
+    /// Inversion at heel strike (deg, positive: sole turned inward, the lateral edge low),
+    /// returning to flat through loading. Default 0; natural 3°.
+    pub heel_strike_inversion_deg: f64,
+    /// Inversion at toe off (deg), built up through heel off and carried into the swing.
+    /// Default 0; natural 8°.
+    pub toe_off_inversion_deg: f64,
+    /// Lateral sway of the swing foot (m): outward displacement at mid swing, `sin²(π u)` over
+    /// the swing. Default 0; natural 0.02 m.
+    pub lateral_sway_m: f64,
+    /// Yaw oscillation of the swing foot (deg): extra toe-out at mid swing, `sin²(π u)` over the
+    /// swing. Default 0; natural 5°.
+    pub swing_yaw_deg: f64,
+    /// Stride-to-stride variation: coefficient of variation of each stride's duration (its
+    /// phases scale together), seeded. Default 0; natural 0.02.
+    pub stride_time_cv: f64,
 }
 
 impl Default for GaitParams {
@@ -116,6 +135,12 @@ impl Default for GaitParams {
             lever_arm_m: [0.05, 0.0, -0.01],
             rest_s: 2.0,
             control_bandwidth_hz: 12.0,
+            toe_out_deg: 0.0,
+            heel_strike_inversion_deg: 0.0,
+            toe_off_inversion_deg: 0.0,
+            lateral_sway_m: 0.0,
+            swing_yaw_deg: 0.0,
+            stride_time_cv: 0.0,
         }
     }
 }
@@ -246,6 +271,28 @@ impl GaitParams {
             self.stance_rocking_rad,
         )?;
         chk("rest_s", (0.0..600.0).contains(&self.rest_s), self.rest_s)?;
+        for (f, v, lim) in [
+            ("toe_out_deg", self.toe_out_deg, 30.0),
+            (
+                "heel_strike_inversion_deg",
+                self.heel_strike_inversion_deg,
+                20.0,
+            ),
+            ("toe_off_inversion_deg", self.toe_off_inversion_deg, 20.0),
+            ("swing_yaw_deg", self.swing_yaw_deg, 20.0),
+        ] {
+            chk(f, v.abs() <= lim, v)?;
+        }
+        chk(
+            "lateral_sway_m",
+            (0.0..=0.1).contains(&self.lateral_sway_m),
+            self.lateral_sway_m,
+        )?;
+        chk(
+            "stride_time_cv",
+            (0.0..=0.1).contains(&self.stride_time_cv),
+            self.stride_time_cv,
+        )?;
         chk(
             "peak_swing_pitch_rate_dps",
             (-170.0..0.0).contains(&self.toe_off_pitch()),
@@ -367,6 +414,53 @@ impl std::str::FromStr for GaitKind {
     }
 }
 
+/// The out-of-plane motion of the foot (`--foot-motion`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FootMotion {
+    /// The foot moves in the sagittal plane and every stride is the same (the default: every
+    /// published simulated result used it).
+    #[default]
+    Planar,
+    /// Values from the gait literature for healthy adults in level walking: toe-out 6°
+    /// (foot progression angle, typically 5–7°), inversion 3° at heel strike and 8° at toe off
+    /// (rearfoot motion of about 10° over the stance), 2 cm of lateral swing-foot sway, 5° of
+    /// swing yaw, 2 % stride-time variability (coefficient of variation, typically 1.5–3 %).
+    /// None was fitted to a recording.
+    Natural,
+}
+
+impl std::str::FromStr for FootMotion {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        match s {
+            "planar" => Ok(FootMotion::Planar),
+            "natural" => Ok(FootMotion::Natural),
+            _ => Err(format!("`{s}`: planar or natural")),
+        }
+    }
+}
+
+impl GaitParams {
+    /// These parameters with the out-of-plane foot motion of `m` (the six parameters from
+    /// [`GaitParams::toe_out_deg`] to [`GaitParams::stride_time_cv`]).
+    pub fn with_foot_motion(self, m: FootMotion) -> Self {
+        let (toe, ihs, ito, sway, yaw, cv) = match m {
+            FootMotion::Planar => (0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+            FootMotion::Natural => (6.0, 3.0, 8.0, 0.02, 5.0, 0.02),
+        };
+        Self {
+            toe_out_deg: toe,
+            heel_strike_inversion_deg: ihs,
+            toe_off_inversion_deg: ito,
+            lateral_sway_m: sway,
+            swing_yaw_deg: yaw,
+            stride_time_cv: cv,
+            ..self
+        }
+    }
+}
+
 /// Speed range of walking (m/s).
 pub const WALK_SPEED_M_S: (f64, f64) = (0.5, 2.0);
 /// Speed range of running (m/s).
@@ -479,8 +573,15 @@ struct Seg {
     i: usize,
 }
 
-fn rot(yaw: f64, pitch: f64) -> Rotation3<f64> {
-    Rotation3::from_euler_angles(0.0, pitch, yaw)
+fn rot(yaw: f64, pitch: f64, roll: f64) -> Rotation3<f64> {
+    Rotation3::from_euler_angles(roll, pitch, yaw)
+}
+
+/// A standard normal draw (Box–Muller), clamped to ±3.
+fn normal(rng: &mut impl Rng) -> f64 {
+    let u1: f64 = rng.random_range(f64::MIN_POSITIVE..1.0);
+    let u2: f64 = rng.random_range(0.0..std::f64::consts::TAU);
+    ((-2.0 * u1.ln()).sqrt() * u2.cos()).clamp(-3.0, 3.0)
 }
 
 /// Weight of the heel-strike pitch at swing fraction `u`: `min_jerk(1 − (1 − u)²)`, fast
@@ -520,17 +621,34 @@ const TOE_CENTRE: Vector3<f64> = Vector3::new(CONTACT_X, 0.0, SHOE_HALF[2]);
 
 impl Reference {
     fn new(fp: Vec<Footprint>, p: GaitParams, rng: &mut impl Rng) -> Reference {
-        let t = p.stride_period_s;
-        let stance = p.stance_fraction * t;
-        // Loading a quarter and heel off a third of the stance (at the default stance fraction
-        // 0.6, 0.15 and 0.2 of the stride), foot flat the rest: the phases shrink with the
-        // stance in fast walking and running.
-        let (load, heel_off) = (stance / 4.0, stance / 3.0);
-        let flat = (stance - load - heel_off).max(0.02);
-        let swing = t - stance;
+        let tremor = std::array::from_fn(|_| {
+            (
+                rng.random_range(7.0..13.0),
+                rng.random_range(0.0..std::f64::consts::TAU),
+            )
+        });
+        // Stride-to-stride variation: one duration factor per stride (none drawn without it,
+        // so a walk without variation draws what it always drew).
+        let factors: Vec<f64> = (0..fp.len())
+            .map(|_| {
+                if p.stride_time_cv > 0.0 {
+                    1.0 + p.stride_time_cv * normal(rng)
+                } else {
+                    1.0
+                }
+            })
+            .collect();
         let mut segs = Vec::new();
         let mut now = 0.0;
         for i in 0..fp.len() {
+            let t = p.stride_period_s * factors[i];
+            let stance = p.stance_fraction * t;
+            // Loading a quarter and heel off a third of the stance (at the default stance
+            // fraction 0.6, 0.15 and 0.2 of the stride), foot flat the rest: the phases shrink
+            // with the stance in fast walking and running.
+            let (load, heel_off) = (stance / 4.0, stance / 3.0);
+            let flat = (stance - load - heel_off).max(0.02);
+            let swing = t - stance;
             let mut push = |d: f64, phase| {
                 segs.push(Seg {
                     t0: now,
@@ -553,12 +671,6 @@ impl Reference {
                 push(swing, Phase::Swing);
             }
         }
-        let tremor = std::array::from_fn(|_| {
-            (
-                rng.random_range(7.0..13.0),
-                rng.random_range(0.0..std::f64::consts::TAU),
-            )
-        });
         Reference {
             fp,
             segs,
@@ -579,11 +691,16 @@ impl Reference {
         &self.segs[k]
     }
 
+    /// Yaw of the foot on footprint `i` (rad): the footprint's heading plus the toe-out.
+    fn foot_yaw(&self, i: usize) -> f64 {
+        self.fp[i].yaw_rad + self.p.toe_out_deg.to_radians()
+    }
+
     fn flat_pose(&self, i: usize) -> (Vector3<f64>, Rotation3<f64>) {
         let f = &self.fp[i];
         (
             Vector3::new(f.n_m, f.e_m, -FLAT_HEIGHT),
-            rot(f.yaw_rad, 0.0),
+            rot(self.foot_yaw(i), 0.0, 0.0),
         )
     }
 
@@ -592,18 +709,25 @@ impl Reference {
     /// and its centre advances by `−r·pitch` along the heading. (Pivoting about the ball's lowest
     /// point instead would push the ball `r(1 − cos pitch)` into the ground, 6 mm at −60°, and
     /// the contact's push-out at heel off was a 220 m/s² one-step spike.)
-    fn roll_on_toe(&self, i: usize, pitch: f64) -> (Vector3<f64>, Rotation3<f64>) {
+    /// A roll keeps the ball's centre where it is (the ball stays tangent to the ground).
+    fn roll_on_toe(&self, i: usize, pitch: f64, roll: f64) -> (Vector3<f64>, Rotation3<f64>) {
         let (p0, r0) = self.flat_pose(i);
         let centre = p0 + r0 * TOE_CENTRE - r0 * Vector3::x() * (CONTACT_RADIUS * pitch);
-        let r = rot(self.fp[i].yaw_rad, pitch);
+        let r = rot(self.foot_yaw(i), pitch, roll);
         (centre - r * TOE_CENTRE, r)
     }
 
     /// Pose pivoting about a contact point `c` (shoe frame) that stays where it is when flat.
-    fn pivot(&self, i: usize, c: &Vector3<f64>, pitch: f64) -> (Vector3<f64>, Rotation3<f64>) {
+    fn pivot(
+        &self,
+        i: usize,
+        c: &Vector3<f64>,
+        pitch: f64,
+        roll: f64,
+    ) -> (Vector3<f64>, Rotation3<f64>) {
         let (p0, r0) = self.flat_pose(i);
         let g = p0 + r0 * c;
-        let r = rot(self.fp[i].yaw_rad, pitch);
+        let r = rot(self.foot_yaw(i), pitch, roll);
         (g - r * c, r)
     }
 
@@ -614,6 +738,10 @@ impl Reference {
         let (ths, tto) = (
             self.p.heel_strike_pitch_deg.to_radians(),
             self.p.toe_off_pitch().to_radians(),
+        );
+        let (ihs, ito) = (
+            self.p.heel_strike_inversion_deg.to_radians(),
+            self.p.toe_off_inversion_deg.to_radians(),
         );
         match s.phase {
             Phase::Rest | Phase::Flat => {
@@ -634,24 +762,31 @@ impl Reference {
                 (p, rr, true)
             }
             Phase::Loading => {
-                let (p, r) = self.pivot(s.i, &HEEL, ths * (1.0 - min_jerk(u)));
+                let w = 1.0 - min_jerk(u);
+                let (p, r) = self.pivot(s.i, &HEEL, ths * w, ihs * w);
                 (p, r, false)
             }
             Phase::HeelOff => {
-                let (p, r) = self.roll_on_toe(s.i, tto * min_jerk(u));
+                let (p, r) = self.roll_on_toe(s.i, tto * min_jerk(u), ito * min_jerk(u));
                 (p, r, false)
             }
             Phase::Swing => {
-                let (pa, _) = self.roll_on_toe(s.i, tto);
-                let (pb, _) = self.pivot(s.i + 1, &HEEL, ths);
+                let (pa, _) = self.roll_on_toe(s.i, tto, ito);
+                let (pb, _) = self.pivot(s.i + 1, &HEEL, ths, ihs);
                 let m = min_jerk(u);
                 let dur = s.t1 - s.t0;
                 let mut p = pa + (pb - pa) * m;
-                p.z -= self.p.foot_clearance_m * (std::f64::consts::PI * u).sin().powi(2);
+                let bump = (std::f64::consts::PI * u).sin().powi(2);
+                p.z -= self.p.foot_clearance_m * bump;
                 p.z += self.p.impact_speed() * dur * u * u * (u - 1.0);
-                let pitch = swing_pitch(tto, ths, u);
                 let dyaw = wrap(self.fp[s.i + 1].yaw_rad - self.fp[s.i].yaw_rad);
-                let r = rot(self.fp[s.i].yaw_rad + dyaw * m, pitch);
+                let heading = self.fp[s.i].yaw_rad + dyaw * m;
+                // Outward (to the right of the heading, for a right foot).
+                p += Vector3::new(-heading.sin(), heading.cos(), 0.0)
+                    * (self.p.lateral_sway_m * bump);
+                let pitch = swing_pitch(tto, ths, u);
+                let yaw = self.foot_yaw(s.i) + dyaw * m + self.p.swing_yaw_deg.to_radians() * bump;
+                let r = rot(yaw, pitch, ito + (ihs - ito) * m);
                 (p, r, false)
             }
         }

@@ -246,3 +246,63 @@ fn gait_follows_speed() {
         "{s:?}"
     );
 }
+
+/// The natural foot motion (toe-out, inversion, sway, swing yaw, stride variation) adds no
+/// solver artifact either: outside the heel-strike windows no sample exceeds 6 g and no
+/// physics step changes the velocity by more than 0.02 m/s; the foot rolls and yaws out of
+/// the sagittal plane (the planar walk's roll and yaw rates stay near zero), and with
+/// stride-time variation the strides are not all alike.
+#[test]
+fn natural_foot_motion_leaves_the_plane_without_artifacts() {
+    use gait::FootMotion;
+    let walk = |m: FootMotion| {
+        let g = GaitParams {
+            stance_tremor_m: 0.0,
+            stance_rocking_rad: 0.0,
+            ..GaitParams::default().with_foot_motion(m)
+        };
+        let sp = ScenarioParams {
+            strides: 4,
+            ..Default::default()
+        };
+        let fp = scenario::footprints("straight", &sp, &g, 1).unwrap();
+        gait::simulate(&fp, &g, 1).unwrap()
+    };
+    let out_of_plane = |w: &gait::Walk| {
+        w.truth
+            .iter()
+            .map(|x| x.w_b.x.abs().max(x.w_b.z.abs()))
+            .fold(0.0, f64::max)
+    };
+    let planar = walk(FootMotion::Planar);
+    let w = walk(FootMotion::Natural);
+    let tr = &w.truth;
+    let hs = heel_strikes(tr);
+    let in_hs = |t: f64| hs.iter().any(|&(a, b)| t >= a && t < b);
+    for k in 1..tr.len() {
+        if in_hs(tr[k].t_s) {
+            continue;
+        }
+        let f = tr[k].f_b.norm();
+        assert!(
+            f <= 6.0 * GRAVITY,
+            "|f| = {:.1} g at {:.4} s",
+            f / GRAVITY,
+            tr[k].t_s
+        );
+        let dv = (tr[k].vel_m_s - tr[k - 1].vel_m_s).norm();
+        assert!(
+            dv <= 0.02,
+            "velocity step {dv:.4} m/s at {:.4} s",
+            tr[k].t_s
+        );
+    }
+    assert!(out_of_plane(&planar) < 0.2, "{}", out_of_plane(&planar));
+    assert!(out_of_plane(&w) > 0.5, "{}", out_of_plane(&w));
+    let starts: Vec<f64> = hs.iter().map(|x| x.0).collect();
+    let periods: Vec<f64> = starts.windows(2).map(|p| p[1] - p[0]).collect();
+    assert!(
+        periods.windows(2).any(|p| (p[1] - p[0]).abs() > 1e-3),
+        "{periods:?}"
+    );
+}
