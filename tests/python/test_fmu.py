@@ -9,6 +9,20 @@ import pytest
 from conftest import TS, zupt_run
 
 
+def test_fmu_binary_loads_on_glibc_2_28(fmu_path, tmp_path):
+    """The packed Linux binary needs no glibc symbol newer than 2.28 (RHEL 8, Ubuntu 20.04,
+    Debian 11): `cargo xtask fmu` links it with cargo-zigbuild (pinned in requirements.txt)."""
+    import re
+    import subprocess
+    import zipfile
+
+    so = tmp_path / "ZuptEstimator.so"
+    so.write_bytes(zipfile.ZipFile(fmu_path).read("binaries/linux64/ZuptEstimator.so"))
+    syms = subprocess.run(["objdump", "-T", str(so)], check=True, capture_output=True, text=True).stdout
+    versions = {tuple(int(x) for x in v.split(".")) for v in re.findall(r"GLIBC_([0-9.]+)", syms)}
+    assert versions and max(versions) <= (2, 28), sorted(versions)[-3:]
+
+
 def test_validate_fmu_reports_no_problems(fmu_path):
     from fmpy.validation import validate_fmu
 
@@ -46,7 +60,8 @@ def test_fmpy_simulate_equals_zupt_run(fmu_path, openshoe, tmp_path, variant):
     assert have.sum() > n - 30
     got = np.stack([res["pos_n"], res["pos_e"], res["pos_d"]], axis=1)[have]
     want = ref[k[have] - 1]
-    assert np.max(np.abs(got - want)) <= 1e-9
+    # bit for bit: the same code, and the CLI's shortest round-trip numbers read back exactly
+    assert np.array_equal(got, want), np.max(np.abs(got - want))
     # the whole walk came through: ~42 s and tens of metres
     assert np.max(np.abs(want[:, 0])) > 3.0
 

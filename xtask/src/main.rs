@@ -1,4 +1,5 @@
-//! Build tasks. `cargo xtask fmu` builds and packs `target/fmu/ZuptEstimator.fmu`;
+//! Build tasks. `cargo xtask fmu` builds and packs `target/fmu/ZuptEstimator.fmu` (its Linux
+//! binary linked against glibc 2.28 when `cargo-zigbuild` is at hand);
 //! `cargo xtask model-description` rewrites `modelDescription/modelDescription.xml` from the
 //! variable table (a test fails while the checked-in file is not current).
 
@@ -47,21 +48,75 @@ The outputs after the step are the estimator's latest output, bit for bit the <c
     h
 }
 
-fn pack() -> Result<PathBuf, String> {
-    let root = root();
+/// Oldest glibc the packed binary links against: RHEL 8, Ubuntu 20.04 and Debian 11 and later
+/// load it.
+const GLIBC: &str = "2.28";
+/// The Rust target of the packed Linux binary.
+const TARGET: &str = "x86_64-unknown-linux-gnu";
+
+/// `cargo-zigbuild` (which links with zig against an older glibc): in the venv that
+/// `scripts/test.sh` makes (`tests/python/requirements.txt` pins it and `ziglang`), else on
+/// PATH.
+fn zigbuild(root: &Path) -> Option<PathBuf> {
+    let venv = root.join(".venv/bin/cargo-zigbuild");
+    if venv.is_file() {
+        return Some(venv);
+    }
+    std::env::var_os("PATH").and_then(|p| {
+        std::env::split_paths(&p)
+            .map(|d| d.join("cargo-zigbuild"))
+            .find(|c| c.is_file())
+    })
+}
+
+/// Build the FMU's shared library; its path. On x86-64 Linux with `cargo-zigbuild` it links
+/// against glibc [`GLIBC`]; otherwise against the build machine's, with a warning.
+fn build_library(root: &Path, target: &Path) -> Result<PathBuf, String> {
+    let args = ["--release", "-p", "zupt-fmu", "--lib"];
+    let linux64 = cfg!(all(target_os = "linux", target_arch = "x86_64"));
+    if let (true, Some(zb)) = (linux64, zigbuild(root)) {
+        // zig comes from the same venv (its `python-zig`); put the venv's bin first.
+        let dir = zb.parent().expect("a directory").to_path_buf();
+        let path = std::env::join_paths(std::iter::once(dir).chain(std::env::split_paths(
+            &std::env::var_os("PATH").unwrap_or_default(),
+        )))
+        .map_err(|e| e.to_string())?;
+        let st = Command::new(&zb)
+            .arg("zigbuild")
+            .args(args)
+            .arg("--target")
+            .arg(format!("{TARGET}.{GLIBC}"))
+            .env("PATH", path)
+            .current_dir(root)
+            .status()
+            .map_err(|e| format!("{}: {e}", zb.display()))?;
+        if !st.success() {
+            return Err("cargo zigbuild of zupt-fmu failed".into());
+        }
+        return Ok(target.join(TARGET).join("release/libzupt_fmu.so"));
+    }
+    eprintln!(
+        "xtask: warning: cargo-zigbuild not found: the FMU binary links against this machine's glibc, not {GLIBC} (pip install cargo-zigbuild ziglang, or run scripts/test.sh)"
+    );
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let st = Command::new(cargo)
-        .args(["build", "--release", "-p", "zupt-fmu", "--lib"])
-        .current_dir(&root)
+        .args(["build"])
+        .args(args)
+        .current_dir(root)
         .status()
         .map_err(|e| e.to_string())?;
     if !st.success() {
         return Err("cargo build of zupt-fmu failed".into());
     }
+    Ok(target.join("release/libzupt_fmu.so"))
+}
+
+fn pack() -> Result<PathBuf, String> {
+    let root = root();
     let target = std::env::var_os("CARGO_TARGET_DIR")
         .map(PathBuf::from)
         .unwrap_or_else(|| root.join("target"));
-    let so = target.join("release/libzupt_fmu.so");
+    let so = build_library(&root, &target)?;
     let xml_path = root.join("modelDescription/modelDescription.xml");
     let xml =
         std::fs::read_to_string(&xml_path).map_err(|e| format!("{}: {e}", xml_path.display()))?;
