@@ -9,8 +9,9 @@
 //!   ([`Stats`]) at once.
 //!
 //! A regular file is opened twice. Anything else (standard input, a pipe, a FIFO, process
-//! substitution) is read once into memory as bytes (about 100 B a sample, not the parsed
-//! samples), so it is never read twice. `--smooth` needs the whole record and holds it.
+//! substitution) is read once, into an unnamed temporary file (into memory only where no
+//! temporary file can be made), so it is never read twice. `--smooth` needs the whole record
+//! and holds it.
 
 use crate::error::{Error, Result};
 use std::io::{BufRead, Read, Write};
@@ -39,7 +40,15 @@ pub const PLOT_POINTS: usize = 20_000;
 pub enum Source {
     /// A regular file, opened once per pass.
     File(PathBuf),
-    /// Standard input, a pipe or a FIFO, read once.
+    /// Standard input, a pipe or a FIFO, copied once into an unnamed temporary file.
+    Spooled {
+        /// Its name in messages.
+        label: PathBuf,
+        /// The copy (already unlinked: it vanishes with the process).
+        file: std::fs::File,
+    },
+    /// Standard input, a pipe or a FIFO, read once into memory (where no temporary file can
+    /// be made).
     Memory {
         /// Its name in messages.
         label: PathBuf,
@@ -55,34 +64,54 @@ impl Source {
     /// A message naming the input when it cannot be read.
     pub fn new(input: &Path) -> Result<Self> {
         if input.as_os_str() == "-" {
-            let mut bytes = Vec::new();
-            std::io::stdin()
-                .read_to_end(&mut bytes)
-                .map_err(|e| format!("<stdin>: {e}"))?;
-            return Ok(Source::Memory {
-                label: PathBuf::from("<stdin>"),
-                bytes,
-            });
+            return Self::spool(PathBuf::from("<stdin>"), std::io::stdin().lock());
         }
         let md = std::fs::metadata(input).map_err(|e| crate::error::Error::io(input, e))?;
         if md.is_file() {
             return Ok(Source::File(input.to_path_buf()));
         }
-        let mut bytes = Vec::new();
-        std::fs::File::open(input)
-            .and_then(|mut f| f.read_to_end(&mut bytes))
-            .map_err(|e| crate::error::Error::io(input, e))?;
-        Ok(Source::Memory {
-            label: input.to_path_buf(),
-            bytes,
-        })
+        let f = std::fs::File::open(input).map_err(|e| crate::error::Error::io(input, e))?;
+        Self::spool(input.to_path_buf(), f)
+    }
+
+    /// Copy `r` once into an unnamed temporary file (memory stays flat), or into memory where
+    /// the temporary directory is not writable.
+    fn spool(label: PathBuf, mut r: impl Read) -> Result<Self> {
+        let err = |e| crate::error::Error::io(&label, e);
+        let tmp = std::env::temp_dir().join(format!(
+            "zupt-input-{}-{:x}",
+            std::process::id(),
+            std::time::SystemTime::now()
+                .duration_since(std::time::UNIX_EPOCH)
+                .map_or(0, |d| d.as_nanos())
+        ));
+        let made = std::fs::OpenOptions::new()
+            .read(true)
+            .write(true)
+            .create_new(true)
+            .open(&tmp);
+        match made {
+            Ok(mut file) => {
+                let _ = std::fs::remove_file(&tmp);
+                let mut w = std::io::BufWriter::with_capacity(WRITE_BUFFER, &mut file);
+                std::io::copy(&mut r, &mut w).map_err(err)?;
+                w.flush().map_err(err)?;
+                drop(w);
+                Ok(Source::Spooled { label, file })
+            }
+            Err(_) => {
+                let mut bytes = Vec::new();
+                r.read_to_end(&mut bytes).map_err(err)?;
+                Ok(Source::Memory { label, bytes })
+            }
+        }
     }
 
     /// Its name in messages.
     pub fn label(&self) -> &Path {
         match self {
             Source::File(p) => p,
-            Source::Memory { label, .. } => label,
+            Source::Spooled { label, .. } | Source::Memory { label, .. } => label,
         }
     }
 
@@ -94,6 +123,16 @@ impl Source {
         match self {
             Source::File(p) => {
                 let f = std::fs::File::open(p).map_err(|e| crate::error::Error::io(p, e))?;
+                Ok(Box::new(std::io::BufReader::with_capacity(READ_BUFFER, f)))
+            }
+            Source::Spooled { label, file } => {
+                use std::io::{Seek, SeekFrom};
+                let mut f = file
+                    .try_clone()
+                    .map_err(|e| crate::error::Error::io(label, e))?;
+                // The clones share one offset; the passes read one after the other.
+                f.seek(SeekFrom::Start(0))
+                    .map_err(|e| crate::error::Error::io(label, e))?;
                 Ok(Box::new(std::io::BufReader::with_capacity(READ_BUFFER, f)))
             }
             Source::Memory { bytes, .. } => Ok(Box::new(&bytes[..])),
