@@ -4,7 +4,8 @@
 //! Build and pack it with `cargo xtask fmu` into `target/fmu/ZuptEstimator.fmu`.
 //!
 //! Layers, after Reference-FMUs and rust-fmi: [`variables`] (the one table of variables, from
-//! which `modelDescription.xml` is generated), [`model`] (the estimator behind get/set/step),
+//! which `modelDescription.xml` is generated), [`params`] (each parameter declared once: its
+//! row, start value, getter and checked setter; a Real knob is one line), [`model`] (the estimator behind get/set/step),
 //! [`instance`] (generic FMI glue: state machine, allowed-state checks, logging, FMU states),
 //! and `ffi` (the `extern "C"` shims, the only module with `unsafe`).
 //!
@@ -21,6 +22,7 @@
 mod ffi;
 pub mod instance;
 pub mod model;
+pub mod params;
 pub mod variables;
 
 /// The GUID of this FMU (changes when the variables change).

@@ -2,11 +2,11 @@
 //! It knows the estimator only as "configure, push a sample, read the latest output".
 
 use serde::{Deserialize, Serialize};
-use zupt_core::detector::DetectorKind;
 use zupt_core::{Config, ImuSample, Navigator, Output};
 
 use crate::instance::{CoSimModel, Phase, StepError};
-use crate::variables::{Field, OutputField, ParamField, ValueRef, OUTPUT_REALS};
+use crate::params::{Value, PARAMS};
+use crate::variables::{Field, OutputField, ValueRef, VarType, OUTPUT_REALS};
 
 /// Relative tolerance with which a communication step must equal the sample period.
 pub const STEP_TOLERANCE: f64 = 1e-6;
@@ -14,9 +14,9 @@ pub const STEP_TOLERANCE: f64 = 1e-6;
 /// What the model holds: everything needed to continue bit-identically (serialisable by value).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Model {
-    variant: i32,
+    pub(crate) variant: i32,
     /// Knob values; the structural fields are replaced by the variant's preset at initialisation.
-    knobs: Config,
+    pub(crate) knobs: Config,
     /// Inputs as bit patterns (so that a NaN set by the host survives serialisation).
     input_bits: [u64; 6],
     nav: Option<Navigator>,
@@ -63,33 +63,6 @@ impl Default for Model {
             nav: None,
             latest: None,
         }
-    }
-}
-
-fn detector_code(k: DetectorKind) -> i32 {
-    match k {
-        DetectorKind::Shoe => 1,
-        DetectorKind::Are => 2,
-        DetectorKind::Mv => 3,
-        DetectorKind::Mag => 4,
-        DetectorKind::Adaptive => 5,
-        DetectorKind::External => 0,
-    }
-}
-
-fn finite_pos(name: &str, v: f64) -> Result<f64, String> {
-    if v.is_finite() && v > 0.0 {
-        Ok(v)
-    } else {
-        Err(format!("{name} = {v} refused: must be finite and > 0"))
-    }
-}
-
-fn finite_nonneg(name: &str, v: f64) -> Result<f64, String> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(v)
-    } else {
-        Err(format!("{name} = {v} refused: must be finite and >= 0"))
     }
 }
 
@@ -146,99 +119,42 @@ impl Model {
     /// Real value of `field` (Real variables only).
     #[inline]
     pub fn get_real(&self, field: Field) -> Result<f64, String> {
-        let k = &self.knobs;
-        use ParamField as P;
         Ok(match field {
             Field::Input(i) => f64::from_bits(self.input_bits[i]),
             Field::Output(of) => match of.real_slot() {
                 Some(s) => self.output_real(s),
                 None => return Err("not a Real variable".into()),
             },
-            Field::Param(p) => match p {
-                P::SamplePeriod => k.sample_period_s,
-                P::Gravity => k.gravity_m_s2,
-                P::DetectorThreshold => k.detector.threshold,
-                P::DetectorSigmaAcc => k.detector.sigma_acc_m_s2,
-                P::DetectorSigmaGyro => k.detector.sigma_gyro_rad_s,
-                P::DetectorWindowS => k.detector.adaptive.window_s,
-                P::DetectorHistory => k.detector.adaptive.history_s,
-                P::DetectorMargin => k.detector.adaptive.stance_margin_decades,
-                P::InitialHeading => k.initial_heading_rad,
-                P::NoiseAcc => k.process_noise.acc_m_s2,
-                P::NoiseGyro => k.process_noise.gyro_rad_s,
-                P::NoiseAccBias => k.process_noise.acc_bias_m_s2,
-                P::NoiseGyroBias => k.process_noise.gyro_bias_rad_s,
-                P::ZuptSigma => k.zupt_sigma_m_s,
-                P::ZaruSigma => k.zaru_sigma_rad_s,
-                P::InitSigmaPos => k.initial_sigma.pos_m,
-                P::InitSigmaVel => k.initial_sigma.vel_m_s,
-                P::InitSigmaAtt => k.initial_sigma.att_rad,
-                P::InitSigmaYaw => k.initial_sigma.yaw_rad,
-                P::InitSigmaAccBias => k.initial_sigma.acc_bias_m_s2,
-                P::InitSigmaGyroBias => k.initial_sigma.gyro_bias_rad_s,
-                P::GmTauAcc(i) => k.gm_tau_acc_s[i],
-                P::GmTauGyro(i) => k.gm_tau_gyro_s[i],
-                P::Variant
-                | P::Detector
-                | P::DetectorWindow
-                | P::AlignmentSamples
-                | P::BiasZeroing => return Err("not a Real variable".into()),
+            Field::Param(i) => match (PARAMS[i].get)(self) {
+                Value::Real(x) => x,
+                _ => return Err("not a Real variable".into()),
             },
         })
     }
 
     /// Set a Real variable. Inputs take any value (checked at `doStep`); parameters are range-checked here.
     pub fn set_real(&mut self, field: Field, name: &str, v: f64) -> Result<(), String> {
-        let k = &mut self.knobs;
-        use ParamField as P;
         match field {
             Field::Input(i) => self.input_bits[i] = v.to_bits(),
             Field::Output(_) => return Err(format!("{name} is an output")),
-            Field::Param(p) => match p {
-                P::SamplePeriod => k.sample_period_s = finite_pos(name, v)?,
-                P::Gravity => k.gravity_m_s2 = finite_pos(name, v)?,
-                P::DetectorThreshold => k.detector.threshold = finite_pos(name, v)?,
-                P::DetectorSigmaAcc => k.detector.sigma_acc_m_s2 = finite_pos(name, v)?,
-                P::DetectorSigmaGyro => k.detector.sigma_gyro_rad_s = finite_pos(name, v)?,
-                P::DetectorWindowS => k.detector.adaptive.window_s = finite_nonneg(name, v)?,
-                P::DetectorHistory => k.detector.adaptive.history_s = finite_pos(name, v)?,
-                P::DetectorMargin => {
-                    k.detector.adaptive.stance_margin_decades = finite_nonneg(name, v)?
-                }
-                P::InitialHeading => {
-                    if !v.is_finite() {
-                        return Err(format!("{name} = {v} refused: must be finite"));
-                    }
-                    k.initial_heading_rad = v
-                }
-                P::NoiseAcc => k.process_noise.acc_m_s2 = finite_nonneg(name, v)?,
-                P::NoiseGyro => k.process_noise.gyro_rad_s = finite_nonneg(name, v)?,
-                P::NoiseAccBias => k.process_noise.acc_bias_m_s2 = finite_nonneg(name, v)?,
-                P::NoiseGyroBias => k.process_noise.gyro_bias_rad_s = finite_nonneg(name, v)?,
-                P::ZuptSigma => k.zupt_sigma_m_s = finite_pos(name, v)?,
-                P::ZaruSigma => k.zaru_sigma_rad_s = finite_pos(name, v)?,
-                P::InitSigmaPos => k.initial_sigma.pos_m = finite_nonneg(name, v)?,
-                P::InitSigmaVel => k.initial_sigma.vel_m_s = finite_nonneg(name, v)?,
-                P::InitSigmaAtt => k.initial_sigma.att_rad = finite_nonneg(name, v)?,
-                P::InitSigmaYaw => k.initial_sigma.yaw_rad = finite_nonneg(name, v)?,
-                P::InitSigmaAccBias => k.initial_sigma.acc_bias_m_s2 = finite_nonneg(name, v)?,
-                P::InitSigmaGyroBias => k.initial_sigma.gyro_bias_rad_s = finite_nonneg(name, v)?,
-                P::GmTauAcc(i) | P::GmTauGyro(i) => {
-                    if v.is_nan() || v <= 0.0 {
-                        return Err(format!(
-                            "{name} = {v} refused: must be > 0 (INF for a random walk)"
-                        ));
-                    }
-                    if matches!(p, P::GmTauAcc(_)) {
-                        k.gm_tau_acc_s[i] = v
-                    } else {
-                        k.gm_tau_gyro_s[i] = v
-                    }
-                }
-                _ => return Err(format!("{name} is not a Real variable")),
-            },
+            Field::Param(i) => return self.set_param(i, name, VarType::Real, Value::Real(v)),
         }
         Ok(())
+    }
+
+    /// Set parameter `i` of [`PARAMS`] to `v`, which must be of type `ty`.
+    fn set_param(&mut self, i: usize, name: &str, ty: VarType, v: Value) -> Result<(), String> {
+        let p = &PARAMS[i];
+        let same = p.ty == ty || (p.ty == VarType::Enumeration && ty == VarType::Integer);
+        if !same {
+            let t = match ty {
+                VarType::Real => "a Real",
+                VarType::Boolean => "a Boolean",
+                _ => "an Integer",
+            };
+            return Err(format!("{name} is not {t} variable"));
+        }
+        (p.set)(self, name, v)
     }
 
     /// Integer (or enumeration) value of `field`.
@@ -249,10 +165,10 @@ impl Model {
                 .as_ref()
                 .map(|n| n.processed().min(i32::MAX as u64) as i32)
                 .unwrap_or(0)),
-            Field::Param(ParamField::Variant) => Ok(self.variant),
-            Field::Param(ParamField::Detector) => Ok(detector_code(self.knobs.detector.kind)),
-            Field::Param(ParamField::DetectorWindow) => Ok(self.knobs.detector.window as i32),
-            Field::Param(ParamField::AlignmentSamples) => Ok(self.knobs.alignment_samples as i32),
+            Field::Param(i) => match (PARAMS[i].get)(self) {
+                Value::Integer(x) => Ok(x),
+                _ => Err("not an Integer variable".into()),
+            },
             _ => Err("not an Integer variable".into()),
         }
     }
@@ -260,46 +176,10 @@ impl Model {
     /// Set an Integer (or enumeration) parameter, range-checked.
     pub fn set_integer(&mut self, field: Field, name: &str, v: i32) -> Result<(), String> {
         match field {
-            Field::Param(ParamField::Variant) => {
-                if !(1..=7).contains(&v) {
-                    return Err(format!("{name} = {v} refused: must be 1 to 7"));
-                }
-                self.variant = v;
-            }
-            Field::Param(ParamField::Detector) => {
-                self.knobs.detector.kind = match v {
-                    1 => DetectorKind::Shoe,
-                    2 => DetectorKind::Are,
-                    3 => DetectorKind::Mv,
-                    4 => DetectorKind::Mag,
-                    5 => DetectorKind::Adaptive,
-                    _ => {
-                        return Err(format!(
-                            "{name} = {v} refused: 1 SHOE, 2 ARE, 3 MV, 4 MAG, 5 ADAPTIVE"
-                        ))
-                    }
-                }
-            }
-            Field::Param(ParamField::DetectorWindow) => {
-                if v < 1 || v as usize > zupt_core::detector::MAX_WINDOW {
-                    return Err(format!(
-                        "{name} = {v} refused: must be 1 to {}",
-                        zupt_core::detector::MAX_WINDOW
-                    ));
-                }
-                self.knobs.detector.window = v as usize;
-            }
-            Field::Param(ParamField::AlignmentSamples) => {
-                let max = zupt_core::config::MAX_ALIGNMENT_SAMPLES;
-                if v < 1 || v as usize > max {
-                    return Err(format!("{name} = {v} refused: must be 1 to {max}"));
-                }
-                self.knobs.alignment_samples = v as usize;
-            }
-            Field::Output(_) => return Err(format!("{name} is an output")),
-            _ => return Err(format!("{name} is not an Integer variable")),
+            Field::Param(i) => self.set_param(i, name, VarType::Integer, Value::Integer(v)),
+            Field::Output(_) => Err(format!("{name} is an output")),
+            _ => Err(format!("{name} is not an Integer variable")),
         }
-        Ok(())
     }
 
     /// Boolean value of `field`.
@@ -308,7 +188,10 @@ impl Model {
             Field::Output(OutputField::Stance) => {
                 Ok(self.latest.map(|o| o.stance).unwrap_or(false))
             }
-            Field::Param(ParamField::BiasZeroing) => Ok(self.knobs.openshoe_bias_zeroing),
+            Field::Param(i) => match (PARAMS[i].get)(self) {
+                Value::Boolean(b) => Ok(b),
+                _ => Err("not a Boolean variable".into()),
+            },
             _ => Err("not a Boolean variable".into()),
         }
     }
@@ -316,10 +199,7 @@ impl Model {
     /// Set a Boolean parameter.
     pub fn set_boolean(&mut self, field: Field, name: &str, v: bool) -> Result<(), String> {
         match field {
-            Field::Param(ParamField::BiasZeroing) => {
-                self.knobs.openshoe_bias_zeroing = v;
-                Ok(())
-            }
+            Field::Param(i) => self.set_param(i, name, VarType::Boolean, Value::Boolean(v)),
             Field::Output(_) => Err(format!("{name} is an output")),
             _ => Err(format!("{name} is not a Boolean variable")),
         }

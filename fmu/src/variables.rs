@@ -1,8 +1,6 @@
 //! The one source of truth for the FMU's variables: a table from which the model description
 //! XML is generated and against which the model's get/set dispatch is tested.
 
-use zupt_core::Config;
-
 /// Value reference.
 pub type ValueRef = u32;
 
@@ -37,8 +35,8 @@ pub enum Field {
     Input(usize),
     /// An output.
     Output(OutputField),
-    /// A parameter.
-    Param(ParamField),
+    /// Parameter `i` of [`crate::params::PARAMS`].
+    Param(usize),
 }
 
 /// Outputs.
@@ -83,67 +81,6 @@ impl OutputField {
             OutputField::Stance | OutputField::Samples => None,
         }
     }
-}
-
-/// Parameters; each maps onto a field of [`zupt_core::Config`] (or the variant number).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ParamField {
-    /// The paper's variant, 1–7.
-    Variant,
-    /// `sample_period_s`.
-    SamplePeriod,
-    /// `gravity_m_s2`.
-    Gravity,
-    /// `detector.kind` (1 SHOE, 2 ARE, 3 MV, 4 MAG, 5 ADAPTIVE).
-    Detector,
-    /// `detector.threshold`.
-    DetectorThreshold,
-    /// `detector.window`.
-    DetectorWindow,
-    /// `detector.sigma_acc_m_s2`.
-    DetectorSigmaAcc,
-    /// `detector.sigma_gyro_rad_s`.
-    DetectorSigmaGyro,
-    /// `detector.adaptive.window_s`.
-    DetectorWindowS,
-    /// `detector.adaptive.history_s`.
-    DetectorHistory,
-    /// `detector.adaptive.stance_margin_decades`.
-    DetectorMargin,
-    /// `initial_heading_rad`.
-    InitialHeading,
-    /// `alignment_samples`.
-    AlignmentSamples,
-    /// `process_noise.acc_m_s2`.
-    NoiseAcc,
-    /// `process_noise.gyro_rad_s`.
-    NoiseGyro,
-    /// `process_noise.acc_bias_m_s2`.
-    NoiseAccBias,
-    /// `process_noise.gyro_bias_rad_s`.
-    NoiseGyroBias,
-    /// `zupt_sigma_m_s`.
-    ZuptSigma,
-    /// `zaru_sigma_rad_s`.
-    ZaruSigma,
-    /// `initial_sigma.pos_m`.
-    InitSigmaPos,
-    /// `initial_sigma.vel_m_s`.
-    InitSigmaVel,
-    /// `initial_sigma.att_rad`.
-    InitSigmaAtt,
-    /// `initial_sigma.yaw_rad`.
-    InitSigmaYaw,
-    /// `initial_sigma.acc_bias_m_s2`.
-    InitSigmaAccBias,
-    /// `initial_sigma.gyro_bias_rad_s`.
-    InitSigmaGyroBias,
-    /// `gm_tau_acc_s[i]`.
-    GmTauAcc(usize),
-    /// `gm_tau_gyro_s[i]`.
-    GmTauGyro(usize),
-    /// `openshoe_bias_zeroing`.
-    BiasZeroing,
 }
 
 /// One row of the table.
@@ -199,9 +136,9 @@ pub fn real(v: f64) -> String {
     }
 }
 
-/// The variable table, with start values from [`zupt_core::Config::default`].
+/// The variable table: inputs, outputs, then [`crate::params::PARAMS`] with a fresh model's
+/// values as start values.
 pub fn variables() -> Vec<Variable> {
-    let d = Config::default();
     let mut v = Vec::new();
     let mut vr: ValueRef = 0;
     let mut push =
@@ -350,263 +287,18 @@ pub fn variables() -> Vec<Variable> {
         "number of samples the filter has processed (the outputs describe sample samples-1)",
         Field::Output(OutputField::Samples),
     );
-    use ParamField as P;
-    push(
-        "variant",
-        Integer,
-        Parameter,
-        None,
-        Some(DEFAULT_VARIANT.to_string()),
-        "the paper's software variant, 1 to 7",
-        Field::Param(P::Variant),
-    );
-    push(
-        "sample_period",
-        Real,
-        Parameter,
-        Some("s"),
-        Some(real(d.sample_period_s)),
-        "IMU sample period Ts (s); the communication step must equal it",
-        Field::Param(P::SamplePeriod),
-    );
-    push(
-        "gravity",
-        Real,
-        Parameter,
-        Some("m/s2"),
-        Some(real(d.gravity_m_s2)),
-        "gravity magnitude g (m/s²)",
-        Field::Param(P::Gravity),
-    );
-    push(
-        "detector",
-        Enumeration,
-        Parameter,
-        None,
-        Some("5".into()),
-        "stance detector: 5 ADAPTIVE (default: SHOE with a threshold from its own distribution), or at the fixed threshold 1 SHOE, 2 ARE, 3 MV, 4 MAG",
-        Field::Param(P::Detector),
-    );
-    push(
-        "detector_threshold",
-        Real,
-        Parameter,
-        None,
-        Some(real(d.detector.threshold)),
-        "fixed detectors' threshold γ (stance when the statistic is below it); the adaptive detector sets its own",
-        Field::Param(P::DetectorThreshold),
-    );
-    push(
-        "detector_window",
-        Integer,
-        Parameter,
-        None,
-        Some(d.detector.window.to_string()),
-        "fixed detectors' window W (samples); outputs lag the inputs by W-1 samples",
-        Field::Param(P::DetectorWindow),
-    );
-    push(
-        "detector_window_s",
-        Real,
-        Parameter,
-        Some("s"),
-        Some(real(d.detector.adaptive.window_s)),
-        "adaptive detector's window as a duration (s), W = round(detector_window_s/sample_period); 0 uses detector_window",
-        Field::Param(P::DetectorWindowS),
-    );
-    push(
-        "detector_history",
-        Real,
-        Parameter,
-        Some("s"),
-        Some(real(d.detector.adaptive.history_s)),
-        "adaptive detector's history (s) from which it takes its threshold",
-        Field::Param(P::DetectorHistory),
-    );
-    push(
-        "detector_sigma_acc",
-        Real,
-        Parameter,
-        Some("m/s2"),
-        Some(real(d.detector.sigma_acc_m_s2)),
-        "detector accelerometer noise σ_a (m/s²)",
-        Field::Param(P::DetectorSigmaAcc),
-    );
-    push(
-        "detector_sigma_gyro",
-        Real,
-        Parameter,
-        Some("rad/s"),
-        Some(real(d.detector.sigma_gyro_rad_s)),
-        "detector gyro noise σ_ω (rad/s)",
-        Field::Param(P::DetectorSigmaGyro),
-    );
-    push(
-        "initial_heading",
-        Real,
-        Parameter,
-        Some("rad"),
-        Some(real(d.initial_heading_rad)),
-        "initial heading (rad)",
-        Field::Param(P::InitialHeading),
-    );
-    push(
-        "alignment_samples",
-        Integer,
-        Parameter,
-        None,
-        Some(d.alignment_samples.to_string()),
-        "samples averaged for the initial roll and pitch",
-        Field::Param(P::AlignmentSamples),
-    );
-    push(
-        "process_noise_acc",
-        Real,
-        Parameter,
-        Some("m/s2"),
-        Some(real(d.process_noise.acc_m_s2)),
-        "accelerometer process noise σ per sample (m/s²)",
-        Field::Param(P::NoiseAcc),
-    );
-    push(
-        "process_noise_gyro",
-        Real,
-        Parameter,
-        Some("rad/s"),
-        Some(real(d.process_noise.gyro_rad_s)),
-        "gyro process noise σ per sample (rad/s)",
-        Field::Param(P::NoiseGyro),
-    );
-    push(
-        "process_noise_acc_bias",
-        Real,
-        Parameter,
-        Some("m/s2"),
-        Some(real(d.process_noise.acc_bias_m_s2)),
-        "accelerometer-bias driving noise σ per sample (m/s²)",
-        Field::Param(P::NoiseAccBias),
-    );
-    push(
-        "process_noise_gyro_bias",
-        Real,
-        Parameter,
-        Some("rad/s"),
-        Some(real(d.process_noise.gyro_bias_rad_s)),
-        "gyro-bias driving noise σ per sample (rad/s)",
-        Field::Param(P::NoiseGyroBias),
-    );
-    push(
-        "zupt_sigma",
-        Real,
-        Parameter,
-        Some("m/s"),
-        Some(real(d.zupt_sigma_m_s)),
-        "ZUPT measurement σ per axis (m/s)",
-        Field::Param(P::ZuptSigma),
-    );
-    push(
-        "zaru_sigma",
-        Real,
-        Parameter,
-        Some("rad/s"),
-        Some(real(d.zaru_sigma_rad_s)),
-        "ZARU measurement σ per axis (rad/s)",
-        Field::Param(P::ZaruSigma),
-    );
-    push(
-        "initial_sigma_pos",
-        Real,
-        Parameter,
-        Some("m"),
-        Some(real(d.initial_sigma.pos_m)),
-        "initial position σ (m)",
-        Field::Param(P::InitSigmaPos),
-    );
-    push(
-        "initial_sigma_vel",
-        Real,
-        Parameter,
-        Some("m/s"),
-        Some(real(d.initial_sigma.vel_m_s)),
-        "initial velocity σ (m/s)",
-        Field::Param(P::InitSigmaVel),
-    );
-    push(
-        "initial_sigma_att",
-        Real,
-        Parameter,
-        Some("rad"),
-        Some(real(d.initial_sigma.att_rad)),
-        "initial roll and pitch σ (rad)",
-        Field::Param(P::InitSigmaAtt),
-    );
-    push(
-        "initial_sigma_acc_bias",
-        Real,
-        Parameter,
-        Some("m/s2"),
-        Some(real(d.initial_sigma.acc_bias_m_s2)),
-        "initial accelerometer-bias σ (m/s²)",
-        Field::Param(P::InitSigmaAccBias),
-    );
-    push(
-        "initial_sigma_gyro_bias",
-        Real,
-        Parameter,
-        Some("rad/s"),
-        Some(real(d.initial_sigma.gyro_bias_rad_s)),
-        "initial gyro-bias σ (rad/s)",
-        Field::Param(P::InitSigmaGyroBias),
-    );
-    for (i, a) in axes.iter().enumerate() {
+    let m = crate::model::Model::default();
+    for (i, p) in crate::params::PARAMS.iter().enumerate() {
         push(
-            &format!("gm_tau_acc_{a}"),
-            Real,
+            p.name,
+            p.ty,
             Parameter,
-            Some("s"),
-            Some(real(d.gm_tau_acc_s[i])),
-            &format!("Gauss-Markov time constant, accelerometer {a} (s; variants 6, 7)"),
-            Field::Param(P::GmTauAcc(i)),
+            p.unit,
+            Some((p.get)(&m).xml()),
+            p.description,
+            Field::Param(i),
         );
     }
-    for (i, a) in axes.iter().enumerate() {
-        push(
-            &format!("gm_tau_gyro_{a}"),
-            Real,
-            Parameter,
-            Some("s"),
-            Some(real(d.gm_tau_gyro_s[i])),
-            &format!("Gauss-Markov time constant, gyro {a} (s; variants 6, 7)"),
-            Field::Param(P::GmTauGyro(i)),
-        );
-    }
-    push(
-        "openshoe_bias_zeroing",
-        Boolean,
-        Parameter,
-        None,
-        Some("false".into()),
-        "OpenShoe's quirk: zero the bias estimates after every time update",
-        Field::Param(P::BiasZeroing),
-    );
-    push(
-        "initial_sigma_yaw",
-        Real,
-        Parameter,
-        Some("rad"),
-        Some(real(d.initial_sigma.yaw_rad)),
-        "initial yaw σ (rad)",
-        Field::Param(P::InitSigmaYaw),
-    );
-    push(
-        "detector_stance_margin",
-        Real,
-        Parameter,
-        None,
-        Some(real(d.detector.adaptive.stance_margin_decades)),
-        "adaptive detector: how far below the split of its history the threshold is put (decades of the statistic)",
-        Field::Param(P::DetectorMargin),
-    );
     v
 }
 
