@@ -1,0 +1,623 @@
+//! `zupt montecarlo` and `zupt merge`: the paper's comparisons as statistics over simulated walks.
+//!
+//! A trial is one simulated walk plus one IMU realisation; every requested variant runs on the
+//! same samples (a paired design). Trials run in parallel (rayon); each trial's seeds derive
+//! from the experiment seed and the trial's index only, so results do not depend on the number
+//! of threads, and the output is sorted by trial. Finished trials are appended to
+//! `DIR/trials.jsonl` as they finish, so an interrupted run keeps them and `--resume` continues.
+
+use crate::error::Result;
+use std::collections::BTreeMap;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+use clap::Args;
+use nalgebra::Vector3;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use zupt_core::detector::DetectorKind;
+use zupt_core::{navigator, Config};
+use zupt_gait_sim::gait::{FootMotion, GaitKind, GaitParams, GRAVITY};
+use zupt_gait_sim::scenario::ScenarioParams;
+
+use crate::filter_noise::{self, FilterNoise, StanceResidual};
+use crate::simulate::{self, SimSpec};
+
+mod report;
+mod stats;
+mod trial;
+
+pub use report::*;
+#[allow(unused_imports)]
+use report::*;
+pub use stats::*;
+pub use trial::*;
+#[allow(unused_imports)]
+use trial::*;
+
+/// Options of `zupt montecarlo`.
+#[derive(Args, Clone)]
+pub struct McArgs {
+    /// TOML file with any of the keys of the experiment (see `summary.json`'s `experiment`).
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Trials per cell (variant × IMU × harshness × rate).
+    #[arg(long)]
+    pub trials: Option<usize>,
+    /// Variants, comma-separated (1–7).
+    #[arg(long)]
+    pub variants: Option<String>,
+    /// IMU presets, comma-separated.
+    #[arg(long)]
+    pub imu: Option<String>,
+    /// Harshness values, comma-separated.
+    #[arg(long)]
+    pub harshness: Option<String>,
+    /// IMU output rates (Hz), comma-separated.
+    #[arg(long)]
+    pub rate: Option<String>,
+    /// Gait speeds (m/s), comma-separated: one cell each (0.5–2.0 walking, 2.5–4.0 running;
+    /// `GaitParams::at_speed`). Default: the simulator's default walk.
+    #[arg(long)]
+    pub speed: Option<String>,
+    /// Gait of `--speed`: walk or run.
+    #[arg(long)]
+    pub gait: Option<GaitKind>,
+    /// Out-of-plane foot motion of the simulated walks: planar (default) or natural
+    /// (`zupt simulate --foot-motion`).
+    #[arg(long)]
+    pub foot_motion: Option<FootMotion>,
+    /// Scenario.
+    #[arg(long)]
+    pub scenario: Option<String>,
+    /// Experiment seed.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Stance: adaptive (the estimator's default detector), shoe (fixed threshold) or truth.
+    #[arg(long)]
+    pub stance: Option<String>,
+    /// Evaluate the smoothed tracks (Rauch–Tung–Striebel) instead of the forward filter's.
+    #[arg(long)]
+    pub smooth: bool,
+    /// The filter's noise values: OpenShoe's (default), or matched to the simulated IMU's
+    /// error model and the simulator's residual stance motion.
+    #[arg(long, value_enum)]
+    pub filter_noise: Option<FilterNoise>,
+    /// Distinct walks per cell; each is reused across `--noise-seeds` IMU realisations.
+    #[arg(long)]
+    pub walks: Option<usize>,
+    /// IMU realisations per walk.
+    #[arg(long)]
+    pub noise_seeds: Option<usize>,
+    /// Output directory.
+    #[arg(long, default_value = "montecarlo")]
+    pub out: PathBuf,
+    /// Run only trials with index ≡ I (mod N), as `I/N`, and write partial results.
+    #[arg(long)]
+    pub shard: Option<String>,
+    /// Tune the SHOE threshold γ on separate training walks first (variant 1's mean eq. 20
+    /// error over `--tune-trials` walks, γ on a grid 10^(k/2), k = 4…12), then evaluate with it.
+    #[arg(long)]
+    pub tune_threshold: bool,
+    /// Training walks per grid point for `--tune-threshold`.
+    #[arg(long, default_value_t = 8)]
+    pub tune_trials: usize,
+    /// Continue an interrupted run in `--out`.
+    #[arg(long)]
+    pub resume: bool,
+    /// Write into a non-empty output directory.
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// Options of `zupt merge`.
+#[derive(Args)]
+pub struct MergeArgs {
+    /// Shard directories.
+    #[arg(required = true)]
+    pub dirs: Vec<PathBuf>,
+    /// Output directory.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Write into a non-empty output directory.
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// The experiment: every knob, written into `summary.json` so that a run can be repeated.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Experiment {
+    /// Trials per cell.
+    pub trials: usize,
+    /// Variants.
+    pub variants: Vec<u8>,
+    /// IMU presets.
+    pub imu: Vec<String>,
+    /// Harshness values.
+    pub harshness: Vec<f64>,
+    /// IMU output rates (Hz).
+    pub rate_hz: Vec<f64>,
+    /// Scenario.
+    pub scenario: String,
+    /// Scenario settings.
+    pub scenario_params: ScenarioParams,
+    /// Experiment seed.
+    pub seed: u64,
+    /// `adaptive`, `shoe` or `truth`.
+    pub stance: String,
+    /// Smoothed tracks instead of the forward filter's.
+    pub smooth: bool,
+    /// SHOE threshold γ.
+    pub detector_threshold: f64,
+    /// Distinct walks per cell (0: one per trial).
+    pub walks: usize,
+    /// Where the filter's noise values come from.
+    pub filter_noise: FilterNoise,
+    /// Gait of `speed_m_s`.
+    pub gait: GaitKind,
+    /// Gait speeds (m/s), a cell each; empty: the default walk.
+    pub speed_m_s: Vec<f64>,
+    /// Out-of-plane foot motion of the walks.
+    pub foot_motion: FootMotion,
+}
+
+impl Default for Experiment {
+    fn default() -> Self {
+        Self {
+            trials: 64,
+            variants: (1..=7).collect(),
+            imu: vec!["bmi085".into()],
+            harshness: vec![0.8],
+            rate_hz: vec![2000.0],
+            scenario: "straight".into(),
+            scenario_params: ScenarioParams {
+                strides: 10,
+                ..Default::default()
+            },
+            seed: 1,
+            stance: "adaptive".into(),
+            smooth: false,
+            detector_threshold: Config::default().detector.threshold,
+            walks: 0,
+            filter_noise: FilterNoise::Openshoe,
+            gait: GaitKind::Walk,
+            speed_m_s: vec![],
+            foot_motion: FootMotion::Planar,
+        }
+    }
+}
+
+/// One trial × variant row of `trials.csv`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TrialRow {
+    /// Global trial index.
+    pub trial: usize,
+    /// IMU preset.
+    pub imu: String,
+    /// Harshness.
+    pub harshness: f64,
+    /// Rate (Hz).
+    pub rate_hz: f64,
+    /// Walk index within the cell.
+    pub walk: usize,
+    /// Variant.
+    pub variant: u8,
+    /// Eq. 20 (m).
+    pub pos_rms_m: f64,
+    /// Eq. 21 (m).
+    pub height_rms_m: f64,
+    /// Yaw RMS at the checkpoints (deg).
+    pub yaw_rms_deg: f64,
+    /// End-point horizontal error against the truth (m).
+    pub end_error_m: f64,
+    /// Largest horizontal error against the truth over the walk (m).
+    pub max_error_m: f64,
+    /// Filter's horizontal σ at the checkpoints, RMS (m).
+    pub predicted_sigma_m: f64,
+    /// Mean normalised estimation error squared of the 3-D position at the checkpoints.
+    pub nees: f64,
+    /// Mean normalised estimation error squared of the yaw at the checkpoints (1 dof).
+    #[serde(default = "nan")]
+    pub nees_yaw: f64,
+    /// Fraction of samples the detector flagged.
+    pub stance_fraction: f64,
+    /// Position NEES (3 dof) every [`NEES_STEP_S`] from the start, for the NEES-over-time
+    /// picture (`trials.jsonl` only).
+    #[serde(default)]
+    pub nees_over_time: Vec<f64>,
+    /// Yaw NEES (1 dof) at the same times.
+    #[serde(default)]
+    pub nees_yaw_over_time: Vec<f64>,
+    /// Gait speed of the cell (m/s); absent for the default walk.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed_m_s: Option<f64>,
+}
+
+/// Lowest log₁₀ NEES drawn in the NEES-over-time pictures.
+const NEES_PLOT_FLOOR_LOG10: f64 = -2.0;
+
+/// Spacing of [`TrialRow::nees_over_time`] (s).
+pub const NEES_STEP_S: f64 = 0.5;
+
+fn nan() -> f64 {
+    f64::NAN
+}
+
+/// Metric names, in table order.
+pub const METRICS: [&str; 9] = [
+    "pos_rms_m",
+    "height_rms_m",
+    "yaw_rms_deg",
+    "end_error_m",
+    "max_error_m",
+    "predicted_sigma_m",
+    "nees",
+    "nees_yaw",
+    "stance_fraction",
+];
+
+impl TrialRow {
+    fn metric(&self, m: &str) -> f64 {
+        match m {
+            "pos_rms_m" => self.pos_rms_m,
+            "height_rms_m" => self.height_rms_m,
+            "yaw_rms_deg" => self.yaw_rms_deg,
+            "end_error_m" => self.end_error_m,
+            "max_error_m" => self.max_error_m,
+            "predicted_sigma_m" => self.predicted_sigma_m,
+            "nees" => self.nees,
+            "nees_yaw" => self.nees_yaw,
+            _ => self.stance_fraction,
+        }
+    }
+}
+
+fn parse_list<T: std::str::FromStr>(flag: &str, s: &str) -> Result<Vec<T>> {
+    s.split(',')
+        .map(|x| {
+            x.trim()
+                .parse::<T>()
+                .map_err(|_| format!("--{flag}: `{x}` is not valid").into())
+        })
+        .collect()
+}
+
+/// The experiment from defaults, the config file and the flags.
+pub fn experiment_of(a: &McArgs) -> Result<Experiment> {
+    let mut e = Experiment::default();
+    if let Some(p) = &a.config {
+        let text = std::fs::read_to_string(p).map_err(|er| format!("{}: {er}", p.display()))?;
+        e = toml::from_str(&text).map_err(|er: toml::de::Error| {
+            let line = er
+                .span()
+                .map(|s| text[..s.start.min(text.len())].lines().count().max(1))
+                .unwrap_or(1);
+            format!("{}:{line}: {}", p.display(), er.message())
+        })?;
+    }
+    if let Some(n) = a.trials {
+        e.trials = n;
+    }
+    if let Some(v) = &a.variants {
+        e.variants = parse_list("variants", v)?;
+    }
+    if let Some(v) = &a.imu {
+        e.imu = v.split(',').map(|s| s.trim().to_string()).collect();
+    }
+    if let Some(v) = &a.harshness {
+        e.harshness = parse_list("harshness", v)?;
+    }
+    if let Some(v) = &a.rate {
+        e.rate_hz = parse_list("rate", v)?;
+    }
+    if let Some(v) = &a.scenario {
+        e.scenario = v.clone();
+    }
+    if let Some(v) = a.seed {
+        e.seed = v;
+    }
+    if let Some(v) = &a.stance {
+        e.stance = v.clone();
+    }
+    if a.smooth {
+        e.smooth = true;
+    }
+    if let Some(w) = a.walks {
+        e.walks = w;
+    }
+    if let Some(f) = a.filter_noise {
+        e.filter_noise = f;
+    }
+    if let Some(v) = &a.speed {
+        e.speed_m_s = parse_list("speed", v)?;
+    }
+    if let Some(g) = a.gait {
+        e.gait = g;
+    }
+    if let Some(m) = a.foot_motion {
+        e.foot_motion = m;
+    }
+    if let (Some(k), Some(w)) = (a.noise_seeds, a.walks) {
+        e.trials = k * w;
+    }
+    if e.trials == 0
+        || e.variants.is_empty()
+        || e.imu.is_empty()
+        || e.harshness.is_empty()
+        || e.rate_hz.is_empty()
+    {
+        return Err("an empty experiment: trials, variants, imu, harshness and rate need at least one value each".into());
+    }
+    for v in &e.variants {
+        Config::variant(*v).map_err(|er| er.to_string())?;
+    }
+    for i in &e.imu {
+        let imu = simulate::load_imu(i)?;
+        for &r in &e.rate_hz {
+            let mut m = imu.clone();
+            simulate::set_rate(&mut m, r).map_err(|er| format!("--rate: {er}"))?;
+        }
+    }
+    // Everything a trial needs is checked here, before any file is written.
+    for &h in &e.harshness {
+        GaitParams {
+            harshness: h,
+            ..Default::default()
+        }
+        .validate()
+        .map_err(|er| format!("--harshness {h}: {er}"))?;
+    }
+    for &v in &e.speed_m_s {
+        GaitParams::default()
+            .at_speed(e.gait, v)
+            .map_err(|er| format!("--speed {v}: {er}"))?;
+    }
+    if !["adaptive", "shoe", "truth"].contains(&e.stance.as_str()) {
+        return Err(format!("--stance {}: adaptive, shoe or truth", e.stance).into());
+    }
+    Ok(e)
+}
+
+/// Run the command.
+pub fn run(a: McArgs) -> Result<()> {
+    let mut e = experiment_of(&a)?;
+    if a.tune_threshold {
+        let (g, table) = tune_threshold(&e, a.tune_trials)?;
+        for (gamma, m) in &table {
+            eprintln!("tuning: γ = {gamma:.3e}: mean eq. 20 error of variant 1 on {} training walks {m:.4} m", a.tune_trials);
+        }
+        eprintln!("tuning: chose γ = {g:.3e}");
+        e.detector_threshold = g;
+    }
+    let (shard_i, shard_n) = match &a.shard {
+        Some(s) => {
+            let (i, n) = s.split_once('/').ok_or("--shard I/N")?;
+            let (i, n): (usize, usize) = (
+                i.parse().map_err(|_| "--shard I/N")?,
+                n.parse().map_err(|_| "--shard I/N")?,
+            );
+            if n == 0 || i >= n {
+                return Err(format!("--shard {s}: need 0 <= I < N").into());
+            }
+            (i, n)
+        }
+        None => (0, 1),
+    };
+    let jsonl = a.out.join("trials.jsonl");
+    let mut done: Vec<TrialRow> = Vec::new();
+    if a.resume {
+        let (exp, rows) = read_jsonl(&jsonl)?;
+        if let Some(x) = exp {
+            if x != e {
+                return Err(format!(
+                    "{}: --resume with a different experiment than the one started there",
+                    jsonl.display()
+                )
+                .into());
+            }
+        }
+        done = rows;
+    } else {
+        simulate::prepare_dir(&a.out, a.force)?;
+        let _ = std::fs::remove_file(&jsonl);
+    }
+    std::fs::create_dir_all(&a.out).map_err(|er| format!("{}: {er}", a.out.display()))?;
+    if !jsonl.exists() {
+        write(
+            &jsonl,
+            &(serde_json::to_string(&e).map_err(|er| er.to_string())? + "\n"),
+        )?;
+    }
+    let finished: std::collections::BTreeSet<usize> = done.iter().map(|r| r.trial).collect();
+    let todo: Vec<TrialId> = trial_ids(&e)
+        .into_iter()
+        .filter(|t| t.trial % shard_n == shard_i && !finished.contains(&t.trial))
+        .collect();
+    let t0 = std::time::Instant::now();
+    let cal = if todo.is_empty() {
+        Calibration::new()
+    } else {
+        calibrate(&e)?
+    };
+    for ((imu, h, r, sp), c) in &cal {
+        eprintln!(
+            "matched filter noise: {imu}, harshness {}, {} Hz{}: stance residual {:.4} m/s, {:.4} rad/s RMS per axis over {} samples; strapdown integration error {:.4} m/s², {:.5} rad/s per sample",
+            f64::from_bits(*h),
+            f64::from_bits(*r),
+            if *sp == u64::MAX {
+                String::new()
+            } else {
+                format!(", {} m/s", f64::from_bits(*sp))
+            },
+            c.vel_rms_m_s,
+            c.rate_rms_rad_s,
+            c.samples,
+            c.mechanization_acc_m_s2,
+            c.mechanization_gyro_rad_s,
+        );
+    }
+    let file = Mutex::new(
+        std::fs::OpenOptions::new()
+            .append(true)
+            .open(&jsonl)
+            .map_err(|er| format!("{}: {er}", jsonl.display()))?,
+    );
+    let pb = if std::io::IsTerminal::is_terminal(&std::io::stderr()) {
+        let pb = indicatif::ProgressBar::new(todo.len() as u64);
+        pb.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{bar:40} {pos}/{len} trials, {elapsed} elapsed, ~{eta} left",
+            )
+            .expect("template"),
+        );
+        Some(pb)
+    } else {
+        None
+    };
+    let sim_time = Mutex::new(0.0f64);
+    let results: Vec<Result<Vec<TrialRow>>> = todo
+        .par_iter()
+        .map(|id| {
+            let ts = std::time::Instant::now();
+            let (rows, _, _) = run_trial(&e, &cal, id, false)?;
+            *sim_time.lock().expect("lock") += ts.elapsed().as_secs_f64();
+            let line = serde_json::to_string(&rows).map_err(|er| er.to_string())? + "\n";
+            file.lock()
+                .expect("lock")
+                .write_all(line.as_bytes())
+                .map_err(|er| er.to_string())?;
+            if let Some(pb) = &pb {
+                pb.inc(1);
+            }
+            Ok(rows)
+        })
+        .collect();
+    if let Some(pb) = pb {
+        pb.finish_and_clear();
+    }
+    for r in results {
+        done.extend(r?);
+    }
+    let wall = t0.elapsed().as_secs_f64();
+    let j = write_summary(&a.out, &e, &done)?;
+    let _ = j;
+    // pictures from the first trial (cheap to redo) and the error bars
+    if shard_n == 1 {
+        pictures(&a.out, &e, &cal, &done)?;
+    }
+    let cpu = *sim_time.lock().expect("lock");
+    let run_json = serde_json::json!({
+        "trials_run": todo.len(),
+        "wall_s": wall,
+        "trials_per_s": todo.len() as f64 / wall.max(1e-9),
+        "trial_cpu_s": cpu,
+        "threads": rayon::current_num_threads(),
+        "shard": a.shard,
+    });
+    write(
+        &a.out.join("run.json"),
+        &(serde_json::to_string_pretty(&run_json).map_err(|er| er.to_string())? + "\n"),
+    )?;
+    crate::run::print_text(
+        &std::fs::read_to_string(a.out.join("summary.md")).map_err(|er| er.to_string())?,
+    )?;
+    eprintln!(
+        "{} trials in {wall:.1} s ({:.2} trials/s); results in {}",
+        todo.len(),
+        todo.len() as f64 / wall.max(1e-9),
+        a.out.display()
+    );
+    Ok(())
+}
+
+/// `zupt merge`.
+pub fn merge(a: MergeArgs) -> Result<()> {
+    let mut exp: Option<Experiment> = None;
+    let mut rows = Vec::new();
+    for d in &a.dirs {
+        let p = d.join("trials.jsonl");
+        let (x, r) = read_jsonl(&p)?;
+        let x = x.ok_or_else(|| format!("{}: missing or empty", p.display()))?;
+        if let Some(e) = &exp {
+            if *e != x {
+                return Err(format!(
+                    "{}: a different experiment than {}",
+                    p.display(),
+                    a.dirs[0].display()
+                )
+                .into());
+            }
+        }
+        exp = Some(x);
+        rows.extend(r);
+    }
+    let e = exp.ok_or("no shard directories")?;
+    let mut seen = std::collections::BTreeSet::new();
+    rows.retain(|r| seen.insert((r.trial, r.variant)));
+    let expected = trial_ids(&e).len() * e.variants.len();
+    if rows.len() != expected {
+        return Err(format!(
+            "merged {} trial rows, the experiment has {expected}: a shard is missing or incomplete",
+            rows.len()
+        )
+        .into());
+    }
+    simulate::prepare_dir(&a.out, a.force)?;
+    write_summary(&a.out, &e, &rows)?;
+    let mut lines = serde_json::to_string(&e).map_err(|er| er.to_string())? + "\n";
+    let mut by_trial: BTreeMap<usize, Vec<TrialRow>> = BTreeMap::new();
+    for r in rows {
+        by_trial.entry(r.trial).or_default().push(r);
+    }
+    for r in by_trial.values() {
+        lines += &(serde_json::to_string(r).map_err(|er| er.to_string())? + "\n");
+    }
+    write(&a.out.join("trials.jsonl"), &lines)?;
+    crate::run::print_text(
+        &std::fs::read_to_string(a.out.join("summary.md")).map_err(|er| er.to_string())?,
+    )?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Wilcoxon's signed-rank p for a known case: ten positive differences give
+    /// W = 55 of n(n+1)/2 = 55, z = (55 − 27.5 − 0.5)/√96.25, p ≈ 0.0059.
+    #[test]
+    fn wilcoxon_known_values() {
+        let d: Vec<f64> = (1..=10).map(|k| k as f64).collect();
+        let p = wilcoxon(&d);
+        assert!((p - 0.005_93).abs() < 2e-4, "{p}");
+        let sym = [1.0, -1.0, 2.0, -2.0, 3.0, -3.0];
+        assert!(wilcoxon(&sym) > 0.9);
+        assert_eq!(wilcoxon(&[0.0, 0.0]), 1.0);
+    }
+
+    /// The band of the mean NEES over 64 trials is the issue's [2.43, 3.63] for 3 dof and
+    /// [0.68, 1.38] for 1 dof.
+    #[test]
+    fn chi2_band_of_64_trials() {
+        let (lo, hi) = chi2_mean_band(3.0, 64);
+        assert!(
+            (lo - 2.43).abs() < 0.005 && (hi - 3.63).abs() < 0.005,
+            "{lo} {hi}"
+        );
+        let (lo, hi) = chi2_mean_band(1.0, 64);
+        assert!(
+            (lo - 0.68).abs() < 0.01 && (hi - 1.38).abs() < 0.01,
+            "{lo} {hi}"
+        );
+    }
+
+    #[test]
+    fn stats_ci() {
+        let s = stats(&[1.0, 2.0, 3.0, 4.0]);
+        assert_eq!(s.median, 2.5);
+        assert!((s.sd - 1.290_994).abs() < 1e-6);
+        assert!((s.ci_high - s.mean - 3.182 * s.sd / 2.0).abs() < 1e-12);
+    }
+}

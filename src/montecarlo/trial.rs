@@ -1,0 +1,324 @@
+//! Trials: their seeds and simulations, the variants run on them, the calibration of matched noise, the γ tuner.
+
+use super::*;
+
+/// A trial's place: the cell and the index in it.
+#[derive(Debug, Clone)]
+pub(super) struct TrialId {
+    pub(super) trial: usize,
+    imu: String,
+    harshness: f64,
+    rate: f64,
+    /// Gait speed (m/s); `None`: the default walk.
+    speed: Option<f64>,
+    k: usize,
+}
+
+pub(super) fn trial_ids(e: &Experiment) -> Vec<TrialId> {
+    let mut out = Vec::new();
+    for imu in &e.imu {
+        for &h in &e.harshness {
+            for &r in &e.rate_hz {
+                let speeds: Vec<Option<f64>> = if e.speed_m_s.is_empty() {
+                    vec![None]
+                } else {
+                    e.speed_m_s.iter().map(|&v| Some(v)).collect()
+                };
+                for speed in speeds {
+                    for k in 0..e.trials {
+                        out.push(TrialId {
+                            trial: out.len(),
+                            imu: imu.clone(),
+                            harshness: h,
+                            rate: r,
+                            speed,
+                            k,
+                        });
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+/// splitmix64 of a combination of `a` and `b`: independent seed streams per (seed, index).
+pub(crate) fn mix(a: u64, b: u64) -> u64 {
+    let mut z = a.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ b.wrapping_add(0x632b_e59b_d9b4_e019);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
+/// Per-sample data of one variant on one trial, for the pictures.
+pub struct Track {
+    /// Variant.
+    pub variant: u8,
+    /// (t, N, E, D) estimates.
+    pub points: Vec<(f64, f64, f64, f64)>,
+}
+
+/// A trial's rows, its variants' tracks and the truth track (t, N, E, D relative to the start).
+pub(super) type TrialOutcome = (Vec<TrialRow>, Vec<Track>, Vec<(f64, f64, f64, f64)>);
+
+/// The simulation of a trial: its cell's gait, sensor and rate, its walk's and noise seeds.
+pub(super) fn trial_spec(e: &Experiment, id: &TrialId) -> Result<(SimSpec, usize)> {
+    let mut imu = simulate::load_imu(&id.imu)?;
+    simulate::set_rate(&mut imu, id.rate)?;
+    let walk_k = if e.walks > 0 { id.k % e.walks } else { id.k };
+    let mut cell = mix(
+        e.seed,
+        (id.harshness.to_bits() ^ id.rate.to_bits()).rotate_left(7)
+            ^ mix(id.imu.len() as u64, id.imu.bytes().map(u64::from).sum()),
+    );
+    if let Some(v) = id.speed {
+        cell = mix(cell, v.to_bits());
+    }
+    let walk_seed = mix(cell, walk_k as u64);
+    let noise_seed = mix(cell ^ 0xdead_beef, id.k as u64);
+    let mut gait = GaitParams {
+        harshness: id.harshness,
+        ..Default::default()
+    }
+    .with_foot_motion(e.foot_motion);
+    if let Some(v) = id.speed {
+        gait = gait.at_speed(e.gait, v).map_err(|er| er.to_string())?;
+    }
+    let spec = SimSpec {
+        scenario: e.scenario.clone(),
+        seed: walk_seed,
+        imu_seed: noise_seed,
+        gravity_m_s2: GRAVITY,
+        gait,
+        scenario_params: e.scenario_params,
+        imu,
+        stats: None,
+    };
+    Ok((spec, walk_k))
+}
+
+pub(super) fn detector_kind(stance: &str) -> DetectorKind {
+    match stance {
+        "truth" => DetectorKind::External,
+        "shoe" => DetectorKind::Shoe,
+        _ => DetectorKind::Adaptive,
+    }
+}
+
+/// Key of a cell: IMU, harshness, rate and speed (bits; `u64::MAX` for the default walk).
+pub(super) type CellId = (String, u64, u64, u64);
+
+pub(super) fn speed_bits(v: Option<f64>) -> u64 {
+    v.map_or(u64::MAX, f64::to_bits)
+}
+
+/// The stance residual of every cell, for `--filter-noise matched` (empty otherwise), measured
+/// on calibration walks of each cell ([`filter_noise::stance_residual`]).
+pub type Calibration = BTreeMap<CellId, StanceResidual>;
+
+/// Measure [`Calibration`] for `e`: cells in parallel, deterministic.
+///
+/// # Errors
+/// A simulation error.
+pub fn calibrate(e: &Experiment) -> Result<Calibration> {
+    if e.filter_noise == FilterNoise::Openshoe {
+        return Ok(Calibration::new());
+    }
+    let cells: Vec<TrialId> = trial_ids(e).into_iter().filter(|t| t.k == 0).collect();
+    cells
+        .par_iter()
+        .map(|id| {
+            let (spec, _) = trial_spec(e, id)?;
+            let r = filter_noise::stance_residual(&spec, detector_kind(&e.stance), e.filter_noise)?;
+            Ok((
+                (
+                    id.imu.clone(),
+                    id.harshness.to_bits(),
+                    id.rate.to_bits(),
+                    speed_bits(id.speed),
+                ),
+                r,
+            ))
+        })
+        .collect()
+}
+
+/// Run one trial: simulate, then every variant on the same samples.
+pub(super) fn run_trial(
+    e: &Experiment,
+    cal: &Calibration,
+    id: &TrialId,
+    keep_tracks: bool,
+) -> Result<TrialOutcome> {
+    let (spec, walk_k) = trial_spec(e, id)?;
+    let noise_seed = spec.imu_seed;
+    let walk = simulate::walk(&spec)?;
+    let (samples, stance) = simulate::imu_of(&walk, &spec.imu, noise_seed)?;
+    let cps = &walk.checkpoints;
+    let start = cps.first().ok_or("no checkpoints")?;
+    let p0 = Vector3::from(start.pos_m);
+    let dt = 1.0 / walk.rate_hz;
+    let truth_at = |t: f64| {
+        &walk.truth[((t / dt).round() as usize)
+            .saturating_sub(1)
+            .min(walk.truth.len() - 1)]
+    };
+    let mut rows = Vec::new();
+    let mut tracks = Vec::new();
+    for &v in &e.variants {
+        let mut cfg = Config::variant(v).map_err(|er| er.to_string())?;
+        cfg.gravity_m_s2 = spec.gravity_m_s2;
+        cfg.sample_period_s = 1.0 / spec.imu.output_rate_hz;
+        cfg.detector.threshold = e.detector_threshold;
+        let ext = e.stance == "truth";
+        cfg.detector.kind = detector_kind(&e.stance);
+        if e.filter_noise != FilterNoise::Openshoe {
+            let r = cal
+                .get(&(
+                    id.imu.clone(),
+                    id.harshness.to_bits(),
+                    id.rate.to_bits(),
+                    speed_bits(id.speed),
+                ))
+                .ok_or("no calibration for the cell")?;
+            filter_noise::apply(e.filter_noise, &spec, r, &mut cfg);
+        }
+        let stance_in = ext.then_some(&stance[..]);
+        let out = if e.smooth {
+            zupt_core::smoother::run(&cfg, &samples, stance_in)
+        } else {
+            navigator::run(&cfg, &samples, stance_in)
+        }
+        .map_err(|er| er.to_string())?;
+        let (h, z, y) =
+            crate::run::checkpoint_errors(&out, cps).ok_or("no checkpoints after the start")?;
+        let mut max_err: f64 = 0.0;
+        for o in out.iter().step_by(10) {
+            let tr = truth_at(o.t_s);
+            let d = o.state.pos_m - (tr.pos_m - p0);
+            max_err = max_err.max((d.x * d.x + d.y * d.y).sqrt());
+        }
+        let last = out.last().ok_or("no output")?;
+        let tl = truth_at(last.t_s);
+        let de = last.state.pos_m - (tl.pos_m - p0);
+        // predicted σ and NEES at the checkpoints (3-D position, diagonal of P: the position
+        // block is nearly diagonal here; NEES uses the diagonal).
+        let mut s2 = 0.0;
+        let mut nees = 0.0;
+        let mut nees_yaw = 0.0;
+        let mut n = 0.0;
+        for c in cps.iter().skip(1) {
+            let k = out.partition_point(|o| o.t_s < c.t_s).min(out.len() - 1);
+            let o = &out[k];
+            let d = o.state.pos_m - (Vector3::from(c.pos_m) - p0);
+            let dyaw = zupt_core::metrics::wrap_pi(o.euler_rad.z - (c.yaw_rad - start.yaw_rad));
+            nees_yaw += (dyaw / o.yaw_std_rad.max(1e-12)).powi(2);
+            s2 += o.pos_std_m.x.powi(2) + o.pos_std_m.y.powi(2);
+            nees += (0..3)
+                .map(|i| (d[i] / o.pos_std_m[i].max(1e-12)).powi(2))
+                .sum::<f64>();
+            n += 1.0;
+        }
+        let (mut nees_over_time, mut nees_yaw_over_time) = (Vec::new(), Vec::new());
+        let yaw0 = start.yaw_rad;
+        let mut t = out[0].t_s + NEES_STEP_S;
+        while t <= last.t_s {
+            let k = out.partition_point(|o| o.t_s < t).min(out.len() - 1);
+            let o = &out[k];
+            let tr = truth_at(o.t_s);
+            let d = o.state.pos_m - (tr.pos_m - p0);
+            nees_over_time.push(
+                (0..3)
+                    .map(|i| (d[i] / o.pos_std_m[i].max(1e-12)).powi(2))
+                    .sum::<f64>(),
+            );
+            let true_yaw = tr.q_nb.euler_angles().2;
+            let dyaw = zupt_core::metrics::wrap_pi(o.euler_rad.z - (true_yaw - yaw0));
+            nees_yaw_over_time.push((dyaw / o.yaw_std_rad.max(1e-12)).powi(2));
+            t += NEES_STEP_S;
+        }
+        rows.push(TrialRow {
+            trial: id.trial,
+            imu: id.imu.clone(),
+            harshness: id.harshness,
+            rate_hz: id.rate,
+            walk: walk_k,
+            variant: v,
+            pos_rms_m: h,
+            height_rms_m: z,
+            yaw_rms_deg: y,
+            end_error_m: (de.x * de.x + de.y * de.y).sqrt(),
+            max_error_m: max_err,
+            predicted_sigma_m: (s2 / n).sqrt(),
+            nees: nees / n,
+            nees_yaw: nees_yaw / n,
+            stance_fraction: out.iter().filter(|o| o.stance).count() as f64 / out.len() as f64,
+            nees_over_time,
+            nees_yaw_over_time,
+            speed_m_s: id.speed,
+        });
+        if keep_tracks {
+            tracks.push(Track {
+                variant: v,
+                points: out
+                    .iter()
+                    .step_by(20)
+                    .map(|o| (o.t_s, o.state.pos_m.x, o.state.pos_m.y, o.state.pos_m.z))
+                    .collect(),
+            });
+        }
+    }
+    let truth_track = if keep_tracks {
+        walk.truth
+            .iter()
+            .step_by(80)
+            .map(|x| (x.t_s, x.pos_m.x - p0.x, x.pos_m.y - p0.y, x.pos_m.z - p0.z))
+            .collect()
+    } else {
+        vec![]
+    };
+    Ok((rows, tracks, truth_track))
+}
+
+/// Run every trial of `e` in memory (parallel, deterministic), rows sorted by trial and variant.
+///
+/// # Errors
+/// The first trial's error.
+pub fn run_experiment(e: &Experiment) -> Result<Vec<TrialRow>> {
+    let ids = trial_ids(e);
+    let cal = calibrate(e)?;
+    let res: Result<Vec<Vec<TrialRow>>> = ids
+        .par_iter()
+        .map(|id| run_trial(e, &cal, id, false).map(|r| r.0))
+        .collect();
+    let mut rows: Vec<TrialRow> = res?.into_iter().flatten().collect();
+    rows.sort_by_key(|r| (r.trial, r.variant));
+    Ok(rows)
+}
+
+/// Choose γ on training walks (seeds disjoint from the evaluation's): the grid value with the
+/// smallest mean eq. 20 error of variant 1. Returns γ and the table (γ, mean error).
+pub fn tune_threshold(e: &Experiment, trials: usize) -> Result<(f64, Vec<(f64, f64)>)> {
+    let mut table = Vec::new();
+    for k in 4..=12 {
+        let gamma = 10f64.powf(k as f64 / 2.0);
+        let t = Experiment {
+            trials: trials.max(1),
+            variants: vec![1],
+            seed: mix(e.seed, 0x7ea1_0000),
+            detector_threshold: gamma,
+            stance: "shoe".into(),
+            ..e.clone()
+        };
+        let rows = run_experiment(&t)?;
+        let m = rows.iter().map(|r| r.pos_rms_m).sum::<f64>() / rows.len().max(1) as f64;
+        table.push((gamma, m));
+    }
+    let best = table
+        .iter()
+        .copied()
+        .filter(|x| x.1.is_finite())
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .ok_or("no finite training result")?;
+    Ok((best.0, table))
+}
