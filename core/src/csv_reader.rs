@@ -12,6 +12,7 @@ use nalgebra::Vector3;
 
 use crate::error::{Error, Result};
 use crate::input::{self, ColumnMap, InputSpec};
+use crate::io::perr;
 use crate::state::ImuSample;
 
 /// One data row, in the file's own units.
@@ -53,15 +54,6 @@ pub struct CsvReader<R> {
     skipped: usize,
     warnings: Vec<String>,
     done: bool,
-}
-
-fn perr(path: &Path, line: usize, field: impl Into<String>, message: impl Into<String>) -> Error {
-    Error::Parse {
-        path: path.to_path_buf(),
-        line,
-        field: field.into(),
-        message: message.into(),
-    }
 }
 
 /// The delimiter of a header line: `,` `;` or tab, whichever it has most of; none of them means

@@ -126,7 +126,13 @@ impl Record {
     }
 }
 
-fn perr(path: &Path, line: usize, field: impl Into<String>, message: impl Into<String>) -> Error {
+/// A parse error naming the file, the line (1-based) and the field.
+pub(crate) fn perr(
+    path: &Path,
+    line: usize,
+    field: impl Into<String>,
+    message: impl Into<String>,
+) -> Error {
     Error::Parse {
         path: path.to_path_buf(),
         line,
