@@ -164,3 +164,40 @@ fn a_failed_run_leaves_no_file_and_replaces_none() {
         .collect();
     assert!(names.iter().all(|n| !n.contains("partial")), "{names:?}");
 }
+
+/// A FIFO (and so process substitution) is read once and gives the file's trajectory: the
+/// format is recognised from what was read, never by opening the input a second time.
+#[test]
+fn a_fifo_is_read_once() {
+    let dir = temp_dir("stream-fifo");
+    let csv = walk_csv(&dir);
+    let fifo = dir.join("walk.fifo");
+    let st = Command::new("mkfifo").arg(&fifo).status().unwrap();
+    assert!(st.success());
+    let (src, dst) = (csv.clone(), fifo.clone());
+    let writer = std::thread::spawn(move || {
+        let bytes = std::fs::read(src).unwrap();
+        std::fs::write(dst, bytes).unwrap();
+    });
+    let from_fifo = dir.join("fifo.csv");
+    run_ok(
+        zupt()
+            .args(["run", "--input"])
+            .arg(&fifo)
+            .arg("--output")
+            .arg(&from_fifo),
+    );
+    writer.join().unwrap();
+    let from_file = dir.join("file.csv");
+    run_ok(
+        zupt()
+            .args(["run", "--input"])
+            .arg(&csv)
+            .arg("--output")
+            .arg(&from_file),
+    );
+    assert_eq!(
+        std::fs::read(&from_fifo).unwrap(),
+        std::fs::read(&from_file).unwrap()
+    );
+}
