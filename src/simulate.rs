@@ -101,17 +101,13 @@ pub fn load_imu(spec: &str) -> Result<ImuModel> {
     }
 }
 
-/// Set the output rate (Hz), raising the internal rate where the rate does not divide it.
+/// Set the output rate (Hz), raising the internal rate where the rate does not divide it
+/// (`ImuModel::set_output_rate`).
 pub fn set_rate(imu: &mut ImuModel, rate: f64) -> Result<()> {
     if !(rate.is_finite() && rate > 0.0) {
         return Err(format!("--rate {rate}: must be > 0").into());
     }
-    imu.output_rate_hz = rate;
-    let d = imu.internal_rate_hz / rate;
-    if (d - d.round()).abs() > 1e-9 || d < 1.0 {
-        imu.internal_rate_hz = rate * (imu.internal_rate_hz / rate).ceil().max(1.0);
-    }
-    imu.validate().map_err(crate::error::Error::from)
+    imu.set_output_rate(rate).map_err(crate::error::Error::from)
 }
 
 /// The walk only (the expensive part), reusable across IMU realisations.
@@ -124,15 +120,9 @@ pub fn walk(spec: &SimSpec) -> Result<Walk> {
 pub fn imu_of(walk: &Walk, imu: &ImuModel, seed: u64) -> Result<(Vec<ImuSample>, Vec<bool>)> {
     let truth = walk.true_imu();
     let out = imu.apply(&truth, walk.rate_hz, seed)?;
-    let dt = 1.0 / walk.rate_hz;
     let stance = out
         .iter()
-        .map(|s| {
-            walk.truth[((s.t_s / dt).round() as usize)
-                .saturating_sub(1)
-                .min(walk.truth.len() - 1)]
-            .foot_flat
-        })
+        .map(|s| walk.truth_for(s.t_s).foot_flat)
         .collect();
     Ok((out, stance))
 }
@@ -320,7 +310,7 @@ pub fn spec_of(a: &SimArgs) -> Result<SimSpec> {
     Ok(SimSpec {
         scenario: a.scenario.clone(),
         seed: a.seed,
-        imu_seed: a.seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ 1,
+        imu_seed: gait::imu_seed_of(a.seed),
         gravity_m_s2: GRAVITY,
         gait: g,
         scenario_params: sp,

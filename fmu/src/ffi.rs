@@ -7,16 +7,16 @@
 use std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
+use crate::any::AnyModel;
 use crate::instance::{Instance, Snapshot, Status};
-use crate::model::Model;
 
 type fmi2Component = *mut c_void;
 type fmi2FMUstate = *mut c_void;
 type fmi2Status = c_int;
 type fmi2Boolean = c_int;
 type fmi2ValueReference = c_uint;
-type Inst = Instance<Model>;
-type Snap = Snapshot<Model>;
+type Inst = Instance<AnyModel>;
+type Snap = Snapshot<AnyModel>;
 
 type Logger =
     unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char, ...);
@@ -153,7 +153,9 @@ pub extern "C" fn fmi2Instantiate(
                 };
             }
         });
-        let inst = Inst::new(name, sink, logging_on != 0);
+        let model = c_str(guid).as_deref().and_then(AnyModel::for_guid);
+        let known = model.is_some();
+        let inst = Inst::with_model(name, sink, logging_on != 0, model.unwrap_or_default());
         if fmu_type != 1 {
             inst.log(
                 Status::Error,
@@ -161,13 +163,14 @@ pub extern "C" fn fmi2Instantiate(
             );
             return std::ptr::null_mut();
         }
-        if c_str(guid).as_deref() != Some(crate::GUID) {
+        if !known {
             inst.log(
                 Status::Error,
                 &format!(
-                    "fmi2Instantiate: GUID {:?} does not match {}",
+                    "fmi2Instantiate: GUID {:?} matches neither ZuptEstimator {} nor GaitSim {}",
                     c_str(guid),
-                    crate::GUID
+                    crate::GUID,
+                    crate::gaitsim::GUID
                 ),
             );
             return std::ptr::null_mut();

@@ -128,6 +128,10 @@ pub trait CoSimModel: Clone + Default {
     fn exit_initialization(&mut self) -> Result<(), String>;
     /// One communication step.
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), StepError>;
+    /// A fresh model of the same kind (fmi2Reset).
+    fn fresh(&self) -> Self {
+        Self::default()
+    }
     /// State as bytes.
     fn to_bytes(&self) -> Vec<u8>;
     /// State from bytes.
@@ -165,6 +169,11 @@ pub struct Instance<M: CoSimModel> {
 impl<M: CoSimModel> Instance<M> {
     /// A fresh instance.
     pub fn new(name: String, log: LogSink, logging_on: bool) -> Self {
+        Self::with_model(name, log, logging_on, M::default())
+    }
+
+    /// A fresh instance of `model`.
+    pub fn with_model(name: String, log: LogSink, logging_on: bool, model: M) -> Self {
         Self {
             name,
             log,
@@ -173,7 +182,7 @@ impl<M: CoSimModel> Instance<M> {
             state: FmiState::Instantiated,
             last_successful_time: 0.0,
             wants_to_terminate: false,
-            model: M::default(),
+            model,
         }
     }
 
@@ -310,7 +319,7 @@ impl<M: CoSimModel> Instance<M> {
         if let Err(s) = self.check("fmi2Reset", allowed::ANY) {
             return s;
         }
-        self.model = M::default();
+        self.model = self.model.fresh();
         self.state = FmiState::Instantiated;
         self.last_successful_time = 0.0;
         self.wants_to_terminate = false;

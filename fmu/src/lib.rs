@@ -1,7 +1,9 @@
 //! # zupt-fmu
 //!
-//! The zupt estimator as an FMI 2.0 co-simulation FMU, modelIdentifier `ZuptEstimator`.
-//! Build and pack it with `cargo xtask fmu` into `target/fmu/ZuptEstimator.fmu`.
+//! The zupt estimator as an FMI 2.0 co-simulation FMU, modelIdentifier `ZuptEstimator`, and the
+//! gait generator with its IMU model, modelIdentifier `GaitSim` ([`gaitsim`]): one binary
+//! serves both, chosen by the GUID at `fmi2Instantiate` ([`any`]). Build and pack them with
+//! `cargo xtask fmu` into `target/fmu/ZuptEstimator.fmu` and `target/fmu/GaitSim.fmu`.
 //!
 //! Layers, after Reference-FMUs and rust-fmi: [`variables`] (the one table of variables, from
 //! which `modelDescription.xml` is generated), [`params`] (each parameter declared once: its
@@ -18,8 +20,10 @@
 
 #![deny(unsafe_code)]
 
+pub mod any;
 #[allow(unsafe_code)]
 mod ffi;
+pub mod gaitsim;
 pub mod instance;
 pub mod model;
 pub mod params;
@@ -32,6 +36,7 @@ pub const GUID: &str = "{5a1e9c2e-7a3b-4d0b-9a57-3f1e2d4c5b61}";
 pub const STATE_MAGIC: &[u8; 8] = b"ZUPTFMU\0";
 /// Layout version of serialised FMU states: magic, this version (u32 LE), the length of what
 /// follows up to the checksum (u64 LE), the state byte, the last successful time (f64 LE), the
-/// model's bytes (CBOR: every float exactly, INF and NaN included), and a CRC-32 of everything
+/// model's bytes (a tag, 0 ZuptEstimator or 1 GaitSim, then CBOR: every float exactly, INF and
+/// NaN included), and a CRC-32 of everything
 /// before it (u32 LE).
-pub const STATE_VERSION: u32 = 3;
+pub const STATE_VERSION: u32 = 4;

@@ -129,6 +129,7 @@ impl Model {
                 Value::Real(x) => x,
                 _ => return Err("not a Real variable".into()),
             },
+            Field::Other(_) => return Err("not a variable of this model".into()),
         })
     }
 
@@ -138,6 +139,7 @@ impl Model {
             Field::Input(i) => self.input_bits[i] = v.to_bits(),
             Field::Output(_) => return Err(format!("{name} is an output")),
             Field::Param(i) => return self.set_param(i, name, VarType::Real, Value::Real(v)),
+            Field::Other(_) => return Err(format!("{name} is not a variable of this model")),
         }
         Ok(())
     }

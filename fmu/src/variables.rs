@@ -37,6 +37,8 @@ pub enum Field {
     Output(OutputField),
     /// Parameter `i` of [`crate::params::PARAMS`].
     Param(usize),
+    /// Variable `i` of another model of this library ([`crate::gaitsim`]).
+    Other(usize),
 }
 
 /// Outputs.
@@ -136,6 +138,42 @@ pub fn real(v: f64) -> String {
     }
 }
 
+/// One row of a table: variability and `initial` follow from causality and type.
+pub fn row(
+    vr: ValueRef,
+    name: &str,
+    ty: VarType,
+    causality: Causality,
+    unit: Option<&'static str>,
+    start: Option<String>,
+    description: &str,
+    field: Field,
+) -> Variable {
+    let (variability, initial) = match (causality, ty) {
+        (Causality::Parameter, _) => ("fixed", Some("exact")),
+        (Causality::Input, VarType::Real) => ("continuous", None),
+        (Causality::Output, VarType::Real) => ("continuous", Some("exact")),
+        (Causality::Input, _) => ("discrete", None),
+        (Causality::Output, _) => ("discrete", Some("exact")),
+    };
+    Variable {
+        vr,
+        name: name.into(),
+        ty,
+        causality,
+        variability,
+        initial,
+        unit,
+        start,
+        description: description.into(),
+        real_slot: match field {
+            Field::Output(o) => o.real_slot(),
+            _ => None,
+        },
+        field,
+    }
+}
+
 /// The variable table: inputs, outputs, then [`crate::params::PARAMS`] with a fresh model's
 /// values as start values.
 pub fn variables() -> Vec<Variable> {
@@ -143,29 +181,16 @@ pub fn variables() -> Vec<Variable> {
     let mut vr: ValueRef = 0;
     let mut push =
         |name: &str, ty, causality, unit, start: Option<String>, description: &str, field| {
-            let (variability, initial) = match (causality, ty) {
-                (Causality::Parameter, _) => ("fixed", Some("exact")),
-                (Causality::Input, VarType::Real) => ("continuous", None),
-                (Causality::Output, VarType::Real) => ("continuous", Some("exact")),
-                (Causality::Input, _) => ("discrete", None),
-                (Causality::Output, _) => ("discrete", Some("exact")),
-            };
-            v.push(Variable {
+            v.push(row(
                 vr,
-                name: name.into(),
+                name,
                 ty,
                 causality,
-                variability,
-                initial,
                 unit,
                 start,
-                description: description.into(),
-                real_slot: match field {
-                    Field::Output(o) => o.real_slot(),
-                    _ => None,
-                },
+                description,
                 field,
-            });
+            ));
             vr += 1;
         };
     use Causality::*;
@@ -315,16 +340,70 @@ fn esc(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
+/// What a model description says besides its variables.
+pub struct Description<'a> {
+    /// modelName and modelIdentifier.
+    pub name: &'a str,
+    /// GUID.
+    pub guid: &'a str,
+    /// Its description attribute.
+    pub description: &'a str,
+    /// The `<TypeDefinitions>` element (empty for none); Enumeration variables use the first
+    /// type it declares.
+    pub type_definitions: String,
+    /// Its enumeration type's name (for Enumeration variables).
+    pub enumeration: &'a str,
+    /// The default communication step (s).
+    pub step_s: f64,
+}
+
 /// The model description XML (FMI 2.0, co-simulation), generated from [`variables`].
 pub fn model_description_xml() -> String {
-    let vars = variables();
+    let mut t = String::from(
+        "  <TypeDefinitions>\n    <SimpleType name=\"DetectorKind\">\n      <Enumeration>\n",
+    );
+    for (i, (n, d)) in [
+        ("SHOE", "stance hypothesis optimal detector (GLRT)"),
+        ("ARE", "angular rate energy"),
+        ("MV", "acceleration moving variance"),
+        ("MAG", "acceleration magnitude"),
+        (
+            "ADAPTIVE",
+            "SHOE with a threshold from its own distribution over the last seconds",
+        ),
+    ]
+    .iter()
+    .enumerate()
+    {
+        t += &format!(
+            "        <Item name=\"{n}\" value=\"{}\" description=\"{d}\"/>\n",
+            i + 1
+        );
+    }
+    t += "      </Enumeration>\n    </SimpleType>\n  </TypeDefinitions>\n";
+    let d = Description {
+        name: "ZuptEstimator",
+        guid: crate::GUID,
+        description: "ZUPT-aided foot-mounted INS (Wagner, Kohl, Gyorfi 2022): the paper's seven EKF variants. Step at the IMU sample period; each doStep consumes the inputs set at its start; outputs lag the inputs by W-1 samples of the detector window (and by alignment_samples at the start): the output samples counts the samples the filter has processed.",
+        type_definitions: t,
+        enumeration: "DetectorKind",
+        step_s: 0.004,
+    };
+    xml(&d, &variables())
+}
+
+/// A model description (FMI 2.0, co-simulation) of `d` with the variables `vars`.
+pub fn xml(d: &Description, vars: &[Variable]) -> String {
     let mut x = String::new();
     x += "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
-    x += "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"ZuptEstimator\" guid=\"";
-    x += crate::GUID;
-    x += "\"\n  description=\"ZUPT-aided foot-mounted INS (Wagner, Kohl, Gyorfi 2022): the paper's seven EKF variants. Step at the IMU sample period; each doStep consumes the inputs set at its start; outputs lag the inputs by W-1 samples of the detector window (and by alignment_samples at the start): the output samples counts the samples the filter has processed.\"\n";
+    x += &format!(
+        "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"{}\" guid=\"",
+        d.name
+    );
+    x += d.guid;
+    x += &format!("\"\n  description=\"{}\"\n", esc(d.description));
     x += "  generationTool=\"zupt xtask\" variableNamingConvention=\"flat\" numberOfEventIndicators=\"0\">\n";
-    x += "  <CoSimulation modelIdentifier=\"ZuptEstimator\" canHandleVariableCommunicationStepSize=\"false\" canInterpolateInputs=\"false\" maxOutputDerivativeOrder=\"0\" canRunAsynchronuously=\"false\" canBeInstantiatedOnlyOncePerProcess=\"false\" canNotUseMemoryManagementFunctions=\"true\" canGetAndSetFMUstate=\"true\" canSerializeFMUstate=\"true\" providesDirectionalDerivative=\"false\"/>\n";
+    x += &format!("  <CoSimulation modelIdentifier=\"{}\" canHandleVariableCommunicationStepSize=\"false\" canInterpolateInputs=\"false\" maxOutputDerivativeOrder=\"0\" canRunAsynchronuously=\"false\" canBeInstantiatedOnlyOncePerProcess=\"false\" canNotUseMemoryManagementFunctions=\"true\" canGetAndSetFMUstate=\"true\" canSerializeFMUstate=\"true\" providesDirectionalDerivative=\"false\"/>\n", d.name);
     x += "  <UnitDefinitions>\n";
     for (u, m, s, rad) in UNITS {
         let mut b = String::new();
@@ -341,34 +420,18 @@ pub fn model_description_xml() -> String {
     }
     x += "    <Unit name=\"s\"><BaseUnit s=\"1\"/></Unit>\n";
     x += "  </UnitDefinitions>\n";
-    x += "  <TypeDefinitions>\n    <SimpleType name=\"DetectorKind\">\n      <Enumeration>\n";
-    for (i, (n, d)) in [
-        ("SHOE", "stance hypothesis optimal detector (GLRT)"),
-        ("ARE", "angular rate energy"),
-        ("MV", "acceleration moving variance"),
-        ("MAG", "acceleration magnitude"),
-        (
-            "ADAPTIVE",
-            "SHOE with a threshold from its own distribution over the last seconds",
-        ),
-    ]
-    .iter()
-    .enumerate()
-    {
-        x += &format!(
-            "        <Item name=\"{n}\" value=\"{}\" description=\"{d}\"/>\n",
-            i + 1
-        );
-    }
-    x += "      </Enumeration>\n    </SimpleType>\n  </TypeDefinitions>\n";
+    x += &d.type_definitions;
     x += "  <LogCategories>\n";
     for (c, d) in crate::instance::LOG_CATEGORIES {
         x += &format!("    <Category name=\"{c}\" description=\"{d}\"/>\n");
     }
     x += "  </LogCategories>\n";
-    x += "  <DefaultExperiment startTime=\"0.0\" stepSize=\"0.004\"/>\n";
+    x += &format!(
+        "  <DefaultExperiment startTime=\"0.0\" stepSize=\"{}\"/>\n",
+        real(d.step_s)
+    );
     x += "  <ModelVariables>\n";
-    for v in &vars {
+    for v in vars {
         let caus = match v.causality {
             Causality::Parameter => "parameter",
             Causality::Input => "input",
@@ -389,7 +452,9 @@ pub fn model_description_xml() -> String {
             VarType::Real => format!("<Real{unit}{start}/>"),
             VarType::Integer => format!("<Integer{start}/>"),
             VarType::Boolean => format!("<Boolean{start}/>"),
-            VarType::Enumeration => format!("<Enumeration declaredType=\"DetectorKind\"{start}/>"),
+            VarType::Enumeration => {
+                format!("<Enumeration declaredType=\"{}\"{start}/>", d.enumeration)
+            }
         };
         x += "\n    </ScalarVariable>\n";
     }

@@ -1,9 +1,11 @@
 """The FMU in two external hosts: fmpy (validation and simulation) and libcosimpy (libcosim).
 
 Each host runs the FMU on the OpenShoe walk; the trajectory must equal `zupt run` on the same
-file to 1e-9 m. The FMU's outputs lag its inputs (detector look-ahead, alignment): output
+file (bit for bit in fmpy, to 1e-9 m in libcosim). The FMU's outputs lag its inputs (detector look-ahead, alignment): output
 `samples` = n means the outputs are those of `zupt run`'s n-th row.
 """
+import pathlib
+
 import numpy as np
 import pytest
 from conftest import TS, zupt_run
@@ -180,3 +182,32 @@ def test_fmpy_stops_at_a_nan_input_instead_of_retrying_for_ever(fmu_path, opensh
         signal.alarm(0)
     t_end = res["time"][-1]
     assert abs(t_end - 100 * TS) < 1.5 * TS, t_end
+
+
+GAITSIM = str(pathlib.Path(__file__).resolve().parents[2] / "target" / "fmu" / "GaitSim.fmu")
+
+
+def test_gaitsim_validates_and_equals_zupt_simulate(tmp_path):
+    """GaitSim.fmu passes fmpy's checker, and fmpy's run of it at its defaults gives the samples
+    of `zupt simulate --scenario straight --rate 250` bit for bit, with the same stance truth."""
+    import subprocess
+
+    from fmpy import simulate_fmu
+    from fmpy.validation import validate_fmu
+
+    from conftest import ZUPT
+
+    assert validate_fmu(GAITSIM) == []
+    out = tmp_path / "sim"
+    subprocess.run([str(ZUPT), "simulate", "--scenario", "straight", "--rate", "250", "--out", str(out)],
+                   check=True, capture_output=True)
+    imu = np.genfromtxt(out / "imu.csv", delimiter=",", names=True)
+    n = len(imu)
+    names = ["acc_x", "acc_y", "acc_z", "gyro_x", "gyro_y", "gyro_z"]
+    res = simulate_fmu(GAITSIM, fmi_type="CoSimulation", start_time=0.0, stop_time=(n - 1) * TS,
+                       output_interval=TS, output=names + ["true_stance"])
+    assert len(res) == n
+    got = np.stack([res[k] for k in names], axis=1)
+    want = np.stack([imu[k] for k in ["ax", "ay", "az", "gx", "gy", "gz"]], axis=1)
+    assert np.array_equal(got, want), np.max(np.abs(got - want))
+    assert np.array_equal(res["true_stance"], imu["stance"].astype(bool))

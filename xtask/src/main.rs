@@ -1,5 +1,6 @@
-//! Build tasks. `cargo xtask fmu` builds and packs `target/fmu/ZuptEstimator.fmu` (its Linux
-//! binary linked against glibc 2.28 when `cargo-zigbuild` is at hand);
+//! Build tasks. `cargo xtask fmu` builds and packs `target/fmu/ZuptEstimator.fmu` and
+//! `target/fmu/GaitSim.fmu` (one Linux binary, linked against glibc 2.28 when `cargo-zigbuild`
+//! is at hand);
 //! `cargo xtask model-description` rewrites `modelDescription/modelDescription.xml` from the
 //! variable table (a test fails while the checked-in file is not current).
 
@@ -111,51 +112,111 @@ fn build_library(root: &Path, target: &Path) -> Result<PathBuf, String> {
     Ok(target.join("release/libzupt_fmu.so"))
 }
 
-fn pack() -> Result<PathBuf, String> {
+/// The FMUs: modelIdentifier, its checked-in model description, and that description as the
+/// code generates it.
+fn fmus() -> [(&'static str, &'static str, String); 2] {
+    [
+        (
+            "ZuptEstimator",
+            "modelDescription/modelDescription.xml",
+            zupt_fmu::variables::model_description_xml(),
+        ),
+        (
+            "GaitSim",
+            "modelDescription/GaitSim.xml",
+            zupt_fmu::gaitsim::model_description_xml(),
+        ),
+    ]
+}
+
+fn gaitsim_documentation() -> String {
+    let mut h = String::from(
+        "<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>GaitSim</title></head><body>\n\
+<h1>GaitSim</h1>\n<p>A simulated foot-mounted IMU: the rapier3d foot of zupt-gait-sim and its IMU error model, as <code>zupt simulate</code>. \
+At fmi2ExitInitializationMode the whole walk is simulated; each <code>fmi2DoStep</code> at <code>sample_period</code> advances one IMU sample. \
+For the same parameters its samples are bit for bit those of <code>zupt simulate --rate 1/sample_period</code>'s imu.csv. \
+Outputs: <code>acc_x..gyro_z</code> (m/s&sup2;, rad/s, IMU body frame, the ZuptEstimator's input names) and the truth (NED).</p>\n\
+<table border=\"1\"><tr><th>vr</th><th>name</th><th>causality</th><th>unit</th><th>start</th><th>description</th></tr>\n",
+    );
+    for v in zupt_fmu::gaitsim::variables() {
+        let c = match v.causality {
+            Causality::Parameter => "parameter",
+            Causality::Input => "input",
+            Causality::Output => "output",
+        };
+        h += &format!(
+            "<tr><td>{}</td><td>{}</td><td>{c}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
+            v.vr,
+            v.name,
+            v.unit.unwrap_or(""),
+            v.start.clone().unwrap_or_default(),
+            v.description.replace('<', "&lt;")
+        );
+    }
+    h += "</table></body></html>\n";
+    h
+}
+
+/// Build the library once and pack `target/fmu/{ZuptEstimator,GaitSim}.fmu` from it (one
+/// binary serves both models, chosen by GUID); the paths.
+fn pack() -> Result<Vec<PathBuf>, String> {
     let root = root();
     let target = std::env::var_os("CARGO_TARGET_DIR")
         .map(PathBuf::from)
         .unwrap_or_else(|| root.join("target"));
     let so = build_library(&root, &target)?;
-    let xml_path = root.join("modelDescription/modelDescription.xml");
-    let xml =
-        std::fs::read_to_string(&xml_path).map_err(|e| format!("{}: {e}", xml_path.display()))?;
-    if xml != zupt_fmu::variables::model_description_xml() {
-        return Err(format!(
-            "{} is not current: run `cargo xtask model-description`",
-            xml_path.display()
-        ));
-    }
+    let bin = std::fs::read(&so).map_err(|e| format!("{}: {e}", so.display()))?;
     let out_dir = target.join("fmu");
     std::fs::create_dir_all(&out_dir).map_err(|e| e.to_string())?;
-    let fmu = out_dir.join("ZuptEstimator.fmu");
-    let f = std::fs::File::create(&fmu).map_err(|e| format!("{}: {e}", fmu.display()))?;
-    let mut z = zip::ZipWriter::new(f);
-    let opt = zip::write::SimpleFileOptions::default()
-        .compression_method(zip::CompressionMethod::Deflated);
-    let bin = std::fs::read(&so).map_err(|e| format!("{}: {e}", so.display()))?;
-    for (name, data) in [
-        ("modelDescription.xml", xml.into_bytes()),
-        ("binaries/linux64/ZuptEstimator.so", bin),
-        ("documentation/index.html", documentation().into_bytes()),
-    ] {
-        z.start_file(name, opt).map_err(|e| e.to_string())?;
-        z.write_all(&data).map_err(|e| e.to_string())?;
+    let mut paths = Vec::new();
+    for (id, rel, generated) in fmus() {
+        let xml_path = root.join(rel);
+        let xml = std::fs::read_to_string(&xml_path)
+            .map_err(|e| format!("{}: {e}", xml_path.display()))?;
+        if xml != generated {
+            return Err(format!(
+                "{} is not current: run `cargo xtask model-description`",
+                xml_path.display()
+            ));
+        }
+        let doc = if id == "GaitSim" {
+            gaitsim_documentation()
+        } else {
+            documentation()
+        };
+        let fmu = out_dir.join(format!("{id}.fmu"));
+        let f = std::fs::File::create(&fmu).map_err(|e| format!("{}: {e}", fmu.display()))?;
+        let mut z = zip::ZipWriter::new(f);
+        let opt = zip::write::SimpleFileOptions::default()
+            .compression_method(zip::CompressionMethod::Deflated);
+        for (name, data) in [
+            ("modelDescription.xml".to_string(), xml.into_bytes()),
+            (format!("binaries/linux64/{id}.so"), bin.clone()),
+            ("documentation/index.html".to_string(), doc.into_bytes()),
+        ] {
+            z.start_file(name, opt).map_err(|e| e.to_string())?;
+            z.write_all(&data).map_err(|e| e.to_string())?;
+        }
+        z.finish().map_err(|e| e.to_string())?;
+        paths.push(fmu);
     }
-    z.finish().map_err(|e| e.to_string())?;
-    Ok(fmu)
+    Ok(paths)
 }
 
 fn main() -> ExitCode {
     let task = std::env::args().nth(1).unwrap_or_default();
     let r = match task.as_str() {
-        "fmu" => pack().map(|p| println!("{}", p.display())),
-        "model-description" => {
-            let p = root().join("modelDescription/modelDescription.xml");
-            std::fs::write(&p, zupt_fmu::variables::model_description_xml())
+        "fmu" => pack().map(|ps| {
+            for p in ps {
+                println!("{}", p.display());
+            }
+        }),
+        "model-description" => fmus().into_iter().try_for_each(|(_, rel, xml)| {
+            let p = root().join(rel);
+            std::fs::write(&p, xml)
                 .map(|_| println!("{}", p.display()))
                 .map_err(|e| e.to_string())
-        }
+        }),
         _ => Err("usage: cargo xtask fmu | cargo xtask model-description".into()),
     };
     match r {

@@ -41,6 +41,12 @@ const MAX_FEED_FORWARD_ACC_M_S2: f64 = 60.0;
 /// Largest feed-forward angular acceleration of the controller (rad/s²).
 const MAX_FEED_FORWARD_ANG_ACC_RAD_S2: f64 = 800.0;
 
+/// The seed of the IMU errors that `zupt simulate` and the GaitSim FMU derive from a walk's
+/// seed.
+pub const fn imu_seed_of(seed: u64) -> u64 {
+    seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ 1
+}
+
 /// Longest walk simulated (s): at the default 8 kHz its truth holds about 2 GB.
 pub const MAX_WALK_S: f64 = 7200.0;
 
@@ -543,6 +549,14 @@ pub struct Walk {
 }
 
 impl Walk {
+    /// The truth sample an IMU sample stamped `t_s` (s) stands for: the physics step that ends
+    /// at it (the IMU model stamps each output at the end of its last input step).
+    pub fn truth_for(&self, t_s: f64) -> &TruthSample {
+        let dt = 1.0 / self.rate_hz;
+        let k = ((t_s / dt).round() as usize).saturating_sub(1);
+        &self.truth[k.min(self.truth.len() - 1)]
+    }
+
     /// The truth as the IMU model's input: time, specific force and angular rate per sample.
     pub fn true_imu(&self) -> Vec<crate::imu_model::TrueImu> {
         self.truth

@@ -446,6 +446,27 @@ impl ImuModel {
         Ok(m)
     }
 
+    /// Set the output rate (Hz), raising the internal rate where the output rate does not
+    /// divide it (the decimation takes whole samples).
+    ///
+    /// # Errors
+    /// [`Error::Config`] for a rate that is not finite and positive, or a model that is then
+    /// invalid.
+    pub fn set_output_rate(&mut self, rate_hz: f64) -> Result<()> {
+        if !(rate_hz.is_finite() && rate_hz > 0.0) {
+            return Err(Error::Config {
+                field: "output_rate_hz".into(),
+                message: format!("{rate_hz} out of range: must be finite and > 0"),
+            });
+        }
+        self.output_rate_hz = rate_hz;
+        let d = self.internal_rate_hz / rate_hz;
+        if (d - d.round()).abs() > 1e-9 || d < 1.0 {
+            self.internal_rate_hz = rate_hz * (self.internal_rate_hz / rate_hz).ceil().max(1.0);
+        }
+        self.validate()
+    }
+
     /// Check rates and values.
     ///
     /// # Errors
