@@ -211,3 +211,26 @@ def test_gaitsim_validates_and_equals_zupt_simulate(tmp_path):
     want = np.stack([imu[k] for k in ["ax", "ay", "az", "gx", "gy", "gz"]], axis=1)
     assert np.array_equal(got, want), np.max(np.abs(got - want))
     assert np.array_equal(res["true_stance"], imu["stance"].astype(bool))
+
+
+def test_ssp_chain_runs_in_fmpy_and_libcosim():
+    """ZuptChain.ssp runs in fmpy and libcosim (examples/ssp_chain.py); libcosim applies the
+    parameter sets itself (variant 4). Neither hands the estimator GaitSim's first sample (fmpy:
+    a zero in its place), so the end position is within 5 cm of `zupt run` on the same walk,
+    not equal to it (about 1 cm off)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(
+        "ssp_chain", pathlib.Path(__file__).resolve().parents[2] / "examples" / "ssp_chain.py")
+    chain = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(chain)
+    ref = np.array(chain.zupt_reference())
+    res = chain.fmpy_run()
+    # the connection carries GaitSim's sample into the estimator's input
+    assert np.array_equal(res["ZuptEstimator.acc_z"], res["GaitSim.acc_z"])
+    r = res[-1]
+    got = np.array([r["ZuptEstimator.pos_n"], r["ZuptEstimator.pos_e"], r["ZuptEstimator.pos_d"]])
+    assert np.linalg.norm(got[:2] - ref[:2]) < 0.05, (got, ref)
+    pos, n, variant = chain.libcosim_run()
+    assert variant == 4 and n > 3700, (variant, n)
+    assert np.linalg.norm(np.array(pos[:2]) - ref[:2]) < 0.05, (pos, ref)

@@ -200,7 +200,86 @@ fn pack() -> Result<Vec<PathBuf>, String> {
         z.finish().map_err(|e| e.to_string())?;
         paths.push(fmu);
     }
+    paths.push(pack_ssp(&out_dir)?);
     Ok(paths)
+}
+
+/// The parameter set of `ZuptChain.ssp`: the estimator as `zupt run --input DIR --variant 4`
+/// configures it for a simulated walk, GaitSim at its defaults (name, type, value).
+const CHAIN_PARAMETERS: [(&str, &str, &str); 5] = [
+    ("GaitSim.seed", "Integer", "1"),
+    ("GaitSim.sample_period", "Real", "0.004"),
+    ("ZuptEstimator.variant", "Integer", "4"),
+    ("ZuptEstimator.sample_period", "Real", "0.004"),
+    ("ZuptEstimator.gravity", "Real", "9.80665"),
+];
+
+/// `target/fmu/ZuptChain.ssp`: an SSP 1.0 system of GaitSim's IMU outputs connected to the
+/// estimator's inputs, with the two FMUs and a parameter set as resources.
+fn pack_ssp(out_dir: &Path) -> Result<PathBuf, String> {
+    let imu = ["acc_x", "acc_y", "acc_z", "gyro_x", "gyro_y", "gyro_z"];
+    let conn = |name: &str, kind: &str, ty: &str| {
+        format!("          <ssd:Connector name=\"{name}\" kind=\"{kind}\"><ssc:{ty}/></ssd:Connector>\n")
+    };
+    let mut x = String::from(
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<ssd:SystemStructureDescription xmlns:ssc=\"http://ssp-standard.org/SSP1/SystemStructureCommon\" xmlns:ssd=\"http://ssp-standard.org/SSP1/SystemStructureDescription\" version=\"1.0\" name=\"ZuptChain\">\n  <ssd:System name=\"ZuptChain\" description=\"GaitSim's IMU samples into ZuptEstimator\">\n    <ssd:Elements>\n      <ssd:Component name=\"GaitSim\" type=\"application/x-fmu-sharedlibrary\" source=\"resources/GaitSim.fmu\">\n        <ssd:Connectors>\n",
+    );
+    for n in imu {
+        x += &conn(n, "output", "Real");
+    }
+    for n in ["true_pos_n", "true_pos_e", "true_pos_d"] {
+        x += &conn(n, "output", "Real");
+    }
+    x += "        </ssd:Connectors>\n        <ssd:ParameterBindings>\n          <ssd:ParameterBinding source=\"resources/GaitSim.ssv\"/>\n        </ssd:ParameterBindings>\n      </ssd:Component>\n      <ssd:Component name=\"ZuptEstimator\" type=\"application/x-fmu-sharedlibrary\" source=\"resources/ZuptEstimator.fmu\">\n        <ssd:Connectors>\n";
+    for n in imu {
+        x += &conn(n, "input", "Real");
+    }
+    for n in ["pos_n", "pos_e", "pos_d"] {
+        x += &conn(n, "output", "Real");
+    }
+    x += &conn("samples", "output", "Integer");
+    x += "        </ssd:Connectors>\n        <ssd:ParameterBindings>\n          <ssd:ParameterBinding source=\"resources/ZuptEstimator.ssv\"/>\n        </ssd:ParameterBindings>\n      </ssd:Component>\n    </ssd:Elements>\n    <ssd:Connections>\n";
+    for n in imu {
+        x += &format!("      <ssd:Connection startElement=\"GaitSim\" startConnector=\"{n}\" endElement=\"ZuptEstimator\" endConnector=\"{n}\"/>\n");
+    }
+    x += "    </ssd:Connections>\n  </ssd:System>\n  <ssd:DefaultExperiment startTime=\"0.0\" stopTime=\"14.9\"/>\n</ssd:SystemStructureDescription>\n";
+    let ssv = |component: &str| {
+        let mut v = format!(
+            "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<ssv:ParameterSet xmlns:ssv=\"http://ssp-standard.org/SSP1/SystemStructureParameterValues\" version=\"1.0\" name=\"{component}\">\n  <ssv:Parameters>\n"
+        );
+        for (n, ty, val) in CHAIN_PARAMETERS {
+            if let Some(p) = n.strip_prefix(component).and_then(|r| r.strip_prefix('.')) {
+                v += &format!(
+                    "    <ssv:Parameter name=\"{p}\"><ssv:{ty} value=\"{val}\"/></ssv:Parameter>\n"
+                );
+            }
+        }
+        v + "  </ssv:Parameters>\n</ssv:ParameterSet>\n"
+    };
+    let ssp = out_dir.join("ZuptChain.ssp");
+    let f = std::fs::File::create(&ssp).map_err(|e| format!("{}: {e}", ssp.display()))?;
+    let mut z = zip::ZipWriter::new(f);
+    let opt = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated);
+    let read = |n: &str| {
+        let p = out_dir.join(n);
+        std::fs::read(&p).map_err(|e| format!("{}: {e}", p.display()))
+    };
+    for (name, data) in [
+        ("SystemStructure.ssd", x.into_bytes()),
+        ("resources/GaitSim.ssv", ssv("GaitSim").into_bytes()),
+        (
+            "resources/ZuptEstimator.ssv",
+            ssv("ZuptEstimator").into_bytes(),
+        ),
+        ("resources/GaitSim.fmu", read("GaitSim.fmu")?),
+        ("resources/ZuptEstimator.fmu", read("ZuptEstimator.fmu")?),
+    ] {
+        z.start_file(name, opt).map_err(|e| e.to_string())?;
+        z.write_all(&data).map_err(|e| e.to_string())?;
+    }
+    z.finish().map_err(|e| e.to_string())?;
+    Ok(ssp)
 }
 
 fn main() -> ExitCode {
