@@ -4,8 +4,9 @@
 //! At `fmi2ExitInitializationMode` it simulates the whole walk as `zupt simulate` does
 //! (footprints of the scenario, the rapier3d foot, the IMU model at `1 / sample_period`, the
 //! same seeds), so its samples are bit for bit those of `zupt simulate`'s `imu.csv` at that
-//! rate. The walk is held in memory (its truth at the physics rate, about 300 kB per second of
-//! walking at 8 kHz): the physics is not streamed. After initialisation the outputs are sample
+//! rate. The physics is not streamed: initialisation holds the whole walk's truth at the
+//! physics rate (about 2.5 MB per simulated second at peak: `zupt simulate --strides 100`, a
+//! 114 s walk, peaks at 292 MB, `/usr/bin/time`), then keeps 136 B per IMU sample. After initialisation the outputs are sample
 //! 0; each `doStep` advances one sample; past the last sample the outputs hold it and
 //! `fmi2DoStep` answers fmi2Discard with fmi2Terminated, as for the end of a recording.
 
@@ -23,8 +24,9 @@ pub const GUID: &str = "{b7d3f0a4-2c61-4e8e-9f35-6a0c1d9e4b27}";
 
 /// Relative tolerance with which a communication step must equal the sample period.
 const STEP_TOLERANCE: f64 = 1e-6;
-/// Most strides a walk may have (the walk's duration is bounded by the simulator too).
-pub const MAX_STRIDES: i32 = 10_000;
+/// Most strides a walk may have: about 550 s of walking, 1.4 GB at the peak of initialisation
+/// (the simulator's own limit, 7,200 s, would be far more than a host process should take).
+pub const MAX_STRIDES: i32 = 500;
 
 /// IMU presets, by their Integer code 1…4.
 const IMUS: [&str; 4] = zupt_gait_sim::imu_model::PRESETS;
@@ -148,7 +150,7 @@ const PARAMS: [(&str, VarType, Option<&str>, &str); 9] = [
         "strides",
         VarType::Integer,
         None,
-        "strides of the straight and random scenarios (1 to 10000)",
+        "strides of the straight and random scenarios (1 to 500)",
     ),
     (
         "speed",

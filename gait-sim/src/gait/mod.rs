@@ -47,7 +47,8 @@ pub const fn imu_seed_of(seed: u64) -> u64 {
     seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ 1
 }
 
-/// Longest walk simulated (s): at the default 8 kHz its truth holds about 2 GB.
+/// Longest walk simulated (s): at the default 8 kHz its truth alone holds about 9 GB (152 B a
+/// physics step; `zupt simulate --strides 100`, a 114 s walk, peaks at 292 MB).
 pub const MAX_WALK_S: f64 = 7200.0;
 
 /// Gait parameters, each with its unit. `harshness` in 0..1 sets the heel-pad natural frequency
