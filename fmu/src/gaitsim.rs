@@ -505,16 +505,17 @@ mod tests {
                 }
             }
         }
-        // Running needs a speed; a walk too long for the simulator is refused at initialisation.
+        // Running needs a speed.
         let vr = |n: &str| variables().iter().find(|v| v.name == n).unwrap().vr;
         m.set_integer(vr("gait"), 2, Phase::Configuring).unwrap();
         assert!(m
             .exit_initialization()
             .unwrap_err()
             .contains("needs a speed"));
+        // More strides than the bound are refused when set, before any simulation.
         let mut long = GaitModel::default();
-        long.set_integer(vr("strides"), MAX_STRIDES, Phase::Configuring)
-            .unwrap();
-        assert!(long.exit_initialization().is_err());
+        assert!(long
+            .set_integer(vr("strides"), MAX_STRIDES + 1, Phase::Configuring)
+            .is_err());
     }
 }
