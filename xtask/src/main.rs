@@ -18,7 +18,7 @@ fn root() -> PathBuf {
 }
 
 fn documentation() -> String {
-    let mut h = String::from(
+    let h = String::from(
         "<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>ZuptEstimator</title></head><body>\n\
 <h1>ZuptEstimator</h1>\n<p>ZUPT-aided foot-mounted inertial navigation (Wagner, Kohl, Gy&ouml;rfi, IEEE Access 2022) as an FMI 2.0 co-simulation FMU. \
 Frames: NED navigation frame, IMU body frame. Units SI.</p>\n\
@@ -30,23 +30,7 @@ The outputs after the step are the estimator's latest output, bit for bit the <c
 <h2>Example (fmpy)</h2>\n<pre>from fmpy import simulate_fmu\nres = simulate_fmu('ZuptEstimator.fmu', fmi_type='CoSimulation', output_interval=0.004,\n                   input=imu, start_values={'variant': 4}, output=['pos_n', 'pos_e', 'pos_d', 'samples'])</pre>\n\
 <p><code>imu</code> is a structured array with fields <code>time, acc_x, acc_y, acc_z, gyro_x, gyro_y, gyro_z</code>.</p>\n<h2>Variables</h2>\n<table border=\"1\"><tr><th>vr</th><th>name</th><th>causality</th><th>unit</th><th>start</th><th>description</th></tr>\n",
     );
-    for v in table() {
-        let c = match v.causality {
-            Causality::Parameter => "parameter",
-            Causality::Input => "input",
-            Causality::Output => "output",
-        };
-        h += &format!(
-            "<tr><td>{}</td><td>{}</td><td>{c}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
-            v.vr,
-            v.name,
-            v.unit.unwrap_or(""),
-            v.start.clone().unwrap_or_default(),
-            v.description.replace('<', "&lt;")
-        );
-    }
-    h += "</table></body></html>\n";
-    h
+    h + &rows(table())
 }
 
 /// Oldest glibc the packed binary links against: RHEL 8, Ubuntu 20.04 and Debian 11 and later
@@ -130,7 +114,7 @@ fn fmus() -> [(&'static str, &'static str, String); 2] {
 }
 
 fn gaitsim_documentation() -> String {
-    let mut h = String::from(
+    let h = String::from(
         "<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>GaitSim</title></head><body>\n\
 <h1>GaitSim</h1>\n<p>A simulated foot-mounted IMU: the rapier3d foot of zupt-gait-sim and its IMU error model, as <code>zupt simulate</code>. \
 At fmi2ExitInitializationMode the whole walk is simulated; each <code>fmi2DoStep</code> at <code>sample_period</code> advances one IMU sample. \
@@ -138,7 +122,13 @@ For the same parameters its samples are bit for bit those of <code>zupt simulate
 Outputs: <code>acc_x..gyro_z</code> (m/s&sup2;, rad/s, IMU body frame, the ZuptEstimator's input names) and the truth (NED).</p>\n\
 <table border=\"1\"><tr><th>vr</th><th>name</th><th>causality</th><th>unit</th><th>start</th><th>description</th></tr>\n",
     );
-    for v in zupt_fmu::gaitsim::variables() {
+    h + &rows(&zupt_fmu::gaitsim::variables())
+}
+
+/// The documentation's table rows of `vars`, and the end of the page.
+fn rows(vars: &[zupt_fmu::variables::Variable]) -> String {
+    let mut h = String::new();
+    for v in vars {
         let c = match v.causality {
             Causality::Parameter => "parameter",
             Causality::Input => "input",
@@ -153,8 +143,7 @@ Outputs: <code>acc_x..gyro_z</code> (m/s&sup2;, rad/s, IMU body frame, the ZuptE
             v.description.replace('<', "&lt;")
         );
     }
-    h += "</table></body></html>\n";
-    h
+    h + "</table></body></html>\n"
 }
 
 /// Build the library once and pack `target/fmu/{ZuptEstimator,GaitSim}.fmu` from it (one
