@@ -12,8 +12,8 @@
     <Unit name="s"><BaseUnit s="1"/></Unit>
   </UnitDefinitions>
   <LogCategories>
-    <Category name="logStatusDiscard" description="steps refused (fmi2Discard)"/>
-    <Category name="logStatusError" description="calls refused (fmi2Error)"/>
+    <Category name="logStatusDiscard" description="steps refused (Discard)"/>
+    <Category name="logStatusError" description="calls refused (Error)"/>
     <Category name="logStatusFatal" description="internal failures"/>
     <Category name="logCalls" description="every call (debug logging)"/>
   </LogCategories>

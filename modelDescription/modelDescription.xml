@@ -23,8 +23,8 @@
     </SimpleType>
   </TypeDefinitions>
   <LogCategories>
-    <Category name="logStatusDiscard" description="steps refused (fmi2Discard)"/>
-    <Category name="logStatusError" description="calls refused (fmi2Error)"/>
+    <Category name="logStatusDiscard" description="steps refused (Discard)"/>
+    <Category name="logStatusError" description="calls refused (Error)"/>
     <Category name="logStatusFatal" description="internal failures"/>
     <Category name="logCalls" description="every call (debug logging)"/>
   </LogCategories>

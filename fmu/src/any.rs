@@ -50,6 +50,9 @@ macro_rules! both {
 }
 
 impl CoSimModel for AnyModel {
+    fn var_type(&self, vr: ValueRef) -> Option<crate::variables::VarType> {
+        both!(self, m => CoSimModel::var_type(&**m, vr))
+    }
     fn get_real(&self, vr: ValueRef) -> Result<f64, String> {
         both!(self, m => CoSimModel::get_real(&**m, vr))
     }

@@ -243,17 +243,25 @@ pub fn variables() -> Vec<Variable> {
     v
 }
 
-/// The model description XML of the GaitSim FMU.
-pub fn model_description_xml() -> String {
-    let d = crate::variables::Description {
+/// What GaitSim's model descriptions say besides the variables.
+fn description() -> crate::variables::Description<'static> {
+    crate::variables::Description {
         name: "GaitSim",
         guid: GUID,
         description: "Simulated foot-mounted IMU (zupt-gait-sim: a rapier3d foot and an IMU error model), as zupt simulate: one IMU sample per doStep at sample_period, outputs named as the ZuptEstimator's inputs, and the truth.",
-        type_definitions: String::new(),
-        enumeration: "",
+        enumeration: None,
         step_s: Settings::default().sample_period_s,
-    };
-    crate::variables::xml(&d, &variables())
+    }
+}
+
+/// The model description XML of the GaitSim FMU (FMI 2.0).
+pub fn model_description_xml() -> String {
+    crate::variables::xml(&description(), &variables())
+}
+
+/// The FMI 3.0 model description of the GaitSim FMU, from the same table.
+pub fn model_description3_xml() -> String {
+    crate::description3::xml(&description(), &variables())
 }
 
 fn param_index(vr: usize) -> Option<usize> {
@@ -359,13 +367,17 @@ fn refuse_running(vr: ValueRef, phase: Phase) -> Result<(), String> {
     if phase == Phase::Running {
         let name = param_index(vr as usize).map_or("?", |k| PARAMS[k].0);
         return Err(format!(
-            "{name} is a fixed parameter: set it before fmi2ExitInitializationMode"
+            "{name} is a fixed parameter: set it before initialization mode ends"
         ));
     }
     Ok(())
 }
 
 impl crate::instance::CoSimModel for GaitModel {
+    fn var_type(&self, vr: ValueRef) -> Option<VarType> {
+        static TABLE: std::sync::LazyLock<Vec<Variable>> = std::sync::LazyLock::new(variables);
+        TABLE.get(vr as usize).map(|v| v.ty)
+    }
     fn get_real(&self, vr: ValueRef) -> Result<f64, String> {
         let i = vr as usize;
         if i < OUTPUTS.len() {

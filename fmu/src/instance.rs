@@ -23,8 +23,8 @@ pub enum Status {
 
 /// Log categories declared in the model description.
 pub const LOG_CATEGORIES: [(&str, &str); 4] = [
-    ("logStatusDiscard", "steps refused (fmi2Discard)"),
-    ("logStatusError", "calls refused (fmi2Error)"),
+    ("logStatusDiscard", "steps refused (Discard)"),
+    ("logStatusError", "calls refused (Error)"),
     ("logStatusFatal", "internal failures"),
     ("logCalls", "every call (debug logging)"),
 ];
@@ -112,6 +112,9 @@ pub enum StepError {
 
 /// What the glue needs of a model.
 pub trait CoSimModel: Clone + Default {
+    /// The base type of variable `vr` (None for an unknown value reference); FMI 3.0 calls
+    /// are typed, so its getters and setters check it.
+    fn var_type(&self, vr: ValueRef) -> Option<crate::variables::VarType>;
     /// Real value.
     fn get_real(&self, vr: ValueRef) -> Result<f64, String>;
     /// Integer (or enumeration) value.
@@ -146,6 +149,33 @@ pub struct Snapshot<M> {
     model: M,
 }
 
+/// The FMI version an instance was created through: it names the calls in log lines.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Api {
+    /// FMI 2.0 (`fmi2Instantiate`).
+    #[default]
+    Fmi2,
+    /// FMI 3.0 (`fmi3InstantiateCoSimulation`).
+    Fmi3,
+}
+
+/// The FMI 3.0 name of each FMI 2.0 call the glue names in its log lines.
+const FMI3_NAMES: [(&str, &str); 13] = [
+    ("fmi2Reset", "fmi3Reset"),
+    ("fmi2SetDebugLogging", "fmi3SetDebugLogging"),
+    ("fmi2SetupExperiment", "fmi3EnterInitializationMode"),
+    ("fmi2EnterInitializationMode", "fmi3EnterInitializationMode"),
+    ("fmi2ExitInitializationMode", "fmi3ExitInitializationMode"),
+    ("fmi2Terminate", "fmi3Terminate"),
+    ("fmi2DoStep", "fmi3DoStep"),
+    ("fmi2Terminated", "terminateSimulation"),
+    ("fmi2GetFMUstate", "fmi3GetFMUState"),
+    ("fmi2SetFMUstate", "fmi3SetFMUState"),
+    ("fmi2DeSerializeFMUstate", "fmi3DeserializeFMUState"),
+    ("fmi2GetReal", "fmi3GetFloat64"),
+    ("fmi2SetReal", "fmi3SetFloat64"),
+];
+
 /// Sink of log lines: (status, category, message).
 pub type LogSink = Box<dyn Fn(Status, &str, &str)>;
 
@@ -163,6 +193,7 @@ pub struct Instance<M: CoSimModel> {
     /// (fmi2GetBooleanStatus(fmi2Terminated) answers true), since a retry of the same step
     /// with the same input cannot succeed and hosts retry a discarded step for ever otherwise.
     wants_to_terminate: bool,
+    api: Api,
     model: M,
 }
 
@@ -182,7 +213,30 @@ impl<M: CoSimModel> Instance<M> {
             state: FmiState::Instantiated,
             last_successful_time: 0.0,
             wants_to_terminate: false,
+            api: Api::Fmi2,
             model,
+        }
+    }
+
+    /// The same instance, named through `api` in its log lines.
+    pub fn with_api(mut self, api: Api) -> Self {
+        self.api = api;
+        self
+    }
+
+    /// The FMI version the instance was created through.
+    pub fn api(&self) -> Api {
+        self.api
+    }
+
+    /// The name of the FMI 2.0 call `fmi2` in this instance's API (itself for FMI 2.0).
+    pub fn call(&self, fmi2: &'static str) -> &'static str {
+        match self.api {
+            Api::Fmi2 => fmi2,
+            Api::Fmi3 => FMI3_NAMES
+                .iter()
+                .find(|(a, _)| *a == fmi2)
+                .map_or(fmi2, |(_, b)| b),
         }
     }
 
@@ -240,7 +294,10 @@ impl<M: CoSimModel> Instance<M> {
         self.state = FmiState::Error;
         self.log(
             Status::Error,
-            &format!("{func}: internal failure (panic caught); call fmi2Reset"),
+            &format!(
+                "{func}: internal failure (panic caught); call {}",
+                self.call("fmi2Reset")
+            ),
         );
     }
 
@@ -248,7 +305,10 @@ impl<M: CoSimModel> Instance<M> {
     pub fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Status {
         for c in categories {
             if !LOG_CATEGORIES.iter().any(|(n, _)| n == c) {
-                return self.error(&format!("fmi2SetDebugLogging: unknown log category `{c}`"));
+                return self.error(&format!(
+                    "{}: unknown log category `{c}`",
+                    self.call("fmi2SetDebugLogging")
+                ));
             }
         }
         self.logging_on = on;
@@ -265,7 +325,7 @@ impl<M: CoSimModel> Instance<M> {
         stop_defined: bool,
         stop: f64,
     ) -> Status {
-        if let Err(s) = self.check("fmi2SetupExperiment", allowed::SETUP) {
+        if let Err(s) = self.check(self.call("fmi2SetupExperiment"), allowed::SETUP) {
             return s;
         }
         if !start.is_finite()
@@ -273,7 +333,8 @@ impl<M: CoSimModel> Instance<M> {
             || (tol_defined && !(tol.is_finite()))
         {
             return self.error(&format!(
-                "fmi2SetupExperiment: invalid start {start}, stop {stop} or tolerance {tol}"
+                "{}: invalid start {start}, stop {stop} or tolerance {tol}",
+                self.call("fmi2SetupExperiment")
             ));
         }
         self.last_successful_time = start;
@@ -282,7 +343,7 @@ impl<M: CoSimModel> Instance<M> {
 
     /// fmi2EnterInitializationMode.
     pub fn enter_initialization_mode(&mut self) -> Status {
-        if let Err(s) = self.check("fmi2EnterInitializationMode", allowed::SETUP) {
+        if let Err(s) = self.check(self.call("fmi2EnterInitializationMode"), allowed::SETUP) {
             return s;
         }
         self.state = FmiState::InitializationMode;
@@ -291,7 +352,7 @@ impl<M: CoSimModel> Instance<M> {
 
     /// fmi2ExitInitializationMode: parameters are validated here.
     pub fn exit_initialization_mode(&mut self) -> Status {
-        if let Err(s) = self.check("fmi2ExitInitializationMode", allowed::EXIT_INIT) {
+        if let Err(s) = self.check(self.call("fmi2ExitInitializationMode"), allowed::EXIT_INIT) {
             return s;
         }
         match self.model.exit_initialization() {
@@ -300,14 +361,15 @@ impl<M: CoSimModel> Instance<M> {
                 Status::Ok
             }
             Err(e) => self.error(&format!(
-                "fmi2ExitInitializationMode: {e}; still in initialization mode"
+                "{}: {e}; still in initialization mode",
+                self.call("fmi2ExitInitializationMode")
             )),
         }
     }
 
     /// fmi2Terminate.
     pub fn terminate(&mut self) -> Status {
-        if let Err(s) = self.check("fmi2Terminate", allowed::STEP) {
+        if let Err(s) = self.check(self.call("fmi2Terminate"), allowed::STEP) {
             return s;
         }
         self.state = FmiState::Terminated;
@@ -316,7 +378,7 @@ impl<M: CoSimModel> Instance<M> {
 
     /// fmi2Reset: back to a fresh instance (name, logger and logging flag kept).
     pub fn reset(&mut self) -> Status {
-        if let Err(s) = self.check("fmi2Reset", allowed::ANY) {
+        if let Err(s) = self.check(self.call("fmi2Reset"), allowed::ANY) {
             return s;
         }
         self.model = self.model.fresh();
@@ -377,7 +439,7 @@ impl<M: CoSimModel> Instance<M> {
 
     /// fmi2DoStep.
     pub fn do_step(&mut self, t: f64, h: f64) -> Status {
-        if let Err(s) = self.check("fmi2DoStep", allowed::STEP) {
+        if let Err(s) = self.check(self.call("fmi2DoStep"), allowed::STEP) {
             return s;
         }
         match self.model.do_step(t, h) {
@@ -391,12 +453,14 @@ impl<M: CoSimModel> Instance<M> {
                 self.log(
                     Status::Discard,
                     &format!(
-                        "fmi2DoStep: {m}; fmi2Terminated is now true (the same input cannot succeed on a retry; a corrected input can)"
+                        "{}: {m}; {} is now true (the same input cannot succeed on a retry; a corrected input can)",
+                        self.call("fmi2DoStep"),
+                        self.call("fmi2Terminated")
                     ),
                 );
                 Status::Discard
             }
-            Err(StepError::Error(m)) => self.error(&format!("fmi2DoStep: {m}")),
+            Err(StepError::Error(m)) => self.error(&format!("{}: {m}", self.call("fmi2DoStep"))),
         }
     }
 
@@ -412,7 +476,7 @@ impl<M: CoSimModel> Instance<M> {
 
     /// fmi2GetFMUstate.
     pub fn snapshot(&self) -> Result<Snapshot<M>, Status> {
-        self.check("fmi2GetFMUstate", allowed::ANY)?;
+        self.check(self.call("fmi2GetFMUstate"), allowed::ANY)?;
         Ok(Snapshot {
             state: self.state,
             last_successful_time: self.last_successful_time,
@@ -422,7 +486,7 @@ impl<M: CoSimModel> Instance<M> {
 
     /// fmi2SetFMUstate.
     pub fn restore(&mut self, s: &Snapshot<M>) -> Status {
-        if let Err(st) = self.check("fmi2SetFMUstate", allowed::ANY) {
+        if let Err(st) = self.check(self.call("fmi2SetFMUstate"), allowed::ANY) {
             return st;
         }
         self.state = s.state;
@@ -449,8 +513,8 @@ impl<M: CoSimModel> Instance<M> {
     /// Deserialise a snapshot: magic, version, length and checksum first, so that a truncated,
     /// foreign or corrupted buffer (a flipped bit) is refused before anything is decoded.
     pub fn deserialize(&self, b: &[u8]) -> Result<Snapshot<M>, Status> {
-        self.check("fmi2DeSerializeFMUstate", allowed::ANY)?;
-        let bad = |m: &str| self.error(&format!("fmi2DeSerializeFMUstate: {m}"));
+        self.check(self.call("fmi2DeSerializeFMUstate"), allowed::ANY)?;
+        let bad = |m: &str| self.error(&format!("{}: {m}", self.call("fmi2DeSerializeFMUstate")));
         const HEAD: usize = 8 + 4 + 8;
         if b.len() < HEAD + 1 + 8 + 4 {
             return Err(bad(&format!("{} bytes are too few for a state", b.len())));

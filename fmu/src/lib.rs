@@ -21,6 +21,7 @@
 #![deny(unsafe_code)]
 
 pub mod any;
+pub mod description3;
 #[allow(unsafe_code)]
 mod ffi;
 pub mod gaitsim;

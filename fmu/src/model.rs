@@ -282,6 +282,9 @@ fn is_param(f: Field) -> bool {
 }
 
 impl CoSimModel for Model {
+    fn var_type(&self, vr: ValueRef) -> Option<VarType> {
+        crate::variables::table().get(vr as usize).map(|v| v.ty)
+    }
     fn get_real(&self, vr: ValueRef) -> Result<f64, String> {
         let v = crate::variables::table()
             .get(vr as usize)
@@ -303,7 +306,7 @@ impl CoSimModel for Model {
         let (f, n) = lookup(vr)?;
         if is_param(f) && phase == Phase::Running {
             return Err(format!(
-                "{n} is a fixed parameter: set it before fmi2ExitInitializationMode"
+                "{n} is a fixed parameter: set it before initialization mode ends"
             ));
         }
         Model::set_real(self, f, n, v)
@@ -312,7 +315,7 @@ impl CoSimModel for Model {
         let (f, n) = lookup(vr)?;
         if is_param(f) && phase == Phase::Running {
             return Err(format!(
-                "{n} is a fixed parameter: set it before fmi2ExitInitializationMode"
+                "{n} is a fixed parameter: set it before initialization mode ends"
             ));
         }
         Model::set_integer(self, f, n, v)
@@ -321,7 +324,7 @@ impl CoSimModel for Model {
         let (f, n) = lookup(vr)?;
         if is_param(f) && phase == Phase::Running {
             return Err(format!(
-                "{n} is a fixed parameter: set it before fmi2ExitInitializationMode"
+                "{n} is a fixed parameter: set it before initialization mode ends"
             ));
         }
         Model::set_boolean(self, f, n, v)

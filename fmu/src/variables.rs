@@ -4,6 +4,10 @@
 /// Value reference.
 pub type ValueRef = u32;
 
+/// Value reference of the independent variable `time` (s) that FMI 3.0 model descriptions
+/// declare (FMI 2.0 ones leave it implicit); above every table's value references.
+pub const TIME_VR: ValueRef = 1000;
+
 /// FMI base type of a variable.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum VarType {
@@ -333,7 +337,7 @@ pub fn table() -> &'static [Variable] {
     &TABLE
 }
 
-fn esc(s: &str) -> String {
+pub(crate) fn esc(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")
@@ -344,67 +348,53 @@ fn esc(s: &str) -> String {
 pub struct Description<'a> {
     /// modelName and modelIdentifier.
     pub name: &'a str,
-    /// GUID.
+    /// GUID (FMI 2.0) and instantiation token (FMI 3.0).
     pub guid: &'a str,
     /// Its description attribute.
     pub description: &'a str,
-    /// The `<TypeDefinitions>` element (empty for none); Enumeration variables use the first
-    /// type it declares.
-    pub type_definitions: String,
-    /// Its enumeration type's name (for Enumeration variables).
-    pub enumeration: &'a str,
+    /// The enumeration type the Enumeration variables use, if any: its name and its items
+    /// (name, description), valued 1, 2, …
+    pub enumeration: Option<(&'a str, &'a [(&'a str, &'a str)])>,
     /// The default communication step (s).
     pub step_s: f64,
 }
 
-/// The model description XML (FMI 2.0, co-simulation), generated from [`variables`].
-pub fn model_description_xml() -> String {
-    let mut t = String::from(
-        "  <TypeDefinitions>\n    <SimpleType name=\"DetectorKind\">\n      <Enumeration>\n",
-    );
-    for (i, (n, d)) in [
-        ("SHOE", "stance hypothesis optimal detector (GLRT)"),
-        ("ARE", "angular rate energy"),
-        ("MV", "acceleration moving variance"),
-        ("MAG", "acceleration magnitude"),
-        (
-            "ADAPTIVE",
-            "SHOE with a threshold from its own distribution over the last seconds",
-        ),
-    ]
-    .iter()
-    .enumerate()
-    {
-        t += &format!(
-            "        <Item name=\"{n}\" value=\"{}\" description=\"{d}\"/>\n",
-            i + 1
-        );
-    }
-    t += "      </Enumeration>\n    </SimpleType>\n  </TypeDefinitions>\n";
-    let d = Description {
+/// The detector kinds, in the order of their values 1, 2, … (`detector` parameter).
+pub const DETECTOR_KINDS: [(&str, &str); 5] = [
+    ("SHOE", "stance hypothesis optimal detector (GLRT)"),
+    ("ARE", "angular rate energy"),
+    ("MV", "acceleration moving variance"),
+    ("MAG", "acceleration magnitude"),
+    (
+        "ADAPTIVE",
+        "SHOE with a threshold from its own distribution over the last seconds",
+    ),
+];
+
+/// The estimator's description.
+fn estimator() -> Description<'static> {
+    Description {
         name: "ZuptEstimator",
         guid: crate::GUID,
         description: "ZUPT-aided foot-mounted INS (Wagner, Kohl, Gyorfi 2022): the paper's seven EKF variants. Step at the IMU sample period; each doStep consumes the inputs set at its start; outputs lag the inputs by W-1 samples of the detector window (and by alignment_samples at the start): the output samples counts the samples the filter has processed.",
-        type_definitions: t,
-        enumeration: "DetectorKind",
+        enumeration: Some(("DetectorKind", &DETECTOR_KINDS)),
         step_s: 0.004,
-    };
-    xml(&d, &variables())
+    }
 }
 
-/// A model description (FMI 2.0, co-simulation) of `d` with the variables `vars`.
-pub fn xml(d: &Description, vars: &[Variable]) -> String {
-    let mut x = String::new();
-    x += "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
-    x += &format!(
-        "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"{}\" guid=\"",
-        d.name
-    );
-    x += d.guid;
-    x += &format!("\"\n  description=\"{}\"\n", esc(d.description));
-    x += "  generationTool=\"zupt xtask\" variableNamingConvention=\"flat\" numberOfEventIndicators=\"0\">\n";
-    x += &format!("  <CoSimulation modelIdentifier=\"{}\" canHandleVariableCommunicationStepSize=\"false\" canInterpolateInputs=\"false\" maxOutputDerivativeOrder=\"0\" canRunAsynchronuously=\"false\" canBeInstantiatedOnlyOncePerProcess=\"false\" canNotUseMemoryManagementFunctions=\"true\" canGetAndSetFMUstate=\"true\" canSerializeFMUstate=\"true\" providesDirectionalDerivative=\"false\"/>\n", d.name);
-    x += "  <UnitDefinitions>\n";
+/// The model description XML (FMI 2.0, co-simulation), generated from [`variables`].
+pub fn model_description_xml() -> String {
+    xml(&estimator(), &variables())
+}
+
+/// The FMI 3.0 model description of the estimator, from the same table.
+pub fn model_description3_xml() -> String {
+    crate::description3::xml(&estimator(), &variables())
+}
+
+/// `<UnitDefinitions>` (the same in FMI 2.0 and 3.0).
+pub(crate) fn unit_definitions() -> String {
+    let mut x = String::from("  <UnitDefinitions>\n");
     for (u, m, s, rad) in UNITS {
         let mut b = String::new();
         if m != 0 {
@@ -419,24 +409,60 @@ pub fn xml(d: &Description, vars: &[Variable]) -> String {
         x += &format!("    <Unit name=\"{u}\"><BaseUnit{b}/></Unit>\n");
     }
     x += "    <Unit name=\"s\"><BaseUnit s=\"1\"/></Unit>\n";
-    x += "  </UnitDefinitions>\n";
-    x += &d.type_definitions;
-    x += "  <LogCategories>\n";
+    x + "  </UnitDefinitions>\n"
+}
+
+/// `<LogCategories>` (the same in FMI 2.0 and 3.0).
+pub(crate) fn log_categories() -> String {
+    let mut x = String::from("  <LogCategories>\n");
     for (c, d) in crate::instance::LOG_CATEGORIES {
         x += &format!("    <Category name=\"{c}\" description=\"{d}\"/>\n");
     }
-    x += "  </LogCategories>\n";
+    x + "  </LogCategories>\n"
+}
+
+/// The causality attribute.
+pub(crate) fn causality(c: Causality) -> &'static str {
+    match c {
+        Causality::Parameter => "parameter",
+        Causality::Input => "input",
+        Causality::Output => "output",
+    }
+}
+
+/// A model description (FMI 2.0, co-simulation) of `d` with the variables `vars`.
+pub fn xml(d: &Description, vars: &[Variable]) -> String {
+    let mut x = String::new();
+    x += "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
+    x += &format!(
+        "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"{}\" guid=\"",
+        d.name
+    );
+    x += d.guid;
+    x += &format!("\"\n  description=\"{}\"\n", esc(d.description));
+    x += "  generationTool=\"zupt xtask\" variableNamingConvention=\"flat\" numberOfEventIndicators=\"0\">\n";
+    x += &format!("  <CoSimulation modelIdentifier=\"{}\" canHandleVariableCommunicationStepSize=\"false\" canInterpolateInputs=\"false\" maxOutputDerivativeOrder=\"0\" canRunAsynchronuously=\"false\" canBeInstantiatedOnlyOncePerProcess=\"false\" canNotUseMemoryManagementFunctions=\"true\" canGetAndSetFMUstate=\"true\" canSerializeFMUstate=\"true\" providesDirectionalDerivative=\"false\"/>\n", d.name);
+    x += &unit_definitions();
+    if let Some((name, items)) = d.enumeration {
+        x += &format!(
+            "  <TypeDefinitions>\n    <SimpleType name=\"{name}\">\n      <Enumeration>\n"
+        );
+        for (i, (n, desc)) in items.iter().enumerate() {
+            x += &format!(
+                "        <Item name=\"{n}\" value=\"{}\" description=\"{desc}\"/>\n",
+                i + 1
+            );
+        }
+        x += "      </Enumeration>\n    </SimpleType>\n  </TypeDefinitions>\n";
+    }
+    x += &log_categories();
     x += &format!(
         "  <DefaultExperiment startTime=\"0.0\" stepSize=\"{}\"/>\n",
         real(d.step_s)
     );
     x += "  <ModelVariables>\n";
     for v in vars {
-        let caus = match v.causality {
-            Causality::Parameter => "parameter",
-            Causality::Input => "input",
-            Causality::Output => "output",
-        };
+        let caus = causality(v.causality);
         x += &format!("    <ScalarVariable name=\"{}\" valueReference=\"{}\" causality=\"{caus}\" variability=\"{}\"", v.name, v.vr, v.variability);
         if let Some(i) = v.initial {
             x += &format!(" initial=\"{i}\"");
@@ -453,7 +479,8 @@ pub fn xml(d: &Description, vars: &[Variable]) -> String {
             VarType::Integer => format!("<Integer{start}/>"),
             VarType::Boolean => format!("<Boolean{start}/>"),
             VarType::Enumeration => {
-                format!("<Enumeration declaredType=\"{}\"{start}/>", d.enumeration)
+                let ty = d.enumeration.map_or("", |e| e.0);
+                format!("<Enumeration declaredType=\"{ty}\"{start}/>")
             }
         };
         x += "\n    </ScalarVariable>\n";

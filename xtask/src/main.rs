@@ -1,8 +1,9 @@
 //! Build tasks. `cargo xtask fmu` builds and packs `target/fmu/ZuptEstimator.fmu` and
-//! `target/fmu/GaitSim.fmu` (one Linux binary, linked against glibc 2.28 when `cargo-zigbuild`
+//! `target/fmu/GaitSim.fmu` (FMI 2.0), `target/fmu/fmi3/{ZuptEstimator,GaitSim}.fmu` (FMI 3.0)
+//! and `target/fmu/ZuptChain.ssp` (one Linux binary for all four, linked against glibc 2.28 when `cargo-zigbuild`
 //! is at hand);
-//! `cargo xtask model-description` rewrites `modelDescription/modelDescription.xml` from the
-//! variable table (a test fails while the checked-in file is not current).
+//! `cargo xtask model-description` rewrites the model descriptions under `modelDescription/`
+//! (FMI 3.0 ones in `modelDescription/fmi3/`) from the variable tables (a test fails while the checked-in file is not current).
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -96,21 +97,52 @@ fn build_library(root: &Path, target: &Path) -> Result<PathBuf, String> {
     Ok(target.join("release/libzupt_fmu.so"))
 }
 
-/// The FMUs: modelIdentifier, its checked-in model description, and that description as the
-/// code generates it.
-fn fmus() -> [(&'static str, &'static str, String); 2] {
+/// The FMUs: modelIdentifier, FMI version, its checked-in model description, and that
+/// description as the code generates it.
+fn fmus() -> [(&'static str, Fmi, &'static str, String); 4] {
     [
         (
             "ZuptEstimator",
+            Fmi::V2,
             "modelDescription/modelDescription.xml",
             zupt_fmu::variables::model_description_xml(),
         ),
         (
             "GaitSim",
+            Fmi::V2,
             "modelDescription/GaitSim.xml",
             zupt_fmu::gaitsim::model_description_xml(),
         ),
+        (
+            "ZuptEstimator",
+            Fmi::V3,
+            "modelDescription/fmi3/ZuptEstimator.xml",
+            zupt_fmu::variables::model_description3_xml(),
+        ),
+        (
+            "GaitSim",
+            Fmi::V3,
+            "modelDescription/fmi3/GaitSim.xml",
+            zupt_fmu::gaitsim::model_description3_xml(),
+        ),
     ]
+}
+
+/// FMI version of a packed FMU.
+#[derive(Clone, Copy, PartialEq)]
+enum Fmi {
+    V2,
+    V3,
+}
+
+impl Fmi {
+    /// Where the FMU goes under `target/fmu`, and where its Linux binary goes inside it.
+    fn dirs(self) -> (&'static str, &'static str) {
+        match self {
+            Fmi::V2 => ("", "binaries/linux64"),
+            Fmi::V3 => ("fmi3", "binaries/x86_64-linux"),
+        }
+    }
 }
 
 fn gaitsim_documentation() -> String {
@@ -156,9 +188,11 @@ fn pack() -> Result<Vec<PathBuf>, String> {
     let so = build_library(&root, &target)?;
     let bin = std::fs::read(&so).map_err(|e| format!("{}: {e}", so.display()))?;
     let out_dir = target.join("fmu");
-    std::fs::create_dir_all(&out_dir).map_err(|e| e.to_string())?;
     let mut paths = Vec::new();
-    for (id, rel, generated) in fmus() {
+    for (id, fmi, rel, generated) in fmus() {
+        let (sub, bin_dir) = fmi.dirs();
+        let dir = out_dir.join(sub);
+        std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
         let xml_path = root.join(rel);
         let xml = std::fs::read_to_string(&xml_path)
             .map_err(|e| format!("{}: {e}", xml_path.display()))?;
@@ -168,19 +202,22 @@ fn pack() -> Result<Vec<PathBuf>, String> {
                 xml_path.display()
             ));
         }
-        let doc = if id == "GaitSim" {
+        let mut doc = if id == "GaitSim" {
             gaitsim_documentation()
         } else {
             documentation()
         };
-        let fmu = out_dir.join(format!("{id}.fmu"));
+        if fmi == Fmi::V3 {
+            doc = doc.replace("FMI 2.0", "FMI 3.0").replace("fmi2", "fmi3");
+        }
+        let fmu = dir.join(format!("{id}.fmu"));
         let f = std::fs::File::create(&fmu).map_err(|e| format!("{}: {e}", fmu.display()))?;
         let mut z = zip::ZipWriter::new(f);
         let opt = zip::write::SimpleFileOptions::default()
             .compression_method(zip::CompressionMethod::Deflated);
         for (name, data) in [
             ("modelDescription.xml".to_string(), xml.into_bytes()),
-            (format!("binaries/linux64/{id}.so"), bin.clone()),
+            (format!("{bin_dir}/{id}.so"), bin.clone()),
             ("documentation/index.html".to_string(), doc.into_bytes()),
         ] {
             z.start_file(name, opt).map_err(|e| e.to_string())?;
@@ -279,8 +316,11 @@ fn main() -> ExitCode {
                 println!("{}", p.display());
             }
         }),
-        "model-description" => fmus().into_iter().try_for_each(|(_, rel, xml)| {
+        "model-description" => fmus().into_iter().try_for_each(|(_, _, rel, xml)| {
             let p = root().join(rel);
+            if let Some(d) = p.parent() {
+                std::fs::create_dir_all(d).map_err(|e| e.to_string())?;
+            }
             std::fs::write(&p, xml)
                 .map(|_| println!("{}", p.display()))
                 .map_err(|e| e.to_string())

@@ -1,22 +1,17 @@
-//! The C ABI: thin `extern "C"` shims over [`crate::instance::Instance`]. The only file with
-//! `unsafe`. Every entry point checks its pointers, catches panics (none crosses the boundary)
-//! and turns every failure into an fmi2Status with a log line.
+//! FMI 2.0 co-simulation entry points.
 
-#![allow(non_snake_case, non_camel_case_types)]
+use std::ffi::{c_char, c_int, c_uint, c_void, CString};
+use std::panic::catch_unwind;
 
-use std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString};
-use std::panic::{catch_unwind, AssertUnwindSafe};
-
+use super::{c_str, slice, slice_mut, store_snapshot, with_instance, Inst, Snap};
 use crate::any::AnyModel;
-use crate::instance::{Instance, Snapshot, Status};
+use crate::instance::Status;
 
 type fmi2Component = *mut c_void;
 type fmi2FMUstate = *mut c_void;
 type fmi2Status = c_int;
 type fmi2Boolean = c_int;
 type fmi2ValueReference = c_uint;
-type Inst = Instance<AnyModel>;
-type Snap = Snapshot<AnyModel>;
 
 type Logger =
     unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char, ...);
@@ -31,78 +26,7 @@ pub struct fmi2CallbackFunctions {
     component_environment: *mut c_void,
 }
 
-const ERROR: fmi2Status = Status::Error as fmi2Status;
 const OK: fmi2Status = Status::Ok as fmi2Status;
-
-/// Copy a C string (None for NULL or invalid UTF-8).
-fn c_str(p: *const c_char) -> Option<String> {
-    if p.is_null() {
-        return None;
-    }
-    // SAFETY: non-null; the FMI standard requires string arguments to be NUL-terminated.
-    unsafe { CStr::from_ptr(p) }
-        .to_str()
-        .ok()
-        .map(str::to_string)
-}
-
-/// Run `f` on the instance behind `c`, catching panics. NULL gives fmi2Error.
-fn with_instance(c: fmi2Component, func: &str, f: impl FnOnce(&mut Inst) -> Status) -> fmi2Status {
-    if c.is_null() {
-        return ERROR;
-    }
-    // SAFETY: non-null component pointers are ones fmi2Instantiate returned (Box<Inst>::into_raw)
-    // and not yet freed; the standard forbids concurrent calls on one instance.
-    let inst = unsafe { &mut *(c as *mut Inst) };
-    match catch_unwind(AssertUnwindSafe(|| f(&mut *inst))) {
-        Ok(s) => {
-            inst.log_call(func, s);
-            s as fmi2Status
-        }
-        Err(_) => {
-            let _ = catch_unwind(AssertUnwindSafe(|| inst.poison(func)));
-            ERROR
-        }
-    }
-}
-
-/// A slice from a pointer and length; empty for n = 0, None for NULL with n > 0.
-fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
-    if n == 0 {
-        return Some(&[]);
-    }
-    if p.is_null() {
-        return None;
-    }
-    // SAFETY: non-null, and the caller passes n elements as the standard requires.
-    Some(unsafe { std::slice::from_raw_parts(p, n) })
-}
-
-fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
-    if n == 0 {
-        return Some(&mut []);
-    }
-    if p.is_null() {
-        return None;
-    }
-    // SAFETY: non-null, and the caller provides room for n elements as the standard requires.
-    Some(unsafe { std::slice::from_raw_parts_mut(p, n) })
-}
-
-/// Put `snap` into the host's fmi2FMUstate slot: a new allocation if the slot is NULL, else
-/// overwrite the snapshot it already holds (the standard lets a host pass one back for reuse).
-/// The caller has checked that `state` is non-null.
-fn store_snapshot(state: *mut fmi2FMUstate, snap: Snap) {
-    // SAFETY: `state` is non-null (checked by the caller) and points at the host's slot; a
-    // non-null value in it is a snapshot this library allocated and has not freed.
-    unsafe {
-        if (*state).is_null() {
-            *state = Box::into_raw(Box::new(snap)) as fmi2FMUstate;
-        } else {
-            *((*state) as *mut Snap) = snap;
-        }
-    }
-}
 
 #[no_mangle]
 pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {

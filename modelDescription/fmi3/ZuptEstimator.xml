@@ -1,0 +1,115 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="3.0" modelName="ZuptEstimator" instantiationToken="{5a1e9c2e-7a3b-4d0b-9a57-3f1e2d4c5b61}"
+  description="ZUPT-aided foot-mounted INS (Wagner, Kohl, Gyorfi 2022): the paper's seven EKF variants. Step at the IMU sample period; each doStep consumes the inputs set at its start; outputs lag the inputs by W-1 samples of the detector window (and by alignment_samples at the start): the output samples counts the samples the filter has processed."
+  generationTool="zupt xtask" variableNamingConvention="flat">
+  <CoSimulation modelIdentifier="ZuptEstimator" canHandleVariableCommunicationStepSize="false" maxOutputDerivativeOrder="0" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
+  <UnitDefinitions>
+    <Unit name="m"><BaseUnit m="1"/></Unit>
+    <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
+    <Unit name="m/s2"><BaseUnit m="1" s="-2"/></Unit>
+    <Unit name="rad"><BaseUnit rad="1"/></Unit>
+    <Unit name="rad/s"><BaseUnit s="-1" rad="1"/></Unit>
+    <Unit name="s"><BaseUnit s="1"/></Unit>
+  </UnitDefinitions>
+  <TypeDefinitions>
+    <EnumerationType name="DetectorKind">
+      <Item name="SHOE" value="1" description="stance hypothesis optimal detector (GLRT)"/>
+      <Item name="ARE" value="2" description="angular rate energy"/>
+      <Item name="MV" value="3" description="acceleration moving variance"/>
+      <Item name="MAG" value="4" description="acceleration magnitude"/>
+      <Item name="ADAPTIVE" value="5" description="SHOE with a threshold from its own distribution over the last seconds"/>
+    </EnumerationType>
+  </TypeDefinitions>
+  <LogCategories>
+    <Category name="logStatusDiscard" description="steps refused (Discard)"/>
+    <Category name="logStatusError" description="calls refused (Error)"/>
+    <Category name="logStatusFatal" description="internal failures"/>
+    <Category name="logCalls" description="every call (debug logging)"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0.0" stepSize="0.004"/>
+  <ModelVariables>
+    <Float64 name="time" valueReference="1000" causality="independent" variability="continuous" unit="s" description="simulation time (s)"/>
+    <Float64 name="acc_x" valueReference="0" causality="input" variability="continuous" description="specific force along IMU body axis x (m/s²)" unit="m/s2" start="0.0"/>
+    <Float64 name="acc_y" valueReference="1" causality="input" variability="continuous" description="specific force along IMU body axis y (m/s²)" unit="m/s2" start="0.0"/>
+    <Float64 name="acc_z" valueReference="2" causality="input" variability="continuous" description="specific force along IMU body axis z (m/s²)" unit="m/s2" start="0.0"/>
+    <Float64 name="gyro_x" valueReference="3" causality="input" variability="continuous" description="angular rate about IMU body axis x (rad/s)" unit="rad/s" start="0.0"/>
+    <Float64 name="gyro_y" valueReference="4" causality="input" variability="continuous" description="angular rate about IMU body axis y (rad/s)" unit="rad/s" start="0.0"/>
+    <Float64 name="gyro_z" valueReference="5" causality="input" variability="continuous" description="angular rate about IMU body axis z (rad/s)" unit="rad/s" start="0.0"/>
+    <Float64 name="pos_n" valueReference="6" causality="output" variability="continuous" initial="exact" description="position, NED axis n (m)" unit="m" start="0.0"/>
+    <Float64 name="pos_e" valueReference="7" causality="output" variability="continuous" initial="exact" description="position, NED axis e (m)" unit="m" start="0.0"/>
+    <Float64 name="pos_d" valueReference="8" causality="output" variability="continuous" initial="exact" description="position, NED axis d (m)" unit="m" start="0.0"/>
+    <Float64 name="vel_n" valueReference="9" causality="output" variability="continuous" initial="exact" description="velocity, NED axis n (m/s)" unit="m/s" start="0.0"/>
+    <Float64 name="vel_e" valueReference="10" causality="output" variability="continuous" initial="exact" description="velocity, NED axis e (m/s)" unit="m/s" start="0.0"/>
+    <Float64 name="vel_d" valueReference="11" causality="output" variability="continuous" initial="exact" description="velocity, NED axis d (m/s)" unit="m/s" start="0.0"/>
+    <Float64 name="roll" valueReference="12" causality="output" variability="continuous" initial="exact" description="roll of the IMU body frame w.r.t. NED, ZYX Euler angle (rad)" unit="rad" start="0.0"/>
+    <Float64 name="pitch" valueReference="13" causality="output" variability="continuous" initial="exact" description="pitch of the IMU body frame w.r.t. NED, ZYX Euler angle (rad)" unit="rad" start="0.0"/>
+    <Float64 name="yaw" valueReference="14" causality="output" variability="continuous" initial="exact" description="yaw of the IMU body frame w.r.t. NED, ZYX Euler angle (rad)" unit="rad" start="0.0"/>
+    <Float64 name="bias_acc_x" valueReference="15" causality="output" variability="continuous" initial="exact" description="accelerometer bias estimate, body axis x (m/s²; measured = true + bias)" unit="m/s2" start="0.0"/>
+    <Float64 name="bias_acc_y" valueReference="16" causality="output" variability="continuous" initial="exact" description="accelerometer bias estimate, body axis y (m/s²; measured = true + bias)" unit="m/s2" start="0.0"/>
+    <Float64 name="bias_acc_z" valueReference="17" causality="output" variability="continuous" initial="exact" description="accelerometer bias estimate, body axis z (m/s²; measured = true + bias)" unit="m/s2" start="0.0"/>
+    <Float64 name="bias_gyro_x" valueReference="18" causality="output" variability="continuous" initial="exact" description="gyro bias estimate, body axis x (rad/s; measured = true + bias)" unit="rad/s" start="0.0"/>
+    <Float64 name="bias_gyro_y" valueReference="19" causality="output" variability="continuous" initial="exact" description="gyro bias estimate, body axis y (rad/s; measured = true + bias)" unit="rad/s" start="0.0"/>
+    <Float64 name="bias_gyro_z" valueReference="20" causality="output" variability="continuous" initial="exact" description="gyro bias estimate, body axis z (rad/s; measured = true + bias)" unit="rad/s" start="0.0"/>
+    <Float64 name="pos_std_n" valueReference="21" causality="output" variability="continuous" initial="exact" description="standard deviation of position, NED axis n (m)" unit="m" start="0.0"/>
+    <Float64 name="pos_std_e" valueReference="22" causality="output" variability="continuous" initial="exact" description="standard deviation of position, NED axis e (m)" unit="m" start="0.0"/>
+    <Float64 name="pos_std_d" valueReference="23" causality="output" variability="continuous" initial="exact" description="standard deviation of position, NED axis d (m)" unit="m" start="0.0"/>
+    <Float64 name="yaw_std" valueReference="24" causality="output" variability="continuous" initial="exact" description="standard deviation of yaw (rad)" unit="rad" start="0.0"/>
+    <Boolean name="stance" valueReference="25" causality="output" variability="discrete" initial="exact" description="stance decision for the sample the outputs describe" start="false"/>
+    <Int32 name="samples" valueReference="26" causality="output" variability="discrete" initial="exact" description="number of samples the filter has processed (the outputs describe sample samples-1)" start="0"/>
+    <Int32 name="variant" valueReference="27" causality="parameter" variability="fixed" initial="exact" description="the paper's software variant, 1 to 7" start="1"/>
+    <Float64 name="sample_period" valueReference="28" causality="parameter" variability="fixed" initial="exact" description="IMU sample period Ts (s); the communication step must equal it" unit="s" start="0.004"/>
+    <Float64 name="gravity" valueReference="29" causality="parameter" variability="fixed" initial="exact" description="gravity magnitude g (m/s²)" unit="m/s2" start="9.817269086191379"/>
+    <Enumeration name="detector" valueReference="30" causality="parameter" variability="fixed" initial="exact" description="stance detector: 5 ADAPTIVE (default: SHOE with a threshold from its own distribution), or at the fixed threshold 1 SHOE, 2 ARE, 3 MV, 4 MAG" declaredType="DetectorKind" start="5"/>
+    <Float64 name="detector_threshold" valueReference="31" causality="parameter" variability="fixed" initial="exact" description="fixed detectors' threshold γ (stance when the statistic is below it); the adaptive detector sets its own" start="30000.0"/>
+    <Int32 name="detector_window" valueReference="32" causality="parameter" variability="fixed" initial="exact" description="fixed detectors' window W (samples); outputs lag the inputs by W-1 samples" start="3"/>
+    <Float64 name="detector_window_s" valueReference="33" causality="parameter" variability="fixed" initial="exact" description="adaptive detector's window as a duration (s), W = round(detector_window_s/sample_period); 0 uses detector_window" unit="s" start="0.02"/>
+    <Float64 name="detector_history" valueReference="34" causality="parameter" variability="fixed" initial="exact" description="adaptive detector's history (s) from which it takes its threshold" unit="s" start="4.0"/>
+    <Float64 name="detector_sigma_acc" valueReference="35" causality="parameter" variability="fixed" initial="exact" description="detector accelerometer noise σ_a (m/s²)" unit="m/s2" start="0.01"/>
+    <Float64 name="detector_sigma_gyro" valueReference="36" causality="parameter" variability="fixed" initial="exact" description="detector gyro noise σ_ω (rad/s)" unit="rad/s" start="0.0017453292519943296"/>
+    <Float64 name="initial_heading" valueReference="37" causality="parameter" variability="fixed" initial="exact" description="initial heading (rad)" unit="rad" start="0.0"/>
+    <Int32 name="alignment_samples" valueReference="38" causality="parameter" variability="fixed" initial="exact" description="samples averaged for the initial roll and pitch" start="20"/>
+    <Float64 name="process_noise_acc" valueReference="39" causality="parameter" variability="fixed" initial="exact" description="accelerometer process noise σ per sample (m/s²)" unit="m/s2" start="0.5"/>
+    <Float64 name="process_noise_gyro" valueReference="40" causality="parameter" variability="fixed" initial="exact" description="gyro process noise σ per sample (rad/s)" unit="rad/s" start="0.008726646259971648"/>
+    <Float64 name="process_noise_acc_bias" valueReference="41" causality="parameter" variability="fixed" initial="exact" description="accelerometer-bias driving noise σ per sample (m/s²)" unit="m/s2" start="1e-7"/>
+    <Float64 name="process_noise_gyro_bias" valueReference="42" causality="parameter" variability="fixed" initial="exact" description="gyro-bias driving noise σ per sample (rad/s)" unit="rad/s" start="1.7453292519943295e-9"/>
+    <Float64 name="zupt_sigma" valueReference="43" causality="parameter" variability="fixed" initial="exact" description="ZUPT measurement σ per axis (m/s)" unit="m/s" start="0.01"/>
+    <Float64 name="zaru_sigma" valueReference="44" causality="parameter" variability="fixed" initial="exact" description="ZARU measurement σ per axis (rad/s)" unit="rad/s" start="0.1"/>
+    <Float64 name="initial_sigma_pos" valueReference="45" causality="parameter" variability="fixed" initial="exact" description="initial position σ (m)" unit="m" start="1e-5"/>
+    <Float64 name="initial_sigma_vel" valueReference="46" causality="parameter" variability="fixed" initial="exact" description="initial velocity σ (m/s)" unit="m/s" start="1e-5"/>
+    <Float64 name="initial_sigma_att" valueReference="47" causality="parameter" variability="fixed" initial="exact" description="initial roll and pitch σ (rad)" unit="rad" start="0.0017453292519943296"/>
+    <Float64 name="initial_sigma_acc_bias" valueReference="48" causality="parameter" variability="fixed" initial="exact" description="initial accelerometer-bias σ (m/s²)" unit="m/s2" start="0.3"/>
+    <Float64 name="initial_sigma_gyro_bias" valueReference="49" causality="parameter" variability="fixed" initial="exact" description="initial gyro-bias σ (rad/s)" unit="rad/s" start="0.005235987755982988"/>
+    <Float64 name="gm_tau_acc_x" valueReference="50" causality="parameter" variability="fixed" initial="exact" description="Gauss-Markov time constant, accelerometer x (s; variants 6, 7)" unit="s" start="100.0"/>
+    <Float64 name="gm_tau_acc_y" valueReference="51" causality="parameter" variability="fixed" initial="exact" description="Gauss-Markov time constant, accelerometer y (s; variants 6, 7)" unit="s" start="100.0"/>
+    <Float64 name="gm_tau_acc_z" valueReference="52" causality="parameter" variability="fixed" initial="exact" description="Gauss-Markov time constant, accelerometer z (s; variants 6, 7)" unit="s" start="100.0"/>
+    <Float64 name="gm_tau_gyro_x" valueReference="53" causality="parameter" variability="fixed" initial="exact" description="Gauss-Markov time constant, gyro x (s; variants 6, 7)" unit="s" start="100.0"/>
+    <Float64 name="gm_tau_gyro_y" valueReference="54" causality="parameter" variability="fixed" initial="exact" description="Gauss-Markov time constant, gyro y (s; variants 6, 7)" unit="s" start="100.0"/>
+    <Float64 name="gm_tau_gyro_z" valueReference="55" causality="parameter" variability="fixed" initial="exact" description="Gauss-Markov time constant, gyro z (s; variants 6, 7)" unit="s" start="100.0"/>
+    <Boolean name="openshoe_bias_zeroing" valueReference="56" causality="parameter" variability="fixed" initial="exact" description="OpenShoe's quirk: zero the bias estimates after every time update" start="false"/>
+    <Float64 name="initial_sigma_yaw" valueReference="57" causality="parameter" variability="fixed" initial="exact" description="initial yaw σ (rad)" unit="rad" start="0.0017453292519943296"/>
+    <Float64 name="detector_stance_margin" valueReference="58" causality="parameter" variability="fixed" initial="exact" description="adaptive detector: how far below the split of its history the threshold is put (decades of the statistic)" start="0.5"/>
+  </ModelVariables>
+  <ModelStructure>
+    <Output valueReference="6" dependencies=""/>
+    <Output valueReference="7" dependencies=""/>
+    <Output valueReference="8" dependencies=""/>
+    <Output valueReference="9" dependencies=""/>
+    <Output valueReference="10" dependencies=""/>
+    <Output valueReference="11" dependencies=""/>
+    <Output valueReference="12" dependencies=""/>
+    <Output valueReference="13" dependencies=""/>
+    <Output valueReference="14" dependencies=""/>
+    <Output valueReference="15" dependencies=""/>
+    <Output valueReference="16" dependencies=""/>
+    <Output valueReference="17" dependencies=""/>
+    <Output valueReference="18" dependencies=""/>
+    <Output valueReference="19" dependencies=""/>
+    <Output valueReference="20" dependencies=""/>
+    <Output valueReference="21" dependencies=""/>
+    <Output valueReference="22" dependencies=""/>
+    <Output valueReference="23" dependencies=""/>
+    <Output valueReference="24" dependencies=""/>
+    <Output valueReference="25" dependencies=""/>
+    <Output valueReference="26" dependencies=""/>
+  </ModelStructure>
+</fmiModelDescription>
