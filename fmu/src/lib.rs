@@ -1,15 +1,18 @@
 //! # zupt-fmu
 //!
-//! The zupt estimator as an FMI 2.0 co-simulation FMU, modelIdentifier `ZuptEstimator`, and the
-//! gait generator with its IMU model, modelIdentifier `GaitSim` ([`gaitsim`]): one binary
-//! serves both, chosen by the GUID at `fmi2Instantiate` ([`any`]). Build and pack them with
-//! `cargo xtask fmu` into `target/fmu/ZuptEstimator.fmu` and `target/fmu/GaitSim.fmu`.
+//! The zupt estimator as an FMI 2.0 and FMI 3.0 co-simulation FMU, modelIdentifier
+//! `ZuptEstimator`, and the gait generator with its IMU model, modelIdentifier `GaitSim`
+//! ([`gaitsim`]): one binary serves both models and both FMI versions, the model chosen by the
+//! GUID (instantiation token) at instantiation ([`any`]). Build and pack them with `cargo xtask
+//! fmu` into `target/fmu/{ZuptEstimator,GaitSim}.fmu` (FMI 2.0) and
+//! `target/fmu/fmi3/{ZuptEstimator,GaitSim}.fmu` (FMI 3.0, model descriptions from
+//! [`description3`]).
 //!
 //! Layers, after Reference-FMUs and rust-fmi: [`variables`] (the one table of variables, from
 //! which `modelDescription.xml` is generated), [`params`] (each parameter declared once: its
 //! row, start value, getter and checked setter; a Real knob is one line), [`model`] (the estimator behind get/set/step),
 //! [`instance`] (generic FMI glue: state machine, allowed-state checks, logging, FMU states),
-//! and `ffi` (the `extern "C"` shims, the only module with `unsafe`).
+//! and `ffi` (the `extern "C"` shims of both FMI versions, the only module with `unsafe`).
 //!
 //! Step semantics: the host steps at the IMU sample period (`sample_period`, s); each `doStep`
 //! at `t` consumes the inputs set before it as the sample at time `t`. The outputs after a step
