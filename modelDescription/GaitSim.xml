@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="GaitSim" guid="{b7d3f0a4-2c61-4e8e-9f35-6a0c1d9e4b27}"
+<fmiModelDescription fmiVersion="2.0" modelName="GaitSim" guid="{b7d3f0a4-2c61-4e8e-9f35-6a0c1d9e4b28}"
   description="Simulated foot-mounted IMU (zupt-gait-sim: a rapier3d foot and an IMU error model), as zupt simulate: one IMU sample per doStep at sample_period, outputs named as the ZuptEstimator's inputs, and the truth."
   generationTool="zupt xtask" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="GaitSim" canHandleVariableCommunicationStepSize="false" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
@@ -93,6 +93,24 @@
     </ScalarVariable>
     <ScalarVariable name="seed" valueReference="24" causality="parameter" variability="fixed" initial="exact" description="seed of the walk and (derived) of the IMU errors, &gt;= 0">
       <Integer start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="acc_noise_density" valueReference="25" causality="parameter" variability="fixed" initial="exact" description="accelerometer white-noise density (m/s2/sqrt(Hz)) on all axes; -1: the preset's">
+      <Real start="-1.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="gyro_noise_density" valueReference="26" causality="parameter" variability="fixed" initial="exact" description="gyro white-noise density (rad/s/sqrt(Hz)) on all axes; -1: the preset's">
+      <Real start="-1.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="acc_turn_on_bias" valueReference="27" causality="parameter" variability="fixed" initial="exact" description="sigma of the accelerometer turn-on bias (m/s2) on all axes; -1: the preset's">
+      <Real unit="m/s2" start="-1.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="gyro_turn_on_bias" valueReference="28" causality="parameter" variability="fixed" initial="exact" description="sigma of the gyro turn-on bias (rad/s) on all axes; -1: the preset's">
+      <Real unit="rad/s" start="-1.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="acc_bias_instability" valueReference="29" causality="parameter" variability="fixed" initial="exact" description="accelerometer bias instability (m/s2) on all axes; -1: the preset's">
+      <Real unit="m/s2" start="-1.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="gyro_bias_instability" valueReference="30" causality="parameter" variability="fixed" initial="exact" description="gyro bias instability (rad/s) on all axes; -1: the preset's">
+      <Real unit="rad/s" start="-1.0"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

@@ -462,13 +462,35 @@ fn log_calls_under_fmi3_names() {
     }
 }
 
-/// GaitSim through FMI 3.0 gives `zupt simulate`'s samples bit for bit, and asks the host to
-/// stop (terminateSimulation) when the walk has ended.
+/// GaitSim through FMI 3.0 gives `zupt simulate`'s samples bit for bit, at its defaults and
+/// with error parameters set (against the same values in an `--imu FILE.toml`), and asks the
+/// host to stop (terminateSimulation) when the walk has ended.
 #[test]
 fn gaitsim_through_fmi3_equals_zupt_simulate() {
-    let a = api();
     let dir = std::env::temp_dir().join(format!("zupt-fmi3-gait-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let toml = dir.join("custom.toml");
+    std::fs::write(
+        &toml,
+        "preset = \"bmi085\"\n[acc]\nnoise_density = 0.003\n[gyro]\nturn_on_bias = 0.02\nbias_instability = 2e-4\n",
+    )
+    .unwrap();
+    let custom = [
+        ("acc_noise_density", 0.003),
+        ("gyro_turn_on_bias", 0.02),
+        ("gyro_bias_instability", 2e-4),
+    ];
+    let default = compare_gaitsim(&dir.join("a"), "bmi085", &[]);
+    let set = compare_gaitsim(&dir.join("b"), toml.to_str().unwrap(), &custom);
+    assert_ne!(default, set, "the error parameters change the samples");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Run `zupt simulate --imu IMU` into `out` and GaitSim (FMI 3.0) with `reals` set; assert
+/// they agree bit for bit; the first accelerometer sample's bits.
+fn compare_gaitsim(out: &std::path::Path, imu_arg: &str, reals: &[(&str, f64)]) -> u64 {
+    let a = api();
     let st = std::process::Command::new(env!("CARGO_BIN_EXE_zupt"))
         .args([
             "simulate",
@@ -478,9 +500,11 @@ fn gaitsim_through_fmi3_equals_zupt_simulate() {
             "4",
             "--rate",
             "250",
+            "--imu",
+            imu_arg,
             "--out",
         ])
-        .arg(&dir)
+        .arg(out)
         .output()
         .unwrap();
     assert!(
@@ -488,7 +512,7 @@ fn gaitsim_through_fmi3_equals_zupt_simulate() {
         "{}",
         String::from_utf8_lossy(&st.stderr)
     );
-    let imu: Vec<Vec<f64>> = std::fs::read_to_string(dir.join("imu.csv"))
+    let imu: Vec<Vec<f64>> = std::fs::read_to_string(out.join("imu.csv"))
         .unwrap()
         .lines()
         .skip(1)
@@ -503,12 +527,16 @@ fn gaitsim_through_fmi3_equals_zupt_simulate() {
     let g = Fmu::of(zupt_fmu::gaitsim::GUID, 8, false);
     assert!(!g.0.is_null());
     let (mut ev, mut term, mut early, mut last) = (false, false, false, 0.0);
+    let mut first = 0;
     unsafe {
         assert_eq!(
             (a.fmi3EnterInitializationMode)(g.0, false, 0.0, 0.0, false, 0.0),
             OK
         );
         assert_eq!((a.fmi3SetInt32)(g.0, &v("strides"), 1, &4, 1), OK);
+        for (n, x) in reals {
+            assert_eq!((a.fmi3SetFloat64)(g.0, &v(n), 1, x, 1), OK, "{n}");
+        }
         assert_eq!((a.fmi3ExitInitializationMode)(g.0), OK);
         let mut k = 0;
         loop {
@@ -519,6 +547,9 @@ fn gaitsim_through_fmi3_equals_zupt_simulate() {
             );
             for (j, x) in u.iter().enumerate() {
                 assert_eq!(x.to_bits(), imu[k][1 + j].to_bits(), "sample {k}");
+            }
+            if k == 0 {
+                first = u[0].to_bits();
             }
             let st = (a.fmi3DoStep)(
                 g.0,
@@ -538,5 +569,5 @@ fn gaitsim_through_fmi3_equals_zupt_simulate() {
         }
         assert_eq!(k + 1, imu.len(), "every sample came through");
     }
-    let _ = std::fs::remove_dir_all(&dir);
+    first
 }

@@ -13,14 +13,14 @@
 use serde::{Deserialize, Serialize};
 use zupt_core::ImuSample;
 use zupt_gait_sim::gait::{self, FootMotion, GaitKind, GaitParams};
-use zupt_gait_sim::imu_model::ImuModel;
+use zupt_gait_sim::imu_model::{ImuModel, PerAxis};
 use zupt_gait_sim::scenario::{self, ScenarioParams};
 
 use crate::instance::{Phase, StepError};
 use crate::variables::{row, Causality, Field, ValueRef, VarType, Variable};
 
 /// The GUID of the GaitSim FMU (changes when its variables change).
-pub const GUID: &str = "{b7d3f0a4-2c61-4e8e-9f35-6a0c1d9e4b27}";
+pub const GUID: &str = "{b7d3f0a4-2c61-4e8e-9f35-6a0c1d9e4b28}";
 
 /// Relative tolerance with which a communication step must equal the sample period.
 const STEP_TOLERANCE: f64 = 1e-6;
@@ -52,7 +52,44 @@ pub struct Settings {
     pub sample_period_s: f64,
     /// Seed of the walk (and, derived, of the IMU errors).
     pub seed: i32,
+    /// The IMU error parameters that matter most for ZUPT navigation, each on all three axes;
+    /// negative: the preset's value.
+    pub errors: ErrorOverrides,
 }
+
+/// IMU error parameters that replace the preset's on all three axes when ≥ 0 (and switch
+/// their effect on); −1, the default, keeps the preset's.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ErrorOverrides {
+    /// Accelerometer white-noise density (m/s²/√Hz).
+    pub acc_noise_density: f64,
+    /// Gyro white-noise density (rad/s/√Hz).
+    pub gyro_noise_density: f64,
+    /// σ of the accelerometer turn-on bias (m/s²).
+    pub acc_turn_on_bias: f64,
+    /// σ of the gyro turn-on bias (rad/s).
+    pub gyro_turn_on_bias: f64,
+    /// Accelerometer bias instability (m/s²).
+    pub acc_bias_instability: f64,
+    /// Gyro bias instability (rad/s).
+    pub gyro_bias_instability: f64,
+}
+
+impl Default for ErrorOverrides {
+    fn default() -> Self {
+        Self {
+            acc_noise_density: PRESET,
+            gyro_noise_density: PRESET,
+            acc_turn_on_bias: PRESET,
+            gyro_turn_on_bias: PRESET,
+            acc_bias_instability: PRESET,
+            gyro_bias_instability: PRESET,
+        }
+    }
+}
+
+/// The value of an error parameter that keeps the preset's.
+pub const PRESET: f64 = -1.0;
 
 impl Default for Settings {
     fn default() -> Self {
@@ -66,6 +103,7 @@ impl Default for Settings {
             imu: 2,
             sample_period_s: 0.004,
             seed: 1,
+            errors: ErrorOverrides::default(),
         }
     }
 }
@@ -138,62 +176,99 @@ const VR_STANCE: usize = OUTPUTS.len();
 /// Value reference of the first parameter.
 const VR_PARAMS: usize = VR_STANCE + 1;
 
-/// Parameters: name, type, unit, description; value references from [`VR_PARAMS`] on.
-const PARAMS: [(&str, VarType, Option<&str>, &str); 9] = [
-    (
-        "scenario",
-        VarType::Integer,
-        None,
-        "scenario: 1 straight, 2 rectangle, 3 figure8, 4 random (zupt simulate --scenario)",
-    ),
-    (
-        "strides",
-        VarType::Integer,
-        None,
-        "strides of the straight and random scenarios (1 to 500)",
-    ),
-    (
-        "speed",
-        VarType::Real,
-        Some("m/s"),
-        "gait speed (m/s): 0.5-2.0 walking, 2.5-4.0 running; 0 the default 1.3 m, 1.1 s walk",
-    ),
-    (
-        "gait",
-        VarType::Integer,
-        None,
-        "1 walk, 2 run (running needs a speed)",
-    ),
-    (
-        "foot_motion",
-        VarType::Integer,
-        None,
-        "1 planar, 2 natural (toe-out, inversion, sway, swing yaw, stride variation)",
-    ),
-    (
-        "harshness",
-        VarType::Real,
-        None,
-        "heel-strike harshness, 0 to 1",
-    ),
-    (
-        "imu",
-        VarType::Integer,
-        None,
-        "IMU preset: 1 ideal, 2 bmi085, 3 adis16465-2, 4 3dm-gx2",
-    ),
-    (
-        "sample_period",
-        VarType::Real,
-        Some("s"),
-        "IMU sample period (s); the communication step must equal it",
-    ),
-    (
-        "seed",
-        VarType::Integer,
-        None,
-        "seed of the walk and (derived) of the IMU errors, >= 0",
-    ),
+/// A parameter value as the FMU's calls carry it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Num {
+    Real(f64),
+    Int(i32),
+}
+
+/// One parameter, declared once: its row (name, type, unit, description), how it is read
+/// from [`Settings`], and how a value is checked and stored.
+struct Param {
+    name: &'static str,
+    ty: VarType,
+    unit: Option<&'static str>,
+    description: &'static str,
+    get: fn(&Settings) -> Num,
+    set: fn(&mut Settings, Num) -> Result<(), String>,
+}
+
+/// An Integer parameter in `lo..=hi`.
+macro_rules! int {
+    ($name:literal, $lo:expr, $hi:expr, $desc:literal, $($field:ident).+) => {
+        Param {
+            name: $name,
+            ty: VarType::Integer,
+            unit: None,
+            description: $desc,
+            get: |s| Num::Int(s.$($field).+),
+            set: |s, v| match v {
+                Num::Int(x) if ($lo..=$hi).contains(&x) => {
+                    s.$($field).+ = x;
+                    Ok(())
+                }
+                Num::Int(x) => Err(format!("{} = {x} refused: out of range {}..={}", $name, $lo, $hi)),
+                Num::Real(_) => Err(format!("{} is an Integer", $name)),
+            },
+        }
+    };
+}
+
+/// A Real parameter whose values pass `$ok`.
+macro_rules! real {
+    ($name:literal, $unit:expr, $ok:expr, $desc:literal, $($field:ident).+) => {
+        Param {
+            name: $name,
+            ty: VarType::Real,
+            unit: $unit,
+            description: $desc,
+            get: |s| Num::Real(s.$($field).+),
+            set: |s, v| match v {
+                Num::Real(x) if $ok(x) => {
+                    s.$($field).+ = x;
+                    Ok(())
+                }
+                Num::Real(x) => Err(format!("{} = {x} refused: out of range", $name)),
+                Num::Int(_) => Err(format!("{} is a Real", $name)),
+            },
+        }
+    };
+}
+
+fn speed_ok(v: f64) -> bool {
+    v == 0.0 || (v.is_finite() && v > 0.0)
+}
+fn unit_interval(v: f64) -> bool {
+    (0.0..=1.0).contains(&v)
+}
+fn period_ok(v: f64) -> bool {
+    v.is_finite() && v > 0.0 && v <= 1.0
+}
+/// An error parameter: the preset's (−1) or a finite value ≥ 0.
+fn error_ok(v: f64) -> bool {
+    v == PRESET || (v.is_finite() && v >= 0.0)
+}
+
+/// The parameters, value references from [`VR_PARAMS`] on, in this order. Adding one is one
+/// line here (and a field of [`Settings`]).
+#[rustfmt::skip]
+const PARAMS: [Param; 15] = [
+    int!("scenario", 1, 4, "scenario: 1 straight, 2 rectangle, 3 figure8, 4 random (zupt simulate --scenario)", scenario),
+    int!("strides", 1, MAX_STRIDES, "strides of the straight and random scenarios (1 to 500)", strides),
+    real!("speed", Some("m/s"), speed_ok, "gait speed (m/s): 0.5-2.0 walking, 2.5-4.0 running; 0 the default 1.3 m, 1.1 s walk", speed_m_s),
+    int!("gait", 1, 2, "1 walk, 2 run (running needs a speed)", gait),
+    int!("foot_motion", 1, 2, "1 planar, 2 natural (toe-out, inversion, sway, swing yaw, stride variation)", foot_motion),
+    real!("harshness", None, unit_interval, "heel-strike harshness, 0 to 1", harshness),
+    int!("imu", 1, 4, "IMU preset: 1 ideal, 2 bmi085, 3 adis16465-2, 4 3dm-gx2", imu),
+    real!("sample_period", Some("s"), period_ok, "IMU sample period (s); the communication step must equal it", sample_period_s),
+    int!("seed", 0, i32::MAX, "seed of the walk and (derived) of the IMU errors, >= 0", seed),
+    real!("acc_noise_density", None, error_ok, "accelerometer white-noise density (m/s2/sqrt(Hz)) on all axes; -1: the preset's", errors.acc_noise_density),
+    real!("gyro_noise_density", None, error_ok, "gyro white-noise density (rad/s/sqrt(Hz)) on all axes; -1: the preset's", errors.gyro_noise_density),
+    real!("acc_turn_on_bias", Some("m/s2"), error_ok, "sigma of the accelerometer turn-on bias (m/s2) on all axes; -1: the preset's", errors.acc_turn_on_bias),
+    real!("gyro_turn_on_bias", Some("rad/s"), error_ok, "sigma of the gyro turn-on bias (rad/s) on all axes; -1: the preset's", errors.gyro_turn_on_bias),
+    real!("acc_bias_instability", Some("m/s2"), error_ok, "accelerometer bias instability (m/s2) on all axes; -1: the preset's", errors.acc_bias_instability),
+    real!("gyro_bias_instability", Some("rad/s"), error_ok, "gyro bias instability (rad/s) on all axes; -1: the preset's", errors.gyro_bias_instability),
 ];
 
 /// The variable table of the GaitSim FMU.
@@ -222,21 +297,21 @@ pub fn variables() -> Vec<Variable> {
         "true foot-flat phase of the sample",
         Field::Other(VR_STANCE),
     ));
-    let m = GaitModel::default();
-    for (k, (name, ty, unit, d)) in PARAMS.iter().enumerate() {
+    let defaults = Settings::default();
+    for (k, p) in PARAMS.iter().enumerate() {
         let vr = VR_PARAMS + k;
-        let start = match ty {
-            VarType::Real => crate::variables::real(m.param_real(vr).expect("a Real")),
-            _ => m.param_int(vr).expect("an Integer").to_string(),
+        let start = match (p.get)(&defaults) {
+            Num::Real(x) => crate::variables::real(x),
+            Num::Int(x) => x.to_string(),
         };
         v.push(row(
             vr as ValueRef,
-            name,
-            *ty,
+            p.name,
+            p.ty,
             Causality::Parameter,
-            *unit,
+            p.unit,
             Some(start),
-            d,
+            p.description,
             Field::Other(vr),
         ));
     }
@@ -269,27 +344,91 @@ fn param_index(vr: usize) -> Option<usize> {
 }
 
 impl GaitModel {
+    fn param(vr: usize) -> Option<&'static Param> {
+        param_index(vr).map(|k| &PARAMS[k])
+    }
+
     fn param_real(&self, vr: usize) -> Result<f64, String> {
-        let s = &self.settings;
-        match param_index(vr).map(|k| PARAMS[k].0) {
-            Some("speed") => Ok(s.speed_m_s),
-            Some("harshness") => Ok(s.harshness),
-            Some("sample_period") => Ok(s.sample_period_s),
+        match Self::param(vr).map(|p| (p.get)(&self.settings)) {
+            Some(Num::Real(x)) => Ok(x),
             _ => Err(format!("value reference {vr} is not a Real parameter")),
         }
     }
 
     fn param_int(&self, vr: usize) -> Result<i32, String> {
-        let s = &self.settings;
-        match param_index(vr).map(|k| PARAMS[k].0) {
-            Some("scenario") => Ok(s.scenario),
-            Some("strides") => Ok(s.strides),
-            Some("gait") => Ok(s.gait),
-            Some("foot_motion") => Ok(s.foot_motion),
-            Some("imu") => Ok(s.imu),
-            Some("seed") => Ok(s.seed),
+        match Self::param(vr).map(|p| (p.get)(&self.settings)) {
+            Some(Num::Int(x)) => Ok(x),
             _ => Err(format!("value reference {vr} is not an Integer parameter")),
         }
+    }
+
+    /// Store `v` in parameter `vr` (checked, and only while configuring).
+    fn set_param(&mut self, vr: ValueRef, v: Num, phase: Phase) -> Result<(), String> {
+        let p = Self::param(vr as usize)
+            .ok_or_else(|| format!("value reference {vr} is not a parameter"))?;
+        if phase == Phase::Running {
+            return Err(format!(
+                "{} is a fixed parameter: set it before initialization mode ends",
+                p.name
+            ));
+        }
+        (p.set)(&mut self.settings, v)
+    }
+
+    /// The IMU model: the preset at `1 / sample_period`, with the error parameters that are set.
+    fn imu_model(&self) -> Result<ImuModel, String> {
+        let s = &self.settings;
+        let e = |x: zupt_gait_sim::Error| x.to_string();
+        let mut imu = ImuModel::preset(IMUS[(s.imu - 1) as usize]).map_err(e)?;
+        imu.set_output_rate(1.0 / s.sample_period_s).map_err(e)?;
+        let o = &s.errors;
+        let fx = &mut imu.effects;
+        for (v, target, effect) in [
+            (
+                o.acc_noise_density,
+                &mut imu.acc.noise_density,
+                &mut fx.white_noise,
+            ),
+            (
+                o.acc_turn_on_bias,
+                &mut imu.acc.turn_on_bias,
+                &mut fx.turn_on_bias,
+            ),
+            (
+                o.acc_bias_instability,
+                &mut imu.acc.bias_instability,
+                &mut fx.bias_instability,
+            ),
+        ] {
+            if v >= 0.0 {
+                *target = PerAxis::all(v);
+                *effect = true;
+            }
+        }
+        for (v, target, effect) in [
+            (
+                o.gyro_noise_density,
+                &mut imu.gyro.noise_density,
+                &mut fx.white_noise,
+            ),
+            (
+                o.gyro_turn_on_bias,
+                &mut imu.gyro.turn_on_bias,
+                &mut fx.turn_on_bias,
+            ),
+            (
+                o.gyro_bias_instability,
+                &mut imu.gyro.bias_instability,
+                &mut fx.bias_instability,
+            ),
+        ] {
+            if v >= 0.0 {
+                *target = PerAxis::all(v);
+                *effect = true;
+            }
+        }
+        imu.validate().map_err(e)?;
+        Ok(imu)
     }
 
     fn current(&self) -> Option<&Sample> {
@@ -300,8 +439,7 @@ impl GaitModel {
     fn simulate(&self) -> Result<Vec<Sample>, String> {
         let s = &self.settings;
         let e = |x: zupt_gait_sim::Error| x.to_string();
-        let mut imu = ImuModel::preset(IMUS[(s.imu - 1) as usize]).map_err(e)?;
-        imu.set_output_rate(1.0 / s.sample_period_s).map_err(e)?;
+        let imu = self.imu_model()?;
         let kind = if s.gait == 2 {
             GaitKind::Run
         } else {
@@ -363,16 +501,6 @@ impl GaitModel {
     }
 }
 
-fn refuse_running(vr: ValueRef, phase: Phase) -> Result<(), String> {
-    if phase == Phase::Running {
-        let name = param_index(vr as usize).map_or("?", |k| PARAMS[k].0);
-        return Err(format!(
-            "{name} is a fixed parameter: set it before initialization mode ends"
-        ));
-    }
-    Ok(())
-}
-
 impl crate::instance::CoSimModel for GaitModel {
     fn var_type(&self, vr: ValueRef) -> Option<VarType> {
         static TABLE: std::sync::LazyLock<Vec<Variable>> = std::sync::LazyLock::new(variables);
@@ -397,33 +525,11 @@ impl crate::instance::CoSimModel for GaitModel {
     }
     fn set_real(&mut self, vr: ValueRef, v: f64, phase: Phase) -> Result<(), String> {
         self.param_real(vr as usize)?;
-        refuse_running(vr, phase)?;
-        let s = &mut self.settings;
-        match param_index(vr as usize).map(|k| PARAMS[k].0) {
-            Some("speed") if v == 0.0 || (v.is_finite() && v > 0.0) => s.speed_m_s = v,
-            Some("harshness") if (0.0..=1.0).contains(&v) => s.harshness = v,
-            Some("sample_period") if v.is_finite() && v > 0.0 && v <= 1.0 => s.sample_period_s = v,
-            Some(n) => return Err(format!("{n} = {v} refused: out of range")),
-            None => unreachable!("checked above"),
-        }
-        Ok(())
+        self.set_param(vr, Num::Real(v), phase)
     }
     fn set_integer(&mut self, vr: ValueRef, v: i32, phase: Phase) -> Result<(), String> {
         self.param_int(vr as usize)?;
-        refuse_running(vr, phase)?;
-        let s = &mut self.settings;
-        let ok = |lo: i32, hi: i32| (lo..=hi).contains(&v);
-        match param_index(vr as usize).map(|k| PARAMS[k].0) {
-            Some("scenario") if ok(1, 4) => s.scenario = v,
-            Some("strides") if ok(1, MAX_STRIDES) => s.strides = v,
-            Some("gait") if ok(1, 2) => s.gait = v,
-            Some("foot_motion") if ok(1, 2) => s.foot_motion = v,
-            Some("imu") if ok(1, 4) => s.imu = v,
-            Some("seed") if v >= 0 => s.seed = v,
-            Some(n) => return Err(format!("{n} = {v} refused: out of range")),
-            None => unreachable!("checked above"),
-        }
-        Ok(())
+        self.set_param(vr, Num::Int(v), phase)
     }
     fn set_boolean(&mut self, vr: ValueRef, _v: bool, _phase: Phase) -> Result<(), String> {
         Err(format!("value reference {vr} is not a Boolean parameter"))
@@ -528,6 +634,44 @@ mod tests {
         let mut long = GaitModel::default();
         assert!(long
             .set_integer(vr("strides"), MAX_STRIDES + 1, Phase::Configuring)
+            .is_err());
+    }
+
+    /// The error parameters replace the preset's values on all three axes, as the same keys
+    /// in a `zupt simulate --imu FILE.toml` do, and switch their effect on (on the ideal
+    /// preset too); −1 keeps the preset.
+    #[test]
+    fn error_parameters_are_the_toml_overrides() {
+        let vr = |n: &str| variables().iter().find(|v| v.name == n).unwrap().vr;
+        let mut m = GaitModel::default();
+        for (n, v) in [
+            ("acc_noise_density", 0.002),
+            ("gyro_noise_density", 3e-4),
+            ("acc_turn_on_bias", 0.05),
+            ("gyro_turn_on_bias", 0.0),
+            ("gyro_bias_instability", 1e-4),
+        ] {
+            m.set_real(vr(n), v, Phase::Configuring).unwrap();
+        }
+        let toml = "preset = \"bmi085\"\n[acc]\nnoise_density = 0.002\nturn_on_bias = 0.05\n[gyro]\nnoise_density = 3e-4\nturn_on_bias = 0.0\nbias_instability = 1e-4\n";
+        let mut want = ImuModel::from_toml(toml, std::path::Path::new("x.toml")).unwrap();
+        want.set_output_rate(250.0).unwrap();
+        assert_eq!(m.imu_model().unwrap(), want);
+        // Defaults: the preset itself.
+        let mut bmi = ImuModel::preset("bmi085").unwrap();
+        bmi.set_output_rate(250.0).unwrap();
+        assert_eq!(GaitModel::default().imu_model().unwrap(), bmi);
+        // On the ideal preset a set value switches its effect on.
+        let mut ideal = GaitModel::default();
+        ideal.set_integer(vr("imu"), 1, Phase::Configuring).unwrap();
+        ideal
+            .set_real(vr("gyro_noise_density"), 1e-3, Phase::Configuring)
+            .unwrap();
+        let i = ideal.imu_model().unwrap();
+        assert!(i.effects.white_noise && !i.effects.turn_on_bias);
+        assert_eq!(i.gyro.noise_density, PerAxis::all(1e-3));
+        assert!(m
+            .set_real(vr("acc_noise_density"), -0.5, Phase::Configuring)
             .is_err());
     }
 }

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="GaitSim" instantiationToken="{b7d3f0a4-2c61-4e8e-9f35-6a0c1d9e4b27}"
+<fmiModelDescription fmiVersion="3.0" modelName="GaitSim" instantiationToken="{b7d3f0a4-2c61-4e8e-9f35-6a0c1d9e4b28}"
   description="Simulated foot-mounted IMU (zupt-gait-sim: a rapier3d foot and an IMU error model), as zupt simulate: one IMU sample per doStep at sample_period, outputs named as the ZuptEstimator's inputs, and the truth."
   generationTool="zupt xtask" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="GaitSim" canHandleVariableCommunicationStepSize="false" maxOutputDerivativeOrder="0" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
@@ -45,6 +45,12 @@
     <Int32 name="imu" valueReference="22" causality="parameter" variability="fixed" initial="exact" description="IMU preset: 1 ideal, 2 bmi085, 3 adis16465-2, 4 3dm-gx2" start="2"/>
     <Float64 name="sample_period" valueReference="23" causality="parameter" variability="fixed" initial="exact" description="IMU sample period (s); the communication step must equal it" unit="s" start="0.004"/>
     <Int32 name="seed" valueReference="24" causality="parameter" variability="fixed" initial="exact" description="seed of the walk and (derived) of the IMU errors, &gt;= 0" start="1"/>
+    <Float64 name="acc_noise_density" valueReference="25" causality="parameter" variability="fixed" initial="exact" description="accelerometer white-noise density (m/s2/sqrt(Hz)) on all axes; -1: the preset's" start="-1.0"/>
+    <Float64 name="gyro_noise_density" valueReference="26" causality="parameter" variability="fixed" initial="exact" description="gyro white-noise density (rad/s/sqrt(Hz)) on all axes; -1: the preset's" start="-1.0"/>
+    <Float64 name="acc_turn_on_bias" valueReference="27" causality="parameter" variability="fixed" initial="exact" description="sigma of the accelerometer turn-on bias (m/s2) on all axes; -1: the preset's" unit="m/s2" start="-1.0"/>
+    <Float64 name="gyro_turn_on_bias" valueReference="28" causality="parameter" variability="fixed" initial="exact" description="sigma of the gyro turn-on bias (rad/s) on all axes; -1: the preset's" unit="rad/s" start="-1.0"/>
+    <Float64 name="acc_bias_instability" valueReference="29" causality="parameter" variability="fixed" initial="exact" description="accelerometer bias instability (m/s2) on all axes; -1: the preset's" unit="m/s2" start="-1.0"/>
+    <Float64 name="gyro_bias_instability" valueReference="30" causality="parameter" variability="fixed" initial="exact" description="gyro bias instability (rad/s) on all axes; -1: the preset's" unit="rad/s" start="-1.0"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="0" dependencies=""/>
