@@ -571,3 +571,183 @@ fn compare_gaitsim(out: &std::path::Path, imu_arg: &str, reals: &[(&str, f64)]) 
     }
     first
 }
+
+/// A seeded, bounded fuzz of the FMI 3.0 entry points: random calls with random values (NaN,
+/// ±inf, huge, wrong types, NULL arrays, mismatched counts) in random order never crash the
+/// process; afterwards a reset instance steps as the library does.
+#[test]
+fn fuzz_random_fmi3_call_sequences() {
+    use rand::{Rng, SeedableRng};
+    let a = api();
+    let s = walk();
+    let mut rng = rand::rngs::StdRng::seed_from_u64(20261215);
+    let nvars = zupt_fmu::variables::table().len() as c_uint;
+    let weird = [
+        0.0,
+        -1.0,
+        1e308,
+        f64::NAN,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        0.004,
+        9.81,
+        4.0,
+    ];
+    for round in 0..12 {
+        let f = Fmu::new(20);
+        let mut states: Vec<*mut c_void> = Vec::new();
+        let mut t = 0.0;
+        for _ in 0..400 {
+            let r: c_uint = match rng.random_range(0..10) {
+                0 => zupt_fmu::variables::TIME_VR,
+                1 => rng.random_range(0..2000),
+                _ => rng.random_range(0..nvars),
+            };
+            let v = if rng.random_bool(0.5) {
+                weird[rng.random_range(0..weird.len())]
+            } else {
+                rng.random_range(-20.0..20.0)
+            };
+            let i: i32 = rng.random_range(-3..12);
+            let nv = if rng.random_bool(0.9) {
+                1
+            } else {
+                rng.random_range(0..3)
+            };
+            let (mut ev, mut term, mut early, mut last) = (false, false, false, 0.0);
+            unsafe {
+                match rng.random_range(0..14) {
+                    0 => {
+                        let _ = (a.fmi3EnterInitializationMode)(
+                            f.0,
+                            rng.random_bool(0.5),
+                            v,
+                            v,
+                            rng.random_bool(0.5),
+                            v,
+                        );
+                    }
+                    1 => {
+                        let _ = (a.fmi3ExitInitializationMode)(f.0);
+                    }
+                    2..=4 => {
+                        let smp = &s[rng.random_range(0..s.len())];
+                        let u = [
+                            smp.acc_m_s2.x,
+                            smp.acc_m_s2.y,
+                            smp.acc_m_s2.z,
+                            smp.gyro_rad_s.x,
+                            smp.gyro_rad_s.y,
+                            v,
+                        ];
+                        let vrs: Vec<c_uint> = (0..6).collect();
+                        let _ = (a.fmi3SetFloat64)(f.0, vrs.as_ptr(), 6, u.as_ptr(), 6);
+                        let h = if rng.random_bool(0.9) { TS } else { v };
+                        let _ = (a.fmi3DoStep)(
+                            f.0, t, h, true, &mut ev, &mut term, &mut early, &mut last,
+                        );
+                        if rng.random_bool(0.05) {
+                            let _ = (a.fmi3DoStep)(
+                                f.0,
+                                t,
+                                h,
+                                true,
+                                std::ptr::null_mut(),
+                                &mut term,
+                                &mut early,
+                                &mut last,
+                            );
+                        }
+                        t += TS;
+                    }
+                    5 => {
+                        let vals = [v; 3]; // room for the mismatched counts
+                        let _ = (a.fmi3SetFloat64)(f.0, &r, 1, vals.as_ptr(), nv);
+                    }
+                    6 => {
+                        let (ints, longs) = ([i; 3], [i as i64 * 1_000_000_007; 3]);
+                        let _ = (a.fmi3SetInt32)(f.0, &r, 1, ints.as_ptr(), nv);
+                        let _ = (a.fmi3SetInt64)(f.0, &r, 1, longs.as_ptr(), nv);
+                    }
+                    7 => {
+                        let (mut x, mut n, mut e, mut b) = (0.0, 0, 0i64, false);
+                        let _ = (a.fmi3GetFloat64)(f.0, &r, 1, &mut x, 1);
+                        let _ = (a.fmi3GetInt32)(f.0, &r, 1, &mut n, 1);
+                        let _ = (a.fmi3GetInt64)(f.0, &r, 1, &mut e, 1);
+                        let _ = (a.fmi3GetBoolean)(f.0, &r, 1, &mut b, 1);
+                        let _ = (a.fmi3GetFloat64)(f.0, &r, 3, std::ptr::null_mut(), 3);
+                    }
+                    8 => {
+                        let _ = (a.fmi3Terminate)(f.0);
+                    }
+                    9 => {
+                        let _ = (a.fmi3Reset)(f.0);
+                    }
+                    10 => {
+                        let mut st = std::ptr::null_mut();
+                        if (a.fmi3GetFMUState)(f.0, &mut st) == OK {
+                            states.push(st);
+                        }
+                    }
+                    11 => {
+                        if let Some(&st) = states.last() {
+                            let _ = (a.fmi3SetFMUState)(f.0, st);
+                        }
+                    }
+                    12 => {
+                        if let Some(&st) = states.first() {
+                            let mut n = 0usize;
+                            if (a.fmi3SerializedFMUStateSize)(f.0, st, &mut n) == OK {
+                                let mut b = vec![0u8; n];
+                                let _ = (a.fmi3SerializeFMUState)(f.0, st, b.as_mut_ptr(), n);
+                                let k = rng.random_range(0..n);
+                                if rng.random_bool(0.5) {
+                                    b[k] = rng.random::<u8>();
+                                }
+                                let mut out = std::ptr::null_mut();
+                                let cut = rng.random_range(0..=n);
+                                if (a.fmi3DeserializeFMUState)(f.0, b.as_ptr(), cut, &mut out) == OK
+                                {
+                                    let _ = (a.fmi3SetFMUState)(f.0, out);
+                                    let _ = (a.fmi3FreeFMUState)(f.0, &mut out);
+                                }
+                            }
+                        }
+                    }
+                    _ => {
+                        let mut o = [false; 5];
+                        let mut x = 0.0;
+                        let mut y = 0.0f32;
+                        let _ = (a.fmi3EnterEventMode)(f.0);
+                        let _ = (a.fmi3UpdateDiscreteStates)(
+                            f.0, &mut o[0], &mut o[1], &mut o[2], &mut o[3], &mut o[4], &mut x,
+                        );
+                        let _ = (a.fmi3GetFloat32)(f.0, &r, 1, &mut y, 1);
+                    }
+                }
+            }
+        }
+        unsafe {
+            for mut st in states {
+                assert_eq!((a.fmi3FreeFMUState)(f.0, &mut st), OK);
+            }
+            assert_eq!((a.fmi3Reset)(f.0), OK, "round {round}");
+        }
+        f.init(&[("variant", 2)]);
+        let mut nav = Navigator::new(&Config::variant(2).unwrap()).unwrap();
+        let mut latest = None;
+        for (k, smp) in s[..200].iter().enumerate() {
+            assert_eq!(f.step(k, smp).0, OK);
+            let mut x = *smp;
+            x.t_s = k as f64 * TS;
+            nav.push(x, None, |o| latest = Some(o.state.pos_m)).unwrap();
+            if let Some(q) = latest {
+                assert_eq!(
+                    f.pos().0,
+                    [q.x, q.y, q.z].map(f64::to_bits),
+                    "round {round}, step {k}"
+                );
+            }
+        }
+    }
+}
