@@ -573,9 +573,11 @@ impl Walk {
 
 mod post;
 mod reference;
+mod stream;
 
 use post::*;
 use reference::*;
+pub use stream::WalkStream;
 
 /// Rotation vector of a rotation matrix, robust near the identity (via the quaternion).
 fn rotvec(r: &Rotation3<f64>) -> Vector3<f64> {
@@ -600,168 +602,14 @@ fn nq(q: &rapier3d::math::Rotation) -> UnitQuaternion<f64> {
 /// [`Error::Config`] for invalid parameters or fewer than two footprints;
 /// [`Error::Simulation`] if the shoe leaves the reference by more than 0.2 m.
 pub fn simulate(footprints: &[Footprint], p: &GaitParams, seed: u64) -> Result<Walk> {
-    p.validate()?;
-    if footprints.len() < 2 {
-        return Err(Error::Config {
-            field: "footprints".into(),
-            message: "need at least two".into(),
-        });
+    let mut stream = WalkStream::new(footprints, p, seed)?;
+    let mut truth = Vec::with_capacity(stream.len_hint());
+    while let Some(x) = stream.next_truth()? {
+        truth.push(x);
     }
-    let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
-    let reference = Reference::new(footprints.to_vec(), *p, &mut rng);
     let dt = 1.0 / p.physics_rate_hz;
-
-    let mut world = PhysicsWorld {
-        gravity: rapier3d::math::Vector::new(0.0, 0.0, GRAVITY),
-        ..Default::default()
-    };
-    world.integration_parameters.dt = dt;
-    world.integration_parameters.num_solver_iterations = p.solver_iterations;
-    let (_g, ground) = world.insert(
-        RigidBodyBuilder::fixed().translation(rapier3d::math::Vector::new(0.0, 0.0, 0.5)),
-        ColliderBuilder::cuboid(500.0, 500.0, 0.5).friction(1.0),
-    );
-    let (p0, r0, _) = reference.pose(0.0);
-    let q0 = UnitQuaternion::from_rotation_matrix(&r0);
-    let rot0 = rapier3d::math::Rotation::from_xyzw(q0.i, q0.j, q0.k, q0.w);
-    let shoe_body = RigidBodyBuilder::dynamic()
-        .pose(rapier3d::math::Pose::from_parts(v3(&p0), rot0))
-        .can_sleep(false)
-        .build();
-    let (shoe, _) = world.insert(
-        shoe_body,
-        // The box gives the shoe its mass and inertia; the ground touches only the toe ball and
-        // the heel pad. (A box colliding with the ground hit it with its front-bottom edge at
-        // about 37° of toe-down pitch, 8 mm ahead of the toe ball: a 28 g one-step spike in the
-        // middle of every heel off, whatever the harshness.)
-        ColliderBuilder::cuboid(SHOE_HALF[0], SHOE_HALF[1], SHOE_HALF[2])
-            .mass(p.shoe_mass_kg)
-            .collision_groups(InteractionGroups::none()),
-    );
-    let toe = world.insert_collider(
-        ColliderBuilder::ball(CONTACT_RADIUS)
-            .translation(v3(&Vector3::new(CONTACT_X, 0.0, SHOE_HALF[2])))
-            .mass(0.0)
-            .friction(1.0),
-        Some(shoe),
-    );
-    let pad_pos = p0 + r0 * Vector3::new(-CONTACT_X, 0.0, SHOE_HALF[2]);
-    let pad_body = RigidBodyBuilder::dynamic()
-        .pose(rapier3d::math::Pose::from_parts(v3(&pad_pos), rot0))
-        .can_sleep(false)
-        .build();
-    let (pad, pad_col) = world.insert(
-        pad_body,
-        ColliderBuilder::ball(CONTACT_RADIUS)
-            .mass(PAD_MASS)
-            .friction(1.0),
-    );
-    let wn = std::f64::consts::TAU * p.pad_hz();
-    let k = p.shoe_mass_kg * wn * wn;
-    let c = 2.0 * p.pad_damping_ratio * p.shoe_mass_kg * wn;
-    let joint = PrismaticJointBuilder::new(rapier3d::math::Vector::Z)
-        .local_anchor1(v3(&Vector3::new(-CONTACT_X, 0.0, SHOE_HALF[2])))
-        .local_anchor2(rapier3d::math::Vector::ZERO)
-        .limits([-PAD_TRAVEL, 0.0])
-        .motor_model(MotorModel::ForceBased)
-        .motor_position(0.0, k, c)
-        .contacts_enabled(false);
-    world.insert_impulse_joint(shoe, pad, joint);
-
-    let inertia = {
-        let b = &world.bodies[shoe];
-        let mp = b.mass_properties().local_mprops;
-        let pi = mp.principal_inertia();
-        let f = mp.principal_inertia_local_frame;
-        let fr = nq(&f).to_rotation_matrix().into_inner();
-        fr * Matrix3::from_diagonal(&Vector3::new(pi.x, pi.y, pi.z)) * fr.transpose()
-    };
-    let m_tot = p.shoe_mass_kg + PAD_MASS;
-    let wc = std::f64::consts::TAU * p.control_bandwidth_hz;
-    let (kp, kd) = (wc * wc, 2.0 * wc);
-    let lever = Vector3::from(p.lever_arm_m);
-    let h = 2e-4;
-    let duration = reference.duration();
-    if duration.is_nan() || duration > MAX_WALK_S {
-        return Err(Error::Config {
-            field: "footprints".into(),
-            message: format!(
-                "the walk would last {:.0} s, more than {MAX_WALK_S} s (its truth at {} Hz would not fit in memory); use fewer strides or shorter pauses",
-                reference.duration(),
-                p.physics_rate_hz
-            ),
-        });
-    }
-    let n_steps = (reference.duration() / dt).floor() as usize;
-    let mut poses: Vec<(Vector3<f64>, UnitQuaternion<f64>, bool, bool)> =
-        Vec::with_capacity(n_steps + 1);
-    let gvec = Vector3::new(0.0, 0.0, GRAVITY);
-    for step in 0..=n_steps {
-        let t = step as f64 * dt;
-        let (ps, qs) = {
-            let b = &world.bodies[shoe];
-            (n3(b.translation()), nq(b.rotation()))
-        };
-        let contact = [toe, pad_col].iter().any(|&cc| {
-            world
-                .narrow_phase
-                .contact_pair(ground, cc)
-                .is_some_and(|cp| cp.has_any_active_contact())
-        });
-        let (pr, rr, flat) = reference.pose(t);
-        poses.push((ps + qs * lever, qs, contact, flat));
-        if (ps - pr).norm() > 0.2 {
-            return Err(Error::Simulation(format!(
-                "shoe left the reference by {:.3} m at t = {t:.3} s",
-                (ps - pr).norm()
-            )));
-        }
-        // Reference derivatives by central differences.
-        let (pm, rm, _) = reference.pose(t - h);
-        let (pp, rp, _) = reference.pose(t + h);
-        let v_ref = (pp - pm) / (2.0 * h);
-        let a_ref = ((pp - 2.0 * pr + pm) / (h * h)).cap_magnitude(MAX_FEED_FORWARD_ACC_M_S2);
-        let w_ref = rotvec(&(rp * rm.transpose())) / (2.0 * h);
-        let w_m = rotvec(&(rr * rm.transpose())) / h;
-        let w_p = rotvec(&(rp * rr.transpose())) / h;
-        let al_ref = ((w_p - w_m) / h).cap_magnitude(MAX_FEED_FORWARD_ANG_ACC_RAD_S2);
-        let b = &mut world.bodies[shoe];
-        let (v, w) = (n3(b.linvel()), n3(b.angvel()));
-        let f = (a_ref + (pr - ps) * kp + (v_ref - v) * kd) * m_tot - gvec * m_tot;
-        let r = qs.to_rotation_matrix();
-        let e_rot = rotvec(&(rr * r.inverse()));
-        let i_w = r.matrix() * inertia * r.matrix().transpose();
-        let tau = i_w * (al_ref + e_rot * kp + (w_ref - w) * kd) + w.cross(&(i_w * w));
-        b.reset_forces(true);
-        b.reset_torques(true);
-        b.add_force(v3(&f), true);
-        b.add_torque(v3(&tau), true);
-        world.step();
-        if !world.quarantine().bodies().is_empty() {
-            let which: Vec<&str> = world
-                .quarantine()
-                .bodies()
-                .iter()
-                .map(|&hb| {
-                    if hb == shoe {
-                        "shoe"
-                    } else if hb == pad {
-                        "heel pad"
-                    } else {
-                        "?"
-                    }
-                })
-                .collect();
-            return Err(Error::Simulation(format!(
-                "physics state became non-finite at t = {t:.4} s ({}); force {f:?}, torque {tau:?}",
-                which.join(", ")
-            )));
-        }
-    }
-    let poses = smooth(&smooth(&smooth(&smooth(&poses))));
-    let truth = differentiate(&poses, dt, &gvec);
-    let checkpoints = checkpoints_of(&reference, &truth, dt);
-    let stats = stats_of(&reference, &truth);
+    let checkpoints = checkpoints_of(&stream.reference, &truth, dt);
+    let stats = stats_of(&stream.reference, &truth);
     Ok(Walk {
         truth,
         checkpoints,

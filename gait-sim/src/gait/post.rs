@@ -10,6 +10,7 @@ use super::*;
 /// difference while in contact) that has no physical meaning but would alias to a bias when an
 /// IMU point-samples the truth at an even divisor of the physics rate; the filter has a zero
 /// there. The smoothed poses are the truth, and everything else is derived from them.
+#[cfg(test)]
 pub(super) fn smooth(
     p: &[(Vector3<f64>, UnitQuaternion<f64>, bool, bool)],
 ) -> Vec<(Vector3<f64>, UnitQuaternion<f64>, bool, bool)> {
@@ -19,50 +20,68 @@ pub(super) fn smooth(
             if k == 0 || k + 1 == n {
                 return p[k];
             }
-            let pos = (p[k - 1].0 + p[k].0 * 2.0 + p[k + 1].0) * 0.25;
-            let c = p[k].1.into_inner().coords;
-            let al = |q: &UnitQuaternion<f64>| {
-                if q.into_inner().coords.dot(&c) < 0.0 {
-                    -q.into_inner().coords
-                } else {
-                    q.into_inner().coords
-                }
-            };
-            let q = UnitQuaternion::from_quaternion(Quaternion::from(
-                al(&p[k - 1].1) + c * 2.0 + al(&p[k + 1].1),
-            ));
-            (pos, q, p[k].2, p[k].3)
+            smooth_one(&p[k - 1], &p[k], &p[k + 1])
         })
         .collect()
 }
 
+/// The binomial filter's output at the middle one of three consecutive poses.
+pub(super) fn smooth_one(
+    a: &(Vector3<f64>, UnitQuaternion<f64>, bool, bool),
+    b: &(Vector3<f64>, UnitQuaternion<f64>, bool, bool),
+    c: &(Vector3<f64>, UnitQuaternion<f64>, bool, bool),
+) -> (Vector3<f64>, UnitQuaternion<f64>, bool, bool) {
+    let pos = (a.0 + b.0 * 2.0 + c.0) * 0.25;
+    let m = b.1.into_inner().coords;
+    let al = |q: &UnitQuaternion<f64>| {
+        if q.into_inner().coords.dot(&m) < 0.0 {
+            -q.into_inner().coords
+        } else {
+            q.into_inner().coords
+        }
+    };
+    let q = UnitQuaternion::from_quaternion(Quaternion::from(al(&a.1) + m * 2.0 + al(&c.1)));
+    (pos, q, b.2, b.3)
+}
+
 /// Velocity, specific force and angular rate from the IMU poses by central differences, so that
 /// the truth is one self-consistent trajectory at second order.
+#[cfg(test)]
 pub(super) fn differentiate(
     poses: &[(Vector3<f64>, UnitQuaternion<f64>, bool, bool)],
     dt: f64,
     g: &Vector3<f64>,
 ) -> Vec<TruthSample> {
     (1..poses.len() - 1)
-        .map(|k| {
-            let (pm, qm, _, _) = poses[k - 1];
-            let (p0, q0, c, flat) = poses[k];
-            let (pp, qp, _, _) = poses[k + 1];
-            let vel = (pp - pm) / (2.0 * dt);
-            let acc = (pp - 2.0 * p0 + pm) / (dt * dt);
-            let w_b = (qm.inverse() * qp).scaled_axis() / (2.0 * dt);
-            TruthSample {
-                t_s: k as f64 * dt,
-                pos_m: p0,
-                vel_m_s: vel,
-                q_nb: q0,
-                w_b,
-                f_b: q0.inverse() * (acc - g),
-                contact: c,
-                foot_flat: flat,
-            }
-        })
+        .map(|k| truth_of(&poses[k - 1], &poses[k], &poses[k + 1], k, dt, g))
         .collect()
+}
+
+/// The truth at pose `k` (time `k dt`) from it and its neighbours.
+pub(super) fn truth_of(
+    before: &(Vector3<f64>, UnitQuaternion<f64>, bool, bool),
+    at: &(Vector3<f64>, UnitQuaternion<f64>, bool, bool),
+    after: &(Vector3<f64>, UnitQuaternion<f64>, bool, bool),
+    k: usize,
+    dt: f64,
+    g: &Vector3<f64>,
+) -> TruthSample {
+    let (pm, qm, _, _) = *before;
+    let (p0, q0, c, flat) = *at;
+    let (pp, qp, _, _) = *after;
+    let vel = (pp - pm) / (2.0 * dt);
+    let acc = (pp - 2.0 * p0 + pm) / (dt * dt);
+    let w_b = (qm.inverse() * qp).scaled_axis() / (2.0 * dt);
+    TruthSample {
+        t_s: k as f64 * dt,
+        pos_m: p0,
+        vel_m_s: vel,
+        q_nb: q0,
+        w_b,
+        f_b: q0.inverse() * (acc - g),
+        contact: c,
+        foot_flat: flat,
+    }
 }
 
 pub(super) fn truth_at(truth: &[TruthSample], dt: f64, t: f64) -> &TruthSample {

@@ -1,0 +1,408 @@
+//! The walk as a stream: the rapier3d world stepped one physics step at a time, its poses
+//! smoothed and differentiated on the fly into truth samples, so that memory stays flat in the
+//! walk's length. [`simulate`] collects this stream; the GaitSim FMU pulls from it sample by
+//! sample. The arithmetic is the batch form's (`smooth`, `differentiate` in `post.rs`, kept for the tests), operation for
+//! operation, so both give the same bits.
+
+use std::collections::VecDeque;
+
+use rapier3d::prelude::{ColliderHandle, RigidBodyHandle};
+
+use super::*;
+
+/// A pose of the IMU: position (NED, m), attitude, contact, foot flat.
+type Pose = (Vector3<f64>, UnitQuaternion<f64>, bool, bool);
+
+/// Smoothing passes of the binomial filter (`smooth`).
+const PASSES: usize = 4;
+
+/// One streaming pass of the binomial filter [1, 2, 1]/4: `smooth` on a stream. The first
+/// and the last pose pass unchanged, as in the batch form.
+#[derive(Debug, Clone, Default)]
+struct Binomial {
+    /// The last two inputs, older first.
+    held: Option<(Option<Pose>, Pose)>,
+}
+
+impl Binomial {
+    /// Feed the next pose; the output it completes, if any.
+    fn push(&mut self, x: Pose) -> Option<Pose> {
+        match self.held.take() {
+            None => {
+                self.held = Some((None, x));
+                Some(x)
+            }
+            Some((None, b)) => {
+                self.held = Some((Some(b), x));
+                None
+            }
+            Some((Some(a), b)) => {
+                self.held = Some((Some(b), x));
+                Some(smooth_one(&a, &b, &x))
+            }
+        }
+    }
+
+    /// The end of the stream: the last pose, unchanged (none if it was also the first).
+    fn finish(&mut self) -> Option<Pose> {
+        match self.held.take() {
+            Some((Some(_), b)) => Some(b),
+            _ => None,
+        }
+    }
+}
+
+/// Central differences on a stream of smoothed poses: `differentiate` on a stream.
+#[derive(Debug, Clone, Default)]
+struct Differentiator {
+    /// The last two poses, older first.
+    held: VecDeque<Pose>,
+    /// Index of the newest pose received.
+    k: usize,
+}
+
+impl Differentiator {
+    fn push(&mut self, x: Pose, dt: f64, g: &Vector3<f64>) -> Option<TruthSample> {
+        self.held.push_back(x);
+        if self.held.len() < 3 {
+            self.k = self.held.len() - 1;
+            return None;
+        }
+        self.k += 1;
+        let s = truth_of(&self.held[0], &self.held[1], &self.held[2], self.k - 1, dt, g);
+        self.held.pop_front();
+        Some(s)
+    }
+}
+
+/// The simulated walk, one truth sample at a time.
+pub struct WalkStream {
+    world: PhysicsWorld,
+    pub(super) reference: Reference,
+    ground: ColliderHandle,
+    shoe: RigidBodyHandle,
+    pad: RigidBodyHandle,
+    toe: ColliderHandle,
+    pad_col: ColliderHandle,
+    inertia: Matrix3<f64>,
+    m_tot: f64,
+    kp: f64,
+    kd: f64,
+    lever: Vector3<f64>,
+    gvec: Vector3<f64>,
+    dt: f64,
+    step: usize,
+    n_steps: usize,
+    passes: [Binomial; PASSES],
+    diff: Differentiator,
+    finished: bool,
+    ready: VecDeque<TruthSample>,
+}
+
+/// Step of the reference's central differences (s).
+const H: f64 = 2e-4;
+
+impl WalkStream {
+    /// The world of the walk over `footprints`, before its first step.
+    ///
+    /// # Errors
+    /// [`Error::Config`] for invalid parameters, fewer than two footprints or a walk longer
+    /// than [`MAX_WALK_S`].
+    pub fn new(footprints: &[Footprint], p: &GaitParams, seed: u64) -> Result<WalkStream> {
+        p.validate()?;
+        if footprints.len() < 2 {
+            return Err(Error::Config {
+                field: "footprints".into(),
+                message: "need at least two".into(),
+            });
+        }
+        let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+        let reference = Reference::new(footprints.to_vec(), *p, &mut rng);
+        let dt = 1.0 / p.physics_rate_hz;
+
+        let mut world = PhysicsWorld {
+            gravity: rapier3d::math::Vector::new(0.0, 0.0, GRAVITY),
+            ..Default::default()
+        };
+        world.integration_parameters.dt = dt;
+        world.integration_parameters.num_solver_iterations = p.solver_iterations;
+        let (_g, ground) = world.insert(
+            RigidBodyBuilder::fixed().translation(rapier3d::math::Vector::new(0.0, 0.0, 0.5)),
+            ColliderBuilder::cuboid(500.0, 500.0, 0.5).friction(1.0),
+        );
+        let (p0, r0, _) = reference.pose(0.0);
+        let q0 = UnitQuaternion::from_rotation_matrix(&r0);
+        let rot0 = rapier3d::math::Rotation::from_xyzw(q0.i, q0.j, q0.k, q0.w);
+        let shoe_body = RigidBodyBuilder::dynamic()
+            .pose(rapier3d::math::Pose::from_parts(v3(&p0), rot0))
+            .can_sleep(false)
+            .build();
+        let (shoe, _) = world.insert(
+            shoe_body,
+            // The box gives the shoe its mass and inertia; the ground touches only the toe ball
+            // and the heel pad. (A box colliding with the ground hit it with its front-bottom
+            // edge at about 37° of toe-down pitch, 8 mm ahead of the toe ball: a 28 g one-step
+            // spike in the middle of every heel off, whatever the harshness.)
+            ColliderBuilder::cuboid(SHOE_HALF[0], SHOE_HALF[1], SHOE_HALF[2])
+                .mass(p.shoe_mass_kg)
+                .collision_groups(InteractionGroups::none()),
+        );
+        let toe = world.insert_collider(
+            ColliderBuilder::ball(CONTACT_RADIUS)
+                .translation(v3(&Vector3::new(CONTACT_X, 0.0, SHOE_HALF[2])))
+                .mass(0.0)
+                .friction(1.0),
+            Some(shoe),
+        );
+        let pad_pos = p0 + r0 * Vector3::new(-CONTACT_X, 0.0, SHOE_HALF[2]);
+        let pad_body = RigidBodyBuilder::dynamic()
+            .pose(rapier3d::math::Pose::from_parts(v3(&pad_pos), rot0))
+            .can_sleep(false)
+            .build();
+        let (pad, pad_col) = world.insert(
+            pad_body,
+            ColliderBuilder::ball(CONTACT_RADIUS)
+                .mass(PAD_MASS)
+                .friction(1.0),
+        );
+        let wn = std::f64::consts::TAU * p.pad_hz();
+        let k = p.shoe_mass_kg * wn * wn;
+        let c = 2.0 * p.pad_damping_ratio * p.shoe_mass_kg * wn;
+        let joint = PrismaticJointBuilder::new(rapier3d::math::Vector::Z)
+            .local_anchor1(v3(&Vector3::new(-CONTACT_X, 0.0, SHOE_HALF[2])))
+            .local_anchor2(rapier3d::math::Vector::ZERO)
+            .limits([-PAD_TRAVEL, 0.0])
+            .motor_model(MotorModel::ForceBased)
+            .motor_position(0.0, k, c)
+            .contacts_enabled(false);
+        world.insert_impulse_joint(shoe, pad, joint);
+
+        let inertia = {
+            let b = &world.bodies[shoe];
+            let mp = b.mass_properties().local_mprops;
+            let pi = mp.principal_inertia();
+            let f = mp.principal_inertia_local_frame;
+            let fr = nq(&f).to_rotation_matrix().into_inner();
+            fr * Matrix3::from_diagonal(&Vector3::new(pi.x, pi.y, pi.z)) * fr.transpose()
+        };
+        let wc = std::f64::consts::TAU * p.control_bandwidth_hz;
+        let duration = reference.duration();
+        if duration.is_nan() || duration > MAX_WALK_S {
+            return Err(Error::Config {
+                field: "footprints".into(),
+                message: format!(
+                    "the walk would last {duration:.0} s, more than {MAX_WALK_S} s; use fewer strides or shorter pauses"
+                ),
+            });
+        }
+        let n_steps = (duration / dt).floor() as usize;
+        Ok(WalkStream {
+            world,
+            reference,
+            ground,
+            shoe,
+            pad,
+            toe,
+            pad_col,
+            inertia,
+            m_tot: p.shoe_mass_kg + PAD_MASS,
+            kp: wc * wc,
+            kd: 2.0 * wc,
+            lever: Vector3::from(p.lever_arm_m),
+            gvec: Vector3::new(0.0, 0.0, GRAVITY),
+            dt,
+            step: 0,
+            n_steps,
+            passes: Default::default(),
+            diff: Differentiator::default(),
+            finished: false,
+            ready: VecDeque::new(),
+        })
+    }
+
+    /// Truth samples the walk will give (for a capacity).
+    pub fn len_hint(&self) -> usize {
+        self.n_steps.saturating_sub(1)
+    }
+
+    /// The physics rate (Hz).
+    pub fn rate_hz(&self) -> f64 {
+        1.0 / self.dt
+    }
+
+    /// The next truth sample (the physics steps it needs are taken now); `None` at the end.
+    ///
+    /// # Errors
+    /// [`Error::Simulation`] if the shoe leaves the reference by more than 0.2 m or the
+    /// physics state becomes non-finite.
+    pub fn next_truth(&mut self) -> Result<Option<TruthSample>> {
+        loop {
+            if let Some(x) = self.ready.pop_front() {
+                return Ok(Some(x));
+            }
+            if self.step <= self.n_steps {
+                let pose = self.physics_step()?;
+                self.feed(Some(pose));
+            } else if !self.finished {
+                self.finished = true;
+                self.feed(None);
+            } else {
+                return Ok(None);
+            }
+        }
+    }
+
+    /// Pass a pose (or, with `None`, the end of the stream) through the smoothing passes and
+    /// the differentiator.
+    fn feed(&mut self, pose: Option<Pose>) {
+        // What enters each pass: at most two poses (the last input and, at the end, the held
+        // pose the end releases).
+        let mut inputs: Vec<Pose> = pose.into_iter().collect();
+        for pass in &mut self.passes {
+            let mut out = Vec::with_capacity(2);
+            for x in inputs {
+                out.extend(pass.push(x));
+            }
+            if pose.is_none() {
+                out.extend(pass.finish());
+            }
+            inputs = out;
+        }
+        for x in inputs {
+            if let Some(t) = self.diff.push(x, self.dt, &self.gvec) {
+                self.ready.push_back(t);
+            }
+        }
+    }
+
+    /// Record the pose at the current step, then drive the shoe toward the reference and step
+    /// the world.
+    fn physics_step(&mut self) -> Result<Pose> {
+        let t = self.step as f64 * self.dt;
+        self.step += 1;
+        let world = &mut self.world;
+        let (ps, qs) = {
+            let b = &world.bodies[self.shoe];
+            (n3(b.translation()), nq(b.rotation()))
+        };
+        let contact = [self.toe, self.pad_col].iter().any(|&cc| {
+            world
+                .narrow_phase
+                .contact_pair(self.ground, cc)
+                .is_some_and(|cp| cp.has_any_active_contact())
+        });
+        let reference = &self.reference;
+        let (pr, rr, flat) = reference.pose(t);
+        let pose = (ps + qs * self.lever, qs, contact, flat);
+        if (ps - pr).norm() > 0.2 {
+            return Err(Error::Simulation(format!(
+                "shoe left the reference by {:.3} m at t = {t:.3} s",
+                (ps - pr).norm()
+            )));
+        }
+        // Reference derivatives by central differences.
+        let (pm, rm, _) = reference.pose(t - H);
+        let (pp, rp, _) = reference.pose(t + H);
+        let v_ref = (pp - pm) / (2.0 * H);
+        let a_ref = ((pp - 2.0 * pr + pm) / (H * H)).cap_magnitude(MAX_FEED_FORWARD_ACC_M_S2);
+        let w_ref = rotvec(&(rp * rm.transpose())) / (2.0 * H);
+        let w_m = rotvec(&(rr * rm.transpose())) / H;
+        let w_p = rotvec(&(rp * rr.transpose())) / H;
+        let al_ref = ((w_p - w_m) / H).cap_magnitude(MAX_FEED_FORWARD_ANG_ACC_RAD_S2);
+        let (kp, kd, m_tot) = (self.kp, self.kd, self.m_tot);
+        let b = &mut world.bodies[self.shoe];
+        let (v, w) = (n3(b.linvel()), n3(b.angvel()));
+        let f = (a_ref + (pr - ps) * kp + (v_ref - v) * kd) * m_tot - self.gvec * m_tot;
+        let r = qs.to_rotation_matrix();
+        let e_rot = rotvec(&(rr * r.inverse()));
+        let i_w = r.matrix() * self.inertia * r.matrix().transpose();
+        let tau = i_w * (al_ref + e_rot * kp + (w_ref - w) * kd) + w.cross(&(i_w * w));
+        b.reset_forces(true);
+        b.reset_torques(true);
+        b.add_force(v3(&f), true);
+        b.add_torque(v3(&tau), true);
+        world.step();
+        if !world.quarantine().bodies().is_empty() {
+            let which: Vec<&str> = world
+                .quarantine()
+                .bodies()
+                .iter()
+                .map(|&hb| {
+                    if hb == self.shoe {
+                        "shoe"
+                    } else if hb == self.pad {
+                        "heel pad"
+                    } else {
+                        "?"
+                    }
+                })
+                .collect();
+            return Err(Error::Simulation(format!(
+                "physics state became non-finite at t = {t:.4} s ({}); force {f:?}, torque {tau:?}",
+                which.join(", ")
+            )));
+        }
+        Ok(pose)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn poses(n: usize) -> Vec<Pose> {
+        (0..n)
+            .map(|k| {
+                let x = k as f64;
+                (
+                    Vector3::new(x.sin(), x * x, 1.0 / (1.0 + x)),
+                    UnitQuaternion::from_euler_angles(0.1 * x, (0.3 * x).cos(), -0.2 * x),
+                    k % 3 == 0,
+                    k % 2 == 0,
+                )
+            })
+            .collect()
+    }
+
+    /// The streaming passes and differences give the batch form's bits for every length,
+    /// the short ones (where the ends are most of the walk) included.
+    #[test]
+    fn streaming_equals_batch() {
+        let g = Vector3::new(0.0, 0.0, GRAVITY);
+        for n in 0..12 {
+            let p = poses(n);
+            let mut passes: [Binomial; PASSES] = Default::default();
+            let mut diff = Differentiator::default();
+            let mut got = Vec::new();
+            let mut run = |x: Option<Pose>,
+                           passes: &mut [Binomial; PASSES],
+                           diff: &mut Differentiator| {
+                let mut inputs: Vec<Pose> = x.into_iter().collect();
+                for pass in passes.iter_mut() {
+                    let mut out = Vec::new();
+                    for y in inputs {
+                        out.extend(pass.push(y));
+                    }
+                    if x.is_none() {
+                        out.extend(pass.finish());
+                    }
+                    inputs = out;
+                }
+                inputs
+                    .into_iter()
+                    .filter_map(|y| diff.push(y, 1e-3, &g))
+                    .collect::<Vec<_>>()
+            };
+            for x in &p {
+                got.extend(run(Some(*x), &mut passes, &mut diff));
+            }
+            got.extend(run(None, &mut passes, &mut diff));
+            let want = if n < 3 {
+                Vec::new()
+            } else {
+                differentiate(&smooth(&smooth(&smooth(&smooth(&p)))), 1e-3, &g)
+            };
+            assert_eq!(got, want, "n = {n}");
+        }
+    }
+}
