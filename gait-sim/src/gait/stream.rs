@@ -69,7 +69,14 @@ impl Differentiator {
             return None;
         }
         self.k += 1;
-        let s = truth_of(&self.held[0], &self.held[1], &self.held[2], self.k - 1, dt, g);
+        let s = truth_of(
+            &self.held[0],
+            &self.held[1],
+            &self.held[2],
+            self.k - 1,
+            dt,
+            g,
+        );
         self.held.pop_front();
         Some(s)
     }
@@ -374,25 +381,24 @@ mod tests {
             let mut passes: [Binomial; PASSES] = Default::default();
             let mut diff = Differentiator::default();
             let mut got = Vec::new();
-            let mut run = |x: Option<Pose>,
-                           passes: &mut [Binomial; PASSES],
-                           diff: &mut Differentiator| {
-                let mut inputs: Vec<Pose> = x.into_iter().collect();
-                for pass in passes.iter_mut() {
-                    let mut out = Vec::new();
-                    for y in inputs {
-                        out.extend(pass.push(y));
+            let mut run =
+                |x: Option<Pose>, passes: &mut [Binomial; PASSES], diff: &mut Differentiator| {
+                    let mut inputs: Vec<Pose> = x.into_iter().collect();
+                    for pass in passes.iter_mut() {
+                        let mut out = Vec::new();
+                        for y in inputs {
+                            out.extend(pass.push(y));
+                        }
+                        if x.is_none() {
+                            out.extend(pass.finish());
+                        }
+                        inputs = out;
                     }
-                    if x.is_none() {
-                        out.extend(pass.finish());
-                    }
-                    inputs = out;
-                }
-                inputs
-                    .into_iter()
-                    .filter_map(|y| diff.push(y, 1e-3, &g))
-                    .collect::<Vec<_>>()
-            };
+                    inputs
+                        .into_iter()
+                        .filter_map(|y| diff.push(y, 1e-3, &g))
+                        .collect::<Vec<_>>()
+                };
             for x in &p {
                 got.extend(run(Some(*x), &mut passes, &mut diff));
             }

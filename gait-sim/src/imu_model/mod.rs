@@ -577,84 +577,13 @@ impl ImuModel {
         truth_rate_hz: f64,
         seed: u64,
     ) -> Result<Vec<zupt_core::ImuSample>> {
-        self.validate()?;
-        let step = truth_rate_hz / self.internal_rate_hz;
-        if (step - step.round()).abs() > 1e-9 || step.round() < 1.0 {
-            return Err(Error::Config {
-                field: "internal_rate_hz".into(),
-                message: format!(
-                    "{} Hz must divide the truth rate {truth_rate_hz} Hz",
-                    self.internal_rate_hz
-                ),
-            });
-        }
-        let step = step.round() as usize;
-        let d = (self.internal_rate_hz / self.output_rate_hz).round() as usize;
-        let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
-        let e = &self.effects;
-        // The bias-instability components beyond the first draw from their own streams, derived
-        // from the seed (splitmix64 constants), so that they leave the main stream alone.
-        let sub = |k: u64| {
-            seed.wrapping_add(k.wrapping_mul(0x9E37_79B9_7F4A_7C15)) ^ 0xBF58_476D_1CE4_E5B9
-        };
-        let mut acc = TriadState::new(&self.acc, e, self.internal_rate_hz, &mut rng, sub(1));
-        let mut gyr = TriadState::new(&self.gyro, e, self.internal_rate_hz, &mut rng, sub(2));
-        let gs = if e.g_sensitivity {
-            Matrix3::from_fn(|i, _| self.g_sensitivity.0[i] * rng.sample::<f64, _>(StandardNormal))
-        } else {
-            Matrix3::zeros()
-        };
-        let mut out = Vec::with_capacity(truth.len() / (step * d) + 1);
-        let fir = match &self.decimation {
-            Decimation::Fir(t) => Some(t.clone()),
-            _ => None,
-        };
-        let mut hist_a: Vec<Vector3<f64>> = Vec::new();
-        let mut hist_g: Vec<Vector3<f64>> = Vec::new();
-        let mut block = (Vector3::zeros(), Vector3::zeros(), 0usize);
-        for (j, tr) in truth.iter().step_by(step).enumerate() {
-            let a = acc.sample(&tr.f_b, Vector3::zeros(), &mut rng);
-            let g = gyr.sample(&tr.w_b, gs * tr.f_b, &mut rng);
-            let (a, g) = match &fir {
-                Some(taps) => {
-                    hist_a.insert(0, a);
-                    hist_g.insert(0, g);
-                    hist_a.truncate(taps.len());
-                    hist_g.truncate(taps.len());
-                    let fa = hist_a
-                        .iter()
-                        .zip(taps)
-                        .fold(Vector3::zeros(), |s, (x, w)| s + x * *w);
-                    let fg = hist_g
-                        .iter()
-                        .zip(taps)
-                        .fold(Vector3::zeros(), |s, (x, w)| s + x * *w);
-                    (fa, fg)
-                }
-                None => (a, g),
-            };
-            match self.decimation {
-                Decimation::Average => {
-                    block.0 += a;
-                    block.1 += g;
-                    block.2 += 1;
-                    if block.2 == d {
-                        let (sa, sg) = (block.0 / d as f64, block.1 / d as f64);
-                        out.push(self.finish(tr.t_s, sa, sg));
-                        block = (Vector3::zeros(), Vector3::zeros(), 0);
-                    }
-                }
-                Decimation::Subsample | Decimation::Fir(_) => {
-                    if (j + 1) % d == 0 {
-                        out.push(self.finish(tr.t_s, a, g));
-                    }
-                }
-            }
-        }
+        let mut s = ImuStream::new(self, truth_rate_hz, seed)?;
+        let mut out = Vec::with_capacity(truth.len() / s.truth_per_output() + 1);
+        out.extend(truth.iter().filter_map(|tr| s.push(tr)));
         Ok(out)
     }
 
-    fn finish(&self, t: f64, a: Vector3<f64>, g: Vector3<f64>) -> zupt_core::ImuSample {
+    pub(super) fn finish(&self, t: f64, a: Vector3<f64>, g: Vector3<f64>) -> zupt_core::ImuSample {
         let q = |v: Vector3<f64>, t: &TriadErrors| {
             v.map(|x| {
                 let mut y = x;
@@ -676,9 +605,11 @@ impl ImuModel {
 }
 
 mod noise;
+mod stream;
 mod toml_checks;
 
 pub use noise::*;
+pub use stream::ImuStream;
 use toml_checks::*;
 
 #[cfg(test)]
