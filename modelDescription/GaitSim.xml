@@ -70,7 +70,7 @@
     <ScalarVariable name="scenario" valueReference="16" causality="parameter" variability="fixed" initial="exact" description="scenario: 1 straight, 2 rectangle, 3 figure8, 4 random (zupt simulate --scenario)">
       <Integer start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="strides" valueReference="17" causality="parameter" variability="fixed" initial="exact" description="strides of the straight and random scenarios (1 to 500)">
+    <ScalarVariable name="strides" valueReference="17" causality="parameter" variability="fixed" initial="exact" description="strides of the straight and random scenarios (1 to 5000)">
       <Integer start="10"/>
     </ScalarVariable>
     <ScalarVariable name="speed" valueReference="18" causality="parameter" variability="fixed" initial="exact" description="gait speed (m/s): 0.5-2.0 walking, 2.5-4.0 running; 0 the default 1.3 m, 1.1 s walk">

@@ -1,17 +1,19 @@
 //! The gait generator and IMU error model as an FMU model, modelIdentifier `GaitSim`: the
 //! simulator of `zupt simulate` behind get/set/step, one IMU sample per `doStep`.
 //!
-//! At `fmi2ExitInitializationMode` it simulates the whole walk as `zupt simulate` does
-//! (footprints of the scenario, the rapier3d foot, the IMU model at `1 / sample_period`, the
-//! same seeds), so its samples are bit for bit those of `zupt simulate`'s `imu.csv` at that
-//! rate. The physics is not streamed: initialisation holds the whole walk's truth at the
-//! physics rate (about 2.5 MB per simulated second at peak: `zupt simulate --strides 100`, a
-//! 114 s walk, peaks at 292 MB, `/usr/bin/time`), then keeps 136 B per IMU sample. After initialisation the outputs are sample
-//! 0; each `doStep` advances one sample; past the last sample the outputs hold it and
-//! `fmi2DoStep` answers fmi2Discard with fmi2Terminated, as for the end of a recording.
+//! At `fmi2ExitInitializationMode` it starts the walk as `zupt simulate` does (footprints of
+//! the scenario, the rapier3d foot, the IMU model at `1 / sample_period`, the same seeds) and
+//! makes its first sample; each `doStep` steps the physics as far as the next IMU sample
+//! ([`gait::WalkStream`], [`zupt_gait_sim::imu_model::ImuStream`]), so memory stays flat in
+//! the walk's length and its samples are bit for bit those of `zupt simulate`'s `imu.csv` at
+//! that rate. A saved FMU state holds the settings, the index and the current sample; a
+//! restored one replays the walk up to its index at its next step (rapier's world cannot be
+//! copied), which takes the time the walk took so far. Past the last sample the outputs hold
+//! it and `doStep` answers Discard with the request to terminate, as for the end of a
+//! recording. A physics failure (the shoe leaving its reference at extreme settings) is an
+//! Error of the step that meets it.
 
 use serde::{Deserialize, Serialize};
-use zupt_core::ImuSample;
 use zupt_gait_sim::gait::{self, FootMotion, GaitKind, GaitParams};
 use zupt_gait_sim::imu_model::{ImuModel, PerAxis};
 use zupt_gait_sim::scenario::{self, ScenarioParams};
@@ -24,9 +26,9 @@ pub const GUID: &str = "{b7d3f0a4-2c61-4e8e-9f35-6a0c1d9e4b28}";
 
 /// Relative tolerance with which a communication step must equal the sample period.
 const STEP_TOLERANCE: f64 = 1e-6;
-/// Most strides a walk may have: about 550 s of walking, 1.4 GB at the peak of initialisation
-/// (the simulator's own limit, 7,200 s, would be far more than a host process should take).
-pub const MAX_STRIDES: i32 = 500;
+/// Most strides a walk may have: about 90 minutes of walking, under the simulator's limit of
+/// [`gait::MAX_WALK_S`] (memory is flat in the walk's length, so time is the bound).
+pub const MAX_STRIDES: i32 = 5000;
 
 /// IMU presets, by their Integer code 1…4.
 const IMUS: [&str; 4] = zupt_gait_sim::imu_model::PRESETS;
@@ -117,12 +119,82 @@ struct Sample {
     stance: bool,
 }
 
-/// The model: settings, the simulated samples once initialised, and the current index.
-#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+/// The model: settings, the current sample and its index once initialised, and the stream
+/// that makes the next samples (not part of a saved state: a restored model replays the walk
+/// up to its index at its next step).
+#[derive(Debug, Default, Serialize, Deserialize)]
 pub struct GaitModel {
     settings: Settings,
-    samples: Vec<Sample>,
+    /// Index of the current sample.
     index: usize,
+    /// The current sample (the outputs); `None` before initialisation.
+    current: Option<Sample>,
+    #[serde(skip)]
+    source: Option<Box<Source>>,
+}
+
+impl Clone for GaitModel {
+    /// The settings and the current sample; the clone replays the walk to its index when it
+    /// steps (rapier's world cannot be copied).
+    fn clone(&self) -> Self {
+        Self {
+            settings: self.settings,
+            index: self.index,
+            current: self.current,
+            source: None,
+        }
+    }
+}
+
+/// The walk and its IMU as a stream: physics, truth and IMU model one sample at a time.
+struct Source {
+    walk: gait::WalkStream,
+    imu: zupt_gait_sim::imu_model::ImuStream,
+}
+
+impl std::fmt::Debug for Source {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("Source")
+    }
+}
+
+impl Source {
+    /// The next IMU sample and the truth it stands for; `None` at the end of the walk.
+    fn next(&mut self) -> Result<Option<Sample>, String> {
+        while let Some(t) = self.walk.next_truth().map_err(|e| e.to_string())? {
+            let x = self.imu.push(&zupt_gait_sim::imu_model::TrueImu {
+                t_s: t.t_s,
+                f_b: t.f_b,
+                w_b: t.w_b,
+            });
+            if let Some(x) = x {
+                let (roll, pitch, yaw) = t.q_nb.euler_angles();
+                return Ok(Some(Sample {
+                    imu: [
+                        x.acc_m_s2.x,
+                        x.acc_m_s2.y,
+                        x.acc_m_s2.z,
+                        x.gyro_rad_s.x,
+                        x.gyro_rad_s.y,
+                        x.gyro_rad_s.z,
+                    ],
+                    truth: [
+                        t.pos_m.x,
+                        t.pos_m.y,
+                        t.pos_m.z,
+                        t.vel_m_s.x,
+                        t.vel_m_s.y,
+                        t.vel_m_s.z,
+                        roll,
+                        pitch,
+                        yaw,
+                    ],
+                    stance: t.foot_flat,
+                }));
+            }
+        }
+        Ok(None)
+    }
 }
 
 /// Output names, in value-reference order from 0.
@@ -255,7 +327,7 @@ fn error_ok(v: f64) -> bool {
 #[rustfmt::skip]
 const PARAMS: [Param; 15] = [
     int!("scenario", 1, 4, "scenario: 1 straight, 2 rectangle, 3 figure8, 4 random (zupt simulate --scenario)", scenario),
-    int!("strides", 1, MAX_STRIDES, "strides of the straight and random scenarios (1 to 500)", strides),
+    int!("strides", 1, MAX_STRIDES, "strides of the straight and random scenarios (1 to 5000)", strides),
     real!("speed", Some("m/s"), speed_ok, "gait speed (m/s): 0.5-2.0 walking, 2.5-4.0 running; 0 the default 1.3 m, 1.1 s walk", speed_m_s),
     int!("gait", 1, 2, "1 walk, 2 run (running needs a speed)", gait),
     int!("foot_motion", 1, 2, "1 planar, 2 natural (toe-out, inversion, sway, swing yaw, stride variation)", foot_motion),
@@ -432,11 +504,11 @@ impl GaitModel {
     }
 
     fn current(&self) -> Option<&Sample> {
-        self.samples.get(self.index)
+        self.current.as_ref()
     }
 
-    /// The walk and its IMU, as `zupt simulate` makes them.
-    fn simulate(&self) -> Result<Vec<Sample>, String> {
+    /// The stream of the walk and its IMU, as `zupt simulate` makes them.
+    fn source(&self) -> Result<Source, String> {
         let s = &self.settings;
         let e = |x: zupt_gait_sim::Error| x.to_string();
         let imu = self.imu_model()?;
@@ -465,39 +537,33 @@ impl GaitModel {
         let seed = s.seed as u64;
         let name = scenario::SCENARIOS[(s.scenario - 1) as usize];
         let fp = scenario::footprints(name, &sp, &g, seed).map_err(e)?;
-        let walk = gait::simulate(&fp, &g, seed).map_err(e)?;
-        let out: Vec<ImuSample> = imu
-            .apply(&walk.true_imu(), walk.rate_hz, gait::imu_seed_of(seed))
-            .map_err(e)?;
-        Ok(out
-            .iter()
-            .map(|x| {
-                let t = walk.truth_for(x.t_s);
-                let (roll, pitch, yaw) = t.q_nb.euler_angles();
-                Sample {
-                    imu: [
-                        x.acc_m_s2.x,
-                        x.acc_m_s2.y,
-                        x.acc_m_s2.z,
-                        x.gyro_rad_s.x,
-                        x.gyro_rad_s.y,
-                        x.gyro_rad_s.z,
-                    ],
-                    truth: [
-                        t.pos_m.x,
-                        t.pos_m.y,
-                        t.pos_m.z,
-                        t.vel_m_s.x,
-                        t.vel_m_s.y,
-                        t.vel_m_s.z,
-                        roll,
-                        pitch,
-                        yaw,
-                    ],
-                    stance: t.foot_flat,
+        let walk = gait::WalkStream::new(&fp, &g, seed).map_err(e)?;
+        let imu =
+            zupt_gait_sim::imu_model::ImuStream::new(&imu, walk.rate_hz(), gait::imu_seed_of(seed))
+                .map_err(e)?;
+        Ok(Source { walk, imu })
+    }
+
+    /// A stream positioned just after the current sample: the existing one, or (after a
+    /// restored state) a new one replayed up to the current index.
+    fn positioned_source(&mut self) -> Result<&mut Source, String> {
+        if self.source.is_none() {
+            let mut src = self.source()?;
+            for k in 0..=self.index {
+                let got = src.next()?;
+                if got.is_none() {
+                    return Err(format!(
+                        "the restored state's sample {} is past the walk's end ({k} samples)",
+                        self.index
+                    ));
                 }
-            })
-            .collect())
+                if k == self.index && got != self.current {
+                    return Err("the restored state does not match its replayed walk".into());
+                }
+            }
+            self.source = Some(Box::new(src));
+        }
+        Ok(self.source.as_mut().expect("set above"))
     }
 }
 
@@ -535,11 +601,13 @@ impl crate::instance::CoSimModel for GaitModel {
         Err(format!("value reference {vr} is not a Boolean parameter"))
     }
     fn exit_initialization(&mut self) -> Result<(), String> {
-        self.samples = self.simulate()?;
+        let mut src = self.source()?;
+        let first = src
+            .next()?
+            .ok_or_else(|| "the walk gave no IMU sample".to_string())?;
         self.index = 0;
-        if self.samples.is_empty() {
-            return Err("the walk gave no IMU sample".into());
-        }
+        self.current = Some(first);
+        self.source = Some(Box::new(src));
         Ok(())
     }
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), StepError> {
@@ -554,14 +622,27 @@ impl crate::instance::CoSimModel for GaitModel {
                 "doStep(h = {h}): the communication step must equal sample_period = {ts} s"
             )));
         }
-        if self.index + 1 >= self.samples.len() {
-            return Err(StepError::Discard(format!(
-                "doStep(t = {t}): the walk has ended ({} samples)",
-                self.samples.len()
-            )));
+        if self.current.is_none() {
+            return Err(StepError::Error("doStep before initialisation".into()));
         }
-        self.index += 1;
-        Ok(())
+        let index = self.index;
+        let next = self.positioned_source().and_then(|s| s.next());
+        match next {
+            Ok(Some(x)) => {
+                self.index += 1;
+                self.current = Some(x);
+                Ok(())
+            }
+            Ok(None) => Err(StepError::Discard(format!(
+                "doStep(t = {t}): the walk has ended ({} samples)",
+                index + 1
+            ))),
+            Err(e) => {
+                // The physics failed: the stream's state is unknown; a retry replays it.
+                self.source = None;
+                Err(StepError::Error(format!("doStep(t = {t}): {e}")))
+            }
+        }
     }
     fn to_bytes(&self) -> Vec<u8> {
         let mut b = Vec::new();
@@ -571,8 +652,15 @@ impl crate::instance::CoSimModel for GaitModel {
     fn from_bytes(b: &[u8]) -> Result<Self, String> {
         let m: GaitModel =
             ciborium::from_reader(b).map_err(|e| format!("corrupt FMU state: {e}"))?;
-        if m.index > m.samples.len() {
-            return Err("corrupt FMU state: index past the samples".into());
+        // Every setting through its parameter's check, so that a crafted state cannot carry
+        // what a setter would refuse.
+        let mut fresh = Settings::default();
+        for p in &PARAMS {
+            (p.set)(&mut fresh, (p.get)(&m.settings))
+                .map_err(|e| format!("corrupt FMU state: {e}"))?;
+        }
+        if m.current.is_none() && m.index != 0 {
+            return Err("corrupt FMU state: an index without a sample".into());
         }
         Ok(m)
     }
@@ -673,5 +761,46 @@ mod tests {
         assert!(m
             .set_real(vr("acc_noise_density"), -0.5, Phase::Configuring)
             .is_err());
+    }
+
+    /// A state saved mid-walk and restored into a fresh model continues with the same samples
+    /// as the uninterrupted walk (the restored model replays the walk to its index); a clone
+    /// does the same; a state with a setting out of range is refused.
+    #[test]
+    fn restored_states_replay_to_the_same_samples() {
+        let vr = |n: &str| variables().iter().find(|v| v.name == n).unwrap().vr;
+        let mut m = GaitModel::default();
+        m.set_integer(vr("strides"), 2, Phase::Configuring).unwrap();
+        m.exit_initialization().unwrap();
+        let ts = m.settings.sample_period_s;
+        for k in 0..300 {
+            m.do_step(k as f64 * ts, ts).unwrap();
+        }
+        let saved = m.to_bytes();
+        let mut clone = m.clone();
+        let mut restored = GaitModel::from_bytes(&saved).unwrap();
+        let outputs = |m: &GaitModel| -> Vec<u64> {
+            (0..16)
+                .map(|v| match v {
+                    15 => m.get_boolean(15).unwrap() as u64,
+                    _ => m.get_real(v).unwrap().to_bits(),
+                })
+                .collect()
+        };
+        assert_eq!(
+            outputs(&restored),
+            outputs(&m),
+            "outputs right after the restore"
+        );
+        for k in 300..500 {
+            m.do_step(k as f64 * ts, ts).unwrap();
+            restored.do_step(k as f64 * ts, ts).unwrap();
+            clone.do_step(k as f64 * ts, ts).unwrap();
+            assert_eq!(outputs(&restored), outputs(&m), "step {k}");
+            assert_eq!(outputs(&clone), outputs(&m), "step {k}");
+        }
+        let mut bad = m.clone();
+        bad.settings.imu = 0;
+        assert!(GaitModel::from_bytes(&bad.to_bytes()).is_err());
     }
 }
