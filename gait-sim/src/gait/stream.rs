@@ -381,7 +381,7 @@ mod tests {
             let mut passes: [Binomial; PASSES] = Default::default();
             let mut diff = Differentiator::default();
             let mut got = Vec::new();
-            let mut run =
+            let run =
                 |x: Option<Pose>, passes: &mut [Binomial; PASSES], diff: &mut Differentiator| {
                     let mut inputs: Vec<Pose> = x.into_iter().collect();
                     for pass in passes.iter_mut() {
