@@ -1,0 +1,100 @@
+//! GaitSim's parameters, each declared once: its row, how it is read from [`Settings`], and
+//! how a value is checked and stored.
+
+use super::{Settings, MAX_STRIDES, PRESET};
+use crate::variables::VarType;
+
+/// A parameter value as the FMU's calls carry it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) enum Num {
+    Real(f64),
+    Int(i32),
+}
+
+/// One parameter, declared once: its row (name, type, unit, description), how it is read
+/// from [`Settings`], and how a value is checked and stored.
+pub(super) struct Param {
+    pub(super) name: &'static str,
+    pub(super) ty: VarType,
+    pub(super) unit: Option<&'static str>,
+    pub(super) description: &'static str,
+    pub(super) get: fn(&Settings) -> Num,
+    pub(super) set: fn(&mut Settings, Num) -> Result<(), String>,
+}
+
+/// An Integer parameter in `lo..=hi`.
+macro_rules! int {
+    ($name:literal, $lo:expr, $hi:expr, $desc:literal, $($field:ident).+) => {
+        Param {
+            name: $name,
+            ty: VarType::Integer,
+            unit: None,
+            description: $desc,
+            get: |s| Num::Int(s.$($field).+),
+            set: |s, v| match v {
+                Num::Int(x) if ($lo..=$hi).contains(&x) => {
+                    s.$($field).+ = x;
+                    Ok(())
+                }
+                Num::Int(x) => Err(format!("{} = {x} refused: out of range {}..={}", $name, $lo, $hi)),
+                Num::Real(_) => Err(format!("{} is an Integer", $name)),
+            },
+        }
+    };
+}
+
+/// A Real parameter whose values pass `$ok`.
+macro_rules! real {
+    ($name:literal, $unit:expr, $ok:expr, $desc:literal, $($field:ident).+) => {
+        Param {
+            name: $name,
+            ty: VarType::Real,
+            unit: $unit,
+            description: $desc,
+            get: |s| Num::Real(s.$($field).+),
+            set: |s, v| match v {
+                Num::Real(x) if $ok(x) => {
+                    s.$($field).+ = x;
+                    Ok(())
+                }
+                Num::Real(x) => Err(format!("{} = {x} refused: out of range", $name)),
+                Num::Int(_) => Err(format!("{} is a Real", $name)),
+            },
+        }
+    };
+}
+
+fn speed_ok(v: f64) -> bool {
+    v == 0.0 || (v.is_finite() && v > 0.0)
+}
+fn unit_interval(v: f64) -> bool {
+    (0.0..=1.0).contains(&v)
+}
+fn period_ok(v: f64) -> bool {
+    v.is_finite() && v > 0.0 && v <= 1.0
+}
+/// An error parameter: the preset's (−1) or a finite value ≥ 0.
+fn error_ok(v: f64) -> bool {
+    v == PRESET || (v.is_finite() && v >= 0.0)
+}
+
+/// The parameters, value references from [`VR_PARAMS`] on, in this order. Adding one is one
+/// line here (and a field of [`Settings`]).
+#[rustfmt::skip]
+pub(super) const PARAMS: [Param; 15] = [
+    int!("scenario", 1, 4, "scenario: 1 straight, 2 rectangle, 3 figure8, 4 random (zupt simulate --scenario)", scenario),
+    int!("strides", 1, MAX_STRIDES, "strides of the straight and random scenarios (1 to 5000)", strides),
+    real!("speed", Some("m/s"), speed_ok, "gait speed (m/s): 0.5-2.0 walking, 2.5-4.0 running; 0 the default 1.3 m, 1.1 s walk", speed_m_s),
+    int!("gait", 1, 2, "1 walk, 2 run (running needs a speed)", gait),
+    int!("foot_motion", 1, 2, "1 planar, 2 natural (toe-out, inversion, sway, swing yaw, stride variation)", foot_motion),
+    real!("harshness", None, unit_interval, "heel-strike harshness, 0 to 1", harshness),
+    int!("imu", 1, 4, "IMU preset: 1 ideal, 2 bmi085, 3 adis16465-2, 4 3dm-gx2", imu),
+    real!("sample_period", Some("s"), period_ok, "IMU sample period (s); the communication step must equal it", sample_period_s),
+    int!("seed", 0, i32::MAX, "seed of the walk and (derived) of the IMU errors, >= 0", seed),
+    real!("acc_noise_density", None, error_ok, "accelerometer white-noise density (m/s2/sqrt(Hz)) on all axes; -1: the preset's", errors.acc_noise_density),
+    real!("gyro_noise_density", None, error_ok, "gyro white-noise density (rad/s/sqrt(Hz)) on all axes; -1: the preset's", errors.gyro_noise_density),
+    real!("acc_turn_on_bias", Some("m/s2"), error_ok, "sigma of the accelerometer turn-on bias (m/s2) on all axes; -1: the preset's", errors.acc_turn_on_bias),
+    real!("gyro_turn_on_bias", Some("rad/s"), error_ok, "sigma of the gyro turn-on bias (rad/s) on all axes; -1: the preset's", errors.gyro_turn_on_bias),
+    real!("acc_bias_instability", Some("m/s2"), error_ok, "accelerometer bias instability (m/s2) on all axes; -1: the preset's", errors.acc_bias_instability),
+    real!("gyro_bias_instability", Some("rad/s"), error_ok, "gyro bias instability (rad/s) on all axes; -1: the preset's", errors.gyro_bias_instability),
+];

@@ -1,0 +1,137 @@
+//! GaitSim's tests: the table, the ranges, the error parameters, restored states.
+
+use super::*;
+use crate::instance::CoSimModel;
+
+/// The checked-in `modelDescription/GaitSim.xml` is the one the table generates.
+#[test]
+fn checked_in_model_description_is_current() {
+    let p = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../modelDescription/GaitSim.xml"
+    );
+    let on_disk = std::fs::read_to_string(p).expect("modelDescription/GaitSim.xml");
+    assert!(
+        on_disk == model_description_xml(),
+        "{p} is stale: run `cargo xtask model-description`"
+    );
+}
+
+/// Value references are the row indices; every parameter reads back its start value and
+/// refuses an out-of-range value, and no parameter can be set once running.
+#[test]
+fn table_matches_the_model_and_ranges_are_checked() {
+    let mut m = GaitModel::default();
+    for (i, v) in variables().iter().enumerate() {
+        assert_eq!(v.vr as usize, i);
+        if v.causality != Causality::Parameter {
+            continue;
+        }
+        let start = v.start.clone().unwrap();
+        match v.ty {
+            VarType::Real => {
+                let got = m.get_real(v.vr).unwrap();
+                assert_eq!(crate::variables::real(got), start, "{}", v.name);
+                assert!(m.set_real(v.vr, f64::NAN, Phase::Configuring).is_err());
+                assert!(m.set_real(v.vr, got, Phase::Running).is_err());
+            }
+            _ => {
+                let got = m.get_integer(v.vr).unwrap();
+                assert_eq!(got.to_string(), start, "{}", v.name);
+                assert!(m.set_integer(v.vr, -1, Phase::Configuring).is_err());
+                assert!(m.set_integer(v.vr, got, Phase::Running).is_err());
+            }
+        }
+    }
+    // Running needs a speed.
+    let vr = |n: &str| variables().iter().find(|v| v.name == n).unwrap().vr;
+    m.set_integer(vr("gait"), 2, Phase::Configuring).unwrap();
+    assert!(m
+        .exit_initialization()
+        .unwrap_err()
+        .contains("needs a speed"));
+    // More strides than the bound are refused when set, before any simulation.
+    let mut long = GaitModel::default();
+    assert!(long
+        .set_integer(vr("strides"), MAX_STRIDES + 1, Phase::Configuring)
+        .is_err());
+}
+
+/// The error parameters replace the preset's values on all three axes, as the same keys
+/// in a `zupt simulate --imu FILE.toml` do, and switch their effect on (on the ideal
+/// preset too); −1 keeps the preset.
+#[test]
+fn error_parameters_are_the_toml_overrides() {
+    let vr = |n: &str| variables().iter().find(|v| v.name == n).unwrap().vr;
+    let mut m = GaitModel::default();
+    for (n, v) in [
+        ("acc_noise_density", 0.002),
+        ("gyro_noise_density", 3e-4),
+        ("acc_turn_on_bias", 0.05),
+        ("gyro_turn_on_bias", 0.0),
+        ("gyro_bias_instability", 1e-4),
+    ] {
+        m.set_real(vr(n), v, Phase::Configuring).unwrap();
+    }
+    let toml = "preset = \"bmi085\"\n[acc]\nnoise_density = 0.002\nturn_on_bias = 0.05\n[gyro]\nnoise_density = 3e-4\nturn_on_bias = 0.0\nbias_instability = 1e-4\n";
+    let mut want = ImuModel::from_toml(toml, std::path::Path::new("x.toml")).unwrap();
+    want.set_output_rate(250.0).unwrap();
+    assert_eq!(m.imu_model().unwrap(), want);
+    // Defaults: the preset itself.
+    let mut bmi = ImuModel::preset("bmi085").unwrap();
+    bmi.set_output_rate(250.0).unwrap();
+    assert_eq!(GaitModel::default().imu_model().unwrap(), bmi);
+    // On the ideal preset a set value switches its effect on.
+    let mut ideal = GaitModel::default();
+    ideal.set_integer(vr("imu"), 1, Phase::Configuring).unwrap();
+    ideal
+        .set_real(vr("gyro_noise_density"), 1e-3, Phase::Configuring)
+        .unwrap();
+    let i = ideal.imu_model().unwrap();
+    assert!(i.effects.white_noise && !i.effects.turn_on_bias);
+    assert_eq!(i.gyro.noise_density, PerAxis::all(1e-3));
+    assert!(m
+        .set_real(vr("acc_noise_density"), -0.5, Phase::Configuring)
+        .is_err());
+}
+
+/// A state saved mid-walk and restored into a fresh model continues with the same samples
+/// as the uninterrupted walk (the restored model replays the walk to its index); a clone
+/// does the same; a state with a setting out of range is refused.
+#[test]
+fn restored_states_replay_to_the_same_samples() {
+    let vr = |n: &str| variables().iter().find(|v| v.name == n).unwrap().vr;
+    let mut m = GaitModel::default();
+    m.set_integer(vr("strides"), 2, Phase::Configuring).unwrap();
+    m.exit_initialization().unwrap();
+    let ts = m.settings.sample_period_s;
+    for k in 0..300 {
+        m.do_step(k as f64 * ts, ts).unwrap();
+    }
+    let saved = m.to_bytes();
+    let mut clone = m.clone();
+    let mut restored = GaitModel::from_bytes(&saved).unwrap();
+    let outputs = |m: &GaitModel| -> Vec<u64> {
+        (0..16)
+            .map(|v| match v {
+                15 => m.get_boolean(15).unwrap() as u64,
+                _ => m.get_real(v).unwrap().to_bits(),
+            })
+            .collect()
+    };
+    assert_eq!(
+        outputs(&restored),
+        outputs(&m),
+        "outputs right after the restore"
+    );
+    for k in 300..500 {
+        m.do_step(k as f64 * ts, ts).unwrap();
+        restored.do_step(k as f64 * ts, ts).unwrap();
+        clone.do_step(k as f64 * ts, ts).unwrap();
+        assert_eq!(outputs(&restored), outputs(&m), "step {k}");
+        assert_eq!(outputs(&clone), outputs(&m), "step {k}");
+    }
+    let mut bad = m.clone();
+    bad.settings.imu = 0;
+    assert!(GaitModel::from_bytes(&bad.to_bytes()).is_err());
+}
