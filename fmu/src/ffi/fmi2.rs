@@ -3,7 +3,7 @@
 use std::ffi::{c_char, c_int, c_uint, c_void, CString};
 use std::panic::catch_unwind;
 
-use super::{c_str, slice, slice_mut, store_snapshot, with_instance, Inst, Snap};
+use super::{c_str, slice, slice_mut, with_instance, Inst};
 use crate::any::AnyModel;
 use crate::instance::Status;
 
@@ -278,44 +278,21 @@ pub extern "C" fn fmi2SetString(
 #[no_mangle]
 pub extern "C" fn fmi2GetFMUstate(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     with_instance(c, "fmi2GetFMUstate", |i| {
-        if state.is_null() {
-            return i.error("fmi2GetFMUstate: NULL state pointer");
-        }
-        let snap = match i.snapshot() {
-            Ok(s) => s,
-            Err(s) => return s,
-        };
-        store_snapshot(state, snap);
-        Status::Ok
+        super::state::get(i, "fmi2GetFMUstate", state)
     })
 }
 
 #[no_mangle]
 pub extern "C" fn fmi2SetFMUstate(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
     with_instance(c, "fmi2SetFMUstate", |i| {
-        if state.is_null() {
-            return i.error("fmi2SetFMUstate: NULL state");
-        }
-        // SAFETY: non-null FMU states are snapshots this library allocated and has not freed.
-        let snap = unsafe { &*(state as *const Snap) };
-        i.restore(snap)
+        super::state::set(i, "fmi2SetFMUstate", state)
     })
 }
 
 #[no_mangle]
 pub extern "C" fn fmi2FreeFMUstate(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     with_instance(c, "fmi2FreeFMUstate", |i| {
-        if state.is_null() {
-            return i.error("fmi2FreeFMUstate: NULL state pointer");
-        }
-        // SAFETY: `state` is non-null; its value is NULL or a snapshot we allocated, freed once.
-        unsafe {
-            if !(*state).is_null() {
-                drop(Box::from_raw((*state) as *mut Snap));
-                *state = std::ptr::null_mut();
-            }
-        }
-        Status::Ok
+        super::state::free(i, "fmi2FreeFMUstate", state)
     })
 }
 
@@ -326,12 +303,7 @@ pub extern "C" fn fmi2SerializedFMUstateSize(
     size: *mut usize,
 ) -> fmi2Status {
     with_instance(c, "fmi2SerializedFMUstateSize", |i| {
-        if state.is_null() || size.is_null() {
-            return i.error("fmi2SerializedFMUstateSize: NULL argument");
-        }
-        // SAFETY: non-null FMU states are our snapshots; `size` is a valid out-pointer (non-null).
-        unsafe { *size = Inst::serialize(&*(state as *const Snap)).len() };
-        Status::Ok
+        super::state::size(i, "fmi2SerializedFMUstateSize", state, size)
     })
 }
 
@@ -343,22 +315,7 @@ pub extern "C" fn fmi2SerializeFMUstate(
     size: usize,
 ) -> fmi2Status {
     with_instance(c, "fmi2SerializeFMUstate", |i| {
-        if state.is_null() {
-            return i.error("fmi2SerializeFMUstate: NULL state");
-        }
-        // SAFETY: non-null FMU states are our snapshots.
-        let b = Inst::serialize(unsafe { &*(state as *const Snap) });
-        if b.len() != size {
-            return i.error(&format!(
-                "fmi2SerializeFMUstate: buffer of {size} bytes, state needs {}",
-                b.len()
-            ));
-        }
-        let Some(out) = slice_mut(bytes as *mut u8, size) else {
-            return i.error("fmi2SerializeFMUstate: NULL buffer");
-        };
-        out.copy_from_slice(&b);
-        Status::Ok
+        super::state::serialize(i, "fmi2SerializeFMUstate", state, bytes as *mut u8, size)
     })
 }
 
@@ -370,15 +327,13 @@ pub extern "C" fn fmi2DeSerializeFMUstate(
     state: *mut fmi2FMUstate,
 ) -> fmi2Status {
     with_instance(c, "fmi2DeSerializeFMUstate", |i| {
-        let (Some(b), false) = (slice(bytes as *const u8, size), state.is_null()) else {
-            return i.error("fmi2DeSerializeFMUstate: NULL argument");
-        };
-        let snap = match i.deserialize(b) {
-            Ok(s) => s,
-            Err(s) => return s,
-        };
-        store_snapshot(state, snap);
-        Status::Ok
+        super::state::deserialize(
+            i,
+            "fmi2DeSerializeFMUstate",
+            bytes as *const u8,
+            size,
+            state,
+        )
     })
 }
 

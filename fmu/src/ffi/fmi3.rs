@@ -10,7 +10,7 @@
 use std::ffi::{c_char, c_int, c_void, CString};
 use std::panic::catch_unwind;
 
-use super::{c_str, slice, slice_mut, store_snapshot, with_instance, Inst, Snap};
+use super::{c_str, slice, slice_mut, with_instance, Inst};
 use crate::any::AnyModel;
 use crate::instance::{Api, CoSimModel, Status};
 use crate::variables::{ValueRef, VarType, TIME_VR};
@@ -496,45 +496,21 @@ pub extern "C" fn fmi3DoStep(
 #[no_mangle]
 pub extern "C" fn fmi3GetFMUState(c: fmi3Instance, state: *mut fmi3FMUState) -> fmi3Status {
     with_instance(c, "fmi3GetFMUState", |i| {
-        if state.is_null() {
-            return i.error("fmi3GetFMUState: NULL state pointer");
-        }
-        match i.snapshot() {
-            Ok(snap) => {
-                store_snapshot(state, snap);
-                Status::Ok
-            }
-            Err(s) => s,
-        }
+        super::state::get(i, "fmi3GetFMUState", state)
     })
 }
 
 #[no_mangle]
 pub extern "C" fn fmi3SetFMUState(c: fmi3Instance, state: fmi3FMUState) -> fmi3Status {
     with_instance(c, "fmi3SetFMUState", |i| {
-        if state.is_null() {
-            return i.error("fmi3SetFMUState: NULL state");
-        }
-        // SAFETY: non-null FMU states are snapshots this library allocated and has not freed.
-        let snap = unsafe { &*(state as *const Snap) };
-        i.restore(snap)
+        super::state::set(i, "fmi3SetFMUState", state)
     })
 }
 
 #[no_mangle]
 pub extern "C" fn fmi3FreeFMUState(c: fmi3Instance, state: *mut fmi3FMUState) -> fmi3Status {
     with_instance(c, "fmi3FreeFMUState", |i| {
-        if state.is_null() {
-            return i.error("fmi3FreeFMUState: NULL state pointer");
-        }
-        // SAFETY: `state` is non-null; its value is NULL or a snapshot we allocated, freed once.
-        unsafe {
-            if !(*state).is_null() {
-                drop(Box::from_raw((*state) as *mut Snap));
-                *state = std::ptr::null_mut();
-            }
-        }
-        Status::Ok
+        super::state::free(i, "fmi3FreeFMUState", state)
     })
 }
 
@@ -545,12 +521,7 @@ pub extern "C" fn fmi3SerializedFMUStateSize(
     size: *mut usize,
 ) -> fmi3Status {
     with_instance(c, "fmi3SerializedFMUStateSize", |i| {
-        if state.is_null() || size.is_null() {
-            return i.error("fmi3SerializedFMUStateSize: NULL argument");
-        }
-        // SAFETY: non-null FMU states are our snapshots; `size` is a valid out-pointer (non-null).
-        unsafe { *size = Inst::serialize(&*(state as *const Snap)).len() };
-        Status::Ok
+        super::state::size(i, "fmi3SerializedFMUStateSize", state, size)
     })
 }
 
@@ -562,22 +533,7 @@ pub extern "C" fn fmi3SerializeFMUState(
     size: usize,
 ) -> fmi3Status {
     with_instance(c, "fmi3SerializeFMUState", |i| {
-        if state.is_null() {
-            return i.error("fmi3SerializeFMUState: NULL state");
-        }
-        // SAFETY: non-null FMU states are our snapshots.
-        let b = Inst::serialize(unsafe { &*(state as *const Snap) });
-        if b.len() != size {
-            return i.error(&format!(
-                "fmi3SerializeFMUState: buffer of {size} bytes, state needs {}",
-                b.len()
-            ));
-        }
-        let Some(out) = slice_mut(bytes, size) else {
-            return i.error("fmi3SerializeFMUState: NULL buffer");
-        };
-        out.copy_from_slice(&b);
-        Status::Ok
+        super::state::serialize(i, "fmi3SerializeFMUState", state, bytes, size)
     })
 }
 
@@ -589,16 +545,7 @@ pub extern "C" fn fmi3DeserializeFMUState(
     state: *mut fmi3FMUState,
 ) -> fmi3Status {
     with_instance(c, "fmi3DeserializeFMUState", |i| {
-        let (Some(b), false) = (slice(bytes, size), state.is_null()) else {
-            return i.error("fmi3DeserializeFMUState: NULL argument");
-        };
-        match i.deserialize(b) {
-            Ok(snap) => {
-                store_snapshot(state, snap);
-                Status::Ok
-            }
-            Err(s) => s,
-        }
+        super::state::deserialize(i, "fmi3DeserializeFMUState", bytes, size, state)
     })
 }
 

@@ -90,3 +90,107 @@ pub(crate) fn store_snapshot(state: *mut *mut c_void, snap: Snap) {
         }
     }
 }
+
+/// The FMU-state calls of both FMI versions, on the instance `with_instance` found; `func` is
+/// the entry point's name for the log lines.
+pub(crate) mod state {
+    use std::ffi::c_void;
+
+    use super::{slice, slice_mut, store_snapshot, Inst, Snap};
+    use crate::instance::Status;
+
+    /// fmi2GetFMUstate / fmi3GetFMUState.
+    pub(crate) fn get(i: &mut Inst, func: &str, state: *mut *mut c_void) -> Status {
+        if state.is_null() {
+            return i.error(&format!("{func}: NULL state pointer"));
+        }
+        match i.snapshot() {
+            Ok(snap) => {
+                store_snapshot(state, snap);
+                Status::Ok
+            }
+            Err(s) => s,
+        }
+    }
+
+    /// fmi2SetFMUstate / fmi3SetFMUState.
+    pub(crate) fn set(i: &mut Inst, func: &str, state: *mut c_void) -> Status {
+        if state.is_null() {
+            return i.error(&format!("{func}: NULL state"));
+        }
+        // SAFETY: non-null FMU states are snapshots this library allocated and has not freed.
+        let snap = unsafe { &*(state as *const Snap) };
+        i.restore(snap)
+    }
+
+    /// fmi2FreeFMUstate / fmi3FreeFMUState.
+    pub(crate) fn free(i: &mut Inst, func: &str, state: *mut *mut c_void) -> Status {
+        if state.is_null() {
+            return i.error(&format!("{func}: NULL state pointer"));
+        }
+        // SAFETY: `state` is non-null; its value is NULL or a snapshot we allocated, freed once.
+        unsafe {
+            if !(*state).is_null() {
+                drop(Box::from_raw((*state) as *mut Snap));
+                *state = std::ptr::null_mut();
+            }
+        }
+        Status::Ok
+    }
+
+    /// fmi2SerializedFMUstateSize / fmi3SerializedFMUStateSize.
+    pub(crate) fn size(i: &mut Inst, func: &str, state: *mut c_void, size: *mut usize) -> Status {
+        if state.is_null() || size.is_null() {
+            return i.error(&format!("{func}: NULL argument"));
+        }
+        // SAFETY: non-null FMU states are our snapshots; `size` is a valid out-pointer (non-null).
+        unsafe { *size = Inst::serialize(&*(state as *const Snap)).len() };
+        Status::Ok
+    }
+
+    /// fmi2SerializeFMUstate / fmi3SerializeFMUState.
+    pub(crate) fn serialize(
+        i: &mut Inst,
+        func: &str,
+        state: *mut c_void,
+        bytes: *mut u8,
+        size: usize,
+    ) -> Status {
+        if state.is_null() {
+            return i.error(&format!("{func}: NULL state"));
+        }
+        // SAFETY: non-null FMU states are our snapshots.
+        let b = Inst::serialize(unsafe { &*(state as *const Snap) });
+        if b.len() != size {
+            return i.error(&format!(
+                "{func}: buffer of {size} bytes, state needs {}",
+                b.len()
+            ));
+        }
+        let Some(out) = slice_mut(bytes, size) else {
+            return i.error(&format!("{func}: NULL buffer"));
+        };
+        out.copy_from_slice(&b);
+        Status::Ok
+    }
+
+    /// fmi2DeSerializeFMUstate / fmi3DeserializeFMUState.
+    pub(crate) fn deserialize(
+        i: &mut Inst,
+        func: &str,
+        bytes: *const u8,
+        size: usize,
+        state: *mut *mut c_void,
+    ) -> Status {
+        let (Some(b), false) = (slice(bytes, size), state.is_null()) else {
+            return i.error(&format!("{func}: NULL argument"));
+        };
+        match i.deserialize(b) {
+            Ok(snap) => {
+                store_snapshot(state, snap);
+                Status::Ok
+            }
+            Err(s) => s,
+        }
+    }
+}
