@@ -190,27 +190,12 @@ GAITSIM = str(pathlib.Path(__file__).resolve().parents[2] / "target" / "fmu" / "
 def test_gaitsim_validates_and_equals_zupt_simulate(tmp_path):
     """GaitSim.fmu passes fmpy's checker, and fmpy's run of it at its defaults gives the samples
     of `zupt simulate --scenario straight --rate 250` bit for bit, with the same stance truth."""
-    import subprocess
-
-    from fmpy import simulate_fmu
     from fmpy.validation import validate_fmu
 
-    from conftest import ZUPT
+    from conftest import gaitsim_equals_zupt_simulate
 
     assert validate_fmu(GAITSIM) == []
-    out = tmp_path / "sim"
-    subprocess.run([str(ZUPT), "simulate", "--scenario", "straight", "--rate", "250", "--out", str(out)],
-                   check=True, capture_output=True)
-    imu = np.genfromtxt(out / "imu.csv", delimiter=",", names=True)
-    n = len(imu)
-    names = ["acc_x", "acc_y", "acc_z", "gyro_x", "gyro_y", "gyro_z"]
-    res = simulate_fmu(GAITSIM, fmi_type="CoSimulation", start_time=0.0, stop_time=(n - 1) * TS,
-                       output_interval=TS, output=names + ["true_stance"])
-    assert len(res) == n
-    got = np.stack([res[k] for k in names], axis=1)
-    want = np.stack([imu[k] for k in ["ax", "ay", "az", "gx", "gy", "gz"]], axis=1)
-    assert np.array_equal(got, want), np.max(np.abs(got - want))
-    assert np.array_equal(res["true_stance"], imu["stance"].astype(bool))
+    gaitsim_equals_zupt_simulate(GAITSIM, tmp_path)
 
 
 def test_ssp_chain_runs_in_fmpy_and_libcosim():

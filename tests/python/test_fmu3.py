@@ -2,11 +2,10 @@
 builds and the CLI give, bit for bit."""
 import pathlib
 import signal
-import subprocess
 import zipfile
 
 import numpy as np
-from conftest import TS, ZUPT, zupt_run
+from conftest import TS, gaitsim_equals_zupt_simulate, zupt_run
 from test_fmu import input_array
 
 FMU_DIR = pathlib.Path(__file__).resolve().parents[2] / "target" / "fmu"
@@ -46,21 +45,7 @@ def test_fmi3_estimator_equals_zupt_run(openshoe, tmp_path):
 
 
 def test_fmi3_gaitsim_equals_zupt_simulate(tmp_path):
-    from fmpy import simulate_fmu
-
-    out = tmp_path / "sim"
-    subprocess.run([str(ZUPT), "simulate", "--scenario", "straight", "--rate", "250", "--out", str(out)],
-                   check=True, capture_output=True)
-    imu = np.genfromtxt(out / "imu.csv", delimiter=",", names=True)
-    n = len(imu)
-    names = ["acc_x", "acc_y", "acc_z", "gyro_x", "gyro_y", "gyro_z"]
-    res = simulate_fmu(GAIT3, fmi_type="CoSimulation", start_time=0.0, stop_time=(n - 1) * TS,
-                       output_interval=TS, output=names + ["true_stance"])
-    assert len(res) == n
-    got = np.stack([res[k] for k in names], axis=1)
-    want = np.stack([imu[k] for k in ["ax", "ay", "az", "gx", "gy", "gz"]], axis=1)
-    assert np.array_equal(got, want)
-    assert np.array_equal(res["true_stance"], imu["stance"].astype(bool))
+    gaitsim_equals_zupt_simulate(GAIT3, tmp_path)
 
 
 def test_fmi3_nan_input_ends_the_simulation(openshoe):
