@@ -262,17 +262,32 @@ impl WalkStream {
     /// Pass a pose (or, with `None`, the end of the stream) through the smoothing passes and
     /// the differentiator.
     fn feed(&mut self, pose: Option<Pose>) {
-        // What enters each pass: at most two poses (the last input and, at the end, the held
-        // pose the end releases).
-        let mut inputs: Vec<Pose> = pose.into_iter().collect();
+        let Some(x) = pose else {
+            return self.finish_passes();
+        };
+        // A pose in makes at most one pose out of each pass: no buffer needed.
+        let mut cur = x;
         for pass in &mut self.passes {
-            let mut out = Vec::with_capacity(2);
+            match pass.push(cur) {
+                Some(y) => cur = y,
+                None => return,
+            }
+        }
+        if let Some(t) = self.diff.push(cur, self.dt, &self.gvec) {
+            self.ready.push_back(t);
+        }
+    }
+
+    /// The end of the stream: each pass releases its held pose, which the later passes take
+    /// as one more input (so the last pass may release several at once).
+    fn finish_passes(&mut self) {
+        let mut inputs: Vec<Pose> = Vec::new();
+        for pass in &mut self.passes {
+            let mut out = Vec::with_capacity(inputs.len() + 1);
             for x in inputs {
                 out.extend(pass.push(x));
             }
-            if pose.is_none() {
-                out.extend(pass.finish());
-            }
+            out.extend(pass.finish());
             inputs = out;
         }
         for x in inputs {
