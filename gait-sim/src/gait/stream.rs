@@ -16,69 +16,79 @@ type Pose = (Vector3<f64>, UnitQuaternion<f64>, bool, bool);
 /// Smoothing passes of the binomial filter (`smooth`).
 const PASSES: usize = 4;
 
+/// A placeholder pose for the slots not yet filled.
+const NO_POSE: Pose = (
+    Vector3::new(0.0, 0.0, 0.0),
+    UnitQuaternion::new_unchecked(Quaternion::new(1.0, 0.0, 0.0, 0.0)),
+    false,
+    false,
+);
+
 /// One streaming pass of the binomial filter [1, 2, 1]/4: `smooth` on a stream. The first
 /// and the last pose pass unchanged, as in the batch form.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 struct Binomial {
-    /// The last two inputs, older first.
-    held: Option<(Option<Pose>, Pose)>,
+    /// The last two inputs, older first (valid from `held[2 - n]` on).
+    held: [Pose; 2],
+    /// Inputs held: 0, 1 or 2.
+    n: u8,
+}
+
+impl Default for Binomial {
+    fn default() -> Self {
+        Self {
+            held: [NO_POSE; 2],
+            n: 0,
+        }
+    }
 }
 
 impl Binomial {
     /// Feed the next pose; the output it completes, if any.
     fn push(&mut self, x: Pose) -> Option<Pose> {
-        match self.held.take() {
-            None => {
-                self.held = Some((None, x));
-                Some(x)
-            }
-            Some((None, b)) => {
-                self.held = Some((Some(b), x));
-                None
-            }
-            Some((Some(a), b)) => {
-                self.held = Some((Some(b), x));
-                Some(smooth_one(&a, &b, &x))
-            }
-        }
+        let out = match self.n {
+            0 => Some(x),
+            1 => None,
+            _ => Some(smooth_one(&self.held[0], &self.held[1], &x)),
+        };
+        self.held = [self.held[1], x];
+        self.n = (self.n + 1).min(2);
+        out
     }
 
     /// The end of the stream: the last pose, unchanged (none if it was also the first).
     fn finish(&mut self) -> Option<Pose> {
-        match self.held.take() {
-            Some((Some(_), b)) => Some(b),
-            _ => None,
-        }
+        let out = (self.n == 2).then_some(self.held[1]);
+        self.n = 0;
+        out
     }
 }
 
 /// Central differences on a stream of smoothed poses: `differentiate` on a stream.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 struct Differentiator {
     /// The last two poses, older first.
-    held: VecDeque<Pose>,
-    /// Index of the newest pose received.
-    k: usize,
+    held: [Pose; 2],
+    /// Poses received.
+    n: usize,
+}
+
+impl Default for Differentiator {
+    fn default() -> Self {
+        Self {
+            held: [NO_POSE; 2],
+            n: 0,
+        }
+    }
 }
 
 impl Differentiator {
     fn push(&mut self, x: Pose, dt: f64, g: &Vector3<f64>) -> Option<TruthSample> {
-        self.held.push_back(x);
-        if self.held.len() < 3 {
-            self.k = self.held.len() - 1;
-            return None;
-        }
-        self.k += 1;
-        let s = truth_of(
-            &self.held[0],
-            &self.held[1],
-            &self.held[2],
-            self.k - 1,
-            dt,
-            g,
-        );
-        self.held.pop_front();
-        Some(s)
+        let out =
+            (self.n >= 2).then(|| truth_of(&self.held[0], &self.held[1], &x, self.n - 1, dt, g));
+        self.held = [self.held[1], x];
+        self.n += 1;
+        out
     }
 }
 
