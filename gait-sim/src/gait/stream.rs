@@ -143,6 +143,12 @@ impl WalkStream {
         };
         world.integration_parameters.dt = dt;
         world.integration_parameters.num_solver_iterations = p.solver_iterations;
+        // No continuous collision detection: at the physics rate a contact ball (12 mm) would
+        // have to move faster than 96 m/s at 8 kHz to cross its radius in one step, and the
+        // swing of a fast run peaks near 10 m/s. Without it the walks are the same bits
+        // (`cmp` of five walks, running at 4 m/s and harshness 1 among them) and the simulator
+        // about 2 % faster.
+        world.integration_parameters.max_ccd_substeps = 0;
         let (_g, ground) = world.insert(
             RigidBodyBuilder::fixed().translation(rapier3d::math::Vector::new(0.0, 0.0, 0.5)),
             ColliderBuilder::cuboid(500.0, 500.0, 0.5).friction(1.0),
