@@ -48,7 +48,7 @@ pub const fn imu_seed_of(seed: u64) -> u64 {
 }
 
 /// Longest walk simulated (s): at the default 8 kHz its truth alone holds about 9 GB (152 B a
-/// physics step; `zupt simulate --strides 100`, a 114 s walk, peaks at 292 MB).
+/// physics step; `zupt simulate --strides 100`, a 114 s walk, peaks at 182 MB).
 pub const MAX_WALK_S: f64 = 7200.0;
 
 /// Gait parameters, each with its unit. `harshness` in 0..1 sets the heel-pad natural frequency
