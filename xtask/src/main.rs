@@ -149,7 +149,7 @@ fn gaitsim_documentation() -> String {
     let h = String::from(
         "<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>GaitSim</title></head><body>\n\
 <h1>GaitSim</h1>\n<p>A simulated foot-mounted IMU: the rapier3d foot of zupt-gait-sim and its IMU error model, as <code>zupt simulate</code>. \
-At fmi2ExitInitializationMode the whole walk is simulated; each <code>fmi2DoStep</code> at <code>sample_period</code> advances one IMU sample. \
+At fmi2ExitInitializationMode the walk starts and its first sample is made; each <code>fmi2DoStep</code> at <code>sample_period</code> steps the physics to the next IMU sample, so memory stays flat in the walk's length (a restored FMU state replays the walk to its sample at its next step). \
 For the same parameters its samples are bit for bit those of <code>zupt simulate --rate 1/sample_period</code>'s imu.csv. \
 Outputs: <code>acc_x..gyro_z</code> (m/s&sup2;, rad/s, IMU body frame, the ZuptEstimator's input names) and the truth (NED).</p>\n\
 <table border=\"1\"><tr><th>vr</th><th>name</th><th>causality</th><th>unit</th><th>start</th><th>description</th></tr>\n",
