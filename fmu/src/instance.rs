@@ -160,7 +160,7 @@ pub enum Api {
 }
 
 /// The FMI 3.0 name of each FMI 2.0 call the glue names in its log lines.
-const FMI3_NAMES: [(&str, &str); 13] = [
+const FMI3_NAMES: [(&str, &str); 11] = [
     ("fmi2Reset", "fmi3Reset"),
     ("fmi2SetDebugLogging", "fmi3SetDebugLogging"),
     ("fmi2SetupExperiment", "fmi3EnterInitializationMode"),
@@ -172,8 +172,6 @@ const FMI3_NAMES: [(&str, &str); 13] = [
     ("fmi2GetFMUstate", "fmi3GetFMUState"),
     ("fmi2SetFMUstate", "fmi3SetFMUState"),
     ("fmi2DeSerializeFMUstate", "fmi3DeserializeFMUState"),
-    ("fmi2GetReal", "fmi3GetFloat64"),
-    ("fmi2SetReal", "fmi3SetFloat64"),
 ];
 
 /// Sink of log lines: (status, category, message).
@@ -222,11 +220,6 @@ impl<M: CoSimModel> Instance<M> {
     pub fn with_api(mut self, api: Api) -> Self {
         self.api = api;
         self
-    }
-
-    /// The FMI version the instance was created through.
-    pub fn api(&self) -> Api {
-        self.api
     }
 
     /// The name of the FMI 2.0 call `fmi2` in this instance's API (itself for FMI 2.0).
