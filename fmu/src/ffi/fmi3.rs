@@ -210,7 +210,7 @@ pub extern "C" fn fmi3Reset(c: fmi3Instance) -> fmi3Status {
     with_instance(c, "fmi3Reset", |i| i.reset())
 }
 
-/// Refuse `r` unless it is a variable of one of the types `want` (`time` counts as Float64
+/// Refuse `r` unless it is a variable of the type `want` (`time` counts as Float64
 /// when `time_ok`), with a message naming what it is.
 fn typed(
     m: &AnyModel,
