@@ -457,6 +457,14 @@ impl GaitModel {
     fn positioned_source(&mut self) -> Result<&mut Source, String> {
         if self.source.is_none() {
             let mut src = self.source()?;
+            // A crafted index past the walk is refused before any physics runs.
+            let samples = src.walk.len_hint() / src.imu.truth_per_output() + 1;
+            if self.index >= samples {
+                return Err(format!(
+                    "the restored state's sample {} is past the walk's end (at most {samples} samples)",
+                    self.index
+                ));
+            }
             for k in 0..=self.index {
                 let got = src.next()?;
                 if got.is_none() {

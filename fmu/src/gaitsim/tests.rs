@@ -134,4 +134,14 @@ fn restored_states_replay_to_the_same_samples() {
     let mut bad = m.clone();
     bad.settings.imu = 0;
     assert!(GaitModel::from_bytes(&bad.to_bytes()).is_err());
+    // An index far past the walk is refused at the next step, before any physics.
+    let mut far = m.clone();
+    far.index = 1 << 40;
+    let mut far = GaitModel::from_bytes(&far.to_bytes()).unwrap();
+    let e = far.do_step(0.0, ts).unwrap_err();
+    // (the bound's message, not the replay's, which would also say "past the walk's end")
+    assert!(
+        matches!(&e, StepError::Error(m) if m.contains("at most")),
+        "{e:?}"
+    );
 }
