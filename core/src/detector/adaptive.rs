@@ -98,6 +98,13 @@ pub struct AdaptiveThreshold {
     last_split: Option<f64>,
     /// The current log₁₀ γ and its source.
     current: (f64, ThresholdSource),
+    /// The last γ as (log₁₀ γ, γ); not part of the state (NaN: none yet).
+    #[serde(skip, default = "no_power")]
+    power: (f64, f64),
+}
+
+fn no_power() -> (f64, f64) {
+    (f64::NAN, f64::NAN)
 }
 
 impl AdaptiveThreshold {
@@ -122,6 +129,7 @@ impl AdaptiveThreshold {
             hi: 0,
             last_split: None,
             current: (LOG_MIN, ThresholdSource::Floor),
+            power: no_power(),
         }
     }
 
@@ -131,6 +139,7 @@ impl AdaptiveThreshold {
         // Standing still longer than a foot-flat says nothing about the walk's two levels and
         // would outweigh them: such windows are decided but not added to the history.
         let capped = self.quiet_run >= self.quiet_cap;
+        let b = bin_of(t);
         if !capped {
             if self.ring.len() == self.capacity {
                 let old = self.ring.pop_front().expect("full ring") as usize;
@@ -144,7 +153,6 @@ impl AdaptiveThreshold {
                     }
                 }
             }
-            let b = bin_of(t);
             if self.ring.is_empty() {
                 (self.lo, self.hi) = (b, b);
             } else {
@@ -157,7 +165,6 @@ impl AdaptiveThreshold {
         // Every stride has a stance: the quietest window of the last stride (a span longer than
         // any swing phase) plus the margin is stance, whatever the split says.
         self.index += 1;
-        let b = bin_of(t);
         let span = self.stride_span as u64;
         let quietest = centre(self.recent_min.push(self.index, b, span) as usize);
         let loudest = centre(self.recent_max.push(self.index, b, span) as usize);
@@ -166,11 +173,16 @@ impl AdaptiveThreshold {
         // swing level the separation above its quietest window; slow continuous motion has
         // none): then the stride's quietest windows are stance.
         let strides = loudest - quietest >= self.params.min_separation_decades;
-        let gamma = if strides && self.since_stance >= self.stride_span {
-            10f64.powf(self.current.0.max(floor))
+        let log_gamma = if strides && self.since_stance >= self.stride_span {
+            self.current.0.max(floor)
         } else {
-            10f64.powf(self.current.0)
+            self.current.0
         };
+        // γ changes only when its exponent does: the last power is kept.
+        if log_gamma.to_bits() != self.power.0.to_bits() {
+            self.power = (log_gamma, 10f64.powf(log_gamma));
+        }
+        let gamma = self.power.1;
         if t < gamma {
             self.since_stance = 0;
         } else {
