@@ -12,4 +12,5 @@ pub mod pipeline;
 pub mod plot;
 pub mod run;
 pub mod simulate;
+pub mod trajectory;
 pub mod tune;

@@ -7,7 +7,8 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 
 use crate::filter_noise::{self, FilterNoise};
-use crate::pipeline::{stream, Prepared, Source, Stats, TrajectoryWriter};
+use crate::pipeline::{stream, Prepared, Source, Stats};
+use crate::trajectory::TrajectoryWriter;
 use nalgebra::Vector3;
 use zupt_core::config::Config;
 use zupt_core::detector::DetectorKind;
