@@ -1,13 +1,14 @@
-"""Run target/fmu/ZuptChain.ssp (GaitSim's IMU samples into ZuptEstimator) in fmpy and in
-libcosim, and print where each puts the foot at the end against `zupt run` on the same walk.
+"""Run target/fmu/ZuptChain.ssp (GaitSim's IMU samples into ZuptEstimator) in fmpy, libcosim
+and Ecos, and print where each puts the foot at the end against `zupt run` on the same walk.
 
     cargo xtask fmu && cargo build --release
     .venv/bin/python examples/ssp_chain.py
 
-Both hosts copy the connections after the components have stepped, so the estimator sees
+The hosts copy the connections after the components have stepped, so the estimator sees
 [0, u0, u1, ...]: one sample late, with a first sample of zero. libcosim applies the SSP's
-parameter sets (resources/*.ssv: variant 4, the simulator's gravity); fmpy's simulate_ssp does
-not read them, so this script passes them to it.
+parameter bindings (resources/*.ssv: variant 4, the simulator's gravity) itself; Ecos applies
+them by their set's name, `ZuptChain`, given to init(); fmpy's simulate_ssp does not read them,
+so this script passes them to it.
 """
 import json
 import os
@@ -52,6 +53,18 @@ def libcosim_run():
     return pos, n, variant
 
 
+def ecos_run():
+    from ecospy import EcosSimulation
+
+    with EcosSimulation(ssp_path=str(SSP), step_size=TS) as sim:
+        sim.init(parameter_set="ZuptChain")
+        sim.step_until(STOP)
+        pos = [sim.get_real(f"ZuptEstimator::pos_{c}") for c in "ned"]
+        n, variant = (sim.get_integer(f"ZuptEstimator::{v}") for v in ["samples", "variant"])
+        sim.terminate()
+    return pos, n, variant
+
+
 def zupt_reference():
     d = tempfile.mkdtemp()
     sim = os.path.join(d, "sim")
@@ -69,3 +82,5 @@ if __name__ == "__main__":
     print("fmpy      ", [r["ZuptEstimator.pos_n"], r["ZuptEstimator.pos_e"], r["ZuptEstimator.pos_d"]])
     pos, n, variant = libcosim_run()
     print("libcosim  ", pos, f"({n} samples, variant {variant})")
+    pos, n, variant = ecos_run()
+    print("Ecos      ", pos, f"({n} samples, variant {variant})")

@@ -230,6 +230,11 @@ fn pack() -> Result<Vec<PathBuf>, String> {
     Ok(paths)
 }
 
+/// The name of `ZuptChain.ssp`'s parameter set. Both components' `.ssv` files carry it, so a
+/// host that applies parameter sets by name (Ecos: `init(parameter_set="ZuptChain")`) applies
+/// both with one name; libcosim applies every binding itself.
+const PARAMETER_SET: &str = "ZuptChain";
+
 /// The parameter set of `ZuptChain.ssp`: the estimator as `zupt run --input DIR --variant 4`
 /// configures it for a simulated walk, GaitSim at its defaults (name, type, value).
 const CHAIN_PARAMETERS: [(&str, &str, &str); 5] = [
@@ -271,7 +276,7 @@ fn pack_ssp(out_dir: &Path) -> Result<PathBuf, String> {
     x += "    </ssd:Connections>\n  </ssd:System>\n  <ssd:DefaultExperiment startTime=\"0.0\" stopTime=\"14.9\"/>\n</ssd:SystemStructureDescription>\n";
     let ssv = |component: &str| {
         let mut v = format!(
-            "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<ssv:ParameterSet xmlns:ssv=\"http://ssp-standard.org/SSP1/SystemStructureParameterValues\" version=\"1.0\" name=\"{component}\">\n  <ssv:Parameters>\n"
+            "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<ssv:ParameterSet xmlns:ssv=\"http://ssp-standard.org/SSP1/SystemStructureParameterValues\" version=\"1.0\" name=\"{PARAMETER_SET}\">\n  <ssv:Parameters>\n"
         );
         for (n, ty, val) in CHAIN_PARAMETERS {
             if let Some(p) = n.strip_prefix(component).and_then(|r| r.strip_prefix('.')) {
