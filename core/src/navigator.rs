@@ -8,6 +8,8 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 use crate::config::Config;
+#[cfg(test)]
+use crate::detector::DetectorKind;
 use crate::detector::StreamingDetector;
 use crate::error::{Error, Result};
 use crate::filter::Filter;
@@ -280,9 +282,86 @@ pub fn run(cfg: &Config, samples: &[ImuSample], stance: Option<&[bool]>) -> Resu
     Ok(out)
 }
 
+/// The stance decisions of `cfg`'s detector over a whole record (`stance`: the external
+/// detector's flags), each with its sample, in the order the detector releases them: several
+/// navigators whose configurations share the detector settings ([`Config::detector`],
+/// gravity, sample period) can share one pass ([`run_detected`]).
+pub fn detect(
+    cfg: &Config,
+    samples: &[ImuSample],
+    stance: Option<&[bool]>,
+) -> Vec<(ImuSample, bool)> {
+    let mut det = detector(cfg);
+    let mut out = Vec::with_capacity(samples.len());
+    for (k, s) in samples.iter().enumerate() {
+        det.push(*s, stance.map(|z| z[k]), |x, st| out.push((x, st)));
+    }
+    det.finish(|x, st| out.push((x, st)));
+    out
+}
+
+/// [`run`] on the decisions of [`detect`] made with `cfg`'s detector settings: the same
+/// outputs, bit for bit.
+///
+/// # Errors
+/// As [`Navigator::push`].
+pub fn run_detected(cfg: &Config, decided: &[(ImuSample, bool)]) -> Result<Vec<Output>> {
+    let mut nav = Navigator::new(cfg)?;
+    let mut out = Vec::with_capacity(decided.len());
+    for (s, st) in decided {
+        nav.push_detected(*s, *st, |o| out.push(*o))?;
+    }
+    nav.finish_detected(|o| out.push(*o))?;
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// One detection pass shared by several variants gives each what its own detector gives,
+    /// bit for bit, for the adaptive, a fixed-threshold and the external detector.
+    #[test]
+    fn a_shared_detection_is_each_variants_own() {
+        let cfg0 = Config::variant(1).unwrap();
+        let samples: Vec<ImuSample> = (0..4000)
+            .map(|k| {
+                let t = k as f64 * cfg0.sample_period_s;
+                let swing = (k / 150) % 2 == 1;
+                let w = if swing { 2.5 * (t * 8.0).sin() } else { 0.0 };
+                ImuSample::new(t, [0.4 * w, 0.2, -9.8 + w], [0.02, w, 0.001])
+            })
+            .collect();
+        let flags: Vec<bool> = (0..samples.len()).map(|k| (k / 150) % 2 == 0).collect();
+        for kind in [
+            DetectorKind::Adaptive,
+            DetectorKind::Shoe,
+            DetectorKind::External,
+        ] {
+            let stance = (kind == DetectorKind::External).then_some(&flags[..]);
+            let mut cfg = cfg0;
+            cfg.detector.kind = kind;
+            let decided = detect(&cfg, &samples, stance);
+            for variant in 1..=7 {
+                let mut c = Config::variant(variant).unwrap();
+                c.detector.kind = kind;
+                let key = |c: &Config| (c.detector, c.gravity_m_s2, c.sample_period_s);
+                assert_eq!(
+                    key(&c),
+                    key(&cfg),
+                    "the variants share the detector settings"
+                );
+                let own = run(&c, &samples, stance).unwrap();
+                let shared = run_detected(&c, &decided).unwrap();
+                assert_eq!(own.len(), shared.len(), "{kind:?} variant {variant}");
+                for (a, b) in own.iter().zip(&shared) {
+                    assert_eq!(a.state.pos_m, b.state.pos_m, "{kind:?} variant {variant}");
+                    assert_eq!(a.pos_std_m, b.pos_std_m);
+                    assert_eq!(a.stance, b.stance);
+                }
+            }
+        }
+    }
 
     /// Detection run apart and fed through `push_detected` gives the outputs of `push`, bit
     /// for bit: the navigator is the same pipeline cut between the detector and the filter.

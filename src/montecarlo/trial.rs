@@ -143,6 +143,10 @@ pub fn calibrate(e: &Experiment) -> Result<Calibration> {
         .collect()
 }
 
+/// What a stance detection depends on: the detector settings, gravity (m/s²) and the sample
+/// period (s).
+type DetectorKey = (zupt_core::config::DetectorConfig, f64, f64);
+
 /// Run one trial: simulate, then every variant on the same samples.
 pub(super) fn run_trial(
     e: &Experiment,
@@ -165,6 +169,9 @@ pub(super) fn run_trial(
     };
     let mut rows = Vec::new();
     let mut tracks = Vec::new();
+    // The variants share the detector settings: one detection pass serves them all (the
+    // outputs are each variant's own, bit for bit; `navigator::run_detected`).
+    let mut detected: Option<(DetectorKey, Vec<(zupt_core::ImuSample, bool)>)> = None;
     for &v in &e.variants {
         let mut cfg = Config::variant(v).map_err(|er| er.to_string())?;
         cfg.gravity_m_s2 = spec.gravity_m_s2;
@@ -187,7 +194,12 @@ pub(super) fn run_trial(
         let out = if e.smooth {
             zupt_core::smoother::run(&cfg, &samples, stance_in)
         } else {
-            navigator::run(&cfg, &samples, stance_in)
+            let key = (cfg.detector, cfg.gravity_m_s2, cfg.sample_period_s);
+            if detected.as_ref().is_none_or(|d| d.0 != key) {
+                detected = Some((key, navigator::detect(&cfg, &samples, stance_in)));
+            }
+            let decided = &detected.as_ref().expect("just detected").1;
+            navigator::run_detected(&cfg, decided)
         }
         .map_err(|er| er.to_string())?;
         let (h, z, y) =
