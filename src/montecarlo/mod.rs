@@ -477,11 +477,18 @@ pub fn run(a: McArgs) -> Result<()> {
         None
     };
     let sim_time = Mutex::new(0.0f64);
+    // The pictures' ground track and height come from the first trial: it keeps its tracks.
+    let first_id = trial_ids(&e).into_iter().next();
+    let first = Mutex::new(None);
     let results: Vec<Result<Vec<TrialRow>>> = todo
         .par_iter()
         .map(|id| {
             let ts = std::time::Instant::now();
-            let (rows, _, _) = run_trial(&e, &cal, id, false)?;
+            let keep = shard_n == 1 && first_id.as_ref().is_some_and(|f| f.trial == id.trial);
+            let (rows, tracks, truth) = run_trial(&e, &cal, id, keep)?;
+            if keep {
+                *first.lock().expect("lock") = Some((tracks, truth));
+            }
             *sim_time.lock().expect("lock") += ts.elapsed().as_secs_f64();
             let line = serde_json::to_string(&rows).map_err(|er| er.to_string())? + "\n";
             file.lock()
@@ -505,7 +512,8 @@ pub fn run(a: McArgs) -> Result<()> {
     let _ = j;
     // pictures from the first trial (cheap to redo) and the error bars
     if shard_n == 1 {
-        pictures(&a.out, &e, &cal, &done)?;
+        let first = first.into_inner().expect("lock");
+        pictures(&a.out, &e, &cal, &done, first)?;
     }
     let cpu = *sim_time.lock().expect("lock");
     let run_json = serde_json::json!({

@@ -201,6 +201,7 @@ pub(super) fn pictures(
     e: &Experiment,
     cal: &Calibration,
     rows: &[TrialRow],
+    first: Option<Tracks>,
 ) -> Result<()> {
     use crate::plot::{error_bars, lines, Series};
     let key = rows.first().map(cell_key);
@@ -313,9 +314,17 @@ pub(super) fn pictures(
             )?;
         }
     }
-    let ids = trial_ids(e);
-    let cal = if cal.is_empty() { &calibrate(e)? } else { cal };
-    let (_, tracks, truth) = run_trial(e, cal, &ids[0], true)?;
+    // The first trial's tracks, kept by the run; a resumed run that did not redo it runs it
+    // again (the same bits).
+    let (tracks, truth) = match first {
+        Some(t) => t,
+        None => {
+            let ids = trial_ids(e);
+            let cal = if cal.is_empty() { &calibrate(e)? } else { cal };
+            let (_, tracks, truth) = run_trial(e, cal, &ids[0], true)?;
+            (tracks, truth)
+        }
+    };
     let tt: Vec<(f64, f64)> = truth.iter().map(|p| (p.2, p.1)).collect();
     let data: Vec<Vec<(f64, f64)>> = tracks
         .iter()

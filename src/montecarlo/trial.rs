@@ -61,6 +61,9 @@ pub struct Track {
 /// A trial's rows, its variants' tracks and the truth track (t, N, E, D relative to the start).
 pub(super) type TrialOutcome = (Vec<TrialRow>, Vec<Track>, Vec<(f64, f64, f64, f64)>);
 
+/// A trial's variants' tracks and its truth track, as in [`TrialOutcome`].
+pub(super) type Tracks = (Vec<Track>, Vec<(f64, f64, f64, f64)>);
+
 /// The simulation of a trial: its cell's gait, sensor and rate, its walk's and noise seeds.
 pub(super) fn trial_spec(e: &Experiment, id: &TrialId) -> Result<(SimSpec, usize)> {
     let mut imu = simulate::load_imu(&id.imu)?;
