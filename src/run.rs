@@ -261,6 +261,29 @@ pub fn checkpoint_errors(
     ))
 }
 
+/// The error at the walk's last checkpoint of a simulated directory (where every scenario
+/// ends), horizontal and vertical (m), with the truth taken relative to the start: the end
+/// error against the truth, where the summary's `end_error_*` is the distance from the start.
+pub fn end_error_to_truth(
+    out: &[Output],
+    cps: &[zupt_gait_sim::gait::Checkpoint],
+) -> Option<(f64, f64)> {
+    let (start, end) = (cps.first()?, cps.last()?);
+    if cps.len() < 2 {
+        return None;
+    }
+    let k = out
+        .partition_point(|o| o.t_s < end.t_s)
+        .min(out.len().checked_sub(1)?);
+    let d = out[k].state.pos_m
+        - Vector3::new(
+            end.pos_m[0] - start.pos_m[0],
+            end.pos_m[1] - start.pos_m[1],
+            end.pos_m[2] - start.pos_m[2],
+        );
+    Some(((d.x * d.x + d.y * d.y).sqrt(), d.z.abs()))
+}
+
 /// The forward filter, or with `smooth` the smoother, over a record.
 ///
 /// # Errors
@@ -517,6 +540,10 @@ fn run_dir(a: RunArgs) -> Result<()> {
             j["checkpoint_rms_horizontal_m"] = h.into();
             j["checkpoint_rms_height_m"] = v.into();
             j["checkpoint_rms_yaw_deg"] = y.into();
+        }
+        if let Some((h, v)) = end_error_to_truth(&out, &cps) {
+            j["end_error_to_truth_horizontal_m"] = h.into();
+            j["end_error_to_truth_vertical_m"] = v.into();
         }
         print_json(&j)?;
     }

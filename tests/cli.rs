@@ -205,10 +205,20 @@ fn simulate_then_run_directory() {
         "checkpoint_rms_horizontal_m",
         "checkpoint_rms_height_m",
         "checkpoint_rms_yaw_deg",
+        "end_error_to_truth_horizontal_m",
+        "end_error_to_truth_vertical_m",
     ] {
         assert!(j[k].is_number(), "{k}: {j}");
     }
     assert!((j["distance_m"].as_f64().unwrap() - 2.6).abs() < 1e-9);
+    // The closed-loop end error of a straight walk is the distance covered; the end error
+    // against the truth is the filter's (below 10 % of the distance, as the checkpoints').
+    let end = j["end_error_horizontal_m"].as_f64().unwrap();
+    assert!((end - 2.6).abs() < 0.26, "{j}");
+    assert!(
+        j["end_error_to_truth_horizontal_m"].as_f64().unwrap() < 0.26,
+        "{j}"
+    );
     // sanity, not accuracy: with an ideal IMU and the true stance the checkpoint error stays
     // below 10 % of the distance (a broken filter is off by metres; measured here: 0.077 m)
     assert!(
