@@ -338,6 +338,9 @@ pub fn run(a: SimArgs) -> Result<()> {
         "{}: peak |f| per phase: heel strike {:.1} g, loading {:.1} g, foot flat {:.2} g, heel off {:.1} g, toe off {:.1} g, swing {:.1} g",
         spec.scenario, pk.heel_strike, pk.loading, pk.foot_flat, pk.heel_off, pk.toe_off, pk.swing
     );
+    if let Some(w) = spec.imu.clipped_warning(&spec.imu.clipped(&r.imu)) {
+        eprintln!("zupt: warning: {}: {w}", spec.imu.name);
+    }
     if a.plot {
         let track: Vec<(f64, f64)> = r
             .walk

@@ -168,6 +168,10 @@ fn simulate_then_run_directory() {
         err.contains("stride length") && err.contains("peak heel-strike"),
         "{err}"
     );
+    assert!(
+        !err.contains("past its range"),
+        "the ideal IMU clips nothing: {err}"
+    );
     let imu_before = std::fs::read_to_string(dir.join("imu.csv")).unwrap();
     let again = sim(&[]);
     assert!(!again.status.success() && String::from_utf8_lossy(&again.stderr).contains("--force"));
@@ -781,4 +785,39 @@ fn run_plot_draws_three_pictures() {
         .unwrap()
         .contains("not empty"));
     assert!(run(true).status.success());
+}
+
+/// A walk that drives the simulated sensor past its range says so, with the counts and the fix:
+/// running at 3 m/s swings the foot faster than the bmi085 preset's ±500 °/s gyro.
+#[test]
+fn simulate_warns_when_the_sensor_clips() {
+    let dir = temp_dir("clip");
+    let out = zupt()
+        .args([
+            "simulate",
+            "--scenario",
+            "straight",
+            "--strides",
+            "3",
+            "--gait",
+            "run",
+            "--speed",
+            "3",
+            "--imu",
+            "bmi085",
+            "--force",
+            "--out",
+        ])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(
+        err.contains("zupt: warning: bmi085: the walk drives the sensor past its range")
+            && err.contains("at the gyro's ±8.73 rad/s")
+            && err.contains("`range` under [acc] or [gyro]"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
 }

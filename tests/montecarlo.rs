@@ -20,7 +20,7 @@ fn config() -> PathBuf {
     p
 }
 
-fn mc(out: &Path, threads: &str, extra: &[&str]) {
+fn mc(out: &Path, threads: &str, extra: &[&str]) -> String {
     let st = zupt()
         .env("RAYON_NUM_THREADS", threads)
         .arg("montecarlo")
@@ -31,11 +31,9 @@ fn mc(out: &Path, threads: &str, extra: &[&str]) {
         .args(extra)
         .output()
         .unwrap();
-    assert!(
-        st.status.success(),
-        "{}",
-        String::from_utf8_lossy(&st.stderr)
-    );
+    let err = String::from_utf8_lossy(&st.stderr).into_owned();
+    assert!(st.status.success(), "{err}");
+    err
 }
 
 fn read(p: &Path) -> String {
@@ -47,8 +45,13 @@ const FILES: [&str; 4] = ["trials.csv", "summary.csv", "summary.json", "summary.
 #[test]
 fn same_bytes_for_one_and_two_threads_and_for_merged_shards() {
     let (a, b) = (tmp("one"), tmp("two"));
-    mc(&a, "1", &[]);
+    let err = mc(&a, "1", &[]);
     mc(&b, "2", &[]);
+    // The default sensor, the bmi085 (±8 g, ±500 °/s), clips the default walk: said per cell.
+    assert!(
+        err.contains("zupt: warning: bmi085, harshness 0.8, 2000 Hz: 3 of 3 trials clipped: the walk drives the sensor past its range"),
+        "{err}"
+    );
     for f in FILES {
         assert_eq!(
             read(&a.join(f)),

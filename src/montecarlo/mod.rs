@@ -19,6 +19,7 @@ use serde::{Deserialize, Serialize};
 use zupt_core::detector::DetectorKind;
 use zupt_core::{navigator, Config};
 use zupt_gait_sim::gait::{FootMotion, GaitKind, GaitParams, GRAVITY};
+use zupt_gait_sim::imu_model::Clipped;
 use zupt_gait_sim::scenario::ScenarioParams;
 
 use crate::filter_noise::{self, FilterNoise, StanceResidual};
@@ -480,14 +481,27 @@ pub fn run(a: McArgs) -> Result<()> {
     // The pictures' ground track and height come from the first trial: it keeps its tracks.
     let first_id = trial_ids(&e).into_iter().next();
     let first = Mutex::new(None);
+    // Per cell: trials whose sensor clipped, and their clipped samples.
+    let clipped = Mutex::new(BTreeMap::<String, (String, usize, Clipped)>::new());
     let results: Vec<Result<Vec<TrialRow>>> = todo
         .par_iter()
         .map(|id| {
             let ts = std::time::Instant::now();
             let keep = shard_n == 1 && first_id.as_ref().is_some_and(|f| f.trial == id.trial);
-            let (rows, tracks, truth) = run_trial(&e, &cal, id, keep)?;
+            let (rows, tracks, truth, c) = run_trial(&e, &cal, id, keep)?;
             if keep {
                 *first.lock().expect("lock") = Some((tracks, truth));
+            }
+            if c.acc + c.gyro > 0 {
+                let mut m = clipped.lock().expect("lock");
+                let x = m.entry(id.cell_label()).or_insert((
+                    id.imu().to_string(),
+                    0usize,
+                    Clipped::default(),
+                ));
+                x.1 += 1;
+                (x.2.samples, x.2.acc, x.2.gyro) =
+                    (x.2.samples + c.samples, x.2.acc + c.acc, x.2.gyro + c.gyro);
             }
             *sim_time.lock().expect("lock") += ts.elapsed().as_secs_f64();
             let line = serde_json::to_string(&rows).map_err(|er| er.to_string())? + "\n";
@@ -506,6 +520,12 @@ pub fn run(a: McArgs) -> Result<()> {
     }
     for r in results {
         done.extend(r?);
+    }
+    for (cell, (imu, n, c)) in clipped.into_inner().expect("lock") {
+        let of = todo.iter().filter(|id| id.cell_label() == cell).count();
+        if let Some(w) = simulate::load_imu(&imu)?.clipped_warning(&c) {
+            eprintln!("zupt: warning: {cell}: {n} of {of} trials clipped: {w}");
+        }
     }
     let wall = t0.elapsed().as_secs_f64();
     let j = write_summary(&a.out, &e, &done)?;

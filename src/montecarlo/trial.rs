@@ -14,6 +14,22 @@ pub(super) struct TrialId {
     k: usize,
 }
 
+impl TrialId {
+    /// The IMU of its cell (a preset name or a TOML file).
+    pub(super) fn imu(&self) -> &str {
+        &self.imu
+    }
+
+    /// Its cell in words: IMU, harshness, rate and speed.
+    pub(super) fn cell_label(&self) -> String {
+        let speed = self.speed.map(|v| format!(", {v} m/s")).unwrap_or_default();
+        format!(
+            "{}, harshness {}, {} Hz{speed}",
+            self.imu, self.harshness, self.rate
+        )
+    }
+}
+
 pub(super) fn trial_ids(e: &Experiment) -> Vec<TrialId> {
     let mut out = Vec::new();
     for imu in &e.imu {
@@ -58,8 +74,14 @@ pub struct Track {
     pub points: Vec<(f64, f64, f64, f64)>,
 }
 
-/// A trial's rows, its variants' tracks and the truth track (t, N, E, D relative to the start).
-pub(super) type TrialOutcome = (Vec<TrialRow>, Vec<Track>, Vec<(f64, f64, f64, f64)>);
+/// A trial's rows, its variants' tracks, the truth track (t, N, E, D relative to the start)
+/// and the samples its sensor's saturation clipped.
+pub(super) type TrialOutcome = (
+    Vec<TrialRow>,
+    Vec<Track>,
+    Vec<(f64, f64, f64, f64)>,
+    zupt_gait_sim::imu_model::Clipped,
+);
 
 /// A trial's variants' tracks and its truth track, as in [`TrialOutcome`].
 pub(super) type Tracks = (Vec<Track>, Vec<(f64, f64, f64, f64)>);
@@ -161,6 +183,7 @@ pub(super) fn run_trial(
     let noise_seed = spec.imu_seed;
     let walk = simulate::walk(&spec)?;
     let (samples, stance) = simulate::imu_of(&walk, &spec.imu, noise_seed)?;
+    let clipped = spec.imu.clipped(&samples);
     let cps = &walk.checkpoints;
     let start = cps.first().ok_or("no checkpoints")?;
     let p0 = Vector3::from(start.pos_m);
@@ -292,7 +315,7 @@ pub(super) fn run_trial(
     } else {
         vec![]
     };
-    Ok((rows, tracks, truth_track))
+    Ok((rows, tracks, truth_track, clipped))
 }
 
 /// Run every trial of `e` in memory (parallel, deterministic), rows sorted by trial and variant.

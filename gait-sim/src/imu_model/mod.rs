@@ -583,6 +583,54 @@ impl ImuModel {
         Ok(out)
     }
 
+    /// Samples of `samples` (this model's output) that sit at the range of the accelerometer
+    /// and of the gyro, on any axis: what its saturation clipped. Zero without saturation.
+    pub fn clipped(&self, samples: &[zupt_core::ImuSample]) -> Clipped {
+        let mut c = Clipped {
+            samples: samples.len(),
+            ..Clipped::default()
+        };
+        if !self.effects.saturation {
+            return c;
+        }
+        let at = |v: &Vector3<f64>, r: f64| v.iter().any(|x| x.abs() >= r);
+        for s in samples {
+            c.acc += usize::from(at(&s.acc_m_s2, self.acc.range));
+            c.gyro += usize::from(at(&s.gyro_rad_s, self.gyro.range));
+        }
+        c
+    }
+
+    /// A warning naming the fix when `c` counts clipped samples, `None` otherwise (the caller
+    /// names the sensor).
+    pub fn clipped_warning(&self, c: &Clipped) -> Option<String> {
+        if c.acc == 0 && c.gyro == 0 {
+            return None;
+        }
+        let pct = |k: usize| 100.0 * k as f64 / c.samples.max(1) as f64;
+        let mut parts = Vec::new();
+        if c.acc > 0 {
+            parts.push(format!(
+                "{} samples ({:.2} %) at the accelerometer's ±{:.1} m/s²",
+                c.acc,
+                pct(c.acc),
+                self.acc.range
+            ));
+        }
+        if c.gyro > 0 {
+            parts.push(format!(
+                "{} ({:.2} %) at the gyro's ±{:.2} rad/s",
+                c.gyro,
+                pct(c.gyro),
+                self.gyro.range
+            ));
+        }
+        Some(format!(
+            "the walk drives the sensor past its range, {}: the model clips them as the sensor would; for a larger range, an --imu FILE.toml with `range` under [acc] or [gyro]",
+            parts.join(", ")
+        ))
+    }
+
     pub(super) fn finish(&self, t: f64, a: Vector3<f64>, g: Vector3<f64>) -> zupt_core::ImuSample {
         let q = |v: Vector3<f64>, t: &TriadErrors| {
             v.map(|x| {
@@ -602,6 +650,17 @@ impl ImuModel {
             gyro_rad_s: q(g, &self.gyro),
         }
     }
+}
+
+/// Output samples that saturation clipped ([`ImuModel::clipped`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Clipped {
+    /// Samples looked at.
+    pub samples: usize,
+    /// Samples with an accelerometer axis at its range.
+    pub acc: usize,
+    /// Samples with a gyro axis at its range.
+    pub gyro: usize,
 }
 
 mod noise;

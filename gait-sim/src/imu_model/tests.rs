@@ -186,6 +186,42 @@ fn saturation_clamps_and_quantisation_steps() {
         .all(|s| ((s.acc_m_s2.x / 0.25).round() * 0.25 - s.acc_m_s2.x).abs() < 1e-12));
 }
 
+/// The samples saturation clipped are counted per triad, and the warning names both counts and
+/// the fix; without saturation nothing is counted, whatever the values.
+#[test]
+fn clipped_samples_are_counted_and_named() {
+    let fs = 1000.0;
+    let tr: Vec<TrueImu> = (0..1000)
+        .map(|k| TrueImu {
+            t_s: k as f64 / fs,
+            // |f_x| ≥ 5 where |sin| ≥ ½, about 2/3 of the samples; ω_x = −7 always
+            f_b: Vector3::new(10.0 * (k as f64 * 0.01).sin(), 0.0, 0.0),
+            w_b: Vector3::new(-7.0, 0.0, 0.0),
+        })
+        .collect();
+    let triad = TriadErrors {
+        range: 5.0,
+        ..Default::default()
+    };
+    let m = model(triad, only(|e| e.saturation = true), fs);
+    let out = m.apply(&tr, fs, 5).unwrap();
+    let c = m.clipped(&out);
+    let want_acc = tr.iter().filter(|t| t.f_b.x.abs() >= 5.0).count();
+    assert_eq!((c.samples, c.acc, c.gyro), (1000, want_acc, 1000));
+    assert!(want_acc > 600 && want_acc < 700, "{want_acc}");
+    let w = m.clipped_warning(&c).expect("a warning");
+    assert!(
+        w.contains(&format!("{want_acc} samples"))
+            && w.contains("1000 (100.00 %) at the gyro's ±5.00 rad/s"),
+        "{w}"
+    );
+    assert!(w.contains("`range` under [acc] or [gyro]"), "{w}");
+    let unclipped = model(triad, only(|_| {}), fs);
+    let c = unclipped.clipped(&unclipped.apply(&tr, fs, 5).unwrap());
+    assert_eq!((c.acc, c.gyro), (0, 0));
+    assert!(unclipped.clipped_warning(&c).is_none());
+}
+
 /// A 130 Hz tone sampled internally at 1 kHz and output at 100 Hz aliases to 30 Hz under
 /// plain subsampling (full amplitude) and is suppressed by averaging over each block.
 #[test]
