@@ -923,3 +923,73 @@ fn log_calls_logs_every_call() {
     assert_eq!(f.step(2, &s[2]), OK);
     assert_eq!(count("fmi2DoStep"), before, "logCalls not enabled");
 }
+
+/// GaitSim through the C ABI: a walk that drives the sensor past its range (a run at 3 m/s,
+/// the bmi085's ±500 °/s gyro) gets one fmi2Warning log line naming the sample and the fix,
+/// with debug logging off, while every step returns fmi2OK until the walk ends.
+#[test]
+fn gaitsim_logs_a_clipping_sensor_once() {
+    let env = 0x6a17;
+    let cb = Box::new(Callbacks {
+        logger: Some(logger),
+        alloc: None,
+        free: None,
+        step_finished: None,
+        env: env as *mut c_void,
+    });
+    let guid = CString::new(zupt_fmu::gaitsim::GUID).unwrap();
+    let a = api();
+    let vr = |n: &str| {
+        zupt_fmu::gaitsim::variables()
+            .iter()
+            .find(|v| v.name == n)
+            .unwrap_or_else(|| panic!("{n}"))
+            .vr
+    };
+    // SAFETY (test host): valid strings and callbacks that outlive the instance; value
+    // references and values as the model description declares them.
+    unsafe {
+        let c = (a.fmi2Instantiate)(
+            c"gait".as_ptr(),
+            1,
+            guid.as_ptr(),
+            c"file:///tmp/".as_ptr(),
+            &*cb,
+            0,
+            0,
+        );
+        assert!(!c.is_null());
+        let ints = [(vr("strides"), 3), (vr("gait"), 2), (vr("imu"), 2)];
+        for (r, v) in ints {
+            assert_eq!((a.fmi2SetInteger)(c, &r, 1, &v), OK);
+        }
+        assert_eq!((a.fmi2SetReal)(c, &vr("speed"), 1, &3.0), OK);
+        assert_eq!((a.fmi2SetupExperiment)(c, 0, 0.0, 0.0, 0, 0.0), OK);
+        assert_eq!((a.fmi2EnterInitializationMode)(c), OK);
+        assert_eq!((a.fmi2ExitInitializationMode)(c), OK);
+        let mut k = 0;
+        let last = loop {
+            let s = (a.fmi2DoStep)(c, k as f64 * 0.004, 0.004, 1);
+            if s != OK {
+                break s;
+            }
+            k += 1;
+        };
+        assert_eq!(last, DISCARD, "the walk's end after {k} steps");
+        (a.fmi2FreeInstance)(c);
+    }
+    let logs: Vec<(c_int, String)> = LOGS
+        .lock()
+        .unwrap()
+        .iter()
+        .filter(|l| l.0 == env)
+        .map(|l| (l.1, l.2.clone()))
+        .collect();
+    let warnings: Vec<_> = logs.iter().filter(|l| l.0 == 1).collect();
+    assert_eq!(warnings.len(), 1, "{logs:?}");
+    let w = &warnings[0].1;
+    assert!(
+        w.starts_with("fmi2DoStep(t = ") && w.contains("bmi085: sample ") && w.contains("imu = 4"),
+        "{w}"
+    );
+}

@@ -77,6 +77,9 @@ impl CoSimModel for AnyModel {
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), StepError> {
         both!(self, m => CoSimModel::do_step(&mut **m, t, h))
     }
+    fn take_warning(&mut self) -> Option<String> {
+        both!(self, m => CoSimModel::take_warning(&mut **m))
+    }
     fn fresh(&self) -> Self {
         match self {
             AnyModel::Estimator(_) => AnyModel::Estimator(Box::default()),

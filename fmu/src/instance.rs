@@ -22,7 +22,11 @@ pub enum Status {
 }
 
 /// Log categories declared in the model description.
-pub const LOG_CATEGORIES: [(&str, &str); 4] = [
+pub const LOG_CATEGORIES: [(&str, &str); 5] = [
+    (
+        "logStatusWarning",
+        "results computed, but worth knowing about (a sensor clipping)",
+    ),
     ("logStatusDiscard", "steps refused (Discard)"),
     ("logStatusError", "calls refused (Error)"),
     ("logStatusFatal", "internal failures"),
@@ -131,6 +135,11 @@ pub trait CoSimModel: Clone + Default {
     fn exit_initialization(&mut self) -> Result<(), String>;
     /// One communication step.
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), StepError>;
+    /// A warning about the last successful step that the glue logs (fmi2Warning, category
+    /// `logStatusWarning`); the step's status stays OK. Taken once.
+    fn take_warning(&mut self) -> Option<String> {
+        None
+    }
     /// A fresh model of the same kind (fmi2Reset).
     fn fresh(&self) -> Self {
         Self::default()
@@ -246,6 +255,7 @@ impl<M: CoSimModel> Instance<M> {
     /// Log a line (errors, discards and fatals always; the rest only with debug logging on).
     pub fn log(&self, status: Status, msg: &str) {
         let cat = match status {
+            Status::Warning => "logStatusWarning",
             Status::Discard => "logStatusDiscard",
             Status::Error => "logStatusError",
             Status::Fatal => "logStatusFatal",
@@ -253,7 +263,12 @@ impl<M: CoSimModel> Instance<M> {
         };
         let enabled = self.logging_on
             && (self.categories.is_empty() || self.categories.iter().any(|c| c == cat));
-        if enabled || matches!(status, Status::Discard | Status::Error | Status::Fatal) {
+        if enabled
+            || matches!(
+                status,
+                Status::Warning | Status::Discard | Status::Error | Status::Fatal
+            )
+        {
             (self.log)(status, cat, msg);
         }
     }
@@ -439,6 +454,12 @@ impl<M: CoSimModel> Instance<M> {
             Ok(()) => {
                 self.last_successful_time = t + h;
                 self.wants_to_terminate = false;
+                if let Some(m) = self.model.take_warning() {
+                    self.log(
+                        Status::Warning,
+                        &format!("{}(t = {t}): {m}", self.call("fmi2DoStep")),
+                    );
+                }
                 Status::Ok
             }
             Err(StepError::Discard(m)) => {

@@ -12,6 +12,7 @@
     <Unit name="s"><BaseUnit s="1"/></Unit>
   </UnitDefinitions>
   <LogCategories>
+    <Category name="logStatusWarning" description="results computed, but worth knowing about (a sensor clipping)"/>
     <Category name="logStatusDiscard" description="steps refused (Discard)"/>
     <Category name="logStatusError" description="calls refused (Error)"/>
     <Category name="logStatusFatal" description="internal failures"/>

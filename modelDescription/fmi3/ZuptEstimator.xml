@@ -21,6 +21,7 @@
     </EnumerationType>
   </TypeDefinitions>
   <LogCategories>
+    <Category name="logStatusWarning" description="results computed, but worth knowing about (a sensor clipping)"/>
     <Category name="logStatusDiscard" description="steps refused (Discard)"/>
     <Category name="logStatusError" description="calls refused (Error)"/>
     <Category name="logStatusFatal" description="internal failures"/>

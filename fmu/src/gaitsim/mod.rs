@@ -134,6 +134,12 @@ pub struct GaitModel {
     current: Option<Sample>,
     #[serde(skip)]
     source: Option<Box<Source>>,
+    /// A sample was clipped at the sensor's range and said so (once per walk).
+    #[serde(default)]
+    clipped_said: bool,
+    /// The warning about it, for the glue to log.
+    #[serde(skip)]
+    warning: Option<String>,
 }
 
 impl Clone for GaitModel {
@@ -145,6 +151,8 @@ impl Clone for GaitModel {
             index: self.index,
             current: self.current,
             source: None,
+            clipped_said: self.clipped_said,
+            warning: None,
         }
     }
 }
@@ -153,6 +161,8 @@ impl Clone for GaitModel {
 struct Source {
     walk: gait::WalkStream,
     imu: zupt_gait_sim::imu_model::ImuStream,
+    /// The IMU model, to tell a clipped sample ([`ImuModel::clipped`]).
+    model: ImuModel,
 }
 
 impl std::fmt::Debug for Source {
@@ -415,6 +425,32 @@ impl GaitModel {
         self.current.as_ref()
     }
 
+    /// Note the first sample that sits at the sensor's range: the glue logs it as a warning.
+    fn say_if_clipped(&mut self, x: &Sample) {
+        let Some(model) = self.source.as_ref().map(|s| &s.model) else {
+            return;
+        };
+        let s = zupt_core::ImuSample::new(
+            0.0,
+            [x.imu[0], x.imu[1], x.imu[2]],
+            [x.imu[3], x.imu[4], x.imu[5]],
+        );
+        let c = model.clipped(std::slice::from_ref(&s));
+        let which = match (c.acc > 0, c.gyro > 0) {
+            (true, true) => "accelerometer's and gyro's",
+            (true, false) => "accelerometer's",
+            (false, true) => "gyro's",
+            (false, false) => return,
+        };
+        self.clipped_said = true;
+        let wide =
+            ImuModel::preset(IMUS[3]).map_or((f64::NAN, f64::NAN), |m| (m.acc.range, m.gyro.range));
+        self.warning = Some(format!(
+            "{}: sample {} sits at the {which} range (±{:.1} m/s², ±{:.2} rad/s): the walk drives the sensor past it and the model clips as the sensor would (said once per walk); for a larger range, imu = 4 ({}: ±{:.1} m/s², ±{:.2} rad/s) or 1 (ideal)",
+            model.name, self.index, model.acc.range, model.gyro.range, IMUS[3], wide.0, wide.1
+        ));
+    }
+
     /// The stream of the walk and its IMU, as `zupt simulate` makes them.
     fn source(&self) -> Result<Source, String> {
         let s = &self.settings;
@@ -446,10 +482,14 @@ impl GaitModel {
         let name = scenario::SCENARIOS[(s.scenario - 1) as usize];
         let fp = scenario::footprints(name, &sp, &g, seed).map_err(e)?;
         let walk = gait::WalkStream::new(&fp, &g, seed).map_err(e)?;
-        let imu =
-            zupt_gait_sim::imu_model::ImuStream::new(&imu, walk.rate_hz(), gait::imu_seed_of(seed))
-                .map_err(e)?;
-        Ok(Source { walk, imu })
+        let model = imu;
+        let imu = zupt_gait_sim::imu_model::ImuStream::new(
+            &model,
+            walk.rate_hz(),
+            gait::imu_seed_of(seed),
+        )
+        .map_err(e)?;
+        Ok(Source { walk, imu, model })
     }
 
     /// A stream positioned just after the current sample: the existing one, or (after a
@@ -526,6 +566,9 @@ impl crate::instance::CoSimModel for GaitModel {
         self.source = Some(Box::new(src));
         Ok(())
     }
+    fn take_warning(&mut self) -> Option<String> {
+        self.warning.take()
+    }
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), StepError> {
         let ts = self.settings.sample_period_s;
         if !t.is_finite() || !h.is_finite() {
@@ -547,6 +590,9 @@ impl crate::instance::CoSimModel for GaitModel {
             Ok(Some(x)) => {
                 self.index += 1;
                 self.current = Some(x);
+                if !self.clipped_said {
+                    self.say_if_clipped(&x);
+                }
                 Ok(())
             }
             Ok(None) => Err(StepError::Discard(format!(

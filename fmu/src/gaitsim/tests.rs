@@ -145,3 +145,40 @@ fn restored_states_replay_to_the_same_samples() {
         "{e:?}"
     );
 }
+
+/// A walk that drives the sensor past its range says so once, through the glue's warning: a
+/// run at 3 m/s swings the foot faster than the bmi085's ±500 °/s; the ideal sensor never
+/// clips. A restored state keeps that it was said.
+#[test]
+fn a_clipping_sensor_is_said_once_per_walk() {
+    let vr = |n: &str| variables().iter().find(|v| v.name == n).unwrap().vr;
+    let run = |imu: i32| {
+        let mut m = GaitModel::default();
+        m.set_integer(vr("strides"), 3, Phase::Configuring).unwrap();
+        m.set_integer(vr("gait"), 2, Phase::Configuring).unwrap();
+        m.set_real(vr("speed"), 3.0, Phase::Configuring).unwrap();
+        m.set_integer(vr("imu"), imu, Phase::Configuring).unwrap();
+        m.exit_initialization().unwrap();
+        let ts = m.settings.sample_period_s;
+        let mut said = Vec::new();
+        let mut k = 0;
+        while m.do_step(k as f64 * ts, ts).is_ok() {
+            if let Some(w) = m.take_warning() {
+                said.push((k, w));
+            }
+            k += 1;
+        }
+        (m, said)
+    };
+    let (m, said) = run(2);
+    assert_eq!(said.len(), 1, "{said:?}");
+    let w = &said[0].1;
+    assert!(
+        w.starts_with("bmi085: sample ") && w.contains("gyro's") && w.contains("imu = 4"),
+        "{w}"
+    );
+    let restored = GaitModel::from_bytes(&m.to_bytes()).unwrap();
+    assert!(restored.clipped_said && m.clone().clipped_said);
+    let (_, none) = run(1);
+    assert!(none.is_empty(), "{none:?}");
+}
