@@ -228,6 +228,20 @@ pub fn create_new(path: &Path, force: bool) -> Result<std::fs::File> {
     })
 }
 
+/// The estimate at checkpoint `c` (the first output at or after its time, else the last) and
+/// the checkpoint's true position relative to `start` (where the filter starts).
+fn at_checkpoint<'a>(
+    out: &'a [Output],
+    start: &zupt_gait_sim::gait::Checkpoint,
+    c: &zupt_gait_sim::gait::Checkpoint,
+) -> Option<(&'a Output, Vector3<f64>)> {
+    let k = out
+        .partition_point(|o| o.t_s < c.t_s)
+        .min(out.len().checked_sub(1)?);
+    let reference = Vector3::from(c.pos_m) - Vector3::from(start.pos_m);
+    Some((&out[k], reference))
+}
+
 /// Checkpoint metrics of a run against the truth checkpoints of a simulated directory:
 /// eq. 20 (horizontal RMS), eq. 21 (height RMS) and the yaw RMS (deg), over every checkpoint
 /// after the start one, with the truth taken relative to the start (where the filter starts).
@@ -240,16 +254,10 @@ pub fn checkpoint_errors(
     let mut reference = Vec::new();
     let mut yaw2 = 0.0;
     for c in cps.iter().skip(1) {
-        let k = out
-            .partition_point(|o| o.t_s < c.t_s)
-            .min(out.len().checked_sub(1)?);
-        est.push(out[k].state.pos_m);
-        reference.push(Vector3::new(
-            c.pos_m[0] - start.pos_m[0],
-            c.pos_m[1] - start.pos_m[1],
-            c.pos_m[2] - start.pos_m[2],
-        ));
-        yaw2 += metrics::wrap_pi(out[k].euler_rad.z - (c.yaw_rad - start.yaw_rad)).powi(2);
+        let (o, r) = at_checkpoint(out, start, c)?;
+        est.push(o.state.pos_m);
+        reference.push(r);
+        yaw2 += metrics::wrap_pi(o.euler_rad.z - (c.yaw_rad - start.yaw_rad)).powi(2);
     }
     if est.is_empty() {
         return None;
@@ -272,15 +280,8 @@ pub fn end_error_to_truth(
     if cps.len() < 2 {
         return None;
     }
-    let k = out
-        .partition_point(|o| o.t_s < end.t_s)
-        .min(out.len().checked_sub(1)?);
-    let d = out[k].state.pos_m
-        - Vector3::new(
-            end.pos_m[0] - start.pos_m[0],
-            end.pos_m[1] - start.pos_m[1],
-            end.pos_m[2] - start.pos_m[2],
-        );
+    let (o, r) = at_checkpoint(out, start, end)?;
+    let d = o.state.pos_m - r;
     Some(((d.x * d.x + d.y * d.y).sqrt(), d.z.abs()))
 }
 
