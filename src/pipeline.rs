@@ -2,7 +2,9 @@
 //! estimated, in memory that does not grow with the input.
 //!
 //! - **Pass 1** reads the rows in the file's own units, checks their order, and gathers what
-//!   the unit, axis and time-base decisions need ([`zupt_core::input::Scan`]).
+//!   the unit, axis and time-base decisions need ([`zupt_core::input::Scan`]); a regular file
+//!   of [`PARALLEL_SCAN_BYTES`] or more in two halves on two threads, with the one-thread
+//!   scan's result and first error.
 //! - **Pass 2** reads them again, brings each to SI units and the body frame, checks it
 //!   ([`zupt_core::io::plausible`], [`zupt_core::io::interval`]), and pushes it through the
 //!   [`Navigator`]; every output goes to the trajectory file and to the summary's statistics
@@ -320,11 +322,28 @@ enum Kind {
 }
 
 impl Prepared {
-    /// Pass 1 over a delimited `source` in `format` with the user's declarations.
+    /// Pass 1 over a delimited `source` in `format` with the user's declarations; a regular
+    /// file of [`PARALLEL_SCAN_BYTES`] or more is scanned in two halves at once
+    /// ([`Prepared::csv_with`]).
     ///
     /// # Errors
     /// The reader's error, or a time that goes backwards, naming the line.
     pub fn csv(source: Source, format: Format, user: &input::InputSpec) -> Result<Self> {
+        Self::csv_with(source, format, user, PARALLEL_SCAN_BYTES)
+    }
+
+    /// [`Prepared::csv`], scanning a regular file of `parallel_min_bytes` or more in two halves
+    /// on two threads. The result, and the first error in file order, are the one-thread
+    /// scan's (tested).
+    ///
+    /// # Errors
+    /// As [`Prepared::csv`].
+    pub fn csv_with(
+        source: Source,
+        format: Format,
+        user: &input::InputSpec,
+        parallel_min_bytes: u64,
+    ) -> Result<Self> {
         let label = source.label().to_path_buf();
         let spec = match format {
             Format::Sensorconnect | Format::Xio => io::preset_spec(format, &source.head()?, user),
@@ -332,38 +351,32 @@ impl Prepared {
         };
         let pyshoe = format == Format::Pyshoe;
         let e = Error::from;
-        let mut r = CsvReader::new(&label, source.open()?, pyshoe, &spec).map_err(e)?;
-        let mut scan = Scan::default();
-        loop {
-            // Past the at-rest start, the scan needs only the time and the angular rates.
-            let row = if scan.n < input::REST_CAP {
-                r.next_row()
+        let size = match &source {
+            Source::File(p) => std::fs::metadata(p).map_or(0, |m| m.len()),
+            _ => 0,
+        };
+        let (scan, skipped, reader_warnings, has_stance, has_truth, header_line) =
+            if let (Source::File(path), true) = (&source, size >= parallel_min_bytes) {
+                scan_in_two(path, &label, pyshoe, &spec, size)?
             } else {
-                r.next_row_time_gyro()
+                let r = CsvReader::new(&label, source.open()?, pyshoe, &spec).map_err(e)?;
+                scan_whole(r, &label)?
             };
-            let Some(row) = row.map_err(e)? else { break };
-            if let Some(p) = scan.last {
-                io::in_order(&label, row.line, p.t_s, row.sample.t_s).map_err(e)?;
-            }
-            scan.push(&row.sample);
-        }
         if scan.n == 0 {
             return Err(format!(
                 "{}:{}: data: no data rows after the header",
                 label.display(),
-                r.header_line()
+                header_line
             )
             .into());
         }
         let mut notes = Vec::new();
-        let mut warnings = r.warnings().to_vec();
-        if r.skipped() > 0 {
-            notes.push(io::skipped_note(r.skipped()));
+        let mut warnings = reader_warnings;
+        if skipped > 0 {
+            notes.push(io::skipped_note(skipped));
         }
         let transform =
             input::decide(&scan, &spec, &mut notes, &mut warnings).expect("rows were read");
-        let (has_stance, has_truth) = (r.has_stance(), r.has_truth());
-        drop(r);
         Ok(Self {
             format,
             n: scan.n,
@@ -437,6 +450,161 @@ impl Prepared {
             }
         }
     }
+}
+
+/// A regular file this large (bytes) is scanned in pass 1 in two halves at once.
+pub const PARALLEL_SCAN_BYTES: u64 = 16 << 20;
+
+/// What a pass-1 scan gives: the scan, rows skipped, the reader's warnings, stance and truth
+/// columns, the header's line.
+type Scanned = (Scan, usize, Vec<String>, bool, bool, usize);
+
+/// Scan every row of `r` into `scan`: the order of the times, and what `auto` needs (the
+/// first `full` rows whole, the at-rest start; past them only the time and the angular rates).
+/// The first row read goes to `first` as (line, time), even when a later row fails.
+fn scan_rows<R: BufRead>(
+    r: &mut CsvReader<R>,
+    scan: &mut Scan,
+    label: &Path,
+    full: usize,
+    first: &mut Option<(usize, f64)>,
+) -> Result<()> {
+    let e = Error::from;
+    loop {
+        let row = if scan.n < full {
+            r.next_row()
+        } else {
+            r.next_row_time_gyro()
+        };
+        let Some(row) = row.map_err(e)? else {
+            return Ok(());
+        };
+        first.get_or_insert((row.line, row.sample.t_s));
+        if let Some(p) = scan.last {
+            io::in_order(label, row.line, p.t_s, row.sample.t_s).map_err(e)?;
+        }
+        scan.push(&row.sample);
+    }
+}
+
+/// One thread's pass 1 over the whole of `r`.
+fn scan_whole<R: BufRead>(mut r: CsvReader<R>, label: &Path) -> Result<Scanned> {
+    let mut scan = Scan::default();
+    scan_rows(&mut r, &mut scan, label, input::REST_CAP, &mut None)?;
+    let w = r.warnings().to_vec();
+    Ok((
+        scan,
+        r.skipped(),
+        w,
+        r.has_stance(),
+        r.has_truth(),
+        r.header_line(),
+    ))
+}
+
+/// Pass 1 over the file at `path` in two halves, each on its own thread: the first from the
+/// header to the first line that starts after the middle byte, the second from there (its
+/// line numbers counted on its thread before it reads). The halves' scans join exactly, and
+/// the first error in file order wins: the first half's, then the order across the cut, then
+/// the second half's.
+fn scan_in_two(
+    path: &Path,
+    label: &Path,
+    pyshoe: bool,
+    spec: &input::InputSpec,
+    size: u64,
+) -> Result<Scanned> {
+    use std::io::{Seek, SeekFrom};
+    let io = |e| crate::error::Error::io(label, e);
+    let open = || std::fs::File::open(path).map_err(io);
+    let reader = |f: std::fs::File| std::io::BufReader::with_capacity(READ_BUFFER, f);
+    let whole = || -> Result<Scanned> {
+        let r = CsvReader::new(label, reader(open()?), pyshoe, spec).map_err(Error::from)?;
+        scan_whole(r, label)
+    };
+    // The end of the header: its line is the first one that is not blank.
+    let mut header_end = 0u64;
+    let mut head = reader(open()?);
+    let mut line = Vec::new();
+    loop {
+        line.clear();
+        let n = head.read_until(b'\n', &mut line).map_err(io)?;
+        header_end += n as u64;
+        if n == 0 || line.iter().any(|b| !b.is_ascii_whitespace()) {
+            break;
+        }
+    }
+    drop(head);
+    // The cut: the start of the first line after the middle byte.
+    let mut f = open()?;
+    f.seek(SeekFrom::Start(size / 2)).map_err(io)?;
+    let mut rest = std::io::BufReader::new(f);
+    line.clear();
+    let cut = size / 2 + rest.read_until(b'\n', &mut line).map_err(io)? as u64;
+    if cut <= header_end {
+        return whole(); // (a header reaching past the middle: nothing to split)
+    }
+    let mut first = CsvReader::new(label, reader(open()?).take(cut), pyshoe, spec)
+        .map_err(Error::from)?
+        .followed();
+    let template = first.continuation(std::io::empty(), 0);
+    // The second half: its first row (line, time), and its scan, rows skipped and warnings.
+    type Half = (Option<(usize, f64)>, Result<(Scan, usize, Vec<String>)>);
+    let second_half = move || -> Half {
+        let mut first_row = None;
+        let scanned = (|| {
+            // Lines before the cut, for the second half's line numbers.
+            let mut head = reader(open()?).take(cut);
+            let mut lines = 0usize;
+            loop {
+                let buf = head.fill_buf().map_err(io)?;
+                if buf.is_empty() {
+                    break;
+                }
+                lines += buf.iter().filter(|&&b| b == b'\n').count();
+                let n = buf.len();
+                head.consume(n);
+            }
+            let mut f = open()?;
+            f.seek(SeekFrom::Start(cut)).map_err(io)?;
+            let mut r = template.continuation(reader(f), lines);
+            let mut scan = Scan::default();
+            scan_rows(&mut r, &mut scan, label, 0, &mut first_row)?;
+            Ok((scan, r.skipped(), r.warnings().to_vec()))
+        })();
+        (first_row, scanned)
+    };
+    let (a, b) = std::thread::scope(|s| {
+        let second = s.spawn(second_half);
+        let mut scan = Scan::default();
+        let a = scan_rows(&mut first, &mut scan, label, input::REST_CAP, &mut None).map(|()| scan);
+        let b = second
+            .join()
+            .unwrap_or_else(|_| (None, Err("pass 1: the second half's thread failed".into())));
+        (a, b)
+    });
+    // The first error in file order: the first half's, the order across the cut, the rest.
+    let mut scan = a?;
+    if scan.n < input::REST_CAP {
+        return whole(); // (a first half shorter than the at-rest start)
+    }
+    let (later_first, later) = b;
+    if let (Some(p), Some((ln, t))) = (scan.last, later_first) {
+        io::in_order(label, ln, p.t_s, t).map_err(Error::from)?;
+    }
+    let (later, later_skipped, later_warnings) = later?;
+    let skipped = first.skipped() + later_skipped;
+    let mut warnings = first.warnings().to_vec();
+    warnings.extend(later_warnings);
+    scan.join(&later);
+    Ok((
+        scan,
+        skipped,
+        warnings,
+        first.has_stance(),
+        first.has_truth(),
+        first.header_line(),
+    ))
 }
 
 /// Samples (or outputs) handed between the threads of [`stream`] at a time.

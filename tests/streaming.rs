@@ -201,3 +201,113 @@ fn a_fifo_is_read_once() {
         std::fs::read(&from_file).unwrap()
     );
 }
+
+/// Pass 1 of a large file reads its two halves on two threads: on clean files and on each kind
+/// of bad line, anywhere and at the cut, the decisions and notes, or the first error in file
+/// order with its line, are those of the one-thread scan.
+#[test]
+fn pass_one_in_two_halves_is_the_one_thread_scan() {
+    use zupt::pipeline::{Prepared, Source};
+    let dir = temp_dir("halves");
+    let spec = zupt_core::input::InputSpec::default();
+    // Fixed-width rows, so that a row can be changed in place and the cut found from the size.
+    let row = |k: usize, t: f64| {
+        format!(
+            "{t:010.4},{:+.5},{:+.5},{:+.5},{:+.5},{:+.5},{:+.5}\n",
+            0.01 * (k as f64 * 0.1).sin(),
+            0.02,
+            -0.99,
+            0.3 * (k as f64 * 0.07).sin(),
+            -0.001,
+            0.002
+        )
+    };
+    let header = "t_s,ax,ay,az,gx,gy,gz\n";
+    // Each half longer than the at-rest start that the first half reads in full.
+    let n = 2 * zupt_core::input::REST_CAP + 4000;
+    let clean: Vec<String> = (0..n).map(|k| row(k, k as f64 * 0.004)).collect();
+    // The row that starts at the cut (the first line starting after the middle byte).
+    let body: String = clean.concat();
+    let size = header.len() + body.len();
+    let row_len = clean[0].len();
+    let at_cut = (size / 2 - header.len()) / row_len + 1;
+    let mut cases: Vec<(&str, Vec<String>, &str)> = Vec::new();
+    let with = |edits: &[(usize, &str)]| {
+        let mut rows = clean.clone();
+        for (k, r) in edits {
+            rows[*k] = r.to_string();
+        }
+        rows
+    };
+    cases.push(("clean", clean.clone(), ""));
+    let back = row(at_cut, (at_cut as f64 - 2.0) * 0.004);
+    cases.push(("backwards at the cut", with(&[(at_cut, &back)]), ""));
+    let late = n - 1000;
+    let back_late = row(late, (late - 10) as f64 * 0.004);
+    cases.push((
+        "backwards at the cut, a bad value later",
+        with(&[(at_cut, &back), (n - 500, "0015.0000,x,0,0,0,0,0\n")]),
+        "",
+    ));
+    cases.push((
+        "backwards in the second half",
+        with(&[(3000, &back_late)]),
+        "",
+    ));
+    cases.push((
+        "bad value in both halves",
+        with(&[
+            (700, "0002.8000,1,2,zz,0,0,0\n"),
+            (3100, "0012.4000,1,2,3,y,0,0\n"),
+        ]),
+        "",
+    ));
+    cases.push((
+        "short line just before the cut",
+        with(&[(at_cut - 1, "0001.0000,1,2\n")]),
+        "",
+    ));
+    cases.push((
+        "short line in the second half",
+        with(&[(3333, "1,2\n")]),
+        "",
+    ));
+    cases.push((
+        "blank lines, then a bad line in the second half",
+        with(&[
+            (2500, "\n"),
+            (2501, "   \n"),
+            (3700, "0014.8000,1,2,3,4,5,nan\n"),
+        ]),
+        "",
+    ));
+    let mut truncated = clean.clone();
+    truncated.push("9999.0000,0.1,0.2".into());
+    cases.push(("truncated last line", truncated, ""));
+    let crlf: Vec<String> = clean.iter().map(|r| r.replace('\n', "\r\n")).collect();
+    cases.push(("CRLF line ends", crlf, "\r\n"));
+    for (name, rows, eol) in cases {
+        let p = dir.join("f.csv");
+        let head = if eol.is_empty() {
+            header.to_string()
+        } else {
+            header.replace('\n', eol)
+        };
+        std::fs::write(&p, head + &rows.concat()).unwrap();
+        let scan = |min: u64| {
+            Prepared::csv_with(Source::new(&p).unwrap(), Format::Csv, &spec, min)
+                .map(|x| (x.n, x.mean_dt_s.map(f64::to_bits), x.notes, x.warnings))
+                .map_err(|e| e.to_string())
+        };
+        let (one, two) = (scan(u64::MAX), scan(0));
+        assert_eq!(one, two, "{name}");
+        if name == "clean" {
+            assert_eq!(one.as_ref().unwrap().0, n);
+        }
+        if name.starts_with("backwards at the cut") {
+            let e = one.as_ref().unwrap_err();
+            assert!(e.contains(&format!(":{}:", at_cut + 2)), "{name}: {e}");
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

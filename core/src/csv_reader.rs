@@ -54,6 +54,9 @@ pub struct CsvReader<R> {
     skipped: usize,
     warnings: Vec<String>,
     done: bool,
+    /// The input ends where the file ends: a short last line is a truncated one (dropped with
+    /// a warning). False for a part of a file that other lines follow.
+    tail: bool,
 }
 
 /// The delimiter of a header line: `,` `;` or tab, whichever it has most of; none of them means
@@ -101,6 +104,7 @@ impl<R: BufRead> CsvReader<R> {
             skipped: 0,
             warnings: Vec::new(),
             done: false,
+            tail: true,
         };
         if !r.next_line()? {
             return Err(perr(path, 1, "header", "empty file"));
@@ -200,6 +204,36 @@ impl<R: BufRead> CsvReader<R> {
         Ok(r)
     }
 
+    /// A reader of the same file's columns over `input`, the rest of the file from just after
+    /// line `line_no` (1-based: its first line is number `line_no + 1`), for reading the parts
+    /// of a file apart.
+    pub fn continuation<R2: BufRead>(&self, input: R2, line_no: usize) -> CsvReader<R2> {
+        CsvReader {
+            path: self.path.clone(),
+            input,
+            line_no,
+            header_line: self.header_line,
+            buf: Vec::with_capacity(256),
+            delim: self.delim,
+            names: self.names.clone(),
+            slot_of: self.slot_of.clone(),
+            has_stance: self.has_stance,
+            has_truth: self.has_truth,
+            skip_empty_rows: self.skip_empty_rows,
+            skipped: 0,
+            warnings: Vec::new(),
+            done: false,
+            tail: true,
+        }
+    }
+
+    /// Its input is a part of the file that other lines follow: a short last line is an error
+    /// as anywhere else, not a truncated end.
+    pub fn followed(mut self) -> Self {
+        self.tail = false;
+        self
+    }
+
     /// The header's line (1-based).
     pub fn header_line(&self) -> usize {
         self.header_line
@@ -295,7 +329,7 @@ impl<R: BufRead> CsvReader<R> {
             let mut spans = [(0usize, 0usize); SLOTS];
             let count = split(&self.buf, self.delim, &self.slot_of, &mut spans);
             if count != n_names {
-                if count < n_names && !self.next_line()? {
+                if count < n_names && self.tail && !self.next_line()? {
                     self.warnings.push(format!(
                         "{}:{ln}: the last line has {count} of {n_names} fields (the logger stopped mid-line): dropped",
                         self.path.display(),

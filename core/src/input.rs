@@ -320,6 +320,23 @@ impl Scan {
         self.peak_gyro = self.peak_gyro.max(s.gyro_rad_s.norm());
     }
 
+    /// Take the scan of the rows that follow this scan's rows into account (the scans of a
+    /// file's parts, joined in file order, give the whole file's). This scan must have read
+    /// the at-rest start ([`REST_CAP`] rows) if the other's specific force was not read.
+    pub fn join(&mut self, later: &Scan) {
+        if self.first.is_none() {
+            self.first = later.first;
+        }
+        if later.last.is_some() {
+            self.last = later.last;
+        }
+        self.n += later.n;
+        let room = REST_CAP.saturating_sub(self.rest_acc.len());
+        self.rest_acc
+            .extend(later.rest_acc.iter().take(room).copied());
+        self.peak_gyro = self.peak_gyro.max(later.peak_gyro);
+    }
+
     /// The scan of a record's samples.
     pub fn of(samples: &[ImuSample]) -> Self {
         let mut s = Self::default();
