@@ -530,7 +530,7 @@ pub fn run(a: McArgs) -> Result<()> {
     let wall = t0.elapsed().as_secs_f64();
     let j = write_summary(&a.out, &e, &done)?;
     let _ = j;
-    // pictures from the first trial (cheap to redo) and the error bars
+    // the pictures: the error bars, and the first trial's tracks (kept by the run)
     if shard_n == 1 {
         let first = first.into_inner().expect("lock");
         pictures(&a.out, &e, &cal, &done, first)?;
