@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="GaitSim" guid="{b7d3f0a4-2c61-4e8e-9f35-6a0c1d9e4b28}"
+<fmiModelDescription fmiVersion="2.0" modelName="GaitSim" guid="{812b1535-c302-4e5c-be2f-543c0901a6c1}"
   description="Simulated foot-mounted IMU (zupt-gait-sim: a rapier3d foot and an IMU error model), as zupt simulate: one IMU sample per doStep at sample_period, outputs named as the ZuptEstimator's inputs, and the truth."
   generationTool="zupt xtask" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="GaitSim" canHandleVariableCommunicationStepSize="false" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
@@ -111,6 +111,12 @@
       <Real unit="m/s2" start="-1.0"/>
     </ScalarVariable>
     <ScalarVariable name="gyro_bias_instability" valueReference="30" causality="parameter" variability="fixed" initial="exact" description="gyro bias instability (rad/s) on all axes; -1: the preset's">
+      <Real unit="rad/s" start="-1.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="acc_range" valueReference="31" causality="parameter" variability="fixed" initial="exact" description="accelerometer range +- (m/s2), where it clips, on all axes; -1: the preset's">
+      <Real unit="m/s2" start="-1.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="gyro_range" valueReference="32" causality="parameter" variability="fixed" initial="exact" description="gyro range +- (rad/s), where it clips, on all axes; -1: the preset's">
       <Real unit="rad/s" start="-1.0"/>
     </ScalarVariable>
   </ModelVariables>

@@ -989,7 +989,9 @@ fn gaitsim_logs_a_clipping_sensor_once() {
     assert_eq!(warnings.len(), 1, "{logs:?}");
     let w = &warnings[0].1;
     assert!(
-        w.starts_with("fmi2DoStep(t = ") && w.contains("bmi085: sample ") && w.contains("imu = 4"),
+        w.starts_with("fmi2DoStep(t = ")
+            && w.contains("bmi085: sample ")
+            && w.contains("gyro_range"),
         "{w}"
     );
 }

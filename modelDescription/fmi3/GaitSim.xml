@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="GaitSim" instantiationToken="{b7d3f0a4-2c61-4e8e-9f35-6a0c1d9e4b28}"
+<fmiModelDescription fmiVersion="3.0" modelName="GaitSim" instantiationToken="{812b1535-c302-4e5c-be2f-543c0901a6c1}"
   description="Simulated foot-mounted IMU (zupt-gait-sim: a rapier3d foot and an IMU error model), as zupt simulate: one IMU sample per doStep at sample_period, outputs named as the ZuptEstimator's inputs, and the truth."
   generationTool="zupt xtask" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="GaitSim" canHandleVariableCommunicationStepSize="false" maxOutputDerivativeOrder="0" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
@@ -52,6 +52,8 @@
     <Float64 name="gyro_turn_on_bias" valueReference="28" causality="parameter" variability="fixed" initial="exact" description="sigma of the gyro turn-on bias (rad/s) on all axes; -1: the preset's" unit="rad/s" start="-1.0"/>
     <Float64 name="acc_bias_instability" valueReference="29" causality="parameter" variability="fixed" initial="exact" description="accelerometer bias instability (m/s2) on all axes; -1: the preset's" unit="m/s2" start="-1.0"/>
     <Float64 name="gyro_bias_instability" valueReference="30" causality="parameter" variability="fixed" initial="exact" description="gyro bias instability (rad/s) on all axes; -1: the preset's" unit="rad/s" start="-1.0"/>
+    <Float64 name="acc_range" valueReference="31" causality="parameter" variability="fixed" initial="exact" description="accelerometer range +- (m/s2), where it clips, on all axes; -1: the preset's" unit="m/s2" start="-1.0"/>
+    <Float64 name="gyro_range" valueReference="32" causality="parameter" variability="fixed" initial="exact" description="gyro range +- (rad/s), where it clips, on all axes; -1: the preset's" unit="rad/s" start="-1.0"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="0" dependencies=""/>

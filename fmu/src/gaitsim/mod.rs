@@ -25,7 +25,7 @@ mod params;
 use crate::variables::{row, Causality, Field, ValueRef, VarType, Variable};
 
 /// The GUID of the GaitSim FMU (changes when its variables change).
-pub const GUID: &str = "{b7d3f0a4-2c61-4e8e-9f35-6a0c1d9e4b28}";
+pub const GUID: &str = "{812b1535-c302-4e5c-be2f-543c0901a6c1}";
 
 /// Relative tolerance with which a communication step must equal the sample period.
 const STEP_TOLERANCE: f64 = 1e-6;
@@ -78,6 +78,16 @@ pub struct ErrorOverrides {
     pub acc_bias_instability: f64,
     /// Gyro bias instability (rad/s).
     pub gyro_bias_instability: f64,
+    /// Accelerometer range ± (m/s²), where saturation clips.
+    #[serde(default = "preset")]
+    pub acc_range: f64,
+    /// Gyro range ± (rad/s), where saturation clips.
+    #[serde(default = "preset")]
+    pub gyro_range: f64,
+}
+
+fn preset() -> f64 {
+    PRESET
 }
 
 impl Default for ErrorOverrides {
@@ -89,6 +99,8 @@ impl Default for ErrorOverrides {
             gyro_turn_on_bias: PRESET,
             acc_bias_instability: PRESET,
             gyro_bias_instability: PRESET,
+            acc_range: PRESET,
+            gyro_range: PRESET,
         }
     }
 }
@@ -417,6 +429,15 @@ impl GaitModel {
                 *effect = true;
             }
         }
+        for (v, range) in [
+            (o.acc_range, &mut imu.acc.range),
+            (o.gyro_range, &mut imu.gyro.range),
+        ] {
+            if v > 0.0 {
+                *range = v;
+                fx.saturation = true;
+            }
+        }
         imu.validate().map_err(e)?;
         Ok(imu)
     }
@@ -446,7 +467,7 @@ impl GaitModel {
         let wide =
             ImuModel::preset(IMUS[3]).map_or((f64::NAN, f64::NAN), |m| (m.acc.range, m.gyro.range));
         self.warning = Some(format!(
-            "{}: sample {} sits at the {which} range (±{:.1} m/s², ±{:.2} rad/s): the walk drives the sensor past it and the model clips as the sensor would (said once per walk); for a larger range, imu = 4 ({}: ±{:.1} m/s², ±{:.2} rad/s) or 1 (ideal)",
+            "{}: sample {} sits at the {which} range (±{:.1} m/s², ±{:.2} rad/s): the walk drives the sensor past it and the model clips as the sensor would (said once per walk); for a larger range, acc_range and gyro_range, or imu = 4 ({}: ±{:.1} m/s², ±{:.2} rad/s) or 1 (ideal)",
             model.name, self.index, model.acc.range, model.gyro.range, IMUS[3], wide.0, wide.1
         ));
     }

@@ -73,6 +73,10 @@ fn unit_interval(v: f64) -> bool {
 fn period_ok(v: f64) -> bool {
     v.is_finite() && v > 0.0 && v <= 1.0
 }
+/// A range: the preset's (−1) or a finite value > 0.
+fn range_ok(v: f64) -> bool {
+    v == PRESET || (v.is_finite() && v > 0.0)
+}
 /// An error parameter: the preset's (−1) or a finite value ≥ 0.
 fn error_ok(v: f64) -> bool {
     v == PRESET || (v.is_finite() && v >= 0.0)
@@ -81,7 +85,7 @@ fn error_ok(v: f64) -> bool {
 /// The parameters, value references from [`VR_PARAMS`] on, in this order. Adding one is one
 /// line here (and a field of [`Settings`]).
 #[rustfmt::skip]
-pub(super) const PARAMS: [Param; 15] = [
+pub(super) const PARAMS: [Param; 17] = [
     int!("scenario", 1, 4, "scenario: 1 straight, 2 rectangle, 3 figure8, 4 random (zupt simulate --scenario)", scenario),
     int!("strides", 1, MAX_STRIDES, "strides of the straight and random scenarios (1 to 5000)", strides),
     real!("speed", Some("m/s"), speed_ok, "gait speed (m/s): 0.5-2.0 walking, 2.5-4.0 running; 0 the default 1.3 m, 1.1 s walk", speed_m_s),
@@ -97,4 +101,6 @@ pub(super) const PARAMS: [Param; 15] = [
     real!("gyro_turn_on_bias", Some("rad/s"), error_ok, "sigma of the gyro turn-on bias (rad/s) on all axes; -1: the preset's", errors.gyro_turn_on_bias),
     real!("acc_bias_instability", Some("m/s2"), error_ok, "accelerometer bias instability (m/s2) on all axes; -1: the preset's", errors.acc_bias_instability),
     real!("gyro_bias_instability", Some("rad/s"), error_ok, "gyro bias instability (rad/s) on all axes; -1: the preset's", errors.gyro_bias_instability),
+    real!("acc_range", Some("m/s2"), range_ok, "accelerometer range +- (m/s2), where it clips, on all axes; -1: the preset's", errors.acc_range),
+    real!("gyro_range", Some("rad/s"), range_ok, "gyro range +- (rad/s), where it clips, on all axes; -1: the preset's", errors.gyro_range),
 ];

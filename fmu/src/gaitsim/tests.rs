@@ -70,10 +70,12 @@ fn error_parameters_are_the_toml_overrides() {
         ("acc_turn_on_bias", 0.05),
         ("gyro_turn_on_bias", 0.0),
         ("gyro_bias_instability", 1e-4),
+        ("acc_range", 200.0),
+        ("gyro_range", 34.9),
     ] {
         m.set_real(vr(n), v, Phase::Configuring).unwrap();
     }
-    let toml = "preset = \"bmi085\"\n[acc]\nnoise_density = 0.002\nturn_on_bias = 0.05\n[gyro]\nnoise_density = 3e-4\nturn_on_bias = 0.0\nbias_instability = 1e-4\n";
+    let toml = "preset = \"bmi085\"\n[acc]\nnoise_density = 0.002\nturn_on_bias = 0.05\nrange = 200.0\n[gyro]\nnoise_density = 3e-4\nturn_on_bias = 0.0\nbias_instability = 1e-4\nrange = 34.9\n";
     let mut want = ImuModel::from_toml(toml, std::path::Path::new("x.toml")).unwrap();
     want.set_output_rate(250.0).unwrap();
     assert_eq!(m.imu_model().unwrap(), want);
@@ -92,6 +94,15 @@ fn error_parameters_are_the_toml_overrides() {
     assert_eq!(i.gyro.noise_density, PerAxis::all(1e-3));
     assert!(m
         .set_real(vr("acc_noise_density"), -0.5, Phase::Configuring)
+        .is_err());
+    // A range switches clipping on, on the ideal preset too; 0 is no range.
+    ideal
+        .set_real(vr("gyro_range"), 5.0, Phase::Configuring)
+        .unwrap();
+    let i = ideal.imu_model().unwrap();
+    assert!(i.effects.saturation && i.gyro.range == 5.0);
+    assert!(m
+        .set_real(vr("gyro_range"), 0.0, Phase::Configuring)
         .is_err());
 }
 
@@ -174,7 +185,7 @@ fn a_clipping_sensor_is_said_once_per_walk() {
     assert_eq!(said.len(), 1, "{said:?}");
     let w = &said[0].1;
     assert!(
-        w.starts_with("bmi085: sample ") && w.contains("gyro's") && w.contains("imu = 4"),
+        w.starts_with("bmi085: sample ") && w.contains("gyro's") && w.contains("gyro_range"),
         "{w}"
     );
     let restored = GaitModel::from_bytes(&m.to_bytes()).unwrap();
