@@ -178,6 +178,10 @@ impl Fmu {
         Self::with(env, c"file:///tmp/", true)
     }
     fn with(env: usize, resources: &CStr, with_logger: bool) -> Fmu {
+        Self::of_model(zupt_fmu::GUID, env, resources, with_logger)
+    }
+    /// An instance of the model with `guid` (the estimator's or GaitSim's).
+    fn of_model(guid: &str, env: usize, resources: &CStr, with_logger: bool) -> Fmu {
         let cb = Box::new(Callbacks {
             logger: if with_logger { Some(logger) } else { None },
             alloc: None,
@@ -185,7 +189,7 @@ impl Fmu {
             step_finished: None,
             env: env as *mut c_void,
         });
-        let guid = CString::new(zupt_fmu::GUID).unwrap();
+        let guid = CString::new(guid).unwrap();
         // SAFETY (test host): valid strings and callbacks that outlive the instance.
         let c = unsafe {
             (api().fmi2Instantiate)(
@@ -930,14 +934,7 @@ fn log_calls_logs_every_call() {
 #[test]
 fn gaitsim_logs_a_clipping_sensor_once() {
     let env = 0x6a17;
-    let cb = Box::new(Callbacks {
-        logger: Some(logger),
-        alloc: None,
-        free: None,
-        step_finished: None,
-        env: env as *mut c_void,
-    });
-    let guid = CString::new(zupt_fmu::gaitsim::GUID).unwrap();
+    let f = Fmu::of_model(zupt_fmu::gaitsim::GUID, env, c"file:///tmp/", true);
     let a = api();
     let vr = |n: &str| {
         zupt_fmu::gaitsim::variables()
@@ -946,19 +943,10 @@ fn gaitsim_logs_a_clipping_sensor_once() {
             .unwrap_or_else(|| panic!("{n}"))
             .vr
     };
-    // SAFETY (test host): valid strings and callbacks that outlive the instance; value
-    // references and values as the model description declares them.
+    // SAFETY (test host): a live instance; value references and values as the model
+    // description declares them.
     unsafe {
-        let c = (a.fmi2Instantiate)(
-            c"gait".as_ptr(),
-            1,
-            guid.as_ptr(),
-            c"file:///tmp/".as_ptr(),
-            &*cb,
-            0,
-            0,
-        );
-        assert!(!c.is_null());
+        let c = f.c;
         let ints = [(vr("strides"), 3), (vr("gait"), 2), (vr("imu"), 2)];
         for (r, v) in ints {
             assert_eq!((a.fmi2SetInteger)(c, &r, 1, &v), OK);
@@ -976,8 +964,8 @@ fn gaitsim_logs_a_clipping_sensor_once() {
             k += 1;
         };
         assert_eq!(last, DISCARD, "the walk's end after {k} steps");
-        (a.fmi2FreeInstance)(c);
     }
+    drop(f);
     let logs: Vec<(c_int, String)> = LOGS
         .lock()
         .unwrap()
