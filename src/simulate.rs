@@ -334,9 +334,23 @@ pub fn run(a: SimArgs) -> Result<()> {
         spec.scenario, s.strides, s.stride_length_m, s.stride_period_s, s.stance_fraction, s.peak_swing_pitch_rate_dps, s.peak_heel_strike_g, s.distance_m
     );
     let pk = s.phase_peaks_g;
+    // A window without a sample (running's loading is shorter than the heel-strike window).
+    let g = |x: f64, digits: usize| {
+        if x > 0.0 {
+            format!("{x:.digits$} g")
+        } else {
+            "none (no sample in the window)".into()
+        }
+    };
     eprintln!(
-        "{}: peak |f| per phase: heel strike {:.1} g, loading {:.1} g, foot flat {:.2} g, heel off {:.1} g, toe off {:.1} g, swing {:.1} g",
-        spec.scenario, pk.heel_strike, pk.loading, pk.foot_flat, pk.heel_off, pk.toe_off, pk.swing
+        "{}: peak |f| per phase: heel strike {}, loading {}, foot flat {}, heel off {}, toe off {}, swing {}",
+        spec.scenario,
+        g(pk.heel_strike, 1),
+        g(pk.loading, 1),
+        g(pk.foot_flat, 2),
+        g(pk.heel_off, 1),
+        g(pk.toe_off, 1),
+        g(pk.swing, 1)
     );
     if let Some(w) = spec.imu.clipped_warning(&spec.imu.clipped(&r.imu)) {
         eprintln!("zupt: warning: {}: {w}", spec.imu.name);

@@ -247,6 +247,37 @@ fn gait_follows_speed() {
     );
 }
 
+/// The sole is compliant under the toe as under the heel: running at 4 m/s (0.2 s of contact,
+/// a 33 ms loading) lands below 20 g at harshness 0.5, and no phase of the stance exceeds it.
+/// (With a rigid toe ball the forefoot slapped the ground at the end of the loading: 58 g at
+/// 4 m/s, 104 g with a flat-footed landing.)
+#[test]
+fn running_lands_on_a_compliant_sole() {
+    let g = GaitParams::default()
+        .at_speed(gait::GaitKind::Run, 4.0)
+        .unwrap();
+    let fp = scenario::footprints(
+        "straight",
+        &ScenarioParams {
+            strides: 4,
+            ..Default::default()
+        },
+        &g,
+        1,
+    )
+    .unwrap();
+    let pk = gait::simulate(&fp, &g, 1).unwrap().stats.phase_peaks_g;
+    for (name, v) in [
+        ("heel strike", pk.heel_strike),
+        ("loading", pk.loading),
+        ("foot flat", pk.foot_flat),
+        ("heel off", pk.heel_off),
+        ("toe off", pk.toe_off),
+    ] {
+        assert!(v < 20.0, "{name}: {v:.1} g; {pk:?}");
+    }
+}
+
 /// The natural foot motion (toe-out, inversion, sway, swing yaw, stride variation) adds no
 /// solver artifact either: outside the heel-strike windows no sample exceeds 6 g and no
 /// physics step changes the velocity by more than 0.02 m/s; the foot rolls and yaws out of

@@ -2,9 +2,9 @@
 //!
 //! The world frame is NED (z down, gravity `[0, 0, +g]`), so rapier's coordinates are the
 //! navigation frame; the shoe's body frame is forward-right-down. The shoe is a dynamic box
-//! (0.28 m × 0.10 m × 0.06 m) with a toe contact (a ball at the front of the sole) and a compliant
-//! heel pad: a small dynamic body on a prismatic joint whose force-based motor is a spring and
-//! damper (`k = m ω_n²`, `c = 2 ζ m ω_n`). A PD controller with feed-forward applies
+//! (0.28 m × 0.10 m × 0.06 m) with two compliant pads, one under the toe and one under the heel:
+//! each a small dynamic ball on a prismatic joint whose force-based motor is a spring and damper
+//! (`k = m ω_n²`, `c = 2 ζ m ω_n`). A PD controller with feed-forward applies
 //! force and torque to the shoe to follow a reference pose through heel strike, loading, foot
 //! flat, heel off, toe off and swing; contacts with the ground are rapier's.
 
@@ -26,9 +26,9 @@ pub const CONTACT_RADIUS: f64 = 0.012;
 pub const CONTACT_X: f64 = 0.12;
 /// Height of the shoe origin above the ground when the foot is flat and unloaded (m).
 pub const FLAT_HEIGHT: f64 = SHOE_HALF[2] + CONTACT_RADIUS;
-/// Travel of the heel pad (m).
+/// Travel of each pad, heel and toe (m).
 pub const PAD_TRAVEL: f64 = 0.015;
-/// Mass of the heel pad (kg).
+/// Mass of each pad, heel and toe (kg).
 pub const PAD_MASS: f64 = 0.03;
 /// Standard gravity used by the world (m/s²).
 pub const GRAVITY: f64 = 9.80665;
@@ -383,7 +383,8 @@ pub struct GaitStats {
 /// over all strides. Windows, from the reference's schedule: heel strike from 10 ms before the
 /// swing ends to 50 ms after; loading the rest of the loading phase; foot flat the flat phase;
 /// heel off the heel-off phase up to 30 ms before its end; toe off ±30 ms around the end of
-/// heel off; swing from 30 ms after toe off to 10 ms before heel strike.
+/// heel off; swing from 30 ms after toe off to 10 ms before heel strike. A phase whose window
+/// holds no sample reads 0 (running's loading, shorter than the heel-strike window).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct PhasePeaks {
     /// Heel strike.

@@ -99,6 +99,7 @@ pub struct WalkStream {
     ground: ColliderHandle,
     shoe: RigidBodyHandle,
     pad: RigidBodyHandle,
+    toe_pad: RigidBodyHandle,
     toe: ColliderHandle,
     pad_col: ColliderHandle,
     inertia: Matrix3<f64>,
@@ -170,35 +171,37 @@ impl WalkStream {
                 .mass(p.shoe_mass_kg)
                 .collision_groups(InteractionGroups::none()),
         );
-        let toe = world.insert_collider(
-            ColliderBuilder::ball(CONTACT_RADIUS)
-                .translation(v3(&Vector3::new(CONTACT_X, 0.0, SHOE_HALF[2])))
-                .mass(0.0)
-                .friction(1.0),
-            Some(shoe),
-        );
-        let pad_pos = p0 + r0 * Vector3::new(-CONTACT_X, 0.0, SHOE_HALF[2]);
-        let pad_body = RigidBodyBuilder::dynamic()
-            .pose(rapier3d::math::Pose::from_parts(v3(&pad_pos), rot0))
-            .can_sleep(false)
-            .build();
-        let (pad, pad_col) = world.insert(
-            pad_body,
-            ColliderBuilder::ball(CONTACT_RADIUS)
-                .mass(PAD_MASS)
-                .friction(1.0),
-        );
+        // Two pads, heel and toe, each a ball on a prismatic joint whose force-based motor is
+        // the sole's spring and damper. (A rigid toe ball slapped the ground at the end of a
+        // running stride's short loading: 58 g at 4 m/s, 104 g landing flat-footed.)
         let wn = std::f64::consts::TAU * p.pad_hz();
         let k = p.shoe_mass_kg * wn * wn;
         let c = 2.0 * p.pad_damping_ratio * p.shoe_mass_kg * wn;
-        let joint = PrismaticJointBuilder::new(rapier3d::math::Vector::Z)
-            .local_anchor1(v3(&Vector3::new(-CONTACT_X, 0.0, SHOE_HALF[2])))
-            .local_anchor2(rapier3d::math::Vector::ZERO)
-            .limits([-PAD_TRAVEL, 0.0])
-            .motor_model(MotorModel::ForceBased)
-            .motor_position(0.0, k, c)
-            .contacts_enabled(false);
-        world.insert_impulse_joint(shoe, pad, joint);
+        let mut pad_at = |x: f64| {
+            let at = Vector3::new(x, 0.0, SHOE_HALF[2]);
+            let pos = p0 + r0 * at;
+            let body = RigidBodyBuilder::dynamic()
+                .pose(rapier3d::math::Pose::from_parts(v3(&pos), rot0))
+                .can_sleep(false)
+                .build();
+            let (pad, col) = world.insert(
+                body,
+                ColliderBuilder::ball(CONTACT_RADIUS)
+                    .mass(PAD_MASS)
+                    .friction(1.0),
+            );
+            let joint = PrismaticJointBuilder::new(rapier3d::math::Vector::Z)
+                .local_anchor1(v3(&at))
+                .local_anchor2(rapier3d::math::Vector::ZERO)
+                .limits([-PAD_TRAVEL, 0.0])
+                .motor_model(MotorModel::ForceBased)
+                .motor_position(0.0, k, c)
+                .contacts_enabled(false);
+            world.insert_impulse_joint(shoe, pad, joint);
+            (pad, col)
+        };
+        let (pad, pad_col) = pad_at(-CONTACT_X);
+        let (toe_pad, toe) = pad_at(CONTACT_X);
 
         let inertia = {
             let b = &world.bodies[shoe];
@@ -225,10 +228,11 @@ impl WalkStream {
             ground,
             shoe,
             pad,
+            toe_pad,
             toe,
             pad_col,
             inertia,
-            m_tot: p.shoe_mass_kg + PAD_MASS,
+            m_tot: p.shoe_mass_kg + 2.0 * PAD_MASS,
             kp: wc * wc,
             kd: 2.0 * wc,
             lever: Vector3::from(p.lever_arm_m),
@@ -370,6 +374,8 @@ impl WalkStream {
                         "shoe"
                     } else if hb == self.pad {
                         "heel pad"
+                    } else if hb == self.toe_pad {
+                        "toe pad"
                     } else {
                         "?"
                     }
