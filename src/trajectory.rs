@@ -12,6 +12,13 @@ use zupt_core::Output;
 
 /// Write buffer of the trajectory file (bytes).
 const WRITE_BUFFER: usize = 1 << 20;
+/// Numbers in a row (columns of [`crate::run::CSV_HEADER`] but the stance flag).
+const ROW_NUMBERS: usize = 20;
+/// Longest number `zmij` writes (bytes): `-1.2345678901234567e-308`.
+const NUMBER_BYTES: usize = 24;
+/// Room for a row: every number at its longest with its separator, the stance flag and its
+/// separator, and the slack of the last number's fixed-size copy.
+const ROW_BYTES: usize = ROW_NUMBERS * (NUMBER_BYTES + 1) + 2 + 16;
 
 /// The trajectory CSV, written to a temporary file beside its path and moved there when the
 /// run succeeds: a failed run leaves nothing, and never a half-replaced file.
@@ -21,7 +28,9 @@ pub struct TrajectoryWriter {
     tmp: Option<PathBuf>,
     force: bool,
     w: std::io::BufWriter<std::fs::File>,
-    line: Vec<u8>,
+    /// The row being formatted, `line[..len]`.
+    line: Box<[u8; ROW_BYTES]>,
+    len: usize,
     num: zmij::Buffer,
     committed: bool,
 }
@@ -67,7 +76,8 @@ impl TrajectoryWriter {
             tmp,
             force,
             w: std::io::BufWriter::with_capacity(WRITE_BUFFER, file),
-            line: Vec::with_capacity(512),
+            line: Box::new([0; ROW_BYTES]),
+            len: 0,
             num: zmij::Buffer::new(),
             committed: false,
         };
@@ -85,8 +95,15 @@ impl TrajectoryWriter {
         } else {
             self.num.format(x)
         };
-        self.line.extend_from_slice(s.as_bytes());
-        self.line.push(b',');
+        let at = self.len;
+        copy_short(&mut self.line[at..at + NUMBER_BYTES + 16], s.as_bytes());
+        self.len = at + s.len();
+        self.byte(b',');
+    }
+
+    fn byte(&mut self, b: u8) {
+        self.line[self.len] = b;
+        self.len += 1;
     }
 
     fn vec3(&mut self, v: &Vector3<f64>) {
@@ -100,7 +117,7 @@ impl TrajectoryWriter {
     /// # Errors
     /// A message naming the file.
     pub fn row(&mut self, o: &Output) -> Result<()> {
-        self.line.clear();
+        self.len = 0;
         let s = &o.state;
         self.num(o.t_s);
         self.vec3(&s.pos_m);
@@ -108,12 +125,12 @@ impl TrajectoryWriter {
         self.vec3(&o.euler_rad);
         self.vec3(&s.bias_acc_m_s2);
         self.vec3(&s.bias_gyro_rad_s);
-        self.line.push(if o.stance { b'1' } else { b'0' });
-        self.line.push(b',');
+        self.byte(if o.stance { b'1' } else { b'0' });
+        self.byte(b',');
         self.vec3(&o.pos_std_m);
         self.num(o.yaw_std_rad);
-        *self.line.last_mut().expect("a row") = b'\n';
-        let r = self.w.write_all(&self.line);
+        self.line[self.len - 1] = b'\n';
+        let r = self.w.write_all(&self.line[..self.len]);
         r.map_err(|e| self.err(e))
     }
 
@@ -146,10 +163,97 @@ impl TrajectoryWriter {
     }
 }
 
+/// Copy `src` (at most [`NUMBER_BYTES`]) to the start of `dst` (at least `NUMBER_BYTES + 16`
+/// long) in two fixed-size, overlapping moves: a number is too short for a call to `memcpy`
+/// to pay (the calls took a third of the writer thread's time). Bytes of `dst` past `src.len()` are
+/// left undefined for the next write to overwrite.
+fn copy_short(dst: &mut [u8], src: &[u8]) {
+    let n = src.len();
+    if n >= 16 {
+        dst[..16].copy_from_slice(&src[..16]);
+        dst[n - 16..n].copy_from_slice(&src[n - 16..]);
+    } else if n >= 8 {
+        dst[..8].copy_from_slice(&src[..8]);
+        dst[n - 8..n].copy_from_slice(&src[n - 8..]);
+    } else {
+        for (d, s) in dst.iter_mut().zip(src) {
+            *d = *s;
+        }
+    }
+}
+
 impl Drop for TrajectoryWriter {
     fn drop(&mut self) {
         if let (false, Some(tmp)) = (self.committed, &self.tmp) {
             let _ = std::fs::remove_file(tmp);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A row is its numbers written shortest round-trip and joined by commas, whatever their
+    /// lengths (1 to 24 bytes: the copy takes three paths), with NaN and infinities as zmij
+    /// writes them.
+    #[test]
+    fn a_row_is_its_numbers_joined() {
+        let dir = std::env::temp_dir().join(format!("zupt-traj-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("t.csv");
+        let _ = std::fs::remove_file(&path);
+        let values = [
+            0.0,
+            -1.0,
+            0.5,
+            1e-7,
+            -1.2345678901234567e-308,
+            123456.75,
+            f64::NAN,
+            f64::INFINITY,
+            -f64::INFINITY,
+            std::f64::consts::PI,
+            -0.1,
+            1e300,
+        ];
+        let mut w = TrajectoryWriter::create(&path, false).unwrap();
+        let mut expected = format!("{}\n", crate::run::CSV_HEADER);
+        let mut rows = 0;
+        for (k, &a) in values.iter().enumerate() {
+            let b = values[(k + 5) % values.len()];
+            let c = values[(k + 7) % values.len()];
+            let v = Vector3::new(a, b, c);
+            let mut o = Output {
+                index: k as u64,
+                t_s: b,
+                state: Default::default(),
+                euler_rad: v,
+                stance: k % 2 == 0,
+                pos_std_m: v,
+                yaw_std_rad: a,
+            };
+            o.state.pos_m = v;
+            o.state.vel_m_s = v;
+            o.state.bias_acc_m_s2 = v;
+            o.state.bias_gyro_rad_s = v;
+            w.row(&o).unwrap();
+            let mut buf = zmij::Buffer::new();
+            let mut f = |x: f64| buf.format(x).to_string();
+            let mut fields = vec![f(b)];
+            for _ in 0..5 {
+                fields.extend([f(a), f(b), f(c)]);
+            }
+            fields.push(if o.stance { "1" } else { "0" }.to_string());
+            fields.extend([f(a), f(b), f(c), f(a)]);
+            expected += &fields.join(",");
+            expected.push('\n');
+            rows += 1;
+        }
+        w.commit().unwrap();
+        let got = std::fs::read_to_string(&path).unwrap();
+        assert_eq!(got.lines().count(), rows + 1);
+        assert_eq!(got, expected);
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

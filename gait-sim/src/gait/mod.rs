@@ -20,7 +20,7 @@ use crate::error::{Error, Result};
 
 /// Half extents of the shoe box (m): length, width, height.
 pub const SHOE_HALF: [f64; 3] = [0.14, 0.05, 0.03];
-/// Radius of the toe ball and the heel pad ball (m).
+/// Radius of the toe pad and the heel pad balls (m).
 pub const CONTACT_RADIUS: f64 = 0.012;
 /// Longitudinal position of the toe and heel contacts in the shoe frame (m).
 pub const CONTACT_X: f64 = 0.12;

@@ -63,7 +63,7 @@ pub(super) struct Reference {
 }
 
 pub(super) const HEEL: Vector3<f64> = Vector3::new(-CONTACT_X, 0.0, FLAT_HEIGHT);
-/// Centre of the toe ball in the shoe frame.
+/// Centre of the toe pad ball in the shoe frame (unloaded).
 pub(super) const TOE_CENTRE: Vector3<f64> = Vector3::new(CONTACT_X, 0.0, SHOE_HALF[2]);
 
 impl Reference {

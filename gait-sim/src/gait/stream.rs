@@ -163,7 +163,7 @@ impl WalkStream {
             .build();
         let (shoe, _) = world.insert(
             shoe_body,
-            // The box gives the shoe its mass and inertia; the ground touches only the toe ball
+            // The box gives the shoe its mass and inertia; the ground touches only the toe pad
             // and the heel pad. (A box colliding with the ground hit it with its front-bottom
             // edge at about 37° of toe-down pitch, 8 mm ahead of the toe ball: a 28 g one-step
             // spike in the middle of every heel off, whatever the harshness.)
