@@ -119,17 +119,23 @@ pub(super) fn stats_of(r: &Reference, truth: &[TruthSample]) -> GaitStats {
         r.fp.windows(2)
             .map(|w| ((w[1].n_m - w[0].n_m).powi(2) + (w[1].e_m - w[0].e_m).powi(2)).sqrt())
             .sum();
+    // The samples with `a ≤ t < b` (the truth is in time order): a search, not a scan of the
+    // whole walk per stride (which made a 540-stride walk's statistics quadratic).
+    let window = |a: f64, b: f64| {
+        let k0 = truth.partition_point(|x| x.t_s < a);
+        let k1 = truth.partition_point(|x| x.t_s < b).max(k0);
+        &truth[k0..k1]
+    };
     let mut peak_rate: f64 = 0.0;
     let mut peaks = Vec::new();
     for s in &swings {
-        for x in truth.iter().filter(|x| x.t_s >= s.t0 && x.t_s < s.t1) {
+        for x in window(s.t0, s.t1) {
             peak_rate = peak_rate.max(x.w_b.y.abs().to_degrees());
         }
         // heel strike at the end of the swing: largest |f| − g within 0.1 s after it
         let hs = s.t1;
-        let pk = truth
+        let pk = window(hs - 0.01, hs + 0.1)
             .iter()
-            .filter(|x| x.t_s >= hs - 0.01 && x.t_s < hs + 0.1)
             .map(|x| (x.f_b.norm() - GRAVITY).abs() / GRAVITY)
             .fold(0.0, f64::max);
         peaks.push(pk);
