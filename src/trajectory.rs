@@ -12,13 +12,6 @@ use zupt_core::Output;
 
 /// Write buffer of the trajectory file (bytes).
 const WRITE_BUFFER: usize = 1 << 20;
-/// Numbers in a row (columns of [`crate::run::CSV_HEADER`] but the stance flag).
-const ROW_NUMBERS: usize = 20;
-/// Longest number `zmij` writes (bytes): `-1.2345678901234567e-308`.
-const NUMBER_BYTES: usize = 24;
-/// Room for a row: every number at its longest with its separator, the stance flag and its
-/// separator, and the slack of the last number's fixed-size copy.
-const ROW_BYTES: usize = ROW_NUMBERS * (NUMBER_BYTES + 1) + 2 + 16;
 
 /// The trajectory CSV, written to a temporary file beside its path and moved there when the
 /// run succeeds: a failed run leaves nothing, and never a half-replaced file.
@@ -28,9 +21,7 @@ pub struct TrajectoryWriter {
     tmp: Option<PathBuf>,
     force: bool,
     w: std::io::BufWriter<std::fs::File>,
-    /// The row being formatted, `line[..len]`.
-    line: Box<[u8; ROW_BYTES]>,
-    len: usize,
+    line: Vec<u8>,
     num: zmij::Buffer,
     committed: bool,
 }
@@ -76,8 +67,7 @@ impl TrajectoryWriter {
             tmp,
             force,
             w: std::io::BufWriter::with_capacity(WRITE_BUFFER, file),
-            line: Box::new([0; ROW_BYTES]),
-            len: 0,
+            line: Vec::with_capacity(512),
             num: zmij::Buffer::new(),
             committed: false,
         };
@@ -95,15 +85,8 @@ impl TrajectoryWriter {
         } else {
             self.num.format(x)
         };
-        let at = self.len;
-        copy_short(&mut self.line[at..at + NUMBER_BYTES + 16], s.as_bytes());
-        self.len = at + s.len();
-        self.byte(b',');
-    }
-
-    fn byte(&mut self, b: u8) {
-        self.line[self.len] = b;
-        self.len += 1;
+        self.line.extend_from_slice(s.as_bytes());
+        self.line.push(b',');
     }
 
     fn vec3(&mut self, v: &Vector3<f64>) {
@@ -117,7 +100,7 @@ impl TrajectoryWriter {
     /// # Errors
     /// A message naming the file.
     pub fn row(&mut self, o: &Output) -> Result<()> {
-        self.len = 0;
+        self.line.clear();
         let s = &o.state;
         self.num(o.t_s);
         self.vec3(&s.pos_m);
@@ -125,12 +108,12 @@ impl TrajectoryWriter {
         self.vec3(&o.euler_rad);
         self.vec3(&s.bias_acc_m_s2);
         self.vec3(&s.bias_gyro_rad_s);
-        self.byte(if o.stance { b'1' } else { b'0' });
-        self.byte(b',');
+        self.line.push(if o.stance { b'1' } else { b'0' });
+        self.line.push(b',');
         self.vec3(&o.pos_std_m);
         self.num(o.yaw_std_rad);
-        self.line[self.len - 1] = b'\n';
-        let r = self.w.write_all(&self.line[..self.len]);
+        *self.line.last_mut().expect("a row") = b'\n';
+        let r = self.w.write_all(&self.line);
         r.map_err(|e| self.err(e))
     }
 
@@ -160,25 +143,6 @@ impl TrajectoryWriter {
         }
         self.committed = true;
         Ok(())
-    }
-}
-
-/// Copy `src` (at most [`NUMBER_BYTES`]) to the start of `dst` (at least `NUMBER_BYTES + 16`
-/// long) in two fixed-size, overlapping moves: a number is too short for a call to `memcpy`
-/// to pay (the calls took a third of the writer thread's time). Bytes of `dst` past `src.len()` are
-/// left undefined for the next write to overwrite.
-fn copy_short(dst: &mut [u8], src: &[u8]) {
-    let n = src.len();
-    if n >= 16 {
-        dst[..16].copy_from_slice(&src[..16]);
-        dst[n - 16..n].copy_from_slice(&src[n - 16..]);
-    } else if n >= 8 {
-        dst[..8].copy_from_slice(&src[..8]);
-        dst[n - 8..n].copy_from_slice(&src[n - 8..]);
-    } else {
-        for (d, s) in dst.iter_mut().zip(src) {
-            *d = *s;
-        }
     }
 }
 
