@@ -36,6 +36,12 @@ pub enum Error {
         /// The file.
         path: PathBuf,
     },
+    /// An output would replace one of the run's own input files (even with `--force`).
+    #[error("{}: --output names a file this run reads; write the trajectory to another file", path.display())]
+    OutputIsInput {
+        /// The file.
+        path: PathBuf,
+    },
     /// A result could not be serialised (JSON).
     #[error("JSON: {0}")]
     Json(#[from] serde_json::Error),

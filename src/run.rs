@@ -208,6 +208,53 @@ pub fn write_trajectory(path: &Path, force: bool, out: &[Output]) -> Result<()> 
     w.commit()
 }
 
+/// Files a directory input is read from: a `zupt simulate` directory's and a Sensor Logger
+/// export's.
+const DIRECTORY_INPUTS: [&str; 8] = [
+    "imu.csv",
+    "truth.csv",
+    "checkpoints.csv",
+    "config.toml",
+    "Gyroscope.csv",
+    "Accelerometer.csv",
+    "Gravity.csv",
+    "TotalAcceleration.csv",
+];
+
+/// Check `--output` before the input is read: an existing file without `--force` is refused
+/// at once (not after a scan of the whole input), and a file the run reads (the input itself,
+/// or one of a directory input's files) is refused even with `--force`, where the trajectory
+/// would have replaced the recording.
+///
+/// # Errors
+/// [`crate::error::Error::Exists`] or [`crate::error::Error::OutputIsInput`].
+pub fn check_output(input: &Path, out: &Path, force: bool) -> Result<()> {
+    if std::fs::metadata(out).is_err() {
+        return Ok(());
+    }
+    let same = |a: &Path| match (std::fs::canonicalize(a), std::fs::canonicalize(out)) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    };
+    let reads = if input.is_dir() {
+        DIRECTORY_INPUTS.iter().any(|f| same(&input.join(f)))
+    } else {
+        input != Path::new("-") && same(input)
+    };
+    if reads {
+        return Err(crate::error::Error::OutputIsInput {
+            path: out.to_path_buf(),
+        });
+    }
+    if !force {
+        // As [`TrajectoryWriter::create`] does, devices included.
+        return Err(crate::error::Error::Exists {
+            path: out.to_path_buf(),
+        });
+    }
+    Ok(())
+}
+
 /// Create `path` for writing, refusing to replace an existing file unless `force`.
 pub fn create_new(path: &Path, force: bool) -> Result<std::fs::File> {
     let mut oo = std::fs::OpenOptions::new();
@@ -309,6 +356,9 @@ pub fn estimate(
 
 /// Run the command.
 pub fn run(a: RunArgs) -> Result<()> {
+    if let Some(out) = &a.output {
+        check_output(&a.input, out, a.force)?;
+    }
     if !(a.max_stance_gap.is_finite() && a.max_stance_gap > 0.0) {
         return Err(format!(
             "--max-stance-gap {}: must be finite and > 0 (s)",
