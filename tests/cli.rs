@@ -1,18 +1,7 @@
 //! The `zupt` binary: commands, JSON keys, errors and refusal to overwrite.
 
-use std::process::Command;
-
-fn zupt() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_zupt"))
-}
-
-/// A fresh directory for one test under the system's temporary directory.
-fn temp_dir(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("zupt-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+mod common;
+use common::{temp_dir, zupt};
 
 /// OpenShoe's walk in `../shared/data`.
 fn openshoe_walk() -> std::path::PathBuf {

@@ -1,20 +1,11 @@
 //! `zupt run --output`: it never replaces the run's own input, and an existing file is refused
 //! before the input is read.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
+use std::process::Output;
 
-fn zupt() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_zupt"))
-}
-
-/// A fresh directory for one test under the system's temporary directory.
-fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("zupt-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+mod common;
+use common::{temp_dir, zupt};
 
 fn run(input: &Path, output: &Path, extra: &[&str]) -> Output {
     zupt()

@@ -2,11 +2,9 @@
 //! byte for byte into the unsharded result, resume after an interruption.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-fn zupt() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_zupt"))
-}
+mod common;
+use common::zupt;
 
 fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("zupt-mc-{}-{name}", std::process::id()));

@@ -8,16 +8,8 @@ use std::process::{Command, Stdio};
 use zupt::run::{build_config, RunArgs};
 use zupt_core::io::{self, Format};
 
-fn zupt() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_zupt"))
-}
-
-fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("zupt-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+mod common;
+use common::{temp_dir, zupt};
 
 /// OpenShoe's walk (12,239 samples: more than one batch of the pipeline) as a plain CSV in SI
 /// units, every value written in a form that reads back to the same bits.

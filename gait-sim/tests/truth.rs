@@ -7,6 +7,21 @@ use zupt_core::{ImuSample, NavState};
 use zupt_gait_sim::gait::{self, GaitParams, GRAVITY};
 use zupt_gait_sim::scenario::{self, ScenarioParams};
 
+/// A straight walk of `strides` strides with gait `g`, seed 1.
+fn straight_walk(g: &GaitParams, strides: usize) -> gait::Walk {
+    let fp = scenario::footprints(
+        "straight",
+        &ScenarioParams {
+            strides,
+            ..Default::default()
+        },
+        g,
+        1,
+    )
+    .unwrap();
+    gait::simulate(&fp, g, 1).unwrap()
+}
+
 fn still_walk(h: f64) -> gait::Walk {
     let g = GaitParams {
         harshness: h,
@@ -14,17 +29,7 @@ fn still_walk(h: f64) -> gait::Walk {
         stance_rocking_rad: 0.0,
         ..Default::default()
     };
-    let fp = scenario::footprints(
-        "straight",
-        &ScenarioParams {
-            strides: 2,
-            ..Default::default()
-        },
-        &g,
-        1,
-    )
-    .unwrap();
-    gait::simulate(&fp, &g, 1).unwrap()
+    straight_walk(&g, 2)
 }
 
 /// Integrating the truth specific force and angular rate with the core's RK4 strapdown,
@@ -110,20 +115,7 @@ fn peak_swing_pitch_rate_is_a_knob() {
         peak_swing_pitch_rate_dps: Some(350.0),
         ..Default::default()
     };
-    let fp = scenario::footprints(
-        "straight",
-        &ScenarioParams {
-            strides: 2,
-            ..Default::default()
-        },
-        &g,
-        1,
-    )
-    .unwrap();
-    let got = gait::simulate(&fp, &g, 1)
-        .unwrap()
-        .stats
-        .peak_swing_pitch_rate_dps;
+    let got = straight_walk(&g, 2).stats.peak_swing_pitch_rate_dps;
     assert!(
         (got / 350.0 - 1.0).abs() < 0.05,
         "planned 350 °/s, measured {got} °/s"
@@ -229,18 +221,7 @@ fn gait_follows_speed() {
         assert!(d.at_speed(k, v).is_err(), "{k:?} {v}");
     }
     let g = d.at_speed(Run, 3.0).unwrap();
-    let fp = scenario::footprints(
-        "straight",
-        &ScenarioParams {
-            strides: 4,
-            ..Default::default()
-        },
-        &g,
-        1,
-    )
-    .unwrap();
-    let walk = gait::simulate(&fp, &g, 1).unwrap();
-    let s = walk.stats;
+    let s = straight_walk(&g, 4).stats;
     assert!(
         (s.stride_length_m / s.stride_period_s - 3.0).abs() < 0.05,
         "{s:?}"
@@ -256,17 +237,7 @@ fn running_lands_on_a_compliant_sole() {
     let g = GaitParams::default()
         .at_speed(gait::GaitKind::Run, 4.0)
         .unwrap();
-    let fp = scenario::footprints(
-        "straight",
-        &ScenarioParams {
-            strides: 4,
-            ..Default::default()
-        },
-        &g,
-        1,
-    )
-    .unwrap();
-    let pk = gait::simulate(&fp, &g, 1).unwrap().stats.phase_peaks_g;
+    let pk = straight_walk(&g, 4).stats.phase_peaks_g;
     for (name, v) in [
         ("heel strike", pk.heel_strike),
         ("loading", pk.loading),
