@@ -1,0 +1,383 @@
+//! The `zupt` binary on a user's own recordings: phone and vendor exports, declared columns,
+//! units and axes, and implausible samples.
+
+mod common;
+use common::{temp_dir, zupt};
+
+/// OpenShoe's walk in `../shared/data`.
+fn openshoe_walk() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/data/openshoe-100521-44/data_inert.txt")
+}
+
+/// A Sensor Logger phone export (Android's TotalAcceleration.csv, iOS's Accelerometer.csv +
+/// Gravity.csv with the opposite sign, and the zip of the Android one) of the OpenShoe walk's
+/// first 24 s gives the trajectory of the same samples as a plain SI CSV; gyroscope samples
+/// outside the accelerometer's span are dropped with a note.
+#[test]
+fn sensorlogger_exports_read_without_conversion() {
+    let dir = temp_dir("sensorlogger");
+    let rec = zupt_core::io::read(&openshoe_walk(), zupt_core::io::Format::Openshoe).unwrap();
+    let samples = &rec.samples[..6000];
+    let mut si = String::from("t_s,ax,ay,az,gx,gy,gz\n");
+    let csv = |rows: &mut dyn Iterator<Item = (f64, [f64; 3])>| {
+        let mut t = String::from("time,seconds_elapsed,z,y,x\n");
+        for (ts, v) in rows {
+            t += &format!(
+                "{},{ts},{},{},{}\n",
+                1_700_000_000_000_000_000u64 + (ts * 1e9) as u64,
+                v[2],
+                v[1],
+                v[0]
+            );
+        }
+        t
+    };
+    for s in samples {
+        let (f, w) = (s.acc_m_s2, s.gyro_rad_s);
+        si += &format!(
+            "{},{},{},{},{},{},{}\n",
+            s.t_s, f.x, f.y, f.z, w.x, w.y, w.z
+        );
+    }
+    let android = dir.join("android");
+    let ios = dir.join("ios");
+    std::fs::create_dir_all(&android).unwrap();
+    std::fs::create_dir_all(&ios).unwrap();
+    std::fs::write(dir.join("si.csv"), si).unwrap();
+    let gyro = csv(&mut samples.iter().map(|s| (s.t_s, s.gyro_rad_s.into())));
+    // One gyroscope sample after the accelerometer's last: dropped.
+    let gyro_extra = gyro.clone() + "1700000024000000000,24.5,0,0,0\n";
+    std::fs::write(android.join("Gyroscope.csv"), &gyro_extra).unwrap();
+    std::fs::write(
+        android.join("TotalAcceleration.csv"),
+        csv(&mut samples.iter().map(|s| (s.t_s, s.acc_m_s2.into()))),
+    )
+    .unwrap();
+    let g0 = samples[0].acc_m_s2;
+    std::fs::write(ios.join("Gyroscope.csv"), &gyro).unwrap();
+    std::fs::write(
+        ios.join("Accelerometer.csv"),
+        csv(&mut samples.iter().map(|s| (s.t_s, (-(s.acc_m_s2 - g0)).into()))),
+    )
+    .unwrap();
+    std::fs::write(
+        ios.join("Gravity.csv"),
+        csv(&mut samples.iter().map(|s| (s.t_s, (-g0).into()))),
+    )
+    .unwrap();
+    std::fs::write(
+        ios.join("metadata.csv"),
+        "version,device name,recording time,platform\n3,phone,2026-12-15,ios\n",
+    )
+    .unwrap();
+    let zip_path = dir.join("android.zip");
+    {
+        use std::io::Write;
+        let mut z = zip::ZipWriter::new(std::fs::File::create(&zip_path).unwrap());
+        for f in ["Gyroscope.csv", "TotalAcceleration.csv"] {
+            z.start_file(
+                format!("export/{f}"),
+                zip::write::SimpleFileOptions::default(),
+            )
+            .unwrap();
+            z.write_all(&std::fs::read(android.join(f)).unwrap())
+                .unwrap();
+        }
+        z.finish().unwrap();
+    }
+    let run = |p: &std::path::Path| {
+        let out = zupt()
+            .args(["run", "--summary-json", "--input"])
+            .arg(p)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}: {}",
+            p.display(),
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        (j, String::from_utf8(out.stderr).unwrap())
+    };
+    let (plain, _) = run(&dir.join("si.csv"));
+    let (a, err) = run(&android);
+    assert_eq!(a["end_position_ned_m"], plain["end_position_ned_m"]);
+    assert!(
+        err.contains("TotalAcceleration.csv") && err.contains("1 gyroscope samples outside"),
+        "{err}"
+    );
+    let (z, _) = run(&zip_path);
+    assert_eq!(z["end_position_ned_m"], plain["end_position_ned_m"]);
+    let (i, err) = run(&ios);
+    assert!(err.contains("negated: metadata.csv says iOS"), "{err}");
+    let end = |j: &serde_json::Value| -> Vec<f64> {
+        j["end_position_ned_m"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect()
+    };
+    for (x, y) in end(&i).iter().zip(end(&plain)) {
+        assert!((x - y).abs() < 1e-6, "{:?} {:?}", end(&i), end(&plain));
+    }
+    std::fs::remove_file(ios.join("Gravity.csv")).unwrap();
+    let out = zupt().args(["run", "--input"]).arg(&ios).output().unwrap();
+    assert!(!out.status.success());
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("needs Gravity.csv beside Accelerometer.csv")
+    );
+}
+
+/// A user's own export: byte-order mark, `;` delimiter, vendor column names, g and °/s with
+/// time in ms, and a last line cut mid-way. Declared with `--columns` (units left to `auto`), it
+/// gives the trajectory of the same walk written in SI units, and the summary lists the dropped
+/// line; the decisions are printed on stderr. OpenShoe's sensor is z up: `auto` turns it z
+/// down, as `--axes x=x,y=-y,z=-z` does.
+#[test]
+fn own_data_columns_units_and_axes() {
+    let dir = temp_dir("own");
+    let src = openshoe_walk();
+    let rec = zupt_core::io::read(&src, zupt_core::io::Format::Openshoe).unwrap();
+    let g = zupt_core::io::STANDARD_GRAVITY;
+    let (mut si, mut own) = (
+        String::from("t_s,ax,ay,az,gx,gy,gz\n"),
+        String::from("\u{feff}Time[ms];IMU.AccX;IMU.AccY;IMU.AccZ;IMU.GyrX;IMU.GyrY;IMU.GyrZ\n"),
+    );
+    for s in &rec.samples[..6000] {
+        let (f, w) = (s.acc_m_s2, s.gyro_rad_s);
+        si += &format!(
+            "{},{},{},{},{},{},{}\n",
+            s.t_s, f.x, f.y, f.z, w.x, w.y, w.z
+        );
+        own += &format!(
+            "{};{};{};{};{};{};{}\n",
+            s.t_s * 1e3,
+            f.x / g,
+            f.y / g,
+            f.z / g,
+            w.x.to_degrees(),
+            w.y.to_degrees(),
+            w.z.to_degrees()
+        );
+    }
+    own += "24000;0.01;";
+    let (a, b) = (dir.join("si.csv"), dir.join("own.csv"));
+    std::fs::write(&a, si).unwrap();
+    std::fs::write(&b, own).unwrap();
+    let run = |args: &[&str], p: &std::path::Path| {
+        let out = zupt()
+            .args(["run", "--summary-json", "--input"])
+            .arg(p)
+            .args(args)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        (j, String::from_utf8(out.stderr).unwrap())
+    };
+    let (ja, err_a) = run(&[], &a);
+    assert!(err_a.contains("z up"), "{err_a}");
+    let (jd, _) = run(&["--axes", "x=x,y=-y,z=-z"], &a);
+    assert_eq!(ja["end_position_ned_m"], jd["end_position_ned_m"]);
+    // Standard input (`--input -`) is read once and gives the file's result.
+    let mut child = zupt()
+        .args(["run", "--summary-json", "--input", "-"])
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    {
+        use std::io::Write;
+        let mut stdin = child.stdin.take().unwrap();
+        stdin.write_all(&std::fs::read(&a).unwrap()).unwrap();
+    }
+    let out = child.wait_with_output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let js: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(ja["end_position_ned_m"], js["end_position_ned_m"]);
+    let (jb, err) = run(
+        &[
+            "--columns",
+            "t=Time[ms],ax=*AccX,ay=*AccY,az=*AccZ,gx=*GyrX,gy=*GyrY,gz=*GyrZ",
+        ],
+        &b,
+    );
+    for n in [
+        "time unit auto: ms",
+        "accelerometer unit auto: g",
+        "gyro unit auto: °/s",
+        "z up",
+    ] {
+        assert!(err.contains(n), "{n}: {err}");
+    }
+    assert_eq!(ja["samples"], jb["samples"]);
+    assert_eq!(ja["stance_count"], jb["stance_count"]);
+    for i in 0..3 {
+        let (pa, pb) = (
+            ja["end_position_ned_m"][i].as_f64().unwrap(),
+            jb["end_position_ned_m"][i].as_f64().unwrap(),
+        );
+        assert!((pa - pb).abs() < 1e-6, "axis {i}: {pa} vs {pb}");
+    }
+    let w = jb["warnings"].as_array().unwrap();
+    assert!(
+        w.iter().any(|x| x
+            .as_str()
+            .unwrap()
+            .contains("the last line has 3 of 7 fields")),
+        "{w:?}"
+    );
+    assert_eq!(ja["warnings"], serde_json::json!([]));
+    // Declaring a unit the data contradict is a warning that names the fix.
+    let (jc, _) = run(
+        &[
+            "--columns",
+            "t=Time[ms],ax=*AccX,ay=*AccY,az=*AccZ,gx=*GyrX,gy=*GyrY,gz=*GyrZ",
+            "--acc-unit",
+            "m/s2",
+        ],
+        &b,
+    );
+    let w = jc["warnings"].as_array().unwrap();
+    assert!(
+        w.iter()
+            .any(|x| x.as_str().unwrap().contains("--acc-unit g")),
+        "{w:?}"
+    );
+    // --strict makes those warnings an exit code, after the outputs.
+    let out = zupt()
+        .args(["run", "--strict", "--acc-unit", "m/s2", "--input"])
+        .arg(&b)
+        .args([
+            "--columns",
+            "t=Time[ms],ax=*AccX,ay=*AccY,az=*AccZ,gx=*GyrX,gy=*GyrY,gz=*GyrZ",
+        ])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8(out.stderr)
+        .unwrap()
+        .contains("--strict: "));
+    // --print-config prints the effective TOML and nothing else runs.
+    let out = zupt()
+        .args(["run", "--print-config", "--input"])
+        .arg(&a)
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let t: toml::Table = toml::from_str(&String::from_utf8(out.stdout).unwrap()).unwrap();
+    assert_eq!(t["detector"]["kind"].as_str(), Some("adaptive"));
+    assert!((t["sample_period_s"].as_float().unwrap() - 0.004).abs() < 1e-6);
+}
+
+/// A spike of 10⁶ m/s² is refused before the filter meets it, naming the file, line, field
+/// and time (not a "numerical failure").
+#[test]
+fn implausible_samples_are_errors_with_line_and_time() {
+    let dir = temp_dir("spike");
+    let p = dir.join("spike.csv");
+    let mut text = String::from("t_s,ax,ay,az,gx,gy,gz\n");
+    for k in 0..100 {
+        let az = if k == 60 { 1e6 } else { -9.8 };
+        text += &format!("{},0,0,{az},0,0,0\n", k as f64 * 0.01);
+    }
+    std::fs::write(&p, text).unwrap();
+    let out = zupt().args(["run", "--input"]).arg(&p).output().unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        err.contains("spike.csv:62: ax..az: implausible sample at t = 0.6 s"),
+        "{err}"
+    );
+}
+
+/// The vendor presets are recognised from their headers and give the trajectory of the same walk
+/// in SI units: SensorConnect (`Time` in s, `<device>:scaledAccel*` in g, `scaledGyro*` in
+/// rad/s, rows with an empty value skipped and counted) and x-io (µs, g, °/s). `zupt formats`
+/// lists them.
+#[test]
+fn vendor_presets_read_without_conversion() {
+    let dir = temp_dir("presets");
+    let src = openshoe_walk();
+    let rec = zupt_core::io::read(&src, zupt_core::io::Format::Openshoe).unwrap();
+    let g = zupt_core::io::STANDARD_GRAVITY;
+    let mut si = String::from("t_s,ax,ay,az,gx,gy,gz\n");
+    let mut sc = String::from("Time,6251.1:scaledAccelX,6251.1:scaledAccelY,6251.1:scaledAccelZ,6251.1:scaledGyroX,6251.1:scaledGyroY,6251.1:scaledGyroZ,6251.1:valid\n");
+    let mut xio = String::from("Timestamp (us),Gyroscope X (deg/s),Gyroscope Y (deg/s),Gyroscope Z (deg/s),Accelerometer X (g),Accelerometer Y (g),Accelerometer Z (g)\n");
+    for (k, s) in rec.samples[..4000].iter().enumerate() {
+        let (f, w) = (s.acc_m_s2, s.gyro_rad_s);
+        si += &format!(
+            "{},{},{},{},{},{},{}\n",
+            s.t_s, f.x, f.y, f.z, w.x, w.y, w.z
+        );
+        sc += &format!(
+            "{},{},{},{},{},{},{},1\n",
+            s.t_s,
+            f.x / g,
+            f.y / g,
+            f.z / g,
+            w.x,
+            w.y,
+            w.z
+        );
+        if k % 1000 == 500 {
+            sc += &format!("{},,,,,,,0\n", s.t_s + 0.001);
+        }
+        xio += &format!(
+            "{},{},{},{},{},{},{}\n",
+            s.t_s * 1e6,
+            w.x.to_degrees(),
+            w.y.to_degrees(),
+            w.z.to_degrees(),
+            f.x / g,
+            f.y / g,
+            f.z / g
+        );
+    }
+    let files = [("si.csv", si), ("sc.csv", sc), ("xio.csv", xio)];
+    let mut res = Vec::new();
+    for (name, text) in &files {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        let out = zupt()
+            .args(["run", "--summary-json", "--input"])
+            .arg(&p)
+            .output()
+            .unwrap();
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert!(out.status.success(), "{name}: {err}");
+        let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        res.push((j, err));
+    }
+    assert!(
+        res[1].1.contains("skipped 4 rows with empty values"),
+        "{}",
+        res[1].1
+    );
+    for (j, _) in &res[1..] {
+        assert_eq!(j["samples"], res[0].0["samples"]);
+        assert_eq!(j["stance_count"], res[0].0["stance_count"]);
+        for i in 0..3 {
+            let (a, b) = (
+                res[0].0["end_position_ned_m"][i].as_f64().unwrap(),
+                j["end_position_ned_m"][i].as_f64().unwrap(),
+            );
+            assert!((a - b).abs() < 1e-6, "axis {i}: {a} vs {b}");
+        }
+    }
+    let out = zupt().arg("formats").output().unwrap();
+    let t = String::from_utf8(out.stdout).unwrap();
+    assert!(t.contains("sensorconnect") && t.contains("xio") && t.contains("scaledAccelX"));
+}
