@@ -1,7 +1,7 @@
 //! The simulated gait against real walks: mean stride profiles and peak levels.
 //!
 //! Both walks are brought to [`RATE_HZ`] (the simulation through its IMU model's decimation,
-//! an ideal sensor), cut into strides at the onsets of stance (the simulator's foot-flat truth;
+//! an ideal sensor averaged over each output interval), cut into strides at the onsets of stance (the simulator's foot-flat truth;
 //! a recording's stance column, PyShoe's `zv_shoe_opt`), and every stride of a plausible
 //! duration ([`STRIDE_RANGE_S`]) is resampled to [`PROFILE_POINTS`] points over its duration.
 //! The mean over the strides is the walk's profile of each channel ([`CHANNELS`], body frame
@@ -143,7 +143,9 @@ pub const GOAL_CORRELATION: [f64; 7] = [0.8, 0.8, 0.5, 0.8, 0.5, 0.8, 0.5];
 pub const GOAL_PEAK_RATIO: (f64, f64) = (0.67, 1.5);
 
 /// The simulated walk compared: `zupt simulate --scenario straight --imu ideal --rate 200
-/// --seed 1` plus `extra` flags (e.g. `--speed 1.4`), its IMU samples and foot-flat truth.
+/// --seed 1` plus `extra` flags (e.g. `--speed 1.4`), with the ideal sensor's samples averaged
+/// over each output interval (`decimation = "average"`) instead of point samples; its IMU
+/// samples and foot-flat truth.
 ///
 /// # Errors
 /// The simulator's error.
@@ -167,7 +169,11 @@ pub fn simulated(extra: &[&str]) -> crate::error::Result<(Vec<ImuSample>, Vec<bo
     ];
     args.extend_from_slice(extra);
     let w = Wrap::try_parse_from(args).map_err(|e| e.to_string())?;
-    let run = crate::simulate::run_spec(&crate::simulate::spec_of(&w.a)?)?;
+    let mut spec = crate::simulate::spec_of(&w.a)?;
+    // Averaged over each output interval, as a sensor's decimation does: point samples would
+    // let the heel strike's content above 100 Hz alias into the 200 Hz record.
+    spec.imu.decimation = zupt_gait_sim::imu_model::Decimation::Average;
+    let run = crate::simulate::run_spec(&spec)?;
     Ok((run.imu, run.stance))
 }
 

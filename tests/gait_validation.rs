@@ -61,7 +61,7 @@ fn the_default_walk_pitches_like_a_real_one() {
 
 /// The natural foot motion (`--foot-motion natural`: toe-out, inversion, sway, swing yaw and
 /// stride variation at literature values, none fitted) brings the lateral specific force and
-/// the yaw rate of the mean stride to the PyShoe walk's shape (correlations 0.73 and 0.75
+/// the yaw rate of the mean stride to the PyShoe walk's shape (correlations 0.74 and 0.75
 /// measured, goal ≥ 0.5) where the planar foot has none (≈ 0), and keeps the pitch.
 #[test]
 fn natural_foot_motion_leaves_the_plane() {
