@@ -407,16 +407,14 @@ impl<R: BufRead> CsvReader<R> {
         if bytes.is_empty() {
             return Err(bad("missing value".into()));
         }
-        let tok = std::str::from_utf8(bytes).map_err(|_| {
+        // `+1.5` is a number in every CSV writer; the parser takes it too. It reads the bytes
+        // as they are (correctly rounded, as Rust's own parser), with no UTF-8 pass first.
+        let x = fast_float2::parse::<f64, _>(bytes).map_err(|_| {
             bad(format!(
                 "`{}` is not a number",
                 String::from_utf8_lossy(bytes)
             ))
         })?;
-        // `+1.5` is a number in every CSV writer; Rust's parser takes it too.
-        let x = tok
-            .parse::<f64>()
-            .map_err(|_| bad(format!("`{tok}` is not a number")))?;
         if slot < 7 && !x.is_finite() {
             return Err(bad("not finite".into()));
         }
