@@ -63,6 +63,21 @@ pub enum BiasModel {
     GaussMarkov,
 }
 
+/// Which stance samples the ZARU (eq. 17) aids.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ZaruGate {
+    /// Every stance sample, as the paper's variants 5–7 do.
+    Off,
+    /// Only a stance sample whose ZARU innovation ω − b̂_ω is consistent with the filter: its
+    /// normalised innovation squared ν = (ω − b̂_ω)ᵀ (P_bω + σ²_ZARU I)⁻¹ (ω − b̂_ω) at most this
+    /// value (a χ² quantile with 3 degrees of freedom: 14.16 is 99.7 %, the "3σ" of three
+    /// axes; 7.81 is 95 %). A foot that rolls over inside a detected stance turns at tenths of a
+    /// rad/s, which the ZARU would otherwise book to the gyro bias. The ZUPT of the sample is
+    /// applied either way. In TOML: `zaru_gate = { nis = 14.16 }`.
+    Nis(f64),
+}
+
 /// Per-sample process-noise standard deviations (OpenShoe semantics; see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -313,6 +328,8 @@ pub struct Config {
     /// rotation in a detected stance phase (OpenShoe's detector admits RMS rates up to
     /// σ_ω·√γ ≈ 0.3 rad/s); not tuned to any data set.
     pub zaru_sigma_rad_s: f64,
+    /// Which stance samples the ZARU aids. Default [`ZaruGate::Off`] (the paper's variants).
+    pub zaru_gate: ZaruGate,
     /// Process noise.
     pub process_noise: ProcessNoise,
     /// Initial error-state σ.
@@ -347,6 +364,7 @@ impl Default for Config {
             zaru: false,
             zupt_sigma_m_s: 0.01,
             zaru_sigma_rad_s: 0.1,
+            zaru_gate: ZaruGate::Off,
             process_noise: ProcessNoise::default(),
             initial_sigma: InitialSigma::default(),
             clipping: Clipping::default(),
@@ -464,6 +482,9 @@ impl Config {
         pos("gravity_m_s2", self.gravity_m_s2)?;
         pos("zupt_sigma_m_s", self.zupt_sigma_m_s)?;
         pos("zaru_sigma_rad_s", self.zaru_sigma_rad_s)?;
+        if let ZaruGate::Nis(g) = self.zaru_gate {
+            pos("zaru_gate.nis", g)?;
+        }
         for (k, v) in self
             .gm_tau_acc_s
             .iter()
@@ -700,6 +721,24 @@ mod tests {
         }
         assert!(Config::variant(0).is_err());
         assert!(Config::variant(8).is_err());
+    }
+
+    /// `zaru_gate` reads as `"off"` or `{ nis = ν }`, round-trips, and refuses a limit that is
+    /// not positive, naming the field.
+    #[test]
+    fn the_zaru_gate_reads_from_toml() {
+        let base = Config::variant(5).unwrap();
+        let path = Path::new("g.toml");
+        let c = Config::from_toml_over(&base, "zaru_gate = { nis = 14.16 }\n", path).unwrap();
+        assert_eq!(c.zaru_gate, ZaruGate::Nis(14.16));
+        let t = toml::to_string(&c).unwrap();
+        assert_eq!(Config::from_toml_over(&base, &t, path).unwrap(), c);
+        let off = Config::from_toml_over(&base, "zaru_gate = \"off\"\n", path).unwrap();
+        assert_eq!(off, base);
+        let e = Config::from_toml_over(&base, "zaru_gate = { nis = 0.0 }\n", path)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("zaru_gate.nis"), "{e}");
     }
 
     #[test]

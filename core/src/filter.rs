@@ -9,7 +9,9 @@
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 use serde::{Deserialize, Serialize};
 
-use crate::config::{Architecture, AttitudeCorrection, BiasModel, Config, CovUpdate, Propagation};
+use crate::config::{
+    Architecture, AttitudeCorrection, BiasModel, Config, CovUpdate, Propagation, ZaruGate,
+};
 use crate::covariance;
 use crate::error::{Error, Result};
 use crate::integrator;
@@ -258,11 +260,12 @@ impl<const N: usize> Ekf<N> {
     /// # Errors
     /// [`Error::Numerical`] if the innovation covariance cannot be factorised; the filter is unchanged then.
     pub fn stance_update(&mut self, u: &ImuSample) -> Result<()> {
-        let (zupt, zaru) = (self.cfg.zupt, self.cfg.zaru && N == N15);
         let zv = self.cfg.zupt_sigma_m_s.powi(2);
         let zr = self.cfg.zaru_sigma_rad_s.powi(2);
         let v = self.x.vel_m_s;
         let w = u.gyro_rad_s - self.x.bias_gyro_rad_s;
+        let zupt = self.cfg.zupt;
+        let zaru = self.cfg.zaru && N == N15 && self.zaru_passes(&w, zr);
         match (zupt, zaru) {
             (true, false) => {
                 self.update([VEL, VEL + 1, VEL + 2], -v, SVector::<f64, 3>::repeat(zv))
@@ -275,6 +278,17 @@ impl<const N: usize> Ekf<N> {
             ),
             (false, false) => Ok(()),
         }
+    }
+
+    /// Does the ZARU innovation `w` (rad/s) pass [`Config::zaru_gate`], with ZARU variance
+    /// `r_var` ((rad/s)²)? An innovation covariance that cannot be factorised fails the gate.
+    fn zaru_passes(&self, w: &Vector3<f64>, r_var: f64) -> bool {
+        let ZaruGate::Nis(limit) = self.cfg.zaru_gate else {
+            return true;
+        };
+        let s =
+            Matrix3::from_fn(|i, j| self.p[(BG + i, BG + j)] + if i == j { r_var } else { 0.0 });
+        s.cholesky().is_some_and(|c| w.dot(&c.solve(w)) <= limit)
     }
 
     /// One sample: time update, then the stance update if `stance`.
@@ -468,5 +482,32 @@ mod tests {
         f.stance_update(&ImuSample::default()).unwrap();
         assert!(f.x.vel_m_s.x.abs() < 0.01);
         assert!(f.p[(VEL, VEL)] < p0 * 1e-3);
+    }
+
+    /// The ZARU gate (χ² on the innovation ω − b̂_ω): a stance sample turning at 0.05 rad/s
+    /// (ν ≈ 0.25 with σ_ZARU = 0.1 rad/s) aids the gyro bias as the ungated ZARU does; one turning
+    /// at 1 rad/s (ν ≈ 100, a foot rolling over) leaves the bias untouched, and its ZUPT still
+    /// stops the velocity.
+    #[test]
+    fn the_zaru_gate_skips_a_turning_foot_only() {
+        let bias_after = |gate: ZaruGate, rate: f64| {
+            let mut cfg = Config::variant(5).unwrap();
+            cfg.zaru_gate = gate;
+            let x0 = NavState {
+                vel_m_s: Vector3::new(0.5, 0.0, 0.0),
+                ..Default::default()
+            };
+            let mut f = Ekf::<15>::new(&cfg, x0, ImuSample::default());
+            f.p[(VEL, VEL)] = 1.0;
+            f.stance_update(&ImuSample::new(0.0, [0.0, 0.0, -9.8], [0.0, rate, 0.0]))
+                .unwrap();
+            assert!(f.x.vel_m_s.x.abs() < 0.01, "ZUPT applied");
+            f.x.bias_gyro_rad_s.y
+        };
+        let gate = ZaruGate::Nis(14.16);
+        assert_eq!(bias_after(gate, 0.05), bias_after(ZaruGate::Off, 0.05));
+        assert!(bias_after(gate, 0.05) > 0.0);
+        assert_eq!(bias_after(gate, 1.0), 0.0);
+        assert!(bias_after(ZaruGate::Off, 1.0) > 0.0);
     }
 }
