@@ -208,6 +208,9 @@
     <ScalarVariable name="detector_stance_margin" valueReference="58" causality="parameter" variability="fixed" initial="exact" description="adaptive detector: how far below the split of its history the threshold is put (decades of the statistic)">
       <Real start="0.5"/>
     </ScalarVariable>
+    <ScalarVariable name="zaru_gate" valueReference="59" causality="parameter" variability="fixed" initial="exact" description="ZARU gate (variants 5-7): a stance sample's ZARU is skipped when its innovation's normalised square exceeds this chi-square limit (3 degrees of freedom; 14.16 is 99.7 %); 0: no gate, as the paper's variants">
+      <Real start="0.0"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>

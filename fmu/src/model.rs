@@ -86,6 +86,7 @@ impl Model {
         c.process_noise = k.process_noise;
         c.zupt_sigma_m_s = k.zupt_sigma_m_s;
         c.zaru_sigma_rad_s = k.zaru_sigma_rad_s;
+        c.zaru_gate = k.zaru_gate;
         c.initial_sigma = k.initial_sigma;
         c.gm_tau_acc_s = k.gm_tau_acc_s;
         c.gm_tau_gyro_s = k.gm_tau_gyro_s;

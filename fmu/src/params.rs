@@ -4,6 +4,7 @@
 //! model's get and set calls all come from [`PARAMS`]. A Real parameter on a field of
 //! [`zupt_core::Config`] is one line of the `real!` macro.
 
+use zupt_core::config::ZaruGate;
 use zupt_core::detector::DetectorKind;
 
 use crate::model::Model;
@@ -247,4 +248,25 @@ pub static PARAMS: &[Param] = &[
     },
     real!("initial_sigma_yaw", RAD, finite_nonneg, "initial yaw σ (rad)", initial_sigma.yaw_rad),
     real!("detector_stance_margin", None, finite_nonneg, "adaptive detector: how far below the split of its history the threshold is put (decades of the statistic)", detector.adaptive.stance_margin_decades),
+    Param {
+        name: "zaru_gate",
+        ty: VarType::Real,
+        unit: None,
+        description: "ZARU gate (variants 5-7): a stance sample's ZARU is skipped when its innovation's normalised square exceeds this chi-square limit (3 degrees of freedom; 14.16 is 99.7 %); 0: no gate, as the paper's variants",
+        get: |m| {
+            Value::Real(match m.knobs.zaru_gate {
+                ZaruGate::Off => 0.0,
+                ZaruGate::Nis(g) => g,
+            })
+        },
+        set: |m, n, v| {
+            let g = finite_nonneg(n, real_of(n, v)?)?;
+            m.knobs.zaru_gate = if g == 0.0 {
+                ZaruGate::Off
+            } else {
+                ZaruGate::Nis(g)
+            };
+            Ok(())
+        },
+    },
 ];

@@ -540,9 +540,9 @@ mod tests {
                     assert_eq!(got.to_bits(), want.to_bits(), "{}", v.name);
                     assert!(
                         v.unit.is_some()
-                            || ["detector_threshold", "detector_stance_margin"]
+                            || ["detector_threshold", "detector_stance_margin", "zaru_gate"]
                                 .contains(&v.name.as_str()),
-                        "{} has a unit (only the threshold and the margin are dimensionless)",
+                        "{} has a unit (only the threshold, the margin and the gate are dimensionless)",
                         v.name
                     );
                 }

@@ -89,6 +89,7 @@
     <Boolean name="openshoe_bias_zeroing" valueReference="56" causality="parameter" variability="fixed" initial="exact" description="OpenShoe's quirk: zero the bias estimates after every time update" start="false"/>
     <Float64 name="initial_sigma_yaw" valueReference="57" causality="parameter" variability="fixed" initial="exact" description="initial yaw σ (rad)" unit="rad" start="0.0017453292519943296"/>
     <Float64 name="detector_stance_margin" valueReference="58" causality="parameter" variability="fixed" initial="exact" description="adaptive detector: how far below the split of its history the threshold is put (decades of the statistic)" start="0.5"/>
+    <Float64 name="zaru_gate" valueReference="59" causality="parameter" variability="fixed" initial="exact" description="ZARU gate (variants 5-7): a stance sample's ZARU is skipped when its innovation's normalised square exceeds this chi-square limit (3 degrees of freedom; 14.16 is 99.7 %); 0: no gate, as the paper's variants" start="0.0"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="6" dependencies=""/>

@@ -43,6 +43,39 @@ fn lifecycle_equals_library_bit_for_bit() {
     }
 }
 
+/// The `zaru_gate` parameter runs the library's gated ZARU (`Config::zaru_gate`) bit for bit;
+/// 0 is the ungated variant, and a negative limit is refused.
+#[test]
+fn the_zaru_gate_parameter_gates_as_the_library_does() {
+    let s = &walk()[..1500];
+    let mut cfg = Config::variant(5).unwrap();
+    cfg.zaru_gate = zupt_core::config::ZaruGate::Nis(14.16);
+    let gated = reference_with(&cfg, s);
+    assert_ne!(gated, reference(5, s), "the gate changes this walk");
+    let a = api();
+    for (gate, want) in [(14.16, gated), (0.0, reference(5, s))] {
+        let f = Fmu::new(1);
+        unsafe {
+            assert_eq!((a.fmi2SetupExperiment)(f.c, 0, 0.0, 0.0, 0, 0.0), OK);
+            assert_eq!((a.fmi2EnterInitializationMode)(f.c), OK);
+            assert_eq!(f.set_int("variant", 5), OK);
+            assert_eq!(f.set_real("zaru_gate", gate), OK);
+            assert_eq!((a.fmi2ExitInitializationMode)(f.c), OK);
+        }
+        for (k, smp) in s.iter().enumerate() {
+            assert_eq!(f.step(k, smp), OK);
+            let (v, n, _) = f.outputs();
+            assert_eq!((bits(&v), n), want[k], "gate {gate}, step {k}");
+        }
+    }
+    let f = Fmu::new(1);
+    unsafe {
+        assert_eq!((a.fmi2SetupExperiment)(f.c, 0, 0.0, 0.0, 0, 0.0), OK);
+        assert_eq!((a.fmi2EnterInitializationMode)(f.c), OK);
+        assert_eq!(f.set_real("zaru_gate", -1.0), ERROR);
+    }
+}
+
 #[test]
 fn two_interleaved_instances_equal_separate_runs() {
     let s = walk();

@@ -283,7 +283,12 @@ fn bits(v: &[f64]) -> Vec<u64> {
 
 /// The library's own outputs, as the FMU reports them, after each pushed sample.
 fn reference(variant: u8, samples: &[ImuSample]) -> Vec<(Vec<u64>, i32)> {
-    let mut nav = Navigator::new(&Config::variant(variant).unwrap()).unwrap();
+    reference_with(&Config::variant(variant).unwrap(), samples)
+}
+
+/// [`reference`] for any configuration.
+fn reference_with(cfg: &Config, samples: &[ImuSample]) -> Vec<(Vec<u64>, i32)> {
+    let mut nav = Navigator::new(cfg).unwrap();
     let mut latest: Option<zupt_core::Output> = None;
     samples
         .iter()
