@@ -55,13 +55,7 @@ fn the_zaru_gate_parameter_gates_as_the_library_does() {
     let a = api();
     for (gate, want) in [(14.16, gated), (0.0, reference(5, s))] {
         let f = Fmu::new(1);
-        unsafe {
-            assert_eq!((a.fmi2SetupExperiment)(f.c, 0, 0.0, 0.0, 0, 0.0), OK);
-            assert_eq!((a.fmi2EnterInitializationMode)(f.c), OK);
-            assert_eq!(f.set_int("variant", 5), OK);
-            assert_eq!(f.set_real("zaru_gate", gate), OK);
-            assert_eq!((a.fmi2ExitInitializationMode)(f.c), OK);
-        }
+        f.setup_with(5, &[("zaru_gate", gate)]);
         for (k, smp) in s.iter().enumerate() {
             assert_eq!(f.step(k, smp), OK);
             let (v, n, _) = f.outputs();

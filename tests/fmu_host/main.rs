@@ -206,11 +206,18 @@ impl Fmu {
         Fmu { c, _cb: cb }
     }
     fn setup(&self, variant: i32) {
+        self.setup_with(variant, &[]);
+    }
+    /// [`Fmu::setup`] with Real parameters set in initialisation mode.
+    fn setup_with(&self, variant: i32, reals: &[(&str, f64)]) {
         let a = api();
         unsafe {
             assert_eq!((a.fmi2SetupExperiment)(self.c, 0, 0.0, 0.0, 0, 0.0), OK);
             assert_eq!((a.fmi2EnterInitializationMode)(self.c), OK);
             assert_eq!(self.set_int("variant", variant), OK);
+            for &(name, v) in reals {
+                assert_eq!(self.set_real(name, v), OK, "{name} = {v}");
+            }
             assert_eq!((a.fmi2ExitInitializationMode)(self.c), OK);
         }
     }
