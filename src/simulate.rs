@@ -329,9 +329,10 @@ pub fn run(a: SimArgs) -> Result<()> {
     write_dir(&a.out, &spec, &r)?;
     let s = r.walk.stats;
     let dur = r.walk.truth.last().map(|x| x.t_s).unwrap_or(0.0);
+    let planned_contact_s = spec.gait.stance_fraction * spec.gait.stride_period_s;
     eprintln!(
-        "{}: {} strides, stride length {:.3} m, stride period {:.3} s, stance fraction {:.3}, peak swing pitch rate {:.0} deg/s, peak heel-strike specific force {:.1} g; {:.1} m, {dur:.1} s simulated in {wall:.1} s",
-        spec.scenario, s.strides, s.stride_length_m, s.stride_period_s, s.stance_fraction, s.peak_swing_pitch_rate_dps, s.peak_heel_strike_g, s.distance_m
+        "{}: {} strides, stride length {:.3} m, stride period {:.3} s, stance fraction {:.3} (contact {:.3} s, planned {:.3} s), peak swing pitch rate {:.0} deg/s, peak heel-strike specific force {:.1} g; {:.1} m, {dur:.1} s simulated in {wall:.1} s",
+        spec.scenario, s.strides, s.stride_length_m, s.stride_period_s, s.stance_fraction, s.contact_time_s, planned_contact_s, s.peak_swing_pitch_rate_dps, s.peak_heel_strike_g, s.distance_m
     );
     let pk = s.phase_peaks_g;
     // A window without a sample (running's loading is shorter than the heel-strike window).

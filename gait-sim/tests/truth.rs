@@ -182,6 +182,28 @@ fn no_solver_artifacts_and_peaks_grow_with_harshness() {
     assert!(peaks[0] < peaks[1] && peaks[1] < peaks[2], "{peaks:?}");
 }
 
+/// The truth's contact is the pads touching the ground, so each stance's contact lasts as
+/// long as the reference plans it, heel strike to toe off: within 25 ms (five samples of a
+/// 200 Hz sensor; measured 12–21 ms, from 0.5 to 4 m/s) at a walk and at a run. (Rapier's
+/// "active" contacts begin 2 cm off the ground; counted as contact they made every stance
+/// 54–73 ms longer than planned.) The stance fraction is that contact time over the stride.
+#[test]
+fn contact_lasts_the_planned_stance() {
+    use gait::GaitKind::{Run, Walk};
+    let d = GaitParams::default();
+    for (kind, v) in [(Walk, 1.0), (Run, 3.0)] {
+        let g = d.at_speed(kind, v).unwrap();
+        let s = straight_walk(&g, 4).stats;
+        let planned = g.stance_fraction * g.stride_period_s;
+        assert!(
+            (s.contact_time_s - planned).abs() < 0.025,
+            "{kind:?} {v} m/s: contact {} s, planned {planned} s",
+            s.contact_time_s
+        );
+        assert!((s.stance_fraction - s.contact_time_s / s.stride_period_s).abs() < 1e-12);
+    }
+}
+
 /// The gait follows its speed: walking at the reference speed is the default gait; faster
 /// walking takes longer and quicker strides with less stance; running has a flight phase
 /// (stance under half the stride) and 0.2–0.32 s of contact; speeds outside the ranges are

@@ -28,6 +28,13 @@ pub const CONTACT_X: f64 = 0.12;
 pub const FLAT_HEIGHT: f64 = SHOE_HALF[2] + CONTACT_RADIUS;
 /// Travel of each pad, heel and toe (m).
 pub const PAD_TRAVEL: f64 = 0.015;
+/// A pad touches the ground when its ball is this close to it or closer (m). Rapier keeps
+/// speculative contacts from 2 cm off (its prediction distance), and a resting pad floats
+/// 0–0.5 mm above the ground (at 0.3 mm the foot-flat contact breaks for part of the stance:
+/// `zupt simulate --scenario straight --imu ideal --rate 2000`); 1 mm is twice that, the
+/// smallest round value that keeps every stance one contact. Only the gait statistics and
+/// the truth's `contact` column depend on it, not the motion.
+pub const TOUCH_DISTANCE_M: f64 = 1e-3;
 /// Mass of each pad, heel and toe (kg).
 pub const PAD_MASS: f64 = 0.03;
 /// Standard gravity used by the world (m/s²).
@@ -340,7 +347,8 @@ pub struct TruthSample {
     pub w_b: Vector3<f64>,
     /// Specific force at the IMU, body frame (m/s²).
     pub f_b: Vector3<f64>,
-    /// True contact with the ground (heel pad or toe).
+    /// True contact with the ground: the heel pad or the toe pad within
+    /// [`TOUCH_DISTANCE_M`] of it.
     pub contact: bool,
     /// In a foot-flat phase of the reference (the zero-velocity phases).
     pub foot_flat: bool,
@@ -366,8 +374,13 @@ pub struct GaitStats {
     pub stride_length_m: f64,
     /// Median stride period, swing start to swing start (s).
     pub stride_period_s: f64,
-    /// Fraction of the time from the first to the last swing in ground contact (pauses included).
+    /// Stance fraction: [`GaitStats::contact_time_s`] over the stride period.
     pub stance_fraction: f64,
+    /// Median duration of the ground contacts between the first and the last swing, each
+    /// from the first touch of a pad ([`TOUCH_DISTANCE_M`]) to the last pad leaving (s);
+    /// checkpoint pauses and the rests at both ends are not stances.
+    #[serde(default)]
+    pub contact_time_s: f64,
     /// Largest |pitch rate| in swing (deg/s).
     pub peak_swing_pitch_rate_dps: f64,
     /// Median over strides of the largest |f| − g after heel strike (g units).

@@ -172,14 +172,6 @@ pub(super) fn stats_of(r: &Reference, truth: &[TruthSample]) -> GaitStats {
             Phase::Rest => {}
         }
     }
-    let walking: Vec<&TruthSample> = match (swings.first(), swings.last()) {
-        (Some(a), Some(b)) => truth
-            .iter()
-            .filter(|x| x.t_s >= a.t0 && x.t_s < b.t1)
-            .collect(),
-        _ => vec![],
-    };
-    let contact = walking.iter().filter(|x| x.contact).count() as f64 / walking.len().max(1) as f64;
     // medians, so that checkpoint pauses and turns on the spot do not count as strides
     let median = |mut v: Vec<f64>| -> Option<f64> {
         v.sort_by(f64::total_cmp);
@@ -187,6 +179,20 @@ pub(super) fn stats_of(r: &Reference, truth: &[TruthSample]) -> GaitStats {
     };
     let period = median(swings.windows(2).map(|w| w[1].t0 - w[0].t0).collect())
         .unwrap_or(r.p.stride_period_s);
+    // Each contact that starts after the first swing starts and ends before the last one
+    // ends: the walk's stances, not its rests.
+    let mut contacts = Vec::new();
+    if let (Some(a), Some(b)) = (swings.first(), swings.last()) {
+        let mut start = None;
+        for w in window(a.t0, b.t1).windows(2) {
+            match (w[0].contact, w[1].contact) {
+                (false, true) => start = Some(w[1].t_s),
+                (true, false) => contacts.extend(start.take().map(|t0| w[1].t_s - t0)),
+                _ => {}
+            }
+        }
+    }
+    let contact_time = median(contacts).unwrap_or(0.0);
     let length = median(
         r.fp.windows(2)
             .map(|w| ((w[1].n_m - w[0].n_m).powi(2) + (w[1].e_m - w[0].e_m).powi(2)).sqrt())
@@ -198,7 +204,8 @@ pub(super) fn stats_of(r: &Reference, truth: &[TruthSample]) -> GaitStats {
         strides,
         stride_length_m: length,
         stride_period_s: period,
-        stance_fraction: contact,
+        stance_fraction: contact_time / period,
+        contact_time_s: contact_time,
         peak_swing_pitch_rate_dps: peak_rate,
         peak_heel_strike_g: peaks.get(peaks.len() / 2).copied().unwrap_or(0.0),
         distance_m: dist,

@@ -327,11 +327,14 @@ impl WalkStream {
             let b = &world.bodies[self.shoe];
             (n3(b.translation()), nq(b.rotation()))
         };
+        // Touching, not rapier's "active" contact: that one holds from the prediction distance
+        // (2 cm) on, and made every contact 55–75 ms longer than the planned stance.
         let contact = [self.toe, self.pad_col].iter().any(|&cc| {
             world
                 .narrow_phase
                 .contact_pair(self.ground, cc)
-                .is_some_and(|cp| cp.has_any_active_contact())
+                .and_then(|cp| cp.find_deepest_contact())
+                .is_some_and(|(_, c)| c.dist <= TOUCH_DISTANCE_M)
         });
         let reference = &self.reference;
         let (pr, rr, flat) = reference.pose(t);
