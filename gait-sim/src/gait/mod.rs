@@ -31,8 +31,8 @@ pub const PAD_TRAVEL: f64 = 0.015;
 /// A pad touches the ground when its ball is this close to it or closer (m). Rapier keeps
 /// speculative contacts from 2 cm off (its prediction distance), and a resting pad floats
 /// 0–0.5 mm above the ground (at 0.3 mm the foot-flat contact breaks for part of the stance:
-/// `zupt simulate --scenario straight --imu ideal --rate 2000`); 1 mm is twice that, the
-/// smallest round value that keeps every stance one contact. Only the gait statistics and
+/// `zupt simulate --scenario straight --imu ideal --rate 2000`); 1 mm is twice the largest
+/// resting gap, so every stance stays one contact. Only the gait statistics and
 /// the truth's `contact` column depend on it, not the motion.
 pub const TOUCH_DISTANCE_M: f64 = 1e-3;
 /// Mass of each pad, heel and toe (kg).

@@ -328,7 +328,7 @@ impl WalkStream {
             (n3(b.translation()), nq(b.rotation()))
         };
         // Touching, not rapier's "active" contact: that one holds from the prediction distance
-        // (2 cm) on, and made every contact 55–75 ms longer than the planned stance.
+        // (2 cm) on, and made every contact 54–73 ms longer than the planned stance.
         let contact = [self.toe, self.pad_col].iter().any(|&cc| {
             world
                 .narrow_phase
