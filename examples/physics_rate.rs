@@ -34,9 +34,10 @@ fn spectrum(w: &gait::Walk) -> Vec<f64> {
             .iter()
             .map(|s| s.f_b.norm() - GRAVITY)
             .collect();
-        let n = x.len() as f64;
         for (b, o) in out.iter_mut().enumerate() {
-            // mean |X(f)| over the band's 1 Hz lines, times dt (a continuous-time amplitude)
+            // mean |X(f)| over the band's 1 Hz lines, times dt: a continuous-time amplitude,
+            // the same at every physics rate (dividing it by the window's sample count as
+            // well made a lower rate read 2× and 4× too high)
             let mut m = 0.0;
             for hz in (b * 25)..(b * 25 + 25) {
                 let (mut re, mut im) = (0.0, 0.0);
@@ -47,7 +48,7 @@ fn spectrum(w: &gait::Walk) -> Vec<f64> {
                 }
                 m += (re * re + im * im).sqrt() * dt;
             }
-            *o += m / 25.0 / n.max(1.0);
+            *o += m / 25.0;
         }
     }
     out.iter()
@@ -68,6 +69,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         (4000.0, 2),
         (2000.0, 1),
         (2000.0, 4),
+        (1000.0, 1),
+        (1000.0, 4),
     ] {
         let g = GaitParams {
             physics_rate_hz: rate,
