@@ -316,6 +316,8 @@ fn vendor_presets_read_without_conversion() {
     let mut si = String::from("t_s,ax,ay,az,gx,gy,gz\n");
     let mut sc = String::from("Time,6251.1:scaledAccelX,6251.1:scaledAccelY,6251.1:scaledAccelZ,6251.1:scaledGyroX,6251.1:scaledGyroY,6251.1:scaledGyroZ,6251.1:valid\n");
     let mut xio = String::from("Timestamp (us),Gyroscope X (deg/s),Gyroscope Y (deg/s),Gyroscope Z (deg/s),Accelerometer X (g),Accelerometer Y (g),Accelerometer Z (g)\n");
+    // NGIMU's logged sensors CSV: time in s, magnetometer and barometer columns besides.
+    let mut ngimu = String::from("Time (s),Gyroscope X (deg/s),Gyroscope Y (deg/s),Gyroscope Z (deg/s),Accelerometer X (g),Accelerometer Y (g),Accelerometer Z (g),Magnetometer X (uT),Magnetometer Y (uT),Magnetometer Z (uT),Barometer (hPa)\n");
     for (k, s) in rec.samples[..4000].iter().enumerate() {
         let (f, w) = (s.acc_m_s2, s.gyro_rad_s);
         si += &format!(
@@ -335,6 +337,16 @@ fn vendor_presets_read_without_conversion() {
         if k % 1000 == 500 {
             sc += &format!("{},,,,,,,0\n", s.t_s + 0.001);
         }
+        ngimu += &format!(
+            "{},{},{},{},{},{},{},21.5,-3.25,40.0,1013.2\n",
+            s.t_s,
+            w.x.to_degrees(),
+            w.y.to_degrees(),
+            w.z.to_degrees(),
+            f.x / g,
+            f.y / g,
+            f.z / g
+        );
         xio += &format!(
             "{},{},{},{},{},{},{}\n",
             s.t_s * 1e6,
@@ -346,7 +358,12 @@ fn vendor_presets_read_without_conversion() {
             f.z / g
         );
     }
-    let files = [("si.csv", si), ("sc.csv", sc), ("xio.csv", xio)];
+    let files = [
+        ("si.csv", si),
+        ("sc.csv", sc),
+        ("xio.csv", xio),
+        ("ngimu.csv", ngimu),
+    ];
     let mut res = Vec::new();
     for (name, text) in &files {
         let p = dir.join(name);

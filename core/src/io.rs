@@ -34,7 +34,9 @@ pub enum Format {
     /// `scaledAccelX..Z` (g) with `scaledGyroX..Z` (rad/s) or `estCompensatedAccelX..Z` (m/s²)
     /// with `estAngularRateX..Z` (rad/s); rows with empty values are skipped and counted.
     Sensorconnect,
-    /// x-io x-IMU3 CSV: `Timestamp (us)`, `Gyroscope X (deg/s)`…, `Accelerometer X (g)`….
+    /// x-io CSV: x-IMU3's `Timestamp (us)` (µs) or NGIMU's `Time (s)` (s), with
+    /// `Gyroscope X (deg/s)`… and `Accelerometer X (g)`…; other columns (magnetometer,
+    /// barometer) are ignored.
     Xio,
     /// Sensor Logger (phone app) export, a directory or its zip: `Gyroscope.csv` with
     /// `TotalAcceleration.csv`, or `Accelerometer.csv` + `Gravity.csv` ([`crate::sensorlogger`]).
@@ -61,7 +63,7 @@ pub const FORMATS: [(&str, &str); 6] = [
     ),
     (
         "xio",
-        "x-io x-IMU3: Timestamp (us) (µs), Gyroscope X..Z (deg/s) (°/s), Accelerometer X..Z (g) (g)",
+        "x-io x-IMU3 or NGIMU: Timestamp (us) (µs) or Time (s) (s), Gyroscope X..Z (deg/s) (°/s), Accelerometer X..Z (g) (g); other columns ignored",
     ),
     (
         "sensorlogger",
@@ -236,7 +238,9 @@ pub fn sniff_text(text: &str) -> Format {
         Format::Pyshoe
     } else if first.contains(":scaledAccelX") || first.contains(":estCompensatedAccelX") {
         Format::Sensorconnect
-    } else if first.contains("Accelerometer X (g)") && first.contains("Timestamp (us)") {
+    } else if first.contains("Accelerometer X (g)")
+        && (first.contains("Timestamp (us)") || first.contains("Time (s)"))
+    {
         Format::Xio
     } else if openshoe {
         Format::Openshoe
@@ -389,20 +393,28 @@ pub fn preset_spec(format: Format, text: &str, user: &InputSpec) -> InputSpec {
             GyroUnit::RadPerS,
             TimeUnit::S,
         ),
-        _ => (
-            cols([
-                "Timestamp (us)",
-                "Accelerometer X (g)",
-                "Accelerometer Y (g)",
-                "Accelerometer Z (g)",
-                "Gyroscope X (deg/s)",
-                "Gyroscope Y (deg/s)",
-                "Gyroscope Z (deg/s)",
-            ]),
-            AccUnit::G,
-            GyroUnit::DegPerS,
-            TimeUnit::Us,
-        ),
+        _ => {
+            // x-IMU3 stamps in µs; NGIMU's logged CSV in s.
+            let (t, unit) = if !header.contains("Timestamp (us)") && header.contains("Time (s)") {
+                ("Time (s)", TimeUnit::S)
+            } else {
+                ("Timestamp (us)", TimeUnit::Us)
+            };
+            (
+                cols([
+                    t,
+                    "Accelerometer X (g)",
+                    "Accelerometer Y (g)",
+                    "Accelerometer Z (g)",
+                    "Gyroscope X (deg/s)",
+                    "Gyroscope Y (deg/s)",
+                    "Gyroscope Z (deg/s)",
+                ]),
+                AccUnit::G,
+                GyroUnit::DegPerS,
+                unit,
+            )
+        }
     };
     InputSpec {
         columns: user.columns.clone().or(Some(columns)),
