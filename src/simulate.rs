@@ -116,6 +116,17 @@ pub fn walk(spec: &SimSpec) -> Result<Walk> {
     gait::simulate(&fp, &spec.gait, spec.seed).map_err(crate::error::Error::from)
 }
 
+/// Check the walk of `spec` (its scenario's footprints and the planned walk's parameters and
+/// duration) without simulating it.
+///
+/// # Errors
+/// The scenario's or the simulator's message, as [`walk`] would give it.
+pub fn check_walk(spec: &SimSpec) -> Result<()> {
+    let fp = scenario::footprints(&spec.scenario, &spec.scenario_params, &spec.gait, spec.seed)?;
+    gait::WalkStream::new(&fp, &spec.gait, spec.seed)?;
+    Ok(())
+}
+
 /// One IMU realisation of a walk.
 pub fn imu_of(walk: &Walk, imu: &ImuModel, seed: u64) -> Result<(Vec<ImuSample>, Vec<bool>)> {
     let truth = walk.true_imu();

@@ -273,3 +273,77 @@ fn resume_counts_a_duplicated_trial_once_and_bad_experiments_write_nothing() {
     let err = String::from_utf8(st.stderr).unwrap();
     assert!(err.contains("more than 7200 s"), "{err}");
 }
+
+/// Sizes that cannot run are refused before anything is allocated or written: a trial count
+/// whose list alone would take gigabytes (100 million trials took 6.4 GB before the bound), a
+/// product of `--noise-seeds` and `--walks` that overflows, no training walks for
+/// `--tune-threshold`, a bad `--shard` (refused before the tuning runs), and a walk of the
+/// experiment's TOML too long to simulate (it used to fail in the first trial, after
+/// `trials.jsonl` was written).
+#[test]
+fn impossible_sizes_are_refused_before_the_output_is_touched() {
+    let dir = tmp("sizes");
+    let long = dir.with_extension("toml");
+    std::fs::write(
+        &long,
+        "trials = 1\nvariants = [1]\nscenario_params = { strides = 100000 }\n",
+    )
+    .unwrap();
+    let out = dir.join("mc");
+    let cases: [(&[&str], &str); 5] = [
+        (&["--trials", "100000000"], "more than 1000000 trials"),
+        (
+            &[
+                "--trials",
+                "1",
+                "--noise-seeds",
+                "4294967297",
+                "--walks",
+                "4294967296",
+            ],
+            "too many trials",
+        ),
+        (
+            &["--trials", "1", "--tune-threshold", "--tune-trials", "0"],
+            "--tune-trials 0: need 1 to",
+        ),
+        (
+            &["--trials", "1", "--tune-threshold", "--shard", "3/2"],
+            "--shard 3/2: need 0 <= I < N",
+        ),
+        (
+            &["--config", long.to_str().unwrap()],
+            "the walk would last 110004 s, more than 7200 s",
+        ),
+    ];
+    for (args, want) in cases {
+        let mut cmd = zupt();
+        cmd.arg("montecarlo").args(args).arg("--out").arg(&out);
+        let st = output_within(cmd, 60);
+        let err = String::from_utf8(st.stderr).unwrap();
+        assert_eq!(st.status.code(), Some(1), "{args:?}: {err}");
+        assert!(err.contains(want), "{args:?}: {err}");
+        assert!(!out.exists(), "{args:?} touched {}", out.display());
+    }
+}
+
+/// Run `cmd` and collect its output, killing it (and failing) if it runs longer than
+/// `secs`: a refused size must fail at once, and a regression must not hang the suite.
+fn output_within(mut cmd: std::process::Command, secs: u64) -> std::process::Output {
+    use std::process::Stdio;
+    let mut child = cmd
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(secs);
+    while child.try_wait().unwrap().is_none() {
+        if std::time::Instant::now() > deadline {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("{cmd:?} still running after {secs} s");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    child.wait_with_output().unwrap()
+}

@@ -341,7 +341,9 @@ pub fn experiment_of(a: &McArgs) -> Result<Experiment> {
         e.foot_motion = m;
     }
     if let (Some(k), Some(w)) = (a.noise_seeds, a.walks) {
-        e.trials = k * w;
+        e.trials = k
+            .checked_mul(w)
+            .ok_or_else(|| format!("--noise-seeds {k} × --walks {w}: too many trials"))?;
     }
     if e.trials == 0
         || e.variants.is_empty()
@@ -350,6 +352,14 @@ pub fn experiment_of(a: &McArgs) -> Result<Experiment> {
         || e.rate_hz.is_empty()
     {
         return Err("an empty experiment: trials, variants, imu, harshness and rate need at least one value each".into());
+    }
+    let cells = cell_count(&e);
+    if e.trials.saturating_mul(cells) > MAX_TRIALS {
+        return Err(format!(
+            "{} trials per cell × {cells} cells: more than {MAX_TRIALS} trials in one experiment (each is a simulated walk, and their list and results are held in memory); run several experiments with other seeds, or fewer cells",
+            e.trials
+        )
+        .into());
     }
     for v in &e.variants {
         Config::variant(*v).map_err(|er| er.to_string())?;
@@ -378,13 +388,62 @@ pub fn experiment_of(a: &McArgs) -> Result<Experiment> {
     if !["adaptive", "shoe", "truth"].contains(&e.stance.as_str()) {
         return Err(format!("--stance {}: adaptive, shoe or truth", e.stance).into());
     }
+    // The walk of every cell (scenario, strides, pauses, duration), planned but not simulated.
+    for id in trial_ids(&e).iter().filter(|t| t.k == 0) {
+        let (spec, _) = trial_spec(&e, id)?;
+        simulate::check_walk(&spec).map_err(|er| format!("{}: {er}", id.cell_label()))?;
+    }
     Ok(e)
+}
+
+/// Cells of an experiment: IMU × harshness × rate × speed.
+fn cell_count(e: &Experiment) -> usize {
+    [
+        e.imu.len(),
+        e.harshness.len(),
+        e.rate_hz.len(),
+        e.speed_m_s.len().max(1),
+    ]
+    .iter()
+    .fold(1usize, |a, &b| a.saturating_mul(b))
+}
+
+/// Most trials of one experiment, over all its cells: each is a simulated walk (about a
+/// second of CPU), and the trial list and every trial's rows are held in memory.
+pub const MAX_TRIALS: usize = 1_000_000;
+
+/// The shard `I/N` of `--shard` (`(0, 1)` without one).
+fn shard_of(s: Option<&str>) -> Result<(usize, usize)> {
+    let Some(s) = s else {
+        return Ok((0, 1));
+    };
+    let (i, n) = s.split_once('/').ok_or("--shard I/N")?;
+    let (i, n): (usize, usize) = (
+        i.parse().map_err(|_| "--shard I/N")?,
+        n.parse().map_err(|_| "--shard I/N")?,
+    );
+    if n == 0 || i >= n {
+        return Err(format!("--shard {s}: need 0 <= I < N").into());
+    }
+    Ok((i, n))
 }
 
 /// Run the command.
 pub fn run(a: McArgs) -> Result<()> {
     let mut e = experiment_of(&a)?;
+    let (shard_i, shard_n) = shard_of(a.shard.as_deref())?;
     if a.tune_threshold {
+        let per_walk = TUNE_GRID_HALF_DECADES.len().saturating_mul(cell_count(&e));
+        if a.tune_trials == 0 || a.tune_trials.saturating_mul(per_walk) > MAX_TRIALS {
+            return Err(format!(
+                "--tune-trials {}: need 1 to {} training walks per grid point ({} grid points × {} cells, at most {MAX_TRIALS} walks)",
+                a.tune_trials,
+                MAX_TRIALS / per_walk.max(1),
+                TUNE_GRID_HALF_DECADES.len(),
+                cell_count(&e)
+            )
+            .into());
+        }
         let (g, table) = tune_threshold(&e, a.tune_trials)?;
         for (gamma, m) in &table {
             eprintln!("tuning: γ = {gamma:.3e}: mean eq. 20 error of variant 1 on {} training walks {m:.4} m", a.tune_trials);
@@ -392,20 +451,6 @@ pub fn run(a: McArgs) -> Result<()> {
         eprintln!("tuning: chose γ = {g:.3e}");
         e.detector_threshold = g;
     }
-    let (shard_i, shard_n) = match &a.shard {
-        Some(s) => {
-            let (i, n) = s.split_once('/').ok_or("--shard I/N")?;
-            let (i, n): (usize, usize) = (
-                i.parse().map_err(|_| "--shard I/N")?,
-                n.parse().map_err(|_| "--shard I/N")?,
-            );
-            if n == 0 || i >= n {
-                return Err(format!("--shard {s}: need 0 <= I < N").into());
-            }
-            (i, n)
-        }
-        None => (0, 1),
-    };
     let jsonl = a.out.join("trials.jsonl");
     let mut done: Vec<TrialRow> = Vec::new();
     if a.resume {

@@ -11,7 +11,7 @@ pub(super) struct TrialId {
     rate: f64,
     /// Gait speed (m/s); `None`: the default walk.
     speed: Option<f64>,
-    k: usize,
+    pub(super) k: usize,
 }
 
 impl TrialId {
@@ -334,12 +334,15 @@ pub fn run_experiment(e: &Experiment) -> Result<Vec<TrialRow>> {
     Ok(rows)
 }
 
+/// The γ grid of [`tune_threshold`]: γ = 10^(k/2) for these k.
+pub const TUNE_GRID_HALF_DECADES: [i32; 9] = [4, 5, 6, 7, 8, 9, 10, 11, 12];
+
 /// Choose γ on training walks (seeds disjoint from the evaluation's): the grid value with the
 /// smallest mean eq. 20 error of variant 1. Returns γ and the table (γ, mean error).
 pub fn tune_threshold(e: &Experiment, trials: usize) -> Result<(f64, Vec<(f64, f64)>)> {
     let mut table = Vec::new();
-    for k in 4..=12 {
-        let gamma = 10f64.powf(k as f64 / 2.0);
+    for k in TUNE_GRID_HALF_DECADES {
+        let gamma = 10f64.powf(f64::from(k) / 2.0);
         let t = Experiment {
             trials: trials.max(1),
             variants: vec![1],
