@@ -337,9 +337,9 @@ fn vendor_presets_read_without_conversion() {
         if k % 1000 == 500 {
             sc += &format!("{},,,,,,,0\n", s.t_s + 0.001);
         }
-        ngimu += &format!(
-            "{},{},{},{},{},{},{},21.5,-3.25,40.0,1013.2\n",
-            s.t_s,
+        // x-io's columns after the time: gyroscope (°/s), then accelerometer (g).
+        let gyro_acc = format!(
+            "{},{},{},{},{},{}",
             w.x.to_degrees(),
             w.y.to_degrees(),
             w.z.to_degrees(),
@@ -347,16 +347,8 @@ fn vendor_presets_read_without_conversion() {
             f.y / g,
             f.z / g
         );
-        xio += &format!(
-            "{},{},{},{},{},{},{}\n",
-            s.t_s * 1e6,
-            w.x.to_degrees(),
-            w.y.to_degrees(),
-            w.z.to_degrees(),
-            f.x / g,
-            f.y / g,
-            f.z / g
-        );
+        ngimu += &format!("{},{gyro_acc},21.5,-3.25,40.0,1013.2\n", s.t_s);
+        xio += &format!("{},{gyro_acc}\n", s.t_s * 1e6);
     }
     let files = [
         ("si.csv", si),
