@@ -339,12 +339,18 @@ pub const TUNE_GRID_HALF_DECADES: [i32; 9] = [4, 5, 6, 7, 8, 9, 10, 11, 12];
 
 /// Choose γ on training walks (seeds disjoint from the evaluation's): the grid value with the
 /// smallest mean eq. 20 error of variant 1. Returns γ and the table (γ, mean error).
+///
+/// # Errors
+/// No training walks (`trials` 0), or a trial's error.
 pub fn tune_threshold(e: &Experiment, trials: usize) -> Result<(f64, Vec<(f64, f64)>)> {
+    if trials == 0 {
+        return Err("the threshold tuner needs at least one training walk per grid point".into());
+    }
     let mut table = Vec::new();
     for k in TUNE_GRID_HALF_DECADES {
         let gamma = 10f64.powf(f64::from(k) / 2.0);
         let t = Experiment {
-            trials: trials.max(1),
+            trials,
             variants: vec![1],
             seed: mix(e.seed, 0x7ea1_0000),
             detector_threshold: gamma,
