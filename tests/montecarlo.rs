@@ -347,3 +347,31 @@ fn output_within(mut cmd: std::process::Command, secs: u64) -> std::process::Out
     }
     child.wait_with_output().unwrap()
 }
+
+/// A bad value of the experiment TOML is named by its file and line, one given as a flag by
+/// the flag (both refused before `--out` is touched).
+#[test]
+fn experiment_values_are_named_where_they_were_given() {
+    let dir = tmp("origin");
+    let file = dir.with_extension("toml");
+    std::fs::write(&file, "trials = 1\nvariants = [1]\nharshness = [nan]\n").unwrap();
+    let out = dir.join("mc");
+    let cases: [(&[&str], String); 2] = [
+        (&[], format!("{}:3: harshness NaN", file.display())),
+        (&["--harshness", "5"], "--harshness 5".to_string()),
+    ];
+    for (args, want) in cases {
+        let mut cmd = zupt();
+        cmd.arg("montecarlo")
+            .arg("--config")
+            .arg(&file)
+            .args(args)
+            .arg("--out")
+            .arg(&out);
+        let st = output_within(cmd, 60);
+        let err = String::from_utf8(st.stderr).unwrap();
+        assert_eq!(st.status.code(), Some(1), "{args:?}: {err}");
+        assert!(err.contains(&want), "{args:?}: {err}");
+        assert!(!out.exists());
+    }
+}

@@ -288,8 +288,10 @@ fn parse_list<T: std::str::FromStr>(flag: &str, s: &str) -> Result<Vec<T>> {
 /// The experiment from defaults, the config file and the flags.
 pub fn experiment_of(a: &McArgs) -> Result<Experiment> {
     let mut e = Experiment::default();
+    let mut config_text = String::new();
     if let Some(p) = &a.config {
         let text = std::fs::read_to_string(p).map_err(|er| format!("{}: {er}", p.display()))?;
+        config_text.clone_from(&text);
         e = toml::from_str(&text).map_err(|er: toml::de::Error| {
             let line = er
                 .span()
@@ -361,14 +363,25 @@ pub fn experiment_of(a: &McArgs) -> Result<Experiment> {
         )
         .into());
     }
+    // Where a value came from, for its message: the flag, or the experiment TOML's line.
+    let origin = |flag: &str, given: bool, key: &str| match &a.config {
+        Some(p) if !given => format!("{}:{}: {key}", p.display(), key_line(&config_text, key)),
+        _ => format!("--{flag}"),
+    };
     for v in &e.variants {
-        Config::variant(*v).map_err(|er| er.to_string())?;
+        Config::variant(*v).map_err(|er| {
+            format!(
+                "{} {v}: {er}",
+                origin("variants", a.variants.is_some(), "variants")
+            )
+        })?;
     }
     for i in &e.imu {
         let imu = simulate::load_imu(i)?;
         for &r in &e.rate_hz {
             let mut m = imu.clone();
-            simulate::set_rate(&mut m, r).map_err(|er| format!("--rate: {er}"))?;
+            simulate::set_rate(&mut m, r)
+                .map_err(|er| format!("{}: {er}", origin("rate", a.rate.is_some(), "rate_hz")))?;
         }
     }
     // Everything a trial needs is checked here, before any file is written.
@@ -378,15 +391,28 @@ pub fn experiment_of(a: &McArgs) -> Result<Experiment> {
             ..Default::default()
         }
         .validate()
-        .map_err(|er| format!("--harshness {h}: {er}"))?;
+        .map_err(|er| {
+            format!(
+                "{} {h}: {er}",
+                origin("harshness", a.harshness.is_some(), "harshness")
+            )
+        })?;
     }
     for &v in &e.speed_m_s {
-        GaitParams::default()
-            .at_speed(e.gait, v)
-            .map_err(|er| format!("--speed {v}: {er}"))?;
+        GaitParams::default().at_speed(e.gait, v).map_err(|er| {
+            format!(
+                "{} {v}: {er}",
+                origin("speed", a.speed.is_some(), "speed_m_s")
+            )
+        })?;
     }
     if !["adaptive", "shoe", "truth"].contains(&e.stance.as_str()) {
-        return Err(format!("--stance {}: adaptive, shoe or truth", e.stance).into());
+        return Err(format!(
+            "{} {}: adaptive, shoe or truth",
+            origin("stance", a.stance.is_some(), "stance"),
+            e.stance
+        )
+        .into());
     }
     // The walk of every cell (scenario, strides, pauses, duration), planned but not simulated.
     for id in trial_ids(&e).iter().filter(|t| t.k == 0) {
@@ -394,6 +420,17 @@ pub fn experiment_of(a: &McArgs) -> Result<Experiment> {
         simulate::check_walk(&spec).map_err(|er| format!("{}: {er}", id.cell_label()))?;
     }
     Ok(e)
+}
+
+/// 1-based line of the first line of `text` that assigns the top-level `key` (or 1).
+fn key_line(text: &str, key: &str) -> usize {
+    text.lines()
+        .position(|l| {
+            l.trim_start()
+                .strip_prefix(key)
+                .is_some_and(|r| r.trim_start().starts_with('='))
+        })
+        .map_or(1, |i| i + 1)
 }
 
 /// Cells of an experiment: IMU × harshness × rate × speed.

@@ -346,7 +346,7 @@ fn bad_fir_taps_are_refused() {
         let text = format!("preset = \"bmi085\"\ndecimation = {{ fir = {taps} }}\n");
         let e = ImuModel::from_toml(&text, p).unwrap_err().to_string();
         assert!(
-            e.contains("decimation.fir") && e.contains(what),
+            e.contains("imu.toml:2: decimation.fir") && e.contains(what),
             "{taps}: {e}"
         );
     }

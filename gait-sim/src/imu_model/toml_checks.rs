@@ -16,22 +16,33 @@ pub(super) const PER_AXIS_KEYS: [&str; 9] = [
 ];
 
 /// The line of a dotted field (`gyro.gm_tau_s`) in TOML text: the key inside its `[table]`
-/// section (or at the top for an undotted one); line 1 if it is not written there.
+/// section (or at the top for an undotted one), else the line of an inline table that holds
+/// it (`decimation = { fir = [] }`); line 1 if it is not written there.
 pub(super) fn field_line(text: &str, field: &str) -> usize {
     let (table, key) = field.rsplit_once('.').unwrap_or(("", field));
+    let (parent, name) = table.rsplit_once('.').unwrap_or(("", table));
+    let assigns = |l: &str, k: &str| {
+        l.strip_prefix(k)
+            .is_some_and(|r| r.trim_start().starts_with('='))
+    };
     let mut current = String::new();
+    let mut inline = None;
     for (i, line) in text.lines().enumerate() {
         let l = line.trim();
         if let Some(h) = l.strip_prefix('[').and_then(|h| h.strip_suffix(']')) {
             current = h.trim().to_string();
-        } else if current == table
-            && l.strip_prefix(key)
-                .is_some_and(|r| r.trim_start().starts_with('='))
-        {
+        } else if current == table && assigns(l, key) {
             return i + 1;
+        } else if inline.is_none()
+            && !name.is_empty()
+            && current == parent
+            && assigns(l, name)
+            && l.contains(key)
+        {
+            inline = Some(i + 1);
         }
     }
-    1
+    inline.unwrap_or(1)
 }
 
 /// Every [`PerAxis`] value the user wrote is a number or an array of three numbers.
