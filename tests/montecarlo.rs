@@ -313,7 +313,7 @@ fn impossible_sizes_are_refused_before_the_output_is_touched() {
         ),
         (
             &["--config", long.to_str().unwrap()],
-            "the walk would last 110004 s, more than 7200 s",
+            ":3: scenario_params (bmi085, harshness 0.8, 2000 Hz): invalid configuration: footprints: the walk would last 110004 s, more than 7200 s",
         ),
     ];
     for (args, want) in cases {

@@ -417,7 +417,16 @@ pub fn experiment_of(a: &McArgs) -> Result<Experiment> {
     // The walk of every cell (scenario, strides, pauses, duration), planned but not simulated.
     for id in trial_ids(&e).iter().filter(|t| t.k == 0) {
         let (spec, _) = trial_spec(&e, id)?;
-        simulate::check_walk(&spec).map_err(|er| format!("{}: {er}", id.cell_label()))?;
+        simulate::check_walk(&spec).map_err(|er| match &a.config {
+            Some(p) if config_text.contains("scenario_params") => format!(
+                "{}:{}: scenario_params ({}): {er}",
+                p.display(),
+                key_line(&config_text, "scenario_params")
+                    .max(section_line(&config_text, "scenario_params")),
+                id.cell_label()
+            ),
+            _ => format!("{}: {er}", id.cell_label()),
+        })?;
     }
     Ok(e)
 }
@@ -430,6 +439,13 @@ fn key_line(text: &str, key: &str) -> usize {
                 .strip_prefix(key)
                 .is_some_and(|r| r.trim_start().starts_with('='))
         })
+        .map_or(1, |i| i + 1)
+}
+
+/// 1-based line of the `[name]` section header in `text` (or 1).
+fn section_line(text: &str, name: &str) -> usize {
+    text.lines()
+        .position(|l| l.trim() == format!("[{name}]"))
         .map_or(1, |i| i + 1)
 }
 
