@@ -275,7 +275,7 @@ fn resume_counts_a_duplicated_trial_once_and_bad_experiments_write_nothing() {
 }
 
 /// Sizes that cannot run are refused before anything is allocated or written: a trial count
-/// whose list alone would take gigabytes (100 million trials took 6.4 GB before the bound), a
+/// whose list alone would take gigabytes (100 million trials had taken 6.4 GB after 15 s, still listing them), a
 /// product of `--noise-seeds` and `--walks` that overflows, no training walks for
 /// `--tune-threshold`, a bad `--shard` (refused before the tuning runs), and a walk of the
 /// experiment's TOML too long to simulate (it used to fail in the first trial, after
