@@ -693,8 +693,9 @@ fn merge(base: &mut toml::Table, user: toml::Table) {
     }
 }
 
-/// 1-based line of the first line that assigns `key` (or 1).
-fn find_key_line(text: &str, key: &str) -> usize {
+/// 1-based line of the first line of the TOML `text` that assigns `key` (or 1): where an
+/// error about that key points.
+pub fn find_key_line(text: &str, key: &str) -> usize {
     text.lines()
         .position(|l| {
             let l = l.trim_start();

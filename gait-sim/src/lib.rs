@@ -17,17 +17,7 @@ pub mod scenario;
 
 pub use error::{Error, Result};
 
-/// 1-based line of the first line assigning `key` (or 1).
-pub(crate) fn find_key_line(text: &str, key: &str) -> usize {
-    text.lines()
-        .position(|l| {
-            l.trim_start()
-                .strip_prefix(key)
-                .is_some_and(|r| r.trim_start().starts_with('='))
-        })
-        .map(|i| i + 1)
-        .unwrap_or(1)
-}
+pub(crate) use zupt_core::config::find_key_line;
 
 /// Recursive TOML merge: `user` keys replace `base` keys.
 pub(crate) fn merge_tables(base: &mut toml::Table, user: toml::Table) {

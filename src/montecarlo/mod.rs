@@ -365,7 +365,11 @@ pub fn experiment_of(a: &McArgs) -> Result<Experiment> {
     }
     // Where a value came from, for its message: the flag, or the experiment TOML's line.
     let origin = |flag: &str, given: bool, key: &str| match &a.config {
-        Some(p) if !given => format!("{}:{}: {key}", p.display(), key_line(&config_text, key)),
+        Some(p) if !given => format!(
+            "{}:{}: {key}",
+            p.display(),
+            zupt_core::config::find_key_line(&config_text, key)
+        ),
         _ => format!("--{flag}"),
     };
     for v in &e.variants {
@@ -421,7 +425,7 @@ pub fn experiment_of(a: &McArgs) -> Result<Experiment> {
             Some(p) if config_text.contains("scenario_params") => format!(
                 "{}:{}: scenario_params ({}): {er}",
                 p.display(),
-                key_line(&config_text, "scenario_params")
+                zupt_core::config::find_key_line(&config_text, "scenario_params")
                     .max(section_line(&config_text, "scenario_params")),
                 id.cell_label()
             ),
@@ -429,17 +433,6 @@ pub fn experiment_of(a: &McArgs) -> Result<Experiment> {
         })?;
     }
     Ok(e)
-}
-
-/// 1-based line of the first line of `text` that assigns the top-level `key` (or 1).
-fn key_line(text: &str, key: &str) -> usize {
-    text.lines()
-        .position(|l| {
-            l.trim_start()
-                .strip_prefix(key)
-                .is_some_and(|r| r.trim_start().starts_with('='))
-        })
-        .map_or(1, |i| i + 1)
 }
 
 /// 1-based line of the `[name]` section header in `text` (or 1).
