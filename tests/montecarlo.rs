@@ -100,6 +100,48 @@ fn same_bytes_for_one_and_two_threads_and_for_merged_shards() {
     assert!(!st.status.success());
 }
 
+/// Trials that share a walk (`--walks 2 --noise-seeds 2`) take it from one simulation: the
+/// same bytes as four shards of one trial each, where every trial simulates its own walk.
+#[test]
+fn shared_walks_give_the_bytes_of_walks_simulated_apart() {
+    let shared = tmp("shared");
+    let args = ["--walks", "2", "--noise-seeds", "2"];
+    mc(&shared, "2", &args);
+    let mut shards = Vec::new();
+    for i in 0..4 {
+        let d = tmp(&format!("apart{i}"));
+        let shard = format!("{i}/4");
+        mc(&d, "1", &[&args[..], &["--shard", &shard]].concat());
+        shards.push(d);
+    }
+    let m = tmp("apart_merged");
+    let st = zupt()
+        .arg("merge")
+        .args(&shards)
+        .arg("--out")
+        .arg(&m)
+        .output()
+        .unwrap();
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+    for f in FILES {
+        assert_eq!(read(&shared.join(f)), read(&m.join(f)), "{f}");
+    }
+    // two walks, each under two noise seeds
+    let walks: Vec<String> = read(&shared.join("trials.csv"))
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(4).unwrap().to_string())
+        .collect();
+    assert!(
+        walks.contains(&"0".into()) && walks.contains(&"1".into()),
+        "{walks:?}"
+    );
+}
+
 #[test]
 fn resume_continues_an_interrupted_run_and_refuses_overwrite() {
     let (full, part) = (tmp("full"), tmp("part"));

@@ -28,6 +28,7 @@ use crate::simulate::{self, SimSpec};
 mod report;
 mod stats;
 mod trial;
+mod walks;
 
 pub use report::*;
 #[allow(unused_imports)]
@@ -574,12 +575,16 @@ pub fn run(a: McArgs) -> Result<()> {
     let first = Mutex::new(None);
     // Per cell: trials whose sensor clipped, and their clipped samples.
     let clipped = Mutex::new(BTreeMap::<String, (String, usize, Clipped)>::new());
+    // Trials sharing a walk (`--walks`) run one after another and take it from the cache.
+    let mut todo = todo;
+    walks::walk_order(&e, &mut todo);
+    let cache = walks::WalkCache::new(&e, &todo);
     let results: Vec<Result<Vec<TrialRow>>> = todo
         .par_iter()
         .map(|id| {
             let ts = std::time::Instant::now();
             let keep = shard_n == 1 && first_id.as_ref().is_some_and(|f| f.trial == id.trial);
-            let (rows, tracks, truth, c) = run_trial(&e, &cal, id, keep)?;
+            let (rows, tracks, truth, c) = run_trial(&e, &cal, id, keep, Some(&cache))?;
             if keep {
                 *first.lock().expect("lock") = Some((tracks, truth));
             }

@@ -321,7 +321,7 @@ pub(super) fn pictures(
         None => {
             let ids = trial_ids(e);
             let cal = if cal.is_empty() { &calibrate(e)? } else { cal };
-            let (_, tracks, truth, _) = run_trial(e, cal, &ids[0], true)?;
+            let (_, tracks, truth, _) = run_trial(e, cal, &ids[0], true, None)?;
             (tracks, truth)
         }
     };

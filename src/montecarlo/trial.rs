@@ -86,11 +86,20 @@ pub(super) type TrialOutcome = (
 /// A trial's variants' tracks and its truth track, as in [`TrialOutcome`].
 pub(super) type Tracks = (Vec<Track>, Vec<(f64, f64, f64, f64)>);
 
+/// The walk of trial `id` within its cell: `k mod walks` with `--walks`, else its own (`k`).
+pub(super) fn walk_index(e: &Experiment, id: &TrialId) -> usize {
+    if e.walks > 0 {
+        id.k % e.walks
+    } else {
+        id.k
+    }
+}
+
 /// The simulation of a trial: its cell's gait, sensor and rate, its walk's and noise seeds.
 pub(super) fn trial_spec(e: &Experiment, id: &TrialId) -> Result<(SimSpec, usize)> {
     let mut imu = simulate::load_imu(&id.imu)?;
     simulate::set_rate(&mut imu, id.rate)?;
-    let walk_k = if e.walks > 0 { id.k % e.walks } else { id.k };
+    let walk_k = walk_index(e, id);
     let mut cell = mix(
         e.seed,
         (id.harshness.to_bits() ^ id.rate.to_bits()).rotate_left(7)
@@ -172,18 +181,71 @@ pub fn calibrate(e: &Experiment) -> Result<Calibration> {
 /// period (s).
 type DetectorKey = (zupt_core::config::DetectorConfig, f64, f64);
 
+/// A trial's simulation: its spec, walk, IMU samples, true stance and clipped samples.
+pub(super) struct Simulated {
+    spec: SimSpec,
+    walk_k: usize,
+    walk: std::sync::Arc<zupt_gait_sim::gait::Walk>,
+    samples: Vec<zupt_core::ImuSample>,
+    stance: Vec<bool>,
+    clipped: Clipped,
+}
+
+/// Simulate trial `id`: its walk (from `walks` when trials share it) and its IMU realisation.
+///
+/// # Errors
+/// The simulator's or the IMU model's error.
+pub(super) fn simulate_trial(
+    e: &Experiment,
+    id: &TrialId,
+    walks: Option<&walks::WalkCache>,
+) -> Result<Simulated> {
+    let (spec, walk_k) = trial_spec(e, id)?;
+    let walk = match walks {
+        Some(c) => c.walk(e, id, &spec)?,
+        None => std::sync::Arc::new(simulate::walk(&spec)?),
+    };
+    let (samples, stance) = simulate::imu_of(&walk, &spec.imu, spec.imu_seed)?;
+    let clipped = spec.imu.clipped(&samples);
+    Ok(Simulated {
+        spec,
+        walk_k,
+        walk,
+        samples,
+        stance,
+        clipped,
+    })
+}
+
 /// Run one trial: simulate, then every variant on the same samples.
 pub(super) fn run_trial(
     e: &Experiment,
     cal: &Calibration,
     id: &TrialId,
     keep_tracks: bool,
+    walks: Option<&walks::WalkCache>,
 ) -> Result<TrialOutcome> {
-    let (spec, walk_k) = trial_spec(e, id)?;
-    let noise_seed = spec.imu_seed;
-    let walk = simulate::walk(&spec)?;
-    let (samples, stance) = simulate::imu_of(&walk, &spec.imu, noise_seed)?;
-    let clipped = spec.imu.clipped(&samples);
+    let sim = simulate_trial(e, id, walks)?;
+    evaluate(e, cal, id, &sim, keep_tracks)
+}
+
+/// Every variant of `e` on the samples of `sim`, trial `id`'s simulation.
+pub(super) fn evaluate(
+    e: &Experiment,
+    cal: &Calibration,
+    id: &TrialId,
+    sim: &Simulated,
+    keep_tracks: bool,
+) -> Result<TrialOutcome> {
+    let Simulated {
+        spec,
+        walk_k,
+        walk,
+        samples,
+        stance,
+        clipped,
+    } = sim;
+    let (walk_k, clipped) = (*walk_k, *clipped);
     let cps = &walk.checkpoints;
     let start = cps.first().ok_or("no checkpoints")?;
     let p0 = Vector3::from(start.pos_m);
@@ -214,15 +276,15 @@ pub(super) fn run_trial(
                     speed_bits(id.speed),
                 ))
                 .ok_or("no calibration for the cell")?;
-            filter_noise::apply(e.filter_noise, &spec, r, &mut cfg);
+            filter_noise::apply(e.filter_noise, spec, r, &mut cfg);
         }
         let stance_in = ext.then_some(&stance[..]);
         let out = if e.smooth {
-            zupt_core::smoother::run(&cfg, &samples, stance_in)
+            zupt_core::smoother::run(&cfg, samples, stance_in)
         } else {
             let key = (cfg.detector, cfg.gravity_m_s2, cfg.sample_period_s);
             if detected.as_ref().is_none_or(|d| d.0 != key) {
-                detected = Some((key, navigator::detect(&cfg, &samples, stance_in)));
+                detected = Some((key, navigator::detect(&cfg, samples, stance_in)));
             }
             let decided = &detected.as_ref().expect("just detected").1;
             navigator::run_detected(&cfg, decided)
@@ -323,11 +385,13 @@ pub(super) fn run_trial(
 /// # Errors
 /// The first trial's error.
 pub fn run_experiment(e: &Experiment) -> Result<Vec<TrialRow>> {
-    let ids = trial_ids(e);
+    let mut ids = trial_ids(e);
     let cal = calibrate(e)?;
+    walks::walk_order(e, &mut ids);
+    let cache = walks::WalkCache::new(e, &ids);
     let res: Result<Vec<Vec<TrialRow>>> = ids
         .par_iter()
-        .map(|id| run_trial(e, &cal, id, false).map(|r| r.0))
+        .map(|id| run_trial(e, &cal, id, false, Some(&cache)).map(|r| r.0))
         .collect();
     let mut rows: Vec<TrialRow> = res?.into_iter().flatten().collect();
     rows.sort_by_key(|r| (r.trial, r.variant));
@@ -346,20 +410,45 @@ pub fn tune_threshold(e: &Experiment, trials: usize) -> Result<(f64, Vec<(f64, f
     if trials == 0 {
         return Err("the threshold tuner needs at least one training walk per grid point".into());
     }
-    let mut table = Vec::new();
-    for k in TUNE_GRID_HALF_DECADES {
-        let gamma = 10f64.powf(f64::from(k) / 2.0);
-        let t = Experiment {
+    // One experiment per grid point; they differ only in γ, so their trials are the same
+    // walks and IMU samples (no seed depends on γ): each is simulated once and run at every γ.
+    let grid: Vec<Experiment> = TUNE_GRID_HALF_DECADES
+        .iter()
+        .map(|&k| Experiment {
             trials,
             variants: vec![1],
             seed: mix(e.seed, 0x7ea1_0000),
-            detector_threshold: gamma,
+            detector_threshold: 10f64.powf(f64::from(k) / 2.0),
             stance: "shoe".into(),
             ..e.clone()
-        };
-        let rows = run_experiment(&t)?;
+        })
+        .collect();
+    let cals = grid.iter().map(calibrate).collect::<Result<Vec<_>>>()?;
+    let base = &grid[0];
+    let mut ids = trial_ids(base);
+    walks::walk_order(base, &mut ids);
+    let cache = walks::WalkCache::new(base, &ids);
+    // Per trial, its rows at each grid point.
+    let per_trial: Vec<(usize, Vec<Vec<TrialRow>>)> = ids
+        .par_iter()
+        .map(|id| {
+            let sim = simulate_trial(base, id, Some(&cache))?;
+            let rows = grid
+                .iter()
+                .zip(&cals)
+                .map(|(t, c)| evaluate(t, c, id, &sim, false).map(|o| o.0))
+                .collect::<Result<Vec<_>>>()?;
+            Ok((id.trial, rows))
+        })
+        .collect::<Result<_>>()?;
+    let mut per_trial = per_trial;
+    per_trial.sort_by_key(|p| p.0);
+    let mut table = Vec::new();
+    for (j, t) in grid.iter().enumerate() {
+        // Rows in trial order, summed in that order (as `run_experiment` would give them).
+        let rows: Vec<&TrialRow> = per_trial.iter().flat_map(|p| &p.1[j]).collect();
         let m = rows.iter().map(|r| r.pos_rms_m).sum::<f64>() / rows.len().max(1) as f64;
-        table.push((gamma, m));
+        table.push((t.detector_threshold, m));
     }
     let best = table
         .iter()
