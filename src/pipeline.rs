@@ -355,7 +355,7 @@ impl Prepared {
             Source::File(p) => std::fs::metadata(p).map_or(0, |m| m.len()),
             _ => 0,
         };
-        let (scan, skipped, reader_warnings, has_stance, has_truth, header_line) =
+        let (scan, skipped, (reader_warnings, reader_notes), has_stance, has_truth, header_line) =
             if let (Source::File(path), true) = (&source, size >= parallel_min_bytes) {
                 scan_in_two(path, &label, pyshoe, &spec, size)?
             } else {
@@ -370,7 +370,7 @@ impl Prepared {
             )
             .into());
         }
-        let mut notes = Vec::new();
+        let mut notes = reader_notes;
         let mut warnings = reader_warnings;
         if skipped > 0 {
             notes.push(io::skipped_note(skipped));
@@ -455,9 +455,12 @@ impl Prepared {
 /// A regular file this large (bytes) is scanned in pass 1 in two halves at once.
 pub const PARALLEL_SCAN_BYTES: u64 = 16 << 20;
 
-/// What a pass-1 scan gives: the scan, rows skipped, the reader's warnings, stance and truth
-/// columns, the header's line.
-type Scanned = (Scan, usize, Vec<String>, bool, bool, usize);
+/// What a pass-1 scan gives: the scan, rows skipped, the reader's warnings and notes, stance
+/// and truth columns, the header's line.
+type Scanned = (Scan, usize, Said, bool, bool, usize);
+
+/// A reader's warnings and notes.
+type Said = (Vec<String>, Vec<String>);
 
 /// Scan every row of `r` into `scan`: the order of the times, and what `auto` needs (the
 /// first `full` rows whole, the at-rest start; past them only the time and the angular rates).
@@ -491,11 +494,11 @@ fn scan_rows<R: BufRead>(
 fn scan_whole<R: BufRead>(mut r: CsvReader<R>, label: &Path) -> Result<Scanned> {
     let mut scan = Scan::default();
     scan_rows(&mut r, &mut scan, label, input::REST_CAP, &mut None)?;
-    let w = r.warnings().to_vec();
+    let said = (r.warnings().to_vec(), r.notes().to_vec());
     Ok((
         scan,
         r.skipped(),
-        w,
+        said,
         r.has_stance(),
         r.has_truth(),
         r.header_line(),
@@ -549,7 +552,7 @@ fn scan_in_two(
         .followed();
     let template = first.continuation(std::io::empty(), 0);
     // The second half: its first row (line, time), and its scan, rows skipped and warnings.
-    type Half = (Option<(usize, f64)>, Result<(Scan, usize, Vec<String>)>);
+    type Half = (Option<(usize, f64)>, Result<(Scan, usize, Said)>);
     let second_half = move || -> Half {
         let mut first_row = None;
         let scanned = (|| {
@@ -570,7 +573,11 @@ fn scan_in_two(
             let mut r = template.continuation(reader(f), lines);
             let mut scan = Scan::default();
             scan_rows(&mut r, &mut scan, label, 0, &mut first_row)?;
-            Ok((scan, r.skipped(), r.warnings().to_vec()))
+            Ok((
+                scan,
+                r.skipped(),
+                (r.warnings().to_vec(), r.notes().to_vec()),
+            ))
         })();
         (first_row, scanned)
     };
@@ -592,15 +599,20 @@ fn scan_in_two(
     if let (Some(p), Some((ln, t))) = (scan.last, later_first) {
         io::in_order(label, ln, p.t_s, t).map_err(Error::from)?;
     }
-    let (later, later_skipped, later_warnings) = later?;
+    let (later, later_skipped, (later_warnings, later_notes)) = later?;
     let skipped = first.skipped() + later_skipped;
     let mut warnings = first.warnings().to_vec();
     warnings.extend(later_warnings);
+    // The first decimal comma of the file: the first half's, else the second's.
+    let mut notes = first.notes().to_vec();
+    if notes.is_empty() {
+        notes = later_notes;
+    }
     scan.join(&later);
     Ok((
         scan,
         skipped,
-        warnings,
+        (warnings, notes),
         first.has_stance(),
         first.has_truth(),
         first.header_line(),

@@ -390,3 +390,66 @@ fn vendor_presets_read_without_conversion() {
     let t = String::from_utf8(out.stdout).unwrap();
     assert!(t.contains("sensorconnect") && t.contains("xio") && t.contains("scaledAccelX"));
 }
+
+/// A spreadsheet export in a European locale (`;` between fields, decimal commas, CRLF line
+/// ends) gives the trajectory of the same samples written with points, and says how it read
+/// them; a number with both a point and a comma is an error naming its line and column.
+#[test]
+fn decimal_commas_read_as_points() {
+    let dir = temp_dir("decimal-comma");
+    let rec = zupt_core::io::read(&openshoe_walk(), zupt_core::io::Format::Openshoe).unwrap();
+    let (mut dots, mut commas) = (
+        String::from("t_s,ax,ay,az,gx,gy,gz\n"),
+        String::from("t_s;ax;ay;az;gx;gy;gz\r\n"),
+    );
+    for s in &rec.samples[..6000] {
+        let (f, w) = (s.acc_m_s2, s.gyro_rad_s);
+        let v = [s.t_s, f.x, f.y, f.z, w.x, w.y, w.z].map(|x| x.to_string());
+        dots += &(v.join(",") + "\n");
+        commas += &(v.map(|x| x.replace('.', ",")).join(";") + "\r\n");
+    }
+    std::fs::write(dir.join("dots.csv"), dots).unwrap();
+    std::fs::write(dir.join("commas.csv"), &commas).unwrap();
+    let run = |name: &str| {
+        let out = zupt()
+            .args(["run", "--summary-json", "--input"])
+            .arg(dir.join(name))
+            .output()
+            .unwrap();
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert!(out.status.success(), "{name}: {err}");
+        let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        (j, err)
+    };
+    let (d, _) = run("dots.csv");
+    let (c, err) = run("commas.csv");
+    assert_eq!(c["end_position_ned_m"], d["end_position_ned_m"]);
+    // The note names the first field written with a comma (line 2: the time is `0`).
+    let names = ["t_s", "ax", "ay", "az", "gx", "gy", "gz"];
+    let row: Vec<&str> = commas.lines().nth(1).unwrap().split(';').collect();
+    let k = row.iter().position(|f| f.contains(',')).unwrap();
+    let value: f64 = row[k].replace(',', ".").parse().unwrap();
+    assert!(
+        err.contains(&format!(
+            "commas.csv:2: {}: `{}` read as {value}: decimal commas are read as decimal points",
+            names[k], row[k]
+        )),
+        "{err}"
+    );
+    std::fs::write(
+        dir.join("mixed.csv"),
+        "t_s;ax;ay;az;gx;gy;gz\n0;0;0;-9,81;0;0;0\n0,005;1.234,5;0;-9,81;0;0;0\n",
+    )
+    .unwrap();
+    let out = zupt()
+        .args(["run", "--input"])
+        .arg(dir.join("mixed.csv"))
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("mixed.csv:3: ax: `1.234,5` is not a number (a decimal comma is read only as in `0,005`: one comma, no point)"),
+        "{err}"
+    );
+}

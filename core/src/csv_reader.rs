@@ -4,6 +4,11 @@
 //!
 //! A malformed row is an [`Error::Parse`] naming the file, the line and the column; a last line
 //! with fewer fields than the header (a logger stopped mid-line) is dropped with a warning.
+//!
+//! In a file delimited by `;`, tab or whitespace, a number with a decimal comma (`0,005`: one
+//! comma and no point, as spreadsheets write numbers in many European locales) is read as
+//! `0.005`, and the first one read is named in a note ([`CsvReader::notes`]). In a
+//! comma-delimited file a comma always separates fields.
 
 use std::io::BufRead;
 use std::path::{Path, PathBuf};
@@ -53,6 +58,8 @@ pub struct CsvReader<R> {
     skip_empty_rows: bool,
     skipped: usize,
     warnings: Vec<String>,
+    /// What was read in a way to mention (the first decimal comma).
+    notes: Vec<String>,
     done: bool,
     /// The input ends where the file ends: a short last line is a truncated one (dropped with
     /// a warning). False for a part of a file that other lines follow.
@@ -103,6 +110,7 @@ impl<R: BufRead> CsvReader<R> {
             skip_empty_rows: spec.skip_empty_rows,
             skipped: 0,
             warnings: Vec::new(),
+            notes: Vec::new(),
             done: false,
             tail: true,
         };
@@ -222,6 +230,7 @@ impl<R: BufRead> CsvReader<R> {
             skip_empty_rows: self.skip_empty_rows,
             skipped: 0,
             warnings: Vec::new(),
+            notes: Vec::new(),
             done: false,
             tail: true,
         }
@@ -262,6 +271,11 @@ impl<R: BufRead> CsvReader<R> {
     /// Warnings so far (a dropped truncated last line).
     pub fn warnings(&self) -> &[String] {
         &self.warnings
+    }
+
+    /// Notes on how the values were read: the first decimal comma, with its line and column.
+    pub fn notes(&self) -> &[String] {
+        &self.notes
     }
 
     /// Read the next non-blank line into `buf` (without its line end); false at the end.
@@ -359,7 +373,17 @@ impl<R: BufRead> CsvReader<R> {
                     Fields::TimeGyro => k == 0 || (4..7).contains(&k),
                 };
                 if wanted {
-                    v[k] = self.value(ln, k, spans[k])?;
+                    let (x, comma) = self.value(ln, k, spans[k])?;
+                    v[k] = x;
+                    if comma && self.notes.is_empty() {
+                        let (a, b) = spans[k];
+                        self.notes.push(format!(
+                            "{}:{ln}: {}: `{}` read as {x}: decimal commas are read as decimal points",
+                            self.path.display(),
+                            self.slot_name(k),
+                            String::from_utf8_lossy(&self.buf[a..b]),
+                        ));
+                    }
                 }
             }
             let stance = if self.has_stance && which == Fields::All {
@@ -400,8 +424,9 @@ impl<R: BufRead> CsvReader<R> {
         self.names[c].as_str()
     }
 
-    /// The number in `slot`, at bytes `a..b` of the current line.
-    fn value(&self, ln: usize, slot: usize, (a, b): (usize, usize)) -> Result<f64> {
+    /// The number in `slot`, at bytes `a..b` of the current line, and whether it was written
+    /// with a decimal comma.
+    fn value(&self, ln: usize, slot: usize, (a, b): (usize, usize)) -> Result<(f64, bool)> {
         let bytes = &self.buf[a..b];
         let bad = |m: String| perr(&self.path, ln, self.slot_name(slot), m);
         if bytes.is_empty() {
@@ -409,16 +434,48 @@ impl<R: BufRead> CsvReader<R> {
         }
         // `+1.5` is a number in every CSV writer; the parser takes it too. It reads the bytes
         // as they are (correctly rounded, as Rust's own parser), with no UTF-8 pass first.
-        let x = fast_float2::parse::<f64, _>(bytes).map_err(|_| {
-            bad(format!(
-                "`{}` is not a number",
-                String::from_utf8_lossy(bytes)
-            ))
-        })?;
+        let (x, comma) = match fast_float2::parse::<f64, _>(bytes) {
+            Ok(x) => (x, false),
+            Err(_) => match self.decimal_comma(bytes) {
+                Some(x) => (x, true),
+                None => {
+                    let hint = if bytes.contains(&b',') && self.delim != Some(b',') {
+                        " (a decimal comma is read only as in `0,005`: one comma, no point)"
+                    } else {
+                        ""
+                    };
+                    return Err(bad(format!(
+                        "`{}` is not a number{hint}",
+                        String::from_utf8_lossy(bytes)
+                    )));
+                }
+            },
+        };
         if slot < 7 && !x.is_finite() {
             return Err(bad("not finite".into()));
         }
-        Ok(x)
+        Ok((x, comma))
+    }
+
+    /// `bytes` read with its decimal comma as a point: one comma, no point, in a file whose
+    /// fields a comma does not separate. `None` otherwise or if it is still not a number.
+    fn decimal_comma(&self, bytes: &[u8]) -> Option<f64> {
+        /// Longest field taken (bytes): a double needs at most 24 characters, plus room for
+        /// padding zeros.
+        const LONGEST: usize = 64;
+        if self.delim == Some(b',')
+            || bytes.len() > LONGEST
+            || bytes.contains(&b'.')
+            || bytes.iter().filter(|&&c| c == b',').count() != 1
+        {
+            return None;
+        }
+        let mut copy = [0u8; LONGEST];
+        let t = &mut copy[..bytes.len()];
+        for (d, &c) in t.iter_mut().zip(bytes) {
+            *d = if c == b',' { b'.' } else { c };
+        }
+        fast_float2::parse::<f64, _>(&*t).ok()
     }
 }
 

@@ -475,9 +475,10 @@ pub fn parse_csv_with(path: &Path, text: &str, pyshoe: bool, spec: &InputSpec) -
     Ok(rec)
 }
 
-/// The reader's warnings and skipped-row count into `rec`; an error if it had no rows.
+/// The reader's warnings, notes and skipped-row count into `rec`; an error if it had no rows.
 fn finish_rows<R: std::io::BufRead>(path: &Path, r: &CsvReader<R>, rec: &mut Record) -> Result<()> {
     rec.warnings.extend(r.warnings().iter().cloned());
+    rec.notes.extend(r.notes().iter().cloned());
     if r.skipped() > 0 {
         rec.notes.push(skipped_note(r.skipped()));
     }
