@@ -453,3 +453,86 @@ fn decimal_commas_read_as_points() {
         "{err}"
     );
 }
+
+/// Time stamps written as dates (a data frame's `2024-03-01 12:00:00.004000`) give the
+/// trajectory of the same samples with times in seconds, whatever the zone they are written
+/// in; a declared time unit other than seconds is refused for them, naming the fix.
+#[test]
+fn dates_as_time_stamps() {
+    let dir = temp_dir("dates");
+    let rec = zupt_core::io::read(&openshoe_walk(), zupt_core::io::Format::Openshoe).unwrap();
+    let mut plain = String::from("t_s,ax,ay,az,gx,gy,gz\n");
+    let (mut utc, mut cet) = (
+        String::from("time,ax,ay,az,gx,gy,gz\n"),
+        String::from("time,ax,ay,az,gx,gy,gz\n"),
+    );
+    for (k, s) in rec.samples[..6000].iter().enumerate() {
+        let (f, w) = (s.acc_m_s2, s.gyro_rad_s);
+        let rest = format!("{},{},{},{},{},{}\n", f.x, f.y, f.z, w.x, w.y, w.z);
+        // 250 Hz: sample k at k × 4 ms, written in µs
+        let us = k as u64 * 4000;
+        let (sec, frac) = (us / 1_000_000, us % 1_000_000);
+        plain += &format!("{},{rest}", us as f64 * 1e-6);
+        utc += &format!(
+            "2024-03-01 23:{:02}:{:02}.{frac:06},{rest}",
+            sec / 60,
+            sec % 60
+        );
+        // the same instants two hours ahead, written with their offset (the next day)
+        cet += &format!(
+            "2024-03-02T01:{:02}:{:02}.{frac:06}+02:00,{rest}",
+            sec / 60,
+            sec % 60
+        );
+    }
+    for (name, text) in [("plain.csv", &plain), ("utc.csv", &utc), ("cet.csv", &cet)] {
+        std::fs::write(dir.join(name), text).unwrap();
+    }
+    let columns = "t=time,ax=ax,ay=ay,az=az,gx=gx,gy=gy,gz=gz";
+    let run = |name: &str, extra: &[&str]| {
+        let mut c = zupt();
+        c.args(["run", "--summary-json", "--input"])
+            .arg(dir.join(name))
+            .args(extra);
+        if name != "plain.csv" {
+            c.args(["--columns", columns]);
+        }
+        c.output().unwrap()
+    };
+    let json = |o: std::process::Output| -> serde_json::Value {
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_slice(&o.stdout).unwrap()
+    };
+    let u = run("utc.csv", &[]);
+    let err = String::from_utf8_lossy(&u.stderr).into_owned();
+    assert!(
+        err.contains("utc.csv:2: time: `2024-03-01 23:00:00.000000` read as 1709334000: time stamps written as dates are read as seconds since 1970-01-01 00:00:00 UTC"),
+        "{err}"
+    );
+    let (u, c, p) = (
+        json(u),
+        json(run("cet.csv", &[])),
+        json(run("plain.csv", &[])),
+    );
+    assert_eq!(u["end_position_ned_m"], c["end_position_ned_m"]);
+    // The times since 1970 carry the f64's rounding at 1.7e9 s (2.4e-7 s) into the mean
+    // period, so the tracks agree to far below a millimetre, not bit for bit.
+    let end = |j: &serde_json::Value| -> Vec<f64> {
+        j["end_position_ned_m"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect()
+    };
+    for (a, b) in end(&u).iter().zip(end(&p)) {
+        assert!((a - b).abs() < 1e-6, "{:?} {:?}", end(&u), end(&p));
+    }
+    let o = run("utc.csv", &["--time-unit", "ms"]);
+    assert!(!o.status.success());
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("utc.csv:2: time: `2024-03-01 23:00:00.000000` is a date, read in seconds since 1970: the time unit ms does not apply to it (declare --time-unit s or auto)"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}

@@ -8,7 +8,9 @@
 //! In a file delimited by `;`, tab or whitespace, a number with a decimal comma (`0,005`: one
 //! comma and no point, as spreadsheets write numbers in many European locales) is read as
 //! `0.005`, and the first one read is named in a note ([`CsvReader::notes`]). In a
-//! comma-delimited file a comma always separates fields.
+//! comma-delimited file a comma always separates fields. A time written as a date
+//! (`2024-03-01 12:00:00.005`, [`crate::timestamp`]) is read as seconds since 1970 UTC, with a
+//! note too.
 
 use std::io::BufRead;
 use std::path::{Path, PathBuf};
@@ -58,8 +60,13 @@ pub struct CsvReader<R> {
     skip_empty_rows: bool,
     skipped: usize,
     warnings: Vec<String>,
-    /// What was read in a way to mention (the first decimal comma).
+    /// What was read in a way to mention: the first decimal comma, the first date.
     notes: Vec<String>,
+    /// Which [`Written`] forms have their note.
+    noted: [bool; 3],
+    /// The time unit declared (or the preset's), if not seconds or `auto`: a date, which is
+    /// in seconds, is then an error.
+    time_unit: Option<input::TimeUnit>,
     done: bool,
     /// The input ends where the file ends: a short last line is a truncated one (dropped with
     /// a warning). False for a part of a file that other lines follow.
@@ -111,6 +118,9 @@ impl<R: BufRead> CsvReader<R> {
             skipped: 0,
             warnings: Vec::new(),
             notes: Vec::new(),
+            noted: [false; 3],
+            time_unit: (!matches!(spec.time_unit, input::TimeUnit::Auto | input::TimeUnit::S))
+                .then_some(spec.time_unit),
             done: false,
             tail: true,
         };
@@ -231,6 +241,8 @@ impl<R: BufRead> CsvReader<R> {
             skipped: 0,
             warnings: Vec::new(),
             notes: Vec::new(),
+            noted: [false; 3],
+            time_unit: self.time_unit,
             done: false,
             tail: true,
         }
@@ -273,7 +285,8 @@ impl<R: BufRead> CsvReader<R> {
         &self.warnings
     }
 
-    /// Notes on how the values were read: the first decimal comma, with its line and column.
+    /// Notes on how the values were read: the first decimal comma and the first time written
+    /// as a date, each with its line and column.
     pub fn notes(&self) -> &[String] {
         &self.notes
     }
@@ -373,12 +386,19 @@ impl<R: BufRead> CsvReader<R> {
                     Fields::TimeGyro => k == 0 || (4..7).contains(&k),
                 };
                 if wanted {
-                    let (x, comma) = self.value(ln, k, spans[k])?;
+                    let (x, how) = self.value(ln, k, spans[k])?;
                     v[k] = x;
-                    if comma && self.notes.is_empty() {
+                    if how != Written::Number && !self.noted[how as usize] {
+                        self.noted[how as usize] = true;
                         let (a, b) = spans[k];
+                        let what = match how {
+                            Written::DecimalComma => {
+                                "decimal commas are read as decimal points".to_string()
+                            }
+                            _ => "time stamps written as dates are read as seconds since 1970-01-01 00:00:00 UTC (taken as UTC without a zone)".to_string(),
+                        };
                         self.notes.push(format!(
-                            "{}:{ln}: {}: `{}` read as {x}: decimal commas are read as decimal points",
+                            "{}:{ln}: {}: `{}` read as {x}: {what}",
                             self.path.display(),
                             self.slot_name(k),
                             String::from_utf8_lossy(&self.buf[a..b]),
@@ -424,9 +444,8 @@ impl<R: BufRead> CsvReader<R> {
         self.names[c].as_str()
     }
 
-    /// The number in `slot`, at bytes `a..b` of the current line, and whether it was written
-    /// with a decimal comma.
-    fn value(&self, ln: usize, slot: usize, (a, b): (usize, usize)) -> Result<(f64, bool)> {
+    /// The number in `slot`, at bytes `a..b` of the current line, and how it was written.
+    fn value(&self, ln: usize, slot: usize, (a, b): (usize, usize)) -> Result<(f64, Written)> {
         let bytes = &self.buf[a..b];
         let bad = |m: String| perr(&self.path, ln, self.slot_name(slot), m);
         if bytes.is_empty() {
@@ -434,11 +453,24 @@ impl<R: BufRead> CsvReader<R> {
         }
         // `+1.5` is a number in every CSV writer; the parser takes it too. It reads the bytes
         // as they are (correctly rounded, as Rust's own parser), with no UTF-8 pass first.
-        let (x, comma) = match fast_float2::parse::<f64, _>(bytes) {
-            Ok(x) => (x, false),
-            Err(_) => match self.decimal_comma(bytes) {
-                Some(x) => (x, true),
-                None => {
+        let date = || {
+            (slot == 0)
+                .then(|| crate::timestamp::parse_datetime(bytes))
+                .flatten()
+        };
+        let (x, how) = match fast_float2::parse::<f64, _>(bytes) {
+            Ok(x) => (x, Written::Number),
+            Err(_) => match (self.decimal_comma(bytes), date()) {
+                (Some(x), _) => (x, Written::DecimalComma),
+                (None, Some(_)) if self.time_unit.is_some() => {
+                    return Err(bad(format!(
+                        "`{}` is a date, read in seconds since 1970: the time unit {} does not apply to it (declare --time-unit s or auto)",
+                        String::from_utf8_lossy(bytes),
+                        self.time_unit.expect("checked").name(),
+                    )));
+                }
+                (None, Some(x)) => (x, Written::Date),
+                (None, None) => {
                     let hint = if bytes.contains(&b',') && self.delim != Some(b',') {
                         " (a decimal comma is read only as in `0,005`: one comma, no point)"
                     } else {
@@ -454,7 +486,7 @@ impl<R: BufRead> CsvReader<R> {
         if slot < 7 && !x.is_finite() {
             return Err(bad("not finite".into()));
         }
-        Ok((x, comma))
+        Ok((x, how))
     }
 
     /// `bytes` read with its decimal comma as a point: one comma, no point, in a file whose
@@ -477,6 +509,14 @@ impl<R: BufRead> CsvReader<R> {
         }
         fast_float2::parse::<f64, _>(&*t).ok()
     }
+}
+
+/// How a value was written: a plain number, with a decimal comma, or (the time) as a date.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Written {
+    Number,
+    DecimalComma,
+    Date,
 }
 
 /// Which columns a row read parses.

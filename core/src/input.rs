@@ -131,7 +131,8 @@ impl TimeUnit {
             TimeUnit::Ns => 1e-9,
         }
     }
-    fn name(self) -> &'static str {
+    /// The unit as `--time-unit` spells it.
+    pub fn name(self) -> &'static str {
         match self {
             TimeUnit::Auto | TimeUnit::S => "s",
             TimeUnit::Ms => "ms",

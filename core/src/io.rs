@@ -47,7 +47,7 @@ pub enum Format {
 pub const FORMATS: [(&str, &str); 6] = [
     (
         "csv",
-        "header t_s,ax,ay,az,gx,gy,gz (s, m/s², rad/s; optional stance 0/1); other names with --columns, units with --acc-unit/--gyro-unit/--time-unit (default auto)",
+        "header t_s,ax,ay,az,gx,gy,gz (s, m/s², rad/s; optional stance 0/1); other names with --columns, units with --acc-unit/--gyro-unit/--time-unit (default auto); delimiter , ; tab or spaces (decimal commas with ; tab or spaces); times also as dates (2024-03-01 12:00:00.005[+01:00])",
     ),
     (
         "openshoe",

@@ -56,6 +56,7 @@ pub mod observability;
 pub mod sensorlogger;
 pub mod smoother;
 pub mod state;
+pub mod timestamp;
 
 pub use config::Config;
 pub use error::{Error, Result};
