@@ -304,6 +304,8 @@ pub struct Prepared {
     /// The reader's warnings.
     pub warnings: Vec<String>,
     kind: Kind,
+    /// What pass 2 filled (`--fill-gaps`), once it has run.
+    filled: std::sync::Mutex<zupt_core::gaps::Filled>,
 }
 
 /// A delimited file and what pass 1 decided for it.
@@ -391,6 +393,7 @@ impl Prepared {
                 pyshoe,
                 transform,
             })),
+            filled: Default::default(),
         })
     }
 
@@ -405,7 +408,24 @@ impl Prepared {
             notes: rec.notes.clone(),
             warnings: rec.warnings.clone(),
             kind: Kind::Record(Box::new(rec)),
+            filled: Default::default(),
         }
+    }
+
+    /// The warning about samples that pass 2 filled (`--fill-gaps`), if it filled any.
+    pub fn filled_warning(&self, label: &Path, rate_hz: Option<f64>) -> Option<String> {
+        let f = *self.filled.lock().expect("lock");
+        f.warning(label, rate_hz.unwrap_or(0.0))
+    }
+
+    /// Is it a delimited file, streamed in pass 2 (not a record parsed whole)?
+    pub fn is_delimited(&self) -> bool {
+        matches!(self.kind, Kind::Csv(_))
+    }
+
+    /// Samples that pass 2 filled (`--fill-gaps`).
+    pub fn filled(&self) -> zupt_core::gaps::Filled {
+        *self.filled.lock().expect("lock")
     }
 
     /// Pass 2: every row in SI units and the body frame, checked, to `f`.
@@ -435,14 +455,46 @@ impl Prepared {
                 let e = Error::from;
                 let mut r = CsvReader::new(label, source.open()?, *pyshoe, spec).map_err(e)?;
                 let gaps = spec.rate_hz.is_none().then_some(self.mean_dt_s).flatten();
+                let mut filler = spec
+                    .rate_hz
+                    .zip(spec.fill_gaps_s)
+                    .map(|(rate, max)| zupt_core::gaps::GapFiller::new(rate, max));
+                // `i` counts the samples given to `f`, filled ones included: the forced time
+                // base runs on through a gap.
                 let (mut i, mut prev) = (0usize, None);
                 while let Some(row) = r.next_row().map_err(e)? {
-                    let s = transform.apply(i, &row.sample);
+                    let mut s = transform.apply(i, &row.sample);
                     io::plausible(label, row.line, &s).map_err(e)?;
                     if let (Some(p), Some(mean)) = (prev, gaps) {
                         io::interval(label, row.line, p, s.t_s, mean).map_err(e)?;
                     }
                     prev = Some(s.t_s);
+                    if let Some(g) = &mut filler {
+                        let stamp = transform.stamp_s(row.sample.t_s);
+                        let r: Result<()> = g.push(
+                            label,
+                            row.line,
+                            stamp,
+                            &s,
+                            row.stance,
+                            row.truth_pos_m,
+                            |x, st, tr| {
+                                f((
+                                    ImuSample {
+                                        t_s: transform.time(i, 0.0),
+                                        ..x
+                                    },
+                                    st,
+                                    tr,
+                                ))?;
+                                i += 1;
+                                Ok(())
+                            },
+                        );
+                        *self.filled.lock().expect("lock") = g.filled();
+                        r?;
+                        s.t_s = transform.time(i, 0.0);
+                    }
                     f((s, row.stance, row.truth_pos_m))?;
                     i += 1;
                 }

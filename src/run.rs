@@ -83,6 +83,10 @@ pub struct RunArgs {
     /// Force a uniform time base at this rate (Hz); time stamps are then only checked for order.
     #[arg(long)]
     pub rate: Option<f64>,
+    /// With --rate: fill samples lost in gaps of the time stamps up to this long (s) by linear
+    /// interpolation, with a warning (a logger that drops packets). Delimited files only.
+    #[arg(long, value_name = "SECONDS", requires = "rate")]
+    pub fill_gaps: Option<f64>,
     /// Draw the ground track, the height and the stance over time into this directory (PNG and SVG).
     #[arg(long)]
     pub plot: Option<PathBuf>,
@@ -93,6 +97,12 @@ pub struct RunArgs {
     #[arg(long)]
     pub print_config: bool,
 }
+
+/// Longest gap `--fill-gaps` may fill (s): a stance and a swing; past it no interpolation
+/// stands for a foot's motion.
+pub const MAX_FILL_S: f64 = 2.0;
+/// Most samples one filled gap may hold (bounds the work a bad `--rate` could ask for).
+pub const MAX_FILL_SAMPLES: f64 = 1e6;
 
 impl RunArgs {
     /// The options of `zupt run --input INPUT` with nothing else given (the command line's
@@ -119,6 +129,7 @@ impl RunArgs {
             time_unit: Default::default(),
             axes: Default::default(),
             rate: None,
+            fill_gaps: None,
             plot: None,
             strict: false,
             print_config: false,
@@ -135,6 +146,17 @@ impl RunArgs {
                 return Err(format!("--rate {r}: must be finite and > 0 (Hz)").into());
             }
         }
+        if let Some(g) = self.fill_gaps {
+            let rate = self
+                .rate
+                .ok_or("--fill-gaps needs --rate HZ, the sensor's sample rate")?;
+            if !(g > 0.0 && g <= MAX_FILL_S) || g * rate > MAX_FILL_SAMPLES {
+                return Err(format!(
+                    "--fill-gaps {g}: need more than 0 and at most {MAX_FILL_S} s, and at most {MAX_FILL_SAMPLES} samples at --rate {rate} Hz"
+                )
+                .into());
+            }
+        }
         Ok(zupt_core::input::InputSpec {
             columns: self.columns.clone(),
             acc_unit: self.acc_unit,
@@ -143,6 +165,7 @@ impl RunArgs {
             axes: self.axes,
             rate_hz: self.rate,
             skip_empty_rows: false,
+            fill_gaps_s: self.fill_gaps,
         })
     }
 }
@@ -396,6 +419,13 @@ pub fn run(a: RunArgs) -> Result<()> {
         };
         (input, label)
     };
+    if a.fill_gaps.is_some() && !input.is_delimited() {
+        return Err(format!(
+            "{}: --fill-gaps reads delimited files (csv, pyshoe, sensorconnect, xio); this input is read whole",
+            label.display()
+        )
+        .into());
+    }
     for n in &input.notes {
         eprintln!("zupt: note: {n}");
     }
@@ -433,7 +463,14 @@ pub fn run(a: RunArgs) -> Result<()> {
         &mut stats,
     )?;
     let variant = a.variant.unwrap_or(zupt_core::config::DEFAULT_VARIANT);
-    let j = stats.summary(&cfg, input.warnings.clone(), variant);
+    let mut warnings = input.warnings.clone();
+    warnings.extend(input.filled_warning(&label, a.rate));
+    let mut j = stats.summary(&cfg, warnings, variant);
+    if a.fill_gaps.is_some() {
+        let f = input.filled();
+        j["checks"]["filled_samples"] = f.samples.into();
+        j["checks"]["filled_gaps"] = f.gaps.into();
+    }
     report_warnings(&j);
     if let Some(w) = writer {
         w.commit()?;

@@ -536,3 +536,125 @@ fn dates_as_time_stamps() {
         String::from_utf8_lossy(&o.stderr)
     );
 }
+
+/// A logger that lost samples: without `--fill-gaps` the gap is an error that names both
+/// fixes; with `--rate 250 --fill-gaps 0.5` the lost samples are interpolated on the uniform
+/// time base (the track has the intact walk's rows and times), counted in `checks` and warned
+/// about (`--strict` fails); bursty stamps and a gap past the limit are errors naming the line.
+#[test]
+fn lost_samples_are_filled_on_request() {
+    let dir = temp_dir("lost-samples");
+    let rec = zupt_core::io::read(&openshoe_walk(), zupt_core::io::Format::Openshoe).unwrap();
+    let (mut intact, mut lost) = (
+        String::from("t_s,ax,ay,az,gx,gy,gz\n"),
+        String::from("t_s,ax,ay,az,gx,gy,gz\n"),
+    );
+    for (k, s) in rec.samples[..6000].iter().enumerate() {
+        let (f, w) = (s.acc_m_s2, s.gyro_rad_s);
+        let row = format!(
+            "{},{},{},{},{},{},{}\n",
+            k as f64 * 0.004,
+            f.x,
+            f.y,
+            f.z,
+            w.x,
+            w.y,
+            w.z
+        );
+        intact += &row;
+        // four samples lost after the 2,998th (lines 3,000–3,003 of the intact file)
+        if !(2998..3002).contains(&k) {
+            lost += &row;
+        }
+    }
+    std::fs::write(dir.join("intact.csv"), intact).unwrap();
+    std::fs::write(dir.join("lost.csv"), lost).unwrap();
+    let run = |name: &str, extra: &[&str]| {
+        zupt()
+            .arg("run")
+            .arg("--input")
+            .arg(dir.join(name))
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let o = run("lost.csv", &[]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("lost.csv:3000: t_s: gap of 0.020000 s before this sample")
+            && err
+                .contains("if samples were lost, --rate HZ --fill-gaps SECONDS interpolates them"),
+        "{err}"
+    );
+    let (a, b) = (dir.join("intact_track.csv"), dir.join("lost_track.csv"));
+    let o = zupt()
+        .args([
+            "run",
+            "--rate",
+            "250",
+            "--fill-gaps",
+            "0.5",
+            "--summary-json",
+            "--input",
+        ])
+        .arg(dir.join("lost.csv"))
+        .arg("--output")
+        .arg(&b)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(j["checks"]["filled_samples"], 4);
+    assert_eq!(j["checks"]["filled_gaps"], 1);
+    assert!(
+        j["checks"]["warnings"][0]
+            .as_str()
+            .unwrap()
+            .ends_with("lost.csv: 4 samples lost in 1 gaps were interpolated at 250 Hz (the longest 0.0200 s, before line 3000): the track is less accurate where they fall in a swing"),
+        "{}",
+        j["checks"]["warnings"]
+    );
+    let o = zupt()
+        .args(["run", "--rate", "250", "--input"])
+        .arg(dir.join("intact.csv"))
+        .arg("--output")
+        .arg(&a)
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let times = |p: &std::path::Path| -> Vec<String> {
+        std::fs::read_to_string(p)
+            .unwrap()
+            .lines()
+            .map(|l| l.split(',').next().unwrap().to_string())
+            .collect()
+    };
+    assert_eq!(times(&a), times(&b));
+    let o = run(
+        "lost.csv",
+        &["--rate", "250", "--fill-gaps", "0.5", "--strict"],
+    );
+    assert!(!o.status.success(), "a warning with --strict");
+    let o = run("intact.csv", &["--rate", "100", "--fill-gaps", "0.5"]);
+    assert!(!o.status.success());
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("intact.csv:3: t_s: interval of 0.004000 s before this sample, under half the period of --rate 100 Hz: the time stamps are bursty or the rate is wrong"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let o = run("lost.csv", &["--rate", "250", "--fill-gaps", "0.01"]);
+    assert!(!o.status.success());
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("lost.csv:3000: t_s: gap of 0.020000 s before this sample (4 samples lost at 250 Hz), longer than --fill-gaps 0.01 s"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    for bad in [
+        &["--fill-gaps", "0.5"][..],
+        &["--rate", "250", "--fill-gaps", "5"],
+    ] {
+        let o = run("lost.csv", bad);
+        assert!(!o.status.success(), "{bad:?}");
+    }
+}

@@ -282,6 +282,10 @@ pub struct InputSpec {
     /// Skip (and count) rows where one of the seven inputs is empty, as SensorConnect writes
     /// for channels not sampled on a row; otherwise such a row is an error.
     pub skip_empty_rows: bool,
+    /// With `rate_hz`: fill lost samples in gaps up to this long (s) by interpolation
+    /// ([`crate::gaps`]).
+    #[serde(default)]
+    pub fill_gaps_s: Option<f64>,
 }
 
 /// Duration of the start taken as "at rest" for the unit and axis decisions (s): the
@@ -377,6 +381,16 @@ impl Transform {
             Some((t0, rate)) => t0 + i as f64 / rate,
             None if self.time_scale != 1.0 => t * self.time_scale,
             None => t,
+        }
+    }
+
+    /// A time stamp `t` in the file's unit, in seconds (the file's clock, whatever the forced
+    /// time base).
+    pub fn stamp_s(&self, t: f64) -> f64 {
+        if self.time_scale != 1.0 {
+            t * self.time_scale
+        } else {
+            t
         }
     }
 

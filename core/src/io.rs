@@ -436,6 +436,7 @@ pub fn preset_spec(format: Format, text: &str, user: &InputSpec) -> InputSpec {
         axes: user.axes,
         rate_hz: user.rate_hz,
         skip_empty_rows: format == Format::Sensorconnect || user.skip_empty_rows,
+        fill_gaps_s: user.fill_gaps_s,
     }
 }
 
@@ -610,7 +611,7 @@ pub fn interval(path: &Path, line: usize, prev: f64, t: f64, mean: f64) -> Resul
             line,
             "t_s",
             format!(
-                "gap of {dt:.6} s before this sample, {:.1}× the mean interval {mean:.6} s (more than {GAP_FACTOR}×); for bursty time stamps of a fixed-rate sensor, give --rate HZ",
+                "gap of {dt:.6} s before this sample, {:.1}× the mean interval {mean:.6} s (more than {GAP_FACTOR}×); if samples were lost, --rate HZ --fill-gaps SECONDS interpolates them; for bursty time stamps of a fixed-rate sensor, give --rate HZ alone",
                 dt / mean
             ),
         ));

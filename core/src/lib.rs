@@ -43,6 +43,7 @@ pub mod csv_reader;
 pub mod detector;
 mod error;
 pub mod filter;
+pub mod gaps;
 pub mod gravity;
 pub mod input;
 pub mod integrator;

@@ -1,0 +1,212 @@
+//! Lost samples: a logger that drops packets (a wireless IMU, a full buffer) leaves intervals of
+//! whole missing sample periods in its time stamps. With the sensor's rate declared (`--rate
+//! HZ`) and `--fill-gaps MAX_S`, each such interval up to `MAX_S` seconds is filled with
+//! samples interpolated linearly between its two ends, so the filter's uniform time base stays
+//! true to the clock.
+//!
+//! An interval of `dt` seconds holds `round(dt · HZ) − 1` lost samples. One shorter than half
+//! a period means the time stamps are bursty (samples stamped when they arrived, not when they
+//! were taken): lost samples cannot then be told from late ones, and it is an error.
+//! Interpolation is what a sensor would have read only where the motion is smooth over the
+//! gap; in a swing it costs accuracy until the next stance's ZUPT, so every fill is reported.
+//!
+//! ```
+//! use nalgebra::Vector3;
+//! use zupt_core::gaps::GapFiller;
+//! use zupt_core::ImuSample;
+//! let mut g = GapFiller::new(100.0, 0.5);
+//! let s = |t: f64, a: f64| ImuSample::new(t, [a, 0.0, -9.8], [0.0; 3]);
+//! let mut filled = Vec::new();
+//! let p = std::path::Path::new("walk.csv");
+//! let mut keep = |x: ImuSample, _, _| Ok::<(), zupt_core::Error>(filled.push(x));
+//! g.push(p, 2, 0.00, &s(0.00, 0.0), None, None, &mut keep).unwrap();
+//! // 30 ms after the last sample at 100 Hz: two samples were lost
+//! g.push(p, 3, 0.03, &s(0.03, 3.0), None, None, &mut keep).unwrap();
+//! let ax: Vec<f64> = filled.iter().map(|x| x.acc_m_s2.x).collect();
+//! assert_eq!(ax, [1.0, 2.0]);
+//! assert_eq!(g.filled().samples, 2);
+//! ```
+
+use std::path::Path;
+
+use nalgebra::Vector3;
+use serde::Serialize;
+
+use crate::io::perr;
+use crate::state::ImuSample;
+
+/// What was filled.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct Filled {
+    /// Intervals filled.
+    pub gaps: usize,
+    /// Samples interpolated.
+    pub samples: usize,
+    /// Longest interval filled (s).
+    pub largest_s: f64,
+    /// Line of the sample after the longest interval.
+    pub largest_line: usize,
+}
+
+/// The previous row: its stamp (s), sample, stance and true position.
+type Prev = (f64, ImuSample, Option<bool>, Option<Vector3<f64>>);
+
+/// Fills the lost samples of a stream of rows; see the module documentation.
+#[derive(Debug, Clone)]
+pub struct GapFiller {
+    period_s: f64,
+    rate_hz: f64,
+    max_s: f64,
+    prev: Option<Prev>,
+    filled: Filled,
+}
+
+impl GapFiller {
+    /// A filler for a sensor at `rate_hz` (Hz), filling intervals up to `max_s` seconds.
+    pub fn new(rate_hz: f64, max_s: f64) -> Self {
+        Self {
+            period_s: 1.0 / rate_hz,
+            rate_hz,
+            max_s,
+            prev: None,
+            filled: Filled::default(),
+        }
+    }
+
+    /// Take the row at `line` of `path`, stamped `stamp_s` (s, the file's own clock), with
+    /// sample `s` (m/s², rad/s, body frame), its stance and true position. The samples lost
+    /// before it go to `emit` first, interpolated between the previous row and this one (their
+    /// `t_s` is the interpolated stamp; the caller's time base replaces it).
+    ///
+    /// # Errors
+    /// [`crate::Error::Parse`] naming the line for an interval under half a period (bursty time
+    /// stamps) or a gap longer than the fill limit; `emit`'s error.
+    #[allow(clippy::too_many_arguments)]
+    pub fn push<E: From<crate::Error>>(
+        &mut self,
+        path: &Path,
+        line: usize,
+        stamp_s: f64,
+        s: &ImuSample,
+        stance: Option<bool>,
+        truth: Option<Vector3<f64>>,
+        mut emit: impl FnMut(ImuSample, Option<bool>, Option<Vector3<f64>>) -> Result<(), E>,
+    ) -> Result<(), E> {
+        if let Some((t0, a, st, tr)) = self.prev {
+            let dt = stamp_s - t0;
+            if dt.is_nan() || dt < 0.5 * self.period_s {
+                return Err(E::from(perr(
+                    path,
+                    line,
+                    "t_s",
+                    format!(
+                        "interval of {dt:.6} s before this sample, under half the period of --rate {} Hz: the time stamps are bursty or the rate is wrong, so lost samples cannot be told from late ones (drop --fill-gaps: --rate alone re-times every sample)",
+                        self.rate_hz
+                    ),
+                )));
+            }
+            let lost = (dt * self.rate_hz).round() as usize - 1;
+            if lost > 0 {
+                if dt > self.max_s {
+                    return Err(E::from(perr(
+                        path,
+                        line,
+                        "t_s",
+                        format!(
+                            "gap of {dt:.6} s before this sample ({lost} samples lost at {} Hz), longer than --fill-gaps {} s: a foot cannot be followed across it by interpolation",
+                            self.rate_hz, self.max_s
+                        ),
+                    )));
+                }
+                for j in 1..=lost {
+                    let w = j as f64 / (lost + 1) as f64;
+                    let x = ImuSample {
+                        t_s: t0 + dt * w,
+                        acc_m_s2: a.acc_m_s2 + (s.acc_m_s2 - a.acc_m_s2) * w,
+                        gyro_rad_s: a.gyro_rad_s + (s.gyro_rad_s - a.gyro_rad_s) * w,
+                    };
+                    let t = match (tr, truth) {
+                        (Some(p), Some(q)) => Some(p + (q - p) * w),
+                        _ => None,
+                    };
+                    emit(x, st, t)?;
+                }
+                let f = &mut self.filled;
+                f.gaps += 1;
+                f.samples += lost;
+                if dt > f.largest_s {
+                    (f.largest_s, f.largest_line) = (dt, line);
+                }
+            }
+        }
+        self.prev = Some((stamp_s, *s, stance, truth));
+        Ok(())
+    }
+
+    /// What was filled so far.
+    pub fn filled(&self) -> Filled {
+        self.filled
+    }
+}
+
+impl Filled {
+    /// The run's warning about the fills, if any.
+    pub fn warning(&self, path: &Path, rate_hz: f64) -> Option<String> {
+        (self.samples > 0).then(|| {
+            format!(
+                "{}: {} samples lost in {} gaps were interpolated at {rate_hz} Hz (the longest {:.4} s, before line {}): the track is less accurate where they fall in a swing",
+                path.display(),
+                self.samples,
+                self.gaps,
+                self.largest_s,
+                self.largest_line
+            )
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run(stamps: &[f64], max_s: f64) -> crate::Result<(Vec<f64>, Filled)> {
+        let mut g = GapFiller::new(100.0, max_s);
+        let mut out = Vec::new();
+        for (k, &t) in stamps.iter().enumerate() {
+            let s = ImuSample::new(t, [t, 0.0, 0.0], [0.0; 3]);
+            g.push(Path::new("f.csv"), k + 2, t, &s, None, None, |x, _, _| {
+                out.push(x.t_s);
+                Ok::<(), crate::Error>(())
+            })?;
+            out.push(t);
+        }
+        Ok((out, g.filled()))
+    }
+
+    /// Jitter below half a period fills nothing; one and two lost periods fill one and two
+    /// samples on the line between their neighbours.
+    #[test]
+    fn whole_lost_periods_are_filled() {
+        let (t, f) = run(&[0.0, 0.0104, 0.0196, 0.04, 0.07], 1.0).unwrap();
+        assert_eq!(f.gaps, 2);
+        assert_eq!(f.samples, 3);
+        assert_eq!((f.largest_s, f.largest_line), (0.07 - 0.04, 6));
+        let want = [0.0, 0.0104, 0.0196, 0.0298, 0.04, 0.05, 0.06, 0.07];
+        assert_eq!(t.len(), want.len());
+        for (a, b) in t.iter().zip(want) {
+            assert!((a - b).abs() < 1e-12, "{t:?}");
+        }
+    }
+
+    /// Bursty stamps and a gap past the limit are errors naming the line.
+    #[test]
+    fn bursty_stamps_and_long_gaps_are_refused() {
+        let e = run(&[0.0, 0.01, 0.012], 1.0).unwrap_err().to_string();
+        assert!(e.starts_with("f.csv:4: t_s") && e.contains("bursty"), "{e}");
+        let e = run(&[0.0, 0.01, 0.52], 0.5).unwrap_err().to_string();
+        assert!(
+            e.starts_with("f.csv:4: t_s") && e.contains("50 samples lost at 100 Hz"),
+            "{e}"
+        );
+    }
+}
