@@ -173,8 +173,21 @@ impl Source {
     }
 }
 
-/// Estimated and true positions of an input with ground truth (m).
-pub type TruthTrack = (Vec<Vector3<f64>>, Vec<Vector3<f64>>);
+/// Estimated and true positions of an input with ground truth, and the filter's position σ
+/// (m, NED).
+#[derive(Debug, Clone, Default)]
+pub struct TruthTrack {
+    /// Estimated positions, one per output.
+    pub est: Vec<Vector3<f64>>,
+    /// True positions, one per input sample.
+    pub truth: Vec<Vector3<f64>>,
+    /// The filter's position σ, one per output.
+    pub std: Vec<Vector3<f64>>,
+}
+
+/// Distance from the start (m) of the truth's point whose direction aligns the estimate's
+/// heading with the truth's (PyShoe's `compute_error`: 0.8 m).
+pub const ARMSE_ALIGN_M: f64 = 0.8;
 
 /// One `--plot` point: time (s), position NED (m), stance.
 pub type PlotPoint = (f64, Vector3<f64>, bool);
@@ -214,7 +227,11 @@ impl Stats {
             outputs: 0,
             first: None,
             last: None,
-            truth: truth.then(|| (Vec::with_capacity(n), Vec::with_capacity(n))),
+            truth: truth.then(|| TruthTrack {
+                est: Vec::with_capacity(n),
+                truth: Vec::with_capacity(n),
+                std: Vec::with_capacity(n),
+            }),
             plot: plot.then(|| PlotPoints {
                 stride: (n / PLOT_POINTS).max(1) as u64,
                 points: Vec::new(),
@@ -225,8 +242,8 @@ impl Stats {
     /// The next input sample (SI, body frame) and its true position, if any.
     pub fn input(&mut self, s: &ImuSample, truth_pos_m: Option<Vector3<f64>>) {
         self.checks.push_sample(s);
-        if let (Some((_, t)), Some(p)) = (self.truth.as_mut(), truth_pos_m) {
-            t.push(p);
+        if let (Some(tr), Some(p)) = (self.truth.as_mut(), truth_pos_m) {
+            tr.truth.push(p);
         }
     }
 
@@ -239,8 +256,9 @@ impl Stats {
         }
         self.last = Some((o.t_s, p));
         self.outputs += 1;
-        if let Some((e, _)) = self.truth.as_mut() {
-            e.push(p);
+        if let Some(tr) = self.truth.as_mut() {
+            tr.est.push(p);
+            tr.std.push(o.pos_std_m);
         }
         if let Some(pl) = self.plot.as_mut() {
             if o.index % pl.stride == 0 {
@@ -270,13 +288,19 @@ impl Stats {
             "warnings": checks.warnings,
             "checks": checks,
         });
-        if let Some((est, truth)) = &self.truth {
+        if let Some(tr) = &self.truth {
             // As PyShoe's `compute_error`: the estimate's (n, e) against the truth's (x, y)
             // directly. (Mirroring e, as if the Vicon frame were z-up with x-y of opposite
             // handedness, gives 1.01 m on the PyShoe walk instead of 0.025 m: the frames share
             // their handedness.)
-            if let Some(a) = metrics::armse_2d(est, truth, 0.8) {
+            if let Some(a) = metrics::armse_2d(&tr.est, &tr.truth, ARMSE_ALIGN_M) {
                 j["armse_2d_m"] = a.into();
+            }
+            // Can the filter's σ be trusted on this walk: its horizontal NEES against the truth.
+            if let Some(c) =
+                metrics::horizontal_consistency(&tr.est, &tr.std, &tr.truth, ARMSE_ALIGN_M)
+            {
+                j["truth_consistency"] = serde_json::to_value(c).unwrap_or_default();
             }
         }
         j

@@ -94,6 +94,27 @@ fn pyshoe_variant1_armse_within_10_percent() {
     );
 }
 
+/// Whether the filter's σ can be trusted on the PyShoe walk with its labels: variant 1's
+/// horizontal NEES against the Vicon truth is 1.70 (2 for an honest σ) with 93 % of the
+/// samples inside the 95 % ellipse. Pinned as measured, so that a change to the filter's
+/// covariance on real data is seen; the training trials are overconfident
+/// (docs/RESULTS.md).
+#[test]
+fn pyshoe_variant1_sigma_against_the_truth() {
+    let s = summarize(&args(
+        data("pyshoe-vicon/2017-11-22-11-23-25.csv"),
+        1,
+        Some("file"),
+        false,
+    ));
+    let c = &s["truth_consistency"];
+    let nees = c["horizontal_nees_mean"].as_f64().unwrap();
+    let inside = c["inside_95_percent"].as_f64().unwrap();
+    assert!((nees - 1.696).abs() < 0.01, "{c}");
+    assert!((inside - 0.930).abs() < 0.005, "{c}");
+    assert!(c["median_error_over_sigma"].as_f64().unwrap() > 0.0);
+}
+
 /// The guards of the summary on a real walk: OpenShoe's walk has a stance phase every stride
 /// (about 1 s apart), so with the default detector no gap comes near the 5 s limit.
 #[test]

@@ -13,6 +13,27 @@ pub fn end_error(start: &Vector3<f64>, end: &Vector3<f64>) -> (f64, f64) {
 /// way as the truth's, then average `sqrt((e_x² + e_y²)/2)` over all samples.
 /// Both tracks must be in frames of the same handedness (see the caller).
 pub fn armse_2d(est: &[Vector3<f64>], truth: &[Vector3<f64>], align_dist_m: f64) -> Option<f64> {
+    let (e0, t0, rot) = heading_alignment(est, truth, align_dist_m)?;
+    let sum: f64 = est
+        .iter()
+        .zip(truth)
+        .map(|(e, t)| {
+            let r = rot * (e - e0);
+            let d = t - t0;
+            (((r.x - d.x).powi(2) + (r.y - d.y).powi(2)) / 2.0).sqrt()
+        })
+        .sum();
+    Some(sum / est.len() as f64)
+}
+
+/// [`armse_2d`]'s alignment: both tracks' first points and the rotation about z that turns
+/// the estimate's heading onto the truth's (`None` for tracks of unequal length, empty, or
+/// never `align_dist_m` from the start).
+fn heading_alignment(
+    est: &[Vector3<f64>],
+    truth: &[Vector3<f64>],
+    align_dist_m: f64,
+) -> Option<(Vector3<f64>, Vector3<f64>, Rotation3<f64>)> {
     if est.len() != truth.len() || est.is_empty() {
         return None;
     }
@@ -25,17 +46,61 @@ pub fn armse_2d(est: &[Vector3<f64>], truth: &[Vector3<f64>], align_dist_m: f64)
     let de = est[k] - e0;
     let dt = truth[k] - t0;
     let ang = dt.y.atan2(dt.x) - de.y.atan2(de.x);
-    let rot = Rotation3::from_axis_angle(&Vector3::z_axis(), ang);
-    let sum: f64 = est
-        .iter()
-        .zip(truth)
-        .map(|(e, t)| {
-            let r = rot * (e - e0);
-            let d = t - t0;
-            (((r.x - d.x).powi(2) + (r.y - d.y).powi(2)) / 2.0).sqrt()
-        })
-        .sum();
-    Some(sum / est.len() as f64)
+    Some((e0, t0, Rotation3::from_axis_angle(&Vector3::z_axis(), ang)))
+}
+
+/// 95 % quantile of χ² with 2 degrees of freedom: `−2 ln 0.05`.
+pub const CHI2_2DOF_95: f64 = 5.991_464_547_107_979;
+
+/// How far the filter's own horizontal σ can be trusted against a ground truth: the
+/// horizontal NEES `e_n²/σ_n² + e_e²/σ_e²` of every sample (2 for a consistent filter), with
+/// the truth brought into the estimate's frame by [`armse_2d`]'s alignment, and `std_m` the
+/// filter's σ per sample (north, east, down; m).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Consistency {
+    /// Mean horizontal NEES over the samples (2 when the σ are honest).
+    pub horizontal_nees_mean: f64,
+    /// Share of samples whose error lies inside the σ's 95 % ellipse (0.95 when honest).
+    pub inside_95_percent: f64,
+    /// Median of the ratio of the horizontal error to the σ's 1-σ radius `√(σ_n² + σ_e²)`.
+    pub median_error_over_sigma: f64,
+}
+
+/// [`Consistency`] of `est` with σ `std_m` against `truth` (all per sample, m); `None` as
+/// for [`armse_2d`] or when `std_m` has another length.
+pub fn horizontal_consistency(
+    est: &[Vector3<f64>],
+    std_m: &[Vector3<f64>],
+    truth: &[Vector3<f64>],
+    align_dist_m: f64,
+) -> Option<Consistency> {
+    if std_m.len() != est.len() {
+        return None;
+    }
+    let (e0, t0, rot) = heading_alignment(est, truth, align_dist_m)?;
+    let back = rot.inverse();
+    let (mut sum, mut inside) = (0.0, 0usize);
+    let mut ratios = Vec::with_capacity(est.len());
+    for ((e, s), t) in est.iter().zip(std_m).zip(truth) {
+        let d = (e - e0) - back * (t - t0);
+        let (sn, se) = (s.x.max(1e-12), s.y.max(1e-12));
+        let nees = (d.x / sn).powi(2) + (d.y / se).powi(2);
+        sum += nees;
+        inside += usize::from(nees <= CHI2_2DOF_95);
+        ratios.push((d.x * d.x + d.y * d.y).sqrt() / (sn * sn + se * se).sqrt());
+    }
+    ratios.sort_by(f64::total_cmp);
+    let n = est.len();
+    let median = if n % 2 == 1 {
+        ratios[n / 2]
+    } else {
+        0.5 * (ratios[n / 2 - 1] + ratios[n / 2])
+    };
+    Some(Consistency {
+        horizontal_nees_mean: sum / n as f64,
+        inside_95_percent: inside as f64 / n as f64,
+        median_error_over_sigma: median,
+    })
 }
 
 /// RMS (eq. 20) of the horizontal distance between estimates and reference points.
@@ -148,6 +213,41 @@ impl GapTracker {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A track whose horizontal error is exactly one σ on each axis at every sample but the
+    /// start and the alignment sample (error 0) has a NEES of 2 per sample, all inside the 95 %
+    /// ellipse, and an error of one σ radius: whatever its heading and start against the truth.
+    #[test]
+    fn errors_of_one_sigma_have_nees_two() {
+        let (sigma, n) = (0.3, 101usize);
+        let rot = Rotation3::from_axis_angle(&Vector3::z_axis(), 1.0);
+        let t0 = Vector3::new(5.0, 3.0, 0.0);
+        let (mut est, mut truth, mut std) = (Vec::new(), Vec::new(), Vec::new());
+        for k in 0..n {
+            let path = Vector3::new(0.1 * k as f64, 0.0, 0.0);
+            let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
+            let d = if k == 0 || k == 8 {
+                Vector3::zeros()
+            } else {
+                Vector3::new(sigma * sign, sigma, 0.0)
+            };
+            est.push(path + d);
+            truth.push(t0 + rot * path);
+            std.push(Vector3::new(sigma, sigma, 1.0));
+        }
+        let c = horizontal_consistency(&est, &std, &truth, 0.8).unwrap();
+        assert!(
+            (c.horizontal_nees_mean - 2.0 * 99.0 / 101.0).abs() < 1e-9,
+            "{c:?}"
+        );
+        assert_eq!(c.inside_95_percent, 1.0);
+        assert!((c.median_error_over_sigma - 1.0).abs() < 1e-9, "{c:?}");
+        // three σ on each axis: a NEES of 18, outside the ellipse
+        let small: Vec<_> = std.iter().map(|s| s / 3.0).collect();
+        let c = horizontal_consistency(&est, &small, &truth, 0.8).unwrap();
+        assert!((c.horizontal_nees_mean - 18.0 * 99.0 / 101.0).abs() < 1e-9);
+        assert!((c.inside_95_percent - 2.0 / 101.0).abs() < 1e-12);
+    }
 
     /// Phases are counted once each; gaps run from the last stance sample to the next one, and
     /// the record's start and end count as gap ends.
