@@ -9,6 +9,8 @@
 //! were taken): lost samples cannot then be told from late ones, and it is an error.
 //! Interpolation is what a sensor would have read only where the motion is smooth over the
 //! gap; in a swing it costs accuracy until the next stance's ZUPT, so every fill is reported.
+//! Samples lost in most intervals (after a hundred gaps) mean a wrong `--rate`: an error, before
+//! the fills multiply the output.
 //!
 //! ```
 //! use nalgebra::Vector3;
@@ -58,8 +60,14 @@ pub struct GapFiller {
     rate_hz: f64,
     max_s: f64,
     prev: Option<Prev>,
+    /// Intervals seen, and the first stamp (s).
+    intervals: usize,
+    first_s: f64,
     filled: Filled,
 }
+
+/// After this many gaps, gaps in more than half of the intervals mean a wrong `--rate`.
+const WRONG_RATE_GAPS: usize = 100;
 
 impl GapFiller {
     /// A filler for a sensor at `rate_hz` (Hz), filling intervals up to `max_s` seconds.
@@ -69,6 +77,8 @@ impl GapFiller {
             rate_hz,
             max_s,
             prev: None,
+            intervals: 0,
+            first_s: 0.0,
             filled: Filled::default(),
         }
     }
@@ -93,6 +103,7 @@ impl GapFiller {
         mut emit: impl FnMut(ImuSample, Option<bool>, Option<Vector3<f64>>) -> Result<(), E>,
     ) -> Result<(), E> {
         if let Some((t0, a, st, tr)) = self.prev {
+            self.intervals += 1;
             let dt = stamp_s - t0;
             if dt.is_nan() || dt < 0.5 * self.period_s {
                 return Err(E::from(perr(
@@ -137,7 +148,26 @@ impl GapFiller {
                 if dt > f.largest_s {
                     (f.largest_s, f.largest_line) = (dt, line);
                 }
+                // A logger loses samples now and then; samples "lost" in most intervals mean
+                // the declared rate is not the sensor's (and would multiply the output).
+                if f.gaps > WRONG_RATE_GAPS && 2 * f.gaps > self.intervals {
+                    return Err(E::from(perr(
+                        path,
+                        line,
+                        "t_s",
+                        format!(
+                            "samples lost in {} of the {} intervals so far: --rate {} Hz is not the sensor's rate (the stamps say about {:.6} Hz)",
+                            f.gaps,
+                            self.intervals,
+                            self.rate_hz,
+                            self.intervals as f64 / (stamp_s - self.first_s)
+                        ),
+                    )));
+                }
             }
+        }
+        if self.prev.is_none() {
+            self.first_s = stamp_s;
         }
         self.prev = Some((stamp_s, *s, stance, truth));
         Ok(())
@@ -196,6 +226,18 @@ mod tests {
         for (a, b) in t.iter().zip(want) {
             assert!((a - b).abs() < 1e-12, "{t:?}");
         }
+    }
+
+    /// A rate twice the sensor's loses a sample in every interval: refused once that is clear,
+    /// naming the rate the stamps give.
+    #[test]
+    fn a_wrong_rate_is_refused() {
+        let stamps: Vec<f64> = (0..300).map(|k| k as f64 * 0.02).collect();
+        let e = run(&stamps, 1.0).unwrap_err().to_string();
+        assert!(
+            e.starts_with("f.csv:103: t_s: samples lost in 101 of the 101 intervals so far: --rate 100 Hz is not the sensor's rate (the stamps say about 50.000000 Hz)"),
+            "{e}"
+        );
     }
 
     /// Bursty stamps and a gap past the limit are errors naming the line.
