@@ -423,8 +423,10 @@ pub fn tune_threshold(e: &Experiment, trials: usize) -> Result<(f64, Vec<(f64, f
             ..e.clone()
         })
         .collect();
-    let cals = grid.iter().map(calibrate).collect::<Result<Vec<_>>>()?;
     let base = &grid[0];
+    // The calibration walks (matched filter noise) do not depend on γ either: the residual is
+    // measured with the detector's default threshold.
+    let cal = calibrate(base)?;
     let mut ids = trial_ids(base);
     walks::walk_order(base, &mut ids);
     let cache = walks::WalkCache::new(base, &ids);
@@ -435,8 +437,7 @@ pub fn tune_threshold(e: &Experiment, trials: usize) -> Result<(f64, Vec<(f64, f
             let sim = simulate_trial(base, id, Some(&cache))?;
             let rows = grid
                 .iter()
-                .zip(&cals)
-                .map(|(t, c)| evaluate(t, c, id, &sim, false).map(|o| o.0))
+                .map(|t| evaluate(t, &cal, id, &sim, false).map(|o| o.0))
                 .collect::<Result<Vec<_>>>()?;
             Ok((id.trial, rows))
         })
