@@ -737,6 +737,37 @@ mod tests {
         );
     }
 
+    /// The tuner's table is each grid point's mean error as an experiment of its own gives it
+    /// ([`run_experiment`], each trial simulating its own walk): simulating the training walks
+    /// once for the whole grid changes no bit.
+    #[test]
+    fn tuner_table_equals_one_experiment_per_gamma() {
+        let e = Experiment {
+            trials: 1,
+            variants: vec![1],
+            scenario_params: ScenarioParams {
+                strides: 2,
+                ..Default::default()
+            },
+            ..Default::default()
+        };
+        let (_, table) = tune_threshold(&e, 2).unwrap();
+        assert_eq!(table.len(), TUNE_GRID_HALF_DECADES.len());
+        for (gamma, m) in table {
+            let t = Experiment {
+                trials: 2,
+                variants: vec![1],
+                seed: mix(e.seed, 0x7ea1_0000),
+                detector_threshold: gamma,
+                stance: "shoe".into(),
+                ..e.clone()
+            };
+            let rows = run_experiment(&t).unwrap();
+            let want = rows.iter().map(|r| r.pos_rms_m).sum::<f64>() / rows.len() as f64;
+            assert_eq!(m.to_bits(), want.to_bits(), "γ {gamma}: {m} against {want}");
+        }
+    }
+
     #[test]
     fn stats_ci() {
         let s = stats(&[1.0, 2.0, 3.0, 4.0]);
