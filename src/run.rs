@@ -463,11 +463,12 @@ pub fn run(a: RunArgs) -> Result<()> {
         &mut stats,
     )?;
     let variant = a.variant.unwrap_or(zupt_core::config::DEFAULT_VARIANT);
+    let filled = input.filled();
     let mut warnings = input.warnings.clone();
-    warnings.extend(input.filled_warning(&label, a.rate));
+    warnings.extend(a.rate.and_then(|rate| filled.warning(&label, rate)));
     let mut j = stats.summary(&cfg, warnings, variant);
     if a.fill_gaps.is_some() {
-        let f = input.filled();
+        let f = filled;
         j["checks"]["filled_samples"] = f.samples.into();
         j["checks"]["filled_gaps"] = f.gaps.into();
     }

@@ -20,13 +20,19 @@ use std::io::{BufRead, Read, Write};
 use std::path::{Path, PathBuf};
 
 use nalgebra::Vector3;
-use zupt_core::checks::Accumulator;
 use zupt_core::config::Config;
 use zupt_core::csv_reader::CsvReader;
-use zupt_core::input::{self, Scan};
+use zupt_core::input;
 use zupt_core::io::{self, Format};
 use zupt_core::navigator::Navigator;
-use zupt_core::{metrics, ImuSample, Output};
+use zupt_core::{ImuSample, Output};
+
+mod scan;
+mod stats;
+
+pub use scan::PARALLEL_SCAN_BYTES;
+use scan::{scan_in_two, scan_whole};
+pub use stats::{PlotPoint, PlotPoints, Stats, TruthTrack, ARMSE_ALIGN_M};
 
 /// Bytes of a file looked at to recognise its format and preset.
 pub const HEAD_BYTES: usize = 64 * 1024;
@@ -173,140 +179,6 @@ impl Source {
     }
 }
 
-/// Estimated and true positions of an input with ground truth, and the filter's position σ
-/// (m, NED).
-#[derive(Debug, Clone, Default)]
-pub struct TruthTrack {
-    /// Estimated positions, one per output.
-    pub est: Vec<Vector3<f64>>,
-    /// True positions, one per input sample.
-    pub truth: Vec<Vector3<f64>>,
-    /// The filter's position σ, one per output.
-    pub std: Vec<Vector3<f64>>,
-}
-
-/// Distance from the start (m) of the truth's point whose direction aligns the estimate's
-/// heading with the truth's (PyShoe's `compute_error`: 0.8 m).
-pub const ARMSE_ALIGN_M: f64 = 0.8;
-
-/// One `--plot` point: time (s), position NED (m), stance.
-pub type PlotPoint = (f64, Vector3<f64>, bool);
-
-/// Points of the `--plot` pictures, at most [`PLOT_POINTS`] (north, east, down in m).
-#[derive(Debug, Clone, Default)]
-pub struct PlotPoints {
-    /// Take every `stride`-th output.
-    pub stride: u64,
-    /// (t_s, position NED m, stance).
-    pub points: Vec<PlotPoint>,
-}
-
-/// What a run's summary needs of its inputs and outputs, gathered one at a time.
-#[derive(Debug, Clone)]
-pub struct Stats {
-    /// The sanity report's accumulator.
-    pub checks: Accumulator,
-    /// Outputs.
-    pub outputs: usize,
-    /// First and last output time (s) and position (m, NED).
-    pub first: Option<(f64, Vector3<f64>)>,
-    /// The last output.
-    pub last: Option<(f64, Vector3<f64>)>,
-    /// Estimated and true positions, kept when the input has ground truth.
-    pub truth: Option<TruthTrack>,
-    /// The `--plot` points, when asked for.
-    pub plot: Option<PlotPoints>,
-}
-
-impl Stats {
-    /// Statistics for `n` samples at a mean interval of `mean_dt` (s); stance gaps longer than
-    /// `max_gap_s` (s) are warnings.
-    pub fn new(n: usize, mean_dt: f64, max_gap_s: f64, truth: bool, plot: bool) -> Self {
-        Self {
-            checks: Accumulator::new(mean_dt, n, max_gap_s),
-            outputs: 0,
-            first: None,
-            last: None,
-            truth: truth.then(|| TruthTrack {
-                est: Vec::with_capacity(n),
-                truth: Vec::with_capacity(n),
-                std: Vec::with_capacity(n),
-            }),
-            plot: plot.then(|| PlotPoints {
-                stride: (n / PLOT_POINTS).max(1) as u64,
-                points: Vec::new(),
-            }),
-        }
-    }
-
-    /// The next input sample (SI, body frame) and its true position, if any.
-    pub fn input(&mut self, s: &ImuSample, truth_pos_m: Option<Vector3<f64>>) {
-        self.checks.push_sample(s);
-        if let (Some(tr), Some(p)) = (self.truth.as_mut(), truth_pos_m) {
-            tr.truth.push(p);
-        }
-    }
-
-    /// The next output.
-    pub fn output(&mut self, o: &Output) {
-        self.checks.push_stance(o.t_s, o.stance);
-        let p = o.state.pos_m;
-        if self.first.is_none() {
-            self.first = Some((o.t_s, p));
-        }
-        self.last = Some((o.t_s, p));
-        self.outputs += 1;
-        if let Some(tr) = self.truth.as_mut() {
-            tr.est.push(p);
-            tr.std.push(o.pos_std_m);
-        }
-        if let Some(pl) = self.plot.as_mut() {
-            if o.index % pl.stride == 0 {
-                pl.points.push((o.t_s, p, o.stance));
-            }
-        }
-    }
-
-    /// The summary object (see [`crate::run::summary`]); `warnings` are the reader's.
-    pub fn summary(&self, cfg: &Config, warnings: Vec<String>, variant: u8) -> serde_json::Value {
-        let first = self.first.map(|x| x.1).unwrap_or_default();
-        let last = self.last.map(|x| x.1).unwrap_or_default();
-        let (eh, ev) = metrics::end_error(&first, &last);
-        let checks = self.checks.clone().finish(cfg, warnings);
-        let mut j = serde_json::json!({
-            "variant": variant,
-            "samples": self.outputs,
-            "duration_s": self.last.map_or(0.0, |x| x.0) - self.first.map_or(0.0, |x| x.0),
-            "stance_fraction": checks.stance_fraction,
-            "end_error_horizontal_m": eh,
-            "end_error_vertical_m": ev,
-            "end_position_ned_m": [last.x, last.y, last.z],
-            "detector": cfg.detector.kind,
-            "detector_threshold": cfg.detector.threshold,
-            "stance_count": checks.stance_count,
-            "longest_stance_gap_s": checks.longest_stance_gap_s,
-            "warnings": checks.warnings,
-            "checks": checks,
-        });
-        if let Some(tr) = &self.truth {
-            // As PyShoe's `compute_error`: the estimate's (n, e) against the truth's (x, y)
-            // directly. (Mirroring e, as if the Vicon frame were z-up with x-y of opposite
-            // handedness, gives 1.01 m on the PyShoe walk instead of 0.025 m: the frames share
-            // their handedness.)
-            if let Some(a) = metrics::armse_2d(&tr.est, &tr.truth, ARMSE_ALIGN_M) {
-                j["armse_2d_m"] = a.into();
-            }
-            // Can the filter's σ be trusted on this walk: its horizontal NEES against the truth.
-            if let Some(c) =
-                metrics::horizontal_consistency(&tr.est, &tr.std, &tr.truth, ARMSE_ALIGN_M)
-            {
-                j["truth_consistency"] = serde_json::to_value(c).unwrap_or_default();
-            }
-        }
-        j
-    }
-}
-
 /// One row of pass 2: the sample (SI, body frame), its stance flag and true position if the
 /// file has them.
 pub type FedRow = (ImuSample, Option<bool>, Option<Vector3<f64>>);
@@ -436,12 +308,6 @@ impl Prepared {
         }
     }
 
-    /// The warning about samples that pass 2 filled (`--fill-gaps`), if it filled any.
-    pub fn filled_warning(&self, label: &Path, rate_hz: Option<f64>) -> Option<String> {
-        let f = *self.filled.lock().expect("lock");
-        f.warning(label, rate_hz.unwrap_or(0.0))
-    }
-
     /// Is it a delimited file, streamed in pass 2 (not a record parsed whole)?
     pub fn is_delimited(&self) -> bool {
         matches!(self.kind, Kind::Csv(_))
@@ -526,173 +392,6 @@ impl Prepared {
             }
         }
     }
-}
-
-/// A regular file this large (bytes) is scanned in pass 1 in two halves at once.
-pub const PARALLEL_SCAN_BYTES: u64 = 16 << 20;
-
-/// What a pass-1 scan gives: the scan, rows skipped, the reader's warnings and notes, stance
-/// and truth columns, the header's line.
-type Scanned = (Scan, usize, Said, bool, bool, usize);
-
-/// A reader's warnings and notes.
-type Said = (Vec<String>, Vec<String>);
-
-/// Scan every row of `r` into `scan`: the order of the times, and what `auto` needs (the
-/// first `full` rows whole, the at-rest start; past them only the time and the angular rates).
-/// The first row read goes to `first` as (line, time), even when a later row fails.
-fn scan_rows<R: BufRead>(
-    r: &mut CsvReader<R>,
-    scan: &mut Scan,
-    label: &Path,
-    full: usize,
-    first: &mut Option<(usize, f64)>,
-) -> Result<()> {
-    let e = Error::from;
-    loop {
-        let row = if scan.n < full {
-            r.next_row()
-        } else {
-            r.next_row_time_gyro()
-        };
-        let Some(row) = row.map_err(e)? else {
-            return Ok(());
-        };
-        first.get_or_insert((row.line, row.sample.t_s));
-        if let Some(p) = scan.last {
-            io::in_order(label, row.line, p.t_s, row.sample.t_s).map_err(e)?;
-        }
-        scan.push(&row.sample);
-    }
-}
-
-/// One thread's pass 1 over the whole of `r`.
-fn scan_whole<R: BufRead>(mut r: CsvReader<R>, label: &Path) -> Result<Scanned> {
-    let mut scan = Scan::default();
-    scan_rows(&mut r, &mut scan, label, input::REST_CAP, &mut None)?;
-    let said = (r.warnings().to_vec(), r.notes().to_vec());
-    Ok((
-        scan,
-        r.skipped(),
-        said,
-        r.has_stance(),
-        r.has_truth(),
-        r.header_line(),
-    ))
-}
-
-/// Pass 1 over the file at `path` in two halves, each on its own thread: the first from the
-/// header to the first line that starts after the middle byte, the second from there (its
-/// line numbers counted on its thread before it reads). The halves' scans join exactly, and
-/// the first error in file order wins: the first half's, then the order across the cut, then
-/// the second half's.
-fn scan_in_two(
-    path: &Path,
-    label: &Path,
-    pyshoe: bool,
-    spec: &input::InputSpec,
-    size: u64,
-) -> Result<Scanned> {
-    use std::io::{Seek, SeekFrom};
-    let io = |e| crate::error::Error::io(label, e);
-    let open = || std::fs::File::open(path).map_err(io);
-    let reader = |f: std::fs::File| std::io::BufReader::with_capacity(READ_BUFFER, f);
-    let whole = || -> Result<Scanned> {
-        let r = CsvReader::new(label, reader(open()?), pyshoe, spec).map_err(Error::from)?;
-        scan_whole(r, label)
-    };
-    // The end of the header: its line is the first one that is not blank.
-    let mut header_end = 0u64;
-    let mut head = reader(open()?);
-    let mut line = Vec::new();
-    loop {
-        line.clear();
-        let n = head.read_until(b'\n', &mut line).map_err(io)?;
-        header_end += n as u64;
-        if n == 0 || line.iter().any(|b| !b.is_ascii_whitespace()) {
-            break;
-        }
-    }
-    drop(head);
-    // The cut: the start of the first line after the middle byte.
-    let mut f = open()?;
-    f.seek(SeekFrom::Start(size / 2)).map_err(io)?;
-    let mut rest = std::io::BufReader::new(f);
-    line.clear();
-    let cut = size / 2 + rest.read_until(b'\n', &mut line).map_err(io)? as u64;
-    if cut <= header_end {
-        return whole(); // (a header reaching past the middle: nothing to split)
-    }
-    let mut first = CsvReader::new(label, reader(open()?).take(cut), pyshoe, spec)
-        .map_err(Error::from)?
-        .followed();
-    let template = first.continuation(std::io::empty(), 0);
-    // The second half: its first row (line, time), and its scan, rows skipped and warnings.
-    type Half = (Option<(usize, f64)>, Result<(Scan, usize, Said)>);
-    let second_half = move || -> Half {
-        let mut first_row = None;
-        let scanned = (|| {
-            // Lines before the cut, for the second half's line numbers.
-            let mut head = reader(open()?).take(cut);
-            let mut lines = 0usize;
-            loop {
-                let buf = head.fill_buf().map_err(io)?;
-                if buf.is_empty() {
-                    break;
-                }
-                lines += buf.iter().filter(|&&b| b == b'\n').count();
-                let n = buf.len();
-                head.consume(n);
-            }
-            let mut f = open()?;
-            f.seek(SeekFrom::Start(cut)).map_err(io)?;
-            let mut r = template.continuation(reader(f), lines);
-            let mut scan = Scan::default();
-            scan_rows(&mut r, &mut scan, label, 0, &mut first_row)?;
-            Ok((
-                scan,
-                r.skipped(),
-                (r.warnings().to_vec(), r.notes().to_vec()),
-            ))
-        })();
-        (first_row, scanned)
-    };
-    let (a, b) = std::thread::scope(|s| {
-        let second = s.spawn(second_half);
-        let mut scan = Scan::default();
-        let a = scan_rows(&mut first, &mut scan, label, input::REST_CAP, &mut None).map(|()| scan);
-        let b = second
-            .join()
-            .unwrap_or_else(|_| (None, Err("pass 1: the second half's thread failed".into())));
-        (a, b)
-    });
-    // The first error in file order: the first half's, the order across the cut, the rest.
-    let mut scan = a?;
-    if scan.n < input::REST_CAP {
-        return whole(); // (a first half shorter than the at-rest start)
-    }
-    let (later_first, later) = b;
-    if let (Some(p), Some((ln, t))) = (scan.last, later_first) {
-        io::in_order(label, ln, p.t_s, t).map_err(Error::from)?;
-    }
-    let (later, later_skipped, (later_warnings, later_notes)) = later?;
-    let skipped = first.skipped() + later_skipped;
-    let mut warnings = first.warnings().to_vec();
-    warnings.extend(later_warnings);
-    // The first decimal comma of the file: the first half's, else the second's.
-    let mut notes = first.notes().to_vec();
-    if notes.is_empty() {
-        notes = later_notes;
-    }
-    scan.join(&later);
-    Ok((
-        scan,
-        skipped,
-        (warnings, notes),
-        first.has_stance(),
-        first.has_truth(),
-        first.header_line(),
-    ))
 }
 
 /// Samples (or outputs) handed between the threads of [`stream`] at a time.

@@ -1,0 +1,143 @@
+//! What a run's summary needs of its inputs and outputs, gathered one sample at a time
+//! ([`Stats`]), and the summary it gives.
+
+use nalgebra::Vector3;
+use zupt_core::checks::Accumulator;
+use zupt_core::config::Config;
+use zupt_core::{metrics, ImuSample, Output};
+
+use super::PLOT_POINTS;
+
+/// Estimated and true positions of an input with ground truth, and the filter's position σ
+/// (m, NED).
+#[derive(Debug, Clone, Default)]
+pub struct TruthTrack {
+    /// Estimated positions, one per output.
+    pub est: Vec<Vector3<f64>>,
+    /// True positions, one per input sample.
+    pub truth: Vec<Vector3<f64>>,
+    /// The filter's position σ, one per output.
+    pub std: Vec<Vector3<f64>>,
+}
+
+/// Distance from the start (m) of the truth's point whose direction aligns the estimate's
+/// heading with the truth's (PyShoe's `compute_error`: 0.8 m).
+pub const ARMSE_ALIGN_M: f64 = 0.8;
+
+/// One `--plot` point: time (s), position NED (m), stance.
+pub type PlotPoint = (f64, Vector3<f64>, bool);
+
+/// Points of the `--plot` pictures, at most [`PLOT_POINTS`] (north, east, down in m).
+#[derive(Debug, Clone, Default)]
+pub struct PlotPoints {
+    /// Take every `stride`-th output.
+    pub stride: u64,
+    /// (t_s, position NED m, stance).
+    pub points: Vec<PlotPoint>,
+}
+
+/// What a run's summary needs of its inputs and outputs, gathered one at a time.
+#[derive(Debug, Clone)]
+pub struct Stats {
+    /// The sanity report's accumulator.
+    pub checks: Accumulator,
+    /// Outputs.
+    pub outputs: usize,
+    /// First and last output time (s) and position (m, NED).
+    pub first: Option<(f64, Vector3<f64>)>,
+    /// The last output.
+    pub last: Option<(f64, Vector3<f64>)>,
+    /// Estimated and true positions, kept when the input has ground truth.
+    pub truth: Option<TruthTrack>,
+    /// The `--plot` points, when asked for.
+    pub plot: Option<PlotPoints>,
+}
+
+impl Stats {
+    /// Statistics for `n` samples at a mean interval of `mean_dt` (s); stance gaps longer than
+    /// `max_gap_s` (s) are warnings.
+    pub fn new(n: usize, mean_dt: f64, max_gap_s: f64, truth: bool, plot: bool) -> Self {
+        Self {
+            checks: Accumulator::new(mean_dt, n, max_gap_s),
+            outputs: 0,
+            first: None,
+            last: None,
+            truth: truth.then(|| TruthTrack {
+                est: Vec::with_capacity(n),
+                truth: Vec::with_capacity(n),
+                std: Vec::with_capacity(n),
+            }),
+            plot: plot.then(|| PlotPoints {
+                stride: (n / PLOT_POINTS).max(1) as u64,
+                points: Vec::new(),
+            }),
+        }
+    }
+
+    /// The next input sample (SI, body frame) and its true position, if any.
+    pub fn input(&mut self, s: &ImuSample, truth_pos_m: Option<Vector3<f64>>) {
+        self.checks.push_sample(s);
+        if let (Some(tr), Some(p)) = (self.truth.as_mut(), truth_pos_m) {
+            tr.truth.push(p);
+        }
+    }
+
+    /// The next output.
+    pub fn output(&mut self, o: &Output) {
+        self.checks.push_stance(o.t_s, o.stance);
+        let p = o.state.pos_m;
+        if self.first.is_none() {
+            self.first = Some((o.t_s, p));
+        }
+        self.last = Some((o.t_s, p));
+        self.outputs += 1;
+        if let Some(tr) = self.truth.as_mut() {
+            tr.est.push(p);
+            tr.std.push(o.pos_std_m);
+        }
+        if let Some(pl) = self.plot.as_mut() {
+            if o.index % pl.stride == 0 {
+                pl.points.push((o.t_s, p, o.stance));
+            }
+        }
+    }
+
+    /// The summary object (see [`crate::run::summary`]); `warnings` are the reader's.
+    pub fn summary(&self, cfg: &Config, warnings: Vec<String>, variant: u8) -> serde_json::Value {
+        let first = self.first.map(|x| x.1).unwrap_or_default();
+        let last = self.last.map(|x| x.1).unwrap_or_default();
+        let (eh, ev) = metrics::end_error(&first, &last);
+        let checks = self.checks.clone().finish(cfg, warnings);
+        let mut j = serde_json::json!({
+            "variant": variant,
+            "samples": self.outputs,
+            "duration_s": self.last.map_or(0.0, |x| x.0) - self.first.map_or(0.0, |x| x.0),
+            "stance_fraction": checks.stance_fraction,
+            "end_error_horizontal_m": eh,
+            "end_error_vertical_m": ev,
+            "end_position_ned_m": [last.x, last.y, last.z],
+            "detector": cfg.detector.kind,
+            "detector_threshold": cfg.detector.threshold,
+            "stance_count": checks.stance_count,
+            "longest_stance_gap_s": checks.longest_stance_gap_s,
+            "warnings": checks.warnings,
+            "checks": checks,
+        });
+        if let Some(tr) = &self.truth {
+            // As PyShoe's `compute_error`: the estimate's (n, e) against the truth's (x, y)
+            // directly. (Mirroring e, as if the Vicon frame were z-up with x-y of opposite
+            // handedness, gives 1.01 m on the PyShoe walk instead of 0.025 m: the frames share
+            // their handedness.)
+            if let Some(a) = metrics::armse_2d(&tr.est, &tr.truth, ARMSE_ALIGN_M) {
+                j["armse_2d_m"] = a.into();
+            }
+            // Can the filter's σ be trusted on this walk: its horizontal NEES against the truth.
+            if let Some(c) =
+                metrics::horizontal_consistency(&tr.est, &tr.std, &tr.truth, ARMSE_ALIGN_M)
+            {
+                j["truth_consistency"] = serde_json::to_value(c).unwrap_or_default();
+            }
+        }
+        j
+    }
+}
