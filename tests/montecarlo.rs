@@ -38,6 +38,22 @@ fn read(p: &Path) -> String {
     std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }
 
+/// `zupt merge DIRS --out OUT`, which must succeed.
+fn merge(dirs: &[&Path], out: &Path) {
+    let st = zupt()
+        .arg("merge")
+        .args(dirs)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap();
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+}
+
 const FILES: [&str; 4] = ["trials.csv", "summary.csv", "summary.json", "summary.md"];
 
 #[test]
@@ -69,19 +85,7 @@ fn same_bytes_for_one_and_two_threads_and_for_merged_shards() {
     let (s0, s1, m) = (tmp("s0"), tmp("s1"), tmp("merged"));
     mc(&s0, "2", &["--shard", "0/2"]);
     mc(&s1, "2", &["--shard", "1/2"]);
-    let st = zupt()
-        .arg("merge")
-        .arg(&s0)
-        .arg(&s1)
-        .arg("--out")
-        .arg(&m)
-        .output()
-        .unwrap();
-    assert!(
-        st.status.success(),
-        "{}",
-        String::from_utf8_lossy(&st.stderr)
-    );
+    merge(&[&s0, &s1], &m);
     for f in FILES {
         assert_eq!(
             read(&a.join(f)),
@@ -115,18 +119,7 @@ fn shared_walks_give_the_bytes_of_walks_simulated_apart() {
         shards.push(d);
     }
     let m = tmp("apart_merged");
-    let st = zupt()
-        .arg("merge")
-        .args(&shards)
-        .arg("--out")
-        .arg(&m)
-        .output()
-        .unwrap();
-    assert!(
-        st.status.success(),
-        "{}",
-        String::from_utf8_lossy(&st.stderr)
-    );
+    merge(&shards.iter().map(PathBuf::as_path).collect::<Vec<_>>(), &m);
     for f in FILES {
         assert_eq!(read(&shared.join(f)), read(&m.join(f)), "{f}");
     }
