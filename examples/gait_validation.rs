@@ -3,7 +3,11 @@
 //!
 //! ```sh
 //! cargo run --release --example gait_validation [-- --speed 1.4]
+//! cargo run --release --example gait_validation -- --real-reference
 //! ```
+//!
+//! `--real-reference` puts the PyShoe walk in the simulated walk's place: the training trials
+//! against a real walk, the level a simulated walk could reach by these measures.
 
 use std::path::Path;
 
@@ -11,10 +15,23 @@ use zupt::gait_validation::{compare, profile, recorded, simulated, tables};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let extra: Vec<String> = std::env::args().skip(1).collect();
-    let extra: Vec<&str> = extra.iter().map(String::as_str).collect();
-    let (s, st) = simulated(&extra)?;
-    let sim = profile(&s, &st).ok_or("the simulated walk has no stride")?;
+    let real_reference = extra.iter().any(|a| a == "--real-reference");
+    let extra: Vec<&str> = extra
+        .iter()
+        .map(String::as_str)
+        .filter(|a| *a != "--real-reference")
+        .collect();
     let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data");
+    let (s, st) = if real_reference {
+        let test = std::fs::read_dir(data.join("pyshoe-vicon"))?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .find(|p| p.extension().is_some_and(|x| x == "csv"))
+            .ok_or("no PyShoe walk in ../shared/data/pyshoe-vicon")?;
+        recorded(&test)?
+    } else {
+        simulated(&extra)?
+    };
+    let sim = profile(&s, &st).ok_or("the reference walk has no stride")?;
     let mut files: Vec<_> = std::fs::read_dir(data.join("pyshoe-vicon"))?
         .chain(std::fs::read_dir(data.join("pyshoe-vicon-train"))?)
         .filter_map(|e| e.ok().map(|e| e.path()))
