@@ -136,10 +136,20 @@ impl AdaptiveThreshold {
     /// Add the statistic `t` of the newest window and return the threshold γ (linear) that
     /// decides it.
     pub fn push(&mut self, t: f64) -> f64 {
-        // Standing still longer than a foot-flat says nothing about the walk's two levels and
-        // would outweigh them: such windows are decided but not added to the history.
-        let capped = self.quiet_run >= self.quiet_cap;
         let b = bin_of(t);
+        // The extremes of the stride span (the last `max_swing_s`; not of the history).
+        self.index += 1;
+        let span = self.stride_span as u64;
+        let quietest = centre(self.recent_min.push(self.index, b, span) as usize);
+        let loudest = centre(self.recent_max.push(self.index, b, span) as usize);
+        // Standing still longer than a foot-flat says nothing about the walk's two levels and
+        // would outweigh them: such windows are decided but not added to the history. But while
+        // γ is the floor rule's, a window a whole separation below the floor it came from means
+        // that floor was taken over motion (a record that starts mid-walk), not over a stand:
+        // then the history goes on filling until it holds the stance level too.
+        let floor_over_motion = self.current.1 == ThresholdSource::Floor
+            && quietest < self.current.0 - 2.0 * self.params.min_separation_decades;
+        let capped = self.quiet_run >= self.quiet_cap && !floor_over_motion;
         if !capped {
             if self.ring.len() == self.capacity {
                 let old = self.ring.pop_front().expect("full ring") as usize;
@@ -164,10 +174,6 @@ impl AdaptiveThreshold {
         }
         // Every stride has a stance: the quietest window of the last stride (a span longer than
         // any swing phase) plus the margin is stance, whatever the split says.
-        self.index += 1;
-        let span = self.stride_span as u64;
-        let quietest = centre(self.recent_min.push(self.index, b, span) as usize);
-        let loudest = centre(self.recent_max.push(self.index, b, span) as usize);
         let floor = quietest + self.params.stance_margin_decades;
         // A missed stance shows as a gap longer than a swing in a span that holds strides (a
         // swing level the separation above its quietest window; slow continuous motion has
@@ -409,6 +415,45 @@ mod tests {
             let t = 10f64.powf(4.0 + 1.5 * ((k as f64) * 0.01).sin().abs());
             assert!(t >= b.push(t), "slow motion taken for stance at window {k}");
         }
+    }
+
+    /// A record that starts mid-walk, in a swing: the floor rule's first γ lies above the
+    /// swing level, so everything reads as stance; the first stance a separation below that
+    /// floor shows the floor was taken over motion, and from the third stride on every stride
+    /// has its stance and every swing is motion. (With the history capped after a foot-flat as
+    /// for a stand, the record stayed one stance to its end.)
+    #[test]
+    fn a_record_that_starts_mid_walk_finds_its_stances() {
+        let p = params();
+        let ts = 0.005;
+        let mut a = AdaptiveThreshold::new(&p, ts);
+        // 20 strides of 1 s: 0.6 s swing at 10^7 first, then 0.4 s stance at 10^2.5.
+        let (mut stance_in_stance, mut stance_in_swing) = (Vec::new(), Vec::new());
+        for _ in 0..20 {
+            let (mut st, mut sw) = (0, 0);
+            for k in 0..200 {
+                let swing = k < 120;
+                let l = if swing { 7.0 } else { 2.5 } + 0.2 * ((k as f64) * 0.7).sin();
+                let t = 10f64.powf(l);
+                if t < a.push(t) {
+                    if swing {
+                        sw += 1;
+                    } else {
+                        st += 1;
+                    }
+                }
+            }
+            stance_in_stance.push(st);
+            stance_in_swing.push(sw);
+        }
+        assert!(
+            stance_in_stance[2..].iter().all(|&n| n == 80),
+            "{stance_in_stance:?}"
+        );
+        assert!(
+            stance_in_swing[2..].iter().all(|&n| n == 0),
+            "{stance_in_swing:?}"
+        );
     }
 
     /// Zero, NaN and infinite statistics land in the end bins rather than panicking.
