@@ -416,6 +416,75 @@ pub fn apply(rec: &mut Record, spec: &InputSpec) {
     }
 }
 
+/// RMS variation of the specific force over a window, relative to its mean, up to which the
+/// window counts as at rest: 5 %, the tolerance of the at-rest gravity check
+/// ([`crate::checks`]). A stand's noise lies far below (a MEMS accelerometer's 0.01 m/s² is
+/// 0.1 % of g), a step far above (its swing carries several g).
+pub const QUIET_SPREAD: f64 = 0.05;
+
+/// The variation of the specific forces `acc` about their mean, relative to it (mean square):
+/// `Σ|f − f̄|² / (n |f̄|²)`, free of the unit; infinite for a zero mean or no sample.
+pub fn relative_spread(acc: impl Iterator<Item = Vector3<f64>> + Clone) -> f64 {
+    let (mut sum, mut n) = (Vector3::zeros(), 0usize);
+    for f in acc.clone() {
+        sum += f;
+        n += 1;
+    }
+    if n == 0 {
+        return f64::INFINITY;
+    }
+    let mean = sum / n as f64;
+    let m2 = mean.norm_squared();
+    if m2 == 0.0 {
+        return f64::INFINITY;
+    }
+    acc.map(|f| (f - mean).norm_squared()).sum::<f64>() / (n as f64 * m2)
+}
+
+/// The window of `len` consecutive samples of `acc` (raw units) taken as at rest: the first
+/// one if its specific force varies by at most [`QUIET_SPREAD`] of its mean (RMS), otherwise
+/// the one that varies least relative to its mean (`Σ|f − f̄|² / (len |f̄|²)`, a measure free of
+/// the unit; the earliest of equals): a foot-flat when the record starts mid-walk. Its first
+/// index and its mean. Running sums over the sliding window: O(1) a sample, no allocation.
+pub fn quietest_window(acc: &[Vector3<f64>], len: usize) -> (usize, Vector3<f64>) {
+    let len = len.clamp(1, acc.len().max(1));
+    let mean_at = |s: usize| {
+        acc[s..(s + len).min(acc.len())]
+            .iter()
+            .sum::<Vector3<f64>>()
+            / len as f64
+    };
+    if acc.len() <= len {
+        return (0, mean_at(0));
+    }
+    let k = len as f64;
+    let spread = |sum: &Vector3<f64>, sq: f64| {
+        let m2 = (sum / k).norm_squared();
+        if m2 > 0.0 {
+            (sq / k - m2).max(0.0) / m2
+        } else {
+            f64::INFINITY
+        }
+    };
+    let mut sum: Vector3<f64> = acc[..len].iter().sum();
+    let mut sq: f64 = acc[..len].iter().map(|f| f.norm_squared()).sum();
+    let (mut best, mut best_spread) = (0, spread(&sum, sq));
+    if best_spread <= QUIET_SPREAD * QUIET_SPREAD {
+        return (0, mean_at(0));
+    }
+    for s in 1..=acc.len() - len {
+        let (out, inn) = (acc[s - 1], acc[s + len - 1]);
+        sum += inn - out;
+        sq += inn.norm_squared() - out.norm_squared();
+        let v = spread(&sum, sq);
+        if v < best_spread {
+            (best, best_spread) = (s, v);
+        }
+    }
+    // (The mean summed afresh: the running sum carries the rounding of every step.)
+    (best, mean_at(best))
+}
+
 /// Decide the units, time base and axes of an input from its [`Scan`] and the user's `spec`,
 /// recording each decision in `notes` and each contradiction, with its fix, in `warnings`.
 /// `None` for an input without rows.
@@ -462,15 +531,13 @@ pub fn decide(
         tr.forced = Some((tr.time(0, first.t_s), rate));
         notes.push(format!("time base forced to {rate} Hz (--rate)"));
     }
-    // The at-rest start, in the sensor's own units.
+    // The quietest REST_S of the start, in the sensor's own units: the at-rest start itself
+    // when the record starts at rest, a foot-flat when it starts mid-walk.
     let dt = scan.mean_dt_s(&tr).unwrap_or(0.01);
     let n_rest = ((REST_S / dt).round() as usize)
         .clamp(1, n)
         .min(scan.rest_acc.len());
-    let mean_f = scan.rest_acc[..n_rest]
-        .iter()
-        .fold(Vector3::zeros(), |a, f| a + f)
-        / n_rest as f64;
+    let (rest_from, mean_f) = quietest_window(&scan.rest_acc, n_rest);
     let fnorm = mean_f.norm();
     let looks_g = (fnorm - 1.0).abs() < 0.25;
     let looks_si = (fnorm - STANDARD_GRAVITY).abs() < 0.25 * STANDARD_GRAVITY;
@@ -481,8 +548,17 @@ pub fn decide(
             } else {
                 (1.0, "m/s²")
             };
+            let over = if rest_from == 0 {
+                format!("the first {n_rest} samples")
+            } else {
+                format!(
+                    "samples {}–{}, the quietest of the record's start, which moves",
+                    rest_from + 1,
+                    rest_from + n_rest
+                )
+            };
             notes.push(format!(
-                "accelerometer unit auto: {name} (at-rest |f| = {fnorm:.3} over the first {n_rest} samples; --acc-unit to declare it)"
+                "accelerometer unit auto: {name} (at-rest |f| = {fnorm:.3} over {over}; --acc-unit to declare it)"
             ));
             if !looks_g && !looks_si {
                 warnings.push(format!(
@@ -624,6 +700,43 @@ mod tests {
         apply(&mut ok, &InputSpec::default());
         assert_eq!(ok.samples, before);
         assert!(ok.warnings.is_empty(), "{:?}", ok.warnings);
+    }
+
+    /// A record in g that starts mid-stride (its first 0.2 s swinging between 0.3 and 2.5 g)
+    /// is decided on its quietest window, a foot-flat at 1 g: unit g, no contradiction. A
+    /// record that starts at rest is decided on its start.
+    #[test]
+    fn a_record_that_starts_moving_is_decided_on_a_quiet_window() {
+        let dt = 0.005;
+        let samples = (0..2000)
+            .map(|k| {
+                let phase = (k % 200) as f64 / 200.0;
+                let f = if phase < 0.6 {
+                    let a = 1.4 + 1.1 * (std::f64::consts::TAU * phase / 0.6).sin();
+                    [0.3 * a, 0.0, -a]
+                } else {
+                    [0.0, 0.0, -1.0 + 0.001 * (k as f64).sin()]
+                };
+                ImuSample::new(k as f64 * dt, f, [0.0, 0.0, 0.0])
+            })
+            .collect();
+        let mut r = Record {
+            samples,
+            ..Default::default()
+        };
+        apply(&mut r, &InputSpec::default());
+        assert!(
+            r.notes
+                .iter()
+                .any(|n| n.contains("accelerometer unit auto: g")),
+            "{:?}",
+            r.notes
+        );
+        assert!(r.warnings.is_empty(), "{:?}", r.warnings);
+        let still: Vec<_> = (0..100)
+            .map(|k| Vector3::new(0.0, 0.0, -9.8 + 0.01 * (k as f64).cos()))
+            .collect();
+        assert_eq!(quietest_window(&still, 40).0, 0);
     }
 
     #[test]
