@@ -711,5 +711,6 @@ pub fn summary(
     for o in out {
         stats.output(o);
     }
+    stats.aligned = zupt_core::navigator::alignment_of(cfg, &rec.samples);
     stats.summary(cfg, rec.warnings.clone(), variant)
 }

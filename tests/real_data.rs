@@ -5,6 +5,8 @@
 //! 0.854 m with biases and its bias-zeroing quirk; 26.1 % of samples are stance. PyShoe's
 //! published SHOE ARMSE on its walk 2017-11-22-11-23-25 is 0.027 m.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 
 use zupt::run::{build_config, summary, RunArgs};
@@ -162,4 +164,63 @@ fn pyshoe_smoothed_armse_beats_forward() {
     a.smooth = true;
     let sm = summarize(&a)["armse_2d_m"].as_f64().unwrap();
     assert!(sm < fwd, "smoothed {sm} forward {fwd}");
+}
+
+/// The PyShoe walk cut at the first swing after 5 s (|ω| > 4 rad/s), as a record that starts
+/// mid-walk: `zupt run` finds its stances (the whole walk has 41 %; the adaptive detector's
+/// history, capped as for a stand, used to hold it at 100 %), aligns on its first quiet window
+/// after the cut and holds the samples before it, and tracks the rest about as well as the
+/// whole walk (ARMSE 0.054 m against the whole walk's 0.030 m; 1.215 m before, aligned on the
+/// swing). The streaming binary and the whole-record library path agree.
+#[test]
+fn a_walk_cut_mid_swing_is_aligned_on_its_first_quiet_window() {
+    let whole = std::fs::read_to_string(data("pyshoe-vicon/2017-11-22-11-23-25.csv")).unwrap();
+    let lines: Vec<&str> = whole.lines().collect();
+    let t = |l: &str| l.split(',').next().unwrap().parse::<f64>().unwrap();
+    let t0 = t(lines[1]);
+    let cut = (1..lines.len())
+        .find(|&k| {
+            let v: Vec<f64> = lines[k].split(',').map(|x| x.parse().unwrap()).collect();
+            t(lines[k]) - t0 >= 5.0 && (v[4] * v[4] + v[5] * v[5] + v[6] * v[6]).sqrt() > 4.0
+        })
+        .unwrap();
+    let dir = common::temp_dir("cut-mid-swing");
+    let path = dir.join("cut.csv");
+    let mut text = lines[0].to_string() + "\n";
+    for l in &lines[cut..] {
+        text += l;
+        text.push('\n');
+    }
+    std::fs::write(&path, text).unwrap();
+    let out = common::zupt()
+        .args(["run", "--input"])
+        .arg(&path)
+        .arg("--summary-json")
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let s: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let held = s["checks"]["held_samples"].as_u64().unwrap();
+    let at = s["checks"]["aligned_at_s"].as_f64().unwrap();
+    assert!(held > 0 && at > t(lines[cut]), "{}", s["checks"]);
+    let stance = s["stance_fraction"].as_f64().unwrap();
+    assert!((0.2..=0.6).contains(&stance), "stance fraction {stance}");
+    let armse = s["armse_2d_m"].as_f64().unwrap();
+    assert!(armse < 0.1, "ARMSE {armse} m");
+    assert!(
+        s["warnings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|w| w.as_str().unwrap().starts_with("the record starts moving")),
+        "{}",
+        s["warnings"]
+    );
+    let lib = summarize(&args(path, 1, None, false));
+    assert_eq!(lib["checks"]["held_samples"], s["checks"]["held_samples"]);
+    assert_eq!(lib["armse_2d_m"], s["armse_2d_m"]);
 }

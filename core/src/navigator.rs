@@ -3,6 +3,14 @@
 //! The same code serves `zupt run` (a whole file) and the FMU (one sample per `doStep`).
 //! Outputs lag the input by the detector's look-ahead (W − 1 samples, see
 //! [`crate::detector::StreamingDetector`]) and, at the start, by the alignment samples.
+//!
+//! The alignment assumes the foot at rest (OpenShoe's too). A record that starts moving is
+//! aligned on its first quiet window instead: the first `alignment_samples` in a row whose
+//! specific force varies by at most [`crate::input::QUIET_SPREAD`] of its mean and whose rate
+//! stays below [`QUIET_RATE_RAD_S`], found within
+//! [`MAX_ALIGNMENT_WAIT_S`]. The samples before it are held at the initial state (zero
+//! position and velocity; [`Navigator::aligned`] counts them): the trajectory starts at that
+//! window. A record with no quiet window that soon is aligned on its start, as before.
 
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
@@ -33,6 +41,67 @@ pub struct Output {
     pub pos_std_m: Vector3<f64>,
     /// Yaw σ (rad).
     pub yaw_std_rad: f64,
+}
+
+/// Longest wait for a quiet alignment window (s of samples): a walk stands still at least once a
+/// stride (a stride lasts at most about 2 s), so 5 s, the default stance gap that `zupt run`
+/// warns about, holds several strides; with no quiet window by then the record is aligned on
+/// its start.
+pub const MAX_ALIGNMENT_WAIT_S: f64 = 5.0;
+
+/// Where the alignment window of a whole record starts: the first `alignment_samples` in a row
+/// at rest (`quiet`: [`crate::input::QUIET_SPREAD`], [`QUIET_RATE_RAD_S`]) that end within
+/// [`MAX_ALIGNMENT_WAIT_S`], else 0 (the start). [`Navigator`] finds the same window as the
+/// samples stream in.
+pub fn alignment_start(cfg: &Config, samples: &[ImuSample]) -> usize {
+    let a = cfg.alignment_samples;
+    let last = alignment_wait(cfg).min(samples.len());
+    (a..=last)
+        .find(|&n| quiet(samples[n - a..n].iter()))
+        .map_or(0, |n| n - a)
+}
+
+/// The [`Alignment`] of a whole record ([`alignment_start`]; `None` for no sample), as
+/// [`Navigator::aligned`] reports it after the record.
+pub fn alignment_of(cfg: &Config, samples: &[ImuSample]) -> Option<Alignment> {
+    let from = alignment_start(cfg, samples);
+    samples.get(from).map(|s| Alignment {
+        held: from as u64,
+        t_s: s.t_s,
+    })
+}
+
+/// Most samples the alignment waits for, whatever the sample period: 5 s at 20 kHz (the
+/// buffer they take, about 6 MB, is bounded before any is read).
+pub const MAX_ALIGNMENT_WAIT_SAMPLES: usize = 100_000;
+
+/// Most samples the alignment waits for a quiet window ([`MAX_ALIGNMENT_WAIT_S`], at most
+/// [`MAX_ALIGNMENT_WAIT_SAMPLES`]), at least the alignment's own.
+fn alignment_wait(cfg: &Config) -> usize {
+    let n = (MAX_ALIGNMENT_WAIT_S / cfg.sample_period_s).round();
+    (n.min(MAX_ALIGNMENT_WAIT_SAMPLES as f64) as usize).max(cfg.alignment_samples)
+}
+
+/// Largest RMS angular rate (rad/s) of a quiet alignment window: a foot-flat in walking turns
+/// at tenths of a rad/s (the quietest 0.1 s of a PyShoe training trial's strides,
+/// 2017-11-22-11-30-14: 0.12–0.27 rad/s), a swing at several rad/s; within a swing the
+/// specific force can hold still for a window while the foot turns. Over a 0.1 s window
+/// 0.5 rad/s turns the foot by 3°, the order of the alignment's own error on a moving foot.
+pub const QUIET_RATE_RAD_S: f64 = 0.5;
+
+/// A window of samples at rest: its specific force varies by at most
+/// [`crate::input::QUIET_SPREAD`] (RMS, relative to its mean) and its RMS angular rate is at
+/// most [`QUIET_RATE_RAD_S`].
+fn quiet<'a>(window: impl Iterator<Item = &'a ImuSample> + Clone) -> bool {
+    let q = crate::input::QUIET_SPREAD;
+    let (mut w2, mut n) = (0.0, 0usize);
+    for s in window.clone() {
+        w2 += s.gyro_rad_s.norm_squared();
+        n += 1;
+    }
+    n > 0
+        && w2 <= QUIET_RATE_RAD_S * QUIET_RATE_RAD_S * n as f64
+        && crate::input::relative_spread(window.map(|s| s.acc_m_s2)) <= q * q
 }
 
 /// Initial roll and pitch (rad) from a mean specific force `f` (m/s², body frame), OpenShoe's formula.
@@ -81,13 +150,40 @@ pub fn check_sample(s: &ImuSample, index: u64, last_t: Option<f64>) -> Result<()
     }
 }
 
+/// Where a record was aligned.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Alignment {
+    /// Samples before the alignment window, held at the initial state (0 when the record
+    /// starts at rest).
+    pub held: u64,
+    /// Time of the window's first sample (s).
+    pub t_s: f64,
+}
+
+impl Alignment {
+    /// The warning for a record that starts moving (`None` for one that starts at rest).
+    pub fn warning(&self) -> Option<String> {
+        (self.held > 0).then(|| {
+            format!(
+                "the record starts moving: the filter is aligned on its first quiet window, from t = {:.3} s, and the {} samples before it are held at the start (zero position and velocity) and left out of the truth's metrics; start the record at rest for a track from its first sample",
+                self.t_s, self.held
+            )
+        })
+    }
+}
+
 /// Alignment, detection and filtering of a sample stream.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Navigator {
     cfg: Config,
     detector: StreamingDetector,
-    /// Final samples waiting for the alignment to complete.
+    /// Samples waiting for the alignment: those held (the record's moving start), then the
+    /// candidate window.
     align_buf: Vec<(ImuSample, bool)>,
+    /// Where the filter was aligned, once it was: samples held before the alignment window,
+    /// and the window's first time (s).
+    #[serde(default)]
+    aligned: Option<Alignment>,
     filter: Option<Filter>,
     last_t: Option<f64>,
     pushed: u64,
@@ -108,6 +204,7 @@ impl Navigator {
             cfg: *cfg,
             detector: detector(cfg),
             align_buf: Vec::with_capacity(cfg.alignment_samples),
+            aligned: None,
             filter: None,
             last_t: None,
             pushed: 0,
@@ -134,6 +231,12 @@ impl Navigator {
     /// The filter, once aligned.
     pub fn filter(&self) -> Option<&Filter> {
         self.filter.as_ref()
+    }
+
+    /// Where the filter was aligned (`None` before): for a record that starts moving, after
+    /// the samples held at the initial state.
+    pub fn aligned(&self) -> Option<Alignment> {
+        self.aligned
     }
 
     /// Push one sample (and, for the external detector, its stance flag); `sink` receives every
@@ -189,7 +292,7 @@ impl Navigator {
     /// [`Error::Numerical`] if a filter update fails.
     pub fn finish_detected(&mut self, mut sink: impl FnMut(&Output)) -> Result<()> {
         if self.filter.is_none() && !self.align_buf.is_empty() {
-            self.start_filter(&mut sink)?;
+            self.start_filter(0, &mut sink)?;
         }
         Ok(())
     }
@@ -205,7 +308,7 @@ impl Navigator {
             self.process(s, st, &mut sink)?;
         }
         if self.filter.is_none() && !self.align_buf.is_empty() {
-            self.start_filter(&mut sink)?;
+            self.start_filter(0, &mut sink)?;
         }
         Ok(())
     }
@@ -223,22 +326,37 @@ impl Navigator {
             }
             None => {
                 self.align_buf.push((s, stance));
-                if self.align_buf.len() >= self.cfg.alignment_samples {
-                    self.start_filter(sink)?;
+                let (n, a) = (self.align_buf.len(), self.cfg.alignment_samples);
+                if n >= a {
+                    if quiet(self.align_buf[n - a..].iter().map(|b| &b.0)) {
+                        self.start_filter(n - a, sink)?;
+                    } else if n >= alignment_wait(&self.cfg) {
+                        self.start_filter(0, sink)?;
+                    }
                 }
             }
         }
         Ok(())
     }
 
-    /// Align on the buffered samples, then run the filter over them from the second one on
-    /// (the first sample is the initial state, as in OpenShoe).
-    fn start_filter(&mut self, sink: &mut impl FnMut(&Output)) -> Result<()> {
+    /// Align on the `alignment_samples` buffered from index `from` on (at most as many as there
+    /// are), emit the samples before them at the initial state (held), then run the filter over
+    /// the rest from the window's second sample on (its first is the initial state, as in
+    /// OpenShoe).
+    fn start_filter(&mut self, from: usize, sink: &mut impl FnMut(&Output)) -> Result<()> {
         let buf = std::mem::take(&mut self.align_buf);
-        let x0 = initial_state(&self.cfg, buf.iter().map(|b| &b.0));
-        self.filter = Some(Filter::new(&self.cfg, x0, buf[0].0));
-        self.emit(&buf[0].0, buf[0].1, sink);
-        for (s, st) in &buf[1..] {
+        let window = &buf[from..(from + self.cfg.alignment_samples).min(buf.len())];
+        let x0 = initial_state(&self.cfg, window.iter().map(|b| &b.0));
+        self.filter = Some(Filter::new(&self.cfg, x0, buf[from].0));
+        self.aligned = Some(Alignment {
+            held: from as u64,
+            t_s: buf[from].0.t_s,
+        });
+        for (s, st) in &buf[..from] {
+            self.emit(s, *st, sink);
+        }
+        self.emit(&buf[from].0, buf[from].1, sink);
+        for (s, st) in &buf[from + 1..] {
             self.filter.as_mut().expect("just set").step(s, *st)?;
             self.emit(s, *st, sink);
         }
@@ -396,5 +514,45 @@ mod tests {
                 assert_eq!(a, b, "variant {variant}");
             }
         }
+    }
+
+    /// A record that starts in a swing is aligned on its first quiet window, streaming as on
+    /// the whole record ([`alignment_start`]): the samples before it keep the initial state
+    /// (zero position and velocity), one output per sample still, and the filter moves from
+    /// the window on. A record that starts at rest is aligned on its start, as OpenShoe aligns.
+    #[test]
+    fn a_record_that_starts_moving_is_aligned_on_its_first_quiet_window() {
+        let cfg = Config::variant(1).unwrap();
+        let samples: Vec<ImuSample> = (0..3000)
+            .map(|k| {
+                let t = k as f64 * cfg.sample_period_s;
+                let swing = (k / 140) % 2 == 0;
+                let w = if swing { 3.0 * (t * 9.0).sin() } else { 0.0 };
+                ImuSample::new(t, [0.5 * w, 0.1, -9.81 + w], [0.01, w, 0.002])
+            })
+            .collect();
+        assert_eq!(alignment_start(&cfg, &samples), 140);
+        let mut nav = Navigator::new(&cfg).unwrap();
+        let mut out = Vec::new();
+        for s in &samples {
+            nav.push(*s, None, |o| out.push(*o)).unwrap();
+        }
+        nav.finish(|o| out.push(*o)).unwrap();
+        let a = nav.aligned().unwrap();
+        assert_eq!((a.held, a.t_s), (140, samples[140].t_s));
+        assert_eq!(alignment_of(&cfg, &samples), Some(a));
+        assert!(a.warning().is_some_and(|w| w.contains("t = 0.560 s")));
+        assert_eq!(out.len(), samples.len());
+        for o in &out[..141] {
+            assert_eq!(o.state.pos_m, Vector3::zeros());
+            assert_eq!(o.state.vel_m_s, Vector3::zeros());
+        }
+        assert!(out[400].state.pos_m.norm() > 0.0);
+        let at_rest = &samples[140..];
+        assert_eq!(alignment_start(&cfg, at_rest), 0);
+        assert!(alignment_of(&cfg, at_rest).unwrap().warning().is_none());
+        let sm = crate::smoother::run(&cfg, &samples, None).unwrap();
+        assert_eq!(sm.len(), samples.len());
+        assert!(sm[..140].iter().all(|o| o.state == sm[140].state));
     }
 }

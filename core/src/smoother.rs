@@ -26,7 +26,7 @@ use crate::detector::StreamingDetector;
 use crate::error::{Error, Result};
 use crate::filter::{Ekf, Filter};
 use crate::math;
-use crate::navigator::{check_sample, initial_state, Output};
+use crate::navigator::{alignment_start, check_sample, initial_state, Output};
 use crate::state::{ImuSample, NavState, ATT, BA, BG, N15, POS, VEL};
 
 /// What the forward pass keeps of one sample.
@@ -77,12 +77,33 @@ pub fn run(cfg: &Config, samples: &[ImuSample], stance: Option<&[bool]>) -> Resu
     if samples.is_empty() {
         return Ok(Vec::new());
     }
-    let n_align = cfg.alignment_samples.min(samples.len());
-    let x0 = initial_state(cfg, samples[..n_align].iter());
-    match Filter::new(cfg, x0, samples[0]) {
-        Filter::Nine(f) => smooth(f, samples, &flags),
-        Filter::Fifteen(f) => smooth(f, samples, &flags),
+    // Aligned where the navigator aligns; the samples before are held at the smoothed start.
+    let from = alignment_start(cfg, samples);
+    let n_align = cfg.alignment_samples.min(samples.len() - from);
+    let x0 = initial_state(cfg, samples[from..from + n_align].iter());
+    let (rest, rest_flags) = (&samples[from..], &flags[from..]);
+    let mut out = match Filter::new(cfg, x0, samples[from]) {
+        Filter::Nine(f) => smooth(f, rest, rest_flags)?,
+        Filter::Fifteen(f) => smooth(f, rest, rest_flags)?,
+    };
+    if from > 0 {
+        let start = out[0];
+        let held = samples[..from].iter().zip(&flags[..from]).enumerate();
+        let mut all: Vec<Output> = held
+            .map(|(k, (s, st))| Output {
+                index: k as u64,
+                t_s: s.t_s,
+                stance: *st,
+                ..start
+            })
+            .collect();
+        all.extend(out.into_iter().map(|o| Output {
+            index: o.index + from as u64,
+            ..o
+        }));
+        out = all;
     }
+    Ok(out)
 }
 
 fn smooth<const N: usize>(

@@ -376,7 +376,7 @@ fn estimator() -> Description<'static> {
     Description {
         name: "ZuptEstimator",
         guid: crate::GUID,
-        description: "ZUPT-aided foot-mounted INS (Wagner, Kohl, Gyorfi 2022): the paper's seven EKF variants. Step at the IMU sample period; each doStep consumes the inputs set at its start; outputs lag the inputs by W-1 samples of the detector window (and by alignment_samples at the start): the output samples counts the samples the filter has processed.",
+        description: "ZUPT-aided foot-mounted INS (Wagner, Kohl, Gyorfi 2022): the paper's seven EKF variants. Step at the IMU sample period; each doStep consumes the inputs set at its start; outputs lag the inputs by W-1 samples of the detector window (and by alignment_samples at the start; an input that starts moving is aligned on its first quiet alignment_samples, sought for 5 s, and the samples before are output at the initial state): the output samples counts the samples the filter has processed.",
         enumeration: Some(("DetectorKind", &DETECTOR_KINDS)),
         step_s: 0.004,
     }

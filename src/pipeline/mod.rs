@@ -538,7 +538,9 @@ fn navigate(
             return Ok(());
         }
     }
-    nav.finish_detected(|o| out.push(o, stats)).map_err(est)
+    nav.finish_detected(|o| out.push(o, stats)).map_err(est)?;
+    stats.aligned = nav.aligned();
+    Ok(())
 }
 
 /// `--smooth`: the whole record through the smoother.
@@ -561,5 +563,6 @@ fn smooth_whole(
     for o in &res.map_err(est)? {
         out.push(o, stats);
     }
+    stats.aligned = zupt_core::navigator::alignment_of(cfg, &samples);
     Ok(())
 }

@@ -51,6 +51,9 @@ pub struct Stats {
     pub truth: Option<TruthTrack>,
     /// The `--plot` points, when asked for.
     pub plot: Option<PlotPoints>,
+    /// Where the filter was aligned (samples held before it are left out of the truth's
+    /// metrics).
+    pub aligned: Option<zupt_core::navigator::Alignment>,
 }
 
 impl Stats {
@@ -71,6 +74,7 @@ impl Stats {
                 stride: (n / PLOT_POINTS).max(1) as u64,
                 points: Vec::new(),
             }),
+            aligned: None,
         }
     }
 
@@ -107,6 +111,8 @@ impl Stats {
         let first = self.first.map(|x| x.1).unwrap_or_default();
         let last = self.last.map(|x| x.1).unwrap_or_default();
         let (eh, ev) = metrics::end_error(&first, &last);
+        let mut warnings = warnings;
+        warnings.extend(self.aligned.and_then(|a| a.warning()));
         let checks = self.checks.clone().finish(cfg, warnings);
         let mut j = serde_json::json!({
             "variant": variant,
@@ -123,18 +129,26 @@ impl Stats {
             "warnings": checks.warnings,
             "checks": checks,
         });
+        if let Some(a) = self.aligned.filter(|a| a.held > 0) {
+            j["checks"]["held_samples"] = a.held.into();
+            j["checks"]["aligned_at_s"] = a.t_s.into();
+        }
         if let Some(tr) = &self.truth {
+            // Over the navigated samples: those held before the alignment are not a track.
+            let from = self.aligned.map_or(0, |a| a.held as usize);
+            fn cut(v: &[Vector3<f64>], from: usize) -> &[Vector3<f64>] {
+                &v[from.min(v.len())..]
+            }
+            let (est, truth, std) = (cut(&tr.est, from), cut(&tr.truth, from), cut(&tr.std, from));
             // As PyShoe's `compute_error`: the estimate's (n, e) against the truth's (x, y)
             // directly. (Mirroring e, as if the Vicon frame were z-up with x-y of opposite
             // handedness, gives 1.01 m on the PyShoe walk instead of 0.025 m: the frames share
             // their handedness.)
-            if let Some(a) = metrics::armse_2d(&tr.est, &tr.truth, ARMSE_ALIGN_M) {
+            if let Some(a) = metrics::armse_2d(est, truth, ARMSE_ALIGN_M) {
                 j["armse_2d_m"] = a.into();
             }
             // Can the filter's σ be trusted on this walk: its horizontal NEES against the truth.
-            if let Some(c) =
-                metrics::horizontal_consistency(&tr.est, &tr.std, &tr.truth, ARMSE_ALIGN_M)
-            {
+            if let Some(c) = metrics::horizontal_consistency(est, std, truth, ARMSE_ALIGN_M) {
                 j["truth_consistency"] = serde_json::to_value(c).unwrap_or_default();
             }
         }

@@ -35,6 +35,10 @@ pub const LOG_MAX: f64 = 14.0;
 pub const BIN_DECADES: f64 = 0.05;
 /// Number of bins.
 pub const BINS: usize = ((LOG_MAX - LOG_MIN) / BIN_DECADES) as usize;
+/// How far (decades) a window may fall below the floor rule's quiet quantile while the history
+/// still counts as a stand: a stand's noise spreads log₁₀ T by a few tenths of a decade, so one
+/// decade (a factor √10 in RMS signal) below it is no longer the stand's noise.
+pub const FLOOR_NOISE_DECADES: f64 = 1.0;
 /// Largest history accepted (samples): 60 s at 10 kHz.
 pub const MAX_HISTORY: usize = 600_000;
 
@@ -144,11 +148,13 @@ impl AdaptiveThreshold {
         let loudest = centre(self.recent_max.push(self.index, b, span) as usize);
         // Standing still longer than a foot-flat says nothing about the walk's two levels and
         // would outweigh them: such windows are decided but not added to the history. But while
-        // γ is the floor rule's, a window a whole separation below the floor it came from means
-        // that floor was taken over motion (a record that starts mid-walk), not over a stand:
-        // then the history goes on filling until it holds the stance level too.
-        let floor_over_motion = self.current.1 == ThresholdSource::Floor
-            && quietest < self.current.0 - 2.0 * self.params.min_separation_decades;
+        // γ is the floor rule's, a window more than [`FLOOR_NOISE_DECADES`] below the floor it
+        // came from (the history's quiet quantile) means that floor was taken over motion (a
+        // record that starts mid-walk), not over a stand, whose noise spreads log₁₀ T by a few
+        // tenths of a decade: then the history goes on filling until it holds the stance level.
+        let floor_edge = self.current.0 - self.params.min_separation_decades;
+        let floor_over_motion =
+            self.current.1 == ThresholdSource::Floor && quietest < floor_edge - FLOOR_NOISE_DECADES;
         let capped = self.quiet_run >= self.quiet_cap && !floor_over_motion;
         if !capped {
             if self.ring.len() == self.capacity {
