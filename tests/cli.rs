@@ -182,12 +182,7 @@ fn simulate_then_run_directory() {
         .arg(&dir)
         .output()
         .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
-    let j: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+    let j = common::success_json(&run);
     for k in [
         "samples",
         "duration_s",

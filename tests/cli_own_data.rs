@@ -174,12 +174,7 @@ fn own_data_columns_units_and_axes() {
             .args(args)
             .output()
             .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let j = common::success_json(&out);
         (j, String::from_utf8(out.stderr).unwrap())
     };
     let (ja, err_a) = run(&[], &a);

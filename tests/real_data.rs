@@ -198,12 +198,7 @@ fn a_walk_cut_mid_swing_is_aligned_on_its_first_quiet_window() {
         .arg("--summary-json")
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let s: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let s = common::success_json(&out);
     let held = s["checks"]["held_samples"].as_u64().unwrap();
     let at = s["checks"]["aligned_at_s"].as_f64().unwrap();
     assert!(held > 0 && at > t(lines[cut]), "{}", s["checks"]);
