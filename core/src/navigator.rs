@@ -437,6 +437,19 @@ pub fn run_detected(cfg: &Config, decided: &[(ImuSample, bool)]) -> Result<Vec<O
 mod tests {
     use super::*;
 
+    /// 3,000 samples at `cfg`'s period in alternating phases of 140: stance (quiet, level) and
+    /// swing (a pitching foot), the first a swing if `swing_first`.
+    fn strides(cfg: &Config, swing_first: bool) -> Vec<ImuSample> {
+        (0..3000)
+            .map(|k| {
+                let t = k as f64 * cfg.sample_period_s;
+                let swing = ((k / 140) % 2 == 0) == swing_first;
+                let w = if swing { 3.0 * (t * 9.0).sin() } else { 0.0 };
+                ImuSample::new(t, [0.5 * w, 0.1, -9.81 + w], [0.01, w, 0.002])
+            })
+            .collect()
+    }
+
     /// One detection pass shared by several variants gives each what its own detector gives,
     /// bit for bit, for the adaptive, a fixed-threshold and the external detector.
     #[test]
@@ -487,14 +500,7 @@ mod tests {
     fn detection_apart_is_the_same_pipeline() {
         for variant in [1, 4] {
             let cfg = Config::variant(variant).unwrap();
-            let samples: Vec<ImuSample> = (0..3000)
-                .map(|k| {
-                    let t = k as f64 * cfg.sample_period_s;
-                    let swing = (k / 140) % 2 == 1;
-                    let w = if swing { 3.0 * (t * 9.0).sin() } else { 0.0 };
-                    ImuSample::new(t, [0.5 * w, 0.1, -9.81 + w], [0.01, w, 0.002])
-                })
-                .collect();
+            let samples = strides(&cfg, false);
             let whole = run(&cfg, &samples, None).unwrap();
             let mut det = detector(&cfg);
             let mut nav = Navigator::new(&cfg).unwrap();
@@ -523,14 +529,7 @@ mod tests {
     #[test]
     fn a_record_that_starts_moving_is_aligned_on_its_first_quiet_window() {
         let cfg = Config::variant(1).unwrap();
-        let samples: Vec<ImuSample> = (0..3000)
-            .map(|k| {
-                let t = k as f64 * cfg.sample_period_s;
-                let swing = (k / 140) % 2 == 0;
-                let w = if swing { 3.0 * (t * 9.0).sin() } else { 0.0 };
-                ImuSample::new(t, [0.5 * w, 0.1, -9.81 + w], [0.01, w, 0.002])
-            })
-            .collect();
+        let samples = strides(&cfg, true);
         assert_eq!(alignment_start(&cfg, &samples), 140);
         let mut nav = Navigator::new(&cfg).unwrap();
         let mut out = Vec::new();
