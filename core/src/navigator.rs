@@ -65,9 +65,12 @@ pub fn alignment_start(cfg: &Config, samples: &[ImuSample]) -> usize {
 /// [`Navigator::aligned`] reports it after the record.
 pub fn alignment_of(cfg: &Config, samples: &[ImuSample]) -> Option<Alignment> {
     let from = alignment_start(cfg, samples);
+    let window =
+        &samples[from.min(samples.len())..(from + cfg.alignment_samples).min(samples.len())];
     samples.get(from).map(|s| Alignment {
         held: from as u64,
         t_s: s.t_s,
+        at_rest: quiet(window.iter()),
     })
 }
 
@@ -158,17 +161,31 @@ pub struct Alignment {
     pub held: u64,
     /// Time of the window's first sample (s).
     pub t_s: f64,
+    /// The window is at rest (no quiet window was found when false: the record was aligned
+    /// on its moving start).
+    #[serde(default = "yes")]
+    pub at_rest: bool,
+}
+
+fn yes() -> bool {
+    true
 }
 
 impl Alignment {
     /// The warning for a record that starts moving (`None` for one that starts at rest).
     pub fn warning(&self) -> Option<String> {
-        (self.held > 0).then(|| {
-            format!(
+        if self.held > 0 {
+            Some(format!(
                 "the record starts moving: the filter is aligned on its first quiet window, from t = {:.3} s, and the {} samples before it are held at the start (zero position and velocity) and left out of the truth's metrics; start the record at rest for a track from its first sample",
                 self.t_s, self.held
-            )
-        })
+            ))
+        } else if !self.at_rest {
+            Some(format!(
+                "the record starts moving and no window of its first {MAX_ALIGNMENT_WAIT_S} s is at rest: the filter is aligned on moving samples, so its attitude and zero velocity start wrong; start the record at rest"
+            ))
+        } else {
+            None
+        }
     }
 }
 
@@ -351,6 +368,7 @@ impl Navigator {
         self.aligned = Some(Alignment {
             held: from as u64,
             t_s: buf[from].0.t_s,
+            at_rest: quiet(window.iter().map(|b| &b.0)),
         });
         for (s, st) in &buf[..from] {
             self.emit(s, *st, sink);
@@ -550,6 +568,11 @@ mod tests {
         let at_rest = &samples[140..];
         assert_eq!(alignment_start(&cfg, at_rest), 0);
         assert!(alignment_of(&cfg, at_rest).unwrap().warning().is_none());
+        // Never at rest (swings only): aligned on the start, and said so.
+        let moving: Vec<ImuSample> = samples.iter().take(140).copied().collect();
+        let m = alignment_of(&cfg, &moving).unwrap();
+        assert_eq!((m.held, m.at_rest), (0, false));
+        assert!(m.warning().is_some_and(|w| w.contains("no window")));
         let sm = crate::smoother::run(&cfg, &samples, None).unwrap();
         assert_eq!(sm.len(), samples.len());
         assert!(sm[..140].iter().all(|o| o.state == sm[140].state));
