@@ -92,11 +92,7 @@ fn run_writes_csv_and_refuses_to_overwrite() {
             .unwrap()
     };
     let out = run(&[]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    common::success(&out);
     let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     for k in [
         "samples",
@@ -144,11 +140,7 @@ fn simulate_then_run_directory() {
             .unwrap()
     };
     let out = sim(&[]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    common::success(&out);
     for f in ["imu.csv", "truth.csv", "checkpoints.csv", "config.toml"] {
         assert!(dir.join(f).exists(), "{f}");
     }
@@ -228,11 +220,7 @@ fn simulate_then_run_directory() {
             .args(extra)
             .output()
             .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        common::success(&out);
         let cfg: zupt_core::Config =
             toml::from_str(&String::from_utf8(out.stdout).unwrap()).unwrap();
         (cfg, String::from_utf8(out.stderr).unwrap())
@@ -290,11 +278,7 @@ fn tune_writes_a_config_run_accepts() {
             .unwrap()
     };
     let out = tune(&["--test".as_ref(), test.as_os_str()]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    common::success(&out);
     let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     for k in [
         "error_m_before",
@@ -324,11 +308,7 @@ fn tune_writes_a_config_run_accepts() {
         .arg(&test)
         .output()
         .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    common::success(&run);
     let again = tune(&[]);
     assert!(!again.status.success());
     assert!(String::from_utf8_lossy(&again.stderr).contains("--force"));

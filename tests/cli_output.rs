@@ -50,11 +50,7 @@ fn the_output_never_replaces_the_input() {
         .arg(&sim)
         .output()
         .unwrap();
-    assert!(
-        made.status.success(),
-        "{}",
-        String::from_utf8_lossy(&made.stderr)
-    );
+    common::success(&made);
     for f in ["imu.csv", "truth.csv"] {
         let before = std::fs::read(sim.join(f)).unwrap();
         refused_with(&run(&sim, &sim.join(f), &["--force"]), message);
@@ -63,11 +59,7 @@ fn the_output_never_replaces_the_input() {
     let own = sim.join("trajectory.csv");
     assert!(run(&sim, &own, &[]).status.success());
     let again = run(&sim, &own, &["--force"]);
-    assert!(
-        again.status.success(),
-        "{}",
-        String::from_utf8_lossy(&again.stderr)
-    );
+    common::success(&again);
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

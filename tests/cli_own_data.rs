@@ -195,11 +195,7 @@ fn own_data_columns_units_and_axes() {
         stdin.write_all(&std::fs::read(&a).unwrap()).unwrap();
     }
     let out = child.wait_with_output().unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    common::success(&out);
     let js: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(ja["end_position_ned_m"], js["end_position_ned_m"]);
     let (jb, err) = run(

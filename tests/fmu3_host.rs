@@ -5,6 +5,8 @@
 
 #![allow(non_snake_case)]
 
+mod common;
+
 use std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString};
 use std::path::PathBuf;
 use std::sync::{Mutex, OnceLock};
@@ -507,11 +509,7 @@ fn compare_gaitsim(out: &std::path::Path, imu_arg: &str, reals: &[(&str, f64)]) 
         .arg(out)
         .output()
         .unwrap();
-    assert!(
-        st.status.success(),
-        "{}",
-        String::from_utf8_lossy(&st.stderr)
-    );
+    common::success(&st);
     let imu: Vec<Vec<f64>> = std::fs::read_to_string(out.join("imu.csv"))
         .unwrap()
         .lines()

@@ -47,11 +47,7 @@ fn merge(dirs: &[&Path], out: &Path) {
         .arg(out)
         .output()
         .unwrap();
-    assert!(
-        st.status.success(),
-        "{}",
-        String::from_utf8_lossy(&st.stderr)
-    );
+    common::success(&st);
 }
 
 const FILES: [&str; 4] = ["trials.csv", "summary.csv", "summary.json", "summary.md"];

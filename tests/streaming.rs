@@ -32,11 +32,7 @@ fn walk_csv(dir: &Path) -> PathBuf {
 
 fn run_ok(cmd: &mut Command) -> Vec<u8> {
     let out = cmd.output().unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    common::success(&out);
     out.stdout
 }
 

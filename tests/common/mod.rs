@@ -18,13 +18,17 @@ pub fn temp_dir(name: &str) -> PathBuf {
     dir
 }
 
-/// The JSON on the standard output of a run that must succeed (its stderr in the message if it
-/// did not).
-pub fn success_json(out: &std::process::Output) -> serde_json::Value {
+/// Assert that a run succeeded, with its stderr in the message if it did not.
+pub fn success(out: &std::process::Output) {
     assert!(
         out.status.success(),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
+}
+
+/// The JSON on the standard output of a run that must succeed.
+pub fn success_json(out: &std::process::Output) -> serde_json::Value {
+    success(out);
     serde_json::from_slice(&out.stdout).unwrap()
 }
