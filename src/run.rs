@@ -90,6 +90,12 @@ pub struct RunArgs {
     /// Draw the ground track, the height and the stance over time into this directory (PNG and SVG).
     #[arg(long)]
     pub plot: Option<PathBuf>,
+    /// Write one row per stride to this CSV (from the middle of one stance to the middle of
+    /// the next: t_start_s, t_end_s, length_m, duration_s, speed_m_s, stance_s, swing_s,
+    /// turn_deg, clearance_m, lateral_m, height_change_m); refuses an existing file unless
+    /// --force.
+    #[arg(long, value_name = "FILE.csv")]
+    pub strides: Option<PathBuf>,
     /// Exit non-zero when the run has warnings (after writing its outputs).
     #[arg(long)]
     pub strict: bool,
@@ -131,6 +137,7 @@ impl RunArgs {
             rate: None,
             fill_gaps: None,
             plot: None,
+            strides: None,
             strict: false,
             print_config: false,
         }
@@ -180,7 +187,10 @@ pub fn build_config(a: &RunArgs, format: Format, rec: &io::Record) -> Result<Con
 /// # Errors
 /// A message for an invalid variant, configuration file or flag.
 pub fn build_config_dt(a: &RunArgs, format: Format, mean_dt_s: Option<f64>) -> Result<Config> {
-    let mut cfg = Config::variant(a.variant.unwrap_or(zupt_core::config::DEFAULT_VARIANT))?;
+    let mut cfg = match a.variant {
+        Some(n) => Config::variant(n)?,
+        None => Config::recommended(),
+    };
     match format {
         // PyShoe's settings for its data (its published configuration).
         Format::Pyshoe => {
@@ -382,6 +392,16 @@ pub fn run(a: RunArgs) -> Result<()> {
     if let Some(out) = &a.output {
         check_output(&a.input, out, a.force)?;
     }
+    if let Some(st) = &a.strides {
+        check_output(&a.input, st, a.force)?;
+        if a.output.as_deref() == Some(st.as_path()) {
+            return Err(format!(
+                "--strides {} is also --output: give the two files different names",
+                st.display()
+            )
+            .into());
+        }
+    }
     if !(a.max_stance_gap.is_finite() && a.max_stance_gap > 0.0) {
         return Err(format!(
             "--max-stance-gap {}: must be finite and > 0 (s)",
@@ -475,6 +495,9 @@ pub fn run(a: RunArgs) -> Result<()> {
     report_warnings(&j);
     if let Some(w) = writer {
         w.commit()?;
+    }
+    if let Some(p) = &a.strides {
+        crate::trajectory::write_strides(p, a.force, &stats.all_strides())?;
     }
     if let (Some(d), Some(p)) = (&a.plot, &stats.plot) {
         plot_points(d, a.force, &p.points)?;
@@ -621,6 +644,17 @@ fn run_dir(a: RunArgs) -> Result<()> {
     report_warnings(&j);
     if let Some(p) = &a.output {
         write_trajectory(p, a.force, &out)?;
+    }
+    if let Some(p) = &a.strides {
+        let mut t = zupt_core::strides::StrideTracker::new();
+        let mut rows = Vec::new();
+        for o in &out {
+            t.push(o.t_s, o.state.pos_m.into(), o.euler_rad.z, o.stance, |s| {
+                rows.push(*s)
+            });
+        }
+        t.finish(|s| rows.push(*s));
+        crate::trajectory::write_strides(p, a.force, &rows)?;
     }
     if a.summary_json {
         let cps = crate::simulate::read_checkpoints(&dir.join("checkpoints.csv"))?;

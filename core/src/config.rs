@@ -324,6 +324,14 @@ pub struct Config {
     pub zaru: bool,
     /// ZUPT measurement σ per axis (m/s).
     pub zupt_sigma_m_s: f64,
+    /// Lever arm L (m) of the rolling foot: a ZUPT at angular rate ω (rad/s, bias removed)
+    /// has the variance `zupt_sigma_m_s² + (L·|ω|)²` per axis. A foot that rolls over its
+    /// heel or its ball moves the sensor at ω × r, r the vector from the contact point to the
+    /// sensor, and the detector's window lets a stance begin and end while it rolls: a ZUPT
+    /// there holds a moving sensor at rest, and what the filter is told is the swing's drift
+    /// is the foot's motion. Default 0 (the paper's ZUPT, §II.C); [`Config::recommended`]
+    /// uses [`ROLLING_LEVER_ARM_M`].
+    pub zupt_lever_arm_m: f64,
     /// ZARU measurement σ per axis (rad/s). Default 0.1 rad/s: of the order of a foot's residual
     /// rotation in a detected stance phase (OpenShoe's detector admits RMS rates up to
     /// σ_ω·√γ ≈ 0.3 rad/s); not tuned to any data set.
@@ -363,6 +371,7 @@ impl Default for Config {
             zupt: true,
             zaru: false,
             zupt_sigma_m_s: 0.01,
+            zupt_lever_arm_m: 0.0,
             zaru_sigma_rad_s: 0.1,
             zaru_gate: ZaruGate::Off,
             process_noise: ProcessNoise::default(),
@@ -375,6 +384,19 @@ impl Default for Config {
         }
     }
 }
+
+/// Distance (m) from a sole- or instep-mounted sensor to the point the foot rolls over, heel
+/// or ball: about half a foot's length (a 25 cm foot, the sensor near its middle). A physical
+/// value, not fitted to any recording.
+pub const ROLLING_LEVER_ARM_M: f64 = 0.1;
+
+/// Accelerometer process-noise σ (m/s²) of [`Config::recommended`]: fitted on the eight PyShoe
+/// training trials (`../shared/data/pyshoe-vicon-train`), the grid 1, 1.5, 2, 3, 5 m/s² with
+/// [`ROLLING_LEVER_ARM_M`] and the default detector; 1.5 had the lowest median ARMSE ratio
+/// (docs/RESULTS.md, "The default estimate"). OpenShoe's 0.5 m/s² models the sensor, not the
+/// foot's unmodelled motion between ZUPTs (heel strike, vibration), which the ZUPT must
+/// attribute to the swing as a velocity random walk.
+pub const RECOMMENDED_ACC_NOISE_M_S2: f64 = 1.5;
 
 /// The variant `zupt run` and the FMU use when none is given: No. 1, OpenShoe's 9-state filter.
 /// It holds best on walks nobody tuned for: on the PyShoe trials with their stance labels its
@@ -417,6 +439,17 @@ pub const VARIANTS: [(u8, &str); 7] = [
 ];
 
 impl Config {
+    /// The estimator `zupt run` uses when no variant is given: the paper's No. 1 (OpenShoe's
+    /// 9-state filter) with the adaptive detector, the rolling-foot ZUPT
+    /// ([`ROLLING_LEVER_ARM_M`]) and an accelerometer process noise of
+    /// [`RECOMMENDED_ACC_NOISE_M_S2`]. [`Config::variant`] keeps the paper's variants exact.
+    pub fn recommended() -> Config {
+        let mut c = Config::default();
+        c.zupt_lever_arm_m = ROLLING_LEVER_ARM_M;
+        c.process_noise.acc_m_s2 = RECOMMENDED_ACC_NOISE_M_S2;
+        c
+    }
+
     /// The paper's variant `n` (1–7) on the default settings.
     ///
     /// # Errors
@@ -481,6 +514,16 @@ impl Config {
         pos("sample_period_s", self.sample_period_s)?;
         pos("gravity_m_s2", self.gravity_m_s2)?;
         pos("zupt_sigma_m_s", self.zupt_sigma_m_s)?;
+        nonneg("zupt_lever_arm_m", self.zupt_lever_arm_m)?;
+        if self.zupt_lever_arm_m > 1.0 {
+            return bad(
+                "zupt_lever_arm_m",
+                format!(
+                    "{} m is longer than a foot (at most 1 m)",
+                    self.zupt_lever_arm_m
+                ),
+            );
+        }
         pos("zaru_sigma_rad_s", self.zaru_sigma_rad_s)?;
         if let ZaruGate::Nis(g) = self.zaru_gate {
             pos("zaru_gate.nis", g)?;

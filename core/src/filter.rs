@@ -260,10 +260,11 @@ impl<const N: usize> Ekf<N> {
     /// # Errors
     /// [`Error::Numerical`] if the innovation covariance cannot be factorised; the filter is unchanged then.
     pub fn stance_update(&mut self, u: &ImuSample) -> Result<()> {
-        let zv = self.cfg.zupt_sigma_m_s.powi(2);
         let zr = self.cfg.zaru_sigma_rad_s.powi(2);
         let v = self.x.vel_m_s;
         let w = u.gyro_rad_s - self.x.bias_gyro_rad_s;
+        // The rolling foot (Config::zupt_lever_arm_m); exactly σ² for the paper's L = 0.
+        let zv = self.cfg.zupt_sigma_m_s.powi(2) + (self.cfg.zupt_lever_arm_m * w.norm()).powi(2);
         let zupt = self.cfg.zupt;
         let zaru = self.cfg.zaru && N == N15 && self.zaru_passes(&w, zr);
         match (zupt, zaru) {
