@@ -32,6 +32,14 @@ impl TrajectoryWriter {
     /// # Errors
     /// A message naming the file.
     pub fn create(path: &Path, force: bool) -> Result<Self> {
+        Self::with_header(path, force, crate::run::CSV_HEADER)
+    }
+
+    /// [`TrajectoryWriter::create`] for a CSV of other columns, named by `header`.
+    ///
+    /// # Errors
+    /// A message naming the file.
+    pub fn with_header(path: &Path, force: bool, header: &str) -> Result<Self> {
         let existing = std::fs::metadata(path).ok();
         if existing.is_some() && !force {
             return Err(Error::Exists {
@@ -71,7 +79,7 @@ impl TrajectoryWriter {
             num: zmij::Buffer::new(),
             committed: false,
         };
-        writeln!(w.w, "{}", crate::run::CSV_HEADER).map_err(|e| w.err(e))?;
+        writeln!(w.w, "{header}").map_err(|e| w.err(e))?;
         Ok(w)
     }
 
@@ -117,6 +125,22 @@ impl TrajectoryWriter {
         r.map_err(|e| self.err(e))
     }
 
+    /// Append a row of plain numbers.
+    ///
+    /// # Errors
+    /// A message naming the file.
+    pub fn values(&mut self, v: &[f64]) -> Result<()> {
+        self.line.clear();
+        for &x in v {
+            self.num(x);
+        }
+        if let Some(last) = self.line.last_mut() {
+            *last = b'\n';
+        }
+        let r = self.w.write_all(&self.line);
+        r.map_err(|e| self.err(e))
+    }
+
     /// Flush and move the file to its path.
     ///
     /// # Errors
@@ -144,6 +168,23 @@ impl TrajectoryWriter {
         self.committed = true;
         Ok(())
     }
+}
+
+/// Write the strides CSV of `zupt run --strides` to `path` (refusing to replace a file unless
+/// `force`); columns as [`zupt_core::strides::STRIDE_CSV_HEADER`].
+///
+/// # Errors
+/// A message naming the file.
+pub fn write_strides(
+    path: &Path,
+    force: bool,
+    strides: &[zupt_core::strides::Stride],
+) -> Result<()> {
+    let mut w = TrajectoryWriter::with_header(path, force, zupt_core::strides::STRIDE_CSV_HEADER)?;
+    for s in strides {
+        w.values(&s.values())?;
+    }
+    w.commit()
 }
 
 impl Drop for TrajectoryWriter {

@@ -57,6 +57,7 @@ pub mod observability;
 pub mod sensorlogger;
 pub mod smoother;
 pub mod state;
+pub mod strides;
 pub mod timestamp;
 
 pub use config::Config;

@@ -4,6 +4,7 @@
 use nalgebra::Vector3;
 use zupt_core::checks::Accumulator;
 use zupt_core::config::Config;
+use zupt_core::strides::{Stride, StrideTracker};
 use zupt_core::{metrics, ImuSample, Output};
 
 use super::PLOT_POINTS;
@@ -18,6 +19,8 @@ pub struct TruthTrack {
     pub truth: Vec<Vector3<f64>>,
     /// The filter's position σ, one per output.
     pub std: Vec<Vector3<f64>>,
+    /// Output times (s), one per output.
+    pub t_s: Vec<f64>,
 }
 
 /// Distance from the start (m) of the truth's point whose direction aligns the estimate's
@@ -54,6 +57,10 @@ pub struct Stats {
     /// Where the filter was aligned (samples held before it are left out of the truth's
     /// metrics).
     pub aligned: Option<zupt_core::navigator::Alignment>,
+    /// The strides of the track so far.
+    pub strides: StrideTracker,
+    /// The strides completed so far.
+    pub stride_rows: Vec<Stride>,
 }
 
 impl Stats {
@@ -69,13 +76,23 @@ impl Stats {
                 est: Vec::with_capacity(n),
                 truth: Vec::with_capacity(n),
                 std: Vec::with_capacity(n),
+                t_s: Vec::with_capacity(n),
             }),
             plot: plot.then(|| PlotPoints {
                 stride: (n / PLOT_POINTS).max(1) as u64,
                 points: Vec::new(),
             }),
             aligned: None,
+            strides: StrideTracker::new(),
+            stride_rows: Vec::new(),
         }
+    }
+
+    /// Every stride of the track, the last one (a record that ends in stance) included.
+    pub fn all_strides(&self) -> Vec<Stride> {
+        let mut rows = self.stride_rows.clone();
+        self.strides.clone().finish(|s| rows.push(*s));
+        rows
     }
 
     /// The next input sample (SI, body frame) and its true position, if any.
@@ -98,7 +115,11 @@ impl Stats {
         if let Some(tr) = self.truth.as_mut() {
             tr.est.push(p);
             tr.std.push(o.pos_std_m);
+            tr.t_s.push(o.t_s);
         }
+        let rows = &mut self.stride_rows;
+        self.strides
+            .push(o.t_s, p.into(), o.euler_rad.z, o.stance, |s| rows.push(*s));
         if let Some(pl) = self.plot.as_mut() {
             if o.index % pl.stride == 0 {
                 pl.points.push((o.t_s, p, o.stance));
@@ -114,6 +135,7 @@ impl Stats {
         let mut warnings = warnings;
         warnings.extend(self.aligned.and_then(|a| a.warning()));
         let checks = self.checks.clone().finish(cfg, warnings);
+        let strides = self.all_strides();
         let mut j = serde_json::json!({
             "variant": variant,
             "samples": self.outputs,
@@ -128,6 +150,7 @@ impl Stats {
             "longest_stance_gap_s": checks.longest_stance_gap_s,
             "warnings": checks.warnings,
             "checks": checks,
+            "strides": stride_summary(&strides, self.strides.phases()),
         });
         if let Some(a) = self.aligned.filter(|a| a.held > 0) {
             j["checks"]["held_samples"] = a.held.into();
@@ -151,7 +174,79 @@ impl Stats {
             if let Some(c) = metrics::horizontal_consistency(est, std, truth, ARMSE_ALIGN_M) {
                 j["truth_consistency"] = serde_json::to_value(c).unwrap_or_default();
             }
+            if let Some(v) = stride_truth(&strides, tr) {
+                j["strides"]["truth"] = v;
+            }
         }
         j
     }
+}
+
+/// The median of `v` (NaN when empty).
+fn median(mut v: Vec<f64>) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+/// The summary's `strides` object: counts and the median of each column of
+/// [`zupt_core::strides::STRIDE_CSV_HEADER`] but the times.
+fn stride_summary(strides: &[Stride], phases: u64) -> serde_json::Value {
+    let names = zupt_core::strides::STRIDE_CSV_HEADER.split(',');
+    let mut med = serde_json::Map::new();
+    for (i, name) in names.enumerate().skip(2) {
+        let m = median(strides.iter().map(|s| s.values()[i]).collect());
+        med.insert(name.to_string(), m.into());
+    }
+    serde_json::json!({
+        "count": strides.len(),
+        "stance_phases": phases,
+        "median": med,
+    })
+}
+
+/// The strides against the truth: the same strides' length and height change from the true
+/// positions at `t_start_s` and `t_end_s`. Strides that start before the alignment (the held
+/// samples) are left out. `None` without a stride.
+fn stride_truth(strides: &[Stride], tr: &TruthTrack) -> Option<serde_json::Value> {
+    let at = |t: f64| -> Option<Vector3<f64>> {
+        let k = tr.t_s.partition_point(|&x| x < t);
+        let k = if k > 0 && (k == tr.t_s.len() || t - tr.t_s[k - 1] < tr.t_s[k] - t) {
+            k - 1
+        } else {
+            k
+        };
+        tr.truth.get(k).copied()
+    };
+    let (mut len_err, mut rel_err, mut dh_err, mut lengths) = (vec![], vec![], vec![], vec![]);
+    for s in strides {
+        let (Some(a), Some(b)) = (at(s.t_start_s), at(s.t_end_s)) else {
+            continue;
+        };
+        let true_len = (b - a).xy().norm();
+        len_err.push((s.length_m - true_len).abs());
+        if true_len > 0.1 {
+            rel_err.push((s.length_m - true_len).abs() / true_len);
+        }
+        // The truth's z is up (the Vicon frame), the estimate's height change too.
+        dh_err.push((s.height_change_m - (b.z - a.z)).abs());
+        lengths.push(true_len);
+    }
+    if len_err.is_empty() {
+        return None;
+    }
+    Some(serde_json::json!({
+        "count": len_err.len(),
+        "length_median_m": median(lengths),
+        "length_abs_error_median_m": median(len_err),
+        "length_rel_error_median": median(rel_err),
+        "height_change_abs_error_median_m": median(dh_err),
+    }))
 }
