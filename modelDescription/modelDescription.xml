@@ -211,6 +211,18 @@
     <ScalarVariable name="zaru_gate" valueReference="59" causality="parameter" variability="fixed" initial="exact" description="ZARU gate (variants 5-7): a stance sample's ZARU is skipped when its innovation's normalised square exceeds this chi-square limit (3 degrees of freedom; 14.16 is 99.7 %); 0: no gate, as the paper's variants">
       <Real start="0.0"/>
     </ScalarVariable>
+    <ScalarVariable name="zupt_lever_arm" valueReference="60" causality="parameter" variability="fixed" initial="exact" description="rolling-foot lever arm L (m): ZUPT variance zupt_sigma² + (L·|ω|)²; 0 is the paper's ZUPT, `zupt run`'s default is 0.1">
+      <Real unit="m" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="height_hold" valueReference="61" causality="parameter" variability="fixed" initial="exact" description="stance-to-stance height constraint: 0 off (default), 1 level (every stance at the first one's height), 2 auto (at the previous stance's height unless they differ by height_hold_step)">
+      <Integer start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="height_hold_sigma" valueReference="62" causality="parameter" variability="fixed" initial="exact" description="σ of the stance height of height_hold (m)">
+      <Real unit="m" start="0.01"/>
+    </ScalarVariable>
+    <ScalarVariable name="height_hold_step" valueReference="63" causality="parameter" variability="fixed" initial="exact" description="height_hold auto: smallest height change between stances that is a step (m)">
+      <Real unit="m" start="0.075"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>

@@ -96,6 +96,12 @@ pub struct RunArgs {
     /// --force.
     #[arg(long, value_name = "FILE.csv")]
     pub strides: Option<PathBuf>,
+    /// Stance-to-stance height constraint (paper §II.C's ZUPT says nothing of height): off
+    /// (default), level (every stance at the first one's height: one floor only), auto (a
+    /// stance at the previous one's height unless they differ by a step,
+    /// [height_hold] step_m = 0.075 m). Config key [height_hold] mode.
+    #[arg(long, value_name = "off|level|auto")]
+    pub height_hold: Option<zupt_core::config::HeightHold>,
     /// Exit non-zero when the run has warnings (after writing its outputs).
     #[arg(long)]
     pub strict: bool,
@@ -138,6 +144,7 @@ impl RunArgs {
             fill_gaps: None,
             plot: None,
             strides: None,
+            height_hold: None,
             strict: false,
             print_config: false,
         }
@@ -221,6 +228,9 @@ pub fn build_config_dt(a: &RunArgs, format: Format, mean_dt_s: Option<f64>) -> R
     }
     if a.openshoe_bias_zeroing {
         cfg.openshoe_bias_zeroing = true;
+    }
+    if let Some(h) = a.height_hold {
+        cfg.height_hold.mode = h;
     }
     cfg.validate()?;
     Ok(cfg)
@@ -620,6 +630,9 @@ fn run_dir(a: RunArgs) -> Result<()> {
     if let Some(p) = &a.config {
         let text = std::fs::read_to_string(p).map_err(|e| crate::error::Error::io(p, e))?;
         cfg = Config::from_toml_over(&cfg, &text, p)?;
+    }
+    if let Some(h) = a.height_hold {
+        cfg.height_hold.mode = h;
     }
     if a.print_config {
         return print_config(&cfg);

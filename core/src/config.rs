@@ -78,6 +78,62 @@ pub enum ZaruGate {
     Nis(f64),
 }
 
+/// A stance-to-stance height constraint: a pseudo-measurement of the height in stance,
+/// applied at every stance sample with the σ [`HeightHoldConfig::sigma_m`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum HeightHold {
+    /// No constraint (the paper's filter): the height is the filter's own.
+    #[default]
+    Off,
+    /// Every stance is pulled to the height of the first one (one floor, as gaitmap's
+    /// `level_walking`); wrong on stairs and ramps.
+    Level,
+    /// A stance is pulled to the previous stance's height when the two differ by less than
+    /// [`HeightHoldConfig::step_m`] at its onset; a larger difference is a step (a stair, a
+    /// kerb) and is kept.
+    Auto,
+}
+
+impl std::str::FromStr for HeightHold {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "off" => Ok(HeightHold::Off),
+            "level" => Ok(HeightHold::Level),
+            "auto" => Ok(HeightHold::Auto),
+            _ => Err(Error::Config {
+                field: "height_hold".into(),
+                message: format!("`{s}` is not one of off, level, auto"),
+            }),
+        }
+    }
+}
+
+/// The height constraint's settings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct HeightHoldConfig {
+    /// Which constraint. Default [`HeightHold::Off`].
+    pub mode: HeightHold,
+    /// σ of the stance height (m). Default 0.01 m: a floor's unevenness under one foot.
+    pub sigma_m: f64,
+    /// `auto`: the smallest height change that is a step (m). Default 0.075 m, half the
+    /// lowest stair riser (0.15–0.20 m), and about ten strides' vertical drift of the
+    /// filter. A ramp that climbs less than this per stride is held flat.
+    pub step_m: f64,
+}
+
+impl Default for HeightHoldConfig {
+    fn default() -> Self {
+        Self {
+            mode: HeightHold::Off,
+            sigma_m: 0.01,
+            step_m: 0.075,
+        }
+    }
+}
+
 /// Per-sample process-noise standard deviations (OpenShoe semantics; see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -332,6 +388,8 @@ pub struct Config {
     /// is the foot's motion. Default 0 (the paper's ZUPT, §II.C); [`Config::recommended`]
     /// uses [`ROLLING_LEVER_ARM_M`].
     pub zupt_lever_arm_m: f64,
+    /// The stance-to-stance height constraint (off by default).
+    pub height_hold: HeightHoldConfig,
     /// ZARU measurement σ per axis (rad/s). Default 0.1 rad/s: of the order of a foot's residual
     /// rotation in a detected stance phase (OpenShoe's detector admits RMS rates up to
     /// σ_ω·√γ ≈ 0.3 rad/s); not tuned to any data set.
@@ -372,6 +430,7 @@ impl Default for Config {
             zaru: false,
             zupt_sigma_m_s: 0.01,
             zupt_lever_arm_m: 0.0,
+            height_hold: HeightHoldConfig::default(),
             zaru_sigma_rad_s: 0.1,
             zaru_gate: ZaruGate::Off,
             process_noise: ProcessNoise::default(),
@@ -515,6 +574,8 @@ impl Config {
         pos("gravity_m_s2", self.gravity_m_s2)?;
         pos("zupt_sigma_m_s", self.zupt_sigma_m_s)?;
         nonneg("zupt_lever_arm_m", self.zupt_lever_arm_m)?;
+        pos("height_hold.sigma_m", self.height_hold.sigma_m)?;
+        pos("height_hold.step_m", self.height_hold.step_m)?;
         if self.zupt_lever_arm_m > 1.0 {
             return bad(
                 "zupt_lever_arm_m",

@@ -10,7 +10,8 @@ use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::config::{
-    Architecture, AttitudeCorrection, BiasModel, Config, CovUpdate, Propagation, ZaruGate,
+    Architecture, AttitudeCorrection, BiasModel, Config, CovUpdate, HeightHold, Propagation,
+    ZaruGate,
 };
 use crate::covariance;
 use crate::error::{Error, Result};
@@ -34,6 +35,24 @@ pub struct Ekf<const N: usize> {
     /// Scratch of the covariance step; not part of the filter's state.
     #[serde(skip)]
     work: covariance::Workspace<N>,
+    /// The height constraint's memory ([`Config::height_hold`]).
+    #[serde(default)]
+    hold: Hold,
+}
+
+/// What the height constraint remembers between samples.
+#[derive(Debug, Clone, Copy, Default, Serialize, Deserialize)]
+struct Hold {
+    /// The previous sample had a stance update.
+    stance_prev: bool,
+    /// This sample has had one.
+    stance_now: bool,
+    /// The first stance's height (m, d of NED), for `level`.
+    first_d_m: Option<f64>,
+    /// The last stance sample's height (m, d), for `auto`.
+    last_d_m: Option<f64>,
+    /// The height the current stance is pulled to (m, d), if any.
+    target_d_m: Option<f64>,
 }
 
 #[derive(Debug, Clone, Copy, Serialize, Deserialize)]
@@ -92,6 +111,7 @@ impl<const N: usize> Ekf<N> {
                 gyro_bias: n.gyro_bias_rad_s.powi(2),
             },
             work: covariance::Workspace::default(),
+            hold: Hold::default(),
         }
     }
 
@@ -128,6 +148,8 @@ impl<const N: usize> Ekf<N> {
     }
 
     fn propagate_inner(&mut self, u: &ImuSample, phi: Option<&mut SMatrix<f64, N, N>>) {
+        self.hold.stance_prev = self.hold.stance_now;
+        self.hold.stance_now = false;
         let ts = self.cfg.sample_period_s;
         let g = self.cfg.gravity_m_s2;
         let mut qd: NoiseVariances = self.q_discrete.into();
@@ -278,7 +300,37 @@ impl<const N: usize> Ekf<N> {
                 SVector::<f64, 6>::new(zv, zv, zv, zr, zr, zr),
             ),
             (false, false) => Ok(()),
+        }?;
+        self.height_update()
+    }
+
+    /// The stance-to-stance height constraint ([`Config::height_hold`]) at a stance sample.
+    fn height_update(&mut self) -> Result<()> {
+        let hh = self.cfg.height_hold;
+        if hh.mode == HeightHold::Off {
+            return Ok(());
         }
+        let d = self.x.pos_m.z;
+        let h = &mut self.hold;
+        let onset = !h.stance_prev;
+        h.stance_now = true;
+        if onset {
+            h.target_d_m = match hh.mode {
+                HeightHold::Off => None,
+                HeightHold::Level => Some(*h.first_d_m.get_or_insert(d)),
+                HeightHold::Auto => h.last_d_m.filter(|last| (d - last).abs() < hh.step_m),
+            };
+        }
+        let res = match h.target_d_m {
+            Some(t) => self.update(
+                [POS + 2],
+                SVector::<f64, 1>::new(t - d),
+                SVector::<f64, 1>::new(hh.sigma_m * hh.sigma_m),
+            ),
+            None => Ok(()),
+        };
+        self.hold.last_d_m = Some(self.x.pos_m.z);
+        res
     }
 
     /// Does the ZARU innovation `w` (rad/s) pass [`Config::zaru_gate`], with ZARU variance

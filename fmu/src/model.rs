@@ -85,6 +85,8 @@ impl Model {
         c.alignment_samples = k.alignment_samples;
         c.process_noise = k.process_noise;
         c.zupt_sigma_m_s = k.zupt_sigma_m_s;
+        c.zupt_lever_arm_m = k.zupt_lever_arm_m;
+        c.height_hold = k.height_hold;
         c.zaru_sigma_rad_s = k.zaru_sigma_rad_s;
         c.zaru_gate = k.zaru_gate;
         c.initial_sigma = k.initial_sigma;

@@ -4,7 +4,7 @@
 //! model's get and set calls all come from [`PARAMS`]. A Real parameter on a field of
 //! [`zupt_core::Config`] is one line of the `real!` macro.
 
-use zupt_core::config::ZaruGate;
+use zupt_core::config::{HeightHold, ZaruGate};
 use zupt_core::detector::DetectorKind;
 
 use crate::model::Model;
@@ -70,6 +70,16 @@ fn finite_pos(name: &str, v: f64) -> Result<f64, String> {
     } else {
         Err(format!("{name} = {v} refused: must be finite and > 0"))
     }
+}
+
+fn lever_arm(name: &str, v: f64) -> Result<f64, String> {
+    let v = finite_nonneg(name, v)?;
+    if v > 1.0 {
+        return Err(format!(
+            "{name} = {v} refused: at most 1 m (a foot's length)"
+        ));
+    }
+    Ok(v)
 }
 
 fn finite_nonneg(name: &str, v: f64) -> Result<f64, String> {
@@ -269,4 +279,29 @@ pub static PARAMS: &[Param] = &[
             Ok(())
         },
     },
+    real!("zupt_lever_arm", M, lever_arm, "rolling-foot lever arm L (m): ZUPT variance zupt_sigma² + (L·|ω|)²; 0 is the paper's ZUPT, `zupt run`'s default is 0.1", zupt_lever_arm_m),
+    Param {
+        name: "height_hold",
+        ty: VarType::Integer,
+        unit: None,
+        description: "stance-to-stance height constraint: 0 off (default), 1 level (every stance at the first one's height), 2 auto (at the previous stance's height unless they differ by height_hold_step)",
+        get: |m| {
+            Value::Integer(match m.knobs.height_hold.mode {
+                HeightHold::Off => 0,
+                HeightHold::Level => 1,
+                HeightHold::Auto => 2,
+            })
+        },
+        set: |m, n, v| {
+            m.knobs.height_hold.mode = match int_of(n, v)? {
+                0 => HeightHold::Off,
+                1 => HeightHold::Level,
+                2 => HeightHold::Auto,
+                v => return Err(format!("{n} = {v} refused: 0 off, 1 level, 2 auto")),
+            };
+            Ok(())
+        },
+    },
+    real!("height_hold_sigma", M, finite_pos, "σ of the stance height of height_hold (m)", height_hold.sigma_m),
+    real!("height_hold_step", M, finite_pos, "height_hold auto: smallest height change between stances that is a step (m)", height_hold.step_m),
 ];

@@ -90,6 +90,10 @@
     <Float64 name="initial_sigma_yaw" valueReference="57" causality="parameter" variability="fixed" initial="exact" description="initial yaw σ (rad)" unit="rad" start="0.0017453292519943296"/>
     <Float64 name="detector_stance_margin" valueReference="58" causality="parameter" variability="fixed" initial="exact" description="adaptive detector: how far below the split of its history the threshold is put (decades of the statistic)" start="0.5"/>
     <Float64 name="zaru_gate" valueReference="59" causality="parameter" variability="fixed" initial="exact" description="ZARU gate (variants 5-7): a stance sample's ZARU is skipped when its innovation's normalised square exceeds this chi-square limit (3 degrees of freedom; 14.16 is 99.7 %); 0: no gate, as the paper's variants" start="0.0"/>
+    <Float64 name="zupt_lever_arm" valueReference="60" causality="parameter" variability="fixed" initial="exact" description="rolling-foot lever arm L (m): ZUPT variance zupt_sigma² + (L·|ω|)²; 0 is the paper's ZUPT, `zupt run`'s default is 0.1" unit="m" start="0.0"/>
+    <Int32 name="height_hold" valueReference="61" causality="parameter" variability="fixed" initial="exact" description="stance-to-stance height constraint: 0 off (default), 1 level (every stance at the first one's height), 2 auto (at the previous stance's height unless they differ by height_hold_step)" start="0"/>
+    <Float64 name="height_hold_sigma" valueReference="62" causality="parameter" variability="fixed" initial="exact" description="σ of the stance height of height_hold (m)" unit="m" start="0.01"/>
+    <Float64 name="height_hold_step" valueReference="63" causality="parameter" variability="fixed" initial="exact" description="height_hold auto: smallest height change between stances that is a step (m)" unit="m" start="0.075"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="6" dependencies=""/>
