@@ -511,6 +511,7 @@ pub fn run(a: RunArgs) -> Result<()> {
     }
     if let (Some(d), Some(p)) = (&a.plot, &stats.plot) {
         plot_points(d, a.force, &p.points)?;
+        plot_strides(d, &stats.all_strides())?;
     }
     if a.summary_json {
         print_json(&j)?;
@@ -575,6 +576,44 @@ pub fn plot_points(dir: &Path, force: bool, points: &[crate::pipeline::PlotPoint
             "time (s)",
             "stance",
             &one(&stance),
+            false,
+        )?;
+    }
+    Ok(())
+}
+
+/// `--plot DIR`'s `stride_length` and `stride_speed` over time (each stride at its end), PNG
+/// and SVG, into a directory [`plot_points`] prepared.
+///
+/// # Errors
+/// A message naming the file.
+pub fn plot_strides(dir: &Path, strides: &[zupt_core::strides::Stride]) -> Result<()> {
+    use crate::plot::{lines, Series};
+    let pick = |f: fn(&zupt_core::strides::Stride) -> f64| -> Vec<(f64, f64)> {
+        strides.iter().map(|s| (s.t_end_s, f(s))).collect()
+    };
+    let (length, speed) = (pick(|s| s.length_m), pick(|s| s.speed_m_s));
+    let one = |points| {
+        [Series {
+            label: "estimate".into(),
+            points,
+        }]
+    };
+    for ext in ["png", "svg"] {
+        lines(
+            &dir.join(format!("stride_length.{ext}")),
+            "stride length",
+            "time (s)",
+            "stride length (m)",
+            &one(&length),
+            false,
+        )?;
+        lines(
+            &dir.join(format!("stride_speed.{ext}")),
+            "stride speed",
+            "time (s)",
+            "speed (m/s)",
+            &one(&speed),
             false,
         )?;
     }

@@ -37,7 +37,7 @@ fn summarize(a: &RunArgs) -> serde_json::Value {
         .as_deref()
         .filter(|_| cfg.detector.kind == zupt_core::detector::DetectorKind::External);
     let out = zupt::run::estimate(&cfg, &rec.samples, stance, a.smooth, &a.input).unwrap();
-    summary(&cfg, &rec, &out, a.variant.unwrap(), a.max_stance_gap)
+    summary(&cfg, &rec, &out, a.variant.unwrap_or(1), a.max_stance_gap)
 }
 
 fn openshoe() -> PathBuf {
@@ -170,8 +170,8 @@ fn pyshoe_smoothed_armse_beats_forward() {
 /// mid-walk: `zupt run` finds its stances (the whole walk has 41 %; the adaptive detector's
 /// history, capped as for a stand, used to hold it at 100 %), aligns on its first quiet window
 /// after the cut and holds the samples before it, and tracks the rest about as well as the
-/// whole walk (ARMSE 0.054 m against the whole walk's 0.030 m; 1.215 m before, aligned on the
-/// swing). The streaming binary and the whole-record library path agree.
+/// whole walk (ARMSE 0.051 m with the default estimate, against the whole walk's 0.028 m; 1.215 m
+/// before, aligned on the swing). The streaming binary and the whole-record library path agree.
 #[test]
 fn a_walk_cut_mid_swing_is_aligned_on_its_first_quiet_window() {
     let whole = std::fs::read_to_string(data("pyshoe-vicon/2017-11-22-11-23-25.csv")).unwrap();
@@ -215,7 +215,11 @@ fn a_walk_cut_mid_swing_is_aligned_on_its_first_quiet_window() {
         "{}",
         s["warnings"]
     );
-    let lib = summarize(&args(path, 1, None, false));
+    // The default estimate (no --variant) on both paths.
+    let lib = summarize(&RunArgs {
+        summary_json: true,
+        ..RunArgs::new(path)
+    });
     assert_eq!(lib["checks"]["held_samples"], s["checks"]["held_samples"]);
     assert_eq!(lib["armse_2d_m"], s["armse_2d_m"]);
 }

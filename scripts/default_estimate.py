@@ -1,0 +1,120 @@
+#!/usr/bin/env python3
+"""How the default estimate was chosen: zupt over every shared recording, per configuration.
+
+    cargo build --release
+    python3 scripts/default_estimate.py target/release/zupt [--data ../shared/data] [--grid]
+
+Columns: the five OpenShoe closed loops (median horizontal / vertical end error and the worst
+vertical, m), the eight PyShoe training trials (median and worst ratio of the 2-D ARMSE to
+PyShoe's published per-trial-optimal SHOE; the only files anything was fitted on), the same
+over all nine with the test walk, and the six Xsens MTw out-and-back walks (median end
+errors, m; the end is near the start by protocol, not surveyed). Without --grid: the paper's
+settings and the default; with --grid also the fitting grid of docs/DESIGN.md.
+Needs only Python's standard library.
+"""
+import argparse
+import glob
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+
+
+def run(zupt, path, args):
+    r = subprocess.run(
+        [zupt, "run", "--input", path, "--summary-json"] + args, capture_output=True, text=True
+    )
+    if r.returncode != 0:
+        sys.exit(f"zupt failed on {path} {args}: {r.stderr[-400:]}")
+    return json.loads(r.stdout)
+
+
+def xsens_csvs(data, tmp):
+    """The Xsens exports as plain CSVs (their preamble line dropped, PacketCounter / 100 Hz as
+    the time): zupt does not read MT Manager's text export yet."""
+    out = []
+    for p in sorted(glob.glob(os.path.join(data, "xsens-mtw", "*_?f.txt"))):
+        q = os.path.join(tmp, os.path.basename(p)[:-4] + ".csv")
+        with open(p) as f, open(q, "w") as g:
+            lines = f.read().splitlines()[2:]
+            g.write("t_s,ax,ay,az,gx,gy,gz\n")
+            for line in lines:
+                t = line.split("\t")
+                if len(t) >= 7:
+                    g.write(f"{float(t[0]) / 100:.4f}," + ",".join(t[1:7]) + "\n")
+        out.append(q)
+    return out
+
+
+def evaluate(zupt, sets, args):
+    r = {}
+    r["os"] = [run(zupt, p, args) for p in sets["os"]]
+    r["py"] = [(run(zupt, p, args), pub, test) for p, pub, test in sets["py"]]
+    r["xs"] = [run(zupt, p, ["--rate", "100", "--fill-gaps", "0.5"] + args) for p in sets["xs"]]
+    med = statistics.median
+    h = [s["end_error_horizontal_m"] for s in r["os"]]
+    v = [s["end_error_vertical_m"] for s in r["os"]]
+    train = [s["armse_2d_m"] / pub for s, pub, test in r["py"] if not test]
+    alls = [s["armse_2d_m"] / pub for s, pub, _ in r["py"]]
+    xh = [s["end_error_horizontal_m"] for s in r["xs"]]
+    xv = [s["end_error_vertical_m"] for s in r["xs"]]
+    return (
+        f"{med(h):.3f} / {med(v):.3f} | {max(v):.3f} | {med(train):.2f} / {max(train):.2f} | "
+        f"{med(alls):.2f} / {max(alls):.2f} | {med(xh):.3f} / {med(xv):.3f}"
+    )
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("zupt")
+    ap.add_argument("--data", default=os.path.join(os.path.dirname(__file__), "..", "..", "shared", "data"))
+    ap.add_argument("--grid", action="store_true")
+    a = ap.parse_args()
+    D = a.data
+    idx = json.load(open(os.path.join(D, "pyshoe-vicon-train", "index.json")))
+    with tempfile.TemporaryDirectory() as tmp:
+        sets = {
+            "os": [os.path.join(D, "openshoe-100521-44", "data_inert.txt")]
+            + sorted(glob.glob(os.path.join(D, "openshoe-loops", "*.txt"))),
+            "py": [(os.path.join(D, "pyshoe-vicon", "2017-11-22-11-23-25.csv"), 0.027, True)]
+            + [
+                (os.path.join(D, "pyshoe-vicon-train", k + ".csv"), v["published_armse_m"]["shoe"], False)
+                for k, v in sorted(idx.items())
+            ],
+            "xs": xsens_csvs(D, tmp),
+        }
+
+        def cfg(text):
+            p = os.path.join(tmp, f"c{abs(hash(text))}.toml")
+            with open(p, "w") as f:
+                f.write(text)
+            return ["--config", p]
+
+        rows = [
+            ("paper: `--variant 1 --stance shoe --threshold 3e4`", ["--variant", "1", "--stance", "shoe", "--threshold", "3e4"]),
+            ("`--variant 1` (adaptive detector, OpenShoe's noise)", ["--variant", "1"]),
+            ("default (`zupt run`, no flag)", []),
+            ("default `--height-hold level`", ["--height-hold", "level"]),
+            ("default `--height-hold auto`", ["--height-hold", "auto"]),
+        ]
+        if a.grid:
+            for acc in [0.5, 1.0, 1.5, 2.0, 3.0, 5.0]:
+                for lever in [0.0, 0.1]:
+                    rows.append(
+                        (
+                            f"`--variant 1`, zupt_lever_arm_m = {lever}, acc_m_s2 = {acc}",
+                            ["--variant", "1"] + cfg(f"zupt_lever_arm_m = {lever}\n[process_noise]\nacc_m_s2 = {acc}\n"),
+                        )
+                    )
+            for m in [0.25, 0.75, 1.0]:
+                rows.append((f"default, stance_margin_decades = {m}", cfg(f"[detector.adaptive]\nstance_margin_decades = {m}\n")))
+        print("| configuration | OpenShoe loops: median h / v (m) | worst v (m) | PyShoe training: median / worst ratio | all 9 PyShoe: median / worst | Xsens: median h / v (m) |")
+        print("|---|---|---|---|---|---|")
+        for name, args in rows:
+            print(f"| {name} | {evaluate(a.zupt, sets, args)} |", flush=True)
+
+
+if __name__ == "__main__":
+    main()

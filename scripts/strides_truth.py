@@ -1,0 +1,44 @@
+#!/usr/bin/env python3
+"""Per-stride parameters against the Vicon truth of the shared PyShoe trials.
+
+    cargo build --release
+    python3 scripts/strides_truth.py target/release/zupt [--data ../shared/data] [-- ZUPT RUN FLAGS]
+
+For each trial: zupt's strides (`zupt run --summary-json`, its `strides` object) and, from
+the truth's positions at the same strides' `t_start_s` and `t_end_s`, the median stride
+length, the median |length error| (m and relative) and the median |height-change error|.
+Needs only Python's standard library.
+"""
+import json
+import os
+import subprocess
+import sys
+
+args = sys.argv[1:]
+extra = []
+if "--" in args:
+    i = args.index("--")
+    args, extra = args[:i], args[i + 1 :]
+zupt = args[0]
+data = args[args.index("--data") + 1] if "--data" in args else os.path.join(os.path.dirname(__file__), "..", "..", "shared", "data")
+trials = [os.path.join(data, "pyshoe-vicon", "2017-11-22-11-23-25.csv")] + [
+    os.path.join(data, "pyshoe-vicon-train", k + ".csv")
+    for k in sorted(json.load(open(os.path.join(data, "pyshoe-vicon-train", "index.json"))))
+]
+print("| trial | strides | stance phases (detector's) | true length median (m) | abs. length error median (m) | rel. length error median | abs. height-change error median (m) |")
+print("|---|---|---|---|---|---|---|")
+rels = []
+for p in trials:
+    r = subprocess.run([zupt, "run", "--input", p, "--summary-json"] + extra, capture_output=True, text=True)
+    if r.returncode != 0:
+        sys.exit(r.stderr)
+    j = json.loads(r.stdout)
+    s, t = j["strides"], j["strides"]["truth"]
+    rels.append(t["length_rel_error_median"])
+    name = os.path.basename(p)[:-4] + (" (test)" if "pyshoe-vicon/" in p else "")
+    print(
+        f"| {name} | {s['count']} | {s['stance_phases']} ({j['stance_count']}) | {t['length_median_m']:.3f} | "
+        f"{t['length_abs_error_median_m']:.3f} | {100 * t['length_rel_error_median']:.1f} % | {t['height_change_abs_error_median_m']:.3f} |"
+    )
+rels.sort()
+print(f"| **median over trials** | | | | | **{100 * rels[len(rels) // 2]:.1f} %** | |")
