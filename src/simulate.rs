@@ -308,6 +308,13 @@ pub fn spec_of(a: &SimArgs) -> Result<SimSpec> {
     g.validate()?;
     let mut sp = ScenarioParams::default();
     if let Some(n) = a.strides {
+        if n == 0 || n > scenario::MAX_STRIDES {
+            return Err(format!(
+                "--strides {n}: need 1 to {} (a walk is simulated in memory; split a longer study into several walks, as `zupt montecarlo` does)",
+                scenario::MAX_STRIDES
+            )
+            .into());
+        }
         sp.strides = n;
     }
     if !scenario::SCENARIOS.contains(&a.scenario.as_str()) {

@@ -413,3 +413,32 @@ fn simulate_warns_when_the_sensor_clips() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `zupt simulate --strides` is bounded before the walk is simulated: 10¹² strides (about
+/// 2 MB each in memory; it was OOM-killed at 24 GB) and 0 strides (it became 1) are errors
+/// naming the flag, at once.
+#[test]
+fn simulate_strides_are_bounded() {
+    for n in ["1000000000000", "0"] {
+        let dir = common::temp_dir(&format!("sim-strides-{n}"));
+        let out = zupt()
+            .args([
+                "simulate",
+                "--scenario",
+                "straight",
+                "--strides",
+                n,
+                "--out",
+            ])
+            .arg(dir.join("sim"))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{n}: {err}");
+        assert!(err.contains(&format!("--strides {n}")), "{err}");
+        assert!(
+            !dir.join("sim").exists(),
+            "{n}: no output for a refused walk"
+        );
+    }
+}

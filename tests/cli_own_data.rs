@@ -3,6 +3,7 @@
 
 mod common;
 use common::{temp_dir, zupt};
+use std::path::Path;
 
 /// OpenShoe's walk in `../shared/data`.
 fn openshoe_walk() -> std::path::PathBuf {
@@ -648,4 +649,47 @@ fn lost_samples_are_filled_on_request() {
         let o = run("lost.csv", bad);
         assert!(!o.status.success(), "{bad:?}");
     }
+}
+
+/// A declaration OpenShoe's reader cannot use (`--axes`, `--rate`, the unit flags,
+/// `--columns`) is an error naming the flag; it was ignored in silence, with bit-identical
+/// output.
+#[test]
+fn flags_openshoe_cannot_honour_are_errors() {
+    let os = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/data/openshoe-100521-44/data_inert.txt");
+    for (flag, value) in [
+        ("--axes", "x=x,y=-y,z=-z"),
+        ("--rate", "250"),
+        ("--acc-unit", "g"),
+        ("--gyro-unit", "rad/s"),
+        ("--time-unit", "s"),
+        ("--columns", "t=a,ax=b,ay=c,az=d,gx=e,gy=f,gz=g"),
+    ] {
+        let out = zupt()
+            .args(["run", "--input"])
+            .arg(&os)
+            .args([flag, value])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{flag}: {err}");
+        assert!(
+            err.contains(&format!("{flag}: does not apply")),
+            "{flag}: {err}"
+        );
+    }
+}
+
+/// A stream that is not text (`/dev/zero`) is refused at its first bytes instead of being
+/// copied to a temporary file for ever (5 GB in 4 s before).
+#[test]
+fn a_binary_stream_is_refused_at_once() {
+    let out = zupt()
+        .args(["run", "--input", "/dev/zero"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(err.contains("/dev/zero: byte 1 is a NUL"), "{err}");
 }

@@ -302,7 +302,7 @@ fn resume_counts_a_duplicated_trial_once_and_bad_experiments_write_nothing() {
         .unwrap();
     assert!(!st.status.success());
     let err = String::from_utf8(st.stderr).unwrap();
-    assert!(err.contains("more than 7200 s"), "{err}");
+    assert!(err.contains("--strides 100000: need 1 to 10000"), "{err}");
 }
 
 /// Sizes that cannot run are refused before anything is allocated or written: a trial count
@@ -344,7 +344,7 @@ fn impossible_sizes_are_refused_before_the_output_is_touched() {
         ),
         (
             &["--config", long.to_str().unwrap()],
-            ":3: scenario_params (bmi085, harshness 0.8, 2000 Hz): invalid configuration: footprints: the walk would last 110004 s, more than 7200 s",
+            ":3: scenario_params (bmi085, harshness 0.8, 2000 Hz): invalid configuration: strides: 100000 strides: at most 10000 in one walk",
         ),
     ];
     for (args, want) in cases {

@@ -12,7 +12,7 @@
 //! (`2024-03-01 12:00:00.005`, [`crate::timestamp`]) is read as seconds since 1970 UTC, with a
 //! note too.
 
-use std::io::BufRead;
+use std::io::{BufRead, Read};
 use std::path::{Path, PathBuf};
 
 use nalgebra::Vector3;
@@ -40,6 +40,14 @@ const SLOT_STANCE: usize = 7;
 const SLOT_TRUTH: usize = 8;
 const SLOTS: usize = 11;
 const NO_SLOT: u8 = u8::MAX;
+
+/// Most columns a header may have: an IMU export has tens (MT Manager's widest, with every
+/// quantity ticked, about a hundred); a header of more is not one, and its names are not held.
+pub const MAX_COLUMNS: usize = 10_000;
+
+/// Longest line read (bytes): a CSV row of an IMU is under a kilobyte and the widest header
+/// ([`MAX_COLUMNS`] names) a few hundred; a longer line is not a row, and is not held.
+pub const MAX_LINE_BYTES: usize = 1 << 20;
 
 /// The reader; see the module documentation.
 #[derive(Debug)]
@@ -133,8 +141,20 @@ impl<R: BufRead> CsvReader<R> {
         let header = header.strip_prefix('\u{feff}').unwrap_or(&header);
         r.delim = delimiter(header).map(|c| c as u8);
         let names: Vec<String> = fields(header, r.delim).map(str::to_string).collect();
+        if names.len() > MAX_COLUMNS {
+            return Err(perr(
+                path,
+                hl,
+                "header",
+                format!(
+                    "{} columns, more than {MAX_COLUMNS}: not the header of an IMU record",
+                    names.len()
+                ),
+            ));
+        }
+        let mut seen = std::collections::HashMap::with_capacity(names.len());
         for (j, n) in names.iter().enumerate() {
-            if let Some(i) = names[..j].iter().position(|m| m == n) {
+            if let Some(i) = seen.insert(n.as_str(), j) {
                 return Err(perr(
                     path,
                     hl,
@@ -167,6 +187,19 @@ impl<R: BufRead> CsvReader<R> {
                 .map(|(i, _)| i)
                 .collect();
             match found[..] {
+                [i] if slot_of[i] != NO_SLOT => {
+                    return Err(perr(
+                        path,
+                        hl,
+                        w.as_str(),
+                        format!(
+                            "column `{}` is named for both input {} and input {}: give each input its own column in --columns",
+                            names[i],
+                            input::INPUTS[slot_of[i] as usize],
+                            input::INPUTS[k]
+                        ),
+                    ))
+                }
                 [i] => slot_of[i] = k as u8,
                 [] => {
                     return Err(perr(
@@ -295,8 +328,8 @@ impl<R: BufRead> CsvReader<R> {
     fn next_line(&mut self) -> Result<bool> {
         loop {
             self.buf.clear();
-            let n = self
-                .input
+            let n = (&mut self.input)
+                .take(MAX_LINE_BYTES as u64 + 1)
                 .read_until(b'\n', &mut self.buf)
                 .map_err(|source| Error::Io {
                     path: self.path.clone(),
@@ -306,6 +339,14 @@ impl<R: BufRead> CsvReader<R> {
                 return Ok(false);
             }
             self.line_no += 1;
+            if n > MAX_LINE_BYTES {
+                return Err(perr(
+                    &self.path,
+                    self.line_no,
+                    "line",
+                    format!("longer than {MAX_LINE_BYTES} bytes: not a row of a CSV (is the file text?)"),
+                ));
+            }
             while matches!(self.buf.last(), Some(b'\n' | b'\r')) {
                 self.buf.pop();
             }
@@ -579,5 +620,71 @@ fn split(
             }
             i
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn open<'a>(text: &'a str, spec: &InputSpec) -> Result<CsvReader<&'a [u8]>> {
+        CsvReader::new(Path::new("t.csv"), text.as_bytes(), false, spec)
+    }
+
+    /// One column named for two inputs is an error naming both (it was a panic when a later
+    /// message named the input left without a column).
+    #[test]
+    fn a_column_named_for_two_inputs_is_an_error() {
+        let spec = InputSpec {
+            columns: Some("t=t_s,ax=ax,ay=ax,az=az,gx=gx,gy=gy,gz=gz".parse().unwrap()),
+            ..InputSpec::default()
+        };
+        let e = open("t_s,ax,ay,az,gx,gy,gz\n0,1,2,3,4,5,6\n", &spec)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("t.csv:1") && e.contains("both input"), "{e}");
+    }
+
+    /// A line of 64 MiB without a line break (a file of zeros, a binary) is an error naming
+    /// line 1, after at most [`MAX_LINE_BYTES`] of it were read (it used to be read whole, at
+    /// 5–6 times its size in memory).
+    #[test]
+    fn an_endless_line_is_refused() {
+        let zeros = std::io::repeat(0).take(64 << 20);
+        let e = CsvReader::new(
+            Path::new("z.csv"),
+            std::io::BufReader::new(zeros),
+            false,
+            &InputSpec::default(),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("z.csv:1") && e.contains("longer than"), "{e}");
+        assert!(e.len() < 300, "the line is not echoed: {e}");
+    }
+
+    /// A header of a million names (7 MB) or of more than [`MAX_COLUMNS`] is refused at once
+    /// (the duplicate check was quadratic: 10⁵ names took 15 s), and 10⁴ names are checked
+    /// for duplicates in linear time.
+    #[test]
+    fn a_huge_header_is_refused_and_a_wide_one_is_fast() {
+        let names = |n: usize| {
+            (0..n)
+                .map(|i| format!("c{i}"))
+                .collect::<Vec<_>>()
+                .join(",")
+        };
+        // 7 MB: longer than a line may be
+        let huge = names(1_000_000) + "\n";
+        let e = open(&huge, &InputSpec::default()).unwrap_err().to_string();
+        assert!(e.contains("t.csv:1: line: longer than"), "{e}");
+        let many = names(MAX_COLUMNS + 1) + "\n";
+        let e = open(&many, &InputSpec::default()).unwrap_err().to_string();
+        assert!(e.contains("more than 10000"), "{e}");
+        let wide = names(MAX_COLUMNS) + ",c5\n";
+        assert!(open(&wide, &InputSpec::default()).is_err());
+        let dup = names(MAX_COLUMNS - 1) + ",c7\n";
+        let dup = open(&dup, &InputSpec::default()).unwrap_err().to_string();
+        assert!(dup.contains("`c7` appears twice"), "{dup}");
     }
 }

@@ -264,6 +264,11 @@ impl AxisMap {
     }
 }
 
+/// Below this peak |ω| a declared °/s is not questioned (a record that only stands still
+/// peaks below it in either unit); above it and up to 50, the record's swings turn slower in
+/// °/s than any stride (at most 0.9 rad/s), while in rad/s they are a walk's.
+pub const DEG_PER_S_LOWEST_STRIDE: f64 = 2.0;
+
 /// Everything the user declares about a CSV input; the default decides everything from the data.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct InputSpec {
@@ -606,7 +611,15 @@ pub fn decide(
             }
             1.0
         }
-        GyroUnit::DegPerS => deg,
+        GyroUnit::DegPerS => {
+            if peak > DEG_PER_S_LOWEST_STRIDE && peak <= 50.0 {
+                warnings.push(format!(
+                    "declared °/s but the peak |angular rate| is {peak:.1}, {:.2} rad/s in °/s: slower than any stride (a foot swings at 5 to 20 rad/s, 300 to 1,000 °/s); the gyro looks like it is in rad/s; use --gyro-unit rad/s",
+                    peak * deg
+                ));
+            }
+            deg
+        }
     };
     // Axes, decided on the at-rest specific force in the sensor frame.
     tr.map = match spec.axes {
@@ -695,6 +708,20 @@ mod tests {
             r.warnings
         );
         assert!(r.warnings.iter().any(|w| w.contains("--gyro-unit deg/s")));
+        // a walk in rad/s (peak 8) declared °/s
+        let mut r = rec([0.0, 0.0, -9.8], 8.0, 0.004);
+        apply(
+            &mut r,
+            &InputSpec {
+                gyro_unit: GyroUnit::DegPerS,
+                ..Default::default()
+            },
+        );
+        assert!(
+            r.warnings.iter().any(|w| w.contains("--gyro-unit rad/s")),
+            "{:?}",
+            r.warnings
+        );
         let mut ok = rec([0.1, 0.0, -9.8], 8.0, 0.004);
         let before = ok.samples.clone();
         apply(&mut ok, &InputSpec::default());

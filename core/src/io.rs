@@ -171,6 +171,38 @@ pub fn read_with(path: &Path, format: Format, spec: &InputSpec) -> Result<Record
     parse_text(path, &text, format, spec)
 }
 
+/// OpenShoe's `data_inert.txt` has its own layout, units and clock: a declaration the reader
+/// would not use is an error naming its flag, not silence.
+fn refuse_declarations(path: &Path, spec: &InputSpec) -> Result<()> {
+    use crate::input::{AccUnit, Axes, GyroUnit, TimeUnit};
+    let flag = if spec.columns.is_some() {
+        Some("--columns")
+    } else if spec.acc_unit != AccUnit::Auto {
+        Some("--acc-unit")
+    } else if spec.gyro_unit != GyroUnit::Auto {
+        Some("--gyro-unit")
+    } else if spec.time_unit != TimeUnit::Auto {
+        Some("--time-unit")
+    } else if spec.axes != Axes::Auto {
+        Some("--axes")
+    } else if spec.rate_hz.is_some() {
+        Some("--rate")
+    } else if spec.fill_gaps_s.is_some() {
+        Some("--fill-gaps")
+    } else {
+        None
+    };
+    match flag {
+        Some(f) => Err(perr(
+            path,
+            0,
+            f,
+            format!("does not apply to OpenShoe's data_inert.txt, which is read with its own layout (g, rad/s, its 250 Hz sample counter, its axes): drop the flag, or write the samples to a CSV with the columns of `zupt formats`"),
+        )),
+        None => Ok(()),
+    }
+}
+
 /// Parse a whole input already read (a file or standard input; `path` names it in messages),
 /// with the checks of [`read_with`].
 ///
@@ -194,7 +226,10 @@ pub fn parse_text(path: &Path, text: &str, format: Format, spec: &InputSpec) -> 
                 "a Sensor Logger export is a directory or a zip of CSV files, not one text: give its path (crate::sensorlogger::read)",
             ))
         }
-        Format::Openshoe => parse_openshoe(path, text)?,
+        Format::Openshoe => {
+            refuse_declarations(path, spec)?;
+            parse_openshoe(path, text)?
+        }
         Format::Pyshoe => parse_csv_with(path, text, true, spec)?,
         Format::Csv | Format::Sensorconnect | Format::Xio => {
             parse_csv_with(path, text, false, spec)?

@@ -9,6 +9,11 @@ use crate::gait::{Footprint, GaitParams};
 /// Scenario names.
 pub const SCENARIOS: [&str; 4] = ["straight", "rectangle", "figure8", "random"];
 
+/// Most strides of one simulated walk, bounded before its footprints are listed (10¹²
+/// strides were listed until memory ran out). A walk also lasts at most
+/// [`crate::gait::MAX_WALK_S`], which 10,000 strides of the fastest running exceed.
+pub const MAX_STRIDES: usize = 10_000;
+
 /// Scenario settings (each used by the scenarios it names).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -89,6 +94,12 @@ pub fn footprints(
     g: &GaitParams,
     seed: u64,
 ) -> Result<Vec<Footprint>> {
+    if s.strides > MAX_STRIDES {
+        return Err(Error::Config {
+            field: "strides".into(),
+            message: format!("{} strides: at most {MAX_STRIDES} in one walk", s.strides),
+        });
+    }
     let mut out = vec![Footprint {
         checkpoint: true,
         ..fp(0.0, 0.0, 0.0)

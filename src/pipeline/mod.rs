@@ -43,6 +43,30 @@ const SPOOL_BUFFER: usize = 1 << 20;
 /// Most points a `--plot` picture draws: outputs are taken at a fixed stride to stay below.
 pub const PLOT_POINTS: usize = 20_000;
 
+/// Refuse the first bytes of an input that is not a text table: a NUL byte, or
+/// [`HEAD_BYTES`] without a line break.
+///
+/// # Errors
+/// A message naming the input and the byte.
+pub fn check_text_head(label: &Path, head: &[u8]) -> Result<()> {
+    if let Some(k) = head.iter().position(|&b| b == 0) {
+        return Err(format!(
+            "{}: byte {} is a NUL: not a text file (give a CSV or a vendor's text export)",
+            label.display(),
+            k + 1
+        )
+        .into());
+    }
+    if head.len() == HEAD_BYTES && !head.contains(&b'\n') {
+        return Err(format!(
+            "{}: no line break in the first {HEAD_BYTES} bytes: not a CSV",
+            label.display()
+        )
+        .into());
+    }
+    Ok(())
+}
+
 /// Where a run's input comes from.
 #[derive(Debug)]
 pub enum Source {
@@ -86,6 +110,15 @@ impl Source {
     /// the temporary directory is not writable.
     fn spool(label: PathBuf, mut r: impl Read) -> Result<Self> {
         let err = |e| crate::error::Error::io(&label, e);
+        // Look before copying: a stream of binary bytes or without lines (`/dev/zero`,
+        // `/dev/urandom`) is refused at once, not copied for ever.
+        let mut head = Vec::with_capacity(HEAD_BYTES);
+        (&mut r)
+            .take(HEAD_BYTES as u64)
+            .read_to_end(&mut head)
+            .map_err(err)?;
+        check_text_head(&label, &head)?;
+        let mut r = std::io::Cursor::new(head).chain(r);
         let tmp = std::env::temp_dir().join(format!(
             "zupt-input-{}-{:x}",
             std::process::id(),
