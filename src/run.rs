@@ -99,7 +99,7 @@ pub struct RunArgs {
     /// Stance-to-stance height constraint (paper §II.C's ZUPT says nothing of height): off
     /// (default), level (every stance at the first one's height: one floor only), auto (a
     /// stance at the previous one's height unless they differ by a step,
-    /// [height_hold] step_m = 0.075 m). Config key [height_hold] mode.
+    /// `[height_hold] step_m` = 0.075 m). Config key `[height_hold] mode`.
     #[arg(long, value_name = "off|level|auto")]
     pub height_hold: Option<zupt_core::config::HeightHold>,
     /// Exit non-zero when the run has warnings (after writing its outputs).

@@ -503,10 +503,14 @@ impl Config {
     /// ([`ROLLING_LEVER_ARM_M`]) and an accelerometer process noise of
     /// [`RECOMMENDED_ACC_NOISE_M_S2`]. [`Config::variant`] keeps the paper's variants exact.
     pub fn recommended() -> Config {
-        let mut c = Config::default();
-        c.zupt_lever_arm_m = ROLLING_LEVER_ARM_M;
-        c.process_noise.acc_m_s2 = RECOMMENDED_ACC_NOISE_M_S2;
-        c
+        Config {
+            zupt_lever_arm_m: ROLLING_LEVER_ARM_M,
+            process_noise: ProcessNoise {
+                acc_m_s2: RECOMMENDED_ACC_NOISE_M_S2,
+                ..ProcessNoise::default()
+            },
+            ..Config::default()
+        }
     }
 
     /// The paper's variant `n` (1–7) on the default settings.

@@ -197,7 +197,7 @@ fn refuse_declarations(path: &Path, spec: &InputSpec) -> Result<()> {
             path,
             0,
             f,
-            format!("does not apply to OpenShoe's data_inert.txt, which is read with its own layout (g, rad/s, its 250 Hz sample counter, its axes): drop the flag, or write the samples to a CSV with the columns of `zupt formats`"),
+            "does not apply to OpenShoe's data_inert.txt, which is read with its own layout (g, rad/s, its 250 Hz sample counter, its axes): drop the flag, or write the samples to a CSV with the columns of `zupt formats`",
         )),
         None => Ok(()),
     }

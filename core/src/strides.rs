@@ -404,7 +404,7 @@ mod tests {
         let mut out = Vec::new();
         for k in 0..300 {
             let ts = k as f64 * 0.01;
-            let st = ts < 0.5 || ts >= 2.0 || k == 120;
+            let st = !(0.5..2.0).contains(&ts) || k == 120;
             let x = (ts - 0.5).clamp(0.0, 1.5);
             t.push(ts, [x, 0.0, 0.0], 0.0, st, |s| out.push(*s));
         }
