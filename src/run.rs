@@ -236,6 +236,20 @@ pub fn build_config_dt(a: &RunArgs, format: Format, mean_dt_s: Option<f64>) -> R
     Ok(cfg)
 }
 
+/// A `sample_period_s` (from `--config`) that the input's time base contradicts by more than
+/// [`zupt_core::input::RATE_TOLERANCE`]: the filter would integrate every sample over the
+/// wrong interval.
+pub fn period_warning(cfg: &Config, mean_dt_s: Option<f64>) -> Option<String> {
+    let dt = mean_dt_s.filter(|d| *d > 0.0)?;
+    ((cfg.sample_period_s / dt - 1.0).abs() > zupt_core::input::RATE_TOLERANCE).then(|| {
+        format!(
+            "sample_period_s = {} s (--config), but the input's time base averages {dt} s: the track is scaled by {:.3}; drop sample_period_s from the configuration, or use --rate if the time stamps are wrong",
+            cfg.sample_period_s,
+            cfg.sample_period_s / dt
+        )
+    })
+}
+
 /// Header of the trajectory CSV.
 pub const CSV_HEADER: &str = "t_s,pos_n_m,pos_e_m,pos_d_m,vel_n_m_s,vel_e_m_s,vel_d_m_s,roll_rad,pitch_rad,yaw_rad,bias_acc_x_m_s2,bias_acc_y_m_s2,bias_acc_z_m_s2,bias_gyro_x_rad_s,bias_gyro_y_rad_s,bias_gyro_z_rad_s,stance,pos_std_n_m,pos_std_e_m,pos_std_d_m,yaw_std_rad";
 
@@ -402,6 +416,9 @@ pub fn run(a: RunArgs) -> Result<()> {
     if let Some(out) = &a.output {
         check_output(&a.input, out, a.force)?;
     }
+    if let Some(d) = &a.plot {
+        crate::simulate::check_dir(d, a.force).map_err(|e| format!("--plot: {e}"))?;
+    }
     if let Some(st) = &a.strides {
         check_output(&a.input, st, a.force)?;
         if a.output.as_deref() == Some(st.as_path()) {
@@ -496,6 +513,7 @@ pub fn run(a: RunArgs) -> Result<()> {
     let filled = input.filled();
     let mut warnings = input.warnings.clone();
     warnings.extend(a.rate.and_then(|rate| filled.warning(&label, rate)));
+    warnings.extend(period_warning(&cfg, input.mean_dt_s));
     let mut j = stats.summary(&cfg, warnings, variant);
     if a.fill_gaps.is_some() {
         let f = filled;

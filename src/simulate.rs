@@ -154,6 +154,23 @@ pub fn run_spec(spec: &SimSpec) -> Result<SimRun> {
 
 /// Refuse a non-empty directory unless `force`; create it.
 pub fn prepare_dir(dir: &Path, force: bool) -> Result<()> {
+    check_dir(dir, force)?;
+    std::fs::create_dir_all(dir).map_err(|e| crate::error::Error::io(dir, e))
+}
+
+/// [`prepare_dir`]'s checks without creating anything, for a command to make before it
+/// writes any other output: `dir` is a directory (or absent), empty unless `force`.
+///
+/// # Errors
+/// A message naming the directory.
+pub fn check_dir(dir: &Path, force: bool) -> Result<()> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(format!(
+            "{}: not a directory; name a directory to write into",
+            dir.display()
+        )
+        .into());
+    }
     if dir.exists() {
         let non_empty = std::fs::read_dir(dir)
             .map_err(|e| crate::error::Error::io(dir, e))?
@@ -167,7 +184,7 @@ pub fn prepare_dir(dir: &Path, force: bool) -> Result<()> {
             .into());
         }
     }
-    std::fs::create_dir_all(dir).map_err(|e| crate::error::Error::io(dir, e))
+    Ok(())
 }
 
 fn write_file(path: &Path, f: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) -> Result<()> {

@@ -229,6 +229,18 @@ fn score(walks: &[Walk], k: &Knobs) -> Result<(f64, f64, f64)> {
 /// Run the command.
 pub fn run(a: TuneArgs) -> Result<()> {
     let variant = a.variant.unwrap_or(zupt_core::config::DEFAULT_VARIANT);
+    let same = |x: &PathBuf| match (std::fs::canonicalize(x), std::fs::canonicalize(&a.out)) {
+        (Ok(x), Ok(o)) => x == o,
+        _ => false,
+    };
+    if let Some(x) = a.train.iter().chain(&a.test).find(|x| same(x)) {
+        return Err(format!(
+            "--out {}: is the recording {} that the tuner reads; name another file (even --force does not replace an input)",
+            a.out.display(),
+            x.display()
+        )
+        .into());
+    }
     if a.out.exists() && !a.force {
         return Err(format!("{}: exists; pass --force to overwrite it", a.out.display()).into());
     }

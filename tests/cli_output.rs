@@ -79,3 +79,51 @@ fn an_existing_output_is_refused_first() {
     assert_eq!(std::fs::read_to_string(&output).unwrap(), "keep me\n");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A `--plot` that names a file is refused before anything is written: an existing
+/// `--output` stays as it was even with `--force`, and no new one is left behind (the
+/// trajectory was moved into place, then the plot failed).
+#[test]
+fn a_plot_path_that_is_a_file_is_refused_first() {
+    let dir = temp_dir("plot-file");
+    let input = dir.join("walk.csv");
+    let mut text = String::from("t_s,ax,ay,az,gx,gy,gz\n");
+    for k in 0..400 {
+        text += &format!("{},0,0,-9.81,0,0,0\n", k as f64 * 0.005);
+    }
+    std::fs::write(&input, text).unwrap();
+    let plot = dir.join("plotfile.txt");
+    std::fs::write(&plot, "mine").unwrap();
+    let old = dir.join("y.csv");
+    std::fs::write(&old, "keep").unwrap();
+    let out = run(&input, &old, &["--force", "--plot", plot.to_str().unwrap()]);
+    refused_with(&out, "--plot: ");
+    assert_eq!(std::fs::read_to_string(&old).unwrap(), "keep");
+    let new = dir.join("new.csv");
+    let out = run(&input, &new, &["--plot", plot.to_str().unwrap()]);
+    refused_with(&out, "not a directory");
+    assert!(!new.exists());
+    assert_eq!(std::fs::read_to_string(&plot).unwrap(), "mine");
+}
+
+/// `zupt tune --out` never replaces one of its recordings, even with `--force` (the training
+/// walk was overwritten with TOML).
+#[test]
+fn tune_never_writes_over_its_input() {
+    let walk = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/data/pyshoe-vicon-train/2017-11-22-11-48-35.csv");
+    let dir = temp_dir("tune-out");
+    let copy = dir.join("train.csv");
+    std::fs::copy(&walk, &copy).unwrap();
+    let before = std::fs::read(&copy).unwrap();
+    let out = zupt()
+        .args(["tune", "--train"])
+        .arg(&copy)
+        .arg("--out")
+        .arg(&copy)
+        .arg("--force")
+        .output()
+        .unwrap();
+    refused_with(&out, "that the tuner reads");
+    assert_eq!(std::fs::read(&copy).unwrap(), before);
+}

@@ -693,3 +693,33 @@ fn a_binary_stream_is_refused_at_once() {
     assert!(!out.status.success());
     assert!(err.contains("/dev/zero: byte 1 is a NUL"), "{err}");
 }
+
+/// A `sample_period_s` in `--config` that the time stamps contradict (1 s on a 200 Hz
+/// walk: a track 27 km long) is a warning naming the key and the stamps' interval.
+#[test]
+fn a_sample_period_the_stamps_contradict_warns() {
+    let dir = temp_dir("period-config");
+    let cfg = dir.join("c.toml");
+    std::fs::write(&cfg, "sample_period_s = 1\n").unwrap();
+    let walk = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/data/pyshoe-vicon/2017-11-22-11-23-25.csv");
+    let out = zupt()
+        .args(["run", "--summary-json", "--input"])
+        .arg(&walk)
+        .arg("--config")
+        .arg(&cfg)
+        .output()
+        .unwrap();
+    let s = common::success_json(&out);
+    assert!(
+        s["warnings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|w| w.as_str().unwrap().starts_with(
+                "sample_period_s = 1 s (--config), but the input's time base averages 0.00499"
+            )),
+        "{}",
+        s["warnings"]
+    );
+}

@@ -264,6 +264,11 @@ impl AxisMap {
     }
 }
 
+/// How far (relative) a declared `--rate` may lie from the rate the time stamps average
+/// before it is a warning: a logger that loses a few per cent of its samples stays within it,
+/// a rate of another setting (200 against 400 Hz) does not.
+pub const RATE_TOLERANCE: f64 = 0.1;
+
 /// Below this peak |ω| a declared °/s is not questioned (a record that only stands still
 /// peaks below it in either unit); above it and up to 50, the record's swings turn slower in
 /// °/s than any stride (at most 0.9 rad/s), while in rad/s they are a walk's.
@@ -535,6 +540,16 @@ pub fn decide(
     if let Some(rate) = spec.rate_hz {
         tr.forced = Some((tr.time(0, first.t_s), rate));
         notes.push(format!("time base forced to {rate} Hz (--rate)"));
+        let stamped = span * k;
+        if n > 1 && stamped > 0.0 {
+            let stamp_hz = (n - 1) as f64 / stamped;
+            if (stamp_hz / rate - 1.0).abs() > RATE_TOLERANCE {
+                warnings.push(format!(
+                    "--rate {rate} Hz, but the time stamps average {stamp_hz:.1} Hz: the record is re-timed to {:.1} s from the {stamped:.1} s its stamps span (a --rate re-times every row and hides lost samples); drop --rate if the stamps are right",
+                    (n - 1) as f64 / rate
+                ));
+            }
+        }
     }
     // The quietest REST_S of the start, in the sensor's own units: the at-rest start itself
     // when the record starts at rest, a foot-flat when it starts mid-walk.
@@ -673,6 +688,28 @@ mod tests {
         Record {
             samples,
             ..Default::default()
+        }
+    }
+
+    /// A `--rate` of twice the stamps' rate warns, naming the flag and both rates (the
+    /// duration halved in silence before); one within a few per cent (lost samples) does not.
+    #[test]
+    fn a_rate_the_stamps_contradict_warns() {
+        for (rate, warns) in [(400.0, true), (200.0, false), (195.0, false)] {
+            let mut r = rec([0.0, 0.0, -9.8], 8.0, 0.005);
+            apply(
+                &mut r,
+                &InputSpec {
+                    rate_hz: Some(rate),
+                    ..Default::default()
+                },
+            );
+            let w = r.warnings.iter().any(|w| {
+                w.starts_with(&format!(
+                    "--rate {rate} Hz, but the time stamps average 200.0 Hz"
+                ))
+            });
+            assert_eq!(w, warns, "{rate}: {:?}", r.warnings);
         }
     }
 
