@@ -784,6 +784,11 @@ pub fn report_warnings(j: &serde_json::Value) {
         f("longest_stance_gap_s"),
         j["warnings"].as_array().map_or(0, Vec::len)
     );
+    for n in c["notes"].as_array().into_iter().flatten() {
+        if let Some(n) = n.as_str() {
+            eprintln!("zupt: note: {n}");
+        }
+    }
     for w in j["warnings"].as_array().into_iter().flatten() {
         if let Some(w) = w.as_str() {
             eprintln!("zupt: warning: {w}");

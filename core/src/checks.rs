@@ -45,7 +45,14 @@ pub struct Checks {
     pub longest_stance_gap_s: f64,
     /// What looks wrong, each with its fix.
     pub warnings: Vec<String>,
+    /// What is worth knowing but not wrong (an at-rest |f| between [`GRAVITY_NOTE`] and
+    /// [`GRAVITY_TOLERANCE`] off g).
+    pub notes: Vec<String>,
 }
+
+/// At-rest |f| this far (relative) off g is a note: a scale error of the accelerometer of a
+/// few per cent, which the filter takes for a tilt and a vertical acceleration.
+pub const GRAVITY_NOTE: f64 = 0.02;
 
 /// Check `samples` (SI, body frame) and the run's `(t_s, stance)` outputs against `cfg`;
 /// `warnings` are the reader's, which come first. A stance gap longer than `max_gap_s` (s)
@@ -192,6 +199,14 @@ impl Accumulator {
         let g_rest = self.f_rest / k;
         let w_rest = self.w_rest / k;
         let g = cfg.gravity_m_s2;
+        let mut notes = Vec::new();
+        let off = (g_rest - g) / g;
+        if n > 0 && off.abs() > GRAVITY_NOTE && off.abs() <= GRAVITY_TOLERANCE {
+            notes.push(format!(
+                "the at-rest |specific force| is {g_rest:.3} m/s², {:+.1} % off the configured g = {g} m/s²: an accelerometer scale error of that size (calibrate the sensor, or set gravity_m_s2 in a --config to the value it reads at rest)",
+                100.0 * off
+            ));
+        }
         if n > 0 && ((g_rest - g) / g).abs() > GRAVITY_TOLERANCE {
             warnings.push(format!(
                 "the at-rest |specific force| is {g_rest:.3} m/s², {:+.1} % off the configured g = {g} m/s²: the record does not start at rest, or the accelerometer's unit or scale is off (--acc-unit)",
@@ -242,6 +257,7 @@ impl Accumulator {
             stance_count: gaps.count,
             longest_stance_gap_s: gaps.longest_gap_s,
             warnings,
+            notes,
         }
     }
 }
@@ -271,6 +287,26 @@ mod tests {
             .map(|(k, x)| (x.t_s, (k / 100) % 2 == 0))
             .collect();
         (s, st)
+    }
+
+    /// An at-rest |f| 3 % off g (the x-IMU's 0.972 g) is a note naming the scale error, not a
+    /// warning; 1 % off is neither, 8 % off a warning and no note.
+    #[test]
+    fn a_few_per_cent_off_g_is_a_note() {
+        let cfg = Config::default();
+        let g = cfg.gravity_m_s2;
+        for (scale, notes, warnings) in [(0.97, 1, 0), (1.01, 0, 0), (1.08, 0, 1)] {
+            let (s, st) = walk(g * scale, 0.0, false);
+            let c = check(&cfg, &s, &st, Vec::new(), 5.0);
+            assert_eq!(
+                (c.notes.len(), c.warnings.len()),
+                (notes, warnings),
+                "{scale}: {c:?}"
+            );
+            if notes == 1 {
+                assert!(c.notes[0].contains("-3.0 % off") && c.notes[0].contains("scale error"));
+            }
+        }
     }
 
     /// A clean walk gives no warning; each defect gives exactly its own. A peak value reached
