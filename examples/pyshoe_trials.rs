@@ -31,16 +31,6 @@ fn args(
     }
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
-}
-
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let config = std::env::args().nth(1).map(PathBuf::from);
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data");
@@ -102,7 +92,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             println!(
                 "| {v} | {} | {:.2} | {worst:.2} |",
                 cells.join(" | "),
-                median(ratios.clone())
+                zupt_core::metrics::median(ratios.clone())
             );
         }
     }

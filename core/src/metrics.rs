@@ -49,6 +49,20 @@ fn heading_alignment(
     Some((e0, t0, Rotation3::from_axis_angle(&Vector3::z_axis(), ang)))
 }
 
+/// The median of `v` (the mean of the two middle values for an even count; NaN when empty).
+pub fn median(mut v: Vec<f64>) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
 /// 95 % quantile of χ² with 2 degrees of freedom: `−2 ln 0.05`.
 pub const CHI2_2DOF_95: f64 = 5.991_464_547_107_979;
 

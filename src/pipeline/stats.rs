@@ -182,27 +182,13 @@ impl Stats {
     }
 }
 
-/// The median of `v` (NaN when empty).
-fn median(mut v: Vec<f64>) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
-}
-
 /// The summary's `strides` object: counts and the median of each column of
 /// [`zupt_core::strides::STRIDE_CSV_HEADER`] but the times.
 fn stride_summary(strides: &[Stride], phases: u64) -> serde_json::Value {
     let names = zupt_core::strides::STRIDE_CSV_HEADER.split(',');
     let mut med = serde_json::Map::new();
     for (i, name) in names.enumerate().skip(2) {
-        let m = median(strides.iter().map(|s| s.values()[i]).collect());
+        let m = metrics::median(strides.iter().map(|s| s.values()[i]).collect());
         med.insert(name.to_string(), m.into());
     }
     serde_json::json!({
@@ -244,9 +230,9 @@ fn stride_truth(strides: &[Stride], tr: &TruthTrack) -> Option<serde_json::Value
     }
     Some(serde_json::json!({
         "count": len_err.len(),
-        "length_median_m": median(lengths),
-        "length_abs_error_median_m": median(len_err),
-        "length_rel_error_median": median(rel_err),
-        "height_change_abs_error_median_m": median(dh_err),
+        "length_median_m": metrics::median(lengths),
+        "length_abs_error_median_m": metrics::median(len_err),
+        "length_rel_error_median": metrics::median(rel_err),
+        "height_change_abs_error_median_m": metrics::median(dh_err),
     }))
 }
