@@ -12,7 +12,7 @@ files=sorted(glob.glob(os.path.join(DATA,'pyshoe-vicon','*.csv'))+glob.glob(os.p
 print("| trial | whole: ARMSE (m) | cut at | cut: ARMSE (m) | stance | aligned at (s) |")
 print("|---|---|---|---|---|---|")
 def run(path):
-    out=subprocess.run([Z,'run','--input',path,'--summary-json'],capture_output=True,text=True)
+    out=subprocess.run([Z,'run','--input',path,'--variant','1','--summary-json'],capture_output=True,text=True)
     return json.loads(out.stdout)
 for f in files:
     lines=open(f).read().splitlines()
