@@ -277,10 +277,13 @@ impl<const N: usize> Ekf<N> {
         }
     }
 
-    /// Aid with the configured stance measurements (ZUPT, ZARU or both) at sample `u`.
+    /// Aid with the configured stance measurements (ZUPT, ZARU or both) at sample `u`, then
+    /// the height hold ([`Config::height_hold`]) if it is on.
     ///
     /// # Errors
-    /// [`Error::Numerical`] if the innovation covariance cannot be factorised; the filter is unchanged then.
+    /// [`Error::Numerical`] if an innovation covariance cannot be factorised: the filter is
+    /// unchanged when the ZUPT/ZARU update fails, and keeps that update when the height
+    /// update fails.
     pub fn stance_update(&mut self, u: &ImuSample) -> Result<()> {
         let zr = self.cfg.zaru_sigma_rad_s.powi(2);
         let v = self.x.vel_m_s;
