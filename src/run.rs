@@ -206,6 +206,13 @@ pub fn build_config_dt(a: &RunArgs, format: Format, mean_dt_s: Option<f64>) -> R
         }
         Format::Csv | Format::Sensorconnect | Format::Xio | Format::Sensorlogger => {
             if let Some(dt) = mean_dt_s {
+                if !(dt.is_finite() && dt > 0.0) {
+                    return Err(format!(
+                        "{}: the time column does not advance (its mean interval is {dt} s): give the time stamps' column with --columns t=NAME, or --rate HZ if the file has no clock",
+                        a.input.display()
+                    )
+                    .into());
+                }
                 cfg.sample_period_s = dt;
             }
         }
@@ -655,6 +662,13 @@ fn print_config(cfg: &Config) -> Result<()> {
 /// `zupt run --input DIR` on a directory written by `zupt simulate`.
 fn run_dir(a: RunArgs) -> Result<()> {
     let dir = a.input.clone();
+    if !dir.join("config.toml").is_file() || !dir.join("imu.csv").is_file() {
+        return Err(format!(
+            "{}: a directory input is one written by `zupt simulate` (imu.csv, truth.csv, checkpoints.csv, config.toml) or a phone's Sensor Logger export (Gyroscope.csv with TotalAcceleration.csv, or Accelerometer.csv with Gravity.csv); this one is neither: give a file",
+            dir.display()
+        )
+        .into());
+    }
     let spec = crate::simulate::read_spec(&dir.join("config.toml"))?;
     let imu_path = dir.join("imu.csv");
     let rec = io::read(&imu_path, Format::Csv)?;

@@ -244,6 +244,15 @@ pub fn run(a: TuneArgs) -> Result<()> {
     if a.out.exists() && !a.force {
         return Err(format!("{}: exists; pass --force to overwrite it", a.out.display()).into());
     }
+    for (i, t) in a.train.iter().enumerate() {
+        if a.train[..i].iter().any(|x| x == t) {
+            return Err(format!(
+                "{}: is given twice to --train; each training walk counts once",
+                t.display()
+            )
+            .into());
+        }
+    }
     for t in &a.test {
         if a.train.iter().any(|x| x == t) {
             return Err(format!(

@@ -723,3 +723,41 @@ fn a_sample_period_the_stamps_contradict_warns() {
         s["warnings"]
     );
 }
+
+/// A time column that does not advance is an error naming the file and the flags that help
+/// (it was "invalid configuration: sample_period_s: 0", naming nothing); a directory that
+/// is neither a simulated walk nor a Sensor Logger export says what a directory input is;
+/// one training walk given twice to `zupt tune` is refused.
+#[test]
+fn unclear_inputs_get_messages_that_name_them() {
+    let dir = temp_dir("unclear-inputs");
+    let flat = dir.join("flat.csv");
+    let mut text = String::from("t_s,ax,ay,az,gx,gy,gz\n");
+    for _ in 0..300 {
+        text += "1.0,0,0,-9.8,0,0,0\n";
+    }
+    std::fs::write(&flat, text).unwrap();
+    let err = |args: &[&std::ffi::OsStr]| {
+        let out = zupt().args(args).output().unwrap();
+        assert!(!out.status.success());
+        String::from_utf8_lossy(&out.stderr).into_owned()
+    };
+    let e = err(&["run".as_ref(), "--input".as_ref(), flat.as_os_str()]);
+    assert!(
+        e.contains("flat.csv: the time column does not advance"),
+        "{e}"
+    );
+    let empty = dir.join("empty");
+    std::fs::create_dir_all(&empty).unwrap();
+    let e = err(&["run".as_ref(), "--input".as_ref(), empty.as_os_str()]);
+    assert!(e.contains("this one is neither: give a file"), "{e}");
+    let e = err(&[
+        "tune".as_ref(),
+        "--train".as_ref(),
+        flat.as_os_str(),
+        flat.as_os_str(),
+        "--out".as_ref(),
+        dir.join("t.toml").as_os_str(),
+    ]);
+    assert!(e.contains("is given twice to --train"), "{e}");
+}
