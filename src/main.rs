@@ -52,10 +52,15 @@ fn main() -> ExitCode {
                 .collect::<String>(),
         ),
         Command::Variants => zupt::run::print_text(
-            &zupt_core::config::VARIANTS
+            &(zupt_core::config::VARIANTS
                 .iter()
                 .map(|(n, d)| format!("{n}  {d}\n"))
-                .collect::<String>(),
+                .collect::<String>()
+                + &format!(
+                    "default (zupt run without --variant): No. 1 with the adaptive detector, the rolling-foot ZUPT (lever arm {} m) and accelerometer noise {} m/s2\n",
+                    zupt_core::config::ROLLING_LEVER_ARM_M,
+                    zupt_core::config::RECOMMENDED_ACC_NOISE_M_S2
+                )),
         ),
     };
     match res {
