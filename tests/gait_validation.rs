@@ -42,7 +42,7 @@ fn the_comparison_measures_shape_and_level() {
 
 /// Against the PyShoe walk the default walk meets its pitch-rate goal (correlation of the mean
 /// strides ≥ 0.8; 0.92 measured): the sagittal motion is right. The out-of-plane channels and
-/// |f| do not meet theirs (the README's table): the simulated foot moves in a plane.
+/// |f| do not meet theirs (docs/RESULTS.md's table): the simulated foot moves in a plane.
 #[test]
 fn the_default_walk_pitches_like_a_real_one() {
     let (s, st) = simulated(&[]).unwrap();
