@@ -40,11 +40,21 @@ fn observability_json_has_a_key_per_state() {
     assert_eq!(j["v_n"]["class"], "observable");
 }
 
+/// The paper's seven variants, one numbered line each, then the line naming the default.
 #[test]
 fn variants_lists_seven() {
     let out = zupt().arg("variants").output().unwrap();
     assert!(out.status.success());
-    assert_eq!(String::from_utf8(out.stdout).unwrap().lines().count(), 7);
+    let text = String::from_utf8(out.stdout).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 8, "{text}");
+    for (k, l) in lines[..7].iter().enumerate() {
+        assert!(l.starts_with(&format!("{}  ", k + 1)), "{l}");
+    }
+    assert!(
+        lines[7].starts_with("default (zupt run without --variant)"),
+        "{text}"
+    );
 }
 
 #[test]
