@@ -9,25 +9,20 @@
 
 use std::path::{Path, PathBuf};
 
-use zupt::run::{build_config, estimate, summary, RunArgs};
-use zupt_core::detector::DetectorKind;
-use zupt_core::io::{self, Format};
+use zupt::engine::{self, Estimator, Input, Plan};
+use zupt_core::io::Format;
 
-fn args(
-    input: PathBuf,
-    variant: u8,
-    stance: &str,
-    smooth: bool,
-    config: Option<PathBuf>,
-) -> RunArgs {
-    RunArgs {
+fn plan(input: PathBuf, variant: u8, stance: &str, smooth: bool, config: Option<PathBuf>) -> Plan {
+    Plan {
         format: Some(Format::Pyshoe),
-        variant: Some(variant),
-        stance: Some(stance.into()),
-        config,
-        summary_json: true,
-        smooth,
-        ..RunArgs::new(input)
+        estimator: Estimator {
+            variant: Some(variant),
+            detector: Some(stance.parse().expect("a detector name")),
+            config_file: config,
+            smooth,
+            ..Estimator::default()
+        },
+        ..Plan::new(Input::Path(input))
     }
 }
 
@@ -76,15 +71,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         for v in 1..=7u8 {
             let mut ratios = Vec::new();
             for (_, path, published, _) in &trials {
-                let a = args(path.clone(), v, stance, smooth, config.clone());
-                let rec = io::read(path, Format::Pyshoe).map_err(|e| e.to_string())?;
-                let cfg = build_config(&a, Format::Pyshoe, &rec)?;
-                let st = rec
-                    .stance
-                    .as_deref()
-                    .filter(|_| cfg.detector.kind == DetectorKind::External);
-                let out = estimate(&cfg, &rec.samples, st, smooth, path)?;
-                let j = summary(&cfg, &rec, &out, v, a.max_stance_gap);
+                let p = plan(path.clone(), v, stance, smooth, config.clone());
+                let j = engine::execute(&p)?.summary;
                 ratios.push(j["armse_2d_m"].as_f64().ok_or("no ARMSE")? / published);
             }
             let cells: Vec<String> = ratios.iter().map(|r| format!("{r:.2}")).collect();

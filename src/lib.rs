@@ -3,6 +3,7 @@
 
 #![forbid(unsafe_code)]
 
+pub mod engine;
 pub mod error;
 pub mod filter_noise;
 pub mod gait_validation;
@@ -12,5 +13,6 @@ pub mod pipeline;
 pub mod plot;
 pub mod run;
 pub mod simulate;
+pub mod stdout;
 pub mod trajectory;
 pub mod tune;

@@ -45,13 +45,13 @@ fn main() -> ExitCode {
         Command::Montecarlo(a) => montecarlo::run(a),
         Command::Merge(a) => montecarlo::merge(a),
         Command::Tune(a) => tune::run(a),
-        Command::Formats => zupt::run::print_text(
+        Command::Formats => zupt::stdout::print_text(
             &zupt_core::io::FORMATS
                 .iter()
                 .map(|(n, d)| format!("{n:<14} {d}\n"))
                 .collect::<String>(),
         ),
-        Command::Variants => zupt::run::print_text(
+        Command::Variants => zupt::stdout::print_text(
             &(zupt_core::config::VARIANTS
                 .iter()
                 .map(|(n, d)| format!("{n}  {d}\n"))

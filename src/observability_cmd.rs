@@ -53,7 +53,7 @@ pub fn run(a: ObsArgs) -> Result<()> {
         for (name, s) in STATE_NAMES.iter().zip(&an.states) {
             m.insert(name.to_string(), serde_json::to_value(s)?);
         }
-        crate::run::print_json(&serde_json::Value::Object(m))?;
+        crate::stdout::print_json(&serde_json::Value::Object(m))?;
     } else {
         let mut t = format!(
             "stance at roll {} deg, pitch {} deg, yaw {} deg; aiding: ZUPT{}\n",
@@ -71,7 +71,7 @@ pub fn run(a: ObsArgs) -> Result<()> {
             };
             t += &format!("{name:>6}  {c}\n");
         }
-        crate::run::print_text(&t)?;
+        crate::stdout::print_text(&t)?;
     }
     Ok(())
 }

@@ -296,13 +296,8 @@ pub fn read_checkpoints(path: &Path) -> Result<Vec<Checkpoint>> {
 /// Read `DIR/config.toml`.
 pub fn read_spec(path: &Path) -> Result<SimSpec> {
     let text = std::fs::read_to_string(path).map_err(|e| crate::error::Error::io(path, e))?;
-    toml::from_str(&text).map_err(|e: toml::de::Error| {
-        let line = e
-            .span()
-            .map(|s| text[..s.start.min(text.len())].lines().count().max(1))
-            .unwrap_or(1);
-        format!("{}:{line}: {}", path.display(), e.message()).into()
-    })
+    toml::from_str(&text)
+        .map_err(|e: toml::de::Error| zupt_core::toml_lines::describe(path, &text, &e).into())
 }
 
 /// The spec from the command line.

@@ -10,6 +10,11 @@ use std::path::{Path, PathBuf};
 use nalgebra::Vector3;
 use zupt_core::Output;
 
+/// Header of the trajectory CSV: time (s), position NED (m), velocity NED (m/s), roll, pitch,
+/// yaw (rad), the body-frame accelerometer (m/s²) and gyro (rad/s) bias estimates, the stance
+/// flag, and the filter's position σ NED (m) and yaw σ (rad).
+pub const CSV_HEADER: &str = "t_s,pos_n_m,pos_e_m,pos_d_m,vel_n_m_s,vel_e_m_s,vel_d_m_s,roll_rad,pitch_rad,yaw_rad,bias_acc_x_m_s2,bias_acc_y_m_s2,bias_acc_z_m_s2,bias_gyro_x_rad_s,bias_gyro_y_rad_s,bias_gyro_z_rad_s,stance,pos_std_n_m,pos_std_e_m,pos_std_d_m,yaw_std_rad";
+
 /// Write buffer of the trajectory file (bytes).
 const WRITE_BUFFER: usize = 1 << 20;
 
@@ -32,7 +37,7 @@ impl TrajectoryWriter {
     /// # Errors
     /// A message naming the file.
     pub fn create(path: &Path, force: bool) -> Result<Self> {
-        Self::with_header(path, force, crate::run::CSV_HEADER)
+        Self::with_header(path, force, CSV_HEADER)
     }
 
     /// [`TrajectoryWriter::create`] for a CSV of other columns, named by `header`.
@@ -103,7 +108,7 @@ impl TrajectoryWriter {
         self.num(v.z);
     }
 
-    /// Append the row of one output (columns as [`crate::run::CSV_HEADER`]).
+    /// Append the row of one output (columns as [`CSV_HEADER`]).
     ///
     /// # Errors
     /// A message naming the file.
@@ -223,7 +228,7 @@ mod tests {
             1e300,
         ];
         let mut w = TrajectoryWriter::create(&path, false).unwrap();
-        let mut expected = format!("{}\n", crate::run::CSV_HEADER);
+        let mut expected = format!("{}\n", CSV_HEADER);
         let mut rows = 0;
         for (k, &a) in values.iter().enumerate() {
             let b = values[(k + 5) % values.len()];

@@ -31,10 +31,8 @@ use clap::Args;
 use nalgebra::{Rotation3, Vector3};
 use zupt_core::config::Config;
 use zupt_core::detector::DetectorKind;
-use zupt_core::io::{self, Format};
+use zupt_core::io::Format;
 use zupt_core::{navigator, ImuSample};
-
-use crate::run::{build_config, RunArgs};
 
 /// Options of `zupt tune`.
 #[derive(Args, Clone)]
@@ -107,43 +105,14 @@ impl Knobs {
 }
 
 fn load(path: &Path, a: &TuneArgs, variant: u8) -> Result<Walk> {
-    if path.is_dir() {
-        let spec = crate::simulate::read_spec(&path.join("config.toml"))?;
-        let imu = path.join("imu.csv");
-        let rec = io::read(&imu, Format::Csv)?;
-        let mut base = build_config(
-            &RunArgs {
-                variant: Some(variant),
-                ..RunArgs::new(imu.clone())
-            },
-            Format::Csv,
-            &rec,
-        )?;
-        base.gravity_m_s2 = spec.gravity_m_s2;
-        base.sample_period_s = 1.0 / spec.imu.output_rate_hz;
-        let cps = crate::simulate::read_checkpoints(&path.join("checkpoints.csv"))?;
-        return Ok(Walk {
-            path: path.to_path_buf(),
-            samples: rec.samples,
-            base,
-            reference: Reference::Checkpoints(cps),
-        });
-    }
-    let text = std::fs::read_to_string(path).map_err(|e| crate::error::Error::io(path, e))?;
-    let format = a.format.unwrap_or_else(|| io::sniff_text(&text));
-    let args = RunArgs {
-        variant: Some(variant),
-        format: Some(format),
-        ..RunArgs::new(path.to_path_buf())
+    use crate::engine::{self, Estimator, Input, Plan};
+    let plan = Plan {
+        format: a.format,
+        estimator: Estimator::variant(Some(variant)),
+        ..Plan::new(Input::classify(path, a.format))
     };
-    let rec = io::parse_text(path, &text, format, &args.input_spec()?)?;
-    let base = build_config(&args, format, &rec)?;
-    let truth = rec.truth_pos_m.clone().ok_or_else(|| {
-        format!(
-            "{}: no reference trajectory (a training walk needs one: PyShoe's Vicon columns, or a `zupt simulate` directory)",
-            path.display()
-        )
-    })?;
+    let loaded = engine::prepare(&plan)?;
+    let base = engine::config(&plan, &loaded)?;
     if base.detector.kind == DetectorKind::External {
         return Err(format!(
             "{}: zupt tune runs a detector; --stance file is not tunable",
@@ -151,11 +120,23 @@ fn load(path: &Path, a: &TuneArgs, variant: u8) -> Result<Walk> {
         )
         .into());
     }
+    let all = loaded.prepared.collect()?;
+    let reference = match (loaded.simulated, all.truth_pos_m) {
+        (Some((_, cps)), _) => Reference::Checkpoints(cps),
+        (None, Some(truth)) => Reference::PerSample(truth),
+        (None, None) => {
+            return Err(format!(
+                "{}: no reference trajectory (a training walk needs one: PyShoe's Vicon columns, or a `zupt simulate` directory)",
+                path.display()
+            )
+            .into())
+        }
+    };
     Ok(Walk {
         path: path.to_path_buf(),
-        samples: rec.samples,
+        samples: all.samples,
         base,
-        reference: Reference::PerSample(truth),
+        reference,
     })
 }
 
@@ -172,7 +153,7 @@ fn evaluate(w: &Walk, k: &Knobs) -> Result<(f64, f64)> {
     })?;
     match &w.reference {
         Reference::Checkpoints(cps) => {
-            let (h, _, _) = crate::run::checkpoint_errors(&out, cps)
+            let (h, _, _) = crate::engine::checkpoint_errors(&out, cps)
                 .ok_or_else(|| format!("{}: no checkpoint after the start", w.path.display()))?;
             let start = cps.first().ok_or("no checkpoints")?;
             let p0 = Vector3::from(start.pos_m);
@@ -369,7 +350,7 @@ pub fn run(a: TuneArgs) -> Result<()> {
         );
     }
     std::fs::write(&a.out, &text).map_err(|e| crate::error::Error::io(&a.out, e))?;
-    crate::run::print_text(&(serde_json::to_string_pretty(&report)? + "\n"))?;
+    crate::stdout::print_text(&(serde_json::to_string_pretty(&report)? + "\n"))?;
     eprintln!("tune: wrote {}", a.out.display());
     Ok(())
 }

@@ -27,7 +27,7 @@ fn rows() -> &'static [zupt::montecarlo::TrialRow] {
 }
 
 fn diff(a: u8, b: u8, m: &str) -> (f64, f64, f64, f64) {
-    let d = paired(rows(), a, b, m);
+    let d = paired(rows(), a, b, m.parse().expect("a metric name"));
     let s = stats(&d);
     let p = wilcoxon(&d);
     eprintln!(

@@ -9,7 +9,7 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use zupt::run::{build_config, summary, RunArgs};
+use zupt::engine::{self, Estimator, Input, Plan};
 use zupt_core::io::{self, Format};
 
 fn data(rel: &str) -> PathBuf {
@@ -18,26 +18,21 @@ fn data(rel: &str) -> PathBuf {
         .join(rel)
 }
 
-fn args(input: PathBuf, variant: u8, stance: Option<&str>, quirk: bool) -> RunArgs {
-    RunArgs {
-        variant: Some(variant),
-        stance: stance.map(str::to_string),
-        openshoe_bias_zeroing: quirk,
-        summary_json: true,
-        ..RunArgs::new(input)
+fn args(input: PathBuf, variant: u8, stance: Option<&str>, quirk: bool) -> Plan {
+    Plan {
+        estimator: Estimator {
+            variant: Some(variant),
+            detector: stance.map(|s| s.parse().unwrap()),
+            openshoe_bias_zeroing: quirk,
+            ..Estimator::default()
+        },
+        ..Plan::new(Input::classify(&input, None))
     }
 }
 
-fn summarize(a: &RunArgs) -> serde_json::Value {
-    let format = io::sniff(&a.input).unwrap();
-    let rec = io::read(&a.input, format).unwrap();
-    let cfg = build_config(a, format, &rec).unwrap();
-    let stance = rec
-        .stance
-        .as_deref()
-        .filter(|_| cfg.detector.kind == zupt_core::detector::DetectorKind::External);
-    let out = zupt::run::estimate(&cfg, &rec.samples, stance, a.smooth, &a.input).unwrap();
-    summary(&cfg, &rec, &out, a.variant.unwrap_or(1), a.max_stance_gap)
+/// The summary of the engine behind `zupt run --summary-json`.
+fn summarize(p: &Plan) -> serde_json::Value {
+    engine::execute(p).unwrap().summary
 }
 
 fn openshoe() -> PathBuf {
@@ -135,7 +130,7 @@ fn openshoe_default_detector_counts_stances_without_warnings() {
 #[test]
 fn a_detector_that_finds_no_stance_is_reported() {
     let mut a = args(openshoe(), 1, Some("shoe"), false);
-    a.threshold = Some(1e-3);
+    a.estimator.threshold = Some(1e-3);
     let s = summarize(&a);
     assert_eq!(s["stance_count"], 0);
     let w = s["warnings"].as_array().unwrap();
@@ -161,7 +156,7 @@ fn pyshoe_smoothed_armse_beats_forward() {
         .as_f64()
         .unwrap();
     let mut a = args(p, 1, Some("file"), false);
-    a.smooth = true;
+    a.estimator.smooth = true;
     let sm = summarize(&a)["armse_2d_m"].as_f64().unwrap();
     assert!(sm < fwd, "smoothed {sm} forward {fwd}");
 }
@@ -216,10 +211,7 @@ fn a_walk_cut_mid_swing_is_aligned_on_its_first_quiet_window() {
         s["warnings"]
     );
     // The default estimate (no --variant) on both paths.
-    let lib = summarize(&RunArgs {
-        summary_json: true,
-        ..RunArgs::new(path)
-    });
+    let lib = summarize(&Plan::new(Input::Path(path)));
     assert_eq!(lib["checks"]["held_samples"], s["checks"]["held_samples"]);
     assert_eq!(lib["armse_2d_m"], s["armse_2d_m"]);
 }

@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
-use zupt::run::{build_config, RunArgs};
+use zupt::engine::Estimator;
 use zupt_core::io::{self, Format};
 
 mod common;
@@ -54,9 +54,9 @@ fn streamed_trajectory_is_the_navigator_bit_for_bit() {
                 .arg(&from_file),
         );
         let rec = io::read(&csv, Format::Csv).unwrap();
-        let mut a = RunArgs::new(csv.clone());
-        a.variant = Some(variant);
-        let cfg = build_config(&a, Format::Csv, &rec).unwrap();
+        let cfg = Estimator::variant(Some(variant))
+            .config(&csv, Format::Csv, rec.mean_dt_s(), None)
+            .unwrap();
         let want = zupt_core::navigator::run(&cfg, &rec.samples, None).unwrap();
         let text = std::fs::read_to_string(&from_file).unwrap();
         let rows: Vec<Vec<f64>> = text

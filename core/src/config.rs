@@ -746,12 +746,12 @@ impl Config {
             field,
             message,
         };
-        let line_of = |span: Option<std::ops::Range<usize>>| {
-            span.map(|s| text[..s.start.min(text.len())].lines().count().max(1))
-                .unwrap_or(1)
-        };
         let mut user: toml::Table = toml::from_str(text).map_err(|e: toml::de::Error| {
-            perr(line_of(e.span()), "toml".into(), e.message().to_string())
+            perr(
+                crate::toml_lines::line_of_error(text, &e),
+                "toml".into(),
+                e.message().to_string(),
+            )
         })?;
         let mut start = *base;
         if let Some(v) = user.remove("variant") {
@@ -771,7 +771,22 @@ impl Config {
         merge(&mut merged, user);
         let merged_text = toml::to_string(&merged).expect("table serialises");
         let cfg: Config = toml::from_str(&merged_text).map_err(|e: toml::de::Error| {
-            let msg = e.message().to_string();
+            let msg = e.message().trim_end().to_string();
+            // A wrong type: the span points at the value in the merged text; name its key and
+            // find the user's line that set it.
+            if let Some((table, key)) = e
+                .span()
+                .and_then(|s| crate::toml_lines::key_at(&merged_text, s.start))
+            {
+                if let Some(line) = crate::toml_lines::find_key_in_table(text, &table, &key) {
+                    let field = if table.is_empty() {
+                        key
+                    } else {
+                        format!("{table}.{key}")
+                    };
+                    return perr(line, field, msg);
+                }
+            }
             let key = msg
                 .split('`')
                 .nth(1)
@@ -801,18 +816,7 @@ fn merge(base: &mut toml::Table, user: toml::Table) {
     }
 }
 
-/// 1-based line of the first line of the TOML `text` that assigns `key` (or 1): where an
-/// error about that key points.
-pub fn find_key_line(text: &str, key: &str) -> usize {
-    text.lines()
-        .position(|l| {
-            let l = l.trim_start();
-            l.strip_prefix(key)
-                .is_some_and(|r| r.trim_start().starts_with('='))
-        })
-        .map(|i| i + 1)
-        .unwrap_or(1)
-}
+pub use crate::toml_lines::find_key_line;
 
 #[cfg(test)]
 mod tests {
@@ -890,5 +894,30 @@ mod tests {
         )
         .unwrap();
         assert!(c.zaru && c.detector.threshold == 1e4 && c.detector.window == 3);
+    }
+
+    /// A value of the wrong type under a table names the line that set it and its key, not
+    /// line 1 of the file.
+    #[test]
+    fn wrong_type_names_its_line_and_key() {
+        let base = Config::default();
+        let e = Config::from_toml_over(&base, "[detector]\nwindow = 3.5\n", Path::new("c.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("c.toml:2") && e.contains("detector.window"),
+            "{e}"
+        );
+        let e = Config::from_toml_over(
+            &base,
+            "# comment\n\ndetector.threshold = \"high\"\n",
+            Path::new("c.toml"),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("c.toml:3") && e.contains("detector.threshold"),
+            "{e}"
+        );
     }
 }

@@ -59,6 +59,7 @@ pub mod smoother;
 pub mod state;
 pub mod strides;
 pub mod timestamp;
+pub mod toml_lines;
 
 pub use config::Config;
 pub use error::{Error, Result};

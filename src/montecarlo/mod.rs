@@ -247,31 +247,91 @@ fn nan() -> f64 {
     f64::NAN
 }
 
-/// Metric names, in table order.
-pub const METRICS: [&str; 9] = [
-    "pos_rms_m",
-    "height_rms_m",
-    "yaw_rms_deg",
-    "end_error_m",
-    "max_error_m",
-    "predicted_sigma_m",
-    "nees",
-    "nees_yaw",
-    "stance_fraction",
-];
+/// A trial's metric: a column of `trials.csv` and a row group of `summary.csv`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Metric {
+    /// Eq. 20: horizontal position RMS over the checkpoints (m).
+    PosRms,
+    /// Eq. 21: height RMS over the checkpoints (m).
+    HeightRms,
+    /// Yaw RMS over the checkpoints (deg).
+    YawRms,
+    /// Error at the end of the walk (m).
+    EndError,
+    /// Largest error over the walk (m).
+    MaxError,
+    /// The filter's own horizontal σ at the end (m).
+    PredictedSigma,
+    /// Position NEES (3 degrees of freedom).
+    Nees,
+    /// Yaw NEES (1 degree of freedom).
+    NeesYaw,
+    /// Fraction of the samples detected as stance.
+    StanceFraction,
+}
+
+impl Metric {
+    /// Every metric, in table order.
+    pub const ALL: [Metric; 9] = [
+        Metric::PosRms,
+        Metric::HeightRms,
+        Metric::YawRms,
+        Metric::EndError,
+        Metric::MaxError,
+        Metric::PredictedSigma,
+        Metric::Nees,
+        Metric::NeesYaw,
+        Metric::StanceFraction,
+    ];
+
+    /// Its column name (`trials.csv`, `summary.csv`, `summary.json`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Metric::PosRms => "pos_rms_m",
+            Metric::HeightRms => "height_rms_m",
+            Metric::YawRms => "yaw_rms_deg",
+            Metric::EndError => "end_error_m",
+            Metric::MaxError => "max_error_m",
+            Metric::PredictedSigma => "predicted_sigma_m",
+            Metric::Nees => "nees",
+            Metric::NeesYaw => "nees_yaw",
+            Metric::StanceFraction => "stance_fraction",
+        }
+    }
+}
+
+impl std::fmt::Display for Metric {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Metric {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        Metric::ALL
+            .into_iter()
+            .find(|m| m.name() == s)
+            .ok_or_else(|| {
+                let names: Vec<&str> = Metric::ALL.iter().map(|m| m.name()).collect();
+                format!("unknown metric `{s}` ({})", names.join(", "))
+            })
+    }
+}
 
 impl TrialRow {
-    fn metric(&self, m: &str) -> f64 {
+    /// The value of metric `m`.
+    pub fn metric(&self, m: Metric) -> f64 {
         match m {
-            "pos_rms_m" => self.pos_rms_m,
-            "height_rms_m" => self.height_rms_m,
-            "yaw_rms_deg" => self.yaw_rms_deg,
-            "end_error_m" => self.end_error_m,
-            "max_error_m" => self.max_error_m,
-            "predicted_sigma_m" => self.predicted_sigma_m,
-            "nees" => self.nees,
-            "nees_yaw" => self.nees_yaw,
-            _ => self.stance_fraction,
+            Metric::PosRms => self.pos_rms_m,
+            Metric::HeightRms => self.height_rms_m,
+            Metric::YawRms => self.yaw_rms_deg,
+            Metric::EndError => self.end_error_m,
+            Metric::MaxError => self.max_error_m,
+            Metric::PredictedSigma => self.predicted_sigma_m,
+            Metric::Nees => self.nees,
+            Metric::NeesYaw => self.nees_yaw,
+            Metric::StanceFraction => self.stance_fraction,
         }
     }
 }
@@ -293,13 +353,8 @@ pub fn experiment_of(a: &McArgs) -> Result<Experiment> {
     if let Some(p) = &a.config {
         let text = std::fs::read_to_string(p).map_err(|er| format!("{}: {er}", p.display()))?;
         config_text.clone_from(&text);
-        e = toml::from_str(&text).map_err(|er: toml::de::Error| {
-            let line = er
-                .span()
-                .map(|s| text[..s.start.min(text.len())].lines().count().max(1))
-                .unwrap_or(1);
-            format!("{}:{line}: {}", p.display(), er.message())
-        })?;
+        e = toml::from_str(&text)
+            .map_err(|er: toml::de::Error| zupt_core::toml_lines::describe(p, &text, &er))?;
     }
     if let Some(n) = a.trials {
         e.trials = n;
@@ -644,7 +699,7 @@ pub fn run(a: McArgs) -> Result<()> {
         &a.out.join("run.json"),
         &(serde_json::to_string_pretty(&run_json).map_err(|er| er.to_string())? + "\n"),
     )?;
-    crate::run::print_text(
+    crate::stdout::print_text(
         &std::fs::read_to_string(a.out.join("summary.md")).map_err(|er| er.to_string())?,
     )?;
     eprintln!(
@@ -699,7 +754,7 @@ pub fn merge(a: MergeArgs) -> Result<()> {
         lines += &(serde_json::to_string(r).map_err(|er| er.to_string())? + "\n");
     }
     write(&a.out.join("trials.jsonl"), &lines)?;
-    crate::run::print_text(
+    crate::stdout::print_text(
         &std::fs::read_to_string(a.out.join("summary.md")).map_err(|er| er.to_string())?,
     )?;
     Ok(())

@@ -25,14 +25,14 @@ pub fn write_summary(dir: &Path, e: &Experiment, rows: &[TrialRow]) -> Result<se
     let mut rows = rows.to_vec();
     rows.sort_by_key(|r| (r.trial, r.variant));
     let mut w = String::from("trial,imu,harshness,rate_hz,walk,variant,");
-    w += &METRICS.join(",");
+    w += &Metric::ALL.map(Metric::name).join(",");
     w += ",speed_m_s\n";
     for r in &rows {
         w += &format!(
             "{},{},{},{},{},{}",
             r.trial, r.imu, r.harshness, r.rate_hz, r.walk, r.variant
         );
-        for m in METRICS {
+        for m in Metric::ALL {
             w += &format!(",{}", r.metric(m));
         }
         w += &format!(",{}\n", speed_field(speed_bits(r.speed_m_s)));
@@ -70,15 +70,18 @@ pub fn write_summary(dir: &Path, e: &Experiment, rows: &[TrialRow]) -> Result<se
             let vs: Vec<&&TrialRow> = rs.iter().filter(|x| x.variant == v).collect();
             let mut mj = serde_json::Map::new();
             let mut line = format!("| {v} ");
-            for m in METRICS {
+            for m in Metric::ALL {
                 let xs: Vec<f64> = vs.iter().map(|x| x.metric(m)).collect();
                 let s = stats(&xs);
                 csv += &format!(
                     "{imu},{h},{r},{v},{m},{},{},{},{},{},{},{spf}\n",
                     s.n, s.mean, s.median, s.sd, s.ci_low, s.ci_high
                 );
-                mj.insert(m.into(), serde_json::to_value(s).expect("stats serialise"));
-                if m != "stance_fraction" {
+                mj.insert(
+                    m.to_string(),
+                    serde_json::to_value(s).expect("stats serialise"),
+                );
+                if m != Metric::StanceFraction {
                     line += &format!("| {:.4} ± {:.4} ", s.mean, 0.5 * (s.ci_high - s.ci_low));
                 }
             }
@@ -105,7 +108,12 @@ pub fn write_summary(dir: &Path, e: &Experiment, rows: &[TrialRow]) -> Result<se
             let (ta, tb) = (by_trial(a), by_trial(b));
             let mut pj = serde_json::Map::new();
             let mut line = format!("| {a} → {b} ");
-            for m in ["pos_rms_m", "height_rms_m", "yaw_rms_deg", "end_error_m"] {
+            for m in [
+                Metric::PosRms,
+                Metric::HeightRms,
+                Metric::YawRms,
+                Metric::EndError,
+            ] {
                 let d: Vec<f64> = ta
                     .iter()
                     .filter_map(|(t, ra)| tb.get(t).map(|rb| rb.metric(m) - ra.metric(m)))
@@ -116,8 +124,11 @@ pub fn write_summary(dir: &Path, e: &Experiment, rows: &[TrialRow]) -> Result<se
                     "{imu},{h},{r},{a}->{b},{m}_diff,{},{},{},{},{},{},{spf}\n",
                     s.n, s.mean, s.median, s.sd, s.ci_low, s.ci_high
                 );
-                pj.insert(m.into(), serde_json::json!({"stats": s, "wilcoxon_p": p}));
-                if m != "end_error_m" {
+                pj.insert(
+                    m.to_string(),
+                    serde_json::json!({"stats": s, "wilcoxon_p": p}),
+                );
+                if m != Metric::EndError {
                     line += &format!(
                         "| {:+.4} [{:+.4}, {:+.4}] | {:.3} ",
                         s.mean, s.ci_low, s.ci_high, p
@@ -206,9 +217,9 @@ pub(super) fn pictures(
     use crate::plot::{error_bars, lines, Series};
     let key = rows.first().map(cell_key);
     for (m, label) in [
-        ("pos_rms_m", "eq. 20 position error (m)"),
-        ("height_rms_m", "eq. 21 height error (m)"),
-        ("yaw_rms_deg", "yaw error (deg)"),
+        (Metric::PosRms, "eq. 20 position error (m)"),
+        (Metric::HeightRms, "eq. 21 height error (m)"),
+        (Metric::YawRms, "yaw error (deg)"),
     ] {
         let cats: Vec<(String, f64, f64, f64)> = e
             .variants

@@ -17,7 +17,7 @@ pub fn chi2_mean_band(dof: f64, n: usize) -> (f64, f64) {
 }
 
 /// Paired differences `b − a` of a metric over the trials both variants ran.
-pub fn paired(rows: &[TrialRow], a: u8, b: u8, metric: &str) -> Vec<f64> {
+pub fn paired(rows: &[TrialRow], a: u8, b: u8, metric: super::Metric) -> Vec<f64> {
     let by = |v: u8| -> BTreeMap<usize, f64> {
         rows.iter()
             .filter(|r| r.variant == v)

@@ -291,7 +291,7 @@ pub(super) fn evaluate(
         }
         .map_err(|er| er.to_string())?;
         let (h, z, y) =
-            crate::run::checkpoint_errors(&out, cps).ok_or("no checkpoints after the start")?;
+            crate::engine::checkpoint_errors(&out, cps).ok_or("no checkpoints after the start")?;
         let mut max_err: f64 = 0.0;
         for o in out.iter().step_by(10) {
             let tr = truth_at(o.t_s);

@@ -216,6 +216,17 @@ impl Source {
 /// file has them.
 pub type FedRow = (ImuSample, Option<bool>, Option<Vector3<f64>>);
 
+/// A whole input in memory ([`Prepared::collect`]).
+#[derive(Debug, Clone, Default)]
+pub struct Collected {
+    /// The samples (SI, body frame).
+    pub samples: Vec<ImuSample>,
+    /// Their stance flags, when the input has a stance column.
+    pub stance: Option<Vec<bool>>,
+    /// Their true positions (m), when the input has ground truth.
+    pub truth_pos_m: Option<Vec<Vector3<f64>>>,
+}
+
 /// A run's input, decided on and ready to stream.
 pub struct Prepared {
     /// Its format.
@@ -349,6 +360,30 @@ impl Prepared {
     /// Samples that pass 2 filled (`--fill-gaps`).
     pub fn filled(&self) -> zupt_core::gaps::Filled {
         *self.filled.lock().expect("lock")
+    }
+
+    /// Pass 2 collected: the samples (SI, body frame), their stance flags and true positions
+    /// where the input has them (a [`io::Record`] is this iterator collected).
+    ///
+    /// # Errors
+    /// As [`Prepared::feed`].
+    pub fn collect(&self) -> Result<Collected> {
+        let mut c = Collected {
+            samples: Vec::with_capacity(self.n),
+            stance: self.has_stance.then(|| Vec::with_capacity(self.n)),
+            truth_pos_m: self.has_truth.then(|| Vec::with_capacity(self.n)),
+        };
+        self.feed(|(s, st, tr)| {
+            c.samples.push(s);
+            if let (Some(v), Some(x)) = (c.stance.as_mut(), st) {
+                v.push(x);
+            }
+            if let (Some(v), Some(x)) = (c.truth_pos_m.as_mut(), tr) {
+                v.push(x);
+            }
+            Ok(())
+        })?;
+        Ok(c)
     }
 
     /// Pass 2: every row in SI units and the body frame, checked, to `f`.

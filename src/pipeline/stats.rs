@@ -61,6 +61,8 @@ pub struct Stats {
     pub strides: StrideTracker,
     /// The strides completed so far.
     pub stride_rows: Vec<Stride>,
+    /// The outputs at a simulated walk's checkpoint times, when asked for.
+    pub at_times: Option<crate::engine::AtTimes>,
 }
 
 impl Stats {
@@ -85,6 +87,7 @@ impl Stats {
             aligned: None,
             strides: StrideTracker::new(),
             stride_rows: Vec::new(),
+            at_times: None,
         }
     }
 
@@ -112,6 +115,9 @@ impl Stats {
         }
         self.last = Some((o.t_s, p));
         self.outputs += 1;
+        if let Some(at) = self.at_times.as_mut() {
+            at.push(o);
+        }
         if let Some(tr) = self.truth.as_mut() {
             tr.est.push(p);
             tr.std.push(o.pos_std_m);
@@ -127,7 +133,7 @@ impl Stats {
         }
     }
 
-    /// The summary object (see [`crate::run::summary`]); `warnings` are the reader's.
+    /// The summary object (the `--summary-json` object); `warnings` are the reader's.
     pub fn summary(&self, cfg: &Config, warnings: Vec<String>, variant: u8) -> serde_json::Value {
         let first = self.first.map(|x| x.1).unwrap_or_default();
         let last = self.last.map(|x| x.1).unwrap_or_default();

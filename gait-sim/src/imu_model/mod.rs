@@ -405,10 +405,7 @@ impl ImuModel {
             message,
         };
         let mut user: toml::Table = toml::from_str(text).map_err(|e: toml::de::Error| {
-            let line = e
-                .span()
-                .map(|s| text[..s.start.min(text.len())].lines().count().max(1))
-                .unwrap_or(1);
+            let line = zupt_core::toml_lines::line_of_error(text, &e);
             perr(line, "toml".into(), e.message().to_string())
         })?;
         let preset = match user.remove("preset") {
