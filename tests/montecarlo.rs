@@ -98,6 +98,74 @@ fn same_bytes_for_one_and_two_threads_and_for_merged_shards() {
         .output()
         .unwrap();
     assert!(!st.status.success());
+    shards_of_another_run_are_refused(&s0, &s1);
+}
+
+/// `zupt merge` on shards `s0` and `s1` of one run, edited: the same shard twice merges, a row
+/// of a trial the experiment does not have and two different results for one trial are
+/// refused with the shard files named.
+fn shards_of_another_run_are_refused(s0: &Path, s1: &Path) {
+    merge(&[s0, s0, s1], &tmp("twice"));
+    let edit = |name: &str, f: &dyn Fn(&mut serde_json::Value)| -> PathBuf {
+        let d = tmp(name);
+        std::fs::create_dir_all(&d).unwrap();
+        let text = read(&s1.join("trials.jsonl"));
+        let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+        let mut rows: serde_json::Value = serde_json::from_str(&lines[1]).unwrap();
+        f(&mut rows[0]);
+        lines[1] = rows.to_string();
+        std::fs::write(d.join("trials.jsonl"), lines.join("\n") + "\n").unwrap();
+        d
+    };
+    let refused = |dirs: &[&Path], want: &[&str]| {
+        let st = zupt()
+            .arg("merge")
+            .args(dirs)
+            .arg("--out")
+            .arg(tmp("refused"))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&st.stderr);
+        assert!(!st.status.success(), "{err}");
+        for w in want {
+            assert!(err.contains(w), "{w}: {err}");
+        }
+        assert!(!tmp("refused").exists());
+    };
+    let alien = edit("alien", &|r| r["trial"] = 99.into());
+    refused(
+        &[s0, &alien],
+        &["trial 99 is not in the experiment", "alien/trials.jsonl"],
+    );
+    let other = edit("conflict", &|r| r["pos_rms_m"] = 123.0.into());
+    refused(
+        &[s0, s1, &other],
+        &[
+            "two different results",
+            "conflict/trials.jsonl",
+            "s1/trials.jsonl",
+        ],
+    );
+    let variant = edit("variant9", &|r| r["variant"] = 6.into());
+    refused(&[s0, &variant], &["variant 6 is not in the experiment"]);
+    // --trials against --walks × --noise-seeds, and --noise-seeds alone.
+    for args in [
+        &["--walks", "1", "--noise-seeds", "2", "--trials", "5"][..],
+        &["--noise-seeds", "2"][..],
+    ] {
+        let st = zupt()
+            .arg("montecarlo")
+            .args(args)
+            .arg("--out")
+            .arg(tmp("seeds"))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&st.stderr);
+        assert!(
+            !st.status.success() && err.contains("--noise-seeds"),
+            "{err}"
+        );
+    }
 }
 
 /// Trials that share a walk (`--walks 2 --noise-seeds 2`) take it from one simulation: the
@@ -169,6 +237,26 @@ fn resume_continues_an_interrupted_run_and_refuses_overwrite() {
         "a non-empty directory is not overwritten without --force"
     );
     assert!(String::from_utf8_lossy(&st.stderr).contains("--force"));
+    // --resume into a directory that is no Monte Carlo run: refused, its files untouched.
+    let foreign = tmp("foreign");
+    std::fs::create_dir_all(&foreign).unwrap();
+    std::fs::write(foreign.join("summary.md"), "mine").unwrap();
+    let st = zupt()
+        .arg("montecarlo")
+        .arg("--config")
+        .arg(config())
+        .arg("--out")
+        .arg(&foreign)
+        .arg("--resume")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&st.stderr);
+    assert!(
+        !st.status.success() && err.contains("no Monte Carlo run"),
+        "{err}"
+    );
+    assert_eq!(read(&foreign.join("summary.md")), "mine");
+    assert_eq!(std::fs::read_dir(&foreign).unwrap().count(), 1);
 }
 
 /// `--tune-threshold` picks γ on training walks and evaluates with it: the chosen γ is one of the

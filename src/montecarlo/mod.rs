@@ -398,10 +398,23 @@ pub fn experiment_of(a: &McArgs) -> Result<Experiment> {
     if let Some(m) = a.foot_motion {
         e.foot_motion = m;
     }
+    if let (Some(k), None) = (a.noise_seeds, a.walks) {
+        return Err(format!(
+            "--noise-seeds {k} needs --walks N: the IMU realisations are per walk (trials = N × {k})"
+        )
+        .into());
+    }
     if let (Some(k), Some(w)) = (a.noise_seeds, a.walks) {
-        e.trials = k
+        let n = k
             .checked_mul(w)
             .ok_or_else(|| format!("--noise-seeds {k} × --walks {w}: too many trials"))?;
+        if let Some(t) = a.trials.filter(|&t| t != n) {
+            return Err(format!(
+                "--trials {t} contradicts --noise-seeds {k} × --walks {w} = {n} trials: give --trials or the two others, not both"
+            )
+            .into());
+        }
+        e.trials = n;
     }
     if e.trials == 0
         || e.variants.is_empty()
@@ -556,6 +569,15 @@ pub fn run(a: McArgs) -> Result<()> {
     let jsonl = a.out.join("trials.jsonl");
     let mut done: Vec<TrialRow> = Vec::new();
     if a.resume {
+        let foreign =
+            !jsonl.exists() && std::fs::read_dir(&a.out).is_ok_and(|mut d| d.next().is_some());
+        if foreign && !a.force {
+            return Err(format!(
+                "{}: --resume into a directory that holds no Monte Carlo run (no trials.jsonl) and is not empty: name the run's directory, or a new one",
+                a.out.display()
+            )
+            .into());
+        }
         let (exp, rows) = read_jsonl(&jsonl)?;
         if let Some(x) = exp {
             if x != e {
@@ -566,7 +588,8 @@ pub fn run(a: McArgs) -> Result<()> {
                 .into());
             }
         }
-        done = rows;
+        // Rows of another experiment are refused, as `zupt merge` refuses them.
+        done = merge_rows(&e, rows.into_iter().map(|r| (r, jsonl.clone())).collect())?;
     } else {
         simulate::prepare_dir(&a.out, a.force)?;
         let _ = std::fs::remove_file(&jsonl);
@@ -711,6 +734,67 @@ pub fn run(a: McArgs) -> Result<()> {
     Ok(())
 }
 
+/// The rows of several shards as one: a row of a trial or variant the experiment does not
+/// have, or in another cell than its trial's, is refused, as are two different results for one
+/// trial and variant (both sources named); the same result twice counts once.
+///
+/// # Errors
+/// A message naming the shard file, the trial and the variant.
+fn merge_rows(e: &Experiment, rows: Vec<(TrialRow, PathBuf)>) -> Result<Vec<TrialRow>> {
+    let ids = trial_ids(e);
+    let mut kept: BTreeMap<(usize, u8), (TrialRow, PathBuf)> = BTreeMap::new();
+    for (r, src) in rows {
+        let id = ids.get(r.trial).ok_or_else(|| {
+            format!(
+                "{}: trial {} is not in the experiment (it has trials 0 to {}): a shard of another run",
+                src.display(),
+                r.trial,
+                ids.len().saturating_sub(1)
+            )
+        })?;
+        if !e.variants.contains(&r.variant) {
+            return Err(format!(
+                "{}: trial {} variant {} is not in the experiment (variants {:?}): a shard of another run",
+                src.display(),
+                r.trial,
+                r.variant,
+                e.variants
+            )
+            .into());
+        }
+        if r.imu != id.imu || r.harshness != id.harshness || r.rate_hz != id.rate {
+            return Err(format!(
+                "{}: trial {} is {}, harshness {}, {} Hz here, the experiment's trial {} is {}: a shard of another run",
+                src.display(),
+                r.trial,
+                r.imu,
+                r.harshness,
+                r.rate_hz,
+                r.trial,
+                id.cell_label()
+            )
+            .into());
+        }
+        match kept.get(&(r.trial, r.variant)) {
+            Some((x, _)) if *x == r => {}
+            Some((_, first)) => {
+                return Err(format!(
+                    "trial {} variant {} has two different results, in {} and in {}: merge shards of one run only",
+                    r.trial,
+                    r.variant,
+                    first.display(),
+                    src.display()
+                )
+                .into());
+            }
+            None => {
+                kept.insert((r.trial, r.variant), (r, src));
+            }
+        }
+    }
+    Ok(kept.into_values().map(|(r, _)| r).collect())
+}
+
 /// `zupt merge`.
 pub fn merge(a: MergeArgs) -> Result<()> {
     let mut exp: Option<Experiment> = None;
@@ -730,11 +814,10 @@ pub fn merge(a: MergeArgs) -> Result<()> {
             }
         }
         exp = Some(x);
-        rows.extend(r);
+        rows.extend(r.into_iter().map(|row| (row, p.clone())));
     }
     let e = exp.ok_or("no shard directories")?;
-    let mut seen = std::collections::BTreeSet::new();
-    rows.retain(|r| seen.insert((r.trial, r.variant)));
+    let rows = merge_rows(&e, rows)?;
     let expected = trial_ids(&e).len() * e.variants.len();
     if rows.len() != expected {
         return Err(format!(

@@ -6,9 +6,9 @@ use super::*;
 #[derive(Debug, Clone)]
 pub(super) struct TrialId {
     pub(super) trial: usize,
-    imu: String,
-    harshness: f64,
-    rate: f64,
+    pub(super) imu: String,
+    pub(super) harshness: f64,
+    pub(super) rate: f64,
     /// Gait speed (m/s); `None`: the default walk.
     speed: Option<f64>,
     pub(super) k: usize,
