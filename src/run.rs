@@ -208,6 +208,7 @@ impl RunArgs {
                 strides: self.strides.clone(),
                 plot: self.plot.clone(),
                 force: self.force,
+                keep_trajectory: false,
             },
             max_stance_gap_s: self.max_stance_gap,
         })

@@ -15,6 +15,23 @@ use zupt_core::Output;
 /// flag, and the filter's position σ NED (m) and yaw σ (rad).
 pub const CSV_HEADER: &str = "t_s,pos_n_m,pos_e_m,pos_d_m,vel_n_m_s,vel_e_m_s,vel_d_m_s,roll_rad,pitch_rad,yaw_rad,bias_acc_x_m_s2,bias_acc_y_m_s2,bias_acc_z_m_s2,bias_gyro_x_rad_s,bias_gyro_y_rad_s,bias_gyro_z_rad_s,stance,pos_std_n_m,pos_std_e_m,pos_std_d_m,yaw_std_rad";
 
+/// The numbers of one output in [`CSV_HEADER`]'s order (the stance flag as 0 or 1).
+pub fn values_of(o: &Output) -> [f64; 21] {
+    let s = &o.state;
+    let v = |x: &Vector3<f64>| [x.x, x.y, x.z];
+    let mut r = [0.0; 21];
+    r[0] = o.t_s;
+    r[1..4].copy_from_slice(&v(&s.pos_m));
+    r[4..7].copy_from_slice(&v(&s.vel_m_s));
+    r[7..10].copy_from_slice(&v(&o.euler_rad));
+    r[10..13].copy_from_slice(&v(&s.bias_acc_m_s2));
+    r[13..16].copy_from_slice(&v(&s.bias_gyro_rad_s));
+    r[16] = if o.stance { 1.0 } else { 0.0 };
+    r[17..20].copy_from_slice(&v(&o.pos_std_m));
+    r[20] = o.yaw_std_rad;
+    r
+}
+
 /// Write buffer of the trajectory file (bytes).
 const WRITE_BUFFER: usize = 1 << 20;
 

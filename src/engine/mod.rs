@@ -49,6 +49,13 @@ pub enum Input {
     Simulated(PathBuf),
     /// A phone's Sensor Logger export (a directory or a zip).
     SensorLogger(PathBuf),
+    /// A delimited text in memory (a CSV built by a caller), read and checked as a file.
+    Bytes {
+        /// Its name in messages.
+        label: PathBuf,
+        /// The text.
+        bytes: Vec<u8>,
+    },
     /// Samples in memory, already in SI units and the body frame and checked.
     Record {
         /// Its name in messages.
@@ -79,7 +86,7 @@ impl Input {
     pub fn label(&self) -> &Path {
         match self {
             Input::Path(p) | Input::Simulated(p) | Input::SensorLogger(p) => p,
-            Input::Record { label, .. } => label,
+            Input::Record { label, .. } | Input::Bytes { label, .. } => label,
         }
     }
 }
@@ -231,6 +238,9 @@ pub struct Outputs {
     pub plot: Option<PathBuf>,
     /// Replace existing outputs.
     pub force: bool,
+    /// Keep every output in [`Report::trajectory`] (memory grows with the input: about 250
+    /// bytes a sample).
+    pub keep_trajectory: bool,
 }
 
 /// Everything one run needs, decided before a byte of input is read.
@@ -332,6 +342,22 @@ pub fn prepare(plan: &Plan) -> Result<Loaded> {
             label: label.clone(),
             simulated: None,
         },
+        Input::Bytes { label, bytes } => {
+            crate::pipeline::check_text_head(
+                label,
+                &bytes[..bytes.len().min(crate::pipeline::HEAD_BYTES)],
+            )?;
+            let source = Source::Memory {
+                label: label.clone(),
+                bytes: bytes.clone(),
+            };
+            let format = plan.format.unwrap_or(Format::Csv);
+            Loaded {
+                prepared: Prepared::csv(source, format, spec)?,
+                label: label.clone(),
+                simulated: None,
+            }
+        }
         Input::Path(path) => {
             let source = Source::new(path)?;
             let label = source.label().to_path_buf();
@@ -390,6 +416,8 @@ pub struct Report {
     pub strides: Vec<Stride>,
     /// The configuration it ran.
     pub config: Config,
+    /// Every output, with [`Outputs::keep_trajectory`] (else empty).
+    pub trajectory: Vec<zupt_core::Output>,
 }
 
 /// Run the plan: read, configure, stream through the estimator into the outputs, summarise.
@@ -460,6 +488,9 @@ pub fn run_loaded(plan: &Plan, loaded: &Loaded, cfg: Config) -> Result<Report> {
         input.has_truth,
         outs.plot.is_some(),
     );
+    if outs.keep_trajectory {
+        stats.kept = Some(Vec::with_capacity(input.n));
+    }
     if let Some((_, cps)) = &loaded.simulated {
         stats.at_times = Some(AtTimes::new(cps.iter().map(|c| c.t_s).collect()));
     }
@@ -502,6 +533,7 @@ pub fn run_loaded(plan: &Plan, loaded: &Loaded, cfg: Config) -> Result<Report> {
         w.commit()?;
     }
     let strides = stats.all_strides();
+    let trajectory = stats.kept.take().unwrap_or_default();
     if let Some(p) = &outs.strides {
         crate::trajectory::write_strides(p, outs.force, &strides)?;
     }
@@ -513,6 +545,7 @@ pub fn run_loaded(plan: &Plan, loaded: &Loaded, cfg: Config) -> Result<Report> {
         summary: j,
         strides,
         config: cfg,
+        trajectory,
     })
 }
 
@@ -610,4 +643,12 @@ pub fn check_output(input: &Path, out: &Path, force: bool) -> Result<()> {
         });
     }
     Ok(())
+}
+
+/// `cfg` as TOML (every default included), as `zupt run --print-config` prints it.
+///
+/// # Errors
+/// A configuration that does not serialise.
+pub fn config_toml(cfg: &Config) -> Result<String> {
+    Ok(toml::to_string(cfg)?)
 }

@@ -63,6 +63,8 @@ pub struct Stats {
     pub stride_rows: Vec<Stride>,
     /// The outputs at a simulated walk's checkpoint times, when asked for.
     pub at_times: Option<crate::engine::AtTimes>,
+    /// Every output, when the caller keeps the trajectory in memory.
+    pub kept: Option<Vec<Output>>,
 }
 
 impl Stats {
@@ -88,6 +90,7 @@ impl Stats {
             strides: StrideTracker::new(),
             stride_rows: Vec::new(),
             at_times: None,
+            kept: None,
         }
     }
 
@@ -117,6 +120,9 @@ impl Stats {
         self.outputs += 1;
         if let Some(at) = self.at_times.as_mut() {
             at.push(o);
+        }
+        if let Some(k) = self.kept.as_mut() {
+            k.push(*o);
         }
         if let Some(tr) = self.truth.as_mut() {
             tr.est.push(p);

@@ -1,0 +1,237 @@
+//! `zupt._zupt`: the Python extension of the wheel `zupt`, a thin layer over
+//! [`zupt::engine`] (which knows nothing of Python). The Python package `zupt` wraps it with
+//! NumPy arrays, `warnings` and docstrings.
+
+use std::path::PathBuf;
+use std::str::FromStr;
+
+use pyo3::create_exception;
+use pyo3::exceptions::{PyException, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyBytes, PyDict};
+
+use zupt::engine::{self, Estimator, Input, Outputs, Plan};
+use zupt_core::input::InputSpec;
+
+create_exception!(
+    _zupt,
+    ZuptError,
+    PyException,
+    "Every error of zupt; the message names the file, line and field, or the argument."
+);
+create_exception!(
+    _zupt,
+    InputError,
+    ZuptError,
+    "The input could not be read, or is wrong (file, line, field)."
+);
+create_exception!(
+    _zupt,
+    ConfigError,
+    ZuptError,
+    "A configuration (TOML file or argument) is invalid."
+);
+create_exception!(
+    _zupt,
+    EstimatorError,
+    ZuptError,
+    "The estimator failed on the input (a covariance that is no longer positive definite)."
+);
+
+/// The Python exception of a zupt error, with the CLI's message.
+fn to_py(e: zupt::error::Error) -> PyErr {
+    use zupt::error::Error as E;
+    let msg = e.to_string();
+    let config = |c: &zupt_core::Error| match c {
+        zupt_core::Error::Config { .. } => true,
+        zupt_core::Error::Parse { path, .. } => path.extension().is_some_and(|x| x == "toml"),
+        _ => false,
+    };
+    match &e {
+        E::Estimator { .. } => EstimatorError::new_err(msg),
+        E::Core(c) if config(c) => ConfigError::new_err(msg),
+        _ => InputError::new_err(msg),
+    }
+}
+
+/// An optional argument parsed as the CLI parses its flag.
+fn parse<T: FromStr>(name: &str, v: Option<&str>) -> PyResult<Option<T>>
+where
+    T::Err: std::fmt::Display,
+{
+    v.map(|s| T::from_str(s).map_err(|e| PyValueError::new_err(format!("{name}={s:?}: {e}"))))
+        .transpose()
+}
+
+/// The little-endian bytes of rows of numbers.
+fn rows_bytes<const N: usize>(rows: impl Iterator<Item = [f64; N]>) -> Vec<u8> {
+    let mut out = Vec::new();
+    for r in rows {
+        for x in r {
+            out.extend_from_slice(&x.to_le_bytes());
+        }
+    }
+    out
+}
+
+/// A delimited text of samples `t_s,ax,ay,az,gx,gy,gz` from little-endian `f64` bytes (`t`:
+/// n values, `acc` and `gyro`: n × 3, row-major), numbers shortest round-trip.
+fn samples_csv(t: &[u8], acc: &[u8], gyro: &[u8]) -> PyResult<Vec<u8>> {
+    let f = |b: &[u8]| -> Vec<f64> {
+        b.chunks_exact(8)
+            .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
+            .collect()
+    };
+    let (t, a, g) = (f(t), f(acc), f(gyro));
+    if a.len() != 3 * t.len() || g.len() != 3 * t.len() {
+        return Err(PyValueError::new_err(format!(
+            "acc and gyro need 3 columns for each of the {} times (have {} and {} values)",
+            t.len(),
+            a.len(),
+            g.len()
+        )));
+    }
+    let mut out = b"t_s,ax,ay,az,gx,gy,gz\n".to_vec();
+    for k in 0..t.len() {
+        let row = [
+            t[k],
+            a[3 * k],
+            a[3 * k + 1],
+            a[3 * k + 2],
+            g[3 * k],
+            g[3 * k + 1],
+            g[3 * k + 2],
+        ];
+        for (i, x) in row.iter().enumerate() {
+            // `{:?}` of an f64 is its shortest round-trip form.
+            out.extend_from_slice(format!("{x:?}").as_bytes());
+            out.push(if i == 6 { b'\n' } else { b',' });
+        }
+    }
+    Ok(out)
+}
+
+/// Run the estimator, as `zupt run`; see the Python package's `zupt.run`.
+#[pyfunction]
+#[pyo3(signature = (
+    path=None, *, samples=None, format=None, variant=None, stance=None, threshold=None,
+    window=None, smooth=false, config=None, height_hold=None, rate_hz=None, fill_gaps_s=None,
+    acc_unit=None, gyro_unit=None, time_unit=None, axes=None, columns=None,
+    max_stance_gap_s=engine::MAX_STANCE_GAP_S
+))]
+#[allow(clippy::type_complexity)]
+fn run<'py>(
+    py: Python<'py>,
+    path: Option<PathBuf>,
+    samples: Option<(Vec<u8>, Vec<u8>, Vec<u8>)>,
+    format: Option<&str>,
+    variant: Option<u8>,
+    stance: Option<&str>,
+    threshold: Option<f64>,
+    window: Option<usize>,
+    smooth: bool,
+    config: Option<PathBuf>,
+    height_hold: Option<&str>,
+    rate_hz: Option<f64>,
+    fill_gaps_s: Option<f64>,
+    acc_unit: Option<&str>,
+    gyro_unit: Option<&str>,
+    time_unit: Option<&str>,
+    axes: Option<&str>,
+    columns: Option<&str>,
+    max_stance_gap_s: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let input = match (path, samples) {
+        (Some(p), None) => Input::classify(&p, parse("format", format)?),
+        (None, Some((t, a, g))) => Input::Bytes {
+            label: PathBuf::from("<samples>"),
+            bytes: samples_csv(&t, &a, &g)?,
+        },
+        _ => {
+            return Err(PyValueError::new_err(
+                "give a path or samples, one of the two",
+            ))
+        }
+    };
+    let d = InputSpec::default();
+    let plan = Plan {
+        input,
+        format: parse("format", format)?,
+        spec: InputSpec {
+            columns: parse("columns", columns)?,
+            acc_unit: parse("acc_unit", acc_unit)?.unwrap_or(d.acc_unit),
+            gyro_unit: parse("gyro_unit", gyro_unit)?.unwrap_or(d.gyro_unit),
+            time_unit: parse("time_unit", time_unit)?.unwrap_or(d.time_unit),
+            axes: parse("axes", axes)?.unwrap_or(d.axes),
+            rate_hz,
+            skip_empty_rows: false,
+            fill_gaps_s,
+        },
+        estimator: Estimator {
+            variant,
+            config_file: config,
+            detector: parse("stance", stance)?,
+            threshold,
+            window,
+            openshoe_bias_zeroing: false,
+            height_hold: parse("height_hold", height_hold)?,
+            filter_noise: None,
+            smooth,
+        },
+        outputs: Outputs {
+            keep_trajectory: true,
+            ..Outputs::default()
+        },
+        max_stance_gap_s,
+    };
+    // The estimator runs without the GIL: other Python threads go on meanwhile.
+    let (report, notes) = py
+        .detach(|| -> zupt::error::Result<_> {
+            engine::check_outputs(&plan)?;
+            let loaded = engine::prepare(&plan)?;
+            let cfg = engine::config(&plan, &loaded)?;
+            let report = engine::run_loaded(&plan, &loaded, cfg)?;
+            Ok((report, loaded.prepared.notes.clone()))
+        })
+        .map_err(to_py)?;
+    let traj = rows_bytes(report.trajectory.iter().map(zupt::trajectory::values_of));
+    let strides = rows_bytes(report.strides.iter().map(|s| s.values()));
+    let out = PyDict::new(py);
+    out.set_item("trajectory", PyBytes::new(py, &traj))?;
+    out.set_item("strides", PyBytes::new(py, &strides))?;
+    out.set_item("summary", report.summary.to_string())?;
+    out.set_item("notes", notes)?;
+    out.set_item(
+        "config",
+        toml_text(&report.config).map_err(PyValueError::new_err)?,
+    )?;
+    Ok(out)
+}
+
+/// The configuration as TOML.
+fn toml_text(cfg: &zupt_core::Config) -> Result<String, String> {
+    zupt::engine::config_toml(cfg).map_err(|e| e.to_string())
+}
+
+/// The trajectory's and the strides' column names, in their CSV order.
+#[pyfunction]
+fn columns() -> (Vec<&'static str>, Vec<&'static str>) {
+    (
+        zupt::trajectory::CSV_HEADER.split(',').collect(),
+        zupt_core::strides::STRIDE_CSV_HEADER.split(',').collect(),
+    )
+}
+
+/// The extension module.
+#[pymodule]
+fn _zupt(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add_function(wrap_pyfunction!(columns, m)?)?;
+    let py = m.py();
+    m.add("ZuptError", py.get_type::<ZuptError>())?;
+    m.add("InputError", py.get_type::<InputError>())?;
+    m.add("ConfigError", py.get_type::<ConfigError>())?;
+    m.add("EstimatorError", py.get_type::<EstimatorError>())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

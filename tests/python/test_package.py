@@ -1,0 +1,105 @@
+"""The Python package `zupt` (the wheel built by scripts/test.sh): the CLI's results bit for
+bit, samples from memory, gaitmap-style DataFrames, errors and warnings as Python's."""
+import json
+import subprocess
+import warnings
+
+import numpy as np
+import pytest
+
+import zupt
+from conftest import OPENSHOE, ROOT, ZUPT
+
+PYSHOE = ROOT.parent / "shared" / "data" / "pyshoe-vicon" / "2017-11-22-11-23-25.csv"
+
+
+def cli(path, tmp_path, *args):
+    """`zupt run --summary-json --output` of the release binary: (trajectory rows, summary)."""
+    out = tmp_path / "t.csv"
+    p = subprocess.run(
+        [str(ZUPT), "run", "--input", str(path), "--summary-json", "--output", str(out), *args],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    rows = np.loadtxt(out, delimiter=",", skiprows=1, ndmin=2)
+    return rows, json.loads(p.stdout)
+
+
+def as_rows(traj):
+    return np.column_stack([traj[c] for c in zupt.TRAJECTORY_COLUMNS])
+
+
+@pytest.mark.parametrize(
+    "path,args,kw",
+    [
+        (OPENSHOE, [], {}),
+        (OPENSHOE, ["--variant", "1", "--stance", "shoe", "--threshold", "3e4"],
+         dict(variant=1, stance="shoe", threshold=3e4)),
+        (PYSHOE, ["--smooth", "--variant", "4"], dict(smooth=True, variant=4)),
+    ],
+)
+def test_run_is_the_cli_bit_for_bit(path, args, kw, tmp_path):
+    rows, summary = cli(path, tmp_path, *args)
+    r = zupt.run(path, **kw)
+    got = as_rows(r.trajectory)
+    assert got.shape == rows.shape
+    # The CSV's numbers are shortest round-trip: equal floats, not close ones.
+    assert np.array_equal(got, rows)
+    assert r.summary == summary
+    assert len(r.strides) == summary["strides"]["count"]
+
+
+def test_samples_in_memory_are_the_file(tmp_path):
+    data = np.loadtxt(PYSHOE, delimiter=",", skiprows=1, usecols=range(7))
+    path = tmp_path / "walk.csv"
+    with open(path, "w") as f:
+        f.write("t_s,ax,ay,az,gx,gy,gz\n")
+        for row in data:
+            f.write(",".join(repr(float(x)) for x in row) + "\n")
+    rows, summary = cli(path, tmp_path)
+    r = zupt.run({"t_s": data[:, 0], "acc": data[:, 1:4], "gyro": data[:, 4:7]})
+    assert np.array_equal(as_rows(r.trajectory), rows)
+    assert r.summary == summary
+
+
+def test_a_gaitmap_dataframe_is_read_in_degrees_per_second():
+    pd = pytest.importorskip("pandas")
+    data = np.loadtxt(PYSHOE, delimiter=",", skiprows=1, usecols=range(7))
+    df = pd.DataFrame(
+        {
+            "acc_x": data[:, 1], "acc_y": data[:, 2], "acc_z": data[:, 3],
+            "gyr_x": np.degrees(data[:, 4]), "gyr_y": np.degrees(data[:, 5]),
+            "gyr_z": np.degrees(data[:, 6]),
+        }
+    )
+    r = zupt.run(df, rate_hz=200.0)
+    rad = zupt.run({"t_s": np.arange(len(data)) / 200.0, "acc": data[:, 1:4], "gyro": data[:, 4:7]})
+    assert len(r.trajectory) == len(data)
+    # Degrees converted back are the radians to the last bit or two: the tracks agree to µm.
+    d = np.abs(as_rows(r.trajectory)[:, 1:4] - as_rows(rad.trajectory)[:, 1:4]).max()
+    assert d < 1e-6, d
+    assert isinstance(r.to_pandas(), pd.DataFrame)
+    with pytest.raises(ValueError, match="rate_hz"):
+        zupt.run(df)
+
+
+def test_errors_and_warnings_are_pythons(tmp_path):
+    with pytest.raises(zupt.InputError, match="No such file"):
+        zupt.run(tmp_path / "missing.csv")
+    bad = tmp_path / "bad.csv"
+    bad.write_text("t_s,ax,ay,az,gx,gy,gz\n0,0,0,-9.8,0,0,0\n0.01,0,nan,-9.8,0,0,0\n")
+    with pytest.raises(zupt.InputError, match=r"bad.csv:3"):
+        zupt.run(bad)
+    cfg = tmp_path / "c.toml"
+    cfg.write_text("[detector]\nwindow = 3.5\n")
+    with pytest.raises(zupt.ConfigError, match=r"c.toml:2.*detector.window"):
+        zupt.run(OPENSHOE, config=cfg)
+    with pytest.raises(ValueError, match="stance"):
+        zupt.run(OPENSHOE, stance="nope")
+    # A detector that finds no stance: the run's warnings arrive through `warnings`.
+    with warnings.catch_warnings(record=True) as w:
+        warnings.simplefilter("always")
+        r = zupt.run(OPENSHOE, variant=1, stance="shoe", threshold=1e-3)
+    assert r.warnings and any(issubclass(x.category, zupt.ZuptWarning) for x in w)
+    assert issubclass(zupt.InputError, zupt.ZuptError)
