@@ -11,7 +11,10 @@ fi
 cargo build --release --workspace --bins
 cargo xtask fmu
 # The Python package (abi3 wheel, PyO3 + maturin) into the test venv.
-rm -rf target/wheels
+rm -rf target/wheels python/zupt/fmu
+mkdir -p python/zupt/fmu/fmi3
+cp target/fmu/*.fmu python/zupt/fmu/
+cp target/fmu/fmi3/*.fmu python/zupt/fmu/fmi3/
 .venv/bin/maturin build --quiet --release -m python/Cargo.toml -o target/wheels
 .venv/bin/python -m pip install --quiet --disable-pip-version-check --force-reinstall --no-deps target/wheels/zupt-*.whl
 cargo test --workspace

@@ -222,10 +222,309 @@ fn columns() -> (Vec<&'static str>, Vec<&'static str>) {
     )
 }
 
+/// Read and check a recording as `zupt run` does, without running the estimator.
+#[pyfunction]
+#[pyo3(signature = (
+    path, *, format=None, rate_hz=None, fill_gaps_s=None, acc_unit=None, gyro_unit=None,
+    time_unit=None, axes=None, columns=None
+))]
+fn read<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+    format: Option<&str>,
+    rate_hz: Option<f64>,
+    fill_gaps_s: Option<f64>,
+    acc_unit: Option<&str>,
+    gyro_unit: Option<&str>,
+    time_unit: Option<&str>,
+    axes: Option<&str>,
+    columns: Option<&str>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = InputSpec::default();
+    let format = parse("format", format)?;
+    let plan = Plan {
+        format,
+        spec: InputSpec {
+            columns: parse("columns", columns)?,
+            acc_unit: parse("acc_unit", acc_unit)?.unwrap_or(d.acc_unit),
+            gyro_unit: parse("gyro_unit", gyro_unit)?.unwrap_or(d.gyro_unit),
+            time_unit: parse("time_unit", time_unit)?.unwrap_or(d.time_unit),
+            axes: parse("axes", axes)?.unwrap_or(d.axes),
+            rate_hz,
+            skip_empty_rows: false,
+            fill_gaps_s,
+        },
+        ..Plan::new(Input::classify(&path, format))
+    };
+    let (all, notes, warnings, label) = py
+        .detach(|| -> zupt::error::Result<_> {
+            let loaded = engine::prepare(&plan)?;
+            let all = loaded.prepared.collect()?;
+            Ok((
+                all,
+                loaded.prepared.notes.clone(),
+                loaded.prepared.warnings.clone(),
+                loaded.label,
+            ))
+        })
+        .map_err(to_py)?;
+    let out = PyDict::new(py);
+    out.set_item(
+        "samples",
+        PyBytes::new(
+            py,
+            &rows_bytes(all.samples.iter().map(|s| {
+                let (a, g) = (s.acc_m_s2, s.gyro_rad_s);
+                [s.t_s, a.x, a.y, a.z, g.x, g.y, g.z]
+            })),
+        ),
+    )?;
+    if let Some(st) = &all.stance {
+        out.set_item("stance", st.clone())?;
+    }
+    if let Some(tr) = &all.truth_pos_m {
+        out.set_item(
+            "truth",
+            PyBytes::new(py, &rows_bytes(tr.iter().map(|p| [p.x, p.y, p.z]))),
+        )?;
+    }
+    out.set_item("notes", notes)?;
+    out.set_item("warnings", warnings)?;
+    out.set_item("label", label)?;
+    Ok(out)
+}
+
+/// Simulate a walk and its IMU in memory, as `zupt simulate` does.
+#[pyfunction]
+#[pyo3(signature = (
+    *, scenario="rectangle", imu="bmi085", seed=1, harshness=None, rate_hz=None, strides=None,
+    speed=None, gait="walk", foot_motion="planar"
+))]
+fn simulate<'py>(
+    py: Python<'py>,
+    scenario: &str,
+    imu: &str,
+    seed: u64,
+    harshness: Option<f64>,
+    rate_hz: Option<f64>,
+    strides: Option<usize>,
+    speed: Option<f64>,
+    gait: &str,
+    foot_motion: &str,
+) -> PyResult<Bound<'py, PyDict>> {
+    let args = zupt::simulate::SimArgs {
+        scenario: scenario.to_string(),
+        imu: imu.to_string(),
+        harshness,
+        rate: rate_hz,
+        seed,
+        strides,
+        speed,
+        gait: parse("gait", Some(gait))?.expect("given"),
+        foot_motion: parse("foot_motion", Some(foot_motion))?.expect("given"),
+        out: PathBuf::new(),
+        plot: false,
+        force: false,
+    };
+    let (spec, run) = py
+        .detach(|| -> zupt::error::Result<_> {
+            let spec = zupt::simulate::spec_of(&args)?;
+            let run = zupt::simulate::run_spec(&spec)?;
+            Ok((spec, run))
+        })
+        .map_err(to_py)?;
+    let w = &run.walk;
+    let imu_rows = run.imu.iter().map(|s| {
+        let (a, g) = (s.acc_m_s2, s.gyro_rad_s);
+        [s.t_s, a.x, a.y, a.z, g.x, g.y, g.z]
+    });
+    // The truth at each IMU sample (the physics step it stands for), NED.
+    let truth_rows = run.imu.iter().map(|s| {
+        let t = w.truth_for(s.t_s);
+        let (r, p, y) = t.q_nb.euler_angles();
+        [
+            s.t_s, t.pos_m.x, t.pos_m.y, t.pos_m.z, t.vel_m_s.x, t.vel_m_s.y, t.vel_m_s.z, r, p, y,
+        ]
+    });
+    let cps = w
+        .checkpoints
+        .iter()
+        .map(|c| [c.t_s, c.pos_m[0], c.pos_m[1], c.pos_m[2], c.yaw_rad]);
+    let out = PyDict::new(py);
+    out.set_item("imu", PyBytes::new(py, &rows_bytes(imu_rows)))?;
+    out.set_item("stance", run.stance.clone())?;
+    out.set_item("truth", PyBytes::new(py, &rows_bytes(truth_rows)))?;
+    out.set_item("checkpoints", PyBytes::new(py, &rows_bytes(cps)))?;
+    out.set_item(
+        "config",
+        toml::to_string(&spec).map_err(|e| PyValueError::new_err(e.to_string()))?,
+    )?;
+    Ok(out)
+}
+
+/// `zupt montecarlo --out OUT`, its files written there; `shard` is `(i, n)`.
+#[pyfunction]
+#[pyo3(signature = (
+    out, *, trials=None, shard=None, config=None, seed=None, variants=None, imu=None,
+    harshness=None, rate_hz=None, scenario=None, stance=None, smooth=false, walks=None,
+    noise_seeds=None, resume=false, force=false
+))]
+fn montecarlo(
+    py: Python<'_>,
+    out: PathBuf,
+    trials: Option<usize>,
+    shard: Option<(usize, usize)>,
+    config: Option<PathBuf>,
+    seed: Option<u64>,
+    variants: Option<Vec<u8>>,
+    imu: Option<Vec<String>>,
+    harshness: Option<Vec<f64>>,
+    rate_hz: Option<Vec<f64>>,
+    scenario: Option<String>,
+    stance: Option<String>,
+    smooth: bool,
+    walks: Option<usize>,
+    noise_seeds: Option<usize>,
+    resume: bool,
+    force: bool,
+) -> PyResult<()> {
+    let list = |v: Option<Vec<String>>| v.map(|v| v.join(","));
+    let nums = |v: Option<Vec<f64>>| list(v.map(|v| v.iter().map(|x| format!("{x:?}")).collect()));
+    let a = zupt::montecarlo::McArgs {
+        config,
+        trials,
+        variants: list(variants.map(|v| v.iter().map(u8::to_string).collect())),
+        imu: list(imu),
+        harshness: nums(harshness),
+        rate: nums(rate_hz),
+        scenario,
+        seed,
+        stance,
+        smooth,
+        walks,
+        noise_seeds,
+        shard: shard.map(|(i, n)| format!("{i}/{n}")),
+        resume,
+        force,
+        ..zupt::montecarlo::McArgs::new(out)
+    };
+    py.detach(|| zupt::montecarlo::run(a)).map_err(to_py)
+}
+
+/// `zupt merge DIRS --out OUT`.
+#[pyfunction]
+#[pyo3(signature = (dirs, out, *, force=false))]
+fn merge(py: Python<'_>, dirs: Vec<PathBuf>, out: PathBuf, force: bool) -> PyResult<()> {
+    let a = zupt::montecarlo::MergeArgs {
+        dirs,
+        out,
+        force,
+        print_summary: false,
+    };
+    py.detach(|| zupt::montecarlo::merge(a)).map_err(to_py)
+}
+
+/// One sample at a time, for live data: the estimator of `zupt run` on a stream.
+#[pyclass(unsendable)]
+struct Navigator {
+    nav: zupt_core::Navigator,
+}
+
+#[pymethods]
+impl Navigator {
+    /// A navigator for samples at `rate_hz` (Hz), the paper's `variant` (default: the default
+    /// estimate) and an optional TOML `config` on top.
+    #[new]
+    #[pyo3(signature = (rate_hz, *, variant=None, config=None, stance=None))]
+    fn new(
+        rate_hz: f64,
+        variant: Option<u8>,
+        config: Option<PathBuf>,
+        stance: Option<&str>,
+    ) -> PyResult<Self> {
+        if !(rate_hz.is_finite() && rate_hz > 0.0) {
+            return Err(PyValueError::new_err(format!(
+                "rate_hz={rate_hz}: must be finite and > 0 (Hz)"
+            )));
+        }
+        let est = Estimator {
+            variant,
+            config_file: config,
+            detector: parse("stance", stance)?,
+            ..Estimator::default()
+        };
+        let cfg = est
+            .config(
+                std::path::Path::new("<live>"),
+                zupt_core::io::Format::Csv,
+                Some(1.0 / rate_hz),
+                None,
+            )
+            .map_err(to_py)?;
+        let nav = zupt_core::Navigator::new(&cfg)
+            .map_err(|e| to_py(zupt::error::Error::Core(e)))?;
+        Ok(Self { nav })
+    }
+
+    /// Push samples: `t` (n, s), `acc` (n × 3, m/s², body frame) and `gyro` (n × 3, rad/s) as
+    /// little-endian f64 bytes. Returns the outputs that became available, as trajectory rows.
+    fn push_many<'py>(
+        &mut self,
+        py: Python<'py>,
+        t: Vec<u8>,
+        acc: Vec<u8>,
+        gyro: Vec<u8>,
+    ) -> PyResult<Bound<'py, PyBytes>> {
+        let f = |b: &[u8]| -> Vec<f64> {
+            b.chunks_exact(8)
+                .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
+                .collect()
+        };
+        let (t, a, g) = (f(&t), f(&acc), f(&gyro));
+        if a.len() != 3 * t.len() || g.len() != 3 * t.len() {
+            return Err(PyValueError::new_err(
+                "acc and gyro need 3 columns for each time",
+            ));
+        }
+        let mut rows = Vec::new();
+        for k in 0..t.len() {
+            let s = zupt_core::ImuSample {
+                t_s: t[k],
+                acc_m_s2: nalgebra::Vector3::new(a[3 * k], a[3 * k + 1], a[3 * k + 2]),
+                gyro_rad_s: nalgebra::Vector3::new(g[3 * k], g[3 * k + 1], g[3 * k + 2]),
+            };
+            self.nav
+                .push(s, None, |o| rows.push(zupt::trajectory::values_of(o)))
+                .map_err(|e| InputError::new_err(format!("sample {k} (t = {} s): {e}", t[k])))?;
+        }
+        Ok(PyBytes::new(py, &rows_bytes(rows.into_iter())))
+    }
+
+    /// The outputs still held (the detector's window, a record that never aligned).
+    fn finish<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
+        let mut rows = Vec::new();
+        self.nav
+            .finish(|o| rows.push(zupt::trajectory::values_of(o)))
+            .map_err(|e| EstimatorError::new_err(e.to_string()))?;
+        Ok(PyBytes::new(py, &rows_bytes(rows.into_iter())))
+    }
+
+    /// Samples pushed so far.
+    #[getter]
+    fn pushed(&self) -> u64 {
+        self.nav.pushed()
+    }
+}
+
 /// The extension module.
 #[pymodule]
 fn _zupt(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add_function(wrap_pyfunction!(read, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(montecarlo, m)?)?;
+    m.add_function(wrap_pyfunction!(merge, m)?)?;
+    m.add_class::<Navigator>()?;
     m.add_function(wrap_pyfunction!(columns, m)?)?;
     let py = m.py();
     m.add("ZuptError", py.get_type::<ZuptError>())?;

@@ -19,7 +19,8 @@ import json
 import os
 import warnings as _warnings
 from dataclasses import dataclass, field
-from typing import Any, Optional, Union
+import pathlib
+from typing import Any, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -28,6 +29,14 @@ from ._zupt import ConfigError, EstimatorError, InputError, ZuptError
 
 __all__ = [
     "run",
+    "read",
+    "simulate",
+    "montecarlo",
+    "merge",
+    "Navigator",
+    "fmu_path",
+    "Recording",
+    "Simulation",
     "Result",
     "ZuptError",
     "InputError",
@@ -187,3 +196,170 @@ def run(
         notes=list(raw["notes"]),
         config=raw["config"],
     )
+
+
+IMU_COLUMNS = ("t_s", "ax", "ay", "az", "gx", "gy", "gz")
+"""Columns of IMU samples: time (s), specific force (m/s², body frame), angular rate (rad/s)."""
+
+
+@dataclass
+class Recording:
+    """IMU samples as ``zupt run`` reads them: SI units, body frame (z down at rest), checked.
+
+    ``imu``: structured array of ``IMU_COLUMNS``; ``stance``: the file's stance column (or
+    ``None``); ``truth``: its reference positions (n × 3, m) or ``None``; ``notes`` and
+    ``warnings``: the reader's decisions and warnings.
+    """
+
+    imu: np.ndarray
+    stance: Optional[np.ndarray]
+    truth: Optional[np.ndarray]
+    notes: list
+    warnings: list
+
+
+def read(path: Union[str, os.PathLike], **kw) -> Recording:
+    """Read and check a recording without running the estimator.
+
+    Keyword arguments as ``run``'s input arguments: ``format``, ``rate_hz``, ``fill_gaps_s``,
+    ``acc_unit``, ``gyro_unit``, ``time_unit``, ``axes``, ``columns``. The reader's warnings
+    are also issued as ``ZuptWarning``.
+    """
+    raw = _zupt.read(os.fspath(path), **kw)
+    for w in raw["warnings"]:
+        _warnings.warn(w, ZuptWarning, stacklevel=2)
+    truth = raw.get("truth")
+    return Recording(
+        imu=_structured(raw["samples"], IMU_COLUMNS),
+        stance=None if raw.get("stance") is None else np.asarray(raw["stance"], dtype=bool),
+        truth=None if truth is None else np.frombuffer(truth, "<f8").reshape(-1, 3).copy(),
+        notes=list(raw["notes"]),
+        warnings=list(raw["warnings"]),
+    )
+
+
+TRUTH_COLUMNS = ("t_s", "pos_n_m", "pos_e_m", "pos_d_m", "vel_n_m_s", "vel_e_m_s", "vel_d_m_s",
+                 "roll_rad", "pitch_rad", "yaw_rad")
+CHECKPOINT_COLUMNS = ("t_s", "pos_n_m", "pos_e_m", "pos_d_m", "yaw_rad")
+
+
+@dataclass
+class Simulation:
+    """A simulated walk: ``imu`` (``IMU_COLUMNS``), ``stance`` (the foot flat, per sample),
+    ``truth`` at each IMU sample (``TRUTH_COLUMNS``, NED), ``checkpoints``
+    (``CHECKPOINT_COLUMNS``) and the ``config`` (TOML) that reproduces it."""
+
+    imu: np.ndarray
+    stance: np.ndarray
+    truth: np.ndarray
+    checkpoints: np.ndarray
+    config: str
+
+
+def simulate(**kw) -> Simulation:
+    """Simulate a walk and its IMU in memory, as ``zupt simulate`` does.
+
+    Keywords: ``scenario`` (straight, rectangle, figure8, random), ``imu`` (a preset or a TOML
+    file), ``seed``, ``harshness`` (0–1), ``rate_hz``, ``strides``, ``speed`` (m/s), ``gait``
+    (walk, run), ``foot_motion`` (planar, natural).
+
+    >>> s = zupt.simulate(scenario="straight", strides=2, imu="ideal")
+    >>> float(s.imu["az"][0]) < -9  # z down at rest
+    True
+    """
+    raw = _zupt.simulate(**kw)
+    return Simulation(
+        imu=_structured(raw["imu"], IMU_COLUMNS),
+        stance=np.asarray(raw["stance"], dtype=bool),
+        truth=_structured(raw["truth"], TRUTH_COLUMNS),
+        checkpoints=_structured(raw["checkpoints"], CHECKPOINT_COLUMNS),
+        config=raw["config"],
+    )
+
+
+def montecarlo(out: Union[str, os.PathLike], *, shard: Optional[Tuple[int, int]] = None,
+               **kw) -> dict:
+    """Run ``zupt montecarlo --out OUT`` (its files are written there) and return its
+    ``summary.json`` as a dict. ``shard=(i, n)`` runs every n-th trial from i, for ``merge``.
+
+    Keywords: ``trials``, ``config`` (a TOML file), ``seed``, ``variants`` (list of 1–7),
+    ``imu``, ``harshness``, ``rate_hz`` (lists), ``scenario``, ``stance``, ``smooth``,
+    ``walks``, ``noise_seeds``, ``resume``, ``force``; as the CLI's flags.
+    """
+    if "config" in kw and kw["config"] is not None:
+        kw["config"] = os.fspath(kw["config"])
+    _zupt.montecarlo(os.fspath(out), shard=shard, **kw)
+    return json.loads(pathlib.Path(out, "summary.json").read_text())
+
+
+def merge(dirs: Sequence[Union[str, os.PathLike]], out: Union[str, os.PathLike], *,
+          force: bool = False) -> dict:
+    """``zupt merge DIRS --out OUT``: the shards of one run as that run; returns the merged
+    ``summary.json``. Shards of another run, or two that disagree on a trial, are refused."""
+    _zupt.merge([os.fspath(d) for d in dirs], os.fspath(out), force=force)
+    return json.loads(pathlib.Path(out, "summary.json").read_text())
+
+
+class Navigator:
+    """The estimator on a live stream, a batch of samples at a time.
+
+    >>> nav = zupt.Navigator(rate_hz=100.0)
+    >>> t = np.arange(50) / 100.0
+    >>> acc = np.tile([0.0, 0.0, -9.81], (50, 1)); gyro = np.zeros((50, 3))
+    >>> rows = nav.push_many(t, acc, gyro)
+    >>> rest = nav.finish()
+    >>> len(rows) + len(rest)
+    50
+    """
+
+    def __init__(self, rate_hz: float, *, variant: Optional[int] = None,
+                 config: Optional[Union[str, os.PathLike]] = None,
+                 stance: Optional[str] = None):
+        self._nav = _zupt.Navigator(
+            rate_hz, variant=variant, config=None if config is None else os.fspath(config),
+            stance=stance,
+        )
+
+    def push(self, t: float, acc, gyro) -> np.ndarray:
+        """Push one sample (s, m/s² and rad/s triads, body frame); returns the outputs that
+        became available (trajectory rows, often none or one)."""
+        return self.push_many([t], np.reshape(acc, (1, 3)), np.reshape(gyro, (1, 3)))
+
+    def push_many(self, t, acc, gyro) -> np.ndarray:
+        """Push n samples (``t``: n, ``acc`` and ``gyro``: n × 3)."""
+        raw = self._nav.push_many(
+            np.ascontiguousarray(t, "<f8").tobytes(),
+            np.ascontiguousarray(acc, "<f8").tobytes(),
+            np.ascontiguousarray(gyro, "<f8").tobytes(),
+        )
+        return _structured(raw, TRAJECTORY_COLUMNS)
+
+    def finish(self) -> np.ndarray:
+        """The outputs still held by the detector's window; call once at the end."""
+        return _structured(self._nav.finish(), TRAJECTORY_COLUMNS)
+
+    @property
+    def pushed(self) -> int:
+        return self._nav.pushed
+
+
+_FMUS = {("estimator", 2): "ZuptEstimator.fmu", ("gaitsim", 2): "GaitSim.fmu",
+         ("estimator", 3): "fmi3/ZuptEstimator.fmu", ("gaitsim", 3): "fmi3/GaitSim.fmu"}
+
+
+def fmu_path(kind: str = "estimator", fmi: int = 2) -> pathlib.Path:
+    """The FMU shipped in this wheel: ``kind`` "estimator" or "gaitsim", FMI 2 or 3.
+
+    A wheel built without them (``pip install ./python`` before ``cargo xtask fmu``) raises
+    ``FileNotFoundError`` naming the fix.
+    """
+    name = _FMUS.get((kind, fmi))
+    if name is None:
+        raise ValueError(f"kind={kind!r}, fmi={fmi!r}: kind is estimator or gaitsim, fmi 2 or 3")
+    p = pathlib.Path(__file__).with_name("fmu") / name
+    if not p.exists():
+        raise FileNotFoundError(
+            f"{p}: this wheel carries no FMUs; run `cargo xtask fmu` before building it "
+            "(bash scripts/test.sh does)"
+        )
+    return p

@@ -103,7 +103,7 @@ pub struct McArgs {
     #[arg(long)]
     pub tune_threshold: bool,
     /// Training walks per grid point for `--tune-threshold`.
-    #[arg(long, default_value_t = 8)]
+    #[arg(long, default_value_t = DEFAULT_TUNE_TRIALS)]
     pub tune_trials: usize,
     /// Continue an interrupted run in `--out`.
     #[arg(long)]
@@ -111,7 +111,45 @@ pub struct McArgs {
     /// Write into a non-empty output directory.
     #[arg(long)]
     pub force: bool,
+    /// Print `summary.md` on stdout when done (the CLI does; a library caller may not want it).
+    #[arg(skip = true)]
+    pub print_summary: bool,
 }
+
+impl McArgs {
+    /// The options of `zupt montecarlo --out OUT` with nothing else given (the command line's
+    /// defaults), printing nothing on stdout.
+    pub fn new(out: PathBuf) -> Self {
+        Self {
+            config: None,
+            trials: None,
+            variants: None,
+            imu: None,
+            harshness: None,
+            rate: None,
+            speed: None,
+            gait: None,
+            foot_motion: None,
+            scenario: None,
+            seed: None,
+            stance: None,
+            smooth: false,
+            filter_noise: None,
+            walks: None,
+            noise_seeds: None,
+            out,
+            shard: None,
+            tune_threshold: false,
+            tune_trials: DEFAULT_TUNE_TRIALS,
+            resume: false,
+            force: false,
+            print_summary: false,
+        }
+    }
+}
+
+/// Training walks per grid point of `--tune-threshold` by default.
+pub const DEFAULT_TUNE_TRIALS: usize = 8;
 
 /// Options of `zupt merge`.
 #[derive(Args)]
@@ -125,6 +163,9 @@ pub struct MergeArgs {
     /// Write into a non-empty output directory.
     #[arg(long)]
     pub force: bool,
+    /// Print `summary.md` on stdout when done.
+    #[arg(skip = true)]
+    pub print_summary: bool,
 }
 
 /// The experiment: every knob, written into `summary.json` so that a run can be repeated.
@@ -722,9 +763,11 @@ pub fn run(a: McArgs) -> Result<()> {
         &a.out.join("run.json"),
         &(serde_json::to_string_pretty(&run_json).map_err(|er| er.to_string())? + "\n"),
     )?;
-    crate::stdout::print_text(
-        &std::fs::read_to_string(a.out.join("summary.md")).map_err(|er| er.to_string())?,
-    )?;
+    if a.print_summary {
+        crate::stdout::print_text(
+            &std::fs::read_to_string(a.out.join("summary.md")).map_err(|er| er.to_string())?,
+        )?;
+    }
     eprintln!(
         "{} trials in {wall:.1} s ({:.2} trials/s); results in {}",
         todo.len(),
@@ -837,9 +880,11 @@ pub fn merge(a: MergeArgs) -> Result<()> {
         lines += &(serde_json::to_string(r).map_err(|er| er.to_string())? + "\n");
     }
     write(&a.out.join("trials.jsonl"), &lines)?;
-    crate::stdout::print_text(
-        &std::fs::read_to_string(a.out.join("summary.md")).map_err(|er| er.to_string())?,
-    )?;
+    if a.print_summary {
+        crate::stdout::print_text(
+            &std::fs::read_to_string(a.out.join("summary.md")).map_err(|er| er.to_string())?,
+        )?;
+    }
     Ok(())
 }
 

@@ -103,3 +103,84 @@ def test_errors_and_warnings_are_pythons(tmp_path):
         r = zupt.run(OPENSHOE, variant=1, stance="shoe", threshold=1e-3)
     assert r.warnings and any(issubclass(x.category, zupt.ZuptWarning) for x in w)
     assert issubclass(zupt.InputError, zupt.ZuptError)
+
+
+def test_read_gives_the_samples_the_estimator_sees():
+    rec = zupt.read(PYSHOE)
+    data = np.loadtxt(PYSHOE, delimiter=",", skiprows=1, usecols=range(7))
+    assert len(rec.imu) == len(data)
+    assert np.array_equal(rec.imu["t_s"], data[:, 0])
+    assert rec.truth is not None and rec.truth.shape == (len(data), 3)
+    assert rec.stance is not None and rec.stance.dtype == bool
+
+
+def test_navigator_is_the_engine_sample_by_sample(tmp_path):
+    # A fixed sample period in the configuration: both paths run the same Config.
+    cfg = tmp_path / "p.toml"
+    cfg.write_text("sample_period_s = 0.005\n")
+    rec = zupt.read(PYSHOE)
+    acc = np.column_stack([rec.imu[c] for c in ("ax", "ay", "az")])
+    gyr = np.column_stack([rec.imu[c] for c in ("gx", "gy", "gz")])
+    whole = zupt.run({"t_s": rec.imu["t_s"], "acc": acc, "gyro": gyr}, config=cfg)
+    nav = zupt.Navigator(rate_hz=200.0, config=cfg)
+    parts = [nav.push(rec.imu["t_s"][k], acc[k], gyr[k]) for k in range(100)]
+    parts.append(nav.push_many(rec.imu["t_s"][100:], acc[100:], gyr[100:]))
+    parts.append(nav.finish())
+    live = np.concatenate(parts)
+    assert nav.pushed == len(rec.imu)
+    assert np.array_equal(as_rows(live), as_rows(whole.trajectory))
+
+
+def test_simulate_in_memory_is_zupt_simulate(tmp_path):
+    s = zupt.simulate(scenario="straight", strides=3, seed=4)
+    d = tmp_path / "sim"
+    subprocess.run([str(ZUPT), "simulate", "--scenario", "straight", "--strides", "3",
+                    "--seed", "4", "--out", str(d)], check=True, capture_output=True)
+    imu = np.loadtxt(d / "imu.csv", delimiter=",", skiprows=1, ndmin=2)
+    assert np.array_equal(np.column_stack([s.imu[c] for c in zupt.IMU_COLUMNS]), imu[:, :7])
+    assert len(s.truth) == len(s.imu) and len(s.checkpoints) >= 2
+    assert s.stance.any() and not s.stance.all()
+
+
+def test_fmu_path_names_the_shipped_fmus():
+    for kind in ("estimator", "gaitsim"):
+        for fmi in (2, 3):
+            p = zupt.fmu_path(kind, fmi)
+            assert p.exists() and p.suffix == ".fmu"
+    with pytest.raises(ValueError):
+        zupt.fmu_path("solver", 2)
+
+
+def test_docstring_examples_run():
+    import doctest
+
+    f, n = doctest.testmod(zupt, extraglobs={"zupt": zupt, "np": np})
+    assert n > 0 and f == 0
+
+
+MC_CONFIG = ('trials = 4\nvariants = [1, 4]\nscenario = "straight"\nseed = 11\n'
+             '[scenario_params]\nstrides = 3\n')
+FILES = ("trials.csv", "summary.csv", "summary.json", "summary.md")
+
+
+def test_dask_shards_merge_to_the_single_process_run(tmp_path):
+    distributed = pytest.importorskip("dask.distributed")
+    cfg = tmp_path / "mc.toml"
+    cfg.write_text(MC_CONFIG)
+    one = tmp_path / "one"
+    zupt.montecarlo(one, config=cfg)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        dirs = [str(tmp_path / f"shard{i}") for i in range(2)]
+        futures = client.map(
+            lambda i: zupt.montecarlo(dirs[i], config=str(cfg), shard=(i, 2)) and dirs[i],
+            range(2),
+        )
+        done = client.gather(futures)
+    merged = tmp_path / "merged"
+    zupt.merge(done, merged)
+    for f in FILES:
+        assert (one / f).read_bytes() == (merged / f).read_bytes(), f
+    with pytest.raises(zupt.ZuptError, match="incomplete"):
+        zupt.merge(done[:1], tmp_path / "half")
