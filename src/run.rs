@@ -75,13 +75,21 @@ pub struct RunArgs {
     /// Body axes from sensor axes, x=…,y=…,z=… (for a z-up sensor x=x,y=-y,z=-z), or auto.
     #[arg(long, default_value = "auto")]
     pub axes: zupt_core::input::Axes,
-    /// Force a uniform time base at this rate (Hz); time stamps are then only checked for order.
+    /// Force a uniform time base at this rate (Hz): every row is re-timed, the time stamps are
+    /// only checked for order, and samples the stamps show as lost vanish (see --fill-gaps).
+    /// For Xsens's PacketCounter it is the counter's rate instead.
     #[arg(long)]
     pub rate: Option<f64>,
     /// With --rate: fill samples lost in gaps of the time stamps up to this long (s) by linear
     /// interpolation, with a warning (a logger that drops packets). Delimited files only.
-    #[arg(long, value_name = "SECONDS", requires = "rate")]
+    #[arg(long, value_name = "SECONDS")]
     pub fill_gaps: Option<f64>,
+    /// Skip this many lines before the header, unread (a vendor's preamble).
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub skip_rows: usize,
+    /// Lines that start with this prefix are comments, skipped anywhere (`//` for Xsens).
+    #[arg(long, value_name = "PREFIX")]
+    pub comment: Option<String>,
     /// Draw the ground track, the height and the stance over time into this directory (PNG and SVG).
     #[arg(long)]
     pub plot: Option<PathBuf>,
@@ -137,6 +145,8 @@ impl RunArgs {
             axes: Default::default(),
             rate: None,
             fill_gaps: None,
+            skip_rows: 0,
+            comment: None,
             plot: None,
             strides: None,
             height_hold: None,
@@ -156,9 +166,8 @@ impl RunArgs {
             }
         }
         if let Some(g) = self.fill_gaps {
-            let rate = self
-                .rate
-                .ok_or("--fill-gaps needs --rate HZ, the sensor's sample rate")?;
+            // Without --rate a packet counter's rate fills (checked when the format is known).
+            let rate = self.rate.unwrap_or(0.0);
             if !(g > 0.0 && g <= MAX_FILL_S) || g * rate > MAX_FILL_SAMPLES {
                 return Err(format!(
                     "--fill-gaps {g}: need more than 0 and at most {MAX_FILL_S} s, and at most {MAX_FILL_SAMPLES} samples at --rate {rate} Hz"
@@ -175,6 +184,9 @@ impl RunArgs {
             rate_hz: self.rate,
             skip_empty_rows: false,
             fill_gaps_s: self.fill_gaps,
+            skip_rows: self.skip_rows,
+            comment: self.comment.clone(),
+            ..Default::default()
         })
     }
 

@@ -744,7 +744,7 @@ fn unclear_inputs_get_messages_that_name_them() {
     };
     let e = err(&["run".as_ref(), "--input".as_ref(), flat.as_os_str()]);
     assert!(
-        e.contains("flat.csv: the time column does not advance"),
+        e.contains("flat.csv: ") && e.contains("the time column does not advance"),
         "{e}"
     );
     let empty = dir.join("empty");

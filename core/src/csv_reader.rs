@@ -79,6 +79,35 @@ pub struct CsvReader<R> {
     /// The input ends where the file ends: a short last line is a truncated one (dropped with
     /// a warning). False for a part of a file that other lines follow.
     tail: bool,
+    /// Lines starting with this are comments ([`InputSpec::comment`]).
+    comment: Option<Vec<u8>>,
+    /// The time column's wrap-around ([`InputSpec::time_wrap`]) and the offset unwrapped so far.
+    time_wrap: Option<f64>,
+    wrap_offset: f64,
+    /// The previous row's time (unwrapped, the file's unit) and line, and its bytes.
+    prev: Option<(f64, usize)>,
+    prev_buf: Vec<u8>,
+    /// Exact repeats of the row before, dropped, and the first one's line.
+    duplicates: usize,
+    first_duplicate: Option<usize>,
+}
+
+/// Lines after a header that lacks the columns searched for the real one (a preamble).
+const HEADER_SEARCH_LINES: usize = 50;
+
+/// A line of a file as a message shows it: printable characters only, at most 120 of them.
+fn shown(text: &str) -> String {
+    const MAX: usize = 120;
+    let clean: String = text
+        .chars()
+        .map(|c| if c.is_control() { '?' } else { c })
+        .take(MAX + 1)
+        .collect();
+    if clean.chars().count() > MAX {
+        clean.chars().take(MAX).collect::<String>() + "…"
+    } else {
+        clean
+    }
 }
 
 /// The delimiter of a header line: `,` `;` or tab, whichever it has most of; none of them means
@@ -131,9 +160,42 @@ impl<R: BufRead> CsvReader<R> {
                 .then_some(spec.time_unit),
             done: false,
             tail: true,
+            comment: spec
+                .comment
+                .as_ref()
+                .filter(|c| !c.is_empty())
+                .map(|c| c.as_bytes().to_vec()),
+            time_wrap: spec.time_wrap,
+            wrap_offset: 0.0,
+            prev: None,
+            prev_buf: Vec::with_capacity(256),
+            duplicates: 0,
+            first_duplicate: None,
         };
+        for k in 0..spec.skip_rows {
+            r.buf.clear();
+            let n = (&mut r.input)
+                .take(MAX_LINE_BYTES as u64 + 1)
+                .read_until(b'\n', &mut r.buf)
+                .map_err(|source| Error::Io {
+                    path: path.to_path_buf(),
+                    source,
+                })?;
+            if n == 0 {
+                return Err(perr(
+                    path,
+                    k + 1,
+                    "--skip-rows",
+                    format!(
+                        "the file has {k} lines, fewer than the {} to skip",
+                        spec.skip_rows
+                    ),
+                ));
+            }
+            r.line_no += 1;
+        }
         if !r.next_line()? {
-            return Err(perr(path, 1, "header", "empty file"));
+            return Err(perr(path, r.line_no.max(1), "header", "empty file"));
         }
         let hl = r.line_no;
         r.header_line = hl;
@@ -202,14 +264,15 @@ impl<R: BufRead> CsvReader<R> {
                 }
                 [i] => slot_of[i] = k as u8,
                 [] => {
+                    let hint = r.find_header(w, &names)?;
                     return Err(perr(
                         path,
                         hl,
                         w.as_str(),
                         format!(
-                            "header lacks column `{w}` for input {} (has: {}); the inputs are {} (s, m/s², rad/s), or name yours with --columns t=NAME,ax=NAME,…",
+                            "header lacks column `{w}` for input {} (has: {}); the inputs are {} (s, m/s², rad/s), or name yours with --columns t=NAME,ax=NAME,…{hint}",
                             input::INPUTS[k],
-                            names.join(", "),
+                            shown(&names.join(", ")),
                             defaults.join(", ")
                         ),
                     ))
@@ -278,6 +341,13 @@ impl<R: BufRead> CsvReader<R> {
             time_unit: self.time_unit,
             done: false,
             tail: true,
+            comment: self.comment.clone(),
+            time_wrap: self.time_wrap,
+            wrap_offset: 0.0,
+            prev: None,
+            prev_buf: Vec::with_capacity(256),
+            duplicates: 0,
+            first_duplicate: None,
         }
     }
 
@@ -286,6 +356,44 @@ impl<R: BufRead> CsvReader<R> {
     pub fn followed(mut self) -> Self {
         self.tail = false;
         self
+    }
+
+    /// After a header line without column `w` (its fields `tried`): the line among the next
+    /// [`HEADER_SEARCH_LINES`] that has it, as a hint naming `--skip-rows`, or the lines tried.
+    fn find_header(&mut self, w: &str, tried: &[String]) -> Result<String> {
+        let first = self.line_no;
+        for _ in 0..HEADER_SEARCH_LINES {
+            if !self.next_line()? {
+                break;
+            }
+            let line = String::from_utf8_lossy(&self.buf).into_owned();
+            let line = line.strip_prefix('\u{feff}').unwrap_or(&line);
+            let delim = delimiter(line).map(|c| c as u8);
+            if fields(line, delim).any(|f| ColumnMap::matches(w, f)) {
+                return Ok(format!(
+                    "; line {} holds a header with `{w}` ({}): skip the {} lines before it with --skip-rows {}",
+                    self.line_no,
+                    shown(line),
+                    self.line_no - 1,
+                    self.line_no - 1
+                ));
+            }
+        }
+        Ok(format!(
+            "; no header with `{w}` in lines {first} to {} either (line {first}: {})",
+            self.line_no,
+            shown(&tried.join(" "))
+        ))
+    }
+
+    /// Exact repeats of the row before, dropped (a logger resending a row after lost packets).
+    pub fn duplicates(&self) -> usize {
+        self.duplicates
+    }
+
+    /// The line of the first dropped repeat.
+    pub fn first_duplicate(&self) -> Option<usize> {
+        self.first_duplicate
     }
 
     /// The header's line (1-based).
@@ -350,7 +458,15 @@ impl<R: BufRead> CsvReader<R> {
             while matches!(self.buf.last(), Some(b'\n' | b'\r')) {
                 self.buf.pop();
             }
-            if self.buf.iter().any(|b| !b.is_ascii_whitespace()) {
+            let start = self.buf.iter().position(|b| !b.is_ascii_whitespace());
+            if let Some(i) = start {
+                if self
+                    .comment
+                    .as_ref()
+                    .is_some_and(|c| self.buf[i..].starts_with(c))
+                {
+                    continue;
+                }
                 return Ok(true);
             }
         }
@@ -465,6 +581,36 @@ impl<R: BufRead> CsvReader<R> {
             } else {
                 None
             };
+            if let Some(m) = self.time_wrap {
+                if let Some((p, _)) = self.prev {
+                    while v[0] + self.wrap_offset < p - m / 2.0 {
+                        self.wrap_offset += m;
+                    }
+                }
+                v[0] += self.wrap_offset;
+            }
+            if let Some((p, pl)) = self.prev {
+                if v[0] == p {
+                    if self.buf == self.prev_buf {
+                        self.duplicates += 1;
+                        self.first_duplicate.get_or_insert(ln);
+                        continue;
+                    }
+                    if which == Fields::All || self.buf != self.prev_buf {
+                        return Err(perr(
+                            &self.path,
+                            ln,
+                            self.slot_name(0),
+                            format!(
+                                "time {} repeats line {pl}'s with other values: two samples at one time (delete the wrong one of lines {pl} and {ln})",
+                                v[0]
+                            ),
+                        ));
+                    }
+                }
+            }
+            self.prev = Some((v[0], ln));
+            std::mem::swap(&mut self.buf, &mut self.prev_buf);
             return Ok(Some(Row {
                 line: ln,
                 sample: ImuSample::new(v[0], [v[1], v[2], v[3]], [v[4], v[5], v[6]]),

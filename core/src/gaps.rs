@@ -37,6 +37,11 @@ use serde::Serialize;
 use crate::io::perr;
 use crate::state::ImuSample;
 
+/// Longest gap of a packet counter filled without being asked (s): the shortest stance (about
+/// 0.15 s at a run; a walking stance lasts 0.5–0.7 s), so a filled gap never stands for a
+/// whole stance or swing; a longer one stays an error naming `--fill-gaps`.
+pub const DEFAULT_FILL_S: f64 = 0.15;
+
 /// What was filled.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
 pub struct Filled {

@@ -296,6 +296,29 @@ pub struct InputSpec {
     /// ([`crate::gaps`]).
     #[serde(default)]
     pub fill_gaps_s: Option<f64>,
+    /// Lines before the header that are skipped unread (a vendor's preamble).
+    #[serde(default)]
+    pub skip_rows: usize,
+    /// Lines that start with this (after leading blanks) are comments, skipped anywhere.
+    #[serde(default)]
+    pub comment: Option<String>,
+    /// The time column counts ticks of this many seconds (a sample counter at a known rate,
+    /// Xsens's 10 kHz `SampleTimeFine`); it replaces `time_unit`.
+    #[serde(default)]
+    pub time_tick_s: Option<f64>,
+    /// The time column wraps around at this value (in its own unit: 65,536 for a 16-bit packet
+    /// counter): it is unwrapped as it is read.
+    #[serde(default)]
+    pub time_wrap: Option<f64>,
+    /// The time column only orders the rows (a packet number), it is no clock: with
+    /// `rate_hz` its span is not compared with the rate.
+    #[serde(default)]
+    pub time_is_counter: bool,
+    /// The time column counts samples at this rate (Hz), a packet counter: a jump of the
+    /// counter is lost samples, filled up to `fill_gaps_s` (default [`crate::gaps::DEFAULT_FILL_S`])
+    /// without re-timing the rows.
+    #[serde(default)]
+    pub counter_rate_hz: Option<f64>,
 }
 
 /// Duration of the start taken as "at rest" for the unit and axis decisions (s): the
@@ -510,6 +533,7 @@ pub fn decide(
     let span = last.t_s - first.t_s;
     let mean_raw = if n > 1 { span / (n - 1) as f64 } else { 0.0 };
     let unit = match spec.time_unit {
+        _ if spec.time_tick_s.is_some() || spec.time_is_counter => TimeUnit::S,
         TimeUnit::Auto => {
             let u = [TimeUnit::S, TimeUnit::Ms, TimeUnit::Us, TimeUnit::Ns]
                 .into_iter()
@@ -529,7 +553,7 @@ pub fn decide(
         }
         u => u,
     };
-    let k = unit.seconds();
+    let k = spec.time_tick_s.unwrap_or_else(|| unit.seconds());
     let mut tr = Transform {
         time_scale: k,
         forced: None,
@@ -541,7 +565,7 @@ pub fn decide(
         tr.forced = Some((tr.time(0, first.t_s), rate));
         notes.push(format!("time base forced to {rate} Hz (--rate)"));
         let stamped = span * k;
-        if n > 1 && stamped > 0.0 {
+        if n > 1 && stamped > 0.0 && !spec.time_is_counter {
             let stamp_hz = (n - 1) as f64 / stamped;
             if (stamp_hz / rate - 1.0).abs() > RATE_TOLERANCE {
                 warnings.push(format!(

@@ -41,10 +41,16 @@ pub enum Format {
     /// Sensor Logger (phone app) export, a directory or its zip: `Gyroscope.csv` with
     /// `TotalAcceleration.csv`, or `Accelerometer.csv` + `Gravity.csv` ([`crate::sensorlogger`]).
     Sensorlogger,
+    /// Xsens MT Manager text export: `//` comment lines or a free-text preamble, then a header
+    /// with `PacketCounter` (or `SampleTimeFine`), `Acc_X..Z` (m/s²) and `Gyr_X..Z` (rad/s).
+    Xsens,
+    /// The original x-IMU's `CalInertialAndMag` CSV: `Packet number` (no clock),
+    /// `Gyroscope X (deg/s)`…, `Accelerometer X (g)`…; needs `--rate`.
+    Ximu,
 }
 
 /// One line per format: name and what it holds (`zupt formats`).
-pub const FORMATS: [(&str, &str); 6] = [
+pub const FORMATS: [(&str, &str); 8] = [
     (
         "csv",
         "header t_s,ax,ay,az,gx,gy,gz (s, m/s², rad/s; optional stance 0/1); other names with --columns, units with --acc-unit/--gyro-unit/--time-unit (default auto); delimiter , ; tab or spaces (decimal commas with ; tab or spaces); times also as dates (2024-03-01 12:00:00.005[+01:00])",
@@ -69,6 +75,14 @@ pub const FORMATS: [(&str, &str); 6] = [
         "sensorlogger",
         "Sensor Logger phone export (directory or .zip): Gyroscope.csv (rad/s) with TotalAcceleration.csv (Android) or Accelerometer.csv + Gravity.csv (m/s², iOS negated); columns seconds_elapsed (s), x, y, z; phone axes (z out of the screen)",
     ),
+    (
+        "xsens",
+        "Xsens MT Manager export: // comments or a preamble, then PacketCounter (samples at the // Update Rate or `Acquisition frequency` line's rate, else --rate; wraps at 65536) or SampleTimeFine (10 kHz ticks; wraps at 2^32), Acc_X..Z (m/s²), Gyr_X..Z (rad/s); tab, ; or , separated; counter jumps are lost samples",
+    ),
+    (
+        "ximu",
+        "original x-IMU CalInertialAndMag CSV: Packet number (orders the rows, no clock: --rate HZ required, the sensor's default is 256), Gyroscope X..Z (deg/s), Accelerometer X..Z (g)",
+    ),
 ];
 
 impl std::str::FromStr for Format {
@@ -81,8 +95,10 @@ impl std::str::FromStr for Format {
             "sensorconnect" => Ok(Format::Sensorconnect),
             "xio" => Ok(Format::Xio),
             "sensorlogger" => Ok(Format::Sensorlogger),
+            "xsens" => Ok(Format::Xsens),
+            "ximu" => Ok(Format::Ximu),
             _ => Err(format!(
-                "unknown format `{s}` (csv, openshoe, pyshoe, sensorconnect, xio, sensorlogger; `zupt formats` lists them)"
+                "unknown format `{s}` (csv, openshoe, pyshoe, sensorconnect, xio, sensorlogger, xsens, ximu; `zupt formats` lists them)"
             )),
         }
     }
@@ -210,9 +226,12 @@ fn refuse_declarations(path: &Path, spec: &InputSpec) -> Result<()> {
 /// As [`read`].
 pub fn parse_text(path: &Path, text: &str, format: Format, spec: &InputSpec) -> Result<Record> {
     let preset;
+    let mut preset_notes = Vec::new();
     let spec = match format {
-        Format::Sensorconnect | Format::Xio => {
-            preset = preset_spec(format, text, spec);
+        Format::Sensorconnect | Format::Xio | Format::Xsens | Format::Ximu => {
+            let (p, n) = preset_spec(path, format, text, spec)?;
+            preset = p;
+            preset_notes = n;
             &preset
         }
         _ => spec,
@@ -231,10 +250,11 @@ pub fn parse_text(path: &Path, text: &str, format: Format, spec: &InputSpec) -> 
             parse_openshoe(path, text)?
         }
         Format::Pyshoe => parse_csv_with(path, text, true, spec)?,
-        Format::Csv | Format::Sensorconnect | Format::Xio => {
+        Format::Csv | Format::Sensorconnect | Format::Xio | Format::Xsens | Format::Ximu => {
             parse_csv_with(path, text, false, spec)?
         }
     };
+    rec.notes.splice(0..0, preset_notes);
     if format != Format::Openshoe {
         check_order(path, &rec)?;
         input::apply(&mut rec, spec);
@@ -269,8 +289,16 @@ pub fn sniff_text(text: &str) -> Format {
             .next()
             .is_some_and(|t| t.starts_with("0x"))
     });
+    let xsens = text
+        .lines()
+        .take(XSENS_HEADER_SEARCH)
+        .any(|l| l.contains("Acc_X") && l.contains("Gyr_X"));
     if first.contains("zv_shoe_opt") || first.contains("ax_mps2") {
         Format::Pyshoe
+    } else if first.contains("Packet number") && first.contains("Accelerometer X (g)") {
+        Format::Ximu
+    } else if xsens {
+        Format::Xsens
     } else if first.contains(":scaledAccelX") || first.contains(":estCompensatedAccelX") {
         Format::Sensorconnect
     } else if first.contains("Accelerometer X (g)")
@@ -387,18 +415,76 @@ pub fn parse_openshoe(path: &Path, text: &str) -> Result<Record> {
     Ok(rec)
 }
 
-/// The columns and units of a vendor preset, where the user declared none of their own.
-pub fn preset_spec(format: Format, text: &str, user: &InputSpec) -> InputSpec {
+/// Lines searched for an Xsens header (after its `//` comments or a preamble).
+pub const XSENS_HEADER_SEARCH: usize = 100;
+
+/// Xsens's `SampleTimeFine` clock: ticks of 100 µs, a 32-bit counter.
+pub const XSENS_FINE_TICK_S: f64 = 1e-4;
+/// Xsens's `PacketCounter`: a 16-bit counter of samples.
+pub const XSENS_PACKET_WRAP: f64 = 65_536.0;
+
+/// The original x-IMU's default output rate (Hz), named in the error that asks for `--rate`.
+pub const XIMU_DEFAULT_RATE_HZ: f64 = 256.0;
+
+/// The rate (Hz) an Xsens export's preamble states: `// Update Rate: 100.0Hz` (MT Manager) or
+/// `Acquisition frequency: 100 Hz`; with the line it came from.
+fn xsens_stated_rate(lines: &[&str]) -> Option<(f64, String)> {
+    lines.iter().find_map(|l| {
+        let low = l.to_ascii_lowercase();
+        let at = low.find("update rate").or_else(|| low.find("frequency"))?;
+        let rest = &l[at..];
+        let num: String = rest
+            .chars()
+            .skip_while(|c| !c.is_ascii_digit())
+            .take_while(|c| c.is_ascii_digit() || *c == '.')
+            .collect();
+        let hz: f64 = num.parse().ok()?;
+        (hz.is_finite() && hz > 0.0).then(|| (hz, l.trim().to_string()))
+    })
+}
+
+/// The columns and units of a vendor preset, where the user declared none of their own, and
+/// notes naming what the preset decided (the header's line, the clock and its rate).
+///
+/// # Errors
+/// An x-IMU file without `--rate`; an Xsens file without a clock (no `SampleTimeFine`, no
+/// stated rate and no `--rate`).
+pub fn preset_spec(
+    path: &Path,
+    format: Format,
+    text: &str,
+    user: &InputSpec,
+) -> Result<(InputSpec, Vec<String>)> {
     use input::{AccUnit, GyroUnit, TimeUnit};
     let cols = |v: [&str; 7]| ColumnMap {
         names: v.map(str::to_string),
     };
-    let header = text
-        .strip_prefix('\u{feff}')
-        .unwrap_or(text)
-        .lines()
-        .find(|l| !l.trim().is_empty())
-        .unwrap_or("");
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let mut notes = Vec::new();
+    let mut spec = user.clone();
+    let header = match format {
+        Format::Xsens if user.skip_rows == 0 => {
+            let lines: Vec<&str> = text.lines().take(XSENS_HEADER_SEARCH).collect();
+            let at = lines
+                .iter()
+                .position(|l| l.contains("Acc_X") && l.contains("Gyr_X"))
+                .unwrap_or(0);
+            if at > 0 {
+                notes.push(format!(
+                    "xsens: header on line {} (the {at} line{} before it skipped: comments and preamble)",
+                    at + 1,
+                    if at == 1 { "" } else { "s" }
+                ));
+            }
+            spec.skip_rows = at;
+            lines.get(at).copied().unwrap_or("")
+        }
+        _ => text
+            .lines()
+            .skip(user.skip_rows)
+            .find(|l| !l.trim().is_empty())
+            .unwrap_or(""),
+    };
     let (columns, acc, gyro, time) = match format {
         Format::Sensorconnect if header.contains(":estCompensatedAccelX") => (
             cols([
@@ -428,6 +514,83 @@ pub fn preset_spec(format: Format, text: &str, user: &InputSpec) -> InputSpec {
             GyroUnit::RadPerS,
             TimeUnit::S,
         ),
+        Format::Xsens => {
+            if user.comment.is_none() {
+                spec.comment = Some("//".into());
+            }
+            let lines: Vec<&str> = text.lines().take(spec.skip_rows.max(1)).collect();
+            let stated = xsens_stated_rate(&lines);
+            let fine = header.contains("SampleTimeFine");
+            let (t, tick, wrap, note) = match (stated, fine, user.rate_hz) {
+                (_, _, Some(r)) if header.contains("PacketCounter") => (
+                    "PacketCounter",
+                    1.0 / r,
+                    XSENS_PACKET_WRAP,
+                    format!("xsens: time = PacketCounter / {r} Hz (--rate)"),
+                ),
+                (Some((r, line)), _, None) if header.contains("PacketCounter") => (
+                    "PacketCounter",
+                    1.0 / r,
+                    XSENS_PACKET_WRAP,
+                    format!("xsens: time = PacketCounter / {r} Hz (from `{line}`; --rate to override)"),
+                ),
+                (_, true, _) => (
+                    "SampleTimeFine",
+                    XSENS_FINE_TICK_S,
+                    4_294_967_296.0,
+                    "xsens: time = SampleTimeFine (the sensor's 10 kHz clock)".to_string(),
+                ),
+                _ => {
+                    return Err(perr(
+                        path,
+                        spec.skip_rows + 1,
+                        "PacketCounter",
+                        "an Xsens export needs a clock: a `// Update Rate:` line, a SampleTimeFine column, or --rate HZ (the rate set in MT Manager)",
+                    ))
+                }
+            };
+            // The counter is the clock: a --rate gives its tick, it does not re-time the rows,
+            // so lost packets are gaps, filled where short.
+            spec.rate_hz = None;
+            if t == "PacketCounter" {
+                spec.counter_rate_hz = Some(1.0 / tick);
+                spec.fill_gaps_s = user.fill_gaps_s.or(Some(crate::gaps::DEFAULT_FILL_S));
+            }
+            spec.time_tick_s = Some(tick);
+            spec.time_wrap = Some(wrap);
+            notes.push(note);
+            (
+                cols([t, "Acc_X", "Acc_Y", "Acc_Z", "Gyr_X", "Gyr_Y", "Gyr_Z"]),
+                AccUnit::MPerS2,
+                GyroUnit::RadPerS,
+                TimeUnit::S,
+            )
+        }
+        Format::Ximu => {
+            if user.rate_hz.is_none() {
+                return Err(perr(
+                    path,
+                    spec.skip_rows + 1,
+                    "Packet number",
+                    format!("an original x-IMU CSV has no clock (its packet number counts every packet type, so it steps by 1 to 3): give --rate HZ, the sensor's output rate ({XIMU_DEFAULT_RATE_HZ} Hz by default)"),
+                ));
+            }
+            spec.time_is_counter = true;
+            (
+                cols([
+                    "Packet number",
+                    "Accelerometer X (g)",
+                    "Accelerometer Y (g)",
+                    "Accelerometer Z (g)",
+                    "Gyroscope X (deg/s)",
+                    "Gyroscope Y (deg/s)",
+                    "Gyroscope Z (deg/s)",
+                ]),
+                AccUnit::G,
+                GyroUnit::DegPerS,
+                TimeUnit::S,
+            )
+        }
         _ => {
             // x-IMU3 stamps in µs; NGIMU's logged CSV in s.
             let (t, unit) = if !header.contains("Timestamp (us)") && header.contains("Time (s)") {
@@ -451,28 +614,18 @@ pub fn preset_spec(format: Format, text: &str, user: &InputSpec) -> InputSpec {
             )
         }
     };
-    InputSpec {
-        columns: user.columns.clone().or(Some(columns)),
-        acc_unit: if user.acc_unit == AccUnit::Auto {
-            acc
-        } else {
-            user.acc_unit
-        },
-        gyro_unit: if user.gyro_unit == GyroUnit::Auto {
-            gyro
-        } else {
-            user.gyro_unit
-        },
-        time_unit: if user.time_unit == TimeUnit::Auto {
-            time
-        } else {
-            user.time_unit
-        },
-        axes: user.axes,
-        rate_hz: user.rate_hz,
-        skip_empty_rows: format == Format::Sensorconnect || user.skip_empty_rows,
-        fill_gaps_s: user.fill_gaps_s,
+    spec.columns = user.columns.clone().or(Some(columns));
+    if user.acc_unit == AccUnit::Auto {
+        spec.acc_unit = acc;
     }
+    if user.gyro_unit == GyroUnit::Auto {
+        spec.gyro_unit = gyro;
+    }
+    if user.time_unit == TimeUnit::Auto {
+        spec.time_unit = time;
+    }
+    spec.skip_empty_rows = format == Format::Sensorconnect || user.skip_empty_rows;
+    Ok((spec, notes))
 }
 
 /// A CSV with a header row. PyShoe's columns (`pyshoe = true`) or the plain `t_s,ax,ay,az,gx,gy,gz`
@@ -740,7 +893,15 @@ mod tests {
             }
             s
         };
+        // An exact repeat of the row before is dropped (a logger resending it), one with
+        // other values at the same time is an error naming both lines.
         let r = parse_csv(p, &body(&[0.0, 0.01, 0.02, 0.02, 0.03]), false).unwrap();
+        assert_eq!(r.samples.len(), 4);
+        check_time(p, &r).unwrap();
+        let other = body(&[0.0, 0.01, 0.02]) + "0.02,0,0,-9.7,0,0,0\n";
+        let e = parse_csv(p, &other, false).unwrap_err().to_string();
+        assert!(e.starts_with("t.csv:5: t_s") && e.contains("line 4"), "{e}");
+        let r = parse_csv(p, &body(&[0.0, 0.01, 0.02, 0.015, 0.03]), false).unwrap();
         let e = check_time(p, &r).unwrap_err().to_string();
         assert!(e.starts_with("t.csv:5: t_s"), "{e}");
         let r = parse_csv(p, &body(&[0.0, 0.01, 0.02, 0.05, 0.06]), false).unwrap();

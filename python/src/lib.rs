@@ -63,6 +63,26 @@ where
         .transpose()
 }
 
+/// The trajectory rows of `outs` as a Python `bytes` (little-endian f64, [`zupt::trajectory::CSV_HEADER`]'s
+/// columns), written in place.
+fn trajectory_bytes<'py>(
+    py: Python<'py>,
+    outs: &[zupt_core::Output],
+) -> PyResult<Bound<'py, PyBytes>> {
+    const ROW: usize = 21 * 8;
+    PyBytes::new_with(py, outs.len() * ROW, |buf| {
+        for (o, chunk) in outs.iter().zip(buf.chunks_exact_mut(ROW)) {
+            for (x, b) in zupt::trajectory::values_of(o)
+                .iter()
+                .zip(chunk.chunks_exact_mut(8))
+            {
+                b.copy_from_slice(&x.to_le_bytes());
+            }
+        }
+        Ok(())
+    })
+}
+
 /// The little-endian bytes of rows of numbers.
 fn rows_bytes<const N: usize>(rows: impl Iterator<Item = [f64; N]>) -> Vec<u8> {
     let mut out = Vec::new();
@@ -116,8 +136,8 @@ fn samples_csv(t: &[u8], acc: &[u8], gyro: &[u8]) -> PyResult<Vec<u8>> {
 #[pyo3(signature = (
     path=None, *, samples=None, format=None, variant=None, stance=None, threshold=None,
     window=None, smooth=false, config=None, height_hold=None, rate_hz=None, fill_gaps_s=None,
-    acc_unit=None, gyro_unit=None, time_unit=None, axes=None, columns=None,
-    max_stance_gap_s=engine::MAX_STANCE_GAP_S
+    acc_unit=None, gyro_unit=None, time_unit=None, axes=None, columns=None, skip_rows=0,
+    comment=None, max_stance_gap_s=engine::MAX_STANCE_GAP_S
 ))]
 #[allow(clippy::type_complexity)]
 fn run<'py>(
@@ -139,6 +159,8 @@ fn run<'py>(
     time_unit: Option<&str>,
     axes: Option<&str>,
     columns: Option<&str>,
+    skip_rows: usize,
+    comment: Option<&str>,
     max_stance_gap_s: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
     let input = match (path, samples) {
@@ -166,6 +188,9 @@ fn run<'py>(
             rate_hz,
             skip_empty_rows: false,
             fill_gaps_s,
+            skip_rows,
+            comment: comment.map(str::to_string),
+            ..InputSpec::default()
         },
         estimator: Estimator {
             variant,
@@ -194,10 +219,10 @@ fn run<'py>(
             Ok((report, loaded.prepared.notes.clone()))
         })
         .map_err(to_py)?;
-    let traj = rows_bytes(report.trajectory.iter().map(zupt::trajectory::values_of));
+    let traj = trajectory_bytes(py, &report.trajectory)?;
     let strides = rows_bytes(report.strides.iter().map(|s| s.values()));
     let out = PyDict::new(py);
-    out.set_item("trajectory", PyBytes::new(py, &traj))?;
+    out.set_item("trajectory", traj)?;
     out.set_item("strides", PyBytes::new(py, &strides))?;
     out.set_item("summary", report.summary.to_string())?;
     out.set_item("notes", notes)?;
@@ -226,7 +251,7 @@ fn columns() -> (Vec<&'static str>, Vec<&'static str>) {
 #[pyfunction]
 #[pyo3(signature = (
     path, *, format=None, rate_hz=None, fill_gaps_s=None, acc_unit=None, gyro_unit=None,
-    time_unit=None, axes=None, columns=None
+    time_unit=None, axes=None, columns=None, skip_rows=0, comment=None
 ))]
 fn read<'py>(
     py: Python<'py>,
@@ -239,6 +264,8 @@ fn read<'py>(
     time_unit: Option<&str>,
     axes: Option<&str>,
     columns: Option<&str>,
+    skip_rows: usize,
+    comment: Option<&str>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let d = InputSpec::default();
     let format = parse("format", format)?;
@@ -253,6 +280,9 @@ fn read<'py>(
             rate_hz,
             skip_empty_rows: false,
             fill_gaps_s,
+            skip_rows,
+            comment: comment.map(str::to_string),
+            ..InputSpec::default()
         },
         ..Plan::new(Input::classify(&path, format))
     };
@@ -343,7 +373,16 @@ fn simulate<'py>(
         let t = w.truth_for(s.t_s);
         let (r, p, y) = t.q_nb.euler_angles();
         [
-            s.t_s, t.pos_m.x, t.pos_m.y, t.pos_m.z, t.vel_m_s.x, t.vel_m_s.y, t.vel_m_s.z, r, p, y,
+            s.t_s,
+            t.pos_m.x,
+            t.pos_m.y,
+            t.pos_m.z,
+            t.vel_m_s.x,
+            t.vel_m_s.y,
+            t.vel_m_s.z,
+            r,
+            p,
+            y,
         ]
     });
     let cps = w
@@ -461,8 +500,8 @@ impl Navigator {
                 None,
             )
             .map_err(to_py)?;
-        let nav = zupt_core::Navigator::new(&cfg)
-            .map_err(|e| to_py(zupt::error::Error::Core(e)))?;
+        let nav =
+            zupt_core::Navigator::new(&cfg).map_err(|e| to_py(zupt::error::Error::Core(e)))?;
         Ok(Self { nav })
     }
 

@@ -59,7 +59,8 @@ class ZuptWarning(UserWarning):
 
 def _structured(raw: bytes, names) -> np.ndarray:
     dtype = np.dtype([(n, "<f8") for n in names])
-    return np.frombuffer(raw, dtype=dtype).copy()
+    # One memcpy of plain floats, then a structured view of them (a structured copy is slower).
+    return np.frombuffer(raw, dtype="<f8").copy().view(dtype)
 
 
 @dataclass
@@ -141,6 +142,8 @@ def run(
     axes: Optional[str] = None,
     columns: Optional[str] = None,
     fill_gaps_s: Optional[float] = None,
+    skip_rows: int = 0,
+    comment: Optional[str] = None,
     max_stance_gap_s: float = 5.0,
 ) -> Result:
     """Run the estimator over a recording, as ``zupt run --summary-json`` does.
@@ -170,6 +173,8 @@ def run(
         time_unit=time_unit,
         axes=axes,
         columns=columns,
+        skip_rows=skip_rows,
+        comment=comment,
         max_stance_gap_s=max_stance_gap_s,
     )
     if isinstance(imu, (str, os.PathLike)):
@@ -222,7 +227,8 @@ def read(path: Union[str, os.PathLike], **kw) -> Recording:
     """Read and check a recording without running the estimator.
 
     Keyword arguments as ``run``'s input arguments: ``format``, ``rate_hz``, ``fill_gaps_s``,
-    ``acc_unit``, ``gyro_unit``, ``time_unit``, ``axes``, ``columns``. The reader's warnings
+    ``acc_unit``, ``gyro_unit``, ``time_unit``, ``axes``, ``columns``, ``skip_rows``,
+    ``comment``. The reader's warnings
     are also issued as ``ZuptWarning``.
     """
     raw = _zupt.read(os.fspath(path), **kw)

@@ -44,6 +44,8 @@ def run(
     axes: Optional[str] = ...,
     columns: Optional[str] = ...,
     fill_gaps_s: Optional[float] = ...,
+    skip_rows: int = ...,
+    comment: Optional[str] = ...,
     max_stance_gap_s: float = ...,
 ) -> Result: ...
 
@@ -76,6 +78,8 @@ def read(
     time_unit: Optional[str] = ...,
     axes: Optional[str] = ...,
     columns: Optional[str] = ...,
+    skip_rows: int = ...,
+    comment: Optional[str] = ...,
 ) -> Recording: ...
 def simulate(
     *,

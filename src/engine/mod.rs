@@ -154,7 +154,12 @@ impl Estimator {
                 cfg.gravity_m_s2 = 9.8029;
                 cfg.sample_period_s = 1.0 / 200.0;
             }
-            Format::Csv | Format::Sensorconnect | Format::Xio | Format::Sensorlogger => {
+            Format::Csv
+            | Format::Sensorconnect
+            | Format::Xio
+            | Format::Sensorlogger
+            | Format::Xsens
+            | Format::Ximu => {
                 if let Some(dt) = mean_dt_s {
                     if !(dt.is_finite() && dt > 0.0) {
                         return Err(format!(
@@ -506,13 +511,16 @@ pub fn run_loaded(plan: &Plan, loaded: &Loaded, cfg: Config) -> Result<Report> {
     let filled = input.filled();
     let mut warnings = input.warnings.clone();
     warnings.extend(
-        plan.spec
-            .rate_hz
+        input
+            .fill_rate_hz
             .and_then(|rate| filled.warning(label, rate)),
     );
     warnings.extend(period_warning(&cfg, input.mean_dt_s));
     let mut j = stats.summary(&cfg, warnings, plan.estimator.variant_number());
-    if plan.spec.fill_gaps_s.is_some() {
+    if input.duplicates > 0 {
+        j["checks"]["duplicate_rows"] = input.duplicates.into();
+    }
+    if input.fill_rate_hz.is_some() {
         j["checks"]["filled_samples"] = filled.samples.into();
         j["checks"]["filled_gaps"] = filled.gaps.into();
     }

@@ -239,6 +239,11 @@ pub struct Prepared {
     pub has_stance: bool,
     /// Does it carry ground truth?
     pub has_truth: bool,
+    /// Exact repeats of the row before, dropped by the reader.
+    pub duplicates: usize,
+    /// The rate (Hz) lost samples are filled at (`--rate` with `--fill-gaps`, or a packet
+    /// counter's rate), if any.
+    pub fill_rate_hz: Option<f64>,
     /// The reader's decisions, for the user.
     pub notes: Vec<String>,
     /// The reader's warnings.
@@ -287,23 +292,35 @@ impl Prepared {
         parallel_min_bytes: u64,
     ) -> Result<Self> {
         let label = source.label().to_path_buf();
-        let spec = match format {
-            Format::Sensorconnect | Format::Xio => io::preset_spec(format, &source.head()?, user),
-            _ => user.clone(),
+        let (spec, preset_notes) = match format {
+            Format::Sensorconnect | Format::Xio | Format::Xsens | Format::Ximu => {
+                io::preset_spec(&label, format, &source.head()?, user)?
+            }
+            _ => (user.clone(), Vec::new()),
         };
+        // A preamble, comments or a wrapping counter: the two halves could not be cut apart.
+        let whole_only = spec.skip_rows > 0 || spec.comment.is_some() || spec.time_wrap.is_some();
         let pyshoe = format == Format::Pyshoe;
         let e = Error::from;
         let size = match &source {
             Source::File(p) => std::fs::metadata(p).map_or(0, |m| m.len()),
             _ => 0,
         };
-        let (scan, skipped, (reader_warnings, reader_notes), has_stance, has_truth, header_line) =
-            if let (Source::File(path), true) = (&source, size >= parallel_min_bytes) {
-                scan_in_two(path, &label, pyshoe, &spec, size)?
-            } else {
-                let r = CsvReader::new(&label, source.open()?, pyshoe, &spec).map_err(e)?;
-                scan_whole(r, &label)?
-            };
+        let (
+            scan,
+            skipped,
+            (reader_warnings, reader_notes),
+            has_stance,
+            has_truth,
+            header_line,
+            (duplicates, first_duplicate),
+        ) = if let (Source::File(path), true) = (&source, size >= parallel_min_bytes && !whole_only)
+        {
+            scan_in_two(path, &label, pyshoe, &spec, size)?
+        } else {
+            let r = CsvReader::new(&label, source.open()?, pyshoe, &spec).map_err(e)?;
+            scan_whole(r, &label)?
+        };
         if scan.n == 0 {
             return Err(format!(
                 "{}:{}: data: no data rows after the header",
@@ -312,19 +329,47 @@ impl Prepared {
             )
             .into());
         }
-        let mut notes = reader_notes;
+        if duplicates >= scan.n {
+            return Err(format!(
+                "{}: {duplicates} of the {} rows repeat the row before exactly: the time column does not advance (give the time stamps' column with --columns t=NAME)",
+                label.display(),
+                duplicates + scan.n
+            )
+            .into());
+        }
+        if spec.fill_gaps_s.is_some() && spec.rate_hz.or(spec.counter_rate_hz).is_none() {
+            return Err(format!(
+                "{}: --fill-gaps needs --rate HZ, the sensor's sample rate (an Xsens PacketCounter brings its own)",
+                label.display()
+            )
+            .into());
+        }
+        let mut notes = preset_notes;
+        notes.extend(reader_notes);
         let mut warnings = reader_warnings;
         if skipped > 0 {
             notes.push(io::skipped_note(skipped));
+        }
+        if let Some(line) = first_duplicate {
+            notes.push(format!(
+                "{}: {duplicates} rows repeat the row before exactly (the first at line {line}): dropped, as a logger resends a row after lost packets (checks.duplicate_rows)",
+                label.display()
+            ));
         }
         let transform =
             input::decide(&scan, &spec, &mut notes, &mut warnings).expect("rows were read");
         Ok(Self {
             format,
             n: scan.n,
-            mean_dt_s: scan.mean_dt_s(&transform),
+            // A counter whose lost samples are filled runs at its own rate.
+            mean_dt_s: match spec.counter_rate_hz.filter(|_| spec.fill_gaps_s.is_some()) {
+                Some(rate) if scan.n > 1 => Some(1.0 / rate),
+                _ => scan.mean_dt_s(&transform),
+            },
             has_stance,
             has_truth,
+            duplicates,
+            fill_rate_hz: spec.fill_gaps_s.and(spec.rate_hz.or(spec.counter_rate_hz)),
             notes,
             warnings,
             kind: Kind::Csv(Box::new(Delimited {
@@ -345,6 +390,8 @@ impl Prepared {
             mean_dt_s: rec.mean_dt_s(),
             has_stance: rec.stance.is_some(),
             has_truth: rec.truth_pos_m.is_some(),
+            duplicates: 0,
+            fill_rate_hz: None,
             notes: rec.notes.clone(),
             warnings: rec.warnings.clone(),
             kind: Kind::Record(Box::new(rec)),
@@ -412,11 +459,16 @@ impl Prepared {
                 let label = source.label();
                 let e = Error::from;
                 let mut r = CsvReader::new(label, source.open()?, *pyshoe, spec).map_err(e)?;
-                let gaps = spec.rate_hz.is_none().then_some(self.mean_dt_s).flatten();
-                let mut filler = spec
-                    .rate_hz
+                let mut filler = self
+                    .fill_rate_hz
                     .zip(spec.fill_gaps_s)
                     .map(|(rate, max)| zupt_core::gaps::GapFiller::new(rate, max));
+                // The filler checks the intervals itself.
+                let gaps = (spec.rate_hz.is_none() && filler.is_none())
+                    .then_some(self.mean_dt_s)
+                    .flatten();
+                // A forced time base re-times the filled samples; a counter's stamps are the clock.
+                let forced = spec.rate_hz.is_some();
                 // `i` counts the samples given to `f`, filled ones included: the forced time
                 // base runs on through a gap.
                 let (mut i, mut prev) = (0usize, None);
@@ -437,21 +489,21 @@ impl Prepared {
                             row.stance,
                             row.truth_pos_m,
                             |x, st, tr| {
-                                f((
-                                    ImuSample {
-                                        t_s: transform.time(i, 0.0),
-                                        ..x
-                                    },
-                                    st,
-                                    tr,
-                                ))?;
+                                let t_s = if forced {
+                                    transform.time(i, 0.0)
+                                } else {
+                                    x.t_s
+                                };
+                                f((ImuSample { t_s, ..x }, st, tr))?;
                                 i += 1;
                                 Ok(())
                             },
                         );
                         *self.filled.lock().expect("lock") = g.filled();
                         r?;
-                        s.t_s = transform.time(i, 0.0);
+                        if forced {
+                            s.t_s = transform.time(i, 0.0);
+                        }
                     }
                     f((s, row.stance, row.truth_pos_m))?;
                     i += 1;

@@ -15,8 +15,11 @@ use crate::error::{Error, Result};
 pub const PARALLEL_SCAN_BYTES: u64 = 16 << 20;
 
 /// What a pass-1 scan gives: the scan, rows skipped, the reader's warnings and notes, stance
-/// and truth columns, the header's line.
-pub(super) type Scanned = (Scan, usize, Said, bool, bool, usize);
+/// and truth columns, the header's line, and the exact repeats dropped.
+pub(super) type Scanned = (Scan, usize, Said, bool, bool, usize, Dups);
+
+/// Exact repeats of the row before that a reader dropped, and the first one's line.
+pub(super) type Dups = (usize, Option<usize>);
 
 /// A reader's warnings and notes.
 pub(super) type Said = (Vec<String>, Vec<String>);
@@ -54,6 +57,7 @@ pub(super) fn scan_whole<R: BufRead>(mut r: CsvReader<R>, label: &Path) -> Resul
     let mut scan = Scan::default();
     scan_rows(&mut r, &mut scan, label, input::REST_CAP, &mut None)?;
     let said = (r.warnings().to_vec(), r.notes().to_vec());
+    let dups = (r.duplicates(), r.first_duplicate());
     Ok((
         scan,
         r.skipped(),
@@ -61,6 +65,7 @@ pub(super) fn scan_whole<R: BufRead>(mut r: CsvReader<R>, label: &Path) -> Resul
         r.has_stance(),
         r.has_truth(),
         r.header_line(),
+        dups,
     ))
 }
 
@@ -111,7 +116,7 @@ pub(super) fn scan_in_two(
         .followed();
     let template = first.continuation(std::io::empty(), 0);
     // The second half: its first row (line, time), and its scan, rows skipped and warnings.
-    type Half = (Option<(usize, f64)>, Result<(Scan, usize, Said)>);
+    type Half = (Option<(usize, f64)>, Result<(Scan, usize, Said, Dups)>);
     let second_half = move || -> Half {
         let mut first_row = None;
         let scanned = (|| {
@@ -136,6 +141,7 @@ pub(super) fn scan_in_two(
                 scan,
                 r.skipped(),
                 (r.warnings().to_vec(), r.notes().to_vec()),
+                (r.duplicates(), r.first_duplicate()),
             ))
         })();
         (first_row, scanned)
@@ -156,9 +162,13 @@ pub(super) fn scan_in_two(
     }
     let (later_first, later) = b;
     if let (Some(p), Some((ln, t))) = (scan.last, later_first) {
+        if t == p.t_s {
+            // A repeat (or a conflict) across the cut: the one-thread scan tells which.
+            return whole();
+        }
         io::in_order(label, ln, p.t_s, t).map_err(Error::from)?;
     }
-    let (later, later_skipped, (later_warnings, later_notes)) = later?;
+    let (later, later_skipped, (later_warnings, later_notes), later_dups) = later?;
     let skipped = first.skipped() + later_skipped;
     let mut warnings = first.warnings().to_vec();
     warnings.extend(later_warnings);
@@ -175,5 +185,9 @@ pub(super) fn scan_in_two(
         first.has_stance(),
         first.has_truth(),
         first.header_line(),
+        (
+            first.duplicates() + later_dups.0,
+            first.first_duplicate().or(later_dups.1),
+        ),
     ))
 }
