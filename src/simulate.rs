@@ -152,6 +152,34 @@ pub fn run_spec(spec: &SimSpec) -> Result<SimRun> {
     })
 }
 
+/// The lock file a command holds in the directory it writes ([`lock_dir`]).
+pub const LOCK_FILE: &str = ".zupt.lock";
+
+/// Lock output directory `dir` (which exists) for this process: a second command writing
+/// into it at the same time is refused. The lock is the operating system's (`flock`), held
+/// while the returned file is open, so it dies with its process, even a killed one.
+///
+/// # Errors
+/// A message naming the directory when another process holds it.
+pub fn lock_dir(dir: &Path) -> Result<std::fs::File> {
+    let p = dir.join(LOCK_FILE);
+    let f = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&p)
+        .map_err(|e| crate::error::Error::io(&p, e))?;
+    match f.try_lock() {
+        Ok(()) => Ok(f),
+        Err(std::fs::TryLockError::WouldBlock) => Err(format!(
+            "{}: another zupt command is writing into this directory now; wait for it, or name another directory",
+            dir.display()
+        )
+        .into()),
+        Err(std::fs::TryLockError::Error(e)) => Err(crate::error::Error::io(&p, e)),
+    }
+}
+
 /// Refuse a non-empty directory unless `force`; create it.
 pub fn prepare_dir(dir: &Path, force: bool) -> Result<()> {
     check_dir(dir, force)?;
@@ -172,10 +200,11 @@ pub fn check_dir(dir: &Path, force: bool) -> Result<()> {
         .into());
     }
     if dir.exists() {
+        // The lock file of an earlier command (which may have failed) is not content.
         let non_empty = std::fs::read_dir(dir)
             .map_err(|e| crate::error::Error::io(dir, e))?
-            .next()
-            .is_some();
+            .filter_map(|e| e.ok())
+            .any(|e| e.file_name() != LOCK_FILE);
         if non_empty && !force {
             return Err(format!(
                 "{}: not empty; pass --force to write into it",
@@ -353,6 +382,7 @@ pub fn spec_of(a: &SimArgs) -> Result<SimSpec> {
 pub fn run(a: SimArgs) -> Result<()> {
     let spec = spec_of(&a)?;
     prepare_dir(&a.out, a.force)?;
+    let _lock = lock_dir(&a.out)?;
     let t0 = std::time::Instant::now();
     let r = run_spec(&spec)?;
     let wall = t0.elapsed().as_secs_f64();

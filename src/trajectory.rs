@@ -32,6 +32,26 @@ pub fn values_of(o: &Output) -> [f64; 21] {
     r
 }
 
+/// The partial files being written now, removed by [`remove_partials`] when a signal ends the
+/// process (they are moved into place, or removed, when their writer finishes).
+static PARTIALS: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
+
+/// Remove every partial file still being written (for a signal handler: SIGINT, SIGTERM,
+/// SIGHUP); an existing output is untouched, as the partial file never replaced it.
+pub fn remove_partials() {
+    if let Ok(mut v) = PARTIALS.lock() {
+        for p in v.drain(..) {
+            let _ = std::fs::remove_file(p);
+        }
+    }
+}
+
+fn forget_partial(p: &Path) {
+    if let Ok(mut v) = PARTIALS.lock() {
+        v.retain(|x| x != p);
+    }
+}
+
 /// Write buffer of the trajectory file (bytes).
 const WRITE_BUFFER: usize = 1 << 20;
 
@@ -84,12 +104,27 @@ impl TrajectoryWriter {
                 name.to_string_lossy(),
                 std::process::id()
             ));
+            if let Ok(mut v) = PARTIALS.lock() {
+                v.push(tmp.clone());
+            }
             let f = std::fs::OpenOptions::new()
                 .write(true)
                 .create(true)
                 .truncate(true)
                 .open(&tmp)
-                .map_err(|e| crate::error::Error::io(&tmp, e))?;
+                .map_err(|e| {
+                    forget_partial(&tmp);
+                    let dir = path.parent().filter(|d| !d.as_os_str().is_empty());
+                    match dir {
+                        // The directory is the problem, not the hidden partial file.
+                        Some(d) if !d.is_dir() => crate::error::Error::Invalid(format!(
+                            "{}: its directory {} does not exist: create it first",
+                            path.display(),
+                            d.display()
+                        )),
+                        _ => crate::error::Error::io(path, e),
+                    }
+                })?;
             (f, Some(tmp))
         };
         let mut w = Self {
@@ -188,6 +223,9 @@ impl TrajectoryWriter {
             })?;
         }
         self.committed = true;
+        if let Some(tmp) = &self.tmp {
+            forget_partial(tmp);
+        }
         Ok(())
     }
 }
@@ -213,6 +251,7 @@ impl Drop for TrajectoryWriter {
     fn drop(&mut self) {
         if let (false, Some(tmp)) = (self.committed, &self.tmp) {
             let _ = std::fs::remove_file(tmp);
+            forget_partial(tmp);
         }
     }
 }

@@ -120,7 +120,7 @@ struct Thinned {
 impl Thinned {
     fn push(&mut self, p: Point) {
         let step = self.step.max(1);
-        if self.seen % step == 0 {
+        if self.seen.is_multiple_of(step) {
             if self.points.len() >= MAX_POINTS {
                 let mut k = 0;
                 self.points.retain(|_| {

@@ -609,9 +609,13 @@ pub fn run(a: McArgs) -> Result<()> {
     }
     let jsonl = a.out.join("trials.jsonl");
     let mut done: Vec<TrialRow> = Vec::new();
+    let lock;
     if a.resume {
-        let foreign =
-            !jsonl.exists() && std::fs::read_dir(&a.out).is_ok_and(|mut d| d.next().is_some());
+        let foreign = !jsonl.exists()
+            && std::fs::read_dir(&a.out).is_ok_and(|d| {
+                d.filter_map(|e| e.ok())
+                    .any(|e| e.file_name() != simulate::LOCK_FILE)
+            });
         if foreign && !a.force {
             return Err(format!(
                 "{}: --resume into a directory that holds no Monte Carlo run (no trials.jsonl) and is not empty: name the run's directory, or a new one",
@@ -619,6 +623,8 @@ pub fn run(a: McArgs) -> Result<()> {
             )
             .into());
         }
+        std::fs::create_dir_all(&a.out).map_err(|er| format!("{}: {er}", a.out.display()))?;
+        lock = Some(simulate::lock_dir(&a.out)?);
         let (exp, rows) = read_jsonl(&jsonl)?;
         if let Some(x) = exp {
             if x != e {
@@ -633,9 +639,11 @@ pub fn run(a: McArgs) -> Result<()> {
         done = merge_rows(&e, rows.into_iter().map(|r| (r, jsonl.clone())).collect())?;
     } else {
         simulate::prepare_dir(&a.out, a.force)?;
+        lock = Some(simulate::lock_dir(&a.out)?);
         let _ = std::fs::remove_file(&jsonl);
     }
-    std::fs::create_dir_all(&a.out).map_err(|er| format!("{}: {er}", a.out.display()))?;
+    // Held until the run ends: a second run into this directory is refused meanwhile.
+    let _lock = lock;
     if !jsonl.exists() {
         write(
             &jsonl,

@@ -133,7 +133,7 @@ impl Stats {
         self.strides
             .push(o.t_s, p.into(), o.euler_rad.z, o.stance, |s| rows.push(*s));
         if let Some(pl) = self.plot.as_mut() {
-            if o.index % pl.stride == 0 {
+            if o.index.is_multiple_of(pl.stride) {
                 pl.points.push((o.t_s, p, o.stance));
             }
         }

@@ -94,7 +94,7 @@ impl ImuStream {
     pub fn push(&mut self, tr: &TrueImu) -> Option<zupt_core::ImuSample> {
         let k = self.n_truth;
         self.n_truth += 1;
-        if k % self.step != 0 {
+        if !k.is_multiple_of(self.step) {
             return None;
         }
         let j = self.j;
@@ -134,9 +134,9 @@ impl ImuStream {
                 }
                 None
             }
-            Decimation::Subsample | Decimation::Fir(_) => {
-                ((j + 1) % d == 0).then(|| self.model.finish(tr.t_s, a, g))
-            }
+            Decimation::Subsample | Decimation::Fir(_) => (j + 1)
+                .is_multiple_of(d)
+                .then(|| self.model.finish(tr.t_s, a, g)),
         }
     }
 }
