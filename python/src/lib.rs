@@ -8,7 +8,7 @@ use std::str::FromStr;
 use pyo3::create_exception;
 use pyo3::exceptions::{PyException, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyBytes, PyDict};
+use pyo3::types::{PyByteArray, PyBytes, PyDict};
 
 use zupt::engine::{self, Estimator, Input, Outputs, Plan};
 use zupt_core::input::InputSpec;
@@ -68,9 +68,10 @@ where
 fn trajectory_bytes<'py>(
     py: Python<'py>,
     outs: &[zupt_core::Output],
-) -> PyResult<Bound<'py, PyBytes>> {
+) -> PyResult<Bound<'py, PyByteArray>> {
     const ROW: usize = 21 * 8;
-    PyBytes::new_with(py, outs.len() * ROW, |buf| {
+    // A bytearray: NumPy takes it as a writable array without a copy.
+    PyByteArray::new_with(py, outs.len() * ROW, |buf| {
         for (o, chunk) in outs.iter().zip(buf.chunks_exact_mut(ROW)) {
             for (x, b) in zupt::trajectory::values_of(o)
                 .iter()
@@ -111,7 +112,9 @@ fn samples_csv(t: &[u8], acc: &[u8], gyro: &[u8]) -> PyResult<Vec<u8>> {
             g.len()
         )));
     }
-    let mut out = b"t_s,ax,ay,az,gx,gy,gz\n".to_vec();
+    let mut out = Vec::with_capacity(24 * 7 * t.len() + 32);
+    out.extend_from_slice(b"t_s,ax,ay,az,gx,gy,gz\n");
+    let mut num = zmij::Buffer::new();
     for k in 0..t.len() {
         let row = [
             t[k],
@@ -123,8 +126,8 @@ fn samples_csv(t: &[u8], acc: &[u8], gyro: &[u8]) -> PyResult<Vec<u8>> {
             g[3 * k + 2],
         ];
         for (i, x) in row.iter().enumerate() {
-            // `{:?}` of an f64 is its shortest round-trip form.
-            out.extend_from_slice(format!("{x:?}").as_bytes());
+            // Shortest round-trip: the reader gets the very f64 back.
+            out.extend_from_slice(num.format(*x).as_bytes());
             out.push(if i == 6 { b'\n' } else { b',' });
         }
     }

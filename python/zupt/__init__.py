@@ -57,9 +57,11 @@ class ZuptWarning(UserWarning):
     """A warning of a run (the summary's ``warnings``): input that looks wrong, with the fix."""
 
 
-def _structured(raw: bytes, names) -> np.ndarray:
+def _structured(raw, names) -> np.ndarray:
     dtype = np.dtype([(n, "<f8") for n in names])
-    # One memcpy of plain floats, then a structured view of them (a structured copy is slower).
+    if isinstance(raw, bytearray):
+        # The extension's own buffer: taken as it is, writable, without a copy.
+        return np.frombuffer(raw, dtype=dtype)
     return np.frombuffer(raw, dtype="<f8").copy().view(dtype)
 
 

@@ -423,9 +423,12 @@ pub struct Report {
     pub config: Config,
     /// Every output, with [`Outputs::keep_trajectory`] (else empty).
     pub trajectory: Vec<zupt_core::Output>,
+    /// The reader's decisions (units, axes, time base), for the user.
+    pub notes: Vec<String>,
 }
 
 /// Run the plan: read, configure, stream through the estimator into the outputs, summarise.
+/// Nothing is printed: the reader's notes and the summary's warnings are in the [`Report`].
 ///
 /// Outputs are checked before the input is read; the trajectory is moved into place only
 /// when the run succeeds.
@@ -435,9 +438,6 @@ pub struct Report {
 pub fn execute(plan: &Plan) -> Result<Report> {
     check_outputs(plan)?;
     let loaded = prepare(plan)?;
-    for n in &loaded.prepared.notes {
-        eprintln!("zupt: note: {n}");
-    }
     let cfg = config(plan, &loaded)?;
     run_loaded(plan, &loaded, cfg)
 }
@@ -554,6 +554,7 @@ pub fn run_loaded(plan: &Plan, loaded: &Loaded, cfg: Config) -> Result<Report> {
         strides,
         config: cfg,
         trajectory,
+        notes: input.notes.clone(),
     })
 }
 
