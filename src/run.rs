@@ -161,8 +161,13 @@ impl RunArgs {
     /// A message for a rate that is not finite and positive.
     pub fn input_spec(&self) -> Result<zupt_core::input::InputSpec> {
         if let Some(r) = self.rate {
-            if !(r.is_finite() && r > 0.0) {
-                return Err(format!("--rate {r}: must be finite and > 0 (Hz)").into());
+            if !(engine::MIN_IMU_RATE_HZ..=engine::MAX_IMU_RATE_HZ).contains(&r) {
+                return Err(format!(
+                    "--rate {r}: an IMU's sample rate is {} Hz to {} Hz",
+                    engine::MIN_IMU_RATE_HZ,
+                    engine::MAX_IMU_RATE_HZ
+                )
+                .into());
             }
         }
         if let Some(g) = self.fill_gaps {

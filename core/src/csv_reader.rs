@@ -95,6 +95,14 @@ pub struct CsvReader<R> {
 /// Lines after a header that lacks the columns searched for the real one (a preamble).
 const HEADER_SEARCH_LINES: usize = 50;
 
+/// A field without the double quotes a CSV writer may put around it (`"0.5"` is `0.5`).
+fn unquote(f: &[u8]) -> &[u8] {
+    match f {
+        [b'"', inner @ .., b'"'] => inner,
+        _ => f,
+    }
+}
+
 /// A line of a file as a message shows it: printable characters only, at most 120 of them.
 fn shown(text: &str) -> String {
     const MAX: usize = 120;
@@ -201,8 +209,20 @@ impl<R: BufRead> CsvReader<R> {
         r.header_line = hl;
         let header = r.line_str()?.to_string();
         let header = header.strip_prefix('\u{feff}').unwrap_or(&header);
+        if header.contains('\r') {
+            return Err(perr(
+                path,
+                hl,
+                "header",
+                "the lines end in a bare carriage return (CR, as classic Mac OS wrote them): convert the line ends to LF or CRLF",
+            ));
+        }
         r.delim = delimiter(header).map(|c| c as u8);
-        let names: Vec<String> = fields(header, r.delim).map(str::to_string).collect();
+        // Quoted names, as spreadsheets write them, are their text.
+        let names: Vec<String> = fields(header, r.delim)
+            .map(|f| unquote(f.as_bytes()))
+            .map(|f| String::from_utf8_lossy(f).into_owned())
+            .collect();
         if names.len() > MAX_COLUMNS {
             return Err(perr(
                 path,
@@ -474,11 +494,19 @@ impl<R: BufRead> CsvReader<R> {
 
     fn line_str(&self) -> Result<&str> {
         std::str::from_utf8(&self.buf).map_err(|e| {
+            let b = &self.buf;
+            let utf16 = b.starts_with(&[0xFF, 0xFE])
+                || b.starts_with(&[0xFE, 0xFF])
+                || (b.len() > 3 && (b[1] == 0 || b[0] == 0));
             perr(
                 &self.path,
                 self.line_no,
                 format!("byte {}", e.valid_up_to() + 1),
-                "not UTF-8 text",
+                if utf16 {
+                    "UTF-16 text (as Excel's \"Unicode text\" saves it): save the file as UTF-8 (or CSV UTF-8)"
+                } else {
+                    "not UTF-8 text: save the file as UTF-8"
+                },
             )
         })
     }
@@ -633,7 +661,7 @@ impl<R: BufRead> CsvReader<R> {
 
     /// The number in `slot`, at bytes `a..b` of the current line, and how it was written.
     fn value(&self, ln: usize, slot: usize, (a, b): (usize, usize)) -> Result<(f64, Written)> {
-        let bytes = &self.buf[a..b];
+        let bytes = unquote(&self.buf[a..b]);
         let bad = |m: String| perr(&self.path, ln, self.slot_name(slot), m);
         if bytes.is_empty() {
             return Err(bad("missing value".into()));

@@ -342,13 +342,22 @@ pub struct Scan {
     pub rest_acc: Vec<Vector3<f64>>,
     /// Largest |angular rate| (raw units).
     pub peak_gyro: f64,
+    /// The intervals between the first rows (raw units), at most [`HEAD_INTERVALS`]: their
+    /// median decides the time unit, which one long gap would skew as the mean.
+    pub head_dt: Vec<f64>,
 }
+
+/// Intervals of a record's first rows kept for the time unit's decision.
+pub const HEAD_INTERVALS: usize = 1024;
 
 impl Scan {
     /// Take one row into account.
     pub fn push(&mut self, s: &ImuSample) {
         if self.first.is_none() {
             self.first = Some(*s);
+        }
+        if let (Some(l), true) = (self.last, self.head_dt.len() < HEAD_INTERVALS) {
+            self.head_dt.push(s.t_s - l.t_s);
         }
         self.last = Some(*s);
         self.n += 1;
@@ -365,6 +374,14 @@ impl Scan {
         if self.first.is_none() {
             self.first = later.first;
         }
+        if let (Some(a), Some(b)) = (self.last, later.first) {
+            if self.head_dt.len() < HEAD_INTERVALS {
+                self.head_dt.push(b.t_s - a.t_s);
+            }
+        }
+        let room = HEAD_INTERVALS.saturating_sub(self.head_dt.len());
+        self.head_dt
+            .extend(later.head_dt.iter().take(room).copied());
         if later.last.is_some() {
             self.last = later.last;
         }
@@ -535,10 +552,16 @@ pub fn decide(
     let unit = match spec.time_unit {
         _ if spec.time_tick_s.is_some() || spec.time_is_counter => TimeUnit::S,
         TimeUnit::Auto => {
+            // The median of the first intervals: a gap (a paused logger) skews the mean.
+            let typical = if scan.head_dt.is_empty() {
+                mean_raw
+            } else {
+                crate::metrics::median(scan.head_dt.clone())
+            };
             let u = [TimeUnit::S, TimeUnit::Ms, TimeUnit::Us, TimeUnit::Ns]
                 .into_iter()
                 .find(|u| {
-                    let dt = mean_raw * u.seconds();
+                    let dt = typical * u.seconds();
                     (1e-4..=0.02).contains(&dt)
                 })
                 .unwrap_or(TimeUnit::S);

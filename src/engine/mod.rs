@@ -168,6 +168,14 @@ impl Estimator {
                         )
                         .into());
                     }
+                    if !(MIN_IMU_RATE_HZ..=MAX_IMU_RATE_HZ).contains(&(1.0 / dt)) {
+                        return Err(format!(
+                            "{}: the time base gives a mean interval of {dt} s ({:.6} Hz), not an IMU's rate ({MIN_IMU_RATE_HZ} Hz to {MAX_IMU_RATE_HZ} Hz): check --time-unit and --rate, or the time column (--columns t=NAME)",
+                            label.display(),
+                            1.0 / dt
+                        )
+                        .into());
+                    }
                     cfg.sample_period_s = dt;
                 }
             }
@@ -264,6 +272,11 @@ pub struct Plan {
     /// Warn when no stance is detected for longer than this (s).
     pub max_stance_gap_s: f64,
 }
+
+/// Lowest sample rate taken for an IMU (Hz): below it a stride is a few samples.
+pub const MIN_IMU_RATE_HZ: f64 = 1.0;
+/// Highest sample rate taken for an IMU (Hz): MEMS IMUs output at most a few kHz.
+pub const MAX_IMU_RATE_HZ: f64 = 100_000.0;
 
 /// The default of [`Plan::max_stance_gap_s`] (s): a walk stops within a few strides.
 pub const MAX_STANCE_GAP_S: f64 = 5.0;

@@ -1,0 +1,113 @@
+//! Inputs a careless or hostile user gives, each generated here: every one is an error that
+//! names the file, the line and the field or flag and the fix, or a run with a note; never a
+//! message about something the user did not touch.
+
+mod common;
+use common::{temp_dir, zupt};
+use std::path::{Path, PathBuf};
+
+/// The shared PyShoe walk as a plain `t_s,ax,ay,az,gx,gy,gz` CSV (s, m/s², rad/s, 200 Hz).
+fn walk(dir: &Path) -> (PathBuf, Vec<String>) {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/data/pyshoe-vicon/2017-11-22-11-23-25.csv");
+    let text = std::fs::read_to_string(src).unwrap();
+    let mut lines = vec!["t_s,ax,ay,az,gx,gy,gz".to_string()];
+    for l in text.lines().skip(1) {
+        lines.push(l.split(',').take(7).collect::<Vec<_>>().join(","));
+    }
+    let p = dir.join("B.csv");
+    std::fs::write(&p, lines.join("\n") + "\n").unwrap();
+    (p, lines)
+}
+
+fn stderr_of(path: &Path, args: &[&str]) -> (bool, String) {
+    let out = zupt()
+        .args(["run", "--input"])
+        .arg(path)
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// A declared time unit or rate that makes no IMU's rate names the flags (they were messages
+/// about the detector's window or a covariance); a one-hour jump in the time column is a gap
+/// of an hour, not of 3.6 s (`auto` took ms from the mean interval the jump skewed).
+#[test]
+fn time_bases_that_are_no_imus_name_the_flag() {
+    let dir = temp_dir("hostile-time");
+    let (b, lines) = walk(&dir);
+    let (ok, e) = stderr_of(&b, &["--time-unit", "ms"]);
+    assert!(
+        !ok && e.contains("not an IMU's rate") && e.contains("--time-unit"),
+        "{e}"
+    );
+    let (ok, e) = stderr_of(&b, &["--rate", "1e-9"]);
+    assert!(
+        !ok && e.contains("--rate 0.000000001: an IMU's sample rate"),
+        "{e}"
+    );
+    let mut jumped = vec![lines[0].clone()];
+    for (k, l) in lines.iter().enumerate().skip(1) {
+        let mut f: Vec<String> = l.split(',').map(str::to_string).collect();
+        if k > 3000 {
+            f[0] = (f[0].parse::<f64>().unwrap() + 3600.0).to_string();
+        }
+        jumped.push(f.join(","));
+    }
+    let j = dir.join("jump.csv");
+    std::fs::write(&j, jumped.join("\n") + "\n").unwrap();
+    let (ok, e) = stderr_of(&j, &[]);
+    assert!(
+        !ok && e.contains("jump.csv:3002: t_s: gap of 3600.0"),
+        "{e}"
+    );
+}
+
+/// Text a spreadsheet or an old tool wrote: UTF-16 and bare-CR line ends are named with the
+/// fix; quoted numbers and names are read as what they quote.
+#[test]
+fn encodings_line_ends_and_quotes() {
+    let dir = temp_dir("hostile-text");
+    let (b, lines) = walk(&dir);
+    let text = lines.join("\n") + "\n";
+    let mut u16 = vec![0xFF, 0xFE];
+    for c in text.encode_utf16().take(20_000) {
+        u16.extend_from_slice(&c.to_le_bytes());
+    }
+    let p = dir.join("u16.csv");
+    std::fs::write(&p, u16).unwrap();
+    let (ok, e) = stderr_of(&p, &[]);
+    assert!(
+        !ok && e.contains("UTF-16 text") && e.contains("save the file as UTF-8"),
+        "{e}"
+    );
+    assert!(!e.contains('\0'), "raw NULs echoed");
+    let p = dir.join("cr.csv");
+    std::fs::write(&p, text.replace('\n', "\r")).unwrap();
+    let (ok, e) = stderr_of(&p, &[]);
+    assert!(!ok && e.contains("bare carriage return"), "{e}");
+    let quoted: Vec<String> = lines
+        .iter()
+        .map(|l| {
+            l.split(',')
+                .map(|f| format!("\"{f}\""))
+                .collect::<Vec<_>>()
+                .join(",")
+        })
+        .collect();
+    let q = dir.join("q.csv");
+    std::fs::write(&q, quoted.join("\n") + "\n").unwrap();
+    let summary = |p: &Path| {
+        let out = zupt()
+            .args(["run", "--summary-json", "--input"])
+            .arg(p)
+            .output()
+            .unwrap();
+        common::success_json(&out)
+    };
+    assert_eq!(summary(&q), summary(&b));
+}
