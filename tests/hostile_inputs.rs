@@ -111,3 +111,103 @@ fn encodings_line_ends_and_quotes() {
     };
     assert_eq!(summary(&q), summary(&b));
 }
+
+/// A Sensor Logger sensor file of `n` rows at 100 Hz, `f(k)` giving row k's (x, y, z).
+fn sensor_csv(n: usize, f: impl Fn(usize) -> [f64; 3]) -> String {
+    let mut t = String::from("time,seconds_elapsed,z,y,x\n");
+    for k in 0..n {
+        let v = f(k);
+        t += &format!(
+            "{},{},{},{},{}\n",
+            1_700_000_000_000_000_000u64 + k as u64 * 10_000_000,
+            k as f64 * 0.01,
+            v[2],
+            v[1],
+            v[0]
+        );
+    }
+    t
+}
+
+/// Sensor Logger exports gone wrong: a NaN is an error naming the file, line and column (it
+/// was a debug dump of the sample); rows out of time order are named (they were interpolated
+/// as if sorted); a zip with two recordings is refused (the first was read in silence); a
+/// member larger than any walk is refused before it is read (a 2 GiB member took 2.1 GB).
+#[test]
+fn sensor_logger_exports_gone_wrong() {
+    let dir = temp_dir("hostile-sensorlogger");
+    let still = |_| [0.0, 0.0, 9.81];
+    let gyro = sensor_csv(500, |_| [0.0; 3]);
+    let export = |name: &str, acc: &str| {
+        let d = dir.join(name);
+        std::fs::create_dir_all(&d).unwrap();
+        std::fs::write(d.join("Gyroscope.csv"), &gyro).unwrap();
+        std::fs::write(d.join("TotalAcceleration.csv"), acc).unwrap();
+        d
+    };
+    let mut rows: Vec<String> = sensor_csv(500, still).lines().map(str::to_string).collect();
+    let cut = rows[2].rfind(',').unwrap();
+    rows[2] = format!("{},NaN", &rows[2][..cut]); // line 3's x
+    let d = export("nan", &(rows.join("\n") + "\n"));
+    let (ok, e) = stderr_of(&d, &[]);
+    assert!(
+        !ok && e.contains("TotalAcceleration.csv:3: x: `NaN` is not finite"),
+        "{e}"
+    );
+    let mut rows: Vec<String> = sensor_csv(500, still).lines().map(str::to_string).collect();
+    rows.swap(100, 101);
+    let d = export("order", &(rows.join("\n") + "\n"));
+    let (ok, e) = stderr_of(&d, &[]);
+    assert!(
+        !ok && e.contains("TotalAcceleration.csv:102") && e.contains("out of time order"),
+        "{e}"
+    );
+    // A zip of two recordings, and one with a member too large to be a walk.
+    use std::io::Write;
+    let zip_of = |name: &str, members: &[(&str, &[u8])]| {
+        let p = dir.join(name);
+        let mut z = zip::ZipWriter::new(std::fs::File::create(&p).unwrap());
+        let o = zip::write::SimpleFileOptions::default()
+            .compression_method(zip::CompressionMethod::Deflated)
+            .large_file(true);
+        for (n, bytes) in members {
+            z.start_file(*n, o).unwrap();
+            z.write_all(bytes).unwrap();
+        }
+        z.finish().unwrap();
+        p
+    };
+    let acc = sensor_csv(500, still);
+    let p = zip_of(
+        "two.zip",
+        &[
+            ("a/Gyroscope.csv", gyro.as_bytes()),
+            ("a/TotalAcceleration.csv", acc.as_bytes()),
+            ("b/Gyroscope.csv", gyro.as_bytes()),
+            ("b/TotalAcceleration.csv", acc.as_bytes()),
+        ],
+    );
+    let (ok, e) = stderr_of(&p, &[]);
+    assert!(
+        !ok && e.contains("holds two recordings (a/Gyroscope.csv and b/Gyroscope.csv)"),
+        "{e}"
+    );
+    let p = dir.join("bomb.zip");
+    {
+        let mut z = zip::ZipWriter::new(std::fs::File::create(&p).unwrap());
+        let o = zip::write::SimpleFileOptions::default()
+            .compression_method(zip::CompressionMethod::Deflated)
+            .large_file(true);
+        z.start_file("Gyroscope.csv", o).unwrap();
+        let zeros = vec![b'0'; 1 << 20];
+        for _ in 0..(zupt_core::sensorlogger::MAX_MEMBER_BYTES >> 20) + 1 {
+            z.write_all(&zeros).unwrap();
+        }
+        z.finish().unwrap();
+    }
+    let (ok, e) = stderr_of(&p, &[]);
+    assert!(
+        !ok && e.contains("not a phone's recording of one walk"),
+        "{e}"
+    );
+}

@@ -37,11 +37,25 @@ impl Export {
             path: path.to_path_buf(),
             source,
         };
-        let mut files = Vec::new();
+        let mut files: Vec<(String, String)> = Vec::new();
+        let too_big = |what: &str, size: u64| {
+            Error::Parse {
+            path: path.to_path_buf(),
+            line: 0,
+            field: what.into(),
+            message: format!(
+                "{size} bytes, more than {MAX_MEMBER_BYTES}: not a phone's recording of one walk (about 60 bytes a sample)"
+            ),
+        }
+        };
         if path.is_dir() {
             for name in NAMES {
                 let p = path.join(name);
                 if p.exists() {
+                    let size = std::fs::metadata(&p).map_err(io)?.len();
+                    if size > MAX_MEMBER_BYTES {
+                        return Err(too_big(name, size));
+                    }
                     files.push((name.to_string(), std::fs::read_to_string(&p).map_err(io)?));
                 }
             }
@@ -53,6 +67,7 @@ impl Export {
                 field: "zip".into(),
                 message: format!("not a Sensor Logger zip export: {e}"),
             })?;
+            let mut seen: Vec<(String, String)> = Vec::new();
             for i in 0..z.len() {
                 let mut e = z.by_index(i).map_err(|e| Error::Parse {
                     path: path.to_path_buf(),
@@ -60,10 +75,32 @@ impl Export {
                     field: "zip".into(),
                     message: e.to_string(),
                 })?;
-                let name = e.name().rsplit('/').next().unwrap_or("").to_string();
+                let full = e.name().to_string();
+                let name = full.rsplit('/').next().unwrap_or("").to_string();
                 if NAMES.contains(&name.as_str()) {
+                    if let Some((_, first)) = seen.iter().find(|(n, _)| *n == name) {
+                        return Err(Error::Parse {
+                            path: path.to_path_buf(),
+                            line: 0,
+                            field: "zip".into(),
+                            message: format!(
+                                "holds two recordings ({first} and {full}): unzip it and give the directory of the one to read"
+                            ),
+                        });
+                    }
+                    seen.push((name.clone(), full.clone()));
+                    // The declared size first, then a bound on what is read (a header may lie).
+                    if e.size() > MAX_MEMBER_BYTES {
+                        return Err(too_big(&full, e.size()));
+                    }
                     let mut s = String::new();
-                    e.read_to_string(&mut s).map_err(io)?;
+                    (&mut e)
+                        .take(MAX_MEMBER_BYTES + 1)
+                        .read_to_string(&mut s)
+                        .map_err(io)?;
+                    if s.len() as u64 > MAX_MEMBER_BYTES {
+                        return Err(too_big(&full, s.len() as u64));
+                    }
                     files.push((name, s));
                 }
             }
@@ -85,6 +122,11 @@ impl Export {
         self.root.join(name)
     }
 }
+
+/// Largest file of an export read (bytes): an hour of a phone's sensor at 100 Hz is about
+/// 25 MB, so 512 MiB is hours more; a larger member (a zip bomb, a wrong file) is refused
+/// before it is read.
+pub const MAX_MEMBER_BYTES: u64 = 512 << 20;
 
 const NAMES: [&str; 5] = [
     "Gyroscope.csv",
@@ -148,15 +190,29 @@ fn vectors(path: &Path, text: &str) -> Result<Vec<(f64, Vector3<f64>, usize)>> {
             ));
         }
         let num = |j: usize, name: &str| {
-            f[j].trim_matches('"')
+            let x = f[j]
+                .trim_matches('"')
                 .parse::<f64>()
-                .map_err(|_| perr(i + 1, name, format!("`{}` is not a number", f[j])))
+                .map_err(|_| perr(i + 1, name, format!("`{}` is not a number", f[j])))?;
+            if x.is_finite() {
+                Ok(x)
+            } else {
+                Err(perr(i + 1, name, format!("`{}` is not finite", f[j])))
+            }
         };
-        out.push((
-            num(it, "seconds_elapsed")?,
-            Vector3::new(num(ix, "x")?, num(iy, "y")?, num(iz, "z")?),
-            i + 1,
-        ));
+        let t = num(it, "seconds_elapsed")?;
+        let v = Vector3::new(num(ix, "x")?, num(iy, "y")?, num(iz, "z")?);
+        // Interpolation needs each sensor's rows in time order.
+        if let Some(&(p, _, pl)) = out.last() {
+            if t < p {
+                return Err(perr(
+                    i + 1,
+                    "seconds_elapsed",
+                    format!("{t} s is before line {pl}'s {p} s: the rows are out of time order (sort the file by seconds_elapsed)"),
+                ));
+            }
+        }
+        out.push((t, v, i + 1));
     }
     Ok(out)
 }
