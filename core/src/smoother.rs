@@ -48,7 +48,8 @@ pub struct Step<const N: usize> {
     pub p_filt: SMatrix<f64, N, N>,
 }
 
-/// Bytes the smoother holds per sample for a filter with `n` error states (9 or 15).
+/// Bytes of one step record of the backward pass for a filter with `n` error states (9 or
+/// 15); the smoother holds [`segment_len`] of them at a time, not one per sample.
 pub fn bytes_per_sample(n: usize) -> usize {
     if n == N15 {
         std::mem::size_of::<Step<15>>()
@@ -106,24 +107,81 @@ pub fn run(cfg: &Config, samples: &[ImuSample], stance: Option<&[bool]>) -> Resu
     Ok(out)
 }
 
-fn smooth<const N: usize>(
-    mut f: Ekf<N>,
+/// Samples per segment of the checkpointed backward pass for a record of `n` samples: about
+/// √n, so that one segment's steps and the checkpoints between segments take about the same
+/// memory (√n records each), never fewer than [`MIN_SEGMENT`].
+pub fn segment_len(n: usize) -> usize {
+    ((n as f64).sqrt().ceil() as usize).max(MIN_SEGMENT)
+}
+
+/// Fewest samples in a segment of the backward pass.
+pub const MIN_SEGMENT: usize = 256;
+
+fn smooth<const N: usize>(f: Ekf<N>, samples: &[ImuSample], flags: &[bool]) -> Result<Vec<Output>> {
+    smooth_segments(f, samples, flags, segment_len(samples.len()))
+}
+
+/// The smoother with checkpoints: the forward pass keeps the filter only at the start of
+/// each segment of `seg` samples; the backward pass runs the segments last to first, each one
+/// forward again from its checkpoint (the same operations, so the same bits) and then
+/// backward, carrying the smoothed first step of the segment after it. Memory: one segment's
+/// steps, one filter per segment and the outputs, instead of a step per sample (2.2 kB for
+/// 9 states, 5.7 kB for 15); time: the forward pass twice.
+fn smooth_segments<const N: usize>(
+    f: Ekf<N>,
     samples: &[ImuSample],
     flags: &[bool],
+    seg: usize,
 ) -> Result<Vec<Output>> {
-    let mut steps: Vec<Step<N>> = Vec::new();
-    steps
-        .try_reserve_exact(samples.len())
-        .map_err(|_| Error::Config {
-            field: "smooth".into(),
-            message: format!(
-                "{} samples need {} MB for the smoother, more than this machine gives",
-                samples.len(),
-                samples.len() * std::mem::size_of::<Step<N>>() / 1_000_000
-            ),
-        })?;
+    let n = samples.len();
+    let seg = seg.max(1);
+    let mut outputs: Vec<Output> = Vec::new();
+    outputs.try_reserve_exact(n).map_err(|_| Error::Config {
+        field: "smooth".into(),
+        message: format!(
+            "{n} samples need {} MB for the smoothed outputs, more than this machine gives",
+            n * std::mem::size_of::<Output>() / 1_000_000
+        ),
+    })?;
+    // Forward: the filter before each segment's first sample (segment 0: the initial one).
+    let mut checkpoints = Vec::with_capacity(n.div_ceil(seg));
+    let mut fwd = f.clone();
+    checkpoints.push(f);
+    let mut phi = SMatrix::<f64, N, N>::identity();
+    for (i, (u, st)) in samples.iter().zip(flags).enumerate().skip(1) {
+        if i % seg == 0 {
+            checkpoints.push(fwd.clone());
+        }
+        fwd.propagate_with_transition(u, &mut phi);
+        if *st {
+            fwd.stance_update(u)?;
+        }
+    }
+    drop(fwd);
+    // Backward, a segment at a time from the last.
+    let placeholder = output(0, &initial_step(&checkpoints[0], samples, flags));
+    outputs.resize(n, placeholder);
+    let mut carry: Option<Step<N>> = None;
+    for (j, cp) in checkpoints.iter().enumerate().rev() {
+        let (from, to) = (j * seg, ((j + 1) * seg).min(n));
+        let mut steps = replay(cp, samples, flags, from, to)?;
+        if let Some(c) = carry.take() {
+            steps.push(c);
+        }
+        backward(&mut steps)?;
+        for (k, st) in steps.iter().take(to - from).enumerate() {
+            outputs[from + k] = output(from + k, st);
+        }
+        steps.truncate(1);
+        carry = steps.pop();
+    }
+    Ok(outputs)
+}
+
+/// The step of sample 0: the initial state, before any update.
+fn initial_step<const N: usize>(f: &Ekf<N>, samples: &[ImuSample], flags: &[bool]) -> Step<N> {
     let eye = SMatrix::<f64, N, N>::identity();
-    steps.push(Step {
+    Step {
         t_s: samples[0].t_s,
         stance: flags[0],
         x_pred: *f.state(),
@@ -131,17 +189,37 @@ fn smooth<const N: usize>(
         phi: eye,
         x_filt: *f.state(),
         p_filt: *f.covariance(),
-    });
-    let mut phi = eye;
-    for (u, st) in samples.iter().zip(flags).skip(1) {
+    }
+}
+
+/// The forward steps of samples `from..to` from the filter `cp` as it was before `from` (the
+/// initial filter for `from` = 0).
+fn replay<const N: usize>(
+    cp: &Ekf<N>,
+    samples: &[ImuSample],
+    flags: &[bool],
+    from: usize,
+    to: usize,
+) -> Result<Vec<Step<N>>> {
+    let mut f = cp.clone();
+    let mut steps = Vec::with_capacity(to - from + 1);
+    let mut phi = SMatrix::<f64, N, N>::identity();
+    let start = if from == 0 {
+        steps.push(initial_step(&f, samples, flags));
+        1
+    } else {
+        from
+    };
+    for i in start..to {
+        let (u, st) = (&samples[i], flags[i]);
         f.propagate_with_transition(u, &mut phi);
         let (x_pred, p_pred) = (*f.state(), *f.covariance());
-        if *st {
+        if st {
             f.stance_update(u)?;
         }
         steps.push(Step {
             t_s: u.t_s,
-            stance: *st,
+            stance: st,
             x_pred,
             p_pred,
             phi,
@@ -149,12 +227,7 @@ fn smooth<const N: usize>(
             p_filt: *f.covariance(),
         });
     }
-    backward(&mut steps)?;
-    Ok(steps
-        .iter()
-        .enumerate()
-        .map(|(k, s)| output(k, s))
-        .collect())
+    Ok(steps)
 }
 
 /// The backward pass in place: afterwards `x_filt`, `p_filt` hold x̂ₖ|N, Pₖ|N.
@@ -239,6 +312,39 @@ fn output<const N: usize>(k: usize, s: &Step<N>) -> Output {
 mod tests {
     use super::*;
     use crate::navigator;
+
+    /// Segments of any length give the bits of the whole record held at once (one segment).
+    #[test]
+    fn segments_give_the_bits_of_one_pass() {
+        for variant in [1u8, 4] {
+            let mut cfg = Config::variant(variant).unwrap();
+            cfg.sample_period_s = 0.01;
+            let samples = walk(0.01);
+            let whole = {
+                let from = alignment_start(&cfg, &samples);
+                assert_eq!(from, 0);
+                let mut det =
+                    StreamingDetector::new(&cfg.detector, cfg.gravity_m_s2, cfg.sample_period_s);
+                let mut flags = Vec::new();
+                for s in &samples {
+                    det.push(*s, None, |_, st| flags.push(st));
+                }
+                det.finish(|_, st| flags.push(st));
+                let n_align = cfg.alignment_samples.min(samples.len());
+                let x0 = initial_state(&cfg, samples[..n_align].iter());
+                let by = |seg: usize| match Filter::new(&cfg, x0, samples[0]) {
+                    Filter::Nine(f) => smooth_segments(f, &samples, &flags, seg).unwrap(),
+                    Filter::Fifteen(f) => smooth_segments(f, &samples, &flags, seg).unwrap(),
+                };
+                let one = by(samples.len());
+                for seg in [1, 7, 256, samples.len() - 1] {
+                    assert_eq!(by(seg), one, "variant {variant}, segments of {seg}");
+                }
+                one
+            };
+            assert_eq!(whole, run(&cfg, &samples, None).unwrap());
+        }
+    }
 
     /// Bytes per sample: time and flag (16), two states (2 × 128) and three N×N matrices.
     #[test]
