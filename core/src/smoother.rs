@@ -157,7 +157,6 @@ fn smooth_segments<const N: usize>(
             fwd.stance_update(u)?;
         }
     }
-    drop(fwd);
     // Backward, a segment at a time from the last.
     let placeholder = output(0, &initial_step(&checkpoints[0], samples, flags));
     outputs.resize(n, placeholder);
