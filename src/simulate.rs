@@ -14,7 +14,7 @@ use zupt_gait_sim::scenario::{self, ScenarioParams};
 /// Options of `zupt simulate`.
 #[derive(Args)]
 pub struct SimArgs {
-    /// Scenario: straight, rectangle, figure8, random.
+    /// Scenario: straight, rectangle, figure8, random, stairs.
     #[arg(long, default_value = "rectangle")]
     pub scenario: String,
     /// IMU: a preset (ideal, bmi085, adis16465-2, 3dm-gx2) or a TOML file (`preset = …` plus overrides).
@@ -32,6 +32,12 @@ pub struct SimArgs {
     /// Strides for `straight` and `random`.
     #[arg(long)]
     pub strides: Option<usize>,
+    /// `stairs`: riser height of each step (m, default 0.17).
+    #[arg(long, value_name = "M")]
+    pub riser: Option<f64>,
+    /// `stairs`: number of steps climbed (default 10; two per stride).
+    #[arg(long, value_name = "N")]
+    pub steps: Option<usize>,
     /// Gait speed (m/s): 0.5–2.0 walking, 2.5–4.0 running; stride length, period and stance
     /// fraction follow from it (`GaitParams::at_speed`). Default: the 1.3 m, 1.1 s walk.
     #[arg(long)]
@@ -357,6 +363,19 @@ pub fn spec_of(a: &SimArgs) -> Result<SimSpec> {
             .into());
         }
         sp.strides = n;
+    }
+    if let Some(r) = a.riser {
+        sp.stair_riser_m = r;
+    }
+    if let Some(n) = a.steps {
+        sp.stair_count = n;
+    }
+    if (a.riser.is_some() || a.steps.is_some()) && a.scenario != "stairs" {
+        return Err(format!(
+            "--riser and --steps shape the stairs scenario; --scenario {} has no stairs",
+            a.scenario
+        )
+        .into());
     }
     if !scenario::SCENARIOS.contains(&a.scenario.as_str()) {
         return Err(format!(

@@ -7,7 +7,7 @@ use crate::error::{Error, Result};
 use crate::gait::{Footprint, GaitParams};
 
 /// Scenario names.
-pub const SCENARIOS: [&str; 4] = ["straight", "rectangle", "figure8", "random"];
+pub const SCENARIOS: [&str; 5] = ["straight", "rectangle", "figure8", "random", "stairs"];
 
 /// Most strides of one simulated walk, bounded before its footprints are listed (10¹²
 /// strides were listed until memory ran out). A walk also lasts at most
@@ -30,6 +30,12 @@ pub struct ScenarioParams {
     pub random_turn_deg: f64,
     /// `random`: stride-length spread (fraction of the nominal).
     pub random_length_spread: f64,
+    /// `stairs`: riser height of each step (m; building codes: 0.15–0.20).
+    pub stair_riser_m: f64,
+    /// `stairs`: tread depth of each step (m; 0.25–0.32).
+    pub stair_tread_m: f64,
+    /// `stairs`: number of steps climbed (two per stride, as people climb).
+    pub stair_count: usize,
 }
 
 impl Default for ScenarioParams {
@@ -41,6 +47,9 @@ impl Default for ScenarioParams {
             loop_radius_m: 2.5,
             random_turn_deg: 30.0,
             random_length_spread: 0.2,
+            stair_riser_m: 0.17,
+            stair_tread_m: 0.29,
+            stair_count: 10,
         }
     }
 }
@@ -52,8 +61,12 @@ fn fp(n: f64, e: f64, yaw: f64) -> Footprint {
         yaw_rad: yaw,
         pause_s: 0.0,
         checkpoint: false,
+        d_m: 0.0,
     }
 }
+
+/// Most steps of a `stairs` walk (a tall building's stairwell climbs about 20 per floor).
+pub const MAX_STAIR_COUNT: usize = 200;
 
 /// Footprints walking from `a` to `b` (N, E) in whole strides close to the nominal length,
 /// turning on the spot first where the heading changes by more than the largest turn per stride.
@@ -162,6 +175,47 @@ pub fn footprints(
                 ));
             }
             out.last_mut().expect("walked").checkpoint = true;
+        }
+        "stairs" => {
+            let (r, t, n) = (s.stair_riser_m, s.stair_tread_m, s.stair_count);
+            if !(r.is_finite() && (0.0..=0.3).contains(&r) && (0.2..=0.5).contains(&t))
+                || n == 0
+                || n > MAX_STAIR_COUNT
+            {
+                return Err(Error::Config {
+                    field: "scenario_params".into(),
+                    message: format!(
+                        "stairs of riser {r} m, tread {t} m, {n} steps: need a riser of 0 to 0.3 m, a tread of 0.2 to 0.5 m and 1 to {MAX_STAIR_COUNT} steps"
+                    ),
+                });
+            }
+            // Two strides to the stairs, the steps two at a time (an odd last one straight onto
+            // the landing: a foot stepping onto the next tread starts 13 mm from its riser and
+            // its toe would catch it), two strides on the landing.
+            for _ in 0..2 {
+                let l = *out.last().expect("start");
+                out.push(fp(l.n_m + g.stride_length_m, 0.0, 0.0));
+            }
+            let first_riser = out.last().expect("walked").n_m + 0.35;
+            for k in (2..n).step_by(2) {
+                out.push(Footprint {
+                    d_m: -(k as f64) * r,
+                    ..fp(first_riser + (k as f64 - 0.5) * t, 0.0, 0.0)
+                });
+            }
+            if n % 2 == 0 {
+                out.push(Footprint {
+                    d_m: -(n as f64) * r,
+                    ..fp(first_riser + (n as f64 - 0.5) * t, 0.0, 0.0)
+                });
+            }
+            let top = first_riser + n as f64 * t;
+            for j in 0..2 {
+                out.push(Footprint {
+                    d_m: -(n as f64) * r,
+                    ..fp(top + 0.3 + 2.0 * t * j as f64, 0.0, 0.0)
+                });
+            }
         }
         _ => {
             return Err(Error::Config {

@@ -352,6 +352,8 @@ fn simulate<'py>(
         rate: rate_hz,
         seed,
         strides,
+        riser: None,
+        steps: None,
         speed,
         gait: parse("gait", Some(gait))?.expect("given"),
         foot_motion: parse("foot_motion", Some(foot_motion))?.expect("given"),

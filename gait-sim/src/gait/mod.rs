@@ -330,6 +330,9 @@ pub struct Footprint {
     pub pause_s: f64,
     /// A checkpoint is taken in the middle of the pause.
     pub checkpoint: bool,
+    /// The floor under the footprint, down (m, NED): 0 is the start's floor, −0.17 a stair
+    /// step up. A footprint off the start's floor stands on a block of that height.
+    pub d_m: f64,
 }
 
 /// One ground-truth sample at the physics rate, at the IMU mount point.

@@ -62,6 +62,12 @@ pub(super) struct Reference {
     pub(super) tremor: [(f64, f64); 6],
 }
 
+/// Part of a swing over which the foot rises (or sinks) to the next step's height.
+pub(super) const STEP_RISE_FRACTION: f64 = 0.6;
+/// Part of a swing onto another step's height before the foot moves forward: with it the toe
+/// clears a 0.2 m riser that it starts 13 mm from.
+pub(super) const STEP_LIFT_DELAY: f64 = 0.25;
+
 pub(super) const HEEL: Vector3<f64> = Vector3::new(-CONTACT_X, 0.0, FLAT_HEIGHT);
 /// Centre of the toe pad ball in the shoe frame (unloaded).
 pub(super) const TOE_CENTRE: Vector3<f64> = Vector3::new(CONTACT_X, 0.0, SHOE_HALF[2]);
@@ -146,7 +152,7 @@ impl Reference {
     pub(super) fn flat_pose(&self, i: usize) -> (Vector3<f64>, Rotation3<f64>) {
         let f = &self.fp[i];
         (
-            Vector3::new(f.n_m, f.e_m, -FLAT_HEIGHT),
+            Vector3::new(f.n_m, f.e_m, f.d_m - FLAT_HEIGHT),
             rot(self.foot_yaw(i), 0.0, 0.0),
         )
     }
@@ -228,6 +234,19 @@ impl Reference {
                 let m = min_jerk(u);
                 let dur = s.t1 - s.t0;
                 let mut p = pa + (pb - pa) * m;
+                // Up or down a step: the height changes in the first part of the swing, so the
+                // toe clears the step's edge before it gets there.
+                let dh = self.fp[s.i + 1].d_m - self.fp[s.i].d_m;
+                if dh != 0.0 {
+                    // Up a step the toe starts a few millimetres from the riser: it lifts
+                    // before it goes forward, as a climber's foot does.
+                    let d = pb - pa;
+                    let mh =
+                        min_jerk(((u - STEP_LIFT_DELAY) / (1.0 - STEP_LIFT_DELAY)).clamp(0.0, 1.0));
+                    p.x = pa.x + d.x * mh;
+                    p.y = pa.y + d.y * mh;
+                    p.z += dh * (min_jerk((u / STEP_RISE_FRACTION).min(1.0)) - m);
+                }
                 let bump = (std::f64::consts::PI * u).sin().powi(2);
                 p.z -= self.p.foot_clearance_m * bump;
                 p.z += self.p.impact_speed() * dur * u * u * (u - 1.0);

@@ -120,6 +120,44 @@ pub struct WalkStream {
 /// Step of the reference's central differences (s).
 const H: f64 = 2e-4;
 
+/// Half the length and width of the block under a footprint off the start's floor (m): the
+/// shoe's pads (±0.12 m) stand on it, and it ends before a stair stride's previous footprint.
+const BLOCK_HALF_M: [f64; 2] = [0.2, 0.2];
+
+/// The ground: the floor, and a block under each footprint off it (a stair step), as one
+/// collider, so that the contacts are found as on a flat floor.
+fn ground_collider(footprints: &[Footprint]) -> ColliderBuilder {
+    let floor = ColliderBuilder::cuboid(500.0, 500.0, 0.5);
+    let raised: Vec<&Footprint> = footprints.iter().filter(|f| f.d_m < 0.0).collect();
+    if raised.is_empty() {
+        return floor;
+    }
+    let mut shapes = vec![(
+        rapier3d::math::Pose::IDENTITY,
+        rapier3d::geometry::SharedShape::cuboid(500.0, 500.0, 0.5),
+    )];
+    for f in raised {
+        let h = -f.d_m;
+        // No longer than half the way to a footprint at another height: a foot on the step
+        // below stands clear of this one's block (a stride of one tread is 0.29 m).
+        let nearest = footprints
+            .iter()
+            .filter(|g| g.d_m != f.d_m)
+            .map(|g| (g.n_m - f.n_m).hypot(g.e_m - f.e_m))
+            .fold(f64::INFINITY, f64::min);
+        let half_len = BLOCK_HALF_M[0].min(0.5 * nearest);
+        // In the ground body's frame, whose origin is 0.5 m below the floor.
+        let at = rapier3d::math::Vector::new(f.n_m, f.e_m, -0.5 - h / 2.0);
+        let q = UnitQuaternion::from_euler_angles(0.0, 0.0, f.yaw_rad);
+        let rot = rapier3d::math::Rotation::from_xyzw(q.i, q.j, q.k, q.w);
+        shapes.push((
+            rapier3d::math::Pose::from_parts(at, rot),
+            rapier3d::geometry::SharedShape::cuboid(half_len, BLOCK_HALF_M[1], h / 2.0),
+        ));
+    }
+    ColliderBuilder::compound(shapes)
+}
+
 impl WalkStream {
     /// The world of the walk over `footprints`, before its first step.
     ///
@@ -152,7 +190,7 @@ impl WalkStream {
         world.integration_parameters.max_ccd_substeps = 0;
         let (_g, ground) = world.insert(
             RigidBodyBuilder::fixed().translation(rapier3d::math::Vector::new(0.0, 0.0, 0.5)),
-            ColliderBuilder::cuboid(500.0, 500.0, 0.5).friction(1.0),
+            ground_collider(footprints).friction(1.0),
         );
         let (p0, r0, _) = reference.pose(0.0);
         let q0 = UnitQuaternion::from_rotation_matrix(&r0);
