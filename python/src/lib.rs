@@ -84,6 +84,45 @@ fn trajectory_bytes<'py>(
     })
 }
 
+/// The input declarations of `run` and `read`, as the CLI's flags of the same names.
+struct Declared<'a> {
+    columns: Option<&'a str>,
+    acc_unit: Option<&'a str>,
+    gyro_unit: Option<&'a str>,
+    time_unit: Option<&'a str>,
+    axes: Option<&'a str>,
+    rate_hz: Option<f64>,
+    fill_gaps_s: Option<f64>,
+    skip_rows: usize,
+    comment: Option<&'a str>,
+}
+
+impl Declared<'_> {
+    /// Parsed as the CLI parses them.
+    fn spec(&self) -> PyResult<InputSpec> {
+        let d = InputSpec::default();
+        Ok(InputSpec {
+            columns: parse("columns", self.columns)?,
+            acc_unit: parse("acc_unit", self.acc_unit)?.unwrap_or(d.acc_unit),
+            gyro_unit: parse("gyro_unit", self.gyro_unit)?.unwrap_or(d.gyro_unit),
+            time_unit: parse("time_unit", self.time_unit)?.unwrap_or(d.time_unit),
+            axes: parse("axes", self.axes)?.unwrap_or(d.axes),
+            rate_hz: self.rate_hz,
+            fill_gaps_s: self.fill_gaps_s,
+            skip_rows: self.skip_rows,
+            comment: self.comment.map(str::to_string),
+            ..d
+        })
+    }
+}
+
+/// Little-endian `f64`s from bytes (a trailing partial value is dropped).
+fn floats(b: &[u8]) -> Vec<f64> {
+    b.chunks_exact(8)
+        .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
+        .collect()
+}
+
 /// The little-endian bytes of rows of numbers.
 fn rows_bytes<const N: usize>(rows: impl Iterator<Item = [f64; N]>) -> Vec<u8> {
     let mut out = Vec::new();
@@ -98,12 +137,7 @@ fn rows_bytes<const N: usize>(rows: impl Iterator<Item = [f64; N]>) -> Vec<u8> {
 /// A delimited text of samples `t_s,ax,ay,az,gx,gy,gz` from little-endian `f64` bytes (`t`:
 /// n values, `acc` and `gyro`: n × 3, row-major), numbers shortest round-trip.
 fn samples_csv(t: &[u8], acc: &[u8], gyro: &[u8]) -> PyResult<Vec<u8>> {
-    let f = |b: &[u8]| -> Vec<f64> {
-        b.chunks_exact(8)
-            .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
-            .collect()
-    };
-    let (t, a, g) = (f(t), f(acc), f(gyro));
+    let (t, a, g) = (floats(t), floats(acc), floats(gyro));
     if a.len() != 3 * t.len() || g.len() != 3 * t.len() {
         return Err(PyValueError::new_err(format!(
             "acc and gyro need 3 columns for each of the {} times (have {} and {} values)",
@@ -178,23 +212,21 @@ fn run<'py>(
             ))
         }
     };
-    let d = InputSpec::default();
     let plan = Plan {
         input,
         format: parse("format", format)?,
-        spec: InputSpec {
-            columns: parse("columns", columns)?,
-            acc_unit: parse("acc_unit", acc_unit)?.unwrap_or(d.acc_unit),
-            gyro_unit: parse("gyro_unit", gyro_unit)?.unwrap_or(d.gyro_unit),
-            time_unit: parse("time_unit", time_unit)?.unwrap_or(d.time_unit),
-            axes: parse("axes", axes)?.unwrap_or(d.axes),
+        spec: Declared {
+            columns,
+            acc_unit,
+            gyro_unit,
+            time_unit,
+            axes,
             rate_hz,
-            skip_empty_rows: false,
             fill_gaps_s,
             skip_rows,
-            comment: comment.map(str::to_string),
-            ..InputSpec::default()
-        },
+            comment,
+        }
+        .spec()?,
         estimator: Estimator {
             variant,
             config_file: config,
@@ -270,23 +302,21 @@ fn read<'py>(
     skip_rows: usize,
     comment: Option<&str>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let d = InputSpec::default();
     let format = parse("format", format)?;
     let plan = Plan {
         format,
-        spec: InputSpec {
-            columns: parse("columns", columns)?,
-            acc_unit: parse("acc_unit", acc_unit)?.unwrap_or(d.acc_unit),
-            gyro_unit: parse("gyro_unit", gyro_unit)?.unwrap_or(d.gyro_unit),
-            time_unit: parse("time_unit", time_unit)?.unwrap_or(d.time_unit),
-            axes: parse("axes", axes)?.unwrap_or(d.axes),
+        spec: Declared {
+            columns,
+            acc_unit,
+            gyro_unit,
+            time_unit,
+            axes,
             rate_hz,
-            skip_empty_rows: false,
             fill_gaps_s,
             skip_rows,
-            comment: comment.map(str::to_string),
-            ..InputSpec::default()
-        },
+            comment,
+        }
+        .spec()?,
         ..Plan::new(Input::classify(&path, format))
     };
     let (all, notes, warnings, label) = py
@@ -519,12 +549,7 @@ impl Navigator {
         acc: Vec<u8>,
         gyro: Vec<u8>,
     ) -> PyResult<Bound<'py, PyBytes>> {
-        let f = |b: &[u8]| -> Vec<f64> {
-            b.chunks_exact(8)
-                .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
-                .collect()
-        };
-        let (t, a, g) = (f(&t), f(&acc), f(&gyro));
+        let (t, a, g) = (floats(&t), floats(&acc), floats(&gyro));
         if a.len() != 3 * t.len() || g.len() != 3 * t.len() {
             return Err(PyValueError::new_err(
                 "acc and gyro need 3 columns for each time",
