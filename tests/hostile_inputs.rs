@@ -99,6 +99,14 @@ fn encodings_line_ends_and_quotes() {
                 .join(",")
         })
         .collect();
+    // Decimal commas in a comma-separated file: the cause is named.
+    let euro = dir.join("euro.csv");
+    std::fs::write(&euro, "t_s,ax,ay,az,gx,gy,gz\n0,0,0,1,5,-9,8,0,0,0\n").unwrap();
+    let (ok, e) = stderr_of(&euro, &[]);
+    assert!(
+        !ok && e.contains("euro.csv:2") && e.contains("decimal commas in a comma-separated file"),
+        "{e}"
+    );
     let q = dir.join("q.csv");
     std::fs::write(&q, quoted.join("\n") + "\n").unwrap();
     let summary = |p: &Path| {

@@ -549,11 +549,17 @@ impl<R: BufRead> CsvReader<R> {
                     self.done = true;
                     return Ok(None);
                 }
+                // A comma-separated file written with decimal commas splits its numbers in two.
+                let hint = if self.delim == Some(b',') && count > n_names {
+                    " (decimal commas in a comma-separated file? save it with `;` between the fields, or with decimal points)"
+                } else {
+                    ""
+                };
                 return Err(perr(
                     &self.path,
                     ln,
                     format!("column {}", count.min(n_names) + 1),
-                    format!("expected {n_names} columns, found {count}"),
+                    format!("expected {n_names} columns, found {count}{hint}"),
                 ));
             }
             if self.skip_empty_rows && spans[..7].iter().any(|(a, b)| a == b) {
