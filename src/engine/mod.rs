@@ -528,6 +528,7 @@ pub fn run_loaded(plan: &Plan, loaded: &Loaded, cfg: Config) -> Result<Report> {
             .fill_rate_hz
             .and_then(|rate| filled.warning(label, rate)),
     );
+    warnings.extend(input.forced_gap_warning(label));
     warnings.extend(period_warning(&cfg, input.mean_dt_s));
     let mut j = stats.summary(&cfg, warnings, plan.estimator.variant_number());
     if input.duplicates > 0 {

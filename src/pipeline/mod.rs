@@ -212,6 +212,10 @@ impl Source {
     }
 }
 
+/// Under `--rate`, a jump of the time stamps longer than this (s) is a warning: no burst of a
+/// PC's clock lasts a second, but a logger paused or a file of two sessions does.
+pub const FORCED_GAP_WARN_S: f64 = 1.0;
+
 /// One row of pass 2: the sample (SI, body frame), its stance flag and true position if the
 /// file has them.
 pub type FedRow = (ImuSample, Option<bool>, Option<Vector3<f64>>);
@@ -251,6 +255,9 @@ pub struct Prepared {
     kind: Kind,
     /// What pass 2 filled (`--fill-gaps`), once it has run.
     filled: std::sync::Mutex<zupt_core::gaps::Filled>,
+    /// Under a forced time base without filling: the longest interval of the time stamps (s)
+    /// and the line after it, once pass 2 has run.
+    longest_stamp_gap: std::sync::Mutex<(f64, usize)>,
 }
 
 /// A delimited file and what pass 1 decided for it.
@@ -379,6 +386,7 @@ impl Prepared {
                 transform,
             })),
             filled: Default::default(),
+            longest_stamp_gap: Default::default(),
         })
     }
 
@@ -396,12 +404,30 @@ impl Prepared {
             warnings: rec.warnings.clone(),
             kind: Kind::Record(Box::new(rec)),
             filled: Default::default(),
+            longest_stamp_gap: Default::default(),
         }
     }
 
     /// Is it a delimited file, streamed in pass 2 (not a record parsed whole)?
     pub fn is_delimited(&self) -> bool {
         matches!(self.kind, Kind::Csv(_))
+    }
+
+    /// Under `--rate` without `--fill-gaps`, a warning for a jump of the time stamps longer
+    /// than [`FORCED_GAP_WARN_S`] (and 100 forced periods): the samples lost there vanish when
+    /// the record is re-timed.
+    pub fn forced_gap_warning(&self, label: &Path) -> Option<String> {
+        let (gap, line) = *self.longest_stamp_gap.lock().expect("lock");
+        let Kind::Csv(d) = &self.kind else {
+            return None;
+        };
+        let rate = d.spec.rate_hz?;
+        (gap > FORCED_GAP_WARN_S.max(100.0 / rate)).then(|| {
+            format!(
+                "{}:{line}: the time stamps jump by {gap:.3} s before this line, but --rate {rate} re-times every row: whatever was lost there vanishes from the track; drop --rate if the stamps are right, or fill short gaps with --fill-gaps",
+                label.display()
+            )
+        })
     }
 
     /// Samples that pass 2 filled (`--fill-gaps`).
@@ -469,6 +495,7 @@ impl Prepared {
                     .flatten();
                 // A forced time base re-times the filled samples; a counter's stamps are the clock.
                 let forced = spec.rate_hz.is_some();
+                let (mut longest, mut prev_stamp) = ((0.0f64, 0usize), None::<f64>);
                 // `i` counts the samples given to `f`, filled ones included: the forced time
                 // base runs on through a gap.
                 let (mut i, mut prev) = (0usize, None);
@@ -479,6 +506,15 @@ impl Prepared {
                         io::interval(label, row.line, p, s.t_s, mean).map_err(e)?;
                     }
                     prev = Some(s.t_s);
+                    if forced && filler.is_none() {
+                        let stamp = transform.stamp_s(row.sample.t_s);
+                        if let Some(p) = prev_stamp {
+                            if stamp - p > longest.0 {
+                                longest = (stamp - p, row.line);
+                            }
+                        }
+                        prev_stamp = Some(stamp);
+                    }
                     if let Some(g) = &mut filler {
                         let stamp = transform.stamp_s(row.sample.t_s);
                         let r: Result<()> = g.push(
@@ -508,6 +544,7 @@ impl Prepared {
                     f((s, row.stance, row.truth_pos_m))?;
                     i += 1;
                 }
+                *self.longest_stamp_gap.lock().expect("lock") = longest;
                 Ok(())
             }
         }
