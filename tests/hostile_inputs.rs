@@ -65,6 +65,14 @@ fn time_bases_that_are_no_imus_name_the_flag() {
         !ok && e.contains("jump.csv:3002: t_s: gap of 3600.0"),
         "{e}"
     );
+    // Under --rate the jump is re-timed away: said, with the line.
+    let (ok, e) = stderr_of(&j, &["--rate", "200"]);
+    assert!(
+        ok && e.contains("jump.csv:3002: the time stamps jump by 3600.0"),
+        "{e}"
+    );
+    let (ok, e) = stderr_of(&b, &["--rate", "200"]);
+    assert!(ok && !e.contains("jump by"), "{e}");
 }
 
 /// Text a spreadsheet or an old tool wrote: UTF-16 and bare-CR line ends are named with the
