@@ -68,7 +68,7 @@
     <ScalarVariable name="true_stance" valueReference="15" causality="output" variability="discrete" initial="exact" description="true foot-flat phase of the sample">
       <Boolean start="false"/>
     </ScalarVariable>
-    <ScalarVariable name="scenario" valueReference="16" causality="parameter" variability="fixed" initial="exact" description="scenario: 1 straight, 2 rectangle, 3 figure8, 4 random (zupt simulate --scenario)">
+    <ScalarVariable name="scenario" valueReference="16" causality="parameter" variability="fixed" initial="exact" description="scenario: 1 straight, 2 rectangle, 3 figure8, 4 random, 5 stairs (10 steps of 0.17 m; zupt simulate --scenario)">
       <Integer start="1"/>
     </ScalarVariable>
     <ScalarVariable name="strides" valueReference="17" causality="parameter" variability="fixed" initial="exact" description="strides of the straight and random scenarios (1 to 5000)">

@@ -50,18 +50,20 @@ def zupt_run(variant, tmp):
 IMU_NAMES = ["acc_x", "acc_y", "acc_z", "gyro_x", "gyro_y", "gyro_z"]
 
 
-def gaitsim_equals_zupt_simulate(fmu, tmp):
-    """Run `fmu` (a GaitSim build) in fmpy at its defaults and `zupt simulate --scenario
-    straight --rate 250`; assert the samples are the same bits and the stance truth the same."""
+def gaitsim_equals_zupt_simulate(fmu, tmp, scenario="straight", number=1):
+    """Run `fmu` (a GaitSim build) in fmpy at its defaults but `scenario` (its `number`) and
+    `zupt simulate --scenario NAME --rate 250`; assert the samples are the same bits and the
+    stance truth the same."""
     from fmpy import simulate_fmu
 
     out = pathlib.Path(tmp) / "sim"
-    subprocess.run([str(ZUPT), "simulate", "--scenario", "straight", "--rate", "250", "--out", str(out)],
+    subprocess.run([str(ZUPT), "simulate", "--scenario", scenario, "--rate", "250", "--out", str(out)],
                    check=True, capture_output=True)
     imu = np.genfromtxt(out / "imu.csv", delimiter=",", names=True)
     n = len(imu)
     res = simulate_fmu(str(fmu), fmi_type="CoSimulation", start_time=0.0, stop_time=(n - 1) * TS,
-                       output_interval=TS, output=IMU_NAMES + ["true_stance"])
+                       output_interval=TS, output=IMU_NAMES + ["true_stance"],
+                       start_values={} if number == 1 else {"scenario": number})
     assert len(res) == n
     got = np.stack([res[k] for k in IMU_NAMES], axis=1)
     want = np.stack([imu[k] for k in ["ax", "ay", "az", "gx", "gy", "gz"]], axis=1)

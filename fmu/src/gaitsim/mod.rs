@@ -39,7 +39,7 @@ const IMUS: [&str; 4] = zupt_gait_sim::imu_model::PRESETS;
 /// The parameters (what `zupt simulate` takes).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Settings {
-    /// Scenario, 1…4 of [`scenario::SCENARIOS`] (default 1, straight).
+    /// Scenario, 1…5 of [`scenario::SCENARIOS`] (default 1, straight).
     pub scenario: i32,
     /// Strides of `straight` and `random`.
     pub strides: i32,
