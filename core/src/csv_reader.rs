@@ -630,17 +630,15 @@ impl<R: BufRead> CsvReader<R> {
                         self.first_duplicate.get_or_insert(ln);
                         continue;
                     }
-                    if which == Fields::All || self.buf != self.prev_buf {
-                        return Err(perr(
-                            &self.path,
-                            ln,
-                            self.slot_name(0),
-                            format!(
-                                "time {} repeats line {pl}'s with other values: two samples at one time (delete the wrong one of lines {pl} and {ln})",
-                                v[0]
-                            ),
-                        ));
-                    }
+                    return Err(perr(
+                        &self.path,
+                        ln,
+                        self.slot_name(0),
+                        format!(
+                            "time {} repeats line {pl}'s with other values: two samples at one time (delete the wrong one of lines {pl} and {ln})",
+                            v[0]
+                        ),
+                    ));
                 }
             }
             self.prev = Some((v[0], ln));
