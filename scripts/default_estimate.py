@@ -98,6 +98,8 @@ def main():
             ("default (`zupt run`, no flag)", []),
             ("default `--height-hold level`", ["--height-hold", "level"]),
             ("default `--height-hold auto`", ["--height-hold", "auto"]),
+            ("default, `force_attitude = \"midpoint\"`", cfg('force_attitude = "midpoint"\n')),
+            ("default, continuous propagation, Heun", cfg('propagation = "continuous"\nintegrator = "heun"\n')),
         ]
         if a.grid:
             for acc in [0.5, 1.0, 1.5, 2.0, 3.0, 5.0]:

@@ -165,7 +165,8 @@ impl<const N: usize> Ekf<N> {
         match self.cfg.propagation {
             Propagation::Discrete => {
                 // OpenShoe: Φ = I + Ts F, P ← Φ P Φᵀ + G_d Q G_dᵀ with G_d = Ts G (eqs. 12–13).
-                let (mut x, f_n, r_nb) = mechanization::openshoe_step(&self.x, u, g, ts);
+                let (mut x, f_n, r_nb) =
+                    mechanization::discrete_step(&self.x, u, g, ts, self.cfg.force_attitude);
                 for i in 0..3 {
                     x.bias_acc_m_s2[i] *= 1.0 - ts * self.rates.acc_per_s[i];
                     x.bias_gyro_rad_s[i] *= 1.0 - ts * self.rates.gyro_per_s[i];
