@@ -227,3 +227,33 @@ fn sensor_logger_exports_gone_wrong() {
         "{e}"
     );
 }
+
+/// A file of 512 MiB of NUL bytes (sparse: no disk used) is refused at its first line, under
+/// a 400 MB address-space limit: the parallel scan looked for the header's end and the middle
+/// line's end without a bound, and read the whole "line" into memory first (1 GB resident for
+/// a 1 GB file, 6.8 s).
+#[test]
+fn a_file_without_line_ends_is_refused_in_bounded_memory() {
+    let dir = temp_dir("hostile_nul");
+    let p = dir.join("zeros.csv");
+    std::fs::File::create(&p)
+        .unwrap()
+        .set_len(512 << 20)
+        .unwrap();
+    let bin = env!("CARGO_BIN_EXE_zupt");
+    let out = std::process::Command::new("bash")
+        .arg("-c")
+        .arg(format!(
+            "ulimit -v 400000; exec '{bin}' run --input '{}'",
+            p.display()
+        ))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(
+        err.contains("zeros.csv:1: line: longer than 1048576 bytes"),
+        "{err}"
+    );
+    std::fs::remove_file(&p).unwrap();
+}

@@ -4,7 +4,7 @@
 use std::io::{BufRead, Read};
 use std::path::Path;
 
-use zupt_core::csv_reader::CsvReader;
+use zupt_core::csv_reader::{CsvReader, MAX_LINE_BYTES};
 use zupt_core::input::{self, Scan};
 use zupt_core::io;
 
@@ -95,7 +95,14 @@ pub(super) fn scan_in_two(
     let mut line = Vec::new();
     loop {
         line.clear();
-        let n = head.read_until(b'\n', &mut line).map_err(io)?;
+        // Bounded: a line longer than the reader takes is its error, from the whole scan.
+        let n = (&mut head)
+            .take(MAX_LINE_BYTES as u64 + 1)
+            .read_until(b'\n', &mut line)
+            .map_err(io)?;
+        if n > MAX_LINE_BYTES {
+            return whole();
+        }
         header_end += n as u64;
         if n == 0 || line.iter().any(|b| !b.is_ascii_whitespace()) {
             break;
@@ -107,8 +114,12 @@ pub(super) fn scan_in_two(
     f.seek(SeekFrom::Start(size / 2)).map_err(io)?;
     let mut rest = std::io::BufReader::new(f);
     line.clear();
-    let cut = size / 2 + rest.read_until(b'\n', &mut line).map_err(io)? as u64;
-    if cut <= header_end {
+    let n = (&mut rest)
+        .take(MAX_LINE_BYTES as u64 + 1)
+        .read_until(b'\n', &mut line)
+        .map_err(io)?;
+    let cut = size / 2 + n as u64;
+    if cut <= header_end || n > MAX_LINE_BYTES {
         return whole(); // (a header reaching past the middle: nothing to split)
     }
     let mut first = CsvReader::new(label, reader(open()?).take(cut), pyshoe, spec)
