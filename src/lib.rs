@@ -9,6 +9,7 @@ pub mod filter_noise;
 pub mod gait_validation;
 pub mod montecarlo;
 pub mod observability_cmd;
+pub mod outdir;
 pub mod pipeline;
 pub mod plot;
 pub mod run;

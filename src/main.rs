@@ -40,7 +40,7 @@ fn main() -> ExitCode {
     // SIGINT, SIGTERM, SIGHUP: remove the partial outputs (an existing file is never touched
     // before its replacement is complete), then exit as interrupted.
     let _ = ctrlc::set_handler(|| {
-        zupt::trajectory::remove_partials();
+        zupt::outdir::remove_partials();
         eprintln!("zupt: interrupted: partial outputs removed");
         std::process::exit(130);
     });

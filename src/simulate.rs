@@ -1,6 +1,7 @@
 //! `zupt simulate`: a simulated walk and its IMU, written as a directory that `zupt run --input DIR` reads.
 
 use crate::error::Result;
+use crate::outdir::{prepare_dir, DirKind, Staged};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -158,70 +159,6 @@ pub fn run_spec(spec: &SimSpec) -> Result<SimRun> {
     })
 }
 
-/// The lock file a command holds in the directory it writes ([`lock_dir`]).
-pub const LOCK_FILE: &str = ".zupt.lock";
-
-/// Lock output directory `dir` (which exists) for this process: a second command writing
-/// into it at the same time is refused. The lock is the operating system's (`flock`), held
-/// while the returned file is open, so it dies with its process, even a killed one.
-///
-/// # Errors
-/// A message naming the directory when another process holds it.
-pub fn lock_dir(dir: &Path) -> Result<std::fs::File> {
-    let p = dir.join(LOCK_FILE);
-    let f = std::fs::OpenOptions::new()
-        .create(true)
-        .truncate(false)
-        .write(true)
-        .open(&p)
-        .map_err(|e| crate::error::Error::io(&p, e))?;
-    match f.try_lock() {
-        Ok(()) => Ok(f),
-        Err(std::fs::TryLockError::WouldBlock) => Err(format!(
-            "{}: another zupt command is writing into this directory now; wait for it, or name another directory",
-            dir.display()
-        )
-        .into()),
-        Err(std::fs::TryLockError::Error(e)) => Err(crate::error::Error::io(&p, e)),
-    }
-}
-
-/// Refuse a non-empty directory unless `force`; create it.
-pub fn prepare_dir(dir: &Path, force: bool) -> Result<()> {
-    check_dir(dir, force)?;
-    std::fs::create_dir_all(dir).map_err(|e| crate::error::Error::io(dir, e))
-}
-
-/// [`prepare_dir`]'s checks without creating anything, for a command to make before it
-/// writes any other output: `dir` is a directory (or absent), empty unless `force`.
-///
-/// # Errors
-/// A message naming the directory.
-pub fn check_dir(dir: &Path, force: bool) -> Result<()> {
-    if dir.exists() && !dir.is_dir() {
-        return Err(format!(
-            "{}: not a directory; name a directory to write into",
-            dir.display()
-        )
-        .into());
-    }
-    if dir.exists() {
-        // The lock file of an earlier command (which may have failed) is not content.
-        let non_empty = std::fs::read_dir(dir)
-            .map_err(|e| crate::error::Error::io(dir, e))?
-            .filter_map(|e| e.ok())
-            .any(|e| e.file_name() != LOCK_FILE);
-        if non_empty && !force {
-            return Err(format!(
-                "{}: not empty; pass --force to write into it",
-                dir.display()
-            )
-            .into());
-        }
-    }
-    Ok(())
-}
-
 fn write_file(path: &Path, f: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) -> Result<()> {
     let file = std::fs::File::create(path).map_err(|e| crate::error::Error::io(path, e))?;
     let mut w = std::io::BufWriter::new(file);
@@ -230,9 +167,12 @@ fn write_file(path: &Path, f: impl FnOnce(&mut dyn Write) -> std::io::Result<()>
         .map_err(|e| crate::error::Error::io(path, e))
 }
 
-/// Write a simulated run to `dir` (imu.csv, truth.csv, checkpoints.csv, config.toml).
+/// Write a simulated run to `dir` (imu.csv, truth.csv, checkpoints.csv, config.toml), each
+/// under a temporary name first: the four files replace an earlier run's only when all four
+/// are whole.
 pub fn write_dir(dir: &Path, spec: &SimSpec, run: &SimRun) -> Result<()> {
-    write_file(&dir.join("imu.csv"), |w| {
+    let mut staged = Staged::default();
+    write_file(&staged.path(&dir.join("imu.csv")), |w| {
         writeln!(w, "t_s,ax,ay,az,gx,gy,gz,stance")?;
         for (s, st) in run.imu.iter().zip(&run.stance) {
             writeln!(
@@ -250,7 +190,7 @@ pub fn write_dir(dir: &Path, spec: &SimSpec, run: &SimRun) -> Result<()> {
         }
         Ok(())
     })?;
-    write_file(&dir.join("truth.csv"), |w| {
+    write_file(&staged.path(&dir.join("truth.csv")), |w| {
         writeln!(w, "t_s,pos_n_m,pos_e_m,pos_d_m,vel_n_m_s,vel_e_m_s,vel_d_m_s,qw,qx,qy,qz,wx_rad_s,wy_rad_s,wz_rad_s,fx_m_s2,fy_m_s2,fz_m_s2,contact,foot_flat")?;
         for x in &run.walk.truth {
             let q = x.q_nb.quaternion();
@@ -280,11 +220,17 @@ pub fn write_dir(dir: &Path, spec: &SimSpec, run: &SimRun) -> Result<()> {
         }
         Ok(())
     })?;
-    write_checkpoints(&dir.join("checkpoints.csv"), &run.walk.checkpoints)?;
+    write_checkpoints(
+        &staged.path(&dir.join("checkpoints.csv")),
+        &run.walk.checkpoints,
+    )?;
     let mut s = spec.clone();
     s.stats = Some(run.walk.stats);
     let text = toml::to_string(&s)?;
-    write_file(&dir.join("config.toml"), |w| w.write_all(text.as_bytes()))
+    write_file(&staged.path(&dir.join("config.toml")), |w| {
+        w.write_all(text.as_bytes())
+    })?;
+    staged.commit()
 }
 
 fn write_checkpoints(path: &Path, cps: &[Checkpoint]) -> Result<()> {
@@ -400,8 +346,7 @@ pub fn spec_of(a: &SimArgs) -> Result<SimSpec> {
 /// Run the command.
 pub fn run(a: SimArgs) -> Result<()> {
     let spec = spec_of(&a)?;
-    prepare_dir(&a.out, a.force)?;
-    let _lock = lock_dir(&a.out)?;
+    let _lock = prepare_dir(&a.out, a.force, DirKind::Simulate)?;
     let t0 = std::time::Instant::now();
     let r = run_spec(&spec)?;
     let wall = t0.elapsed().as_secs_f64();

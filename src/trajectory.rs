@@ -4,6 +4,7 @@
 //! `f64` that was written.
 
 use crate::error::{Error, Result};
+use crate::outdir::{forget_partial, register_partial};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -30,26 +31,6 @@ pub fn values_of(o: &Output) -> [f64; 21] {
     r[17..20].copy_from_slice(&v(&o.pos_std_m));
     r[20] = o.yaw_std_rad;
     r
-}
-
-/// The partial files being written now, removed by [`remove_partials`] when a signal ends the
-/// process (they are moved into place, or removed, when their writer finishes).
-static PARTIALS: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
-
-/// Remove every partial file still being written (for a signal handler: SIGINT, SIGTERM,
-/// SIGHUP); an existing output is untouched, as the partial file never replaced it.
-pub fn remove_partials() {
-    if let Ok(mut v) = PARTIALS.lock() {
-        for p in v.drain(..) {
-            let _ = std::fs::remove_file(p);
-        }
-    }
-}
-
-fn forget_partial(p: &Path) {
-    if let Ok(mut v) = PARTIALS.lock() {
-        v.retain(|x| x != p);
-    }
 }
 
 /// Write buffer of the trajectory file (bytes).
@@ -104,9 +85,7 @@ impl TrajectoryWriter {
                 name.to_string_lossy(),
                 std::process::id()
             ));
-            if let Ok(mut v) = PARTIALS.lock() {
-                v.push(tmp.clone());
-            }
+            register_partial(&tmp);
             let f = std::fs::OpenOptions::new()
                 .write(true)
                 .create(true)

@@ -349,7 +349,11 @@ pub fn run(a: TuneArgs) -> Result<()> {
             best.margin
         );
     }
-    std::fs::write(&a.out, &text).map_err(|e| crate::error::Error::io(&a.out, e))?;
+    // Written beside it and moved into place: an existing file is replaced only by a whole one.
+    let mut staged = crate::outdir::Staged::default();
+    let tmp = staged.path(&a.out);
+    std::fs::write(&tmp, &text).map_err(|e| crate::error::Error::io(&a.out, e))?;
+    staged.commit()?;
     crate::stdout::print_text(&(serde_json::to_string_pretty(&report)? + "\n"))?;
     eprintln!("tune: wrote {}", a.out.display());
     Ok(())

@@ -147,3 +147,69 @@ fn a_missing_output_directory_is_named() {
         "{err}"
     );
 }
+
+/// `--force` replaces only an earlier output of the same command (its marker file, or for an
+/// older output its files): a directory of the user's own files is refused even with
+/// `--force`, for `simulate`, `montecarlo` and `--plot`, and every file in it is kept.
+#[test]
+fn force_replaces_only_the_same_commands_output() {
+    let dir = temp_dir("force_kind");
+    let mine = dir.join("mine");
+    std::fs::create_dir_all(&mine).unwrap();
+    std::fs::write(mine.join("notes.txt"), "precious").unwrap();
+    let sim = |out: &std::path::Path| {
+        zupt()
+            .args(["simulate", "--scenario", "straight", "--strides", "1"])
+            .args(["--imu", "ideal", "--force", "--out"])
+            .arg(out)
+            .output()
+            .unwrap()
+    };
+    let o = sim(&mine);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(
+        err.contains("holds files that zupt simulate did not write (such as notes.txt; no .zupt-simulate marker)"),
+        "{err}"
+    );
+    let o = zupt()
+        .args(["montecarlo", "--trials", "1", "--force", "--out"])
+        .arg(&mine)
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("zupt montecarlo did not write"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    // A simulated walk is its own output: --force replaces it, and --plot refuses it.
+    let walk = dir.join("walk");
+    let _ = std::fs::remove_dir_all(&walk);
+    common::success(&sim(&walk));
+    assert!(walk.join(".zupt-simulate").is_file());
+    common::success(&sim(&walk));
+    let o = zupt()
+        .args(["run", "--input"])
+        .arg(walk.join("imu.csv"))
+        .args(["--force", "--plot"])
+        .arg(&mine)
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("--plot did not write"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert_eq!(
+        std::fs::read_to_string(mine.join("notes.txt")).unwrap(),
+        "precious"
+    );
+    assert_eq!(
+        std::fs::read_dir(&mine).unwrap().count(),
+        1,
+        "nothing added"
+    );
+    assert!(partials(&walk).is_empty());
+}

@@ -585,7 +585,8 @@ pub fn check_outputs(plan: &Plan) -> Result<()> {
         check_output(input, out, o.force)?;
     }
     if let Some(d) = &o.plot {
-        crate::simulate::check_dir(d, o.force).map_err(|e| format!("--plot: {e}"))?;
+        crate::outdir::check_dir(d, o.force, crate::outdir::DirKind::Plot)
+            .map_err(|e| format!("--plot: {e}"))?;
     }
     if let Some(st) = &o.strides {
         check_output(input, st, o.force)?;

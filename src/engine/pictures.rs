@@ -11,7 +11,7 @@ use crate::error::Result;
 /// A message naming the directory or file.
 pub fn plot_points(dir: &Path, force: bool, points: &[crate::pipeline::PlotPoint]) -> Result<()> {
     use crate::plot::{lines, Series};
-    crate::simulate::prepare_dir(dir, force)?;
+    let _lock = crate::outdir::prepare_dir(dir, force, crate::outdir::DirKind::Plot)?;
     let pick = |f: &dyn Fn(&crate::pipeline::PlotPoint) -> (f64, f64)| -> Vec<(f64, f64)> {
         points.iter().map(f).collect()
     };

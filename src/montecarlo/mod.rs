@@ -23,6 +23,7 @@ use zupt_gait_sim::imu_model::Clipped;
 use zupt_gait_sim::scenario::ScenarioParams;
 
 use crate::filter_noise::{self, FilterNoise, StanceResidual};
+use crate::outdir::{self, DirKind};
 use crate::simulate::{self, SimSpec};
 
 mod report;
@@ -613,10 +614,13 @@ pub fn run(a: McArgs) -> Result<()> {
     if a.resume {
         let foreign = !jsonl.exists()
             && std::fs::read_dir(&a.out).is_ok_and(|d| {
-                d.filter_map(|e| e.ok())
-                    .any(|e| e.file_name() != simulate::LOCK_FILE)
+                d.filter_map(|e| e.ok()).any(|e| {
+                    e.file_name() != outdir::LOCK_FILE
+                        && e.file_name() != DirKind::MonteCarlo.marker()
+                })
             });
-        if foreign && !a.force {
+        // Not even with --force: a directory of other files is never a run to resume.
+        if foreign {
             return Err(format!(
                 "{}: --resume into a directory that holds no Monte Carlo run (no trials.jsonl) and is not empty: name the run's directory, or a new one",
                 a.out.display()
@@ -624,7 +628,8 @@ pub fn run(a: McArgs) -> Result<()> {
             .into());
         }
         std::fs::create_dir_all(&a.out).map_err(|er| format!("{}: {er}", a.out.display()))?;
-        lock = Some(simulate::lock_dir(&a.out)?);
+        lock = Some(outdir::lock_dir(&a.out)?);
+        outdir::mark(&a.out, DirKind::MonteCarlo)?;
         let (exp, rows) = read_jsonl(&jsonl)?;
         if let Some(x) = exp {
             if x != e {
@@ -638,8 +643,7 @@ pub fn run(a: McArgs) -> Result<()> {
         // Rows of another experiment are refused, as `zupt merge` refuses them.
         done = merge_rows(&e, rows.into_iter().map(|r| (r, jsonl.clone())).collect())?;
     } else {
-        simulate::prepare_dir(&a.out, a.force)?;
-        lock = Some(simulate::lock_dir(&a.out)?);
+        lock = Some(outdir::prepare_dir(&a.out, a.force, DirKind::MonteCarlo)?);
         let _ = std::fs::remove_file(&jsonl);
     }
     // Held until the run ends: a second run into this directory is refused meanwhile.
@@ -877,7 +881,7 @@ pub fn merge(a: MergeArgs) -> Result<()> {
         )
         .into());
     }
-    simulate::prepare_dir(&a.out, a.force)?;
+    let _lock = outdir::prepare_dir(&a.out, a.force, DirKind::MonteCarlo)?;
     write_summary(&a.out, &e, &rows)?;
     let mut lines = serde_json::to_string(&e).map_err(|er| er.to_string())? + "\n";
     let mut by_trial: BTreeMap<usize, Vec<TrialRow>> = BTreeMap::new();
