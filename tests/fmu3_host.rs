@@ -445,6 +445,82 @@ fn fmu_state_roundtrips_through_fmi3() {
     assert!(st3.is_null());
 }
 
+/// A state pointer the host got wrong is an Error with a log line, never dereferenced as a
+/// state: the state itself passed to fmi3FreeFMUState instead of its address (as fmusim
+/// c8d4e6d's state save and restore does; GaitSim segfaulted), a freed state, another
+/// instance's state, and a pointer that was never a state. The state stays usable after each.
+#[test]
+fn foreign_fmu_state_pointers_are_errors() {
+    let a = api();
+    let s = walk();
+    for token in [zupt_fmu::GUID, zupt_fmu::gaitsim::GUID] {
+        let env = if token == zupt_fmu::GUID { 30 } else { 31 };
+        let f = Fmu::of(token, env, false);
+        f.init(&[]);
+        let other = Fmu::new(32);
+        other.init(&[]);
+        let mut st: *mut c_void = std::ptr::null_mut();
+        let mut theirs: *mut c_void = std::ptr::null_mut();
+        let mut fake = [0u64; 64];
+        let fake_p = fake.as_mut_ptr() as *mut c_void;
+        unsafe {
+            assert_eq!((a.fmi3GetFMUState)(f.0, &mut st), OK);
+            assert_eq!((a.fmi3GetFMUState)(other.0, &mut theirs), OK);
+            // The state itself where its address belongs.
+            assert_eq!((a.fmi3FreeFMUState)(f.0, st as *mut *mut c_void), ERROR);
+            // Another instance's state, and a pointer that is no state.
+            assert_eq!((a.fmi3SetFMUState)(f.0, theirs), ERROR);
+            assert_eq!((a.fmi3SetFMUState)(f.0, fake_p), ERROR);
+            let mut size = 0usize;
+            assert_eq!(
+                (a.fmi3SerializedFMUStateSize)(f.0, fake_p, &mut size),
+                ERROR
+            );
+            assert_eq!(
+                (a.fmi3SerializeFMUState)(f.0, fake_p, fake.as_mut_ptr() as *mut u8, 8),
+                ERROR
+            );
+            let mut slot = fake_p;
+            assert_eq!((a.fmi3FreeFMUState)(f.0, &mut slot), ERROR);
+            assert_eq!(
+                (a.fmi3GetFMUState)(f.0, &mut slot),
+                ERROR,
+                "a slot holding no state of ours is not overwritten"
+            );
+            assert!(
+                fake.iter().all(|&w| w == 0),
+                "nothing written through the fake pointer"
+            );
+            let mut theirs_slot = theirs;
+            assert_eq!((a.fmi3FreeFMUState)(f.0, &mut theirs_slot), ERROR);
+            // The real state is still live and works; freed once, it is gone.
+            assert_eq!((a.fmi3SetFMUState)(f.0, st), OK);
+            let stale = st;
+            assert_eq!((a.fmi3FreeFMUState)(f.0, &mut st), OK);
+            assert!(st.is_null());
+            assert_eq!((a.fmi3SetFMUState)(f.0, stale), ERROR);
+            let mut stale_slot = stale;
+            assert_eq!((a.fmi3FreeFMUState)(f.0, &mut stale_slot), ERROR);
+            assert_eq!((a.fmi3FreeFMUState)(other.0, &mut theirs), OK);
+        }
+        if token == zupt_fmu::GUID {
+            assert_eq!(f.step(0, &s[0]).0, OK, "the instance still steps");
+        }
+        let l = logs(env);
+        assert!(
+            l.iter().any(|(st, _, m)| *st == ERROR
+                && m.contains("fmi3FreeFMUState: was given the FMU state")
+                && m.contains("not the address of a variable holding it")),
+            "{l:?}"
+        );
+        assert!(
+            l.iter()
+                .any(|(_, _, m)| m.contains("is not a live FMU state of this instance")),
+            "{l:?}"
+        );
+    }
+}
+
 /// With `logCalls` on, every call is logged under its FMI 3.0 name.
 #[test]
 fn log_calls_under_fmi3_names() {
@@ -567,6 +643,22 @@ fn compare_gaitsim(out: &std::path::Path, imu_arg: &str, reals: &[(&str, f64)]) 
         }
         assert_eq!(k + 1, imu.len(), "every sample came through");
     }
+    // The end of the walk says how to make it longer, not that a corrected input would help.
+    let l = logs(8);
+    let end = l
+        .iter()
+        .rev()
+        .find(|(st, _, _)| *st == DISCARD)
+        .expect("a Discard log line");
+    assert!(
+        end.2.contains("the walk has ended after")
+            && end
+                .2
+                .contains("set the parameter strides (now 4, at most 5000)")
+            && !end.2.contains("input"),
+        "{}",
+        end.2
+    );
     first
 }
 

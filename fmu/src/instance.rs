@@ -200,6 +200,9 @@ pub struct Instance<M: CoSimModel> {
     /// (fmi2GetBooleanStatus(fmi2Terminated) answers true), since a retry of the same step
     /// with the same input cannot succeed and hosts retry a discarded step for ever otherwise.
     wants_to_terminate: bool,
+    /// The FMU states this instance handed out and has not freed, by address: a handle the
+    /// host gives back is looked up here before it is touched.
+    live_states: std::collections::BTreeSet<usize>,
     api: Api,
     model: M,
 }
@@ -220,6 +223,7 @@ impl<M: CoSimModel> Instance<M> {
             state: FmiState::Instantiated,
             last_successful_time: 0.0,
             wants_to_terminate: false,
+            live_states: std::collections::BTreeSet::new(),
             api: Api::Fmi2,
             model,
         }
@@ -229,6 +233,26 @@ impl<M: CoSimModel> Instance<M> {
     pub fn with_api(mut self, api: Api) -> Self {
         self.api = api;
         self
+    }
+
+    /// Record an FMU state handed to the host (its address).
+    pub fn track_state(&mut self, addr: usize) {
+        self.live_states.insert(addr);
+    }
+
+    /// Is `addr` an FMU state this instance handed out and has not freed?
+    pub fn owns_state(&self, addr: usize) -> bool {
+        self.live_states.contains(&addr)
+    }
+
+    /// Forget a freed FMU state; false if it was not one of this instance's.
+    pub fn untrack_state(&mut self, addr: usize) -> bool {
+        self.live_states.remove(&addr)
+    }
+
+    /// The FMU states still live (to free with the instance), forgotten here.
+    pub fn take_states(&mut self) -> Vec<usize> {
+        std::mem::take(&mut self.live_states).into_iter().collect()
     }
 
     /// The name of the FMI 2.0 call `fmi2` in this instance's API (itself for FMI 2.0).
@@ -467,7 +491,7 @@ impl<M: CoSimModel> Instance<M> {
                 self.log(
                     Status::Discard,
                     &format!(
-                        "{}: {m}; {} is now true (the same input cannot succeed on a retry; a corrected input can)",
+                        "{}: {m}; {} is now true",
                         self.call("fmi2DoStep"),
                         self.call("fmi2Terminated")
                     ),

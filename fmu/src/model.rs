@@ -233,12 +233,16 @@ impl Model {
         }
         let u: [f64; 6] = self.input_bits.map(f64::from_bits);
         if u.iter().any(|v| !v.is_finite()) {
-            return Err(StepError::Discard(format!("doStep(t = {t}): input not finite: acc = {:?}, gyro = {:?}; sample skipped, filter unchanged", &u[..3], &u[3..])));
+            return Err(StepError::Discard(format!("doStep(t = {t}): input not finite: acc = {:?}, gyro = {:?}; sample skipped, filter unchanged (the same input cannot succeed on a retry; a corrected input can)", &u[..3], &u[3..])));
         }
         let s = ImuSample::new(t, [u[0], u[1], u[2]], [u[3], u[4], u[5]]);
         let mut latest = self.latest;
         nav.push(s, None, |o| latest = Some(o.into()))
-            .map_err(|e| StepError::Discard(format!("doStep(t = {t}): {e}")))?;
+            .map_err(|e| {
+                StepError::Discard(format!(
+                    "doStep(t = {t}): {e} (the same input cannot succeed on a retry; a corrected input can)"
+                ))
+            })?;
         self.latest = latest;
         Ok(())
     }

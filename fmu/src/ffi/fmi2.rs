@@ -109,8 +109,7 @@ pub extern "C" fn fmi2FreeInstance(c: fmi2Component) {
     if c.is_null() {
         return;
     }
-    // SAFETY: the pointer came from fmi2Instantiate and is freed once (standard).
-    let _ = catch_unwind(|| drop(unsafe { Box::from_raw(c as *mut Inst) }));
+    super::free_instance(c);
 }
 
 #[no_mangle]

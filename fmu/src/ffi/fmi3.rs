@@ -150,8 +150,7 @@ pub extern "C" fn fmi3FreeInstance(c: fmi3Instance) {
     if c.is_null() {
         return;
     }
-    // SAFETY: the pointer came from fmi3InstantiateCoSimulation and is freed once (standard).
-    let _ = catch_unwind(|| drop(unsafe { Box::from_raw(c as *mut Inst) }));
+    super::free_instance(c);
 }
 
 #[no_mangle]

@@ -78,26 +78,77 @@ pub(crate) fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
 
 /// Put `snap` into the host's FMU-state slot: a new allocation if the slot is NULL, else
 /// overwrite the snapshot it already holds (the standard lets a host pass one back for reuse).
+/// A non-null slot that holds no live state of `i` is an error, and nothing is written.
 /// The caller has checked that `state` is non-null.
-pub(crate) fn store_snapshot(state: *mut *mut c_void, snap: Snap) {
-    // SAFETY: `state` is non-null (checked by the caller) and points at the host's slot; a
-    // non-null value in it is a snapshot this library allocated and has not freed.
-    unsafe {
-        if (*state).is_null() {
-            *state = Box::into_raw(Box::new(snap)) as *mut c_void;
-        } else {
-            *((*state) as *mut Snap) = snap;
-        }
+pub(crate) fn store_snapshot(
+    i: &mut Inst,
+    func: &str,
+    state: *mut *mut c_void,
+    snap: Snap,
+) -> Status {
+    // SAFETY: `state` is non-null (checked by the caller) and points at the host's slot, which
+    // the standard makes the host provide.
+    let held = unsafe { *state };
+    if held.is_null() {
+        let p = Box::into_raw(Box::new(snap));
+        i.track_state(p as usize);
+        // SAFETY: as above; the slot is the host's to receive the new state.
+        unsafe { *state = p as *mut c_void };
+        return Status::Ok;
+    }
+    if !i.owns_state(held as usize) {
+        return i.error(&format!(
+            "{func}: the FMU state slot holds {held:p}, which is not a live FMU state of this instance: pass a slot set to NULL for a new state, or one this instance filled and has not freed"
+        ));
+    }
+    // SAFETY: `held` is a live snapshot of this instance (looked up just above).
+    unsafe { *(held as *mut Snap) = snap };
+    Status::Ok
+}
+
+/// fmi2FreeInstance / fmi3FreeInstance on a non-null `c`: the instance and the FMU states it
+/// still holds.
+pub(crate) fn free_instance(c: *mut c_void) {
+    let _ = catch_unwind(|| {
+        // SAFETY: a non-null instance pointer came from fmi2Instantiate or
+        // fmi3InstantiateCoSimulation (Box<Inst>::into_raw) and is freed once (standard).
+        let mut inst = unsafe { Box::from_raw(c as *mut Inst) };
+        free_states(&mut inst);
+    });
+}
+
+/// Free the FMU states `i` still holds (with the instance itself, as the standard's
+/// fmi2FreeInstance / fmi3FreeInstance free every allocation).
+fn free_states(i: &mut Inst) {
+    for addr in i.take_states() {
+        // SAFETY: every tracked address is a `Box<Snap>` this library allocated and has not
+        // freed (a free untracks it first).
+        drop(unsafe { Box::from_raw(addr as *mut Snap) });
     }
 }
 
 /// The FMU-state calls of both FMI versions, on the instance `with_instance` found; `func` is
-/// the entry point's name for the log lines.
+/// the entry point's name for the log lines. Every state the host passes is looked up in the
+/// instance's live states before it is read.
 pub(crate) mod state {
     use std::ffi::c_void;
 
     use super::{slice, slice_mut, store_snapshot, Inst, Snap};
     use crate::instance::Status;
+
+    /// The live snapshot at `state`, or the error status naming `func`.
+    fn live<'a>(i: &mut Inst, func: &str, state: *mut c_void) -> Result<&'a Snap, Status> {
+        if state.is_null() {
+            return Err(i.error(&format!("{func}: NULL state")));
+        }
+        if !i.owns_state(state as usize) {
+            return Err(i.error(&format!(
+                "{func}: {state:p} is not a live FMU state of this instance (freed, of another instance, or not an FMU state)"
+            )));
+        }
+        // SAFETY: a live state of this instance: a `Box<Snap>` it allocated and has not freed.
+        Ok(unsafe { &*(state as *const Snap) })
+    }
 
     /// fmi2GetFMUstate / fmi3GetFMUState.
     pub(crate) fn get(i: &mut Inst, func: &str, state: *mut *mut c_void) -> Status {
@@ -105,46 +156,61 @@ pub(crate) mod state {
             return i.error(&format!("{func}: NULL state pointer"));
         }
         match i.snapshot() {
-            Ok(snap) => {
-                store_snapshot(state, snap);
-                Status::Ok
-            }
+            Ok(snap) => store_snapshot(i, func, state, snap),
             Err(s) => s,
         }
     }
 
     /// fmi2SetFMUstate / fmi3SetFMUState.
     pub(crate) fn set(i: &mut Inst, func: &str, state: *mut c_void) -> Status {
-        if state.is_null() {
-            return i.error(&format!("{func}: NULL state"));
+        match live(i, func, state) {
+            Ok(snap) => i.restore(snap),
+            Err(s) => s,
         }
-        // SAFETY: non-null FMU states are snapshots this library allocated and has not freed.
-        let snap = unsafe { &*(state as *const Snap) };
-        i.restore(snap)
     }
 
-    /// fmi2FreeFMUstate / fmi3FreeFMUState.
+    /// fmi2FreeFMUstate / fmi3FreeFMUState: `state` is the address of the host's slot.
     pub(crate) fn free(i: &mut Inst, func: &str, state: *mut *mut c_void) -> Status {
         if state.is_null() {
             return i.error(&format!("{func}: NULL state pointer"));
         }
-        // SAFETY: `state` is non-null; its value is NULL or a snapshot we allocated, freed once.
+        // A host that passes the state itself instead of its slot's address (fmusim at
+        // c8d4e6d does) would make us read the snapshot's first bytes as a pointer.
+        if i.owns_state(state as usize) {
+            return i.error(&format!(
+                "{func}: was given the FMU state {state:p} itself, not the address of a variable holding it; nothing freed"
+            ));
+        }
+        // SAFETY: `state` is non-null and points at the host's slot (standard).
+        let held = unsafe { *state };
+        if held.is_null() {
+            return Status::Ok;
+        }
+        if !i.untrack_state(held as usize) {
+            return i.error(&format!(
+                "{func}: {held:p} is not a live FMU state of this instance (freed already, of another instance, or not an FMU state); nothing freed"
+            ));
+        }
+        // SAFETY: `held` was a live state of this instance, untracked just above, so it is
+        // freed once; the slot is the host's.
         unsafe {
-            if !(*state).is_null() {
-                drop(Box::from_raw((*state) as *mut Snap));
-                *state = std::ptr::null_mut();
-            }
+            drop(Box::from_raw(held as *mut Snap));
+            *state = std::ptr::null_mut();
         }
         Status::Ok
     }
 
     /// fmi2SerializedFMUstateSize / fmi3SerializedFMUStateSize.
     pub(crate) fn size(i: &mut Inst, func: &str, state: *mut c_void, size: *mut usize) -> Status {
-        if state.is_null() || size.is_null() {
-            return i.error(&format!("{func}: NULL argument"));
+        if size.is_null() {
+            return i.error(&format!("{func}: NULL size pointer"));
         }
-        // SAFETY: non-null FMU states are our snapshots; `size` is a valid out-pointer (non-null).
-        unsafe { *size = Inst::serialize(&*(state as *const Snap)).len() };
+        let n = match live(i, func, state) {
+            Ok(snap) => Inst::serialize(snap).len(),
+            Err(s) => return s,
+        };
+        // SAFETY: `size` is non-null and the host's out-pointer (standard).
+        unsafe { *size = n };
         Status::Ok
     }
 
@@ -156,11 +222,10 @@ pub(crate) mod state {
         bytes: *mut u8,
         size: usize,
     ) -> Status {
-        if state.is_null() {
-            return i.error(&format!("{func}: NULL state"));
-        }
-        // SAFETY: non-null FMU states are our snapshots.
-        let b = Inst::serialize(unsafe { &*(state as *const Snap) });
+        let b = match live(i, func, state) {
+            Ok(snap) => Inst::serialize(snap),
+            Err(s) => return s,
+        };
         if b.len() != size {
             return i.error(&format!(
                 "{func}: buffer of {size} bytes, state needs {}",
@@ -186,10 +251,7 @@ pub(crate) mod state {
             return i.error(&format!("{func}: NULL argument"));
         };
         match i.deserialize(b) {
-            Ok(snap) => {
-                store_snapshot(state, snap);
-                Status::Ok
-            }
+            Ok(snap) => store_snapshot(i, func, state, snap),
             Err(s) => s,
         }
     }

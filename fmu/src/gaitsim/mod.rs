@@ -325,7 +325,7 @@ fn description() -> crate::variables::Description<'static> {
     crate::variables::Description {
         name: "GaitSim",
         guid: GUID,
-        description: "Simulated foot-mounted IMU (zupt-gait-sim: a rapier3d foot and an IMU error model), as zupt simulate: one IMU sample per doStep at sample_period, outputs named as the ZuptEstimator's inputs, and the truth.",
+        description: "Simulated foot-mounted IMU (zupt-gait-sim: a rapier3d foot and an IMU error model), as zupt simulate: one IMU sample per doStep at sample_period, outputs named as the ZuptEstimator's inputs, and the truth. The outputs at communication time t are the IMU sample over [t, t + sample_period] (stamped t + sample_period in zupt simulate's imu.csv) and the truth at that stamp, so that an estimator stepped from t with them gets the sample of its step.",
         enumeration: None,
         step_s: Settings::default().sample_period_s,
     }
@@ -616,10 +616,21 @@ impl crate::instance::CoSimModel for GaitModel {
                 }
                 Ok(())
             }
-            Ok(None) => Err(StepError::Discard(format!(
-                "doStep(t = {t}): the walk has ended ({} samples)",
-                index + 1
-            ))),
+            Ok(None) => {
+                let name = scenario::SCENARIOS[(self.settings.scenario - 1) as usize];
+                let longer = if matches!(name, "straight" | "random") {
+                    format!(
+                        "for a longer walk set the parameter strides (now {}, at most {MAX_STRIDES}) and instantiate again",
+                        self.settings.strides
+                    )
+                } else {
+                    format!("scenario {name} has a fixed length; scenario = 1 (straight) or 4 (random) takes strides")
+                };
+                Err(StepError::Discard(format!(
+                    "doStep(t = {t}): the walk has ended after {} samples: no retry can continue it; {longer}",
+                    index + 1
+                )))
+            }
             Err(e) => {
                 // The physics failed: the stream's state is unknown; a retry replays it.
                 self.source = None;
