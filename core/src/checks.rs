@@ -265,13 +265,14 @@ impl Accumulator {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::portable::Portable;
 
     fn walk(g: f64, jitter: f64, clip: bool) -> (Vec<ImuSample>, Vec<(f64, bool)>) {
         let s: Vec<ImuSample> = (0..2000)
             .map(|k| {
                 let t = k as f64 * 0.004 + if k % 2 == 1 { jitter } else { 0.0 };
                 let mut w = if k > 100 {
-                    8.0 * (k as f64 * 0.05).sin()
+                    8.0 * (k as f64 * 0.05).psin()
                 } else {
                     0.0
                 };

@@ -430,6 +430,7 @@ impl Filter {
 mod tests {
     use super::*;
     use crate::integrator::Method;
+    use crate::portable::Portable;
 
     fn moving_sample() -> ImuSample {
         ImuSample::new(0.004, [0.3, -0.2, -9.7], [0.1, -0.3, 0.2])
@@ -511,7 +512,7 @@ mod tests {
             for k in 1..400 {
                 let mut u = moving_sample();
                 u.t_s = k as f64 * cfg.sample_period_s;
-                u.gyro_rad_s *= (k as f64 * 0.05).sin();
+                u.gyro_rad_s *= (k as f64 * 0.05).psin();
                 f.step(&u, k % 3 == 0).unwrap();
             }
             let p = f.covariance15();

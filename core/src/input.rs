@@ -723,6 +723,7 @@ pub fn decide(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::portable::Portable;
     use crate::state::ImuSample;
 
     fn rec(f: [f64; 3], w_peak: f64, dt: f64) -> Record {
@@ -823,10 +824,10 @@ mod tests {
             .map(|k| {
                 let phase = (k % 200) as f64 / 200.0;
                 let f = if phase < 0.6 {
-                    let a = 1.4 + 1.1 * (std::f64::consts::TAU * phase / 0.6).sin();
+                    let a = 1.4 + 1.1 * (std::f64::consts::TAU * phase / 0.6).psin();
                     [0.3 * a, 0.0, -a]
                 } else {
-                    [0.0, 0.0, -1.0 + 0.001 * (k as f64).sin()]
+                    [0.0, 0.0, -1.0 + 0.001 * (k as f64).psin()]
                 };
                 ImuSample::new(k as f64 * dt, f, [0.0, 0.0, 0.0])
             })
@@ -845,7 +846,7 @@ mod tests {
         );
         assert!(r.warnings.is_empty(), "{:?}", r.warnings);
         let still: Vec<_> = (0..100)
-            .map(|k| Vector3::new(0.0, 0.0, -9.8 + 0.01 * (k as f64).cos()))
+            .map(|k| Vector3::new(0.0, 0.0, -9.8 + 0.01 * (k as f64).pcos()))
             .collect();
         assert_eq!(quietest_window(&still, 40).0, 0);
     }

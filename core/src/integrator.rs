@@ -296,6 +296,7 @@ pub fn step<Y: OdeState>(m: Method, y: &Y, h: f64, f: impl FnMut(f64, &Y) -> Y) 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::portable::Portable;
     use nalgebra::Vector2;
 
     /// Global error at t = 1 of the linear time-varying ODE y' = [y₁·cos t, −y₀] … replaced by a
@@ -311,8 +312,8 @@ mod tests {
             y = step(m, &y, h, |c, s| Vector2::new(s[1], -s[0] + t0 + c * h));
         }
         let exact = Vector2::new(
-            t_end + t_end.cos() - t_end.sin(),
-            1.0 - t_end.sin() - t_end.cos(),
+            t_end + t_end.pcos() - t_end.psin(),
+            1.0 - t_end.psin() - t_end.pcos(),
         );
         (y - exact).norm()
     }
@@ -324,7 +325,7 @@ mod tests {
         for m in [Method::Euler, Method::Heun, Method::Rk4, Method::Rk6] {
             let (n1, n2) = (10usize, 40usize);
             let slope =
-                (global_error(m, n1) / global_error(m, n2)).ln() / ((n2 as f64 / n1 as f64).ln());
+                (global_error(m, n1) / global_error(m, n2)).pln() / ((n2 as f64 / n1 as f64).pln());
             assert!(
                 (slope - m.order() as f64).abs() <= 0.3,
                 "{m:?}: slope {slope}, expected {}",

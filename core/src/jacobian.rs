@@ -298,6 +298,7 @@ pub fn h_zupt_zaru() -> SMatrix<f64, 6, N15> {
 mod tests {
     use super::*;
     use crate::mechanization::derivative;
+    use crate::portable::Portable;
     use crate::state::{ImuSample, NavState};
     use nalgebra::{Quaternion, UnitQuaternion};
     use rand::{Rng, SeedableRng};
@@ -414,7 +415,7 @@ mod tests {
     #[test]
     fn add_transpose_is_b_plus_bt() {
         fn check<const N: usize>() {
-            let b = SMatrix::<f64, N, N>::from_fn(|i, j| (i as f64 * 1.7 - j as f64 * 0.3).sin());
+            let b = SMatrix::<f64, N, N>::from_fn(|i, j| (i as f64 * 1.7 - j as f64 * 0.3).psin());
             let mut out = SMatrix::<f64, N, N>::repeat(f64::NAN);
             add_transpose_into(&b, &mut out);
             assert_eq!(out, b + b.transpose(), "N = {N}");

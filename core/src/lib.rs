@@ -54,6 +54,7 @@ pub mod mechanization;
 pub mod metrics;
 pub mod navigator;
 pub mod observability;
+pub mod portable;
 pub mod presets;
 pub mod sensorlogger;
 pub mod smoother;

@@ -3,6 +3,7 @@
 //! Quaternions are Hamilton, scalar first (`nalgebra::Quaternion` stores `[i, j, k, w]`),
 //! and rotate body-frame vectors into the NED navigation frame: `v_n = R_nb(q) v_b`.
 
+use crate::portable::Portable;
 use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 
 /// Skew-symmetric cross-product matrix: `skew(a) b = a × b`.
@@ -86,18 +87,50 @@ pub fn quat_from_dcm(r: &Matrix3<f64>) -> Quaternion<f64> {
 
 /// Roll, pitch, yaw (rad; ZYX Euler angles of R_nb) of a rotation matrix.
 pub fn euler_from_dcm(r: &Matrix3<f64>) -> Vector3<f64> {
-    let roll = r[(2, 1)].atan2(r[(2, 2)]);
+    let roll = r[(2, 1)].patan2(r[(2, 2)]);
     let s = r[(2, 0)].clamp(-1.0, 1.0);
-    let pitch = -(s / (1.0 - s * s).max(0.0).sqrt()).atan();
-    let yaw = r[(1, 0)].atan2(r[(0, 0)]);
+    let pitch = -(s / (1.0 - s * s).max(0.0).sqrt()).patan();
+    let yaw = r[(1, 0)].patan2(r[(0, 0)]);
     Vector3::new(roll, pitch, yaw)
 }
 
 /// R_nb from roll, pitch, yaw (rad), ZYX convention: `R = Rz(yaw) Ry(pitch) Rx(roll)`.
 pub fn dcm_from_euler(roll: f64, pitch: f64, yaw: f64) -> Matrix3<f64> {
-    UnitQuaternion::from_euler_angles(roll, pitch, yaw)
+    // nalgebra's `from_euler_angles`, with the sines from `portable`.
+    let (sr, cr) = (roll * 0.5).psin_cos();
+    let (sp, cp) = (pitch * 0.5).psin_cos();
+    let (sy, cy) = (yaw * 0.5).psin_cos();
+    let q = Quaternion::new(
+        cr * cp * cy + sr * sp * sy,
+        sr * cp * cy - cr * sp * sy,
+        cr * sp * cy + sr * cp * sy,
+        cr * cp * sy - sr * sp * cy,
+    );
+    UnitQuaternion::new_unchecked(q)
         .to_rotation_matrix()
         .into_inner()
+}
+
+/// The rotation vector (rad) of the unit quaternion `q`: `log(q)`, the angle in [0, π] times
+/// the axis (nalgebra's `scaled_axis`, with the arc tangent from `portable`).
+pub fn quat_log(q: &Quaternion<f64>) -> Vector3<f64> {
+    // q and −q are one rotation; the one with w ≥ 0 turns by at most π.
+    let (w, v) = if q.w < 0.0 {
+        (-q.w, -q.imag())
+    } else {
+        (q.w, q.imag())
+    };
+    let n = v.norm();
+    if n == 0.0 {
+        return Vector3::zeros();
+    }
+    v * (2.0 * n.patan2(w) / n)
+}
+
+/// The rotation by `angle` (rad) about the z axis.
+pub fn rot_z(angle: f64) -> Matrix3<f64> {
+    let (s, c) = angle.psin_cos();
+    Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)
 }
 
 /// Quaternion increment `exp(½ θ)` for a rotation vector θ (rad), closed form as OpenShoe.
@@ -107,7 +140,7 @@ pub fn quat_exp(theta: &Vector3<f64>) -> Quaternion<f64> {
     if v == 0.0 {
         return Quaternion::identity();
     }
-    let (s, c) = (0.5 * v).sin_cos();
+    let (s, c) = (0.5 * v).psin_cos();
     let k = s / v;
     Quaternion::new(c, k * theta.x, k * theta.y, k * theta.z)
 }
@@ -115,6 +148,27 @@ pub fn quat_exp(theta: &Vector3<f64>) -> Quaternion<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The portable forms equal nalgebra's to rounding.
+    #[test]
+    fn portable_forms_match_nalgebra() {
+        for &(r, p, y) in &[(0.1, 0.2, 0.3), (3.1, -0.1, 2.0), (-1.0, 1.4, -3.0)] {
+            let ours = dcm_from_euler(r, p, y);
+            let theirs = UnitQuaternion::from_euler_angles(r, p, y)
+                .to_rotation_matrix()
+                .into_inner();
+            assert!((ours - theirs).amax() < 1e-15);
+            let q = UnitQuaternion::from_euler_angles(r, p, y);
+            for q in [q.into_inner(), -q.into_inner()] {
+                let want = UnitQuaternion::from_quaternion(q).scaled_axis();
+                assert!((quat_log(&q) - want).amax() < 1e-14, "{q:?}");
+            }
+        }
+        assert_eq!(quat_log(&Quaternion::identity()), Vector3::zeros());
+        let z = rot_z(1.1);
+        let want = nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), 1.1).into_inner();
+        assert!((z - want).amax() < 1e-15);
+    }
 
     /// dcm ∘ quat_from_dcm is the identity on rotations, on every branch of Shepperd's method.
     #[test]

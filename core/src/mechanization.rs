@@ -102,6 +102,7 @@ pub fn discrete_step(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::portable::Portable;
 
     /// A body turning at a constant rate ω about its z axis under a constant body-frame force
     /// f (no gravity) gains the velocity `∫ R(t) f dt = (|f|/ω)(sin ωT, 1 − cos ωT, 0)`.
@@ -110,7 +111,7 @@ mod tests {
     #[test]
     fn midpoint_force_attitude_is_second_order() {
         let (w, f, t_end): (f64, f64, f64) = (8.0, 20.0, 0.5);
-        let exact = Vector3::new((w * t_end).sin(), 1.0 - (w * t_end).cos(), 0.0) * (f / w);
+        let exact = Vector3::new((w * t_end).psin(), 1.0 - (w * t_end).pcos(), 0.0) * (f / w);
         let err = |n: usize, at: ForceAttitude| {
             let ts = t_end / n as f64;
             let u = ImuSample {
@@ -132,7 +133,7 @@ mod tests {
         // First order: the error halves with Ts. The lead ½ Ts ω × f turns with the body, so it
         // sums to ½ Ts ω |f| |∫R dt| = Ts |f| sin(ωT/2): 0.073 m/s at Ts = 4 ms.
         assert!((end1 / end2 - 2.0).abs() < 0.05, "{end1} {end2}");
-        let lead = 0.004 * f * (0.5 * w * t_end).sin();
+        let lead = 0.004 * f * (0.5 * w * t_end).psin();
         assert!((end1 - lead).abs() < 0.01 * lead, "{end1} {lead}");
         // Second order, and far smaller.
         assert!((mid1 / mid2 - 4.0).abs() < 0.1, "{mid1} {mid2}");

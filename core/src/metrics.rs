@@ -1,5 +1,6 @@
 //! Error metrics: end-point error, PyShoe's ARMSE (its `compute_error`), checkpoint RMS (eqs. 20–21).
 
+use crate::portable::Portable;
 use nalgebra::{Rotation3, Vector3};
 
 /// Horizontal and vertical distance (m) of `end` from `start`.
@@ -45,8 +46,12 @@ fn heading_alignment(
     })?;
     let de = est[k] - e0;
     let dt = truth[k] - t0;
-    let ang = dt.y.atan2(dt.x) - de.y.atan2(de.x);
-    Some((e0, t0, Rotation3::from_axis_angle(&Vector3::z_axis(), ang)))
+    let ang = dt.y.patan2(dt.x) - de.y.patan2(de.x);
+    Some((
+        e0,
+        t0,
+        Rotation3::from_matrix_unchecked(crate::math::rot_z(ang)),
+    ))
 }
 
 /// The median of `v` (the mean of the two middle values for an even count; NaN when empty).
@@ -293,7 +298,7 @@ mod tests {
     #[test]
     fn armse_is_rotation_invariant() {
         let truth: Vec<_> = (0..100)
-            .map(|k| Vector3::new(k as f64 * 0.05, (k as f64 * 0.1).sin(), 0.0))
+            .map(|k| Vector3::new(k as f64 * 0.05, (k as f64 * 0.1).psin(), 0.0))
             .collect();
         let rot = Rotation3::from_axis_angle(&Vector3::z_axis(), 1.1);
         let est: Vec<_> = truth

@@ -12,6 +12,7 @@
 //! position and velocity; [`Navigator::aligned`] counts them): the trajectory starts at that
 //! window. A record with no quiet window that soon is aligned on its start, as before.
 
+use crate::portable::Portable;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
@@ -109,10 +110,10 @@ fn quiet<'a>(window: impl Iterator<Item = &'a ImuSample> + Clone) -> bool {
 
 /// Initial roll and pitch (rad) from a mean specific force `f` (m/s², body frame), OpenShoe's formula.
 pub fn align(f_mean: &Vector3<f64>) -> (f64, f64) {
-    let roll = (-f_mean.y).atan2(-f_mean.z);
+    let roll = (-f_mean.y).patan2(-f_mean.z);
     let pitch = f_mean
         .x
-        .atan2((f_mean.y * f_mean.y + f_mean.z * f_mean.z).sqrt());
+        .patan2((f_mean.y * f_mean.y + f_mean.z * f_mean.z).sqrt());
     (roll, pitch)
 }
 
@@ -462,7 +463,7 @@ mod tests {
             .map(|k| {
                 let t = k as f64 * cfg.sample_period_s;
                 let swing = ((k / 140) % 2 == 0) == swing_first;
-                let w = if swing { 3.0 * (t * 9.0).sin() } else { 0.0 };
+                let w = if swing { 3.0 * (t * 9.0).psin() } else { 0.0 };
                 ImuSample::new(t, [0.5 * w, 0.1, -9.81 + w], [0.01, w, 0.002])
             })
             .collect()
@@ -477,7 +478,7 @@ mod tests {
             .map(|k| {
                 let t = k as f64 * cfg0.sample_period_s;
                 let swing = (k / 150) % 2 == 1;
-                let w = if swing { 2.5 * (t * 8.0).sin() } else { 0.0 };
+                let w = if swing { 2.5 * (t * 8.0).psin() } else { 0.0 };
                 ImuSample::new(t, [0.4 * w, 0.2, -9.8 + w], [0.02, w, 0.001])
             })
             .collect();

@@ -19,7 +19,7 @@
 
 #![allow(non_snake_case)]
 
-use nalgebra::{Matrix3, SMatrix, UnitQuaternion, Vector3};
+use nalgebra::{SMatrix, Vector3};
 
 use crate::config::Config;
 use crate::detector::StreamingDetector;
@@ -266,10 +266,9 @@ fn error_between<const N: usize>(a: &NavState, b: &NavState) -> SMatrix<f64, N, 
     put(&mut d, POS, a.pos_m - b.pos_m);
     put(&mut d, VEL, a.vel_m_s - b.vel_m_s);
     // R_a = exp(−[ε×]) R_b  ⇒  ε = −log(R_a R_bᵀ).
-    let ra: Matrix3<f64> = a.r_nb();
-    let rb: Matrix3<f64> = b.r_nb();
-    let rel = UnitQuaternion::from_matrix(&(ra * rb.transpose()));
-    put(&mut d, ATT, -rel.scaled_axis());
+    // R_a R_bᵀ as a quaternion: q_a ⊗ q_b*, both of unit norm.
+    let rel = a.q_nb.normalize() * b.q_nb.normalize().conjugate();
+    put(&mut d, ATT, -crate::math::quat_log(&rel));
     if N == N15 {
         put(&mut d, BA, a.bias_acc_m_s2 - b.bias_acc_m_s2);
         put(&mut d, BG, a.bias_gyro_rad_s - b.bias_gyro_rad_s);
@@ -311,6 +310,7 @@ fn output<const N: usize>(k: usize, s: &Step<N>) -> Output {
 mod tests {
     use super::*;
     use crate::navigator;
+    use crate::portable::Portable;
 
     /// Segments of any length give the bits of the whole record held at once (one segment).
     #[test]
@@ -362,11 +362,11 @@ mod tests {
                 let phase = t % 1.2;
                 let (a, w) = if phase > 0.5 {
                     let s = (phase - 0.5) / 0.7 * std::f64::consts::TAU;
-                    (6.0 * s.sin(), 4.0 * s.sin())
+                    (6.0 * s.psin(), 4.0 * s.psin())
                 } else {
                     (
-                        0.002 * (k as f64 * 0.9).sin(),
-                        0.001 * (k as f64 * 1.7).cos(),
+                        0.002 * (k as f64 * 0.9).psin(),
+                        0.001 * (k as f64 * 1.7).pcos(),
                     )
                 };
                 ImuSample::new(t, [a, 0.1 * w, -g + 0.5 * a], [0.05 * w, w, 0.02 * w])

@@ -1,6 +1,6 @@
 //! The navigation state (eq. 1b), its error-state offsets, and IMU samples (eq. 1a).
 
-use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
+use nalgebra::{Matrix3, Quaternion, Vector3};
 
 use crate::integrator::OdeState;
 use crate::math;
@@ -138,9 +138,8 @@ impl NavState {
         };
         put(&mut dx, POS, self.pos_m - other.pos_m);
         put(&mut dx, VEL, self.vel_m_s - other.vel_m_s);
-        let d = UnitQuaternion::from_quaternion(self.q_nb)
-            * UnitQuaternion::from_quaternion(other.q_nb).inverse();
-        put(&mut dx, ATT, -d.scaled_axis());
+        let d = self.q_nb.normalize() * other.q_nb.normalize().conjugate();
+        put(&mut dx, ATT, -crate::math::quat_log(&d));
         put(&mut dx, BA, self.bias_acc_m_s2 - other.bias_acc_m_s2);
         put(&mut dx, BG, self.bias_gyro_rad_s - other.bias_gyro_rad_s);
         dx

@@ -330,6 +330,7 @@ fn stride(a: &Done, b: &Done, swing: &[Point]) -> Stride {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::portable::Portable;
 
     /// `n` strides of `len` m north at 100 Hz: 0.5 s stance, 0.6 s swing; `split` breaks each
     /// stance into fragments 3 samples apart.
@@ -356,7 +357,7 @@ mod tests {
             if i < n {
                 for j in 0..60 {
                     let s = (j as f64 + 0.5) / 60.0;
-                    let up = 0.12 * (std::f64::consts::PI * s).sin();
+                    let up = 0.12 * (std::f64::consts::PI * s).psin();
                     step(
                         k as f64 * 0.01,
                         (i as f64 + s) * len,

@@ -21,6 +21,7 @@
 //! Everything is causal and integer-counted, so the batch and the streaming detector agree
 //! bit for bit, and the result does not depend on how the record is cut.
 
+use crate::portable::Portable;
 use std::collections::VecDeque;
 
 use serde::{Deserialize, Serialize};
@@ -43,7 +44,7 @@ pub const FLOOR_NOISE_DECADES: f64 = 1.0;
 pub const MAX_HISTORY: usize = 600_000;
 
 fn bin_of(t: f64) -> u16 {
-    let l = t.log10();
+    let l = t.plog10();
     if l.is_nan() {
         return (BINS - 1) as u16;
     }
@@ -192,7 +193,7 @@ impl AdaptiveThreshold {
         };
         // γ changes only when its exponent does: the last power is kept.
         if log_gamma.to_bits() != self.power.0.to_bits() {
-            self.power = (log_gamma, 10f64.powf(log_gamma));
+            self.power = (log_gamma, 10f64.ppowf(log_gamma));
         }
         let gamma = self.power.1;
         if t < gamma {
@@ -331,11 +332,11 @@ mod tests {
             let mut a = AdaptiveThreshold::new(&params(), 0.005);
             let mut g = 0.0;
             for k in 0..2000 {
-                let jitter = 0.2 * ((k as f64) * 0.37).sin();
+                let jitter = 0.2 * ((k as f64) * 0.37).psin();
                 let l = if (k / 60) % 2 == 0 { 1.0 } else { 5.0 } + shift + jitter;
-                g = a.push(10f64.powf(l));
+                g = a.push(10f64.ppowf(l));
             }
-            let lg = g.log10() - shift;
+            let lg = g.plog10() - shift;
             assert!(lg > 1.2 && lg < 4.8, "shift {shift}: log γ {lg}");
             assert_eq!(a.current().1, ThresholdSource::Split);
         }
@@ -347,7 +348,7 @@ mod tests {
     fn standing_still_is_stance_from_the_first_sample() {
         let mut a = AdaptiveThreshold::new(&params(), 0.004);
         for k in 0..3000 {
-            let t = 10f64.powf(1.0 + 0.3 * ((k as f64) * 1.3).sin());
+            let t = 10f64.ppowf(1.0 + 0.3 * ((k as f64) * 1.3).psin());
             let g = a.push(t);
             assert!(t < g, "sample {k}: T {t} γ {g}");
         }
@@ -361,7 +362,7 @@ mod tests {
         let mut a = AdaptiveThreshold::new(&p, 0.01);
         for k in 0..1000 {
             let l = if (k / 30) % 2 == 0 { 1.0 } else { 6.0 };
-            a.push(10f64.powf(l));
+            a.push(10f64.ppowf(l));
         }
         let walking = a.current().0;
         for _ in 0..history_samples(&p, 0.01) + 10 {
@@ -382,7 +383,7 @@ mod tests {
         let ts = 0.005;
         let mut a = AdaptiveThreshold::new(&p, ts);
         for _ in 0..600 {
-            a.push(10f64.powf(1.5)); // 3 s standing
+            a.push(10f64.ppowf(1.5)); // 3 s standing
         }
         // 20 strides of 0.8 s: 0.25 s stance at 10^5.3, 0.55 s swing at 10^7.5.
         let mut stance_per_stride = Vec::new();
@@ -390,11 +391,11 @@ mod tests {
             let mut n = 0;
             for k in 0..160 {
                 let l = if k < 50 {
-                    5.3 + 0.1 * (k as f64).sin()
+                    5.3 + 0.1 * (k as f64).psin()
                 } else {
                     7.5
                 };
-                let t = 10f64.powf(l);
+                let t = 10f64.ppowf(l);
                 if t < a.push(t) {
                     n += 1;
                 }
@@ -415,10 +416,10 @@ mod tests {
         );
         let mut b = AdaptiveThreshold::new(&p, ts);
         for _ in 0..600 {
-            b.push(10f64.powf(1.5));
+            b.push(10f64.ppowf(1.5));
         }
         for k in 0..2000 {
-            let t = 10f64.powf(4.0 + 1.5 * ((k as f64) * 0.01).sin().abs());
+            let t = 10f64.ppowf(4.0 + 1.5 * ((k as f64) * 0.01).psin().abs());
             assert!(t >= b.push(t), "slow motion taken for stance at window {k}");
         }
     }
@@ -439,8 +440,8 @@ mod tests {
             let (mut st, mut sw) = (0, 0);
             for k in 0..200 {
                 let swing = k < 120;
-                let l = if swing { 7.0 } else { 2.5 } + 0.2 * ((k as f64) * 0.7).sin();
-                let t = 10f64.powf(l);
+                let l = if swing { 7.0 } else { 2.5 } + 0.2 * ((k as f64) * 0.7).psin();
+                let t = 10f64.ppowf(l);
                 if t < a.push(t) {
                     if swing {
                         sw += 1;

@@ -307,15 +307,16 @@ impl StreamingDetector {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::portable::Portable;
 
     fn record() -> Vec<ImuSample> {
         (0..200)
             .map(|k| {
                 let moving = (k / 25) % 2 == 1;
                 let a = if moving {
-                    3.0 * (k as f64 * 0.7).sin()
+                    3.0 * (k as f64 * 0.7).psin()
                 } else {
-                    0.001 * (k as f64).cos()
+                    0.001 * (k as f64).pcos()
                 };
                 ImuSample::new(k as f64 * 0.004, [a, 0.0, -9.81 + a], [a * 0.5, 0.0, 0.0])
             })
