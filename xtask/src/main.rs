@@ -1,7 +1,9 @@
 //! Build tasks. `cargo xtask fmu` builds and packs `target/fmu/ZuptEstimator.fmu` and
 //! `target/fmu/GaitSim.fmu` (FMI 2.0), `target/fmu/fmi3/{ZuptEstimator,GaitSim}.fmu` (FMI 3.0)
-//! and `target/fmu/ZuptChain.ssp` (one Linux binary for all four, linked against glibc 2.28 when `cargo-zigbuild`
-//! is at hand);
+//! and `target/fmu/ZuptChain.ssp`. One library serves all four models; each FMU carries it for
+//! every platform whose toolchain is at hand (x86-64 Linux, x86-64 Windows, ARM64 Linux; Linux
+//! ones linked against glibc 2.28 when `cargo-zigbuild` is at hand), stripped.
+//! `--platforms native` builds only the build machine's.
 //! `cargo xtask model-description` rewrites the model descriptions under `modelDescription/`
 //! (FMI 3.0 ones in `modelDescription/fmi3/`) from the variable tables (a test fails while the checked-in file is not current).
 
@@ -55,12 +57,87 @@ fn zigbuild(root: &Path) -> Option<PathBuf> {
     })
 }
 
-/// Build the FMU's shared library; its path. On x86-64 Linux with `cargo-zigbuild` it links
-/// against glibc [`GLIBC`]; otherwise against the build machine's, with a warning.
-fn build_library(root: &Path, target: &Path) -> Result<PathBuf, String> {
+/// A platform the FMUs carry a binary for.
+#[derive(Debug, Clone, Copy)]
+struct Platform {
+    /// The Rust target.
+    rust: &'static str,
+    /// The binary's directory in an FMI 2.0 FMU, and in an FMI 3.0 one.
+    fmi2: &'static str,
+    fmi3: &'static str,
+    /// File extension of the shared library, and its name as cargo writes it.
+    ext: &'static str,
+    built_as: &'static str,
+    /// The C linker cargo uses when `cargo-zigbuild` is not at hand (`None`: zig only), and
+    /// the Debian package that has it.
+    linker: Option<(&'static str, &'static str)>,
+    /// Link with `cargo zigbuild` against glibc [`GLIBC`] (Linux) when it is at hand.
+    glibc: bool,
+}
+
+/// Every platform `cargo xtask fmu` builds for, the build machine's first.
+const PLATFORMS: [Platform; 3] = [
+    Platform {
+        rust: TARGET,
+        fmi2: "linux64",
+        fmi3: "x86_64-linux",
+        ext: "so",
+        built_as: "libzupt_fmu.so",
+        linker: None,
+        glibc: true,
+    },
+    Platform {
+        rust: "x86_64-pc-windows-gnu",
+        fmi2: "win64",
+        fmi3: "x86_64-windows",
+        ext: "dll",
+        built_as: "zupt_fmu.dll",
+        linker: Some(("x86_64-w64-mingw32-gcc", "mingw-w64")),
+        glibc: false,
+    },
+    Platform {
+        rust: "aarch64-unknown-linux-gnu",
+        fmi2: "aarch64-linux",
+        fmi3: "aarch64-linux",
+        ext: "so",
+        built_as: "libzupt_fmu.so",
+        linker: Some(("aarch64-linux-gnu-gcc", "gcc-aarch64-linux-gnu")),
+        glibc: true,
+    },
+];
+
+/// Is `prog` on PATH?
+fn on_path(prog: &str) -> bool {
+    std::env::var_os("PATH")
+        .is_some_and(|p| std::env::split_paths(&p).any(|d| d.join(prog).is_file()))
+}
+
+/// Is the Rust standard library of `target` installed (`rustup target add`)?
+fn has_std(target: &str) -> bool {
+    Command::new("rustc")
+        .args(["--print", "target-libdir", "--target", target])
+        .output()
+        .ok()
+        .filter(|o| o.status.success())
+        .map(|o| PathBuf::from(String::from_utf8_lossy(&o.stdout).trim()))
+        .is_some_and(|d| d.is_dir() && std::fs::read_dir(&d).is_ok_and(|mut e| e.next().is_some()))
+}
+
+/// Build the FMU's shared library for `p`, stripped; its path. Linux binaries link against
+/// glibc [`GLIBC`] with `cargo-zigbuild` where it is at hand; otherwise against the build
+/// machine's (with a warning) or, for another architecture, the cross linker's. `Ok(None)`:
+/// the toolchain for `p` is missing (said on stderr, with the command that installs it).
+fn build_library(root: &Path, target: &Path, p: &Platform) -> Result<Option<PathBuf>, String> {
     let args = ["--release", "-p", "zupt-fmu", "--lib"];
-    let linux64 = cfg!(all(target_os = "linux", target_arch = "x86_64"));
-    if let (true, Some(zb)) = (linux64, zigbuild(root)) {
+    let native = p.rust == TARGET && cfg!(all(target_os = "linux", target_arch = "x86_64"));
+    if !native && !has_std(p.rust) {
+        eprintln!("xtask: warning: no Rust standard library for {}: the FMUs carry no {} binary (rustup target add {})", p.rust, p.fmi2, p.rust);
+        return Ok(None);
+    }
+    // Stripped: the symbols of a release build are most of its size.
+    let strip = ("CARGO_PROFILE_RELEASE_STRIP", "symbols");
+    let zb = zigbuild(root).filter(|_| p.glibc);
+    if let Some(zb) = zb {
         // zig comes from the same venv (its `python-zig`); put the venv's bin first.
         let dir = zb.parent().expect("a directory").to_path_buf();
         let path = std::env::join_paths(std::iter::once(dir).chain(std::env::split_paths(
@@ -71,30 +148,49 @@ fn build_library(root: &Path, target: &Path) -> Result<PathBuf, String> {
             .arg("zigbuild")
             .args(args)
             .arg("--target")
-            .arg(format!("{TARGET}.{GLIBC}"))
+            .arg(format!("{}.{GLIBC}", p.rust))
             .env("PATH", path)
+            .env(strip.0, strip.1)
             .current_dir(root)
             .status()
             .map_err(|e| format!("{}: {e}", zb.display()))?;
         if !st.success() {
-            return Err("cargo zigbuild of zupt-fmu failed".into());
+            return Err(format!("cargo zigbuild of zupt-fmu for {} failed", p.rust));
         }
-        return Ok(target.join(TARGET).join("release/libzupt_fmu.so"));
+        return Ok(Some(target.join(p.rust).join("release").join(p.built_as)));
     }
-    eprintln!(
-        "xtask: warning: cargo-zigbuild not found: the FMU binary links against this machine's glibc, not {GLIBC} (pip install cargo-zigbuild ziglang, or run scripts/test.sh)"
-    );
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let st = Command::new(cargo)
-        .args(["build"])
+    let mut c = Command::new(cargo);
+    c.arg("build")
         .args(args)
-        .current_dir(root)
-        .status()
-        .map_err(|e| e.to_string())?;
+        .env(strip.0, strip.1)
+        .current_dir(root);
+    let out = if native {
+        eprintln!(
+            "xtask: warning: cargo-zigbuild not found: the FMU binary links against this machine's glibc, not {GLIBC} (pip install cargo-zigbuild ziglang, or run scripts/test.sh)"
+        );
+        target.join("release").join(p.built_as)
+    } else {
+        let Some((linker, _)) = p.linker.filter(|(l, _)| on_path(l)) else {
+            let (l, pkg) = p.linker.unwrap_or(("zig", "ziglang"));
+            eprintln!(
+                "xtask: warning: no {l}: the FMUs carry no {} binary (apt install {pkg})",
+                p.fmi2
+            );
+            return Ok(None);
+        };
+        let var = format!(
+            "CARGO_TARGET_{}_LINKER",
+            p.rust.to_uppercase().replace('-', "_")
+        );
+        c.arg("--target").arg(p.rust).env(var, linker);
+        target.join(p.rust).join("release").join(p.built_as)
+    };
+    let st = c.status().map_err(|e| e.to_string())?;
     if !st.success() {
-        return Err("cargo build of zupt-fmu failed".into());
+        return Err(format!("cargo build of zupt-fmu for {} failed", p.rust));
     }
-    Ok(target.join("release/libzupt_fmu.so"))
+    Ok(Some(out))
 }
 
 /// The FMUs: modelIdentifier, FMI version, its checked-in model description, and that
@@ -136,11 +232,19 @@ enum Fmi {
 }
 
 impl Fmi {
-    /// Where the FMU goes under `target/fmu`, and where its Linux binary goes inside it.
-    fn dirs(self) -> (&'static str, &'static str) {
+    /// Where the FMU goes under `target/fmu`.
+    fn dir(self) -> &'static str {
         match self {
-            Fmi::V2 => ("", "binaries/linux64"),
-            Fmi::V3 => ("fmi3", "binaries/x86_64-linux"),
+            Fmi::V2 => "",
+            Fmi::V3 => "fmi3",
+        }
+    }
+
+    /// Where `p`'s binary goes inside the FMU.
+    fn binaries(self, p: &Platform) -> String {
+        match self {
+            Fmi::V2 => format!("binaries/{}", p.fmi2),
+            Fmi::V3 => format!("binaries/{}", p.fmi3),
         }
     }
 }
@@ -180,18 +284,35 @@ fn rows(vars: &[zupt_fmu::variables::Variable]) -> String {
 
 /// Build the library once and pack `target/fmu/{ZuptEstimator,GaitSim}.fmu` from it (one
 /// binary serves both models, chosen by GUID); the paths.
-fn pack() -> Result<Vec<PathBuf>, String> {
+fn pack(platforms: Platforms) -> Result<Vec<PathBuf>, String> {
     let root = root();
     let target = std::env::var_os("CARGO_TARGET_DIR")
         .map(PathBuf::from)
         .unwrap_or_else(|| root.join("target"));
-    let so = build_library(&root, &target)?;
-    let bin = std::fs::read(&so).map_err(|e| format!("{}: {e}", so.display()))?;
+    // Every platform, or the first only (`--platforms native`); a missing toolchain fails
+    // the build under ZUPT_REQUIRE_ALL_PLATFORMS=1 (CI), and is a warning otherwise.
+    let all = platforms != Platforms::Native;
+    let require = std::env::var_os("ZUPT_REQUIRE_ALL_PLATFORMS").is_some_and(|v| v == "1");
+    let mut bins: Vec<(Platform, Vec<u8>)> = Vec::new();
+    for p in PLATFORMS.iter().take(if all { PLATFORMS.len() } else { 1 }) {
+        match build_library(&root, &target, p)? {
+            Some(so) => {
+                let bin = std::fs::read(&so).map_err(|e| format!("{}: {e}", so.display()))?;
+                bins.push((*p, bin));
+            }
+            None if require => {
+                return Err(format!(
+                    "ZUPT_REQUIRE_ALL_PLATFORMS=1 and the toolchain for {} is missing (above)",
+                    p.rust
+                ))
+            }
+            None => {}
+        }
+    }
     let out_dir = target.join("fmu");
     let mut paths = Vec::new();
     for (id, fmi, rel, generated) in fmus() {
-        let (sub, bin_dir) = fmi.dirs();
-        let dir = out_dir.join(sub);
+        let dir = out_dir.join(fmi.dir());
         std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
         let xml_path = root.join(rel);
         let xml = std::fs::read_to_string(&xml_path)
@@ -215,11 +336,12 @@ fn pack() -> Result<Vec<PathBuf>, String> {
         let mut z = zip::ZipWriter::new(f);
         let opt = zip::write::SimpleFileOptions::default()
             .compression_method(zip::CompressionMethod::Deflated);
-        for (name, data) in [
-            ("modelDescription.xml".to_string(), xml.into_bytes()),
-            (format!("{bin_dir}/{id}.so"), bin.clone()),
-            ("documentation/index.html".to_string(), doc.into_bytes()),
-        ] {
+        let mut files = vec![("modelDescription.xml".to_string(), xml.into_bytes())];
+        for (p, bin) in &bins {
+            files.push((format!("{}/{id}.{}", fmi.binaries(p), p.ext), bin.clone()));
+        }
+        files.push(("documentation/index.html".to_string(), doc.into_bytes()));
+        for (name, data) in files {
             z.start_file(name, opt).map_err(|e| e.to_string())?;
             z.write_all(&data).map_err(|e| e.to_string())?;
         }
@@ -313,14 +435,40 @@ fn pack_ssp(out_dir: &Path) -> Result<PathBuf, String> {
     Ok(ssp)
 }
 
+/// Which platforms `cargo xtask fmu` builds for.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Platforms {
+    /// Every one of [`PLATFORMS`] whose toolchain is at hand (the default).
+    All,
+    /// The build machine's only: the quick loop while working on the FMU.
+    Native,
+}
+
+impl Platforms {
+    fn parse(mut args: impl Iterator<Item = String>) -> Result<Platforms, String> {
+        match (args.next().as_deref(), args.next().as_deref()) {
+            (None, _) => Ok(Platforms::All),
+            (Some("--platforms"), Some("all")) => Ok(Platforms::All),
+            (Some("--platforms"), Some("native")) => Ok(Platforms::Native),
+            (a, b) => Err(format!(
+                "cargo xtask fmu: unexpected {} {}: --platforms all|native",
+                a.unwrap_or(""),
+                b.unwrap_or("")
+            )),
+        }
+    }
+}
+
 fn main() -> ExitCode {
     let task = std::env::args().nth(1).unwrap_or_default();
     let r = match task.as_str() {
-        "fmu" => pack().map(|ps| {
-            for p in ps {
-                println!("{}", p.display());
-            }
-        }),
+        "fmu" => Platforms::parse(std::env::args().skip(2))
+            .and_then(pack)
+            .map(|ps| {
+                for p in ps {
+                    println!("{}", p.display());
+                }
+            }),
         "model-description" => fmus().into_iter().try_for_each(|(_, _, rel, xml)| {
             let p = root().join(rel);
             if let Some(d) = p.parent() {
@@ -330,7 +478,10 @@ fn main() -> ExitCode {
                 .map(|_| println!("{}", p.display()))
                 .map_err(|e| e.to_string())
         }),
-        _ => Err("usage: cargo xtask fmu | cargo xtask model-description".into()),
+        _ => Err(
+            "usage: cargo xtask fmu [--platforms all|native] | cargo xtask model-description"
+                .into(),
+        ),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,
