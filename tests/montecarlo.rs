@@ -402,6 +402,12 @@ fn resume_counts_a_duplicated_trial_once_and_bad_experiments_write_nothing() {
 #[test]
 fn impossible_sizes_are_refused_before_the_output_is_touched() {
     let dir = tmp("sizes");
+    let zero = dir.with_extension("zero.toml");
+    std::fs::write(
+        &zero,
+        "trials = 1\nvariants = [1]\nscenario_params = { strides = 0 }\n",
+    )
+    .unwrap();
     let long = dir.with_extension("toml");
     std::fs::write(
         &long,
@@ -409,7 +415,7 @@ fn impossible_sizes_are_refused_before_the_output_is_touched() {
     )
     .unwrap();
     let out = dir.join("mc");
-    let cases: [(&[&str], &str); 5] = [
+    let cases: [(&[&str], &str); 6] = [
         (&["--trials", "100000000"], "more than 1000000 trials"),
         (
             &[
@@ -432,7 +438,12 @@ fn impossible_sizes_are_refused_before_the_output_is_touched() {
         ),
         (
             &["--config", long.to_str().unwrap()],
-            ":3: scenario_params (bmi085, harshness 0.8, 2000 Hz): invalid configuration: strides: 100000 strides: at most 10000 in one walk",
+            ":3: scenario_params (bmi085, harshness 0.8, 2000 Hz): invalid configuration: strides: 100000 strides: from 1 to 10000 in one walk",
+        ),
+        // 0 strides in a TOML was a walk of one stride, in silence.
+        (
+            &["--config", zero.to_str().unwrap()],
+            ":3: scenario_params (bmi085, harshness 0.8, 2000 Hz): invalid configuration: strides: 0 strides: from 1 to 10000 in one walk",
         ),
     ];
     for (args, want) in cases {

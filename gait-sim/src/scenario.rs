@@ -107,10 +107,10 @@ pub fn footprints(
     g: &GaitParams,
     seed: u64,
 ) -> Result<Vec<Footprint>> {
-    if s.strides > MAX_STRIDES {
+    if s.strides == 0 || s.strides > MAX_STRIDES {
         return Err(Error::Config {
             field: "strides".into(),
-            message: format!("{} strides: at most {MAX_STRIDES} in one walk", s.strides),
+            message: format!("{} strides: from 1 to {MAX_STRIDES} in one walk", s.strides),
         });
     }
     let mut out = vec![Footprint {
@@ -119,7 +119,7 @@ pub fn footprints(
     }];
     match name {
         "straight" => {
-            for _ in 0..s.strides.max(1) {
+            for _ in 0..s.strides {
                 let l = *out.last().expect("start");
                 out.push(fp(l.n_m + g.stride_length_m, l.e_m, 0.0));
             }
@@ -161,7 +161,7 @@ pub fn footprints(
         "random" => {
             let mut rng = rand::rngs::StdRng::seed_from_u64(seed ^ 0x5eed);
             let mut yaw: f64 = 0.0;
-            for _ in 0..s.strides.max(1) {
+            for _ in 0..s.strides {
                 yaw += rng
                     .random_range(-s.random_turn_deg..=s.random_turn_deg)
                     .to_radians();
