@@ -50,6 +50,10 @@ pub struct SimArgs {
     /// yaw and stride variation from the gait literature; `FootMotion`).
     #[arg(long, default_value = "planar")]
     pub foot_motion: zupt_gait_sim::gait::FootMotion,
+    /// How the world is stepped: single (the physics rate throughout, default) or
+    /// multi-rate (8 kHz around each heel strike and toe off, 2 kHz between; `Physics`).
+    #[arg(long, default_value = "single")]
+    pub physics: zupt_gait_sim::gait::Physics,
     /// Output directory.
     #[arg(long, default_value = "sim")]
     pub out: PathBuf,
@@ -287,7 +291,9 @@ pub fn spec_of(a: &SimArgs) -> Result<SimSpec> {
     if let Some(r) = a.rate {
         set_rate(&mut imu, r)?;
     }
-    let mut g = GaitParams::default().with_foot_motion(a.foot_motion);
+    let mut g = GaitParams::default()
+        .with_foot_motion(a.foot_motion)
+        .with_physics(a.physics);
     if let Some(h) = a.harshness {
         g.harshness = h;
     }

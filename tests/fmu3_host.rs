@@ -540,9 +540,10 @@ fn log_calls_under_fmi3_names() {
     }
 }
 
-/// GaitSim through FMI 3.0 gives `zupt simulate`'s samples bit for bit, at its defaults and
-/// with error parameters set (against the same values in an `--imu FILE.toml`), and asks the
-/// host to stop (terminateSimulation) when the walk has ended.
+/// GaitSim through FMI 3.0 gives `zupt simulate`'s samples bit for bit, at its defaults, with
+/// error parameters set (against the same values in an `--imu FILE.toml`) and with multi-rate
+/// physics (`physics` = 2 against `--physics multi-rate`), and asks the host to stop
+/// (terminateSimulation) when the walk has ended.
 #[test]
 fn gaitsim_through_fmi3_equals_zupt_simulate() {
     let dir = std::env::temp_dir().join(format!("zupt-fmi3-gait-{}", std::process::id()));
@@ -559,16 +560,29 @@ fn gaitsim_through_fmi3_equals_zupt_simulate() {
         ("gyro_turn_on_bias", 0.02),
         ("gyro_bias_instability", 2e-4),
     ];
-    let default = compare_gaitsim(&dir.join("a"), "bmi085", &[]);
-    let set = compare_gaitsim(&dir.join("b"), toml.to_str().unwrap(), &custom);
+    let default = compare_gaitsim(&dir.join("a"), "bmi085", &[], &[]);
+    let set = compare_gaitsim(&dir.join("b"), toml.to_str().unwrap(), &custom, &[]);
     assert_ne!(default, set, "the error parameters change the samples");
+    let multi = compare_gaitsim(&dir.join("c"), "bmi085", &[], &[("physics", 2)]);
+    assert_ne!(default, multi, "multi-rate physics changes the samples");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// Run `zupt simulate --imu IMU` into `out` and GaitSim (FMI 3.0) with `reals` set; assert
-/// they agree bit for bit; the first accelerometer sample's bits.
-fn compare_gaitsim(out: &std::path::Path, imu_arg: &str, reals: &[(&str, f64)]) -> u64 {
+/// Run `zupt simulate --imu IMU` into `out` and GaitSim (FMI 3.0) with `reals` and `ints`
+/// set (an int `physics` = 2 adds `--physics multi-rate`); assert they agree bit for bit; the
+/// first accelerometer sample's bits.
+fn compare_gaitsim(
+    out: &std::path::Path,
+    imu_arg: &str,
+    reals: &[(&str, f64)],
+    ints: &[(&str, i32)],
+) -> u64 {
     let a = api();
+    let physics = if ints.contains(&("physics", 2)) {
+        "multi-rate"
+    } else {
+        "single"
+    };
     let st = std::process::Command::new(env!("CARGO_BIN_EXE_zupt"))
         .args([
             "simulate",
@@ -580,6 +594,8 @@ fn compare_gaitsim(out: &std::path::Path, imu_arg: &str, reals: &[(&str, f64)]) 
             "250",
             "--imu",
             imu_arg,
+            "--physics",
+            physics,
             "--out",
         ])
         .arg(out)
@@ -610,6 +626,9 @@ fn compare_gaitsim(out: &std::path::Path, imu_arg: &str, reals: &[(&str, f64)]) 
         assert_eq!((a.fmi3SetInt32)(g.0, &v("strides"), 1, &4, 1), OK);
         for (n, x) in reals {
             assert_eq!((a.fmi3SetFloat64)(g.0, &v(n), 1, x, 1), OK, "{n}");
+        }
+        for (n, x) in ints {
+            assert_eq!((a.fmi3SetInt32)(g.0, &v(n), 1, x, 1), OK, "{n}");
         }
         assert_eq!((a.fmi3ExitInitializationMode)(g.0), OK);
         let mut k = 0;

@@ -4,7 +4,7 @@ use nalgebra::Vector3;
 use zupt_core::integrator::{self, Method};
 use zupt_core::mechanization::{self, BiasRates};
 use zupt_core::{ImuSample, NavState};
-use zupt_gait_sim::gait::{self, GaitParams, GRAVITY};
+use zupt_gait_sim::gait::{self, GaitParams, Physics, GRAVITY};
 use zupt_gait_sim::scenario::{self, ScenarioParams};
 
 /// A straight walk of `strides` strides with gait `g`, seed 1.
@@ -38,7 +38,73 @@ fn still_walk(h: f64) -> gait::Walk {
 #[test]
 fn rk4_strapdown_reproduces_truth_over_one_stride() {
     for h in [0.0, 1.0] {
-        let w = still_walk(h);
+        strapdown_over_one_stride(&still_walk(h), &format!("harshness {h}"));
+    }
+}
+
+/// The same with multi-rate physics (`Physics::MultiRate`): the interpolated truth between the
+/// coarse steps and across each change of rate is one trajectory too, its specific force and
+/// rate integrating to its positions within 1 mm over a stride.
+#[test]
+fn multi_rate_truth_integrates_to_its_positions() {
+    for h in [0.0, 1.0] {
+        let g = GaitParams {
+            harshness: h,
+            stance_tremor_m: 0.0,
+            stance_rocking_rad: 0.0,
+            ..Default::default()
+        }
+        .with_physics(Physics::MultiRate);
+        strapdown_over_one_stride(&straight_walk(&g, 2), &format!("multi-rate, harshness {h}"));
+    }
+}
+
+/// Multi-rate physics leaves no spike in the truth: in the swing, where the rate changes
+/// (35–40 m/s² of specific force just after toe off), no sample-to-sample change of the
+/// specific force exceeds 0.5 m/s², and over the whole walk it differs from the single-rate
+/// walk's by under 5 % RMS of its |f| − g. Measured: 0.33 m/s² at the change of rate after toe
+/// off, against 0.11 m/s² for the single-rate walk's swing, and 2.0 % RMS. (Without the
+/// half-step velocity shift at each change of rate, the first coarse step carried a 33 m/s²
+/// spike.)
+#[test]
+fn multi_rate_physics_has_no_seams() {
+    let g = GaitParams::default();
+    let single = straight_walk(&g, 3);
+    let multi = straight_walk(&g.with_physics(Physics::MultiRate), 3);
+    let (a, b) = (&single.truth, &multi.truth);
+    assert_eq!(a.len(), b.len());
+    let hs = heel_strikes(a);
+    let swing = |k: usize| {
+        !a[k].contact
+            && !b[k].contact
+            && !a[k - 1].contact
+            && !hs.iter().any(|&(s, e)| a[k].t_s >= s && a[k].t_s < e)
+    };
+    let jump = |tr: &[gait::TruthSample]| {
+        (1..tr.len())
+            .filter(|&k| swing(k))
+            .map(|k| (tr[k].f_b - tr[k - 1].f_b).norm())
+            .fold(0.0, f64::max)
+    };
+    let (ja, jb) = (jump(a), jump(b));
+    let (mut d, mut r) = (0.0, 0.0);
+    for (x, y) in a.iter().zip(b) {
+        d += (x.f_b - y.f_b).norm_squared();
+        r += (x.f_b.norm() - GRAVITY).powi(2);
+    }
+    let rel = (d / r).sqrt();
+    assert!(
+        jb < 0.5,
+        "multi-rate swing step {jb:.3} m/s² (single rate {ja:.3})"
+    );
+    assert!(rel < 0.05, "RMS difference {:.2} %", 100.0 * rel);
+}
+
+/// Integrate the walk's truth specific force and rate with RK4 from the middle of its first
+/// walking foot flat to the middle of the next: within 1 mm of the truth's position.
+fn strapdown_over_one_stride(w: &gait::Walk, what: &str) {
+    {
+        let h = what;
         let tr = &w.truth;
         // middle of the first walking foot-flat phase and of the next one
         let flats: Vec<usize> = (1..tr.len())
@@ -69,10 +135,7 @@ fn rk4_strapdown_reproduces_truth_over_one_stride() {
         let err = (x.pos_m - tr[k1].pos_m).norm();
         let moved = (tr[k1].pos_m - tr[k0].pos_m).norm();
         assert!(moved > 1.0, "the stride moved {moved} m");
-        assert!(
-            err < 1e-3,
-            "harshness {h}: position error {err} m over one stride"
-        );
+        assert!(err < 1e-3, "{h}: position error {err} m over one stride");
     }
 }
 

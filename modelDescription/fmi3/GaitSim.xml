@@ -54,6 +54,7 @@
     <Float64 name="gyro_bias_instability" valueReference="30" causality="parameter" variability="fixed" initial="exact" description="gyro bias instability (rad/s) on all axes; -1: the preset's" unit="rad/s" start="-1.0"/>
     <Float64 name="acc_range" valueReference="31" causality="parameter" variability="fixed" initial="exact" description="accelerometer range +- (m/s2), where it clips, on all axes; -1: the preset's" unit="m/s2" start="-1.0"/>
     <Float64 name="gyro_range" valueReference="32" causality="parameter" variability="fixed" initial="exact" description="gyro range +- (rad/s), where it clips, on all axes; -1: the preset's" unit="rad/s" start="-1.0"/>
+    <Int32 name="physics" valueReference="33" causality="parameter" variability="fixed" initial="exact" description="1 single rate (8 kHz), 2 multi-rate (8 kHz around heel strike and toe off, 2 kHz between; zupt simulate --physics)" start="1"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="0" dependencies=""/>

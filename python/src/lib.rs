@@ -361,7 +361,7 @@ fn read<'py>(
 #[pyfunction]
 #[pyo3(signature = (
     *, scenario="rectangle", imu="bmi085", seed=1, harshness=None, rate_hz=None, strides=None,
-    speed=None, gait="walk", foot_motion="planar"
+    speed=None, gait="walk", foot_motion="planar", physics="single"
 ))]
 fn simulate<'py>(
     py: Python<'py>,
@@ -374,6 +374,7 @@ fn simulate<'py>(
     speed: Option<f64>,
     gait: &str,
     foot_motion: &str,
+    physics: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
     let args = zupt::simulate::SimArgs {
         scenario: scenario.to_string(),
@@ -387,6 +388,7 @@ fn simulate<'py>(
         speed,
         gait: parse("gait", Some(gait))?.expect("given"),
         foot_motion: parse("foot_motion", Some(foot_motion))?.expect("given"),
+        physics: parse("physics", Some(physics))?.expect("given"),
         out: PathBuf::new(),
         plot: false,
         force: false,
@@ -441,7 +443,7 @@ fn simulate<'py>(
 #[pyo3(signature = (
     out, *, trials=None, shard=None, config=None, seed=None, variants=None, imu=None,
     harshness=None, rate_hz=None, scenario=None, stance=None, smooth=false, walks=None,
-    noise_seeds=None, resume=false, force=false
+    noise_seeds=None, resume=false, force=false, physics=None
 ))]
 fn montecarlo(
     py: Python<'_>,
@@ -461,6 +463,7 @@ fn montecarlo(
     noise_seeds: Option<usize>,
     resume: bool,
     force: bool,
+    physics: Option<&str>,
 ) -> PyResult<()> {
     let list = |v: Option<Vec<String>>| v.map(|v| v.join(","));
     let nums = |v: Option<Vec<f64>>| list(v.map(|v| v.iter().map(|x| format!("{x:?}")).collect()));
@@ -480,6 +483,7 @@ fn montecarlo(
         shard: shard.map(|(i, n)| format!("{i}/{n}")),
         resume,
         force,
+        physics: parse("physics", physics)?,
         ..zupt::montecarlo::McArgs::new(out)
     };
     py.detach(|| zupt::montecarlo::run(a)).map_err(to_py)

@@ -92,6 +92,7 @@ def simulate(
     speed: Optional[float] = ...,
     gait: str = ...,
     foot_motion: str = ...,
+    physics: str = ...,
 ) -> Simulation: ...
 def montecarlo(
     out: Union[str, os.PathLike],
@@ -111,6 +112,7 @@ def montecarlo(
     noise_seeds: Optional[int] = ...,
     resume: bool = ...,
     force: bool = ...,
+    physics: Optional[str] = ...,
 ) -> dict: ...
 def merge(
     dirs: Sequence[Union[str, os.PathLike]], out: Union[str, os.PathLike], *, force: bool = ...

@@ -18,7 +18,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use zupt_core::detector::DetectorKind;
 use zupt_core::{navigator, Config};
-use zupt_gait_sim::gait::{FootMotion, GaitKind, GaitParams, GRAVITY};
+use zupt_gait_sim::gait::{FootMotion, GaitKind, GaitParams, Physics, GRAVITY};
 use zupt_gait_sim::imu_model::Clipped;
 use zupt_gait_sim::scenario::ScenarioParams;
 
@@ -71,6 +71,10 @@ pub struct McArgs {
     /// (`zupt simulate --foot-motion`).
     #[arg(long)]
     pub foot_motion: Option<FootMotion>,
+    /// How the simulated walks' world is stepped: single (default) or multi-rate
+    /// (`zupt simulate --physics`).
+    #[arg(long)]
+    pub physics: Option<Physics>,
     /// Scenario.
     #[arg(long)]
     pub scenario: Option<String>,
@@ -131,6 +135,7 @@ impl McArgs {
             speed: None,
             gait: None,
             foot_motion: None,
+            physics: None,
             scenario: None,
             seed: None,
             stance: None,
@@ -205,6 +210,14 @@ pub struct Experiment {
     pub speed_m_s: Vec<f64>,
     /// Out-of-plane foot motion of the walks.
     pub foot_motion: FootMotion,
+    /// How the walks' world is stepped (written only when not the default, so that
+    /// `summary.json` keeps its bytes for single-rate runs).
+    #[serde(skip_serializing_if = "is_single")]
+    pub physics: Physics,
+}
+
+fn is_single(p: &Physics) -> bool {
+    *p == Physics::Single
 }
 
 impl Default for Experiment {
@@ -229,6 +242,7 @@ impl Default for Experiment {
             gait: GaitKind::Walk,
             speed_m_s: vec![],
             foot_motion: FootMotion::Planar,
+            physics: Physics::Single,
         }
     }
 }
@@ -439,6 +453,9 @@ pub fn experiment_of(a: &McArgs) -> Result<Experiment> {
     }
     if let Some(m) = a.foot_motion {
         e.foot_motion = m;
+    }
+    if let Some(m) = a.physics {
+        e.physics = m;
     }
     if let (Some(k), None) = (a.noise_seeds, a.walks) {
         return Err(format!(

@@ -114,7 +114,8 @@ pub(super) fn trial_spec(e: &Experiment, id: &TrialId) -> Result<(SimSpec, usize
         harshness: id.harshness,
         ..Default::default()
     }
-    .with_foot_motion(e.foot_motion);
+    .with_foot_motion(e.foot_motion)
+    .with_physics(e.physics);
     if let Some(v) = id.speed {
         gait = gait.at_speed(e.gait, v).map_err(|er| er.to_string())?;
     }

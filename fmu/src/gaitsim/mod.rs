@@ -14,7 +14,7 @@
 //! Error of the step that meets it.
 
 use serde::{Deserialize, Serialize};
-use zupt_gait_sim::gait::{self, FootMotion, GaitKind, GaitParams};
+use zupt_gait_sim::gait::{self, FootMotion, GaitKind, GaitParams, Physics};
 use zupt_gait_sim::imu_model::{ImuModel, PerAxis};
 use zupt_gait_sim::scenario::{self, ScenarioParams};
 
@@ -49,6 +49,8 @@ pub struct Settings {
     pub gait: i32,
     /// 1 planar, 2 natural.
     pub foot_motion: i32,
+    /// 1 single rate, 2 multi-rate.
+    pub physics: i32,
     /// Heel-strike harshness, 0…1.
     pub harshness: f64,
     /// IMU preset, 1…4 of [`zupt_gait_sim::imu_model::PRESETS`] (default 2, bmi085).
@@ -116,6 +118,7 @@ impl Default for Settings {
             speed_m_s: 0.0,
             gait: 1,
             foot_motion: 1,
+            physics: 1,
             harshness: GaitParams::default().harshness,
             imu: 2,
             sample_period_s: 0.004,
@@ -487,7 +490,14 @@ impl GaitModel {
         } else {
             FootMotion::Planar
         };
-        let mut g = GaitParams::default().with_foot_motion(motion);
+        let physics = if s.physics == 2 {
+            Physics::MultiRate
+        } else {
+            Physics::Single
+        };
+        let mut g = GaitParams::default()
+            .with_foot_motion(motion)
+            .with_physics(physics);
         g.harshness = s.harshness;
         if s.speed_m_s > 0.0 {
             g = g.at_speed(kind, s.speed_m_s).map_err(e)?;

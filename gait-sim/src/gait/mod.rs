@@ -97,6 +97,22 @@ pub struct GaitParams {
     /// Solver substeps per physics step (rapier's `num_solver_iterations` of its soft TGS
     /// solver), 1–16. Default 1.
     pub solver_iterations: usize,
+    /// Coarse physics rate (Hz) of the multi-rate world: it steps at
+    /// [`GaitParams::physics_rate_hz`] only in the impact windows
+    /// ([`GaitParams::heel_strike_window_s`], [`GaitParams::toe_off_window_s`], and after any
+    /// contact that begins or ends outside them) and at this rate elsewhere, and the poses
+    /// between its steps are interpolated to the physics rate (DESIGN.md, "Multi-rate
+    /// physics"), so the truth stays one uniform stream. It must divide the physics rate.
+    /// `None`: one rate throughout. Default `None`.
+    pub coarse_physics_rate_hz: Option<f64>,
+    /// The fine-rate window around each planned heel strike (the end of a swing): from
+    /// `[0]` s before it to `[1]` s after. Default `[0.02, 0.06]`: the impact and the heel
+    /// pad's first rings (its time constant 1/(ζ ω_n) is 21–53 ms).
+    pub heel_strike_window_s: [f64; 2],
+    /// The fine-rate window around each planned toe off (the end of heel off): from `[0]` s
+    /// before it to `[1]` s after. Default `[0.03, 0.02]`: the push-off and the toe pad's
+    /// release.
+    pub toe_off_window_s: [f64; 2],
     /// Shoe mass with the foot (kg).
     pub shoe_mass_kg: f64,
     /// IMU position in the shoe frame (m, forward-right-down from the shoe's centre).
@@ -145,6 +161,9 @@ impl Default for GaitParams {
             stance_rocking_rad: 1e-3,
             physics_rate_hz: 8000.0,
             solver_iterations: 1,
+            coarse_physics_rate_hz: None,
+            heel_strike_window_s: [0.02, 0.06],
+            toe_off_window_s: [0.03, 0.02],
             shoe_mass_kg: 0.8,
             lever_arm_m: [0.05, 0.0, -0.01],
             rest_s: 2.0,
@@ -269,6 +288,29 @@ impl GaitParams {
             self.physics_rate_hz >= 500.0 && self.physics_rate_hz <= 100_000.0,
             self.physics_rate_hz,
         )?;
+        if let Some(c) = self.coarse_physics_rate_hz {
+            let ratio = self.physics_rate_hz / c;
+            if !(c >= 100.0
+                && c <= self.physics_rate_hz
+                && (ratio - ratio.round()).abs() < 1e-9 * ratio)
+            {
+                return Err(Error::Config {
+                    field: "coarse_physics_rate_hz".into(),
+                    message: format!(
+                        "{c} Hz: must be 100 Hz or more and divide physics_rate_hz ({} Hz), as 1000 divides 8000",
+                        self.physics_rate_hz
+                    ),
+                });
+            }
+        }
+        for (f, w) in [
+            ("heel_strike_window_s", self.heel_strike_window_s),
+            ("toe_off_window_s", self.toe_off_window_s),
+        ] {
+            for v in w {
+                chk(f, (0.0..=1.0).contains(&v), v)?;
+            }
+        }
         chk(
             "shoe_mass_kg",
             self.shoe_mass_kg > 0.1 && self.shoe_mass_kg < 5.0,
@@ -465,7 +507,48 @@ impl std::str::FromStr for FootMotion {
     }
 }
 
+/// How the world is stepped (`--physics`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Physics {
+    /// [`GaitParams::physics_rate_hz`] throughout (the default: every published simulated
+    /// result used it).
+    #[default]
+    Single,
+    /// The physics rate in the impact windows and [`MULTI_RATE_COARSE_HZ`] between them, with
+    /// the windows' defaults ([`GaitParams::heel_strike_window_s`],
+    /// [`GaitParams::toe_off_window_s`]); RESULTS.md, "Multi-rate physics", measures its speed
+    /// and fidelity.
+    MultiRate,
+}
+
+/// The coarse physics rate of [`Physics::MultiRate`] (Hz).
+pub const MULTI_RATE_COARSE_HZ: f64 = 2000.0;
+
+impl std::str::FromStr for Physics {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        match s {
+            "single" => Ok(Physics::Single),
+            "multi-rate" => Ok(Physics::MultiRate),
+            _ => Err(format!("`{s}`: single or multi-rate")),
+        }
+    }
+}
+
 impl GaitParams {
+    /// These parameters stepped as `m` says: [`GaitParams::coarse_physics_rate_hz`] is
+    /// `None` for [`Physics::Single`] and [`MULTI_RATE_COARSE_HZ`] for [`Physics::MultiRate`].
+    pub fn with_physics(self, m: Physics) -> Self {
+        Self {
+            coarse_physics_rate_hz: match m {
+                Physics::Single => None,
+                Physics::MultiRate => Some(MULTI_RATE_COARSE_HZ),
+            },
+            ..self
+        }
+    }
+
     /// These parameters with the out-of-plane foot motion of `m` (the six parameters from
     /// [`GaitParams::toe_out_deg`] to [`GaitParams::stride_time_cv`]).
     pub fn with_foot_motion(self, m: FootMotion) -> Self {
@@ -588,6 +671,7 @@ impl Walk {
     }
 }
 
+mod multirate;
 mod post;
 mod reference;
 mod stream;

@@ -190,6 +190,11 @@ impl Reference {
     }
 
     /// Pose of the shoe origin (NED, m) and R_nb at time t; the flag is "foot flat".
+    /// In a foot-flat phase (or a rest) at `t`: the third value of [`Reference::pose`].
+    pub(super) fn flat_at(&self, t: f64) -> bool {
+        matches!(self.seg_at(t).phase, Phase::Rest | Phase::Flat)
+    }
+
     pub(super) fn pose(&self, t: f64) -> (Vector3<f64>, Rotation3<f64>, bool) {
         let s = self.seg_at(t);
         let u = ((t - s.t0) / (s.t1 - s.t0)).clamp(0.0, 1.0);

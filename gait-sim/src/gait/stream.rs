@@ -8,6 +8,7 @@ use std::collections::VecDeque;
 
 use rapier3d::prelude::{ColliderHandle, RigidBodyHandle};
 
+use super::multirate::{Knot, Knots, Released, Schedule};
 use super::*;
 
 /// A pose of the IMU: position (NED, m), attitude, contact, foot flat.
@@ -115,6 +116,20 @@ pub struct WalkStream {
     diff: Differentiator,
     finished: bool,
     ready: VecDeque<TruthSample>,
+    /// Fine or coarse steps (multi-rate physics).
+    schedule: Schedule,
+    /// World states waiting for the next one, to interpolate between them.
+    knots: Knots,
+    /// The contact at the last step.
+    last_contact: bool,
+    /// Fine steps after a contact begins ([`GaitParams::heel_strike_window_s`]`[1]`) and
+    /// after it ends ([`GaitParams::toe_off_window_s`]`[1]`) (s).
+    after_contact_s: [f64; 2],
+    /// Fine steps in the last physics step.
+    last_k: usize,
+    /// Linear and angular velocity (m/s, rad/s, world frame) of the shoe, the heel pad and
+    /// the toe pad at the start of the last physics step, once there was one.
+    prev_vel: Option<[(Vector3<f64>, Vector3<f64>); 3]>,
 }
 
 /// Step of the reference's central differences (s).
@@ -260,6 +275,7 @@ impl WalkStream {
             });
         }
         let n_steps = (duration / dt).floor() as usize;
+        let schedule = Schedule::new(&reference, p);
         Ok(WalkStream {
             world,
             reference,
@@ -282,6 +298,12 @@ impl WalkStream {
             diff: Differentiator::default(),
             finished: false,
             ready: VecDeque::new(),
+            schedule,
+            knots: Knots::default(),
+            last_contact: true,
+            after_contact_s: [p.heel_strike_window_s[1], p.toe_off_window_s[1]],
+            last_k: 1,
+            prev_vel: None,
         })
     }
 
@@ -306,14 +328,28 @@ impl WalkStream {
                 return Ok(Some(x));
             }
             if self.step <= self.n_steps {
-                let pose = self.physics_step()?;
-                self.feed(Some(pose));
+                let k = self
+                    .schedule
+                    .stride(self.step, self.n_steps, self.dt, self.last_k);
+                let knot = self.physics_step(k)?;
+                let released = self.knots.push(knot);
+                self.feed_released(released);
             } else if !self.finished {
                 self.finished = true;
+                let released = self.knots.finish();
+                self.feed_released(released);
                 self.feed(None);
             } else {
                 return Ok(None);
             }
+        }
+    }
+
+    /// Pass the fine steps a knot released through the smoothing passes, as IMU poses.
+    fn feed_released(&mut self, released: Released) {
+        for (j, ps, qs, contact) in released {
+            let flat = self.reference.flat_at(j as f64 * self.dt);
+            self.feed(Some((ps + qs * self.lever, qs, contact, flat)));
         }
     }
 
@@ -355,12 +391,37 @@ impl WalkStream {
         }
     }
 
-    /// Record the pose at the current step, then drive the shoe toward the reference and step
-    /// the world.
-    fn physics_step(&mut self) -> Result<Pose> {
+    /// Record the shoe's state at the current step, then drive the shoe toward the reference
+    /// and step the world by `k` physics steps (1, or the coarse ratio).
+    fn physics_step(&mut self, k: usize) -> Result<Knot> {
         let t = self.step as f64 * self.dt;
-        self.step += 1;
+        let j = self.step;
+        self.step += k;
         let world = &mut self.world;
+        world.integration_parameters.dt = k as f64 * self.dt;
+        // Rapier's step (symplectic Euler) takes v ← v + a h, then x ← x + h v: the velocity
+        // a body holds at the start of a step stands for half a step before it. When h
+        // changes, shift it by −½ a (h_new − h_old), a from the last two velocities, or the
+        // first step at the new rate starts from a velocity half a step off: 5.8 mm/s at
+        // 40 m/s² from 8 kHz to 1 kHz, a 33 m/s² spike in the truth's specific force (1.0 mm/s
+        // left with the shift). One rate never changes h, so its bits are untouched.
+        let bodies = [self.shoe, self.pad, self.toe_pad];
+        let mut now = bodies.map(|h| {
+            let b = &world.bodies[h];
+            (n3(b.linvel()), n3(b.angvel()))
+        });
+        if let (Some(prev), true) = (self.prev_vel, k != self.last_k) {
+            let c = -0.5 * (k as f64 - self.last_k as f64) / self.last_k as f64;
+            for ((h, (v, w)), (v0, w0)) in bodies.iter().zip(now.iter_mut()).zip(prev) {
+                *v += (*v - v0) * c;
+                *w += (*w - w0) * c;
+                let b = &mut world.bodies[*h];
+                b.set_linvel(v3(v), true);
+                b.set_angvel(v3(w), true);
+            }
+        }
+        self.prev_vel = Some(now);
+        self.last_k = k;
         let (ps, qs) = {
             let b = &world.bodies[self.shoe];
             (n3(b.translation()), nq(b.rotation()))
@@ -374,9 +435,14 @@ impl WalkStream {
                 .and_then(|cp| cp.find_deepest_contact())
                 .is_some_and(|(_, c)| c.dist <= TOUCH_DISTANCE_M)
         });
+        if contact != self.last_contact {
+            let after = self.after_contact_s[usize::from(!contact)];
+            self.schedule.fine_until_s = self.schedule.fine_until_s.max(t + after);
+            self.last_contact = contact;
+        }
         let reference = &self.reference;
-        let (pr, rr, flat) = reference.pose(t);
-        let pose = (ps + qs * self.lever, qs, contact, flat);
+        let (pr, rr, _) = reference.pose(t);
+        let knot = Knot { j, ps, qs, contact };
         if (ps - pr).norm() > 0.2 {
             return Err(Error::Simulation(format!(
                 "shoe left the reference by {:.3} m at t = {t:.3} s",
@@ -427,7 +493,7 @@ impl WalkStream {
                 which.join(", ")
             )));
         }
-        Ok(pose)
+        Ok(knot)
     }
 }
 
