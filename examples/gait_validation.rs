@@ -8,25 +8,37 @@
 //!
 //! `--real-reference` puts the PyShoe walk in the simulated walk's place: the training trials
 //! against a real walk, the level a simulated walk could reach by these measures.
+//! `--tilt-of-real` simulates the sensor at the PyShoe walk's mounting tilt, measured from its
+//! first 0.5 s at rest (`mount_tilt_of`), and prints it on stderr.
 
 use std::path::Path;
 
-use zupt::gait_validation::{compare, profile, recorded, simulated, tables};
+use zupt::gait_validation::{compare, mount_tilt_of, profile, recorded, simulated, tables};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let extra: Vec<String> = std::env::args().skip(1).collect();
     let real_reference = extra.iter().any(|a| a == "--real-reference");
-    let extra: Vec<&str> = extra
-        .iter()
-        .map(String::as_str)
-        .filter(|a| *a != "--real-reference")
+    let tilt_of_real = extra.iter().any(|a| a == "--tilt-of-real");
+    let mut extra: Vec<String> = extra
+        .into_iter()
+        .filter(|a| a != "--real-reference" && a != "--tilt-of-real")
         .collect();
     let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data");
+    let test = std::fs::read_dir(data.join("pyshoe-vicon"))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .find(|p| p.extension().is_some_and(|x| x == "csv"))
+        .ok_or("no PyShoe walk in ../shared/data/pyshoe-vicon")?;
+    if tilt_of_real {
+        let (r, _) = recorded(&test)?;
+        let t = mount_tilt_of(&r).ok_or("the PyShoe walk is shorter than 0.5 s")?;
+        eprintln!(
+            "the PyShoe walk's mounting tilt: roll {:.1}°, pitch {:.1}°",
+            t[0], t[1]
+        );
+        extra.push(format!("--mount-tilt={},{},{}", t[0], t[1], t[2]));
+    }
+    let extra: Vec<&str> = extra.iter().map(String::as_str).collect();
     let (s, st) = if real_reference {
-        let test = std::fs::read_dir(data.join("pyshoe-vicon"))?
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .find(|p| p.extension().is_some_and(|x| x == "csv"))
-            .ok_or("no PyShoe walk in ../shared/data/pyshoe-vicon")?;
         recorded(&test)?
     } else {
         simulated(&extra)?

@@ -122,6 +122,15 @@
     <ScalarVariable name="physics" valueReference="33" causality="parameter" variability="fixed" initial="exact" description="1 single rate (8 kHz), 2 multi-rate (8 kHz around heel strike and toe off, 2 kHz between; zupt simulate --physics)">
       <Integer start="1"/>
     </ScalarVariable>
+    <ScalarVariable name="mount_roll_deg" valueReference="34" causality="parameter" variability="fixed" initial="exact" description="roll of the sensor's axes on the shoe (deg, within 180; zupt simulate --mount-tilt)">
+      <Real unit="deg" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="mount_pitch_deg" valueReference="35" causality="parameter" variability="fixed" initial="exact" description="pitch of the sensor's axes on the shoe (deg, nose up positive, within 180)">
+      <Real unit="deg" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="mount_yaw_deg" valueReference="36" causality="parameter" variability="fixed" initial="exact" description="yaw of the sensor's axes on the shoe (deg, within 180)">
+      <Real unit="deg" start="0.0"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>

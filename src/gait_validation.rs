@@ -177,6 +177,30 @@ pub fn simulated(extra: &[&str]) -> crate::error::Result<(Vec<ImuSample>, Vec<bo
     Ok((run.imu, run.stance))
 }
 
+/// The sensor's tilt on the shoe (deg: roll, pitch, yaw) measured from a walk's first 0.5 s
+/// at rest: the specific force there is gravity's reaction in the sensor's axes, so roll =
+/// atan2(−f_y, −f_z) and pitch = atan2(f_x, √(f_y² + f_z²)) (nose up positive, the
+/// convention of `GaitParams::mount_tilt_deg`). Gravity says nothing about the yaw: 0. A
+/// property of the recording (the shoe's own heel-to-toe drop included), not a fit. `None`
+/// when the record is shorter than 0.5 s.
+pub fn mount_tilt_of(samples: &[ImuSample]) -> Option<[f64; 3]> {
+    let t0 = samples.first()?.t_s;
+    let rest: Vec<&ImuSample> = samples.iter().take_while(|x| x.t_s - t0 < 0.5).collect();
+    if samples.last()?.t_s - t0 < 0.5 || rest.is_empty() {
+        return None;
+    }
+    let f = rest
+        .iter()
+        .map(|x| x.acc_m_s2)
+        .sum::<nalgebra::Vector3<f64>>()
+        / rest.len() as f64;
+    Some([
+        (-f.y).atan2(-f.z).to_degrees(),
+        f.x.atan2(f.y.hypot(f.z)).to_degrees(),
+        0.0,
+    ])
+}
+
 /// A recording's samples and stance column (PyShoe's CSV, or any format with one).
 ///
 /// # Errors

@@ -54,6 +54,11 @@ pub struct SimArgs {
     /// multi-rate (8 kHz around each heel strike and toe off, 2 kHz between; `Physics`).
     #[arg(long, default_value = "single")]
     pub physics: zupt_gait_sim::gait::Physics,
+    /// The sensor's tilt on the shoe (deg): roll, pitch, yaw of its axes against the shoe's
+    /// forward-right-down frame (`GaitParams::mount_tilt_deg`), e.g. `0,30,0` for a sensor on
+    /// the laces pitched 30° nose-up. Default 0,0,0.
+    #[arg(long, value_name = "ROLL,PITCH,YAW", allow_hyphen_values = true)]
+    pub mount_tilt: Option<MountTilt>,
     /// Output directory.
     #[arg(long, default_value = "sim")]
     pub out: PathBuf,
@@ -63,6 +68,33 @@ pub struct SimArgs {
     /// Write into a non-empty output directory.
     #[arg(long)]
     pub force: bool,
+}
+
+/// `--mount-tilt ROLL,PITCH,YAW` (deg).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MountTilt(pub [f64; 3]);
+
+impl std::str::FromStr for MountTilt {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        let v: Vec<&str> = s.split(',').map(str::trim).collect();
+        let bad = || {
+            format!(
+                "`{s}`: three angles in degrees, roll,pitch,yaw (such as 0,30,0), each within ±180"
+            )
+        };
+        if v.len() != 3 {
+            return Err(bad());
+        }
+        let mut a = [0.0; 3];
+        for (x, t) in a.iter_mut().zip(&v) {
+            *x = t.parse::<f64>().map_err(|_| bad())?;
+            if !(x.is_finite() && x.abs() <= 180.0) {
+                return Err(bad());
+            }
+        }
+        Ok(MountTilt(a))
+    }
 }
 
 /// Everything that reproduces a simulated run (`DIR/config.toml`).
@@ -294,6 +326,9 @@ pub fn spec_of(a: &SimArgs) -> Result<SimSpec> {
     let mut g = GaitParams::default()
         .with_foot_motion(a.foot_motion)
         .with_physics(a.physics);
+    if let Some(MountTilt(t)) = a.mount_tilt {
+        g.mount_tilt_deg = t;
+    }
     if let Some(h) = a.harshness {
         g.harshness = h;
     }

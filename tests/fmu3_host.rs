@@ -541,8 +541,9 @@ fn log_calls_under_fmi3_names() {
 }
 
 /// GaitSim through FMI 3.0 gives `zupt simulate`'s samples bit for bit, at its defaults, with
-/// error parameters set (against the same values in an `--imu FILE.toml`) and with multi-rate
-/// physics (`physics` = 2 against `--physics multi-rate`), and asks the host to stop
+/// error parameters set (against the same values in an `--imu FILE.toml`), with multi-rate
+/// physics (`physics` = 2 against `--physics multi-rate`) and with a tilted sensor
+/// (`mount_*_deg` against `--mount-tilt`), and asks the host to stop
 /// (terminateSimulation) when the walk has ended.
 #[test]
 fn gaitsim_through_fmi3_equals_zupt_simulate() {
@@ -565,12 +566,15 @@ fn gaitsim_through_fmi3_equals_zupt_simulate() {
     assert_ne!(default, set, "the error parameters change the samples");
     let multi = compare_gaitsim(&dir.join("c"), "bmi085", &[], &[("physics", 2)]);
     assert_ne!(default, multi, "multi-rate physics changes the samples");
+    let tilt = [("mount_roll_deg", -5.0), ("mount_pitch_deg", 30.0)];
+    let tilted = compare_gaitsim(&dir.join("d"), "bmi085", &tilt, &[]);
+    assert_ne!(default, tilted, "a tilted sensor changes the samples");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// Run `zupt simulate --imu IMU` into `out` and GaitSim (FMI 3.0) with `reals` and `ints`
-/// set (an int `physics` = 2 adds `--physics multi-rate`); assert they agree bit for bit; the
-/// first accelerometer sample's bits.
+/// set (an int `physics` = 2 adds `--physics multi-rate`, the reals `mount_*_deg` make
+/// `--mount-tilt`); assert they agree bit for bit; the first accelerometer sample's bits.
 fn compare_gaitsim(
     out: &std::path::Path,
     imu_arg: &str,
@@ -583,6 +587,13 @@ fn compare_gaitsim(
     } else {
         "single"
     };
+    let angle = |n: &str| reals.iter().find(|x| x.0 == n).map_or(0.0, |x| x.1);
+    let tilt = format!(
+        "{},{},{}",
+        angle("mount_roll_deg"),
+        angle("mount_pitch_deg"),
+        angle("mount_yaw_deg")
+    );
     let st = std::process::Command::new(env!("CARGO_BIN_EXE_zupt"))
         .args([
             "simulate",
@@ -596,6 +607,8 @@ fn compare_gaitsim(
             imu_arg,
             "--physics",
             physics,
+            "--mount-tilt",
+            &tilt,
             "--out",
         ])
         .arg(out)

@@ -393,3 +393,56 @@ fn natural_foot_motion_leaves_the_plane_without_artifacts() {
         "{periods:?}"
     );
 }
+
+/// A tilted sensor (`mount_tilt_deg`) sees the same foot: its positions are the untilted
+/// walk's bit for bit, its attitude is the untilted one times the mount, and its specific
+/// force and rate are the untilted ones rotated into its axes (to 1e-9 of their size). At
+/// rest a sensor pitched 30° nose-up reads +g sin 30° on its x axis (the reaction to gravity
+/// points up, and so, in part, does its x axis), and the gait statistics, of the foot, do not
+/// change.
+#[test]
+fn a_tilted_sensor_sees_the_same_foot() {
+    let g = GaitParams::default();
+    let tilted = GaitParams {
+        mount_tilt_deg: [10.0, 30.0, -20.0],
+        ..g
+    };
+    let (a, b) = (straight_walk(&g, 2), straight_walk(&tilted, 2));
+    let m = tilted.mount_rotation().expect("tilted");
+    assert_eq!(a.truth.len(), b.truth.len());
+    for (x, y) in a.truth.iter().zip(&b.truth) {
+        assert_eq!(x.pos_m, y.pos_m);
+        assert!((x.q_nb * m).angle_to(&y.q_nb) < 1e-12, "t = {}", x.t_s);
+        let f = m.inverse() * x.f_b;
+        let w = m.inverse() * x.w_b;
+        assert!(
+            (f - y.f_b).norm() <= 1e-9 * (1.0 + f.norm()),
+            "t = {}",
+            x.t_s
+        );
+        assert!(
+            (w - y.w_b).norm() <= 1e-9 * (1.0 + w.norm()),
+            "t = {}",
+            x.t_s
+        );
+    }
+    let pitched = GaitParams {
+        mount_tilt_deg: [0.0, 30.0, 0.0],
+        ..g
+    };
+    let c = straight_walk(&pitched, 2);
+    let f0 = c.truth[100].f_b;
+    let want = GRAVITY * 30f64.to_radians().sin();
+    assert!(
+        (f0.x - want).abs() < 0.05,
+        "f at rest {f0:?}, x should be {want}"
+    );
+    let (pa, pc) = (
+        a.stats.peak_swing_pitch_rate_dps,
+        c.stats.peak_swing_pitch_rate_dps,
+    );
+    assert!(
+        (pa - pc).abs() < 1e-6 * pa,
+        "peak pitch rate {pa} against {pc}"
+    );
+}

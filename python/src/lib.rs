@@ -361,7 +361,7 @@ fn read<'py>(
 #[pyfunction]
 #[pyo3(signature = (
     *, scenario="rectangle", imu="bmi085", seed=1, harshness=None, rate_hz=None, strides=None,
-    speed=None, gait="walk", foot_motion="planar", physics="single"
+    speed=None, gait="walk", foot_motion="planar", physics="single", mount_tilt_deg=None
 ))]
 fn simulate<'py>(
     py: Python<'py>,
@@ -375,7 +375,12 @@ fn simulate<'py>(
     gait: &str,
     foot_motion: &str,
     physics: &str,
+    mount_tilt_deg: Option<(f64, f64, f64)>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let mount_tilt = mount_tilt_deg
+        .map(|(r, p, y)| format!("{r:?},{p:?},{y:?}").parse::<zupt::simulate::MountTilt>())
+        .transpose()
+        .map_err(|e| PyValueError::new_err(format!("mount_tilt_deg: {e}")))?;
     let args = zupt::simulate::SimArgs {
         scenario: scenario.to_string(),
         imu: imu.to_string(),
@@ -389,6 +394,7 @@ fn simulate<'py>(
         gait: parse("gait", Some(gait))?.expect("given"),
         foot_motion: parse("foot_motion", Some(foot_motion))?.expect("given"),
         physics: parse("physics", Some(physics))?.expect("given"),
+        mount_tilt,
         out: PathBuf::new(),
         plot: false,
         force: false,

@@ -93,6 +93,7 @@ def simulate(
     gait: str = ...,
     foot_motion: str = ...,
     physics: str = ...,
+    mount_tilt_deg: Optional[Tuple[float, float, float]] = ...,
 ) -> Simulation: ...
 def montecarlo(
     out: Union[str, os.PathLike],

@@ -51,6 +51,12 @@ pub struct Settings {
     pub foot_motion: i32,
     /// 1 single rate, 2 multi-rate.
     pub physics: i32,
+    /// The sensor's roll, pitch and yaw on the shoe (deg; `GaitParams::mount_tilt_deg`).
+    pub mount_roll_deg: f64,
+    /// See [`Settings::mount_roll_deg`].
+    pub mount_pitch_deg: f64,
+    /// See [`Settings::mount_roll_deg`].
+    pub mount_yaw_deg: f64,
     /// Heel-strike harshness, 0…1.
     pub harshness: f64,
     /// IMU preset, 1…4 of [`zupt_gait_sim::imu_model::PRESETS`] (default 2, bmi085).
@@ -119,6 +125,9 @@ impl Default for Settings {
             gait: 1,
             foot_motion: 1,
             physics: 1,
+            mount_roll_deg: 0.0,
+            mount_pitch_deg: 0.0,
+            mount_yaw_deg: 0.0,
             harshness: GaitParams::default().harshness,
             imu: 2,
             sample_period_s: 0.004,
@@ -498,6 +507,7 @@ impl GaitModel {
         let mut g = GaitParams::default()
             .with_foot_motion(motion)
             .with_physics(physics);
+        g.mount_tilt_deg = [s.mount_roll_deg, s.mount_pitch_deg, s.mount_yaw_deg];
         g.harshness = s.harshness;
         if s.speed_m_s > 0.0 {
             g = g.at_speed(kind, s.speed_m_s).map_err(e)?;

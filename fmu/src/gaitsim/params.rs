@@ -67,6 +67,9 @@ macro_rules! real {
 fn speed_ok(v: f64) -> bool {
     v == 0.0 || (v.is_finite() && v > 0.0)
 }
+fn tilt_ok(v: f64) -> bool {
+    v.is_finite() && v.abs() <= 180.0
+}
 fn unit_interval(v: f64) -> bool {
     (0.0..=1.0).contains(&v)
 }
@@ -85,7 +88,7 @@ fn error_ok(v: f64) -> bool {
 /// The parameters, value references from [`VR_PARAMS`] on, in this order. Adding one is one
 /// line here (and a field of [`Settings`]).
 #[rustfmt::skip]
-pub(super) const PARAMS: [Param; 18] = [
+pub(super) const PARAMS: [Param; 21] = [
     int!("scenario", 1, 5, "scenario: 1 straight, 2 rectangle, 3 figure8, 4 random, 5 stairs (10 steps of 0.17 m; zupt simulate --scenario)", scenario),
     int!("strides", 1, MAX_STRIDES, "strides of the straight and random scenarios (1 to 5000)", strides),
     real!("speed", Some("m/s"), speed_ok, "gait speed (m/s): 0.5-2.0 walking, 2.5-4.0 running; 0 the default 1.3 m, 1.1 s walk", speed_m_s),
@@ -104,4 +107,7 @@ pub(super) const PARAMS: [Param; 18] = [
     real!("acc_range", Some("m/s2"), range_ok, "accelerometer range +- (m/s2), where it clips, on all axes; -1: the preset's", errors.acc_range),
     real!("gyro_range", Some("rad/s"), range_ok, "gyro range +- (rad/s), where it clips, on all axes; -1: the preset's", errors.gyro_range),
     int!("physics", 1, 2, "1 single rate (8 kHz), 2 multi-rate (8 kHz around heel strike and toe off, 2 kHz between; zupt simulate --physics)", physics),
+    real!("mount_roll_deg", Some("deg"), tilt_ok, "roll of the sensor's axes on the shoe (deg, within 180; zupt simulate --mount-tilt)", mount_roll_deg),
+    real!("mount_pitch_deg", Some("deg"), tilt_ok, "pitch of the sensor's axes on the shoe (deg, nose up positive, within 180)", mount_pitch_deg),
+    real!("mount_yaw_deg", Some("deg"), tilt_ok, "yaw of the sensor's axes on the shoe (deg, within 180)", mount_yaw_deg),
 ];

@@ -117,6 +117,12 @@ pub struct GaitParams {
     pub shoe_mass_kg: f64,
     /// IMU position in the shoe frame (m, forward-right-down from the shoe's centre).
     pub lever_arm_m: [f64; 3],
+    /// The sensor's axes on the shoe (deg): roll, pitch and yaw of the IMU body frame against
+    /// the shoe's forward-right-down frame, `R_shoe←imu = Rz(yaw) Ry(pitch) Rx(roll)`. The
+    /// truth (attitude, rate, specific force) is the sensor's; the foot's motion does not
+    /// change. Default `[0, 0, 0]`. Real mounts are tilted: PyShoe's sensor about 18°, an
+    /// NGIMU on the laces about 30°, Xsens sensors on the instep 35–50°.
+    pub mount_tilt_deg: [f64; 3],
     /// Still time at the start and at the end (s), for the initial alignment.
     pub rest_s: f64,
     /// Controller bandwidth (Hz).
@@ -166,6 +172,7 @@ impl Default for GaitParams {
             toe_off_window_s: [0.03, 0.02],
             shoe_mass_kg: 0.8,
             lever_arm_m: [0.05, 0.0, -0.01],
+            mount_tilt_deg: [0.0; 3],
             rest_s: 2.0,
             control_bandwidth_hz: 12.0,
             toe_out_deg: 0.0,
@@ -179,6 +186,17 @@ impl Default for GaitParams {
 }
 
 impl GaitParams {
+    /// The sensor's attitude on the shoe, `q_shoe←imu` ([`GaitParams::mount_tilt_deg`]);
+    /// `None` when it is not tilted.
+    pub fn mount_rotation(&self) -> Option<UnitQuaternion<f64>> {
+        let [r, p, y] = self.mount_tilt_deg.map(f64::to_radians);
+        (self.mount_tilt_deg != [0.0; 3]).then(|| {
+            UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(
+                zupt_core::math::dcm_from_euler(r, p, y),
+            ))
+        })
+    }
+
     /// Heel-pad natural frequency (Hz).
     pub fn pad_hz(&self) -> f64 {
         self.pad_frequency_hz
@@ -302,6 +320,9 @@ impl GaitParams {
                     ),
                 });
             }
+        }
+        for v in self.mount_tilt_deg {
+            chk("mount_tilt_deg", v.abs() <= 180.0, v)?;
         }
         for (f, w) in [
             ("heel_strike_window_s", self.heel_strike_window_s),

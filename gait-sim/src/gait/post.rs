@@ -128,9 +128,12 @@ pub(super) fn stats_of(r: &Reference, truth: &[TruthSample]) -> GaitStats {
     };
     let mut peak_rate: f64 = 0.0;
     let mut peaks = Vec::new();
+    // The foot's pitch rate: the shoe's y axis, whatever the sensor's tilt.
+    let mount = r.p.mount_rotation();
     for s in &swings {
         for x in window(s.t0, s.t1) {
-            peak_rate = peak_rate.max(x.w_b.y.abs().to_degrees());
+            let w = mount.map_or(x.w_b, |m| m * x.w_b);
+            peak_rate = peak_rate.max(w.y.abs().to_degrees());
         }
         // heel strike at the end of the swing: largest |f| − g within 0.1 s after it
         let hs = s.t1;

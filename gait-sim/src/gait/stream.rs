@@ -127,6 +127,8 @@ pub struct WalkStream {
     after_contact_s: [f64; 2],
     /// Fine steps in the last physics step.
     last_k: usize,
+    /// The sensor's attitude on the shoe, if tilted ([`GaitParams::mount_rotation`]).
+    mount: Option<UnitQuaternion<f64>>,
     /// Linear and angular velocity (m/s, rad/s, world frame) of the shoe, the heel pad and
     /// the toe pad at the start of the last physics step, once there was one.
     prev_vel: Option<[(Vector3<f64>, Vector3<f64>); 3]>,
@@ -304,6 +306,7 @@ impl WalkStream {
             after_contact_s: [p.heel_strike_window_s[1], p.toe_off_window_s[1]],
             last_k: 1,
             prev_vel: None,
+            mount: p.mount_rotation(),
         })
     }
 
@@ -349,7 +352,8 @@ impl WalkStream {
     fn feed_released(&mut self, released: Released) {
         for (j, ps, qs, contact) in released {
             let flat = self.reference.flat_at(j as f64 * self.dt);
-            self.feed(Some((ps + qs * self.lever, qs, contact, flat)));
+            let q = self.mount.map_or(qs, |m| qs * m);
+            self.feed(Some((ps + qs * self.lever, q, contact, flat)));
         }
     }
 
