@@ -68,10 +68,10 @@
     <ScalarVariable name="true_stance" valueReference="15" causality="output" variability="discrete" initial="exact" description="true foot-flat phase of the sample">
       <Boolean start="false"/>
     </ScalarVariable>
-    <ScalarVariable name="scenario" valueReference="16" causality="parameter" variability="fixed" initial="exact" description="scenario: 1 straight, 2 rectangle, 3 figure8, 4 random, 5 stairs (10 steps of 0.17 m; zupt simulate --scenario)">
+    <ScalarVariable name="scenario" valueReference="16" causality="parameter" variability="fixed" initial="exact" description="scenario: 1 straight, 2 rectangle, 3 figure8, 4 random, 5 stairs (10 steps of 0.17 m), 6 corridor (out and back, a U-turn on the spot; zupt simulate --scenario)">
       <Integer start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="strides" valueReference="17" causality="parameter" variability="fixed" initial="exact" description="strides of the straight and random scenarios (1 to 5000)">
+    <ScalarVariable name="strides" valueReference="17" causality="parameter" variability="fixed" initial="exact" description="strides of the straight and random scenarios, each way of the corridor (1 to 5000)">
       <Integer start="10"/>
     </ScalarVariable>
     <ScalarVariable name="speed" valueReference="18" causality="parameter" variability="fixed" initial="exact" description="gait speed (m/s): 0.5-2.0 walking, 2.5-4.0 running; 0 the default 1.3 m, 1.1 s walk">

@@ -15,7 +15,8 @@ use zupt_gait_sim::scenario::{self, ScenarioParams};
 /// Options of `zupt simulate`.
 #[derive(Args)]
 pub struct SimArgs {
-    /// Scenario: straight, rectangle, figure8, random, stairs.
+    /// Scenario: straight, rectangle, figure8, random, stairs, corridor (out and back with a
+    /// U-turn on the spot).
     #[arg(long, default_value = "rectangle")]
     pub scenario: String,
     /// IMU: a preset (ideal, bmi085, adis16465-2, 3dm-gx2) or a TOML file (`preset = …` plus overrides).
@@ -30,7 +31,7 @@ pub struct SimArgs {
     /// Seed of the walk and of the IMU errors.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Strides for `straight` and `random`.
+    /// Strides for `straight` and `random`; each way for `corridor`.
     #[arg(long)]
     pub strides: Option<usize>,
     /// `stairs`: riser height of each step (m, default 0.17).

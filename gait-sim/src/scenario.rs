@@ -7,7 +7,14 @@ use crate::error::{Error, Result};
 use crate::gait::{Footprint, GaitParams};
 
 /// Scenario names.
-pub const SCENARIOS: [&str; 5] = ["straight", "rectangle", "figure8", "random", "stairs"];
+pub const SCENARIOS: [&str; 6] = [
+    "straight",
+    "rectangle",
+    "figure8",
+    "random",
+    "stairs",
+    "corridor",
+];
 
 /// Most strides of one simulated walk, bounded before its footprints are listed (10¹²
 /// strides were listed until memory ran out). A walk also lasts at most
@@ -18,7 +25,7 @@ pub const MAX_STRIDES: usize = 10_000;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ScenarioParams {
-    /// `straight`, `random`: number of strides.
+    /// `straight`, `random`: number of strides; `corridor`: strides each way.
     pub strides: usize,
     /// `rectangle`: side lengths North and East (m).
     pub rectangle_m: [f64; 2],
@@ -123,6 +130,17 @@ pub fn footprints(
                 let l = *out.last().expect("start");
                 out.push(fp(l.n_m + g.stride_length_m, l.e_m, 0.0));
             }
+        }
+        "corridor" => {
+            // Out and back along a corridor: `strides` strides North, a U-turn on the spot at
+            // its end (two steps in place turning by the largest turn per stride, 60° by
+            // default, and the first stride back turning the rest), and back to the start.
+            // Closed: it ends where it began, facing the other way.
+            for _ in 0..s.strides {
+                let l = *out.last().expect("start");
+                out.push(fp(l.n_m + g.stride_length_m, l.e_m, 0.0));
+            }
+            walk_segment(&mut out, [0.0, 0.0], g);
         }
         "rectangle" => {
             // The paper's test track (Figs. 9–10): lower left → upper left → upper right →

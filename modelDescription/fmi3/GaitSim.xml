@@ -37,8 +37,8 @@
     <Float64 name="true_pitch" valueReference="13" causality="output" variability="continuous" initial="exact" description="true pitch (rad)" unit="rad" start="0.0"/>
     <Float64 name="true_yaw" valueReference="14" causality="output" variability="continuous" initial="exact" description="true yaw (rad)" unit="rad" start="0.0"/>
     <Boolean name="true_stance" valueReference="15" causality="output" variability="discrete" initial="exact" description="true foot-flat phase of the sample" start="false"/>
-    <Int32 name="scenario" valueReference="16" causality="parameter" variability="fixed" initial="exact" description="scenario: 1 straight, 2 rectangle, 3 figure8, 4 random, 5 stairs (10 steps of 0.17 m; zupt simulate --scenario)" start="1"/>
-    <Int32 name="strides" valueReference="17" causality="parameter" variability="fixed" initial="exact" description="strides of the straight and random scenarios (1 to 5000)" start="10"/>
+    <Int32 name="scenario" valueReference="16" causality="parameter" variability="fixed" initial="exact" description="scenario: 1 straight, 2 rectangle, 3 figure8, 4 random, 5 stairs (10 steps of 0.17 m), 6 corridor (out and back, a U-turn on the spot; zupt simulate --scenario)" start="1"/>
+    <Int32 name="strides" valueReference="17" causality="parameter" variability="fixed" initial="exact" description="strides of the straight and random scenarios, each way of the corridor (1 to 5000)" start="10"/>
     <Float64 name="speed" valueReference="18" causality="parameter" variability="fixed" initial="exact" description="gait speed (m/s): 0.5-2.0 walking, 2.5-4.0 running; 0 the default 1.3 m, 1.1 s walk" unit="m/s" start="0.0"/>
     <Int32 name="gait" valueReference="19" causality="parameter" variability="fixed" initial="exact" description="1 walk, 2 run (running needs a speed)" start="1"/>
     <Int32 name="foot_motion" valueReference="20" causality="parameter" variability="fixed" initial="exact" description="1 planar, 2 natural (toe-out, inversion, sway, swing yaw, stride variation)" start="1"/>

@@ -267,7 +267,7 @@ class Simulation:
 def simulate(**kw) -> Simulation:
     """Simulate a walk and its IMU in memory, as ``zupt simulate`` does.
 
-    Keywords: ``scenario`` (straight, rectangle, figure8, random), ``imu`` (a preset or a TOML
+    Keywords: ``scenario`` (straight, rectangle, figure8, random, stairs, corridor), ``imu`` (a preset or a TOML
     file), ``seed``, ``harshness`` (0–1), ``rate_hz``, ``strides``, ``speed`` (m/s), ``gait``
     (walk, run), ``foot_motion`` (planar, natural), ``physics`` (single, multi-rate),
     ``mount_tilt_deg`` (roll, pitch, yaw of the sensor on the shoe, deg).

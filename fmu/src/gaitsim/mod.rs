@@ -39,7 +39,7 @@ const IMUS: [&str; 4] = zupt_gait_sim::imu_model::PRESETS;
 /// The parameters (what `zupt simulate` takes).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Settings {
-    /// Scenario, 1…5 of [`scenario::SCENARIOS`] (default 1, straight).
+    /// Scenario, 1…6 of [`scenario::SCENARIOS`] (default 1, straight).
     pub scenario: i32,
     /// Strides of `straight` and `random`.
     pub strides: i32,
@@ -638,7 +638,7 @@ impl crate::instance::CoSimModel for GaitModel {
             }
             Ok(None) => {
                 let name = scenario::SCENARIOS[(self.settings.scenario - 1) as usize];
-                let longer = if matches!(name, "straight" | "random") {
+                let longer = if matches!(name, "straight" | "random" | "corridor") {
                     format!(
                         "for a longer walk set the parameter strides (now {}, at most {MAX_STRIDES}) and instantiate again",
                         self.settings.strides

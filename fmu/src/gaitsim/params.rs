@@ -89,8 +89,8 @@ fn error_ok(v: f64) -> bool {
 /// line here (and a field of [`Settings`]).
 #[rustfmt::skip]
 pub(super) const PARAMS: [Param; 21] = [
-    int!("scenario", 1, 5, "scenario: 1 straight, 2 rectangle, 3 figure8, 4 random, 5 stairs (10 steps of 0.17 m; zupt simulate --scenario)", scenario),
-    int!("strides", 1, MAX_STRIDES, "strides of the straight and random scenarios (1 to 5000)", strides),
+    int!("scenario", 1, 6, "scenario: 1 straight, 2 rectangle, 3 figure8, 4 random, 5 stairs (10 steps of 0.17 m), 6 corridor (out and back, a U-turn on the spot; zupt simulate --scenario)", scenario),
+    int!("strides", 1, MAX_STRIDES, "strides of the straight and random scenarios, each way of the corridor (1 to 5000)", strides),
     real!("speed", Some("m/s"), speed_ok, "gait speed (m/s): 0.5-2.0 walking, 2.5-4.0 running; 0 the default 1.3 m, 1.1 s walk", speed_m_s),
     int!("gait", 1, 2, "1 walk, 2 run (running needs a speed)", gait),
     int!("foot_motion", 1, 2, "1 planar, 2 natural (toe-out, inversion, sway, swing yaw, stride variation)", foot_motion),
