@@ -60,6 +60,14 @@ fn spectrum(w: &gait::Walk) -> Vec<f64> {
         .collect()
 }
 
+/// The largest relative difference of band magnitudes `sp` to the reference's `r`.
+fn largest_band_difference(sp: &[f64], r: &[f64]) -> f64 {
+    sp.iter()
+        .zip(r)
+        .map(|(a, b)| (a - b).abs() / b.max(1e-12))
+        .fold(0.0, f64::max)
+}
+
 /// RMS over the walk of the difference of two walks' specific force (m/s²) and angular rate
 /// (rad/s), sample by sample at the physics rate, and each as a fraction of the reference's
 /// own RMS (|f| − g and |ω|).
@@ -118,11 +126,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let dur = w.truth.last().map(|x| x.t_s).unwrap_or(0.0);
         let sp = spectrum(&w);
         let (r, single) = reference.get_or_insert_with(|| (sp.clone(), w.clone()));
-        let worst = sp
-            .iter()
-            .zip(r.iter())
-            .map(|(a, b)| (a - b).abs() / b.max(1e-12))
-            .fold(0.0, f64::max);
+        let worst = largest_band_difference(&sp, r);
         // Sample by sample only where the samples share their times.
         let profile = if (8000.0 / rate) % 1.0 == 0.0 {
             let (df, rf, dw, rw) = profile_difference(&w, single);
@@ -164,11 +168,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let wall = t0.elapsed().as_secs_f64();
         let dur = w.truth.last().map(|x| x.t_s).unwrap_or(0.0);
         let sp = spectrum(&w);
-        let worst = sp
-            .iter()
-            .zip(r.iter())
-            .map(|(a, b)| (a - b).abs() / b.max(1e-12))
-            .fold(0.0, f64::max);
+        let worst = largest_band_difference(&sp, r);
         let (df, rf, dw, rw) = profile_difference(&w, single);
         println!(
             "| {coarse} | {hs:?} | {to:?} | {:.1} | {:.1} % | {df:.3} ({:.1} %) | {dw:.3} ({:.1} %) |",

@@ -98,11 +98,11 @@ fn hermite<const D: usize>(
 }
 
 /// The shoe's origin and attitude at every fine step strictly between knots `b` and `c`
-/// (`k[1]`, `k[2]`), given their neighbours `k[0]` and `k[3]` if they exist. The contact is
-/// `b`'s: the world finds contacts only when it steps.
-pub(super) fn between(k: [Option<&Knot>; 4]) -> Vec<(usize, Vector3<f64>, UnitQuaternion<f64>)> {
+/// (`k[1]`, `k[2]`), given their neighbours `k[0]` and `k[3]` if they exist, appended to `out`
+/// with `b`'s contact (the world finds contacts only when it steps).
+fn between(k: [Option<&Knot>; 4], out: &mut Released) {
     let (Some(b), Some(c)) = (k[1], k[2]) else {
-        return Vec::new();
+        return;
     };
     let t = k.map(|x| x.map(|x| x.j as f64));
     let ps = k.map(|x| x.map(|x| x.ps));
@@ -124,15 +124,13 @@ pub(super) fn between(k: [Option<&Knot>; 4]) -> Vec<(usize, Vector3<f64>, UnitQu
     let h = (c.j - b.j) as f64;
     let (pb, pc) = (b.ps, c.ps);
     let (qvb, qvc) = (qv[1].unwrap_or(qb), qv[2].unwrap_or(qb));
-    (b.j + 1..c.j)
-        .map(|j| {
-            let s = (j - b.j) as f64 / h;
-            let p = hermite(&pb, &pmb, &pc, &pmc, h, s);
-            let q = hermite(&qvb, &qmb, &qvc, &qmc, h, s);
-            let q = UnitQuaternion::from_quaternion(::nalgebra::Quaternion::from(q));
-            (j, p, q)
-        })
-        .collect()
+    out.extend((b.j + 1..c.j).map(|j| {
+        let s = (j - b.j) as f64 / h;
+        let p = hermite(&pb, &pmb, &pc, &pmc, h, s);
+        let q = hermite(&qvb, &qmb, &qvc, &qmc, h, s);
+        let q = UnitQuaternion::from_quaternion(::nalgebra::Quaternion::from(q));
+        (j, p, q, b.contact)
+    }));
 }
 
 /// The fine-rate windows of a walk (s), sorted: around each planned heel strike (the start
@@ -236,9 +234,8 @@ pub(super) struct Knots {
 pub(super) type Released = Vec<(usize, Vector3<f64>, UnitQuaternion<f64>, bool)>;
 
 impl Knots {
-    /// Take the next knot; the fine steps it completes, in order.
-    pub(super) fn push(&mut self, k: Knot) -> Released {
-        let mut out = Vec::new();
+    /// Take the next knot; append the fine steps it completes to `out`, in order.
+    pub(super) fn push(&mut self, k: Knot, out: &mut Released) {
         if self.held.is_empty() {
             out.push((k.j, k.ps, k.qs, k.contact));
         }
@@ -246,8 +243,8 @@ impl Knots {
         let n = self.held.len();
         if n >= 3 {
             let a = (n >= 4).then(|| &self.held[n - 4]);
-            self.release(
-                &mut out,
+            Self::release(
+                out,
                 [
                     a,
                     Some(&self.held[n - 3]),
@@ -259,30 +256,27 @@ impl Knots {
         while self.held.len() > 3 {
             self.held.pop_front();
         }
-        out
     }
 
-    /// The end of the walk: the last interval.
-    pub(super) fn finish(&mut self) -> Released {
-        let mut out = Vec::new();
+    /// The end of the walk: append the last interval's fine steps to `out`.
+    pub(super) fn finish(&mut self, out: &mut Released) {
         let n = self.held.len();
         if n >= 2 {
             let a = (n >= 3).then(|| &self.held[n - 3]);
-            self.release(
-                &mut out,
+            Self::release(
+                out,
                 [a, Some(&self.held[n - 2]), Some(&self.held[n - 1]), None],
             );
         }
         self.held.clear();
-        out
     }
 
-    fn release(&self, out: &mut Released, k: [Option<&Knot>; 4]) {
+    fn release(out: &mut Released, k: [Option<&Knot>; 4]) {
         let (Some(b), Some(c)) = (k[1], k[2]) else {
             return;
         };
         if c.j > b.j + 1 {
-            out.extend(between(k).into_iter().map(|(j, p, q)| (j, p, q, b.contact)));
+            between(k, out);
         }
         out.push((c.j, c.ps, c.qs, c.contact));
     }
@@ -313,9 +307,9 @@ mod tests {
         let mut kn = Knots::default();
         let mut got = Vec::new();
         for &j in &js {
-            got.extend(kn.push(knot(j, f, g)));
+            kn.push(knot(j, f, g), &mut got);
         }
-        got.extend(kn.finish());
+        kn.finish(&mut got);
         assert_eq!(got.len(), 45, "every fine step once");
         for (i, (j, p, _, _)) in got.iter().enumerate() {
             assert_eq!(*j, i);
@@ -331,9 +325,9 @@ mod tests {
         let mut kn = Knots::default();
         let mut got = Vec::new();
         for j in (0..=64).step_by(8) {
-            got.extend(kn.push(knot(j, f, g)));
+            kn.push(knot(j, f, g), &mut got);
         }
-        got.extend(kn.finish());
+        kn.finish(&mut got);
         got.iter()
             .map(|(j, _, q, _)| q.angle_to(&UnitQuaternion::from_scaled_axis(g(*j as f64))))
             .fold(0.0, f64::max)
@@ -359,9 +353,9 @@ mod tests {
         let mut kn = Knots::default();
         let mut got = Vec::new();
         for j in 0..10 {
-            got.extend(kn.push(knot(j, f, g)));
+            kn.push(knot(j, f, g), &mut got);
         }
-        got.extend(kn.finish());
+        kn.finish(&mut got);
         for (j, p, q, _) in got {
             let k = knot(j, f, g);
             assert_eq!((p, q), (k.ps, k.qs));

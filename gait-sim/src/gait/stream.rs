@@ -120,6 +120,8 @@ pub struct WalkStream {
     schedule: Schedule,
     /// World states waiting for the next one, to interpolate between them.
     knots: Knots,
+    /// The fine steps the last knot released (a buffer kept between steps).
+    released: Released,
     /// The contact at the last step.
     last_contact: bool,
     /// Fine steps after a contact begins ([`GaitParams::heel_strike_window_s`]`[1]`) and
@@ -302,6 +304,7 @@ impl WalkStream {
             ready: VecDeque::new(),
             schedule,
             knots: Knots::default(),
+            released: Vec::new(),
             last_contact: true,
             after_contact_s: [p.heel_strike_window_s[1], p.toe_off_window_s[1]],
             last_k: 1,
@@ -335,12 +338,16 @@ impl WalkStream {
                     .schedule
                     .stride(self.step, self.n_steps, self.dt, self.last_k);
                 let knot = self.physics_step(k)?;
-                let released = self.knots.push(knot);
-                self.feed_released(released);
+                let mut released = std::mem::take(&mut self.released);
+                self.knots.push(knot, &mut released);
+                self.feed_released(&mut released);
+                self.released = released;
             } else if !self.finished {
                 self.finished = true;
-                let released = self.knots.finish();
-                self.feed_released(released);
+                let mut released = std::mem::take(&mut self.released);
+                self.knots.finish(&mut released);
+                self.feed_released(&mut released);
+                self.released = released;
                 self.feed(None);
             } else {
                 return Ok(None);
@@ -349,8 +356,8 @@ impl WalkStream {
     }
 
     /// Pass the fine steps a knot released through the smoothing passes, as IMU poses.
-    fn feed_released(&mut self, released: Released) {
-        for (j, ps, qs, contact) in released {
+    fn feed_released(&mut self, released: &mut Released) {
+        for (j, ps, qs, contact) in released.drain(..) {
             let flat = self.reference.flat_at(j as f64 * self.dt);
             let q = self.mount.map_or(qs, |m| qs * m);
             self.feed(Some((ps + qs * self.lever, q, contact, flat)));
