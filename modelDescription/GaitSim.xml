@@ -123,13 +123,13 @@
       <Integer start="1"/>
     </ScalarVariable>
     <ScalarVariable name="mount_roll_deg" valueReference="34" causality="parameter" variability="fixed" initial="exact" description="roll of the sensor's axes on the shoe (deg, within 180; zupt simulate --mount-tilt)">
-      <Real unit="deg" start="0.0"/>
+      <Real start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="mount_pitch_deg" valueReference="35" causality="parameter" variability="fixed" initial="exact" description="pitch of the sensor's axes on the shoe (deg, nose up positive, within 180)">
-      <Real unit="deg" start="0.0"/>
+      <Real start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="mount_yaw_deg" valueReference="36" causality="parameter" variability="fixed" initial="exact" description="yaw of the sensor's axes on the shoe (deg, within 180)">
-      <Real unit="deg" start="0.0"/>
+      <Real start="0.0"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

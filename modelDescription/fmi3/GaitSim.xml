@@ -55,9 +55,9 @@
     <Float64 name="acc_range" valueReference="31" causality="parameter" variability="fixed" initial="exact" description="accelerometer range +- (m/s2), where it clips, on all axes; -1: the preset's" unit="m/s2" start="-1.0"/>
     <Float64 name="gyro_range" valueReference="32" causality="parameter" variability="fixed" initial="exact" description="gyro range +- (rad/s), where it clips, on all axes; -1: the preset's" unit="rad/s" start="-1.0"/>
     <Int32 name="physics" valueReference="33" causality="parameter" variability="fixed" initial="exact" description="1 single rate (8 kHz), 2 multi-rate (8 kHz around heel strike and toe off, 2 kHz between; zupt simulate --physics)" start="1"/>
-    <Float64 name="mount_roll_deg" valueReference="34" causality="parameter" variability="fixed" initial="exact" description="roll of the sensor's axes on the shoe (deg, within 180; zupt simulate --mount-tilt)" unit="deg" start="0.0"/>
-    <Float64 name="mount_pitch_deg" valueReference="35" causality="parameter" variability="fixed" initial="exact" description="pitch of the sensor's axes on the shoe (deg, nose up positive, within 180)" unit="deg" start="0.0"/>
-    <Float64 name="mount_yaw_deg" valueReference="36" causality="parameter" variability="fixed" initial="exact" description="yaw of the sensor's axes on the shoe (deg, within 180)" unit="deg" start="0.0"/>
+    <Float64 name="mount_roll_deg" valueReference="34" causality="parameter" variability="fixed" initial="exact" description="roll of the sensor's axes on the shoe (deg, within 180; zupt simulate --mount-tilt)" start="0.0"/>
+    <Float64 name="mount_pitch_deg" valueReference="35" causality="parameter" variability="fixed" initial="exact" description="pitch of the sensor's axes on the shoe (deg, nose up positive, within 180)" start="0.0"/>
+    <Float64 name="mount_yaw_deg" valueReference="36" causality="parameter" variability="fixed" initial="exact" description="yaw of the sensor's axes on the shoe (deg, within 180)" start="0.0"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="0" dependencies=""/>
