@@ -60,6 +60,20 @@ fn spectrum(w: &gait::Walk) -> Vec<f64> {
         .collect()
 }
 
+/// The walk over `fp` with gait `g` (seed 1), its simulated seconds per wall second and its
+/// heel-strike band magnitudes.
+fn timed_walk(
+    fp: &[gait::Footprint],
+    g: &GaitParams,
+) -> Result<(gait::Walk, f64, Vec<f64>), Box<dyn std::error::Error>> {
+    let t0 = std::time::Instant::now();
+    let w = gait::simulate(fp, g, 1).map_err(|e| e.to_string())?;
+    let wall = t0.elapsed().as_secs_f64();
+    let dur = w.truth.last().map(|x| x.t_s).unwrap_or(0.0);
+    let sp = spectrum(&w);
+    Ok((w, dur / wall, sp))
+}
+
 /// The largest relative difference of band magnitudes `sp` to the reference's `r`.
 fn largest_band_difference(sp: &[f64], r: &[f64]) -> f64 {
     sp.iter()
@@ -120,11 +134,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             solver_iterations: iters,
             ..base
         };
-        let t0 = std::time::Instant::now();
-        let w = gait::simulate(&fp, &g, 1).map_err(|e| e.to_string())?;
-        let wall = t0.elapsed().as_secs_f64();
-        let dur = w.truth.last().map(|x| x.t_s).unwrap_or(0.0);
-        let sp = spectrum(&w);
+        let (w, speed, sp) = timed_walk(&fp, &g)?;
         let (r, single) = reference.get_or_insert_with(|| (sp.clone(), w.clone()));
         let worst = largest_band_difference(&sp, r);
         // Sample by sample only where the samples share their times.
@@ -140,7 +150,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         };
         println!(
             "| {rate} | {iters} | {:.1} | {:.1} % | {profile} |",
-            dur / wall,
+            speed,
             100.0 * worst,
         );
     }
@@ -163,16 +173,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             toe_off_window_s: to,
             ..base
         };
-        let t0 = std::time::Instant::now();
-        let w = gait::simulate(&fp, &g, 1).map_err(|e| e.to_string())?;
-        let wall = t0.elapsed().as_secs_f64();
-        let dur = w.truth.last().map(|x| x.t_s).unwrap_or(0.0);
-        let sp = spectrum(&w);
+        let (w, speed, sp) = timed_walk(&fp, &g)?;
         let worst = largest_band_difference(&sp, r);
         let (df, rf, dw, rw) = profile_difference(&w, single);
         println!(
             "| {coarse} | {hs:?} | {to:?} | {:.1} | {:.1} % | {df:.3} ({:.1} %) | {dw:.3} ({:.1} %) |",
-            dur / wall,
+            speed,
             100.0 * worst,
             100.0 * rf,
             100.0 * rw
