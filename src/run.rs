@@ -1,7 +1,7 @@
 //! `zupt run`.
 
 use crate::error::Result;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use clap::Args;
 
@@ -14,8 +14,10 @@ use zupt_core::io::Format;
 #[derive(Args, Clone)]
 pub struct RunArgs {
     /// IMU log to process, `-` for standard input, or a directory written by `zupt simulate`.
-    #[arg(long)]
-    pub input: PathBuf,
+    /// Twice for both feet, the left foot's first: one trajectory, strides file and summary
+    /// per foot (`--output T.csv` writes `T_left.csv` and `T_right.csv`), both in one `--plot`.
+    #[arg(long, required = true)]
+    pub input: Vec<PathBuf>,
     /// Input format: csv, openshoe, pyshoe, sensorconnect or xio (`zupt formats` lists them;
     /// recognised from the contents when absent).
     #[arg(long)]
@@ -76,12 +78,15 @@ pub struct RunArgs {
     #[arg(long, default_value = "auto")]
     pub axes: zupt_core::input::Axes,
     /// Force a uniform time base at this rate (Hz): every row is re-timed, the time stamps are
-    /// only checked for order, and samples the stamps show as lost vanish (see --fill-gaps).
-    /// For Xsens's PacketCounter it is the counter's rate instead.
+    /// only checked for order, and samples the stamps show as lost vanish, so it hides lost
+    /// samples (add --fill-gaps to fill them at this rate). For Xsens's PacketCounter it is
+    /// the counter's rate instead.
     #[arg(long)]
     pub rate: Option<f64>,
-    /// With --rate: fill samples lost in gaps of the time stamps up to this long (s) by linear
-    /// interpolation, with a warning (a logger that drops packets). Delimited files only.
+    /// Fill samples lost in gaps of the time stamps up to this long (s) by linear
+    /// interpolation, with a warning (a logger that drops packets). Regular time stamps are
+    /// filled on their own period up to 0.15 s by default; with --rate or a packet counter,
+    /// at that rate. Delimited files only.
     #[arg(long, value_name = "SECONDS")]
     pub fill_gaps: Option<f64>,
     /// Skip this many lines before the header, unread (a vendor's preamble).
@@ -124,7 +129,7 @@ impl RunArgs {
     /// defaults).
     pub fn new(input: PathBuf) -> Self {
         Self {
-            input,
+            input: vec![input],
             format: None,
             variant: None,
             stance: None,
@@ -210,31 +215,125 @@ impl RunArgs {
         }
     }
 
-    /// The typed plan of these options: the one place where flags become the engine's values.
+    /// The typed plan of these options for `input` (one foot of two with `foot`): the one
+    /// place where flags become the engine's values.
     ///
     /// # Errors
     /// A message for a `--rate` or `--fill-gaps` out of range.
-    pub fn plan(&self) -> Result<Plan> {
+    pub fn plan(&self, input: &Path, foot: Option<Foot>) -> Result<Plan> {
+        let each = |p: &Option<PathBuf>| match foot {
+            Some(f) => p.as_deref().map(|p| f.path(p)),
+            None => p.clone(),
+        };
         Ok(Plan {
-            input: Input::classify(&self.input, self.format),
+            input: Input::classify(input, self.format),
             format: self.format,
             spec: self.input_spec()?,
             estimator: self.estimator(),
             outputs: Outputs {
-                trajectory: self.output.clone(),
-                strides: self.strides.clone(),
-                plot: self.plot.clone(),
+                trajectory: each(&self.output),
+                strides: each(&self.strides),
+                plot: if foot.is_some() {
+                    None
+                } else {
+                    self.plot.clone()
+                },
                 force: self.force,
                 keep_trajectory: false,
+                keep_plot_points: foot.is_some() && self.plot.is_some(),
             },
             max_stance_gap_s: self.max_stance_gap,
         })
     }
 }
 
+/// One foot of `zupt run --input LEFT --input RIGHT`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Foot {
+    /// The first `--input`.
+    Left,
+    /// The second `--input`.
+    Right,
+}
+
+impl Foot {
+    /// `left` or `right`: the summary's key, the legend and the outputs' suffix.
+    pub fn name(self) -> &'static str {
+        match self {
+            Foot::Left => "left",
+            Foot::Right => "right",
+        }
+    }
+
+    /// This foot's file for an output named `p`: `track.csv` → `track_left.csv`.
+    pub fn path(self, p: &Path) -> PathBuf {
+        let stem = p
+            .file_stem()
+            .map_or_else(String::new, |s| s.to_string_lossy().into_owned());
+        let name = match p.extension() {
+            Some(e) => format!("{stem}_{}.{}", self.name(), e.to_string_lossy()),
+            None => format!("{stem}_{}", self.name()),
+        };
+        p.with_file_name(name)
+    }
+
+    /// The foot a file's name says it holds, by a word of its stem (`…_lf.txt`, `left.csv`,
+    /// `walk-R.csv`; not `straight.csv`), if any.
+    pub fn named(p: &Path) -> Option<Foot> {
+        let stem = p.file_stem()?.to_string_lossy().to_lowercase();
+        let words: Vec<&str> = stem.split(['_', '-', '.', ' ']).collect();
+        let says = |names: [&str; 3]| words.iter().any(|w| names.contains(w));
+        match (says(["left", "lf", "l"]), says(["right", "rf", "r"])) {
+            (true, false) => Some(Foot::Left),
+            (false, true) => Some(Foot::Right),
+            _ => None,
+        }
+    }
+}
+
+/// The two `--input`s as (foot, path), the left foot's first.
+///
+/// # Errors
+/// More than two inputs, one file twice, or names that say the order is swapped.
+fn feet(inputs: &[PathBuf]) -> Result<[(Foot, &Path); 2]> {
+    let [l, r] = inputs else {
+        return Err(format!(
+            "--input given {} times: give one file, or two (the left foot's, then the right's)",
+            inputs.len()
+        )
+        .into());
+    };
+    if l == r {
+        return Err(format!(
+            "--input {} is given twice: give the left foot's file, then the right's",
+            l.display()
+        )
+        .into());
+    }
+    match (Foot::named(l), Foot::named(r)) {
+        (Some(Foot::Right), Some(Foot::Left)) => Err(format!(
+            "--input: the left foot's file comes first, but {} is named as the right foot's and {} as the left's: swap them",
+            l.display(),
+            r.display()
+        )
+        .into()),
+        (Some(a), Some(b)) if a == b => Err(format!(
+            "--input: {} and {} are both named as the {} foot's: give the left foot's file, then the right's",
+            l.display(),
+            r.display(),
+            a.name()
+        )
+        .into()),
+        _ => Ok([(Foot::Left, l.as_path()), (Foot::Right, r.as_path())]),
+    }
+}
+
 /// Run the command.
 pub fn run(a: RunArgs) -> Result<()> {
-    let plan = a.plan()?;
+    if a.input.len() != 1 {
+        return run_feet(&a);
+    }
+    let plan = a.plan(&a.input[0], None)?;
     engine::check_outputs(&plan)?;
     let loaded = engine::prepare(&plan)?;
     for n in &loaded.prepared.notes {
@@ -251,6 +350,84 @@ pub fn run(a: RunArgs) -> Result<()> {
         print_json(j)?;
     }
     let n = j["warnings"].as_array().map_or(0, Vec::len);
+    if a.strict && n > 0 {
+        return Err(crate::error::Error::Strict(n));
+    }
+    Ok(())
+}
+
+/// `zupt run --input LEFT --input RIGHT`: each foot's own run, as alone, with its outputs
+/// suffixed (`_left`, `_right`); one `--plot` with both tracks; one summary object
+/// `{"left": …, "right": …}`. Every output of both feet is checked before either input is
+/// read.
+///
+/// # Errors
+/// As [`run`], for either foot (the error names its file).
+fn run_feet(a: &RunArgs) -> Result<()> {
+    let feet = feet(&a.input)?;
+    let plans = feet
+        .iter()
+        .map(|(foot, p)| a.plan(p, Some(*foot)))
+        .collect::<Result<Vec<_>>>()?;
+    for (k, plan) in plans.iter().enumerate() {
+        engine::check_outputs(plan)?;
+        // Neither foot writes over the other's input.
+        let other = plans[1 - k].input.label();
+        for out in [&plan.outputs.trajectory, &plan.outputs.strides]
+            .into_iter()
+            .flatten()
+        {
+            engine::check_output(other, out, a.force)?;
+        }
+    }
+    if let Some(d) = &a.plot {
+        crate::outdir::check_dir(d, a.force, crate::outdir::DirKind::Plot)
+            .map_err(|e| format!("--plot: {e}"))?;
+    }
+    let mut reports = Vec::with_capacity(2);
+    let mut configs = String::new();
+    for ((foot, path), plan) in feet.iter().zip(&plans) {
+        let loaded = engine::prepare(plan)?;
+        for n in &loaded.prepared.notes {
+            eprintln!("zupt: note: {}: {n}", foot.name());
+        }
+        let cfg = engine::config(plan, &loaded)?;
+        if a.print_config {
+            configs += &format!(
+                "# {} foot: {}\n{}\n",
+                foot.name(),
+                path.display(),
+                toml::to_string(&cfg)?
+            );
+            continue;
+        }
+        reports.push(engine::run_loaded(plan, &loaded, cfg)?);
+    }
+    if a.print_config {
+        return print_text(&configs);
+    }
+    if let Some(d) = &a.plot {
+        let tracks: Vec<engine::pictures::Track> = feet
+            .iter()
+            .zip(&reports)
+            .map(|((foot, _), r)| engine::pictures::Track {
+                label: foot.name(),
+                points: &r.plot_points,
+                strides: &r.strides,
+            })
+            .collect();
+        engine::pictures::plot_tracks(d, a.force, &tracks)?;
+    }
+    let mut both = serde_json::Map::new();
+    let mut n = 0;
+    for ((foot, _), r) in feet.iter().zip(&reports) {
+        report_warnings(&r.summary);
+        n += r.summary["warnings"].as_array().map_or(0, Vec::len);
+        both.insert(foot.name().into(), r.summary.clone());
+    }
+    if a.summary_json {
+        print_json(&serde_json::Value::Object(both))?;
+    }
     if a.strict && n > 0 {
         return Err(crate::error::Error::Strict(n));
     }

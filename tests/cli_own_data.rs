@@ -529,8 +529,9 @@ fn dates_as_time_stamps() {
     );
 }
 
-/// A logger that lost samples: without `--fill-gaps` the gap is an error that names both
-/// fixes; with `--rate 250 --fill-gaps 0.5` the lost samples are interpolated on the uniform
+/// A logger that lost samples: without a flag the regular stamps' own period fills the gap
+/// (up to 0.15 s), with a warning naming the flags; a gap past `--fill-gaps` is an error
+/// naming the line; with `--rate 250 --fill-gaps 0.5` the lost samples are interpolated on the uniform
 /// time base (the track has the intact walk's rows and times), counted in `checks` and warned
 /// about (`--strict` fails); bursty stamps and a gap past the limit are errors naming the line.
 #[test]
@@ -570,13 +571,22 @@ fn lost_samples_are_filled_on_request() {
             .output()
             .unwrap()
     };
-    let o = run("lost.csv", &[]);
-    assert!(!o.status.success());
+    let o = run("lost.csv", &["--summary-json"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(j["checks"]["filled_samples"], 4);
+    assert_eq!(j["samples"], 6000);
+    assert!(
+        err.contains("lost.csv: 4 samples lost in 1 gaps were interpolated at 250.000 Hz, the time stamps' period (the longest 0.0200 s, before line 3000)")
+            && err.contains("--fill-gaps SECONDS sets the limit; --rate HZ re-times every row instead"),
+        "{err}"
+    );
+    let o = run("lost.csv", &["--fill-gaps", "0.01"]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
-        err.contains("lost.csv:3000: t_s: gap of 0.020000 s before this sample")
-            && err
-                .contains("if samples were lost, --rate HZ --fill-gaps SECONDS interpolates them"),
+        !o.status.success()
+            && err.contains("lost.csv:3000: t_s: gap of 0.020000 s before this sample (4 samples lost at 250.000 Hz, the time stamps' period), longer than the 0.01 s filled"),
         "{err}"
     );
     let (a, b) = (dir.join("intact_track.csv"), dir.join("lost_track.csv"));
@@ -643,7 +653,7 @@ fn lost_samples_are_filled_on_request() {
         String::from_utf8_lossy(&o.stderr)
     );
     for bad in [
-        &["--fill-gaps", "0.5"][..],
+        &["--fill-gaps", "0"][..],
         &["--rate", "250", "--fill-gaps", "5"],
     ] {
         let o = run("lost.csv", bad);

@@ -201,6 +201,118 @@ fn repeated_rows_are_dropped_and_conflicts_named() {
     );
 }
 
+/// A logger that loses packets and resends the row after each loss (x-io's NGIMU): with no
+/// flag, the repeats are dropped and the gaps filled on the time stamps' own period, as
+/// `--rate HZ --fill-gaps` does on the de-duplicated file, with a warning and
+/// `checks.filled_*`; the duration is the clock's. `--rate` alone (re-timing every row, the old
+/// advice) squeezes the lost time out and lands farther from the full record's track. Stamps
+/// too irregular to give a period keep the gap error, which names `--rate`.
+#[test]
+fn a_logger_that_loses_packets_reads_without_flags() {
+    let dir = temp_dir("ngimu-lost");
+    let s = samples(6000);
+    let g = zupt_core::io::STANDARD_GRAVITY;
+    let head = "Time (s),Gyroscope X (deg/s),Gyroscope Y (deg/s),Gyroscope Z (deg/s),Accelerometer X (g),Accelerometer Y (g),Accelerometer Z (g),Barometer (hPa)\n";
+    let row = |x: &zupt_core::ImuSample, t: f64| {
+        let (f, w) = (x.acc_m_s2, x.gyro_rad_s);
+        format!(
+            "{t:.6},{},{},{},{},{},{},1013.2\n",
+            w.x.to_degrees(),
+            w.y.to_degrees(),
+            w.z.to_degrees(),
+            f.x / g,
+            f.y / g,
+            f.z / g
+        )
+    };
+    let (mut full, mut raw, mut dedup) = (head.to_string(), head.to_string(), head.to_string());
+    let (mut lost, mut gaps, mut k) = (0usize, 0usize, 0usize);
+    while k < s.len() {
+        let r = row(&s[k], k as f64 * 0.004);
+        raw += &r;
+        dedup += &r;
+        // From 2 s on, every 0.7 s: 1 to 4 packets lost, the next row sent twice.
+        if k > 500 && k % 173 == 100 && k + 5 < s.len() {
+            let n = 1 + (k / 173) % 4;
+            let next = row(&s[k + n + 1], (k + n + 1) as f64 * 0.004);
+            raw += &next;
+            raw += &next;
+            dedup += &next;
+            (lost, gaps, k) = (lost + n, gaps + 1, k + n + 2);
+        } else {
+            k += 1;
+        }
+    }
+    for x in s.iter().enumerate() {
+        full += &row(x.1, x.0 as f64 * 0.004);
+    }
+    for (n, t) in [
+        ("full.csv", &full),
+        ("raw.csv", &raw),
+        ("dedup.csv", &dedup),
+    ] {
+        std::fs::write(dir.join(n), t).unwrap();
+    }
+    let (want, _) = run(&dir.join("full.csv"), &[]);
+    let (j, err) = run(&dir.join("raw.csv"), &[]);
+    assert_eq!(j["checks"]["duplicate_rows"], gaps);
+    assert_eq!(j["checks"]["filled_gaps"], gaps);
+    assert_eq!(j["checks"]["filled_samples"], lost);
+    assert_eq!(j["samples"], 6000);
+    assert!(
+        err.contains(&format!(
+            "raw.csv: {lost} samples lost in {gaps} gaps were interpolated at 250.000 Hz, the time stamps' period"
+        )) && err.contains("--fill-gaps SECONDS"),
+        "{err}"
+    );
+    let (declared, _) = run(
+        &dir.join("dedup.csv"),
+        &["--rate", "250", "--fill-gaps", "0.15"],
+    );
+    close(end(&j), end(&declared), 1e-9);
+    let (filled, _) = run(&dir.join("dedup.csv"), &["--fill-gaps", "0.15"]);
+    close(end(&j), end(&filled), 0.0);
+    let (squeezed, _) = run(&dir.join("dedup.csv"), &["--rate", "250"]);
+    let off = |a: [f64; 3]| {
+        let w = end(&want);
+        ((a[0] - w[0]).powi(2) + (a[1] - w[1]).powi(2)).sqrt()
+    };
+    assert!(
+        off(end(&j)) < off(end(&squeezed)),
+        "filled {} m, re-timed {} m from the full record's end",
+        off(end(&j)),
+        off(end(&squeezed))
+    );
+    // A gap longer than the default 0.15 s is refused, naming the line and the flag.
+    let mut long = head.to_string();
+    for (k, x) in s[..2000].iter().enumerate() {
+        if !(1000..1050).contains(&k) {
+            long += &row(x, k as f64 * 0.004);
+        }
+    }
+    std::fs::write(dir.join("long.csv"), long).unwrap();
+    let err = refused(&dir.join("long.csv"), &[]);
+    assert!(
+        err.contains("long.csv:1002: t_s: gap of 0.204000 s") && err.contains("--fill-gaps"),
+        "{err}"
+    );
+    // Bursty stamps (three rows per 12 ms packet) give no period: the gap error names --rate.
+    let mut bursty = head.to_string();
+    for (k, x) in s[..2000].iter().enumerate() {
+        if k != 1000 {
+            bursty += &row(x, (k / 3) as f64 * 0.012 + (k % 3) as f64 * 1e-5);
+        }
+    }
+    std::fs::write(dir.join("bursty.csv"), bursty).unwrap();
+    let err = refused(&dir.join("bursty.csv"), &[]);
+    assert!(err.contains("--rate HZ"), "{err}");
+    let err = refused(&dir.join("bursty.csv"), &["--fill-gaps", "0.1"]);
+    assert!(
+        err.contains("too irregular") && err.contains("--rate HZ"),
+        "{err}"
+    );
+}
+
 /// The original x-IMU: no clock, so `--rate` is required and its absence names the 256 Hz
 /// default; with it, the plain CSV's track.
 #[test]

@@ -20,7 +20,7 @@
 //! ```
 
 mod checkpoints;
-mod pictures;
+pub mod pictures;
 
 use std::path::{Path, PathBuf};
 
@@ -37,7 +37,7 @@ use zupt_core::strides::Stride;
 use zupt_gait_sim::gait::Checkpoint;
 
 pub use checkpoints::{checkpoint_errors, end_error_to_truth, AtTimes};
-pub use pictures::{plot_points, plot_strides};
+pub use pictures::{plot_tracks, Track};
 
 /// Where a run's samples come from.
 #[derive(Debug, Clone)]
@@ -254,6 +254,9 @@ pub struct Outputs {
     /// Keep every output in [`Report::trajectory`] (memory grows with the input: about 250
     /// bytes a sample).
     pub keep_trajectory: bool,
+    /// Keep the `--plot` points in [`Report::plot_points`] (at most
+    /// [`crate::pipeline::PLOT_POINTS`]), for pictures drawn by the caller (both feet in one).
+    pub keep_plot_points: bool,
 }
 
 /// Everything one run needs, decided before a byte of input is read.
@@ -438,6 +441,8 @@ pub struct Report {
     pub trajectory: Vec<zupt_core::Output>,
     /// The reader's decisions (units, axes, time base), for the user.
     pub notes: Vec<String>,
+    /// The thinned outputs of the pictures, with [`Outputs::keep_plot_points`] (else empty).
+    pub plot_points: Vec<crate::pipeline::PlotPoint>,
 }
 
 /// Run the plan: read, configure, stream through the estimator into the outputs, summarise.
@@ -504,7 +509,7 @@ pub fn run_loaded(plan: &Plan, loaded: &Loaded, cfg: Config) -> Result<Report> {
         input.mean_dt_s.unwrap_or(0.0),
         plan.max_stance_gap_s,
         input.has_truth,
-        outs.plot.is_some(),
+        outs.plot.is_some() || outs.keep_plot_points,
     );
     if outs.keep_trajectory {
         stats.kept = Some(Vec::with_capacity(input.n));
@@ -526,7 +531,7 @@ pub fn run_loaded(plan: &Plan, loaded: &Loaded, cfg: Config) -> Result<Report> {
     warnings.extend(
         input
             .fill_rate_hz
-            .and_then(|rate| filled.warning(label, rate)),
+            .and_then(|rate| filled.warning(label, rate, input.fill_clock)),
     );
     warnings.extend(input.forced_gap_warning(label));
     warnings.extend(period_warning(&cfg, input.mean_dt_s));
@@ -560,15 +565,24 @@ pub fn run_loaded(plan: &Plan, loaded: &Loaded, cfg: Config) -> Result<Report> {
         crate::trajectory::write_strides(p, outs.force, &strides)?;
     }
     if let (Some(d), Some(p)) = (&outs.plot, &stats.plot) {
-        pictures::plot_points(d, outs.force, &p.points)?;
-        pictures::plot_strides(d, &strides)?;
+        let track = pictures::Track {
+            label: "estimate",
+            points: &p.points,
+            strides: &strides,
+        };
+        pictures::plot_tracks(d, outs.force, &[track])?;
     }
+    let plot_points = match (outs.keep_plot_points, stats.plot.take()) {
+        (true, Some(p)) => p.points,
+        _ => Vec::new(),
+    };
     Ok(Report {
         summary: j,
         strides,
         config: cfg,
         trajectory,
         notes: input.notes.clone(),
+        plot_points,
     })
 }
 

@@ -1,92 +1,105 @@
-//! `--plot DIR`: the pictures of a run.
+//! `--plot DIR`: the pictures of a run, of one foot or of both in one picture.
 
 use std::path::Path;
 
 use crate::error::Result;
+use crate::pipeline::PlotPoint;
+use crate::plot::{lines, Series};
+use zupt_core::strides::Stride;
 
-/// `--plot DIR`: `ground_track`, `height` and `stance` over time, each as PNG and SVG, from
-/// `(t_s, position NED m, stance)` points; a non-empty directory is refused unless `force`.
+/// One track in the pictures: its legend, its `(t_s, position NED m, stance)` points and its
+/// strides.
+#[derive(Debug, Clone, Copy)]
+pub struct Track<'a> {
+    /// The legend (`estimate`, or the foot).
+    pub label: &'a str,
+    /// The thinned outputs.
+    pub points: &'a [PlotPoint],
+    /// Every stride.
+    pub strides: &'a [Stride],
+}
+
+/// `--plot DIR`: `ground_track`, `height`, `stance`, `stride_length` and `stride_speed` (each
+/// stride at its end), each as PNG and SVG, every track in each picture; a non-empty
+/// directory is refused unless `force` (and a directory of other files even with it).
 ///
 /// # Errors
 /// A message naming the directory or file.
-pub fn plot_points(dir: &Path, force: bool, points: &[crate::pipeline::PlotPoint]) -> Result<()> {
-    use crate::plot::{lines, Series};
+pub fn plot_tracks(dir: &Path, force: bool, tracks: &[Track<'_>]) -> Result<()> {
     let _lock = crate::outdir::prepare_dir(dir, force, crate::outdir::DirKind::Plot)?;
-    let pick = |f: &dyn Fn(&crate::pipeline::PlotPoint) -> (f64, f64)| -> Vec<(f64, f64)> {
-        points.iter().map(f).collect()
+    let of = |f: &dyn Fn(&PlotPoint) -> (f64, f64)| -> Vec<Vec<(f64, f64)>> {
+        tracks
+            .iter()
+            .map(|t| t.points.iter().map(f).collect())
+            .collect()
     };
-    let track = pick(&|o| (o.1.y, o.1.x));
-    let height = pick(&|o| (o.0, -o.1.z));
-    let stance = pick(&|o| (o.0, o.2 as u8 as f64));
-    for ext in ["png", "svg"] {
-        let one = |points| {
-            [Series {
-                label: "estimate".into(),
-                points,
-            }]
-        };
-        lines(
-            &dir.join(format!("ground_track.{ext}")),
+    let per_stride = |f: fn(&Stride) -> f64| -> Vec<Vec<(f64, f64)>> {
+        tracks
+            .iter()
+            .map(|t| t.strides.iter().map(|s| (s.t_end_s, f(s))).collect())
+            .collect()
+    };
+    let pictures = [
+        (
+            "ground_track",
             "ground track",
             "east (m)",
             "north (m)",
-            &one(&track),
+            of(&|o| (o.1.y, o.1.x)),
             true,
-        )?;
-        lines(
-            &dir.join(format!("height.{ext}")),
+        ),
+        (
+            "height",
             "height over time",
             "time (s)",
             "height (m)",
-            &one(&height),
+            of(&|o| (o.0, -o.1.z)),
             false,
-        )?;
-        lines(
-            &dir.join(format!("stance.{ext}")),
+        ),
+        (
+            "stance",
             "stance (1) over time",
             "time (s)",
             "stance",
-            &one(&stance),
+            of(&|o| (o.0, o.2 as u8 as f64)),
             false,
-        )?;
-    }
-    Ok(())
-}
-
-/// `--plot DIR`'s `stride_length` and `stride_speed` over time (each stride at its end), PNG
-/// and SVG, into a directory [`plot_points`] prepared.
-///
-/// # Errors
-/// A message naming the file.
-pub fn plot_strides(dir: &Path, strides: &[zupt_core::strides::Stride]) -> Result<()> {
-    use crate::plot::{lines, Series};
-    let pick = |f: fn(&zupt_core::strides::Stride) -> f64| -> Vec<(f64, f64)> {
-        strides.iter().map(|s| (s.t_end_s, f(s))).collect()
-    };
-    let (length, speed) = (pick(|s| s.length_m), pick(|s| s.speed_m_s));
-    let one = |points| {
-        [Series {
-            label: "estimate".into(),
-            points,
-        }]
-    };
-    for ext in ["png", "svg"] {
-        lines(
-            &dir.join(format!("stride_length.{ext}")),
+        ),
+        (
+            "stride_length",
             "stride length",
             "time (s)",
             "stride length (m)",
-            &one(&length),
+            per_stride(|s| s.length_m),
             false,
-        )?;
-        lines(
-            &dir.join(format!("stride_speed.{ext}")),
+        ),
+        (
+            "stride_speed",
             "stride speed",
             "time (s)",
             "speed (m/s)",
-            &one(&speed),
+            per_stride(|s| s.speed_m_s),
             false,
-        )?;
+        ),
+    ];
+    for ext in ["png", "svg"] {
+        for (name, title, x, y, data, equal) in &pictures {
+            let series: Vec<Series> = tracks
+                .iter()
+                .zip(data)
+                .map(|(t, points)| Series {
+                    label: t.label.into(),
+                    points,
+                })
+                .collect();
+            lines(
+                &dir.join(format!("{name}.{ext}")),
+                title,
+                x,
+                y,
+                &series,
+                *equal,
+            )?;
+        }
     }
     Ok(())
 }

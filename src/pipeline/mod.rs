@@ -22,6 +22,7 @@ use std::path::{Path, PathBuf};
 use nalgebra::Vector3;
 use zupt_core::config::Config;
 use zupt_core::csv_reader::CsvReader;
+use zupt_core::gaps::Clock;
 use zupt_core::input;
 use zupt_core::io::{self, Format};
 use zupt_core::navigator::Navigator;
@@ -245,9 +246,13 @@ pub struct Prepared {
     pub has_truth: bool,
     /// Exact repeats of the row before, dropped by the reader.
     pub duplicates: usize,
-    /// The rate (Hz) lost samples are filled at (`--rate` with `--fill-gaps`, or a packet
-    /// counter's rate), if any.
+    /// The rate (Hz) lost samples are filled at (`--rate` with `--fill-gaps`, a packet
+    /// counter's rate, or the period of regular time stamps), if any.
     pub fill_rate_hz: Option<f64>,
+    /// The longest interval filled (s).
+    fill_max_s: f64,
+    /// Where `fill_rate_hz` comes from.
+    pub fill_clock: Clock,
     /// The reader's decisions, for the user.
     pub notes: Vec<String>,
     /// The reader's warnings.
@@ -344,13 +349,6 @@ impl Prepared {
             )
             .into());
         }
-        if spec.fill_gaps_s.is_some() && spec.rate_hz.or(spec.counter_rate_hz).is_none() {
-            return Err(format!(
-                "{}: --fill-gaps needs --rate HZ, the sensor's sample rate (an Xsens PacketCounter brings its own)",
-                label.display()
-            )
-            .into());
-        }
         let mut notes = preset_notes;
         notes.extend(reader_notes);
         let mut warnings = reader_warnings;
@@ -365,18 +363,34 @@ impl Prepared {
         }
         let transform =
             input::decide(&scan, &spec, &mut notes, &mut warnings).expect("rows were read");
+        let fill = fill_plan(&spec, &scan, &transform)
+            .map_err(|m| Error::from(format!("{}: {m}", label.display())))?;
+        let mean_dt_s = match fill {
+            // A counter whose lost samples are filled runs at its own rate.
+            Some((rate, _, Clock::Declared)) if spec.counter_rate_hz.is_some() && scan.n > 1 => {
+                Some(1.0 / rate)
+            }
+            // Regular stamps with lost samples: their mean interval counts the gaps, their
+            // period does not (a record with none keeps its mean, and its bits).
+            Some((rate, _, Clock::Stamps)) => scan.mean_dt_s(&transform).map(|m| {
+                if m > (1.0 + LOST_MEAN_EXCESS) / rate {
+                    1.0 / rate
+                } else {
+                    m
+                }
+            }),
+            _ => scan.mean_dt_s(&transform),
+        };
         Ok(Self {
             format,
             n: scan.n,
-            // A counter whose lost samples are filled runs at its own rate.
-            mean_dt_s: match spec.counter_rate_hz.filter(|_| spec.fill_gaps_s.is_some()) {
-                Some(rate) if scan.n > 1 => Some(1.0 / rate),
-                _ => scan.mean_dt_s(&transform),
-            },
+            mean_dt_s,
             has_stance,
             has_truth,
             duplicates,
-            fill_rate_hz: spec.fill_gaps_s.and(spec.rate_hz.or(spec.counter_rate_hz)),
+            fill_rate_hz: fill.map(|f| f.0),
+            fill_max_s: fill.map_or(0.0, |f| f.1),
+            fill_clock: fill.map_or(Clock::Declared, |f| f.2),
             notes,
             warnings,
             kind: Kind::Csv(Box::new(Delimited {
@@ -400,6 +414,8 @@ impl Prepared {
             has_truth: rec.truth_pos_m.is_some(),
             duplicates: 0,
             fill_rate_hz: None,
+            fill_max_s: 0.0,
+            fill_clock: Clock::Declared,
             notes: rec.notes.clone(),
             warnings: rec.warnings.clone(),
             kind: Kind::Record(Box::new(rec)),
@@ -485,10 +501,9 @@ impl Prepared {
                 let label = source.label();
                 let e = Error::from;
                 let mut r = CsvReader::new(label, source.open()?, *pyshoe, spec).map_err(e)?;
-                let mut filler = self
-                    .fill_rate_hz
-                    .zip(spec.fill_gaps_s)
-                    .map(|(rate, max)| zupt_core::gaps::GapFiller::new(rate, max));
+                let mut filler = self.fill_rate_hz.map(|rate| {
+                    zupt_core::gaps::GapFiller::with_clock(rate, self.fill_max_s, self.fill_clock)
+                });
                 // The filler checks the intervals itself.
                 let gaps = (spec.rate_hz.is_none() && filler.is_none())
                     .then_some(self.mean_dt_s)
@@ -548,6 +563,43 @@ impl Prepared {
                 Ok(())
             }
         }
+    }
+}
+
+/// How far (relative) the mean interval of regular time stamps may exceed their period before
+/// the record counts as having lost samples, and the filter runs on the period: 0.1 %.
+const LOST_MEAN_EXCESS: f64 = 1e-3;
+
+/// What pass 2 fills, if anything: rate (Hz), longest interval (s) and clock.
+/// - `--rate` with `--fill-gaps`, or a packet counter: the declared rate, up to `--fill-gaps`
+///   (a counter's default [`zupt_core::gaps::DEFAULT_FILL_S`]);
+/// - time stamps and no `--rate`: their own period when they are regular
+///   ([`zupt_core::gaps::stamp_period_s`]), up to `--fill-gaps` or by default
+///   [`zupt_core::gaps::DEFAULT_FILL_S`];
+/// - `--rate` alone re-times every row and fills nothing.
+///
+/// # Errors
+/// `--fill-gaps` on stamps too irregular to give a period, naming `--rate`.
+fn fill_plan(
+    spec: &input::InputSpec,
+    scan: &input::Scan,
+    tr: &input::Transform,
+) -> std::result::Result<Option<(f64, f64, Clock)>, String> {
+    let declared = spec.rate_hz.or(spec.counter_rate_hz);
+    if let Some(rate) = declared {
+        return Ok(spec.fill_gaps_s.map(|max| (rate, max, Clock::Declared)));
+    }
+    let head: Vec<f64> = scan.head_dt.iter().map(|&d| tr.stamp_s(d)).collect();
+    match (zupt_core::gaps::stamp_period_s(&head), spec.fill_gaps_s) {
+        (Some(p), max) => Ok(Some((
+            1.0 / p,
+            max.unwrap_or(zupt_core::gaps::DEFAULT_FILL_S),
+            Clock::Stamps,
+        ))),
+        (None, Some(_)) => Err(
+            "--fill-gaps: the time stamps are too irregular to give the sensor's period (fewer than nine in ten of the first intervals within 30 % of it): give --rate HZ, the sensor's sample rate, with --fill-gaps".into(),
+        ),
+        (None, None) => Ok(None),
     }
 }
 

@@ -1,0 +1,124 @@
+//! `zupt run --input LEFT --input RIGHT`: both feet of one walk in one command (the shared
+//! Xsens MTw walk 1-4, one sensor on each foot). Each foot's outputs are those of its run
+//! alone, byte for byte; the pictures hold both tracks; a swapped or doubled pair is refused
+//! before anything is read or written.
+
+mod common;
+use common::{success, success_json, temp_dir, zupt};
+use std::path::{Path, PathBuf};
+
+fn walk(foot: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../shared/data/xsens-mtw/1-4_{foot}.txt"))
+}
+
+/// Each foot's trajectory, strides and summary are its single run's; `--plot` draws both.
+#[test]
+fn both_feet_are_each_foots_own_run() {
+    let dir = temp_dir("both-feet");
+    let out = zupt()
+        .args(["run", "--summary-json", "--input"])
+        .arg(walk("lf"))
+        .arg("--input")
+        .arg(walk("rf"))
+        .arg("--output")
+        .arg(dir.join("track.csv"))
+        .arg("--strides")
+        .arg(dir.join("strides.csv"))
+        .arg("--plot")
+        .arg(dir.join("plot"))
+        .output()
+        .unwrap();
+    let both = success_json(&out);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("zupt: note: left: ") && err.contains("zupt: note: right: "),
+        "{err}"
+    );
+    for (foot, file) in [("left", "lf"), ("right", "rf")] {
+        let alone = dir.join(foot);
+        std::fs::create_dir_all(&alone).unwrap();
+        let o = zupt()
+            .args(["run", "--summary-json", "--input"])
+            .arg(walk(file))
+            .arg("--output")
+            .arg(alone.join("track.csv"))
+            .arg("--strides")
+            .arg(alone.join("strides.csv"))
+            .output()
+            .unwrap();
+        let j = success_json(&o);
+        assert_eq!(both[foot], j, "{foot}");
+        for name in ["track", "strides"] {
+            let a = std::fs::read(dir.join(format!("{name}_{foot}.csv"))).unwrap();
+            let b = std::fs::read(alone.join(format!("{name}.csv"))).unwrap();
+            assert!(a == b, "{name}_{foot}.csv differs from the foot's own run");
+        }
+    }
+    assert_eq!(both.as_object().unwrap().len(), 2);
+    for pic in [
+        "ground_track",
+        "height",
+        "stance",
+        "stride_length",
+        "stride_speed",
+    ] {
+        let svg = std::fs::read_to_string(dir.join("plot").join(format!("{pic}.svg"))).unwrap();
+        let legend = |foot: &str| svg.lines().any(|l| l.trim() == foot);
+        assert!(
+            legend("left") && legend("right"),
+            "{pic}.svg lacks a foot's legend"
+        );
+        assert!(dir.join("plot").join(format!("{pic}.png")).is_file());
+    }
+}
+
+/// A swapped pair (the right foot's file first), one file twice or three inputs are refused
+/// naming the fix, before any output is written; the print-config of both names each foot.
+#[test]
+fn a_swapped_or_doubled_pair_is_refused() {
+    let dir = temp_dir("feet-refused");
+    let refused = |args: &[&Path]| {
+        let mut c = zupt();
+        c.arg("run").arg("--output").arg(dir.join("t.csv"));
+        for a in args {
+            c.arg("--input").arg(a);
+        }
+        let o = c.output().unwrap();
+        assert_eq!(o.status.code(), Some(1));
+        String::from_utf8_lossy(&o.stderr).into_owned()
+    };
+    let (l, r) = (walk("lf"), walk("rf"));
+    let e = refused(&[&r, &l]);
+    assert!(e.contains("swap them"), "{e}");
+    let e = refused(&[&l, &l]);
+    assert!(e.contains("is given twice"), "{e}");
+    let e = refused(&[&l, &r, &l]);
+    assert!(e.contains("--input given 3 times"), "{e}");
+    assert_eq!(
+        std::fs::read_dir(&dir).unwrap().count(),
+        0,
+        "nothing written"
+    );
+    // An existing output of either foot is refused before the other foot runs.
+    std::fs::write(dir.join("t_right.csv"), "mine\n").unwrap();
+    let e = refused(&[&l, &r]);
+    assert!(e.contains("t_right.csv") && e.contains("--force"), "{e}");
+    assert!(!dir.join("t_left.csv").exists());
+    assert_eq!(
+        std::fs::read_to_string(dir.join("t_right.csv")).unwrap(),
+        "mine\n"
+    );
+    let o = zupt()
+        .args(["run", "--print-config", "--input"])
+        .arg(&l)
+        .arg("--input")
+        .arg(&r)
+        .output()
+        .unwrap();
+    success(&o);
+    let t = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        t.starts_with("# left foot: ") && t.contains("\n# right foot: "),
+        "{t}"
+    );
+}
