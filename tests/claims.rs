@@ -15,7 +15,7 @@ fn rows() -> &'static [zupt::montecarlo::TrialRow] {
             harshness: vec![1.0],
             seed: 2022,
             // The paper's fixed detector, as these claims were measured with.
-            stance: "shoe".into(),
+            stance: zupt::montecarlo::McStance::Shoe,
             scenario_params: ScenarioParams {
                 strides: 8,
                 ..Default::default()

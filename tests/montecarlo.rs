@@ -415,7 +415,7 @@ fn impossible_sizes_are_refused_before_the_output_is_touched() {
     )
     .unwrap();
     let out = dir.join("mc");
-    let cases: [(&[&str], &str); 6] = [
+    let cases: [(&[&str], &str); 5] = [
         (&["--trials", "100000000"], "more than 1000000 trials"),
         (
             &[
@@ -431,10 +431,6 @@ fn impossible_sizes_are_refused_before_the_output_is_touched() {
         (
             &["--trials", "1", "--tune-threshold", "--tune-trials", "0"],
             "--tune-trials 0: need 1 to",
-        ),
-        (
-            &["--trials", "1", "--tune-threshold", "--shard", "3/2"],
-            "--shard 3/2: need 0 <= I < N",
         ),
         (
             &["--config", long.to_str().unwrap()],
@@ -455,6 +451,26 @@ fn impossible_sizes_are_refused_before_the_output_is_touched() {
         assert!(err.contains(want), "{args:?}: {err}");
         assert!(!out.exists(), "{args:?} touched {}", out.display());
     }
+    // A flag's value that does not parse is a usage error (exit 2), named by the flag.
+    let mut cmd = zupt();
+    cmd.args([
+        "montecarlo",
+        "--trials",
+        "1",
+        "--tune-threshold",
+        "--shard",
+        "3/2",
+        "--out",
+    ])
+    .arg(&out);
+    let st = output_within(cmd, 60);
+    let err = String::from_utf8(st.stderr).unwrap();
+    assert_eq!(st.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("invalid value '3/2' for '--shard <I/N>': need 0 <= I < N"),
+        "{err}"
+    );
+    assert!(!out.exists());
 }
 
 /// Run `cmd` and collect its output, killing it (and failing) if it runs longer than

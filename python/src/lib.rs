@@ -471,22 +471,26 @@ fn montecarlo(
     force: bool,
     physics: Option<&str>,
 ) -> PyResult<()> {
-    let list = |v: Option<Vec<String>>| v.map(|v| v.join(","));
-    let nums = |v: Option<Vec<f64>>| list(v.map(|v| v.iter().map(|x| format!("{x:?}")).collect()));
+    use zupt::montecarlo::{List, Shard};
+    let shard = shard
+        .map(|(i, n)| {
+            Shard::new(i, n).map_err(|e| PyValueError::new_err(format!("shard=({i}, {n}): {e}")))
+        })
+        .transpose()?;
     let a = zupt::montecarlo::McArgs {
         config,
         trials,
-        variants: list(variants.map(|v| v.iter().map(u8::to_string).collect())),
-        imu: list(imu),
-        harshness: nums(harshness),
-        rate: nums(rate_hz),
+        variants: variants.map(List),
+        imu: imu.map(List),
+        harshness: harshness.map(List),
+        rate: rate_hz.map(List),
         scenario,
         seed,
-        stance,
+        stance: parse("stance", stance.as_deref())?,
         smooth,
         walks,
         noise_seeds,
-        shard: shard.map(|(i, n)| format!("{i}/{n}")),
+        shard,
         resume,
         force,
         physics: parse("physics", physics)?,

@@ -4,16 +4,6 @@
 
 use super::*;
 
-pub(super) fn parse_list<T: std::str::FromStr>(flag: &str, s: &str) -> Result<Vec<T>> {
-    s.split(',')
-        .map(|x| {
-            x.trim()
-                .parse::<T>()
-                .map_err(|_| format!("--{flag}: `{x}` is not valid").into())
-        })
-        .collect()
-}
-
 /// The experiment from defaults, the config file and the flags.
 pub fn experiment_of(a: &McArgs) -> Result<Experiment> {
     let mut e = Experiment::default();
@@ -28,16 +18,16 @@ pub fn experiment_of(a: &McArgs) -> Result<Experiment> {
         e.trials = n;
     }
     if let Some(v) = &a.variants {
-        e.variants = parse_list("variants", v)?;
+        e.variants.clone_from(&v.0);
     }
     if let Some(v) = &a.imu {
-        e.imu = v.split(',').map(|s| s.trim().to_string()).collect();
+        e.imu.clone_from(&v.0);
     }
     if let Some(v) = &a.harshness {
-        e.harshness = parse_list("harshness", v)?;
+        e.harshness.clone_from(&v.0);
     }
     if let Some(v) = &a.rate {
-        e.rate_hz = parse_list("rate", v)?;
+        e.rate_hz.clone_from(&v.0);
     }
     if let Some(v) = &a.scenario {
         e.scenario = v.clone();
@@ -45,8 +35,8 @@ pub fn experiment_of(a: &McArgs) -> Result<Experiment> {
     if let Some(v) = a.seed {
         e.seed = v;
     }
-    if let Some(v) = &a.stance {
-        e.stance = v.clone();
+    if let Some(v) = a.stance {
+        e.stance = v;
     }
     if a.smooth {
         e.smooth = true;
@@ -58,7 +48,7 @@ pub fn experiment_of(a: &McArgs) -> Result<Experiment> {
         e.filter_noise = f;
     }
     if let Some(v) = &a.speed {
-        e.speed_m_s = parse_list("speed", v)?;
+        e.speed_m_s.clone_from(&v.0);
     }
     if let Some(g) = a.gait {
         e.gait = g;
@@ -150,14 +140,6 @@ pub fn experiment_of(a: &McArgs) -> Result<Experiment> {
             )
         })?;
     }
-    if !["adaptive", "shoe", "truth"].contains(&e.stance.as_str()) {
-        return Err(format!(
-            "{} {}: adaptive, shoe or truth",
-            origin("stance", a.stance.is_some(), "stance"),
-            e.stance
-        )
-        .into());
-    }
     // The walk of every cell (scenario, strides, pauses, duration), planned but not simulated.
     for id in trial_ids(&e).iter().filter(|t| t.k == 0) {
         let (spec, _) = trial_spec(&e, id)?;
@@ -197,19 +179,3 @@ pub(super) fn cell_count(e: &Experiment) -> usize {
 /// Most trials of one experiment, over all its cells: each is a simulated walk (about a
 /// second of CPU), and the trial list and every trial's rows are held in memory.
 pub const MAX_TRIALS: usize = 1_000_000;
-
-/// The shard `I/N` of `--shard` (`(0, 1)` without one).
-pub(super) fn shard_of(s: Option<&str>) -> Result<(usize, usize)> {
-    let Some(s) = s else {
-        return Ok((0, 1));
-    };
-    let (i, n) = s.split_once('/').ok_or("--shard I/N")?;
-    let (i, n): (usize, usize) = (
-        i.parse().map_err(|_| "--shard I/N")?,
-        n.parse().map_err(|_| "--shard I/N")?,
-    );
-    if n == 0 || i >= n {
-        return Err(format!("--shard {s}: need 0 <= I < N").into());
-    }
-    Ok((i, n))
-}

@@ -16,7 +16,6 @@ use clap::Args;
 use nalgebra::Vector3;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use zupt_core::detector::DetectorKind;
 use zupt_core::{navigator, Config};
 use zupt_gait_sim::gait::{FootMotion, GaitKind, GaitParams, Physics, GRAVITY};
 use zupt_gait_sim::imu_model::Clipped;
@@ -26,12 +25,14 @@ use crate::filter_noise::{self, FilterNoise, StanceResidual};
 use crate::outdir::{self, DirKind};
 use crate::simulate::{self, SimSpec};
 
+mod args;
 mod experiment;
 mod report;
 mod stats;
 mod trial;
 mod walks;
 
+pub use args::{List, McStance, Shard};
 use experiment::*;
 pub use experiment::{experiment_of, MAX_TRIALS};
 pub use report::*;
@@ -53,20 +54,20 @@ pub struct McArgs {
     pub trials: Option<usize>,
     /// Variants, comma-separated (1–7).
     #[arg(long)]
-    pub variants: Option<String>,
+    pub variants: Option<List<u8>>,
     /// IMU presets, comma-separated.
     #[arg(long)]
-    pub imu: Option<String>,
+    pub imu: Option<List<String>>,
     /// Harshness values, comma-separated.
     #[arg(long)]
-    pub harshness: Option<String>,
+    pub harshness: Option<List<f64>>,
     /// IMU output rates (Hz), comma-separated.
     #[arg(long)]
-    pub rate: Option<String>,
+    pub rate: Option<List<f64>>,
     /// Gait speeds (m/s), comma-separated: one cell each (0.5–2.0 walking, 2.5–4.0 running;
     /// `GaitParams::at_speed`). Default: the simulator's default walk.
     #[arg(long)]
-    pub speed: Option<String>,
+    pub speed: Option<List<f64>>,
     /// Gait of `--speed`: walk or run.
     #[arg(long)]
     pub gait: Option<GaitKind>,
@@ -86,7 +87,7 @@ pub struct McArgs {
     pub seed: Option<u64>,
     /// Stance: adaptive (the estimator's default detector), shoe (fixed threshold) or truth.
     #[arg(long)]
-    pub stance: Option<String>,
+    pub stance: Option<McStance>,
     /// Evaluate the smoothed tracks (Rauch–Tung–Striebel) instead of the forward filter's.
     #[arg(long)]
     pub smooth: bool,
@@ -104,8 +105,8 @@ pub struct McArgs {
     #[arg(long, default_value = "montecarlo")]
     pub out: PathBuf,
     /// Run only trials with index ≡ I (mod N), as `I/N`, and write partial results.
-    #[arg(long)]
-    pub shard: Option<String>,
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<Shard>,
     /// Tune the SHOE threshold γ on separate training walks first (variant 1's mean eq. 20
     /// error over `--tune-trials` walks, γ on a grid 10^(k/2), k = 4…12), then evaluate with it.
     #[arg(long)]
@@ -197,8 +198,8 @@ pub struct Experiment {
     pub scenario_params: ScenarioParams,
     /// Experiment seed.
     pub seed: u64,
-    /// `adaptive`, `shoe` or `truth`.
-    pub stance: String,
+    /// Where the stance comes from.
+    pub stance: McStance,
     /// Smoothed tracks instead of the forward filter's.
     pub smooth: bool,
     /// SHOE threshold γ.
@@ -237,7 +238,7 @@ impl Default for Experiment {
                 ..Default::default()
             },
             seed: 1,
-            stance: "adaptive".into(),
+            stance: McStance::Adaptive,
             smooth: false,
             detector_threshold: Config::default().detector.threshold,
             walks: 0,
@@ -398,7 +399,10 @@ impl TrialRow {
 /// Run the command.
 pub fn run(a: McArgs) -> Result<()> {
     let mut e = experiment_of(&a)?;
-    let (shard_i, shard_n) = shard_of(a.shard.as_deref())?;
+    let Shard {
+        index: shard_i,
+        count: shard_n,
+    } = a.shard.unwrap_or(Shard::WHOLE);
     if a.tune_threshold {
         let per_walk = TUNE_GRID_HALF_DECADES.len().saturating_mul(cell_count(&e));
         if a.tune_trials == 0 || a.tune_trials.saturating_mul(per_walk) > MAX_TRIALS {
@@ -764,7 +768,7 @@ mod tests {
                 variants: vec![1],
                 seed: mix(e.seed, 0x7ea1_0000),
                 detector_threshold: gamma,
-                stance: "shoe".into(),
+                stance: McStance::Shoe,
                 ..e.clone()
             };
             let rows = run_experiment(&t).unwrap();

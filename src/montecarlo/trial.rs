@@ -132,14 +132,6 @@ pub(super) fn trial_spec(e: &Experiment, id: &TrialId) -> Result<(SimSpec, usize
     Ok((spec, walk_k))
 }
 
-pub(super) fn detector_kind(stance: &str) -> DetectorKind {
-    match stance {
-        "truth" => DetectorKind::External,
-        "shoe" => DetectorKind::Shoe,
-        _ => DetectorKind::Adaptive,
-    }
-}
-
 /// Key of a cell: IMU, harshness, rate and speed (bits; `u64::MAX` for the default walk).
 pub(super) type CellId = (String, u64, u64, u64);
 
@@ -164,7 +156,7 @@ pub fn calibrate(e: &Experiment) -> Result<Calibration> {
         .par_iter()
         .map(|id| {
             let (spec, _) = trial_spec(e, id)?;
-            let r = filter_noise::stance_residual(&spec, detector_kind(&e.stance), e.filter_noise)?;
+            let r = filter_noise::stance_residual(&spec, e.stance.detector(), e.filter_noise)?;
             Ok((
                 (
                     id.imu.clone(),
@@ -266,8 +258,8 @@ pub(super) fn evaluate(
         cfg.gravity_m_s2 = spec.gravity_m_s2;
         cfg.sample_period_s = 1.0 / spec.imu.output_rate_hz;
         cfg.detector.threshold = e.detector_threshold;
-        let ext = e.stance == "truth";
-        cfg.detector.kind = detector_kind(&e.stance);
+        let ext = e.stance == McStance::Truth;
+        cfg.detector.kind = e.stance.detector();
         if e.filter_noise != FilterNoise::Openshoe {
             let r = cal
                 .get(&(
@@ -420,7 +412,7 @@ pub fn tune_threshold(e: &Experiment, trials: usize) -> Result<(f64, Vec<(f64, f
             variants: vec![1],
             seed: mix(e.seed, 0x7ea1_0000),
             detector_threshold: 10f64.powf(f64::from(k) / 2.0),
-            stance: "shoe".into(),
+            stance: McStance::Shoe,
             ..e.clone()
         })
         .collect();
