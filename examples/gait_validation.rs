@@ -13,35 +13,61 @@
 
 use std::path::Path;
 
+use clap::Parser;
 use zupt::gait_validation::{compare, mount_tilt_of, profile, recorded, simulated, tables};
+use zupt::simulate::MountTilt;
+use zupt_gait_sim::gait::{FootMotion, GaitKind, GaitParams};
+
+/// The example's flags: the simulated walk's gait, or a real reference.
+#[derive(Parser)]
+struct Flags {
+    /// Gait speed (m/s) of the simulated walk (`zupt simulate --speed`).
+    #[arg(long)]
+    speed: Option<f64>,
+    /// Walk or run, with `--speed`.
+    #[arg(long, default_value = "walk")]
+    gait: GaitKind,
+    /// Out-of-plane foot motion (`zupt simulate --foot-motion`).
+    #[arg(long, default_value = "planar")]
+    foot_motion: FootMotion,
+    /// The sensor's tilt on the shoe, deg (`zupt simulate --mount-tilt`).
+    #[arg(long, value_name = "ROLL,PITCH,YAW", allow_hyphen_values = true)]
+    mount_tilt: Option<MountTilt>,
+    /// The PyShoe walk in the simulated walk's place.
+    #[arg(long)]
+    real_reference: bool,
+    /// Simulate the sensor at the PyShoe walk's mounting tilt.
+    #[arg(long)]
+    tilt_of_real: bool,
+}
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let extra: Vec<String> = std::env::args().skip(1).collect();
-    let real_reference = extra.iter().any(|a| a == "--real-reference");
-    let tilt_of_real = extra.iter().any(|a| a == "--tilt-of-real");
-    let mut extra: Vec<String> = extra
-        .into_iter()
-        .filter(|a| a != "--real-reference" && a != "--tilt-of-real")
-        .collect();
+    let f = Flags::parse();
+    let mut gait = GaitParams::default().with_foot_motion(f.foot_motion);
+    if let Some(v) = f.speed {
+        gait = gait.at_speed(f.gait, v)?;
+    }
+    if let Some(MountTilt(t)) = f.mount_tilt {
+        gait.mount_tilt_deg = t;
+    }
     let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data");
     let test = std::fs::read_dir(data.join("pyshoe-vicon"))?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .find(|p| p.extension().is_some_and(|x| x == "csv"))
         .ok_or("no PyShoe walk in ../shared/data/pyshoe-vicon")?;
-    if tilt_of_real {
+    if f.tilt_of_real {
         let (r, _) = recorded(&test)?;
         let t = mount_tilt_of(&r).ok_or("the PyShoe walk is shorter than 0.5 s")?;
         eprintln!(
             "the PyShoe walk's mounting tilt: roll {:.1}°, pitch {:.1}°",
             t[0], t[1]
         );
-        extra.push(format!("--mount-tilt={},{},{}", t[0], t[1], t[2]));
+        gait.mount_tilt_deg = t;
     }
-    let extra: Vec<&str> = extra.iter().map(String::as_str).collect();
-    let (s, st) = if real_reference {
+    let (s, st) = if f.real_reference {
         recorded(&test)?
     } else {
-        simulated(&extra)?
+        simulated(gait)?
     };
     let sim = profile(&s, &st).ok_or("the reference walk has no stride")?;
     let mut files: Vec<_> = std::fs::read_dir(data.join("pyshoe-vicon"))?

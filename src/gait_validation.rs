@@ -143,36 +143,33 @@ pub const GOAL_CORRELATION: [f64; 7] = [0.8, 0.8, 0.5, 0.8, 0.5, 0.8, 0.5];
 pub const GOAL_PEAK_RATIO: (f64, f64) = (0.67, 1.5);
 
 /// The simulated walk compared: `zupt simulate --scenario straight --imu ideal --rate 200
-/// --seed 1` plus `extra` flags (e.g. `--speed 1.4`), with the ideal sensor's samples averaged
-/// over each output interval (`decimation = "average"`) instead of point samples; its IMU
-/// samples and foot-flat truth.
+/// --seed 1` with the gait `gait` (`GaitParams::default()` for the default walk; its speed,
+/// foot motion or mounting tilt for the others), the ideal sensor's samples averaged over
+/// each output interval (`decimation = "average"`) instead of point samples; its IMU samples
+/// and foot-flat truth.
 ///
 /// # Errors
-/// The simulator's error.
-pub fn simulated(extra: &[&str]) -> crate::error::Result<(Vec<ImuSample>, Vec<bool>)> {
-    use clap::Parser;
-    #[derive(Parser)]
-    struct Wrap {
-        #[command(flatten)]
-        a: crate::simulate::SimArgs,
-    }
-    let mut args = vec![
-        "simulate",
-        "--scenario",
-        "straight",
-        "--imu",
-        "ideal",
-        "--rate",
-        "200",
-        "--seed",
-        "1",
-    ];
-    args.extend_from_slice(extra);
-    let w = Wrap::try_parse_from(args).map_err(|e| e.to_string())?;
-    let mut spec = crate::simulate::spec_of(&w.a)?;
+/// A gait that does not validate, or the simulator's error.
+pub fn simulated(
+    gait: zupt_gait_sim::gait::GaitParams,
+) -> crate::error::Result<(Vec<ImuSample>, Vec<bool>)> {
+    let mut imu = crate::simulate::load_imu("ideal")?;
+    crate::simulate::set_rate(&mut imu, 200.0)?;
     // Averaged over each output interval, as a sensor's decimation does: point samples would
     // let the heel strike's content above 100 Hz alias into the 200 Hz record.
-    spec.imu.decimation = zupt_gait_sim::imu_model::Decimation::Average;
+    imu.decimation = zupt_gait_sim::imu_model::Decimation::Average;
+    gait.validate()?;
+    let seed = 1;
+    let spec = crate::simulate::SimSpec {
+        scenario: "straight".into(),
+        seed,
+        imu_seed: zupt_gait_sim::gait::imu_seed_of(seed),
+        gravity_m_s2: zupt_gait_sim::gait::GRAVITY,
+        gait,
+        scenario_params: zupt_gait_sim::scenario::ScenarioParams::default(),
+        imu,
+        stats: None,
+    };
     let run = crate::simulate::run_spec(&spec)?;
     Ok((run.imu, run.stance))
 }

@@ -4,6 +4,7 @@
 use std::path::Path;
 
 use zupt::gait_validation::{compare, profile, recorded, simulated, CHANNELS, GOAL_CORRELATION};
+use zupt_gait_sim::gait::{FootMotion, GaitParams};
 
 fn pyshoe_walk() -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -15,7 +16,7 @@ fn pyshoe_walk() -> std::path::PathBuf {
 /// resampled over their own duration. A record without a stance onset has no profile.
 #[test]
 fn the_comparison_measures_shape_and_level() {
-    let (s, st) = simulated(&[]).unwrap();
+    let (s, st) = simulated(GaitParams::default()).unwrap();
     let p = profile(&s, &st).expect("strides");
     assert!(p.strides >= 5, "{}", p.strides);
     let c = compare(&p, &p);
@@ -45,7 +46,7 @@ fn the_comparison_measures_shape_and_level() {
 /// |f| do not meet theirs (docs/RESULTS.md's table): the simulated foot moves in a plane.
 #[test]
 fn the_default_walk_pitches_like_a_real_one() {
-    let (s, st) = simulated(&[]).unwrap();
+    let (s, st) = simulated(GaitParams::default()).unwrap();
     let sim = profile(&s, &st).unwrap();
     let (r, rst) = recorded(&pyshoe_walk()).unwrap();
     let real = profile(&r, &rst).unwrap();
@@ -67,9 +68,9 @@ fn the_default_walk_pitches_like_a_real_one() {
 fn natural_foot_motion_leaves_the_plane() {
     let (r, rst) = recorded(&pyshoe_walk()).unwrap();
     let real = profile(&r, &rst).unwrap();
-    let (s, st) = simulated(&[]).unwrap();
+    let (s, st) = simulated(GaitParams::default()).unwrap();
     let planar = compare(&profile(&s, &st).unwrap(), &real);
-    let (s, st) = simulated(&["--foot-motion", "natural"]).unwrap();
+    let (s, st) = simulated(GaitParams::default().with_foot_motion(FootMotion::Natural)).unwrap();
     let natural = compare(&profile(&s, &st).unwrap(), &real);
     for k in [2, 6] {
         assert!(planar.correlation[k].abs() < 0.2, "{}", CHANNELS[k]);
