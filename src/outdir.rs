@@ -190,6 +190,18 @@ pub fn remove_partials() {
     }
 }
 
+/// Write `bytes` to `path` whole or not at all: under a temporary name beside it (removed by
+/// a signal), then moved into place, so an earlier file is replaced only by a complete one.
+///
+/// # Errors
+/// A message naming the file.
+pub fn write_whole(path: &Path, bytes: &[u8]) -> Result<()> {
+    let mut staged = Staged::default();
+    let tmp = staged.path(path);
+    std::fs::write(&tmp, bytes).map_err(|e| Error::io(path, e))?;
+    staged.commit()
+}
+
 /// Files written under temporary names beside their final ones, moved into place together by
 /// [`Staged::commit`]; dropped uncommitted, they are removed. An existing output is replaced
 /// only when every new file is whole.
@@ -235,5 +247,36 @@ impl Drop for Staged {
             let _ = std::fs::remove_file(tmp);
             forget_partial(tmp);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `write_whole` replaces a file's content and leaves no temporary file; when the move
+    /// fails (the target is a directory), the temporary file is gone and the target untouched.
+    #[test]
+    fn write_whole_replaces_or_leaves_alone() {
+        let dir = std::env::temp_dir().join(format!("zupt-write-whole-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(dir.join("taken")).unwrap();
+        std::fs::write(dir.join("taken").join("x"), "mine").unwrap();
+        let f = dir.join("summary.md");
+        std::fs::write(&f, "old").unwrap();
+        write_whole(&f, b"new").unwrap();
+        assert_eq!(std::fs::read_to_string(&f).unwrap(), "new");
+        assert!(write_whole(&dir.join("taken"), b"new").is_err());
+        assert_eq!(
+            std::fs::read_to_string(dir.join("taken").join("x")).unwrap(),
+            "mine"
+        );
+        let mut names: Vec<String> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        assert_eq!(names, ["summary.md", "taken"]);
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

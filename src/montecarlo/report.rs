@@ -153,8 +153,10 @@ pub fn write_summary(dir: &Path, e: &Experiment, rows: &[TrialRow]) -> Result<se
     Ok(j)
 }
 
+/// Write `s` to `p` whole or not at all: under a temporary name beside it, moved into place
+/// when complete (a signal or a full disk leaves the earlier file, never a cut one).
 pub(super) fn write(p: &Path, s: &str) -> Result<()> {
-    std::fs::write(p, s).map_err(|e| crate::error::Error::io(p, e))
+    crate::outdir::write_whole(p, s.as_bytes())
 }
 
 pub(super) fn read_jsonl(p: &Path) -> Result<(Option<Experiment>, Vec<TrialRow>)> {
