@@ -72,7 +72,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let mut ratios = Vec::new();
             for (_, path, published, _) in &trials {
                 let p = plan(path.clone(), v, stance, smooth, config.clone());
-                let j = engine::execute(&p)?.summary;
+                let j = engine::execute(&p)?.summary.to_json();
                 ratios.push(j["armse_2d_m"].as_f64().ok_or("no ARMSE")? / published);
             }
             let cells: Vec<String> = ratios.iter().map(|r| format!("{r:.2}")).collect();

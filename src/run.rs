@@ -347,9 +347,9 @@ pub fn run(a: RunArgs) -> Result<()> {
     let j = &report.summary;
     report_warnings(j);
     if a.summary_json {
-        print_json(j)?;
+        print_json(&j.to_json())?;
     }
-    let n = j["warnings"].as_array().map_or(0, Vec::len);
+    let n = j.warnings.len();
     if a.strict && n > 0 {
         return Err(crate::error::Error::Strict(n));
     }
@@ -422,8 +422,8 @@ fn run_feet(a: &RunArgs) -> Result<()> {
     let mut n = 0;
     for ((foot, _), r) in feet.iter().zip(&reports) {
         report_warnings(&r.summary);
-        n += r.summary["warnings"].as_array().map_or(0, Vec::len);
-        both.insert(foot.name().into(), r.summary.clone());
+        n += r.summary.warnings.len();
+        both.insert(foot.name().into(), r.summary.to_json());
     }
     if a.summary_json {
         print_json(&serde_json::Value::Object(both))?;

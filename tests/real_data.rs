@@ -32,7 +32,7 @@ fn args(input: PathBuf, variant: u8, stance: Option<&str>, quirk: bool) -> Plan 
 
 /// The summary of the engine behind `zupt run --summary-json`.
 fn summarize(p: &Plan) -> serde_json::Value {
-    engine::execute(p).unwrap().summary
+    engine::execute(p).unwrap().summary.to_json()
 }
 
 fn openshoe() -> PathBuf {

@@ -259,7 +259,7 @@ fn run<'py>(
     let out = PyDict::new(py);
     out.set_item("trajectory", traj)?;
     out.set_item("strides", PyBytes::new(py, &strides))?;
-    out.set_item("summary", report.summary.to_string())?;
+    out.set_item("summary", report.summary.to_json().to_string())?;
     out.set_item("notes", notes)?;
     out.set_item(
         "config",

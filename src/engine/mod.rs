@@ -15,7 +15,7 @@
 //! use zupt::engine::{execute, Input, Plan};
 //! let plan = Plan::new(Input::Path("walk.csv".into()));
 //! let report = execute(&plan)?;
-//! println!("{}", report.summary["end_error_horizontal_m"]);
+//! println!("{} m", report.summary.end_error_horizontal_m);
 //! # Ok::<(), zupt::error::Error>(())
 //! ```
 
@@ -26,7 +26,7 @@ use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
 use crate::filter_noise::{self, FilterNoise};
-use crate::pipeline::{stream, Prepared, Source, Stats};
+use crate::pipeline::{stream, Prepared, RunSummary, Source, Stats};
 use crate::simulate::SimSpec;
 use crate::trajectory::TrajectoryWriter;
 use zupt_core::config::{Config, HeightHold};
@@ -431,8 +431,8 @@ fn refuse_declarations(label: &Path, spec: &InputSpec, what: &str) -> Result<()>
 
 /// What a run found.
 pub struct Report {
-    /// The summary (the `--summary-json` object).
-    pub summary: serde_json::Value,
+    /// The summary (the `--summary-json` object is [`RunSummary::to_json`]).
+    pub summary: RunSummary,
     /// Every stride.
     pub strides: Vec<Stride>,
     /// The configuration it ran.
@@ -537,23 +537,23 @@ pub fn run_loaded(plan: &Plan, loaded: &Loaded, cfg: Config) -> Result<Report> {
     warnings.extend(period_warning(&cfg, input.mean_dt_s));
     let mut j = stats.summary(&cfg, warnings, plan.estimator.variant_number());
     if input.duplicates > 0 {
-        j["checks"]["duplicate_rows"] = input.duplicates.into();
+        j.checks.duplicate_rows = Some(input.duplicates);
     }
     if input.fill_rate_hz.is_some() {
-        j["checks"]["filled_samples"] = filled.samples.into();
-        j["checks"]["filled_gaps"] = filled.gaps.into();
+        j.checks.filled_samples = Some(filled.samples);
+        j.checks.filled_gaps = Some(filled.gaps);
     }
     if let (Some((spec, cps)), Some(at)) = (&loaded.simulated, &stats.at_times) {
         let picked = at.picked();
-        j["distance_m"] = spec.stats.map(|s| s.distance_m).unwrap_or(f64::NAN).into();
+        j.distance_m = Some(spec.stats.map(|s| s.distance_m).unwrap_or(f64::NAN));
         if let Some((h, v, y)) = checkpoints::errors_at(&picked, cps) {
-            j["checkpoint_rms_horizontal_m"] = h.into();
-            j["checkpoint_rms_height_m"] = v.into();
-            j["checkpoint_rms_yaw_deg"] = y.into();
+            j.checkpoint_rms_horizontal_m = Some(h);
+            j.checkpoint_rms_height_m = Some(v);
+            j.checkpoint_rms_yaw_deg = Some(y);
         }
         if let Some((h, v)) = checkpoints::end_error_at(&picked, cps) {
-            j["end_error_to_truth_horizontal_m"] = h.into();
-            j["end_error_to_truth_vertical_m"] = v.into();
+            j.end_error_to_truth_horizontal_m = Some(h);
+            j.end_error_to_truth_vertical_m = Some(v);
         }
     }
     if let Some(w) = writer {

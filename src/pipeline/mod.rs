@@ -30,10 +30,12 @@ use zupt_core::{ImuSample, Output};
 
 mod scan;
 mod stats;
+mod summary;
 
 pub use scan::PARALLEL_SCAN_BYTES;
 use scan::{scan_in_two, scan_whole};
 pub use stats::{PlotPoint, PlotPoints, Stats, TruthTrack, ARMSE_ALIGN_M};
+pub use summary::{RunChecks, RunSummary, StrideSummary, StrideTruth};
 
 /// Bytes of a file looked at to recognise its format and preset.
 pub const HEAD_BYTES: usize = 64 * 1024;

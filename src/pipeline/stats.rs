@@ -7,6 +7,7 @@ use zupt_core::config::Config;
 use zupt_core::strides::{Stride, StrideTracker};
 use zupt_core::{metrics, ImuSample, Output};
 
+use super::summary::{RunChecks, RunSummary, StrideSummary, StrideTruth};
 use super::PLOT_POINTS;
 
 /// Estimated and true positions of an input with ground truth, and the filter's position σ
@@ -140,7 +141,7 @@ impl Stats {
     }
 
     /// The summary object (the `--summary-json` object); `warnings` are the reader's.
-    pub fn summary(&self, cfg: &Config, warnings: Vec<String>, variant: u8) -> serde_json::Value {
+    pub fn summary(&self, cfg: &Config, warnings: Vec<String>, variant: u8) -> RunSummary {
         let first = self.first.map(|x| x.1).unwrap_or_default();
         let last = self.last.map(|x| x.1).unwrap_or_default();
         let (eh, ev) = metrics::end_error(&first, &last);
@@ -148,26 +149,38 @@ impl Stats {
         warnings.extend(self.aligned.and_then(|a| a.warning()));
         let checks = self.checks.clone().finish(cfg, warnings);
         let strides = self.all_strides();
-        let mut j = serde_json::json!({
-            "variant": variant,
-            "samples": self.outputs,
-            "duration_s": self.last.map_or(0.0, |x| x.0) - self.first.map_or(0.0, |x| x.0),
-            "stance_fraction": checks.stance_fraction,
-            "end_error_horizontal_m": eh,
-            "end_error_vertical_m": ev,
-            "end_position_ned_m": [last.x, last.y, last.z],
-            "detector": cfg.detector.kind,
-            "detector_threshold": cfg.detector.threshold,
-            "stance_count": checks.stance_count,
-            "longest_stance_gap_s": checks.longest_stance_gap_s,
-            "warnings": checks.warnings,
-            "checks": checks,
-            "strides": stride_summary(&strides, self.strides.phases()),
-        });
-        if let Some(a) = self.aligned.filter(|a| a.held > 0) {
-            j["checks"]["held_samples"] = a.held.into();
-            j["checks"]["aligned_at_s"] = a.t_s.into();
-        }
+        let held = self.aligned.filter(|a| a.held > 0);
+        let mut j = RunSummary {
+            variant,
+            samples: self.outputs,
+            duration_s: self.last.map_or(0.0, |x| x.0) - self.first.map_or(0.0, |x| x.0),
+            stance_fraction: checks.stance_fraction,
+            end_error_horizontal_m: eh,
+            end_error_vertical_m: ev,
+            end_position_ned_m: [last.x, last.y, last.z],
+            detector: cfg.detector.kind,
+            detector_threshold: cfg.detector.threshold,
+            stance_count: checks.stance_count,
+            longest_stance_gap_s: checks.longest_stance_gap_s,
+            warnings: checks.warnings.clone(),
+            checks: RunChecks {
+                checks,
+                held_samples: held.map(|a| a.held),
+                aligned_at_s: held.map(|a| a.t_s),
+                duplicate_rows: None,
+                filled_samples: None,
+                filled_gaps: None,
+            },
+            strides: stride_summary(&strides, self.strides.phases()),
+            armse_2d_m: None,
+            truth_consistency: None,
+            distance_m: None,
+            checkpoint_rms_horizontal_m: None,
+            checkpoint_rms_height_m: None,
+            checkpoint_rms_yaw_deg: None,
+            end_error_to_truth_horizontal_m: None,
+            end_error_to_truth_vertical_m: None,
+        };
         if let Some(tr) = &self.truth {
             // Over the navigated samples: those held before the alignment are not a track.
             let from = self.aligned.map_or(0, |a| a.held as usize);
@@ -179,41 +192,36 @@ impl Stats {
             // directly. (Mirroring e, as if the Vicon frame were z-up with x-y of opposite
             // handedness, gives 1.01 m on the PyShoe walk instead of 0.025 m: the frames share
             // their handedness.)
-            if let Some(a) = metrics::armse_2d(est, truth, ARMSE_ALIGN_M) {
-                j["armse_2d_m"] = a.into();
-            }
+            j.armse_2d_m = metrics::armse_2d(est, truth, ARMSE_ALIGN_M);
             // Can the filter's σ be trusted on this walk: its horizontal NEES against the truth.
-            if let Some(c) = metrics::horizontal_consistency(est, std, truth, ARMSE_ALIGN_M) {
-                j["truth_consistency"] = serde_json::to_value(c).unwrap_or_default();
-            }
-            if let Some(v) = stride_truth(&strides, tr) {
-                j["strides"]["truth"] = v;
-            }
+            j.truth_consistency = metrics::horizontal_consistency(est, std, truth, ARMSE_ALIGN_M);
+            j.strides.truth = stride_truth(&strides, tr);
         }
         j
     }
 }
 
-/// The summary's `strides` object: counts and the median of each column of
+/// The summary's `strides`: counts and the median of each column of
 /// [`zupt_core::strides::STRIDE_CSV_HEADER`] but the times.
-fn stride_summary(strides: &[Stride], phases: u64) -> serde_json::Value {
+fn stride_summary(strides: &[Stride], phases: u64) -> StrideSummary {
     let names = zupt_core::strides::STRIDE_CSV_HEADER.split(',');
-    let mut med = serde_json::Map::new();
+    let mut median = std::collections::BTreeMap::new();
     for (i, name) in names.enumerate().skip(2) {
         let m = metrics::median(strides.iter().map(|s| s.values()[i]).collect());
-        med.insert(name.to_string(), m.into());
+        median.insert(name.to_string(), m);
     }
-    serde_json::json!({
-        "count": strides.len(),
-        "stance_phases": phases,
-        "median": med,
-    })
+    StrideSummary {
+        count: strides.len(),
+        stance_phases: phases,
+        median,
+        truth: None,
+    }
 }
 
 /// The strides against the truth: the same strides' length and height change from the true
 /// positions at `t_start_s` and `t_end_s`. Strides that start before the alignment (the held
 /// samples) are left out. `None` without a stride.
-fn stride_truth(strides: &[Stride], tr: &TruthTrack) -> Option<serde_json::Value> {
+fn stride_truth(strides: &[Stride], tr: &TruthTrack) -> Option<StrideTruth> {
     let at = |t: f64| -> Option<Vector3<f64>> {
         let k = tr.t_s.partition_point(|&x| x < t);
         let k = if k > 0 && (k == tr.t_s.len() || t - tr.t_s[k - 1] < tr.t_s[k] - t) {
@@ -240,11 +248,11 @@ fn stride_truth(strides: &[Stride], tr: &TruthTrack) -> Option<serde_json::Value
     if len_err.is_empty() {
         return None;
     }
-    Some(serde_json::json!({
-        "count": len_err.len(),
-        "length_median_m": metrics::median(lengths),
-        "length_abs_error_median_m": metrics::median(len_err),
-        "length_rel_error_median": metrics::median(rel_err),
-        "height_change_abs_error_median_m": metrics::median(dh_err),
-    }))
+    Some(StrideTruth {
+        count: len_err.len(),
+        length_median_m: metrics::median(lengths),
+        length_abs_error_median_m: metrics::median(len_err),
+        length_rel_error_median: metrics::median(rel_err),
+        height_change_abs_error_median_m: metrics::median(dh_err),
+    })
 }
