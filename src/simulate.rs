@@ -204,6 +204,32 @@ fn write_file(path: &Path, f: impl FnOnce(&mut dyn Write) -> std::io::Result<()>
         .map_err(|e| crate::error::Error::io(path, e))
 }
 
+/// One CSV row of numbers written shortest round-trip (`zmij`, as `zupt run --output`: a
+/// field read back is the very `f64`), then flags as 0 or 1; about 3× faster than `{}`
+/// formatting, which is most of `zupt simulate`'s time at 8 kHz of truth.
+#[derive(Default)]
+struct Row {
+    num: zmij::Buffer,
+    line: Vec<u8>,
+}
+
+impl Row {
+    fn write(&mut self, w: &mut dyn Write, values: &[f64], flags: &[bool]) -> std::io::Result<()> {
+        self.line.clear();
+        for (k, &v) in values.iter().enumerate() {
+            if k > 0 {
+                self.line.push(b',');
+            }
+            self.line.extend_from_slice(self.num.format(v).as_bytes());
+        }
+        for &f in flags {
+            self.line.extend_from_slice(if f { b",1" } else { b",0" });
+        }
+        self.line.push(b'\n');
+        w.write_all(&self.line)
+    }
+}
+
 /// Write a simulated run to `dir` (imu.csv, truth.csv, checkpoints.csv, config.toml), each
 /// under a temporary name first: the four files replace an earlier run's only when all four
 /// are whole.
@@ -211,49 +237,24 @@ pub fn write_dir(dir: &Path, spec: &SimSpec, run: &SimRun) -> Result<()> {
     let mut staged = Staged::default();
     write_file(&staged.path(&dir.join("imu.csv")), |w| {
         writeln!(w, "t_s,ax,ay,az,gx,gy,gz,stance")?;
+        let mut row = Row::default();
         for (s, st) in run.imu.iter().zip(&run.stance) {
-            writeln!(
-                w,
-                "{},{},{},{},{},{},{},{}",
-                s.t_s,
-                s.acc_m_s2.x,
-                s.acc_m_s2.y,
-                s.acc_m_s2.z,
-                s.gyro_rad_s.x,
-                s.gyro_rad_s.y,
-                s.gyro_rad_s.z,
-                *st as u8
-            )?;
+            let (f, g) = (s.acc_m_s2, s.gyro_rad_s);
+            row.write(w, &[s.t_s, f.x, f.y, f.z, g.x, g.y, g.z], &[*st])?;
         }
         Ok(())
     })?;
     write_file(&staged.path(&dir.join("truth.csv")), |w| {
         writeln!(w, "t_s,pos_n_m,pos_e_m,pos_d_m,vel_n_m_s,vel_e_m_s,vel_d_m_s,qw,qx,qy,qz,wx_rad_s,wy_rad_s,wz_rad_s,fx_m_s2,fy_m_s2,fz_m_s2,contact,foot_flat")?;
+        let mut row = Row::default();
         for x in &run.walk.truth {
             let q = x.q_nb.quaternion();
-            writeln!(
-                w,
-                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-                x.t_s,
-                x.pos_m.x,
-                x.pos_m.y,
-                x.pos_m.z,
-                x.vel_m_s.x,
-                x.vel_m_s.y,
-                x.vel_m_s.z,
-                q.w,
-                q.i,
-                q.j,
-                q.k,
-                x.w_b.x,
-                x.w_b.y,
-                x.w_b.z,
-                x.f_b.x,
-                x.f_b.y,
-                x.f_b.z,
-                x.contact as u8,
-                x.foot_flat as u8
-            )?;
+            let (p, v, wb, fb) = (x.pos_m, x.vel_m_s, x.w_b, x.f_b);
+            let values = [
+                x.t_s, p.x, p.y, p.z, v.x, v.y, v.z, q.w, q.i, q.j, q.k, wb.x, wb.y, wb.z, fb.x,
+                fb.y, fb.z,
+            ];
+            row.write(w, &values, &[x.contact, x.foot_flat])?;
         }
         Ok(())
     })?;
