@@ -33,6 +33,7 @@ __all__ = [
     "simulate",
     "montecarlo",
     "merge",
+    "tables",
     "Navigator",
     "fmu_path",
     "Recording",
@@ -307,6 +308,60 @@ def merge(dirs: Sequence[Union[str, os.PathLike]], out: Union[str, os.PathLike],
     ``summary.json``. Shards of another run, or two that disagree on a trial, are refused."""
     _zupt.merge([os.fspath(d) for d in dirs], os.fspath(out), force=force)
     return json.loads(pathlib.Path(out, "summary.json").read_text())
+
+
+def tables(out: Union[str, os.PathLike], *, pandas: Optional[bool] = None) -> dict:
+    """The tables of a Monte Carlo directory (``montecarlo`` or ``merge`` wrote it):
+    ``trials`` (``trials.csv``: one row per trial and variant) and ``summary``
+    (``summary.csv``: per cell, variant and metric, the mean, median, sd and 95 % interval).
+    Each is a pandas DataFrame when pandas is installed (``pandas=None``) or asked for
+    (``pandas=True``), else a dict of NumPy columns (``pandas=False``): text columns (``imu``,
+    ``metric``) as strings, the others as float64, an empty field (the default walk's
+    ``speed_m_s``) as NaN.
+
+    >>> import pathlib, tempfile
+    >>> d = pathlib.Path(tempfile.mkdtemp())
+    >>> _ = (d / "mc.toml").write_text('trials = 2\\nvariants = [1, 3]\\nscenario = "straight"\\n'
+    ...                              '[scenario_params]\\nstrides = 2\\n')
+    >>> _ = zupt.montecarlo(d / "mc", config=d / "mc.toml")
+    >>> t = zupt.tables(d / "mc", pandas=False)
+    >>> sorted(t)
+    ['summary', 'trials']
+    >>> t["trials"]["variant"].tolist(), t["trials"]["imu"].tolist()
+    ([1.0, 3.0, 1.0, 3.0], ['bmi085', 'bmi085', 'bmi085', 'bmi085'])
+    """
+    import csv
+
+    want = pandas
+    if want is None:
+        try:
+            import pandas as _pd  # noqa: F401
+
+            want = True
+        except ImportError:
+            want = False
+    out_tables = {}
+    for name in ("trials", "summary"):
+        path = pathlib.Path(out, f"{name}.csv")
+        with open(path, newline="") as f:
+            rows = list(csv.reader(f))
+        if not rows:
+            raise InputError(f"{path}: empty, not a Monte Carlo table")
+        head, body = rows[0], rows[1:]
+        cols = {}
+        for k, c in enumerate(head):
+            vals = [r[k] if k < len(r) else "" for r in body]
+            try:
+                cols[c] = np.array([float(v) if v != "" else np.nan for v in vals])
+            except ValueError:
+                cols[c] = np.array(vals, dtype=str)
+        if want:
+            import pandas as pd
+
+            out_tables[name] = pd.DataFrame(cols)
+        else:
+            out_tables[name] = cols
+    return out_tables
 
 
 class Navigator:

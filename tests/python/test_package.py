@@ -198,3 +198,25 @@ def test_dask_shards_merge_to_the_single_process_run(tmp_path):
         assert (one / f).read_bytes() == (merged / f).read_bytes(), f
     with pytest.raises(zupt.ZuptError, match="incomplete"):
         zupt.merge(done[:1], tmp_path / "half")
+
+
+def test_tables_are_the_csv_files(tmp_path):
+    """``zupt.tables`` gives ``trials.csv`` and ``summary.csv`` as DataFrames (pandas is in the
+    test venv) and as NumPy columns, with the files' rows and values."""
+    pd = pytest.importorskip("pandas")
+    cfg = tmp_path / "mc.toml"
+    cfg.write_text(MC_CONFIG)
+    zupt.montecarlo(tmp_path / "mc", config=cfg)
+    t = zupt.tables(tmp_path / "mc")
+    assert isinstance(t["trials"], pd.DataFrame) and isinstance(t["summary"], pd.DataFrame)
+    lines = (tmp_path / "mc" / "trials.csv").read_text().splitlines()
+    assert len(t["trials"]) == len(lines) - 1 == 8
+    assert list(t["trials"].columns) == lines[0].split(",")
+    first = lines[1].split(",")
+    assert t["trials"]["pos_rms_m"].iloc[0] == float(first[lines[0].split(",").index("pos_rms_m")])
+    assert set(t["trials"]["variant"]) == {1.0, 4.0}
+    n = zupt.tables(tmp_path / "mc", pandas=False)
+    assert np.array_equal(n["summary"]["mean"], t["summary"]["mean"].to_numpy(), equal_nan=True)
+    assert n["summary"]["metric"].dtype.kind == "U"
+    with pytest.raises(FileNotFoundError):
+        zupt.tables(tmp_path / "nothing")
