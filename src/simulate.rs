@@ -138,7 +138,7 @@ pub struct SimRun {
 pub fn load_imu(spec: &str) -> Result<ImuModel> {
     if spec.ends_with(".toml") {
         let p = Path::new(spec);
-        let text = std::fs::read_to_string(p).map_err(|e| crate::error::Error::io(p, e))?;
+        let text = zupt_core::toml_lines::read(p).map_err(|e| crate::error::Error::io(p, e))?;
         ImuModel::from_toml(&text, p).map_err(crate::error::Error::from)
     } else {
         ImuModel::preset(spec).map_err(crate::error::Error::from)
@@ -314,7 +314,7 @@ pub fn read_checkpoints(path: &Path) -> Result<Vec<Checkpoint>> {
 
 /// Read `DIR/config.toml`.
 pub fn read_spec(path: &Path) -> Result<SimSpec> {
-    let text = std::fs::read_to_string(path).map_err(|e| crate::error::Error::io(path, e))?;
+    let text = zupt_core::toml_lines::read(path).map_err(|e| crate::error::Error::io(path, e))?;
     toml::from_str(&text)
         .map_err(|e: toml::de::Error| zupt_core::toml_lines::describe(path, &text, &e).into())
 }

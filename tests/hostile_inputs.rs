@@ -257,3 +257,39 @@ fn a_file_without_line_ends_is_refused_in_bounded_memory() {
     );
     std::fs::remove_file(&p).unwrap();
 }
+
+/// A TOML of a million keys (16 MB) is refused before it is parsed, by `run --config`,
+/// `montecarlo --config` and `simulate --imu`, naming the file and the bound: the parser took
+/// 640 MB for it and only then named its first unknown key. A nesting past the parser's depth
+/// is an error naming the file and line.
+#[test]
+fn huge_or_deep_configurations_are_refused_before_parsing() {
+    let dir = temp_dir("hostile-toml");
+    let (b, _) = walk(&dir);
+    let big = dir.join("big.toml");
+    let mut text = String::with_capacity(17 << 20);
+    for i in 0..1_000_000 {
+        text += &format!("k{i} = {i}\n");
+    }
+    std::fs::write(&big, &text).unwrap();
+    let want = format!("{}: more than 1048576 bytes", big.display());
+    let (ok, e) = stderr_of(&b, &["--config", big.to_str().unwrap()]);
+    assert!(!ok && e.contains(&want), "{e}");
+    for args in [
+        vec!["montecarlo", "--config", big.to_str().unwrap(), "--out"],
+        vec!["simulate", "--imu", big.to_str().unwrap(), "--out"],
+    ] {
+        let out = zupt().args(&args).arg(dir.join("out")).output().unwrap();
+        let e = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success() && e.contains(&want), "{args:?}: {e}");
+        assert!(!dir.join("out").exists(), "{args:?} wrote its output");
+    }
+    let deep = dir.join("deep.toml");
+    std::fs::write(
+        &deep,
+        format!("a = {}{}\n", "[".repeat(100_000), "]".repeat(100_000)),
+    )
+    .unwrap();
+    let (ok, e) = stderr_of(&b, &["--config", deep.to_str().unwrap()]);
+    assert!(!ok && e.contains(&format!("{}:1:", deep.display())), "{e}");
+}

@@ -1,7 +1,34 @@
 //! Where in a TOML file an error points: the one place that turns the `toml` crate's byte
 //! spans and key names into the 1-based line a message names.
 
+use std::io::Read;
 use std::ops::Range;
+
+/// Largest TOML file read (bytes): a configuration is a few kB (a simulated directory's
+/// `config.toml`, the largest written here, about 3 kB), and the parser holds about 40 bytes
+/// of memory per byte of text (640 MB for a 16 MB file of a million keys), so a larger file
+/// is refused before it is parsed.
+pub const MAX_TOML_BYTES: u64 = 1 << 20;
+
+/// The text of the TOML file `path`, at most [`MAX_TOML_BYTES`].
+///
+/// # Errors
+/// The file's I/O error, or `InvalidData` for a larger file (nothing past the bound is read).
+pub fn read(path: &std::path::Path) -> std::io::Result<String> {
+    let mut text = String::new();
+    std::fs::File::open(path)?
+        .take(MAX_TOML_BYTES + 1)
+        .read_to_string(&mut text)?;
+    if text.len() as u64 > MAX_TOML_BYTES {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!(
+                "more than {MAX_TOML_BYTES} bytes: larger than any configuration (a few kB); is it the right file?"
+            ),
+        ));
+    }
+    Ok(text)
+}
 
 /// 1-based line of byte `span.start` in `text` (1 without a span).
 pub fn line_of(text: &str, span: Option<Range<usize>>) -> usize {

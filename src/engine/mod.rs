@@ -210,7 +210,7 @@ impl Estimator {
             .into());
         }
         if let Some(p) = &self.config_file {
-            let text = std::fs::read_to_string(p).map_err(|e| Error::io(p, e))?;
+            let text = zupt_core::toml_lines::read(p).map_err(|e| Error::io(p, e))?;
             cfg = Config::from_toml_over(&cfg, &text, p)?;
         }
         self.flags(&mut cfg);

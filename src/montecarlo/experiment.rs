@@ -9,7 +9,7 @@ pub fn experiment_of(a: &McArgs) -> Result<Experiment> {
     let mut e = Experiment::default();
     let mut config_text = String::new();
     if let Some(p) = &a.config {
-        let text = std::fs::read_to_string(p).map_err(|er| format!("{}: {er}", p.display()))?;
+        let text = zupt_core::toml_lines::read(p).map_err(|er| format!("{}: {er}", p.display()))?;
         config_text.clone_from(&text);
         e = toml::from_str(&text)
             .map_err(|er: toml::de::Error| zupt_core::toml_lines::describe(p, &text, &er))?;
