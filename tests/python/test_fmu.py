@@ -205,6 +205,14 @@ def test_gaitsim_stairs_equals_zupt_simulate(tmp_path):
     gaitsim_equals_zupt_simulate(GAITSIM, tmp_path, "stairs", 5)
 
 
+def test_gaitsim_corridor_equals_zupt_simulate(tmp_path):
+    """GaitSim's scenario 6 is `zupt simulate --scenario corridor` (out, a U-turn on the spot,
+    back), bit for bit."""
+    from conftest import gaitsim_equals_zupt_simulate
+
+    gaitsim_equals_zupt_simulate(GAITSIM, tmp_path, "corridor", 6)
+
+
 def test_ssp_chain_runs_in_fmpy_and_libcosim():
     """ZuptChain.ssp runs in fmpy and libcosim (examples/ssp_chain.py); libcosim applies the
     parameter sets itself (variant 4). Neither hands the estimator GaitSim's first sample (fmpy:
