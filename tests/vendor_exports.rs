@@ -59,6 +59,22 @@ fn samples(n: usize) -> Vec<zupt_core::ImuSample> {
     rec.samples[..n].to_vec()
 }
 
+/// x-io's six fields of a sample, in their order and units: gyroscope x, y, z (°/s), then
+/// accelerometer x, y, z (g).
+fn xio_fields(x: &zupt_core::ImuSample) -> String {
+    let g = zupt_core::io::STANDARD_GRAVITY;
+    let (f, w) = (x.acc_m_s2, x.gyro_rad_s);
+    format!(
+        "{},{},{},{},{},{}",
+        w.x.to_degrees(),
+        w.y.to_degrees(),
+        w.z.to_degrees(),
+        f.x / g,
+        f.y / g,
+        f.z / g
+    )
+}
+
 fn si_csv(s: &[zupt_core::ImuSample]) -> String {
     let mut t = String::from("t_s,ax,ay,az,gx,gy,gz\n");
     for x in s {
@@ -153,22 +169,11 @@ fn xsens_mt_manager_layouts_unwrap_their_counters() {
 fn repeated_rows_are_dropped_and_conflicts_named() {
     let dir = temp_dir("ngimu-dups");
     let s = samples(4000);
-    let g = zupt_core::io::STANDARD_GRAVITY;
     let head = "Time (s),Gyroscope X (deg/s),Gyroscope Y (deg/s),Gyroscope Z (deg/s),Accelerometer X (g),Accelerometer Y (g),Accelerometer Z (g),Barometer (hPa)\n";
     let (mut clean, mut dup, mut bad) = (head.to_string(), head.to_string(), head.to_string());
     let mut repeats = 0;
     for (k, x) in s.iter().enumerate() {
-        let (f, w) = (x.acc_m_s2, x.gyro_rad_s);
-        let row = format!(
-            "{},{},{},{},{},{},{},1013.2\n",
-            x.t_s,
-            w.x.to_degrees(),
-            w.y.to_degrees(),
-            w.z.to_degrees(),
-            f.x / g,
-            f.y / g,
-            f.z / g
-        );
+        let row = format!("{},{},1013.2\n", x.t_s, xio_fields(x));
         clean += &row;
         dup += &row;
         bad += &row;
@@ -211,20 +216,8 @@ fn repeated_rows_are_dropped_and_conflicts_named() {
 fn a_logger_that_loses_packets_reads_without_flags() {
     let dir = temp_dir("ngimu-lost");
     let s = samples(6000);
-    let g = zupt_core::io::STANDARD_GRAVITY;
     let head = "Time (s),Gyroscope X (deg/s),Gyroscope Y (deg/s),Gyroscope Z (deg/s),Accelerometer X (g),Accelerometer Y (g),Accelerometer Z (g),Barometer (hPa)\n";
-    let row = |x: &zupt_core::ImuSample, t: f64| {
-        let (f, w) = (x.acc_m_s2, x.gyro_rad_s);
-        format!(
-            "{t:.6},{},{},{},{},{},{},1013.2\n",
-            w.x.to_degrees(),
-            w.y.to_degrees(),
-            w.z.to_degrees(),
-            f.x / g,
-            f.y / g,
-            f.z / g
-        )
-    };
+    let row = |x: &zupt_core::ImuSample, t: f64| format!("{t:.6},{},1013.2\n", xio_fields(x));
     let (mut full, mut raw, mut dedup) = (head.to_string(), head.to_string(), head.to_string());
     let (mut lost, mut gaps, mut k) = (0usize, 0usize, 0usize);
     while k < s.len() {
@@ -321,20 +314,10 @@ fn ximu_needs_its_rate() {
     let s = samples(3000);
     std::fs::write(dir.join("si.csv"), si_csv(&s)).unwrap();
     let (want, _) = run(&dir.join("si.csv"), &[]);
-    let g = zupt_core::io::STANDARD_GRAVITY;
     let mut t = String::from("Packet number,Gyroscope X (deg/s),Gyroscope Y (deg/s),Gyroscope Z (deg/s),Accelerometer X (g),Accelerometer Y (g),Accelerometer Z (g),Magnetometer X (G),Magnetometer Y (G),Magnetometer Z (G)\n");
     let mut packet = 3u64;
     for x in &s {
-        let (f, w) = (x.acc_m_s2, x.gyro_rad_s);
-        t += &format!(
-            "{packet},{},{},{},{},{},{},0.026,0.025,-0.32\n",
-            w.x.to_degrees(),
-            w.y.to_degrees(),
-            w.z.to_degrees(),
-            f.x / g,
-            f.y / g,
-            f.z / g
-        );
+        t += &format!("{packet},{},0.026,0.025,-0.32\n", xio_fields(x));
         packet += 1 + packet % 3; // other packet types share the counter
     }
     let p = dir.join("CalInertialAndMag.csv");

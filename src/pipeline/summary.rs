@@ -125,9 +125,4 @@ impl RunSummary {
     pub fn to_json(&self) -> serde_json::Value {
         serde_json::to_value(self).expect("a summary serialises")
     }
-
-    /// Warnings of the run.
-    pub fn warning_count(&self) -> usize {
-        self.warnings.len()
-    }
 }
