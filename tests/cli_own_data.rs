@@ -2,7 +2,7 @@
 //! units and axes, and implausible samples.
 
 mod common;
-use common::{temp_dir, zupt};
+use common::{temp_dir, xio_fields, zupt};
 use std::path::Path;
 
 /// OpenShoe's walk in `../shared/data`.
@@ -330,15 +330,7 @@ fn vendor_presets_read_without_conversion() {
             sc += &format!("{},,,,,,,0\n", s.t_s + 0.001);
         }
         // x-io's columns after the time: gyroscope (°/s), then accelerometer (g).
-        let gyro_acc = format!(
-            "{},{},{},{},{},{}",
-            w.x.to_degrees(),
-            w.y.to_degrees(),
-            w.z.to_degrees(),
-            f.x / g,
-            f.y / g,
-            f.z / g
-        );
+        let gyro_acc = xio_fields(s);
         ngimu += &format!("{},{gyro_acc},21.5,-3.25,40.0,1013.2\n", s.t_s);
         xio += &format!("{},{gyro_acc}\n", s.t_s * 1e6);
     }

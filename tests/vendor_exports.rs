@@ -5,7 +5,7 @@
 //! documented columns, with the OpenShoe walk's samples.
 
 mod common;
-use common::{temp_dir, zupt};
+use common::{temp_dir, xio_fields, zupt};
 use std::path::{Path, PathBuf};
 
 fn data(rel: &str) -> PathBuf {
@@ -57,22 +57,6 @@ fn samples(n: usize) -> Vec<zupt_core::ImuSample> {
     let p = data("openshoe-100521-44/data_inert.txt");
     let rec = zupt_core::io::read(&p, zupt_core::io::Format::Openshoe).unwrap();
     rec.samples[..n].to_vec()
-}
-
-/// x-io's six fields of a sample, in their order and units: gyroscope x, y, z (°/s), then
-/// accelerometer x, y, z (g).
-fn xio_fields(x: &zupt_core::ImuSample) -> String {
-    let g = zupt_core::io::STANDARD_GRAVITY;
-    let (f, w) = (x.acc_m_s2, x.gyro_rad_s);
-    format!(
-        "{},{},{},{},{},{}",
-        w.x.to_degrees(),
-        w.y.to_degrees(),
-        w.z.to_degrees(),
-        f.x / g,
-        f.y / g,
-        f.z / g
-    )
 }
 
 fn si_csv(s: &[zupt_core::ImuSample]) -> String {

@@ -32,3 +32,19 @@ pub fn success_json(out: &std::process::Output) -> serde_json::Value {
     success(out);
     serde_json::from_slice(&out.stdout).unwrap()
 }
+
+/// x-io's six fields of a sample, in their order and units: gyroscope x, y, z (°/s), then
+/// accelerometer x, y, z (g).
+pub fn xio_fields(x: &zupt_core::ImuSample) -> String {
+    let g = zupt_core::io::STANDARD_GRAVITY;
+    let (f, w) = (x.acc_m_s2, x.gyro_rad_s);
+    format!(
+        "{},{},{},{},{},{}",
+        w.x.to_degrees(),
+        w.y.to_degrees(),
+        w.z.to_degrees(),
+        f.x / g,
+        f.y / g,
+        f.z / g
+    )
+}
