@@ -160,6 +160,26 @@ pub fn walk(spec: &SimSpec) -> Result<Walk> {
     gait::simulate(&fp, &spec.gait, spec.seed).map_err(crate::error::Error::from)
 }
 
+/// The walk of `spec`, from the walk library `lib` when one is given (simulated and stored
+/// there when it is not yet), and how it was found.
+///
+/// # Errors
+/// As [`walk`], and a library entry that cannot be written.
+pub fn walk_in(
+    spec: &SimSpec,
+    lib: &zupt_gait_sim::library::WalkLibrary,
+) -> Result<(Walk, zupt_gait_sim::library::Lookup)> {
+    let key = zupt_gait_sim::library::WalkKey::new(
+        &spec.scenario,
+        &spec.scenario_params,
+        &spec.gait,
+        spec.seed,
+    );
+    let fp = scenario::footprints(&spec.scenario, &spec.scenario_params, &spec.gait, spec.seed)?;
+    lib.get_or_simulate(&key, || gait::simulate(&fp, &spec.gait, spec.seed))
+        .map_err(crate::error::Error::from)
+}
+
 /// Check the walk of `spec` (its scenario's footprints and the planned walk's parameters and
 /// duration) without simulating it.
 ///

@@ -168,6 +168,76 @@ fn shards_of_another_run_are_refused(s0: &Path, s1: &Path) {
     }
 }
 
+/// The walk library (`--walk-cache`): a second run reads every walk instead of simulating it
+/// and gives the bytes of a run without the library; a damaged entry is found, simulated
+/// again and replaced, with the same bytes; a directory of other files is refused untouched.
+#[test]
+fn walk_library_gives_the_bytes_of_a_run_without_it() {
+    let plain = tmp("lib_plain");
+    mc(&plain, "2", &[]);
+    let lib = tmp("lib_dir");
+    let lib_s = lib.to_str().unwrap();
+    let run_json = |d: &Path| -> serde_json::Value {
+        serde_json::from_str(&read(&d.join("run.json"))).unwrap()
+    };
+    let first = tmp("lib_first");
+    mc(&first, "2", &["--walk-cache", lib_s]);
+    assert_eq!(run_json(&first)["walk_cache"]["added"], 3);
+    let second = tmp("lib_second");
+    let err = mc(&second, "1", &["--walk-cache", lib_s]);
+    assert!(err.contains("3 walks read, 0 simulated"), "{err}");
+    assert_eq!(run_json(&second)["walk_cache"]["read"], 3);
+    // one entry damaged in its middle
+    let entry = std::fs::read_dir(&lib)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| p.extension().is_some_and(|x| x == "walk"))
+        .unwrap();
+    let mut bytes = std::fs::read(&entry).unwrap();
+    let mid = bytes.len() / 2;
+    bytes[mid] ^= 1;
+    std::fs::write(&entry, &bytes).unwrap();
+    let third = tmp("lib_third");
+    let err = mc(&third, "2", &["--walk-cache", lib_s]);
+    assert!(
+        err.contains("damaged walk entry was simulated again"),
+        "{err}"
+    );
+    assert_eq!(run_json(&third)["walk_cache"]["corrupt"], 1);
+    assert_eq!(run_json(&third)["walk_cache"]["read"], 2);
+    for d in [&first, &second, &third] {
+        for f in FILES {
+            assert_eq!(
+                read(&plain.join(f)),
+                read(&d.join(f)),
+                "{f} of {}",
+                d.display()
+            );
+        }
+    }
+    // not a walk library: refused before anything is written
+    let foreign = tmp("lib_foreign");
+    std::fs::create_dir_all(&foreign).unwrap();
+    std::fs::write(foreign.join("mine.txt"), "keep").unwrap();
+    let out = tmp("lib_foreign_out");
+    let st = zupt()
+        .args(["montecarlo", "--config"])
+        .arg(config())
+        .arg("--out")
+        .arg(&out)
+        .arg("--walk-cache")
+        .arg(&foreign)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&st.stderr);
+    assert!(
+        !st.status.success() && err.contains("not a walk library"),
+        "{err}"
+    );
+    assert_eq!(std::fs::read_dir(&foreign).unwrap().count(), 1);
+    assert!(!out.exists());
+}
+
 /// Trials that share a walk (`--walks 2 --noise-seeds 2`) take it from one simulation: the
 /// same bytes as four shards of one trial each, where every trial simulates its own walk.
 #[test]

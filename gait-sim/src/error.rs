@@ -25,6 +25,14 @@ pub enum Error {
         /// What was wrong.
         message: String,
     },
+    /// A file of the walk library could not be written or its directory made.
+    #[error("{}: {message}", path.display())]
+    Io {
+        /// File or directory.
+        path: PathBuf,
+        /// The system's message.
+        message: String,
+    },
     /// The physics did not do what the gait asked (e.g. the foot lost the ground).
     #[error("simulation failed: {0}")]
     Simulation(String),

@@ -13,6 +13,7 @@ mod error;
 pub mod filter_noise;
 pub mod gait;
 pub mod imu_model;
+pub mod library;
 pub mod scenario;
 
 pub use error::{Error, Result};

@@ -101,6 +101,11 @@ pub struct McArgs {
     /// IMU realisations per walk.
     #[arg(long)]
     pub noise_seeds: Option<usize>,
+    /// A walk library: every simulated walk is stored in DIR, keyed by all it depends on and
+    /// the simulator's build, and read back by any later run that needs it (results are the
+    /// same bits; a damaged or stale entry is simulated again). Off by default.
+    #[arg(long, value_name = "DIR")]
+    pub walk_cache: Option<PathBuf>,
     /// Output directory.
     #[arg(long, default_value = "montecarlo")]
     pub out: PathBuf,
@@ -147,6 +152,7 @@ impl McArgs {
             filter_noise: None,
             walks: None,
             noise_seeds: None,
+            walk_cache: None,
             out,
             shard: None,
             tune_threshold: false,
@@ -399,6 +405,17 @@ impl TrialRow {
 /// Run the command.
 pub fn run(a: McArgs) -> Result<()> {
     let mut e = experiment_of(&a)?;
+    if a.walk_cache.as_ref().is_some_and(|d| d == &a.out) {
+        return Err(format!(
+            "--walk-cache {}: the walk library cannot be the output directory; give it a directory of its own",
+            a.out.display()
+        )
+        .into());
+    }
+    let library = match &a.walk_cache {
+        Some(d) => Some(zupt_gait_sim::library::WalkLibrary::open(d)?),
+        None => None,
+    };
     let Shard {
         index: shard_i,
         count: shard_n,
@@ -415,7 +432,7 @@ pub fn run(a: McArgs) -> Result<()> {
             )
             .into());
         }
-        let (g, table) = tune_threshold(&e, a.tune_trials)?;
+        let (g, table) = tune_threshold(&e, a.tune_trials, library.as_ref())?;
         for (gamma, m) in &table {
             eprintln!("tuning: γ = {gamma:.3e}: mean eq. 20 error of variant 1 on {} training walks {m:.4} m", a.tune_trials);
         }
@@ -523,7 +540,7 @@ pub fn run(a: McArgs) -> Result<()> {
     // Trials sharing a walk (`--walks`) run one after another and take it from the cache.
     let mut todo = todo;
     walks::walk_order(&e, &mut todo);
-    let cache = walks::WalkCache::new(&e, &todo);
+    let cache = walks::WalkCache::new(&e, &todo).with_library(library.clone());
     let results: Vec<Result<Vec<TrialRow>>> = todo
         .par_iter()
         .map(|id| {
@@ -577,7 +594,7 @@ pub fn run(a: McArgs) -> Result<()> {
         pictures(&a.out, &e, &cal, &done, first)?;
     }
     let cpu = *sim_time.lock().expect("lock");
-    let run_json = serde_json::json!({
+    let mut run_json = serde_json::json!({
         "trials_run": todo.len(),
         "wall_s": wall,
         "trials_per_s": todo.len() as f64 / wall.max(1e-9),
@@ -585,6 +602,23 @@ pub fn run(a: McArgs) -> Result<()> {
         "threads": rayon::current_num_threads(),
         "shard": a.shard,
     });
+    if let Some((dir, c)) = cache.library_counts() {
+        eprintln!(
+            "walk library {}: {} walks read, {} simulated and added, {} stale and {} damaged entries replaced",
+            dir.display(),
+            c.read,
+            c.added,
+            c.stale,
+            c.corrupt
+        );
+        run_json["walk_cache"] = serde_json::json!({
+            "dir": dir,
+            "read": c.read,
+            "added": c.added,
+            "stale": c.stale,
+            "corrupt": c.corrupt,
+        });
+    }
     write(
         &a.out.join("run.json"),
         &(serde_json::to_string_pretty(&run_json).map_err(|er| er.to_string())? + "\n"),
@@ -760,7 +794,7 @@ mod tests {
             },
             ..Default::default()
         };
-        let (_, table) = tune_threshold(&e, 2).unwrap();
+        let (_, table) = tune_threshold(&e, 2, None).unwrap();
         assert_eq!(table.len(), TUNE_GRID_HALF_DECADES.len());
         for (gamma, m) in table {
             let t = Experiment {

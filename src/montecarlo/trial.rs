@@ -396,10 +396,15 @@ pub const TUNE_GRID_HALF_DECADES: [i32; 9] = [4, 5, 6, 7, 8, 9, 10, 11, 12];
 
 /// Choose γ on training walks (seeds disjoint from the evaluation's): the grid value with the
 /// smallest mean eq. 20 error of variant 1. Returns γ and the table (γ, mean error).
+/// The training walks come from (and go into) the walk `library` when one is given.
 ///
 /// # Errors
 /// No training walks (`trials` 0), or a trial's error.
-pub fn tune_threshold(e: &Experiment, trials: usize) -> Result<(f64, Vec<(f64, f64)>)> {
+pub fn tune_threshold(
+    e: &Experiment,
+    trials: usize,
+    library: Option<&zupt_gait_sim::library::WalkLibrary>,
+) -> Result<(f64, Vec<(f64, f64)>)> {
     if trials == 0 {
         return Err("the threshold tuner needs at least one training walk per grid point".into());
     }
@@ -422,7 +427,7 @@ pub fn tune_threshold(e: &Experiment, trials: usize) -> Result<(f64, Vec<(f64, f
     let cal = calibrate(base)?;
     let mut ids = trial_ids(base);
     walks::walk_order(base, &mut ids);
-    let cache = walks::WalkCache::new(base, &ids);
+    let cache = walks::WalkCache::new(base, &ids).with_library(library.cloned());
     // Per trial, its rows at each grid point.
     let per_trial: Vec<(usize, Vec<Vec<TrialRow>>)> = ids
         .par_iter()

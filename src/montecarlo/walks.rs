@@ -5,12 +5,19 @@
 //! A walk depends only on its cell and its walk index (its seed is [`trial_spec`]'s), and the
 //! simulator is deterministic, so a shared walk is bit for bit the walk each trial would have
 //! simulated itself: results do not change, only the time (tested in `tests/montecarlo.rs`).
+//!
+//! With `--walk-cache DIR` every walk is also looked up in (and added to) a walk library on disk
+//! ([`zupt_gait_sim::library`]), so that a later run that varies only the filter or the
+//! detector simulates nothing.
 
 use std::collections::HashMap;
 use std::sync::{Arc, OnceLock};
 
+use std::path::Path;
+
 use super::*;
 use zupt_gait_sim::gait::Walk;
+use zupt_gait_sim::library::{Lookup, WalkLibrary};
 
 /// A walk's identity in an experiment: its cell (the cell's first trial number) and its walk
 /// index in the cell.
@@ -23,6 +30,23 @@ type Slot = Arc<OnceLock<std::result::Result<Arc<Walk>, String>>>;
 pub(super) struct WalkCache {
     /// Per walk: its slot and the trials still to take it.
     walks: Mutex<HashMap<WalkKey, (Slot, usize)>>,
+    /// The walk library on disk (`--walk-cache`), if any.
+    library: Option<WalkLibrary>,
+    /// How the library's lookups went.
+    counts: Mutex<LibraryCounts>,
+}
+
+/// The walk library's lookups of a run, by outcome (`run.json`'s `walk_cache`).
+#[derive(Debug, Default, Clone, Copy, serde::Serialize)]
+pub(super) struct LibraryCounts {
+    /// Walks read from the library.
+    pub(super) read: usize,
+    /// Walks simulated and added: not there before.
+    pub(super) added: usize,
+    /// Walks simulated again: the entry was of another build or key.
+    pub(super) stale: usize,
+    /// Walks simulated again: the entry was damaged.
+    pub(super) corrupt: usize,
 }
 
 /// The walk of trial `id` in `e`.
@@ -45,7 +69,42 @@ impl WalkCache {
             .collect();
         Self {
             walks: Mutex::new(walks),
+            library: None,
+            counts: Mutex::default(),
         }
+    }
+
+    /// Look every walk up in `library` too (and add those it lacks).
+    pub(super) fn with_library(self, library: Option<WalkLibrary>) -> Self {
+        Self { library, ..self }
+    }
+
+    /// The library's lookups so far, and its directory; `None` without a library.
+    pub(super) fn library_counts(&self) -> Option<(&Path, LibraryCounts)> {
+        let l = self.library.as_ref()?;
+        Some((l.dir(), *self.counts.lock().expect("lock")))
+    }
+
+    /// Simulate the walk of `spec`, or read it from the library.
+    fn simulate(&self, spec: &SimSpec) -> Result<Walk> {
+        let Some(lib) = &self.library else {
+            return simulate::walk(spec);
+        };
+        let (w, how) = simulate::walk_in(spec, lib)?;
+        let mut c = self.counts.lock().expect("lock");
+        match how {
+            Lookup::Hit => c.read += 1,
+            Lookup::Miss => c.added += 1,
+            Lookup::Stale => c.stale += 1,
+            Lookup::Corrupt => {
+                c.corrupt += 1;
+                eprintln!(
+                    "zupt: warning: {}: a damaged walk entry was simulated again and replaced",
+                    lib.dir().display()
+                );
+            }
+        }
+        Ok(w)
     }
 
     /// The walk of trial `id` (spec `spec`): the shared one, simulated now if no trial has
@@ -62,12 +121,12 @@ impl WalkCache {
             .get(&k)
             .map(|s| s.0.clone());
         let Some(slot) = slot else {
-            return Ok(Arc::new(simulate::walk(spec)?));
+            return Ok(Arc::new(self.simulate(spec)?));
         };
         // Trials of the same walk on other threads wait here for the first one's simulation.
         let walk = slot
             .get_or_init(|| {
-                simulate::walk(spec)
+                self.simulate(spec)
                     .map(Arc::new)
                     .map_err(|er| er.to_string())
             })
