@@ -449,7 +449,7 @@ fn simulate<'py>(
 #[pyo3(signature = (
     out, *, trials=None, shard=None, config=None, seed=None, variants=None, imu=None,
     harshness=None, rate_hz=None, scenario=None, stance=None, smooth=false, walks=None,
-    noise_seeds=None, resume=false, force=false, physics=None
+    noise_seeds=None, resume=false, force=false, physics=None, walk_cache=None
 ))]
 fn montecarlo(
     py: Python<'_>,
@@ -470,6 +470,7 @@ fn montecarlo(
     resume: bool,
     force: bool,
     physics: Option<&str>,
+    walk_cache: Option<PathBuf>,
 ) -> PyResult<()> {
     use zupt::montecarlo::{List, Shard};
     let shard = shard
@@ -494,6 +495,7 @@ fn montecarlo(
         resume,
         force,
         physics: parse("physics", physics)?,
+        walk_cache,
         ..zupt::montecarlo::McArgs::new(out)
     };
     py.detach(|| zupt::montecarlo::run(a)).map_err(to_py)

@@ -294,10 +294,12 @@ def montecarlo(out: Union[str, os.PathLike], *, shard: Optional[Tuple[int, int]]
 
     Keywords: ``trials``, ``config`` (a TOML file), ``seed``, ``variants`` (list of 1–7),
     ``imu``, ``harshness``, ``rate_hz`` (lists), ``scenario``, ``stance``, ``smooth``,
-    ``walks``, ``noise_seeds``, ``resume``, ``force``; as the CLI's flags.
+    ``walks``, ``noise_seeds``, ``resume``, ``force``, ``physics``, ``walk_cache`` (a
+    directory: the walk library); as the CLI's flags.
     """
-    if "config" in kw and kw["config"] is not None:
-        kw["config"] = os.fspath(kw["config"])
+    for k in ("config", "walk_cache"):
+        if kw.get(k) is not None:
+            kw[k] = os.fspath(kw[k])
     _zupt.montecarlo(os.fspath(out), shard=shard, **kw)
     return json.loads(pathlib.Path(out, "summary.json").read_text())
 

@@ -114,6 +114,7 @@ def montecarlo(
     resume: bool = ...,
     force: bool = ...,
     physics: Optional[str] = ...,
+    walk_cache: Optional[Union[str, os.PathLike]] = ...,
 ) -> dict: ...
 def merge(
     dirs: Sequence[Union[str, os.PathLike]], out: Union[str, os.PathLike], *, force: bool = ...

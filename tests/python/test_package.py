@@ -1,6 +1,7 @@
 """The Python package `zupt` (the wheel built by scripts/test.sh): the CLI's results bit for
 bit, samples from memory, gaitmap-style DataFrames, errors and warnings as Python's."""
 import json
+import pathlib
 import subprocess
 import warnings
 
@@ -187,8 +188,11 @@ def test_dask_shards_merge_to_the_single_process_run(tmp_path):
                                   dashboard_address=None) as cluster, \
             distributed.Client(cluster) as client:
         dirs = [str(tmp_path / f"shard{i}") for i in range(2)]
+        # Both workers fill one walk library at once.
+        lib = str(tmp_path / "walks")
         futures = client.map(
-            lambda i: zupt.montecarlo(dirs[i], config=str(cfg), shard=(i, 2)) and dirs[i],
+            lambda i: zupt.montecarlo(dirs[i], config=str(cfg), shard=(i, 2),
+                                      walk_cache=lib) and dirs[i],
             range(2),
         )
         done = client.gather(futures)
@@ -196,6 +200,13 @@ def test_dask_shards_merge_to_the_single_process_run(tmp_path):
     zupt.merge(done, merged)
     for f in FILES:
         assert (one / f).read_bytes() == (merged / f).read_bytes(), f
+    # A run in this process reads every walk the workers stored, with the same bytes.
+    again = tmp_path / "again"
+    zupt.montecarlo(again, config=cfg, walk_cache=pathlib.Path(lib))
+    counts = json.loads((again / "run.json").read_text())["walk_cache"]
+    assert counts["read"] > 0 and counts["added"] == counts["stale"] == counts["corrupt"] == 0, counts
+    for f in FILES:
+        assert (one / f).read_bytes() == (again / f).read_bytes(), f
     with pytest.raises(zupt.ZuptError, match="incomplete"):
         zupt.merge(done[:1], tmp_path / "half")
 
