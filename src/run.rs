@@ -328,10 +328,91 @@ fn feet(inputs: &[PathBuf]) -> Result<[(Foot, &Path); 2]> {
     }
 }
 
+/// The walk of a directory that holds one sensor's file per foot (`…_lf.txt` and `…_rf.txt`,
+/// `left.csv` and `right.csv`): the two files, left first. `Ok(None)`: the directory holds no
+/// file named for a foot (a simulated directory, a Sensor Logger export, anything else).
+///
+/// # Errors
+/// Files of more than one walk (a pair is named by its stem without the foot's word), or one
+/// foot alone: the message lists them and names the fix.
+pub fn foot_pair(dir: &Path) -> Result<Option<[PathBuf; 2]>> {
+    let Ok(rd) = std::fs::read_dir(dir) else {
+        return Ok(None);
+    };
+    // Per walk (the stem without its foot word): its left and right files.
+    let mut walks = std::collections::BTreeMap::<String, [Vec<PathBuf>; 2]>::new();
+    for e in rd.flatten() {
+        let p = e.path();
+        let hidden = p
+            .file_name()
+            .is_some_and(|n| n.to_string_lossy().starts_with('.'));
+        if hidden || !p.is_file() {
+            continue;
+        }
+        let Some(foot) = Foot::named(&p) else {
+            continue;
+        };
+        let stem = p
+            .file_stem()
+            .map(|s| s.to_string_lossy().to_lowercase())
+            .unwrap_or_default();
+        let walk: Vec<&str> = stem
+            .split(['_', '-', '.', ' '])
+            .filter(|w| Foot::named(Path::new(w)).is_none())
+            .collect();
+        walks.entry(walk.join("-")).or_default()[foot as usize].push(p);
+    }
+    if walks.is_empty() {
+        return Ok(None);
+    }
+    for [l, r] in walks.values_mut() {
+        l.sort();
+        r.sort();
+    }
+    match walks.values().next() {
+        Some([l, r]) if walks.len() == 1 && l.len() == 1 && r.len() == 1 => {
+            Ok(Some([l[0].clone(), r[0].clone()]))
+        }
+        _ => {
+            let files: Vec<String> = walks
+                .values()
+                .flat_map(|[l, r]| l.iter().chain(r))
+                .map(|p| {
+                    p.file_name()
+                        .unwrap_or_default()
+                        .to_string_lossy()
+                        .into_owned()
+                })
+                .collect();
+            Err(format!(
+                "{}: a directory of both feet holds one walk, one file per foot; this one holds {}: give --input LEFT --input RIGHT",
+                dir.display(),
+                files.join(", ")
+            )
+            .into())
+        }
+    }
+}
+
 /// Run the command.
 pub fn run(a: RunArgs) -> Result<()> {
     if a.input.len() != 1 {
         return run_feet(&a);
+    }
+    let simulated = a.input[0].join("config.toml").is_file();
+    if a.input[0].is_dir() && !simulated && a.format.is_none() {
+        if let Some(pair) = foot_pair(&a.input[0])? {
+            eprintln!(
+                "zupt: note: {}: both feet: {} (left) and {} (right)",
+                a.input[0].display(),
+                pair[0].display(),
+                pair[1].display()
+            );
+            return run_feet(&RunArgs {
+                input: pair.to_vec(),
+                ..a
+            });
+        }
     }
     let plan = a.plan(&a.input[0], None)?;
     engine::check_outputs(&plan)?;

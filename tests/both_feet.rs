@@ -122,3 +122,54 @@ fn a_swapped_or_doubled_pair_is_refused() {
         "{t}"
     );
 }
+
+/// A directory holding one walk's two files (`1-4_lf.txt`, `1-4_rf.txt`) runs as
+/// `--input LEFT --input RIGHT`, byte for byte; a directory of several walks is refused,
+/// listing its files and naming the fix.
+#[test]
+fn a_directory_of_one_pair_is_both_feet() {
+    let dir = temp_dir("feet-dir");
+    let pair = dir.join("walk");
+    std::fs::create_dir_all(&pair).unwrap();
+    for f in ["lf", "rf"] {
+        std::fs::copy(walk(f), pair.join(format!("1-4_{f}.txt"))).unwrap();
+    }
+    std::fs::write(pair.join("notes.md"), "not a foot's file").unwrap();
+    let from_dir = zupt()
+        .args(["run", "--summary-json", "--input"])
+        .arg(&pair)
+        .arg("--output")
+        .arg(dir.join("d.csv"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&from_dir.stderr).into_owned();
+    assert!(
+        err.contains("both feet: ") && err.contains("1-4_lf.txt (left)"),
+        "{err}"
+    );
+    let explicit = zupt()
+        .args(["run", "--summary-json", "--input"])
+        .arg(walk("lf"))
+        .arg("--input")
+        .arg(walk("rf"))
+        .arg("--output")
+        .arg(dir.join("e.csv"))
+        .output()
+        .unwrap();
+    assert_eq!(success_json(&from_dir), success_json(&explicit));
+    for foot in ["left", "right"] {
+        let a = std::fs::read(dir.join(format!("d_{foot}.csv"))).unwrap();
+        let b = std::fs::read(dir.join(format!("e_{foot}.csv"))).unwrap();
+        assert!(a == b, "{foot}");
+    }
+    let all = walk("lf").parent().unwrap().to_path_buf();
+    let out = zupt().args(["run", "--input"]).arg(&all).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{err}");
+    assert!(
+        err.contains("holds one walk, one file per foot")
+            && err.contains("10-3_lf.txt")
+            && err.contains("give --input LEFT --input RIGHT"),
+        "{err}"
+    );
+}
