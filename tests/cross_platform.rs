@@ -372,3 +372,189 @@ fn every_binary_exports_exactly_the_fmi_functions() {
     assert_eq!(linux, arm);
     assert_eq!(linux, win);
 }
+
+/// A Mach-O file's facts: CPU type, file type, minimum macOS, libraries loaded, and where its
+/// code signature lies.
+#[derive(Debug)]
+struct MachO {
+    cpu: u32,
+    filetype: u32,
+    /// `LC_BUILD_VERSION`: platform (1: macOS) and minimum OS (`0x00MMmmpp`).
+    platform: u32,
+    minos: u32,
+    dylibs: Vec<String>,
+    /// `LC_CODE_SIGNATURE`: offset and size.
+    signature: Option<(usize, usize)>,
+}
+
+fn u32le(b: &[u8], at: usize) -> u32 {
+    u32::from_le_bytes(b[at..at + 4].try_into().unwrap())
+}
+
+fn u32be(b: &[u8], at: usize) -> u32 {
+    u32::from_be_bytes(b[at..at + 4].try_into().unwrap())
+}
+
+/// The header and load commands of a thin 64-bit Mach-O file.
+fn mach_o(b: &[u8]) -> MachO {
+    assert_eq!(u32le(b, 0), 0xfeed_facf, "a 64-bit Mach-O file");
+    let (cpu, filetype, ncmds) = (u32le(b, 4), u32le(b, 12), u32le(b, 16));
+    let mut m = MachO {
+        cpu,
+        filetype,
+        platform: 0,
+        minos: 0,
+        dylibs: vec![],
+        signature: None,
+    };
+    let mut at = 32;
+    for _ in 0..ncmds {
+        let (cmd, size) = (u32le(b, at), u32le(b, at + 4) as usize);
+        match cmd {
+            // LC_BUILD_VERSION
+            0x32 => (m.platform, m.minos) = (u32le(b, at + 8), u32le(b, at + 12)),
+            // LC_LOAD_DYLIB: the name at its offset, NUL-terminated
+            0xc => {
+                let name = &b[at + u32le(b, at + 8) as usize..at + size];
+                let end = name.iter().position(|&c| c == 0).unwrap_or(name.len());
+                m.dylibs
+                    .push(String::from_utf8_lossy(&name[..end]).into_owned());
+            }
+            // LC_CODE_SIGNATURE
+            0x1d => m.signature = Some((u32le(b, at + 8) as usize, u32le(b, at + 12) as usize)),
+            _ => {}
+        }
+        at += size;
+    }
+    m
+}
+
+/// Pages of `b` whose SHA-256 differs from the ad-hoc signature's code directory (macOS on
+/// Apple silicon refuses to load code whose pages do not match).
+fn bad_signed_pages(b: &[u8], (off, size): (usize, usize)) -> usize {
+    use sha2::Digest;
+    let sb = &b[off..off + size];
+    assert_eq!(u32be(sb, 0), 0xfade_0cc0, "an embedded signature");
+    let cd_off = (0..u32be(sb, 8) as usize)
+        .find(|i| u32be(sb, 12 + 8 * i) == 0)
+        .map(|i| u32be(sb, 16 + 8 * i) as usize)
+        .expect("a code directory");
+    let cd = &sb[cd_off..];
+    assert_eq!(u32be(cd, 0), 0xfade_0c02, "a code directory");
+    let (hash_off, n_code, code_limit) = (
+        u32be(cd, 16) as usize,
+        u32be(cd, 28) as usize,
+        u32be(cd, 32) as usize,
+    );
+    let (hash_size, hash_type, page) = (cd[36] as usize, cd[37], 1usize << cd[39]);
+    assert_eq!((hash_size, hash_type), (32, 2), "SHA-256 page hashes");
+    (0..n_code)
+        .filter(|k| {
+            let page_bytes = &b[k * page..((k + 1) * page).min(code_limit)];
+            let want = &cd[hash_off + k * 32..hash_off + (k + 1) * 32];
+            sha2::Sha256::digest(page_bytes).as_slice() != want
+        })
+        .count()
+}
+
+/// The macOS binaries cannot run here, so each is checked as a file: the FMI 3.0 FMUs carry a
+/// thin x86-64 and a thin ARM64 dylib, the FMI 2.0 ones a universal `darwin64` dylib holding
+/// those two; each is for macOS 11 or later, loads only libSystem and libiconv (on every
+/// macOS), exports exactly the Linux binary's FMI functions (with Mach-O's leading `_`), and
+/// the ARM64 code carries an ad-hoc signature whose page hashes match, without which Apple
+/// silicon will not load it.
+#[test]
+fn macos_binaries_are_both_architectures_signed_and_export_the_fmi_functions() {
+    let nm = tool(&["llvm-nm", "llvm-nm-14"]);
+    let Some(nm) = nm else {
+        let msg = "macOS FMU binary test not run: install Debian's llvm-14 (llvm-nm)";
+        if std::env::var_os("ZUPT_REQUIRE_ALL_HOSTS").is_some() {
+            panic!("{msg}");
+        }
+        eprintln!("{msg}");
+        return;
+    };
+    let dir = common::temp_dir("cross_macos");
+    // ELF's exports are its dynamic symbols; Mach-O's its external ones.
+    let exports = |lib: &Path| -> Vec<String> {
+        let elf = lib.extension().is_some_and(|e| e == "so");
+        let out = Command::new(&nm)
+            .arg(if elf { "--dynamic" } else { "--extern-only" })
+            .args(["--defined-only", "--format=posix"])
+            .arg(lib)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let mut v: Vec<String> = String::from_utf8_lossy(&out.stdout)
+            .lines()
+            .filter(|l| l.split(' ').nth(1).is_some_and(|k| k == "T"))
+            .map(|l| l.split(' ').next().unwrap().to_string())
+            .collect();
+        v.sort();
+        v
+    };
+    for id in ["ZuptEstimator", "GaitSim"] {
+        let fmu2 = root().join(format!("target/fmu/{id}.fmu"));
+        let fmu3 = root().join(format!("target/fmu/fmi3/{id}.fmu"));
+        let linux: Vec<String> =
+            exports(&extract(&fmu2, &format!("binaries/linux64/{id}.so"), &dir))
+                .into_iter()
+                .map(|s| format!("_{s}"))
+                .collect();
+        assert!(linux.len() > 100, "{linux:?}");
+        let mut thin = Vec::new();
+        for (arch, cpu) in [("x86_64", 0x0100_0007), ("aarch64", 0x0100_000c)] {
+            let p = extract(&fmu3, &format!("binaries/{arch}-darwin/{id}.dylib"), &dir);
+            let b = std::fs::read(&p).unwrap();
+            let m = mach_o(&b);
+            assert_eq!(
+                (m.cpu, m.filetype, m.platform),
+                (cpu, 6, 1),
+                "{arch}: {m:?}"
+            );
+            assert_eq!(m.minos, 0x000b_0000, "{arch}: macOS 11.0");
+            assert_eq!(
+                m.dylibs,
+                ["/usr/lib/libSystem.B.dylib", "/usr/lib/libiconv.2.dylib"],
+                "{arch}"
+            );
+            assert_eq!(exports(&p), linux, "{id} {arch}-darwin exports");
+            if arch == "aarch64" {
+                let sig = m.signature.expect("the ARM64 binary is signed");
+                assert_eq!(bad_signed_pages(&b, sig), 0, "{id} {arch}: signature");
+            }
+            thin.push(b);
+        }
+        // The universal binary: a fat header of two slices, each a thin binary above.
+        let fat = std::fs::read(extract(
+            &fmu2,
+            &format!("binaries/darwin64/{id}.dylib"),
+            &dir,
+        ))
+        .unwrap();
+        assert_eq!(u32be(&fat, 0), 0xcafe_babe, "a universal binary");
+        assert_eq!(u32be(&fat, 4), 2, "two architectures");
+        for k in 0..2 {
+            let at = 8 + 20 * k;
+            let (cpu, off, size) = (
+                u32be(&fat, at),
+                u32be(&fat, at + 8) as usize,
+                u32be(&fat, at + 12) as usize,
+            );
+            let slice = &fat[off..off + size];
+            let want = if cpu == 0x0100_0007 {
+                &thin[0]
+            } else {
+                &thin[1]
+            };
+            assert!(
+                slice == want.as_slice(),
+                "{id} darwin64 slice of cpu {cpu:#x}"
+            );
+        }
+    }
+}

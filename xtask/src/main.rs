@@ -1,9 +1,11 @@
 //! Build tasks. `cargo xtask fmu` builds and packs `target/fmu/ZuptEstimator.fmu` and
 //! `target/fmu/GaitSim.fmu` (FMI 2.0), `target/fmu/fmi3/{ZuptEstimator,GaitSim}.fmu` (FMI 3.0)
 //! and `target/fmu/ZuptChain.ssp`. One library serves all four models; each FMU carries it for
-//! every platform whose toolchain is at hand (x86-64 Linux, x86-64 Windows, ARM64 Linux; Linux
-//! ones linked against glibc 2.28 when `cargo-zigbuild` is at hand), stripped.
-//! `--platforms native` builds only the build machine's.
+//! every platform whose toolchain is at hand (x86-64 Linux, x86-64 Windows, ARM64 Linux, x86-64
+//! and ARM64 macOS, and for FMI 2.0 a universal macOS binary of both; Linux ones linked against
+//! glibc 2.28 when `cargo-zigbuild` is at hand), stripped.
+//! `--platforms native` builds only the build machine's; `--platforms NAME,…` the named ones
+//! (FMI 2.0 or 3.0 directory names, e.g. `linux64`, `win64`, `aarch64-darwin`).
 //! `cargo xtask model-description` rewrites the model descriptions under `modelDescription/`
 //! (FMI 3.0 ones in `modelDescription/fmi3/`) from the variable tables (a test fails while the checked-in file is not current).
 
@@ -62,8 +64,9 @@ fn zigbuild(root: &Path) -> Option<PathBuf> {
 struct Platform {
     /// The Rust target.
     rust: &'static str,
-    /// The binary's directory in an FMI 2.0 FMU, and in an FMI 3.0 one.
-    fmi2: &'static str,
+    /// The binary's directory in an FMI 2.0 FMU (`None`: FMI 2.0 carries it only inside the
+    /// universal `darwin64` binary), and in an FMI 3.0 one.
+    fmi2: Option<&'static str>,
     fmi3: &'static str,
     /// File extension of the shared library, and its name as cargo writes it.
     ext: &'static str,
@@ -73,38 +76,159 @@ struct Platform {
     linker: Option<(&'static str, &'static str)>,
     /// Link with `cargo zigbuild` against glibc [`GLIBC`] (Linux) when it is at hand.
     glibc: bool,
+    /// macOS: linked by LLVM's `ld64.lld` against the system-library stubs zig ships
+    /// ([`darwin_stubs`]), for macOS [`MACOS_MIN`] and later.
+    darwin: bool,
 }
 
+/// Oldest macOS the macOS binaries are built for (the first with Apple silicon).
+const MACOS_MIN: &str = "11.0";
+
+/// The FMI 2.0 directory of the universal (x86-64 + ARM64) macOS binary.
+const DARWIN64: &str = "darwin64";
+
 /// Every platform `cargo xtask fmu` builds for, the build machine's first.
-const PLATFORMS: [Platform; 3] = [
+const PLATFORMS: [Platform; 5] = [
     Platform {
         rust: TARGET,
-        fmi2: "linux64",
+        fmi2: Some("linux64"),
         fmi3: "x86_64-linux",
         ext: "so",
         built_as: "libzupt_fmu.so",
         linker: None,
         glibc: true,
+        darwin: false,
     },
     Platform {
         rust: "x86_64-pc-windows-gnu",
-        fmi2: "win64",
+        fmi2: Some("win64"),
         fmi3: "x86_64-windows",
         ext: "dll",
         built_as: "zupt_fmu.dll",
         linker: Some(("x86_64-w64-mingw32-gcc", "mingw-w64")),
         glibc: false,
+        darwin: false,
     },
     Platform {
         rust: "aarch64-unknown-linux-gnu",
-        fmi2: "aarch64-linux",
+        fmi2: Some("aarch64-linux"),
         fmi3: "aarch64-linux",
         ext: "so",
         built_as: "libzupt_fmu.so",
         linker: Some(("aarch64-linux-gnu-gcc", "gcc-aarch64-linux-gnu")),
         glibc: true,
+        darwin: false,
+    },
+    Platform {
+        rust: "x86_64-apple-darwin",
+        fmi2: None,
+        fmi3: "x86_64-darwin",
+        ext: "dylib",
+        built_as: "libzupt_fmu.dylib",
+        linker: Some(("ld64.lld-14", "lld-14")),
+        glibc: false,
+        darwin: true,
+    },
+    Platform {
+        rust: "aarch64-apple-darwin",
+        fmi2: None,
+        fmi3: "aarch64-darwin",
+        ext: "dylib",
+        built_as: "libzupt_fmu.dylib",
+        linker: Some(("ld64.lld-14", "lld-14")),
+        glibc: false,
+        darwin: true,
     },
 ];
+
+/// The tool that joins the two macOS binaries into the universal one, and its package.
+const LIPO: (&str, &str) = ("llvm-lipo-14", "llvm-14");
+
+/// zig's text stub of macOS's libSystem (`lib/libc/darwin/libSystem.tbd` of the `ziglang`
+/// package, pinned in `tests/python/requirements.txt`), found beside `cargo-zigbuild`.
+fn zig_libsystem(root: &Path) -> Option<PathBuf> {
+    let venv = zigbuild(root)?.parent()?.parent()?.to_path_buf();
+    let lib = venv.join("lib");
+    std::fs::read_dir(&lib).ok()?.flatten().find_map(|e| {
+        let p = e
+            .path()
+            .join("site-packages/ziglang/lib/libc/darwin/libSystem.tbd");
+        p.is_file().then_some(p)
+    })
+}
+
+/// A link-time sysroot for macOS under `target/darwin-stubs`: zig's libSystem stub split into
+/// one `.tbd` per library (`ld64.lld` of LLVM 14 reads one library per file, and only the
+/// architectures it knows: `x86_64` and `arm64`, the latter added beside zig's `arm64e`),
+/// `libc` and `libm` as libSystem (as on macOS), and an empty `libiconv` (Rust's standard
+/// library names it, but uses none of its symbols). Link stubs only: no code of Apple's.
+fn darwin_stubs(root: &Path, target: &Path) -> Result<Option<PathBuf>, String> {
+    let Some(tbd) = zig_libsystem(root) else {
+        return Ok(None);
+    };
+    let text = std::fs::read_to_string(&tbd).map_err(|e| format!("{}: {e}", tbd.display()))?;
+    let sdk = target.join("darwin-stubs");
+    let lib = sdk.join("usr/lib");
+    std::fs::create_dir_all(lib.join("system")).map_err(|e| e.to_string())?;
+    let write =
+        |p: &Path, t: &str| std::fs::write(p, t).map_err(|e| format!("{}: {e}", p.display()));
+    for doc in text.split("--- !tapi-tbd").filter(|d| !d.trim().is_empty()) {
+        let name = doc
+            .split("install-name:")
+            .nth(1)
+            .and_then(|r| r.split('\'').nth(1))
+            .ok_or_else(|| format!("{}: a document without install-name", tbd.display()))?;
+        let mut d = String::from("--- !tapi-tbd");
+        d += &targets_known_to_lld(doc);
+        if !d.trim_end().ends_with("...") {
+            d = d.trim_end().to_string() + "\n...\n";
+        }
+        let file = if name == "/usr/lib/libSystem.B.dylib" {
+            lib.join("libSystem.tbd")
+        } else {
+            sdk.join(name.trim_start_matches('/')).with_extension("tbd")
+        };
+        write(&file, &d)?;
+    }
+    let system = std::fs::read_to_string(lib.join("libSystem.tbd")).map_err(|e| e.to_string())?;
+    write(&lib.join("libc.tbd"), &system)?;
+    write(&lib.join("libm.tbd"), &system)?;
+    write(
+        &lib.join("libiconv.tbd"),
+        "--- !tapi-tbd\ntbd-version:     4\ntargets:         [ x86_64-macos, arm64-macos ]\ninstall-name:    '/usr/lib/libiconv.2.dylib'\ncurrent-version: 7\n...\n",
+    )?;
+    Ok(Some(sdk))
+}
+
+/// Every `[ … ]` target list of a stub document with only `x86_64-macos` and `arm64-macos`
+/// (the latter for `arm64e-macos`); other platforms and architectures dropped.
+fn targets_known_to_lld(doc: &str) -> String {
+    let mut out = String::new();
+    let mut rest = doc;
+    while let Some(i) = rest.find('[') {
+        let Some(j) = rest[i..].find(']') else { break };
+        let inner = &rest[i + 1..i + j];
+        out += &rest[..i];
+        let items: Vec<&str> = inner.split(',').map(str::trim).collect();
+        if items
+            .iter()
+            .all(|x| x.contains("-macos") || x.contains("-maccatalyst"))
+        {
+            let mut keep = Vec::new();
+            if items.contains(&"x86_64-macos") {
+                keep.push("x86_64-macos");
+            }
+            if items.contains(&"arm64e-macos") || items.contains(&"arm64-macos") {
+                keep.push("arm64-macos");
+            }
+            out += &format!("[ {} ]", keep.join(", "));
+        } else {
+            out += &rest[i..=i + j];
+        }
+        rest = &rest[i + j + 1..];
+    }
+    out + rest
+}
 
 /// Is `prog` on PATH?
 fn on_path(prog: &str) -> bool {
@@ -131,11 +255,14 @@ fn build_library(root: &Path, target: &Path, p: &Platform) -> Result<Option<Path
     let args = ["--release", "-p", "zupt-fmu", "--lib"];
     let native = p.rust == TARGET && cfg!(all(target_os = "linux", target_arch = "x86_64"));
     if !native && !has_std(p.rust) {
-        eprintln!("xtask: warning: no Rust standard library for {}: the FMUs carry no {} binary (rustup target add {})", p.rust, p.fmi2, p.rust);
+        eprintln!("xtask: warning: no Rust standard library for {}: the FMUs carry no {} binary (rustup target add {})", p.rust, p.fmi3, p.rust);
         return Ok(None);
     }
     // Stripped: the symbols of a release build are most of its size.
     let strip = ("CARGO_PROFILE_RELEASE_STRIP", "symbols");
+    if p.darwin {
+        return build_darwin(root, target, p, &args, strip);
+    }
     let zb = zigbuild(root).filter(|_| p.glibc);
     if let Some(zb) = zb {
         // zig comes from the same venv (its `python-zig`); put the venv's bin first.
@@ -175,7 +302,7 @@ fn build_library(root: &Path, target: &Path, p: &Platform) -> Result<Option<Path
             let (l, pkg) = p.linker.unwrap_or(("zig", "ziglang"));
             eprintln!(
                 "xtask: warning: no {l}: the FMUs carry no {} binary (apt install {pkg})",
-                p.fmi2
+                p.fmi3
             );
             return Ok(None);
         };
@@ -191,6 +318,97 @@ fn build_library(root: &Path, target: &Path, p: &Platform) -> Result<Option<Path
         return Err(format!("cargo build of zupt-fmu for {} failed", p.rust));
     }
     Ok(Some(out))
+}
+
+/// Build the macOS library for `p` with `ld64.lld` (LLVM's linker, which honours the export
+/// list rustc gives it: zig's own Mach-O linker exports every Rust symbol) against
+/// [`darwin_stubs`]. `Ok(None)`: the linker or zig's stubs are missing (said on stderr).
+fn build_darwin(
+    root: &Path,
+    target: &Path,
+    p: &Platform,
+    args: &[&str],
+    strip: (&str, &str),
+) -> Result<Option<PathBuf>, String> {
+    let Some((linker, _)) = p.linker.filter(|(l, _)| on_path(l)) else {
+        let (l, pkg) = p.linker.unwrap_or(("ld64.lld", "lld"));
+        eprintln!(
+            "xtask: warning: no {l}: the FMUs carry no {} binary (apt install {pkg})",
+            p.fmi3
+        );
+        return Ok(None);
+    };
+    let Some(sdk) = darwin_stubs(root, target)? else {
+        eprintln!(
+            "xtask: warning: no zig libSystem stub beside cargo-zigbuild: the FMUs carry no {} binary (pip install -r tests/python/requirements.txt into .venv, as scripts/test.sh does)",
+            p.fmi3
+        );
+        return Ok(None);
+    };
+    let sdk = sdk
+        .to_str()
+        .filter(|s| !s.contains(char::is_whitespace))
+        .ok_or_else(|| {
+            format!(
+                "{}: the macOS link stubs need a target directory whose path has no spaces",
+                sdk.display()
+            )
+        })?;
+    let up = p.rust.to_uppercase().replace('-', "_");
+    let flags = format!(
+        "-C linker-flavor=ld64.lld -C link-arg=-syslibroot -C link-arg={sdk} -C link-arg=-install_name -C link-arg=@rpath/{}",
+        p.built_as
+    );
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let st = Command::new(cargo)
+        .arg("build")
+        .args(args)
+        .arg("--target")
+        .arg(p.rust)
+        .env(format!("CARGO_TARGET_{up}_LINKER"), linker)
+        .env(format!("CARGO_TARGET_{up}_RUSTFLAGS"), flags)
+        .env("MACOSX_DEPLOYMENT_TARGET", MACOS_MIN)
+        .env(strip.0, strip.1)
+        .current_dir(root)
+        .status()
+        .map_err(|e| e.to_string())?;
+    if !st.success() {
+        return Err(format!("cargo build of zupt-fmu for {} failed", p.rust));
+    }
+    Ok(Some(target.join(p.rust).join("release").join(p.built_as)))
+}
+
+/// The universal macOS binary of the x86-64 and ARM64 ones (`llvm-lipo`), for FMI 2.0's
+/// `darwin64`; `Ok(None)` when the tool is missing (said on stderr).
+fn universal(target: &Path, x86: &[u8], arm: &[u8]) -> Result<Option<Vec<u8>>, String> {
+    let (lipo, pkg) = LIPO;
+    if !on_path(lipo) {
+        eprintln!("xtask: warning: no {lipo}: the FMI 2.0 FMUs carry no {DARWIN64} binary (apt install {pkg})");
+        return Ok(None);
+    }
+    let dir = target.join("darwin-universal");
+    std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
+    let (a, b, u) = (
+        dir.join("x86_64.dylib"),
+        dir.join("arm64.dylib"),
+        dir.join("universal.dylib"),
+    );
+    std::fs::write(&a, x86).map_err(|e| e.to_string())?;
+    std::fs::write(&b, arm).map_err(|e| e.to_string())?;
+    let st = Command::new(lipo)
+        .arg("-create")
+        .arg(&a)
+        .arg(&b)
+        .arg("-output")
+        .arg(&u)
+        .status()
+        .map_err(|e| format!("{lipo}: {e}"))?;
+    if !st.success() {
+        return Err(format!("{lipo} -create failed"));
+    }
+    std::fs::read(&u)
+        .map(Some)
+        .map_err(|e| format!("{}: {e}", u.display()))
 }
 
 /// The FMUs: modelIdentifier, FMI version, its checked-in model description, and that
@@ -240,11 +458,11 @@ impl Fmi {
         }
     }
 
-    /// Where `p`'s binary goes inside the FMU.
-    fn binaries(self, p: &Platform) -> String {
+    /// Where `p`'s binary goes inside the FMU; `None`: this version does not carry it alone.
+    fn binaries(self, p: &Platform) -> Option<String> {
         match self {
-            Fmi::V2 => format!("binaries/{}", p.fmi2),
-            Fmi::V3 => format!("binaries/{}", p.fmi3),
+            Fmi::V2 => p.fmi2.map(|d| format!("binaries/{d}")),
+            Fmi::V3 => Some(format!("binaries/{}", p.fmi3)),
         }
     }
 }
@@ -291,10 +509,9 @@ fn pack(platforms: Platforms) -> Result<Vec<PathBuf>, String> {
         .unwrap_or_else(|| root.join("target"));
     // Every platform, or the first only (`--platforms native`); a missing toolchain fails
     // the build under ZUPT_REQUIRE_ALL_PLATFORMS=1 (CI), and is a warning otherwise.
-    let all = platforms != Platforms::Native;
     let require = std::env::var_os("ZUPT_REQUIRE_ALL_PLATFORMS").is_some_and(|v| v == "1");
     let mut bins: Vec<(Platform, Vec<u8>)> = Vec::new();
-    for p in PLATFORMS.iter().take(if all { PLATFORMS.len() } else { 1 }) {
+    for p in PLATFORMS.iter().filter(|p| platforms.wants(p)) {
         match build_library(&root, &target, p)? {
             Some(so) => {
                 let bin = std::fs::read(&so).map_err(|e| format!("{}: {e}", so.display()))?;
@@ -309,6 +526,15 @@ fn pack(platforms: Platforms) -> Result<Vec<PathBuf>, String> {
             None => {}
         }
     }
+    let darwin = |arch: &str| {
+        bins.iter()
+            .find(|(p, _)| p.darwin && p.rust.starts_with(arch))
+            .map(|b| &b.1)
+    };
+    let darwin64 = match (darwin("x86_64"), darwin("aarch64")) {
+        (Some(x), Some(a)) if platforms.wants_name(DARWIN64) => universal(&target, x, a)?,
+        _ => None,
+    };
     let out_dir = target.join("fmu");
     let mut paths = Vec::new();
     for (id, fmi, rel, generated) in fmus() {
@@ -338,7 +564,12 @@ fn pack(platforms: Platforms) -> Result<Vec<PathBuf>, String> {
             .compression_method(zip::CompressionMethod::Deflated);
         let mut files = vec![("modelDescription.xml".to_string(), xml.into_bytes())];
         for (p, bin) in &bins {
-            files.push((format!("{}/{id}.{}", fmi.binaries(p), p.ext), bin.clone()));
+            if let Some(dir) = fmi.binaries(p) {
+                files.push((format!("{dir}/{id}.{}", p.ext), bin.clone()));
+            }
+        }
+        if let (Fmi::V2, Some(bin)) = (fmi, &darwin64) {
+            files.push((format!("binaries/{DARWIN64}/{id}.dylib"), bin.clone()));
         }
         files.push(("documentation/index.html".to_string(), doc.into_bytes()));
         for (name, data) in files {
@@ -436,25 +667,65 @@ fn pack_ssp(out_dir: &Path) -> Result<PathBuf, String> {
 }
 
 /// Which platforms `cargo xtask fmu` builds for.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 enum Platforms {
     /// Every one of [`PLATFORMS`] whose toolchain is at hand (the default).
     All,
     /// The build machine's only: the quick loop while working on the FMU.
     Native,
+    /// The named ones: FMI 2.0 or 3.0 binary directories (`darwin64` builds both macOS
+    /// binaries and packs the universal one only).
+    Named(Vec<String>),
 }
 
 impl Platforms {
     fn parse(mut args: impl Iterator<Item = String>) -> Result<Platforms, String> {
+        let names: Vec<&str> = PLATFORMS
+            .iter()
+            .flat_map(|p| p.fmi2.into_iter().chain([p.fmi3]))
+            .chain([DARWIN64])
+            .collect();
         match (args.next().as_deref(), args.next().as_deref()) {
             (None, _) => Ok(Platforms::All),
             (Some("--platforms"), Some("all")) => Ok(Platforms::All),
             (Some("--platforms"), Some("native")) => Ok(Platforms::Native),
+            (Some("--platforms"), Some(list)) => {
+                let v: Vec<String> = list.split(',').map(str::to_string).collect();
+                match v.iter().find(|n| !names.contains(&n.as_str())) {
+                    Some(bad) => Err(format!(
+                        "cargo xtask fmu --platforms: unknown platform {bad}: all, native, or a list of {}",
+                        names.join(", ")
+                    )),
+                    None => Ok(Platforms::Named(v)),
+                }
+            }
             (a, b) => Err(format!(
-                "cargo xtask fmu: unexpected {} {}: --platforms all|native",
+                "cargo xtask fmu: unexpected {} {}: --platforms all|native|NAME,…",
                 a.unwrap_or(""),
                 b.unwrap_or("")
             )),
+        }
+    }
+
+    /// Is `p` built?
+    fn wants(&self, p: &Platform) -> bool {
+        match self {
+            Platforms::All => true,
+            Platforms::Native => p.rust == PLATFORMS[0].rust,
+            Platforms::Named(_) => {
+                p.fmi2.is_some_and(|d| self.wants_name(d))
+                    || self.wants_name(p.fmi3)
+                    || (p.darwin && self.wants_name(DARWIN64))
+            }
+        }
+    }
+
+    /// Is the binary directory `name` packed?
+    fn wants_name(&self, name: &str) -> bool {
+        match self {
+            Platforms::All => true,
+            Platforms::Native => false,
+            Platforms::Named(v) => v.iter().any(|n| n == name),
         }
     }
 }
