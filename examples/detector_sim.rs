@@ -33,7 +33,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 let mut imu = simulate::load_imu(imu_name)?;
                 simulate::set_rate(&mut imu, rate)?;
                 let spec = SimSpec {
-                    scenario: "straight".into(),
+                    scenario: zupt_gait_sim::scenario::Scenario::Straight,
                     seed: 1,
                     imu_seed: 2,
                     gravity_m_s2: GRAVITY,

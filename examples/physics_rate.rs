@@ -108,8 +108,13 @@ fn profile_difference(a: &gait::Walk, b: &gait::Walk) -> (f64, f64, f64, f64) {
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let base = GaitParams::default();
-    let fp = scenario::footprints("straight", &ScenarioParams::default(), &base, 1)
-        .map_err(|e| e.to_string())?;
+    let fp = scenario::footprints(
+        scenario::Scenario::Straight,
+        &ScenarioParams::default(),
+        &base,
+        1,
+    )
+    .map_err(|e| e.to_string())?;
     let mut reference: Option<(Vec<f64>, gait::Walk)> = None;
     println!("| physics rate (Hz) | substeps | simulated s per wall s | largest band difference to 8 kHz × 1, 0–400 Hz | RMS difference of f to 8 kHz × 1 (m/s², of RMS \\|f\\| − g) | of ω (rad/s, of RMS \\|ω\\|) |");
     println!("|---|---|---|---|---|---|");

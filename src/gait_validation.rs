@@ -161,7 +161,7 @@ pub fn simulated(
     gait.validate()?;
     let seed = 1;
     let spec = crate::simulate::SimSpec {
-        scenario: "straight".into(),
+        scenario: zupt_gait_sim::scenario::Scenario::Straight,
         seed,
         imu_seed: zupt_gait_sim::gait::imu_seed_of(seed),
         gravity_m_s2: zupt_gait_sim::gait::GRAVITY,

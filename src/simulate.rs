@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 use zupt_core::ImuSample;
 use zupt_gait_sim::gait::{self, Checkpoint, GaitParams, GaitStats, Walk, GRAVITY};
 use zupt_gait_sim::imu_model::ImuModel;
-use zupt_gait_sim::scenario::{self, ScenarioParams};
+use zupt_gait_sim::scenario::{self, Scenario, ScenarioParams};
 
 /// Options of `zupt simulate`.
 #[derive(Args)]
@@ -18,7 +18,7 @@ pub struct SimArgs {
     /// Scenario: straight, rectangle, figure8, random, stairs, corridor (out and back with a
     /// U-turn on the spot).
     #[arg(long, default_value = "rectangle")]
-    pub scenario: String,
+    pub scenario: Scenario,
     /// IMU: a preset (ideal, bmi085, adis16465-2, 3dm-gx2) or a TOML file (`preset = …` plus overrides).
     #[arg(long, default_value = "bmi085")]
     pub imu: String,
@@ -102,8 +102,8 @@ impl std::str::FromStr for MountTilt {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SimSpec {
-    /// Scenario name.
-    pub scenario: String,
+    /// Scenario.
+    pub scenario: Scenario,
     /// Seed of the walk (reference tremor, random scenario).
     pub seed: u64,
     /// Seed of the IMU errors.
@@ -156,7 +156,7 @@ pub fn set_rate(imu: &mut ImuModel, rate: f64) -> Result<()> {
 
 /// The walk only (the expensive part), reusable across IMU realisations.
 pub fn walk(spec: &SimSpec) -> Result<Walk> {
-    let fp = scenario::footprints(&spec.scenario, &spec.scenario_params, &spec.gait, spec.seed)?;
+    let fp = scenario::footprints(spec.scenario, &spec.scenario_params, &spec.gait, spec.seed)?;
     gait::simulate(&fp, &spec.gait, spec.seed).map_err(crate::error::Error::from)
 }
 
@@ -170,12 +170,12 @@ pub fn walk_in(
     lib: &zupt_gait_sim::library::WalkLibrary,
 ) -> Result<(Walk, zupt_gait_sim::library::Lookup)> {
     let key = zupt_gait_sim::library::WalkKey::new(
-        &spec.scenario,
+        spec.scenario,
         &spec.scenario_params,
         &spec.gait,
         spec.seed,
     );
-    let fp = scenario::footprints(&spec.scenario, &spec.scenario_params, &spec.gait, spec.seed)?;
+    let fp = scenario::footprints(spec.scenario, &spec.scenario_params, &spec.gait, spec.seed)?;
     lib.get_or_simulate(&key, || gait::simulate(&fp, &spec.gait, spec.seed))
         .map_err(crate::error::Error::from)
 }
@@ -186,7 +186,7 @@ pub fn walk_in(
 /// # Errors
 /// The scenario's or the simulator's message, as [`walk`] would give it.
 pub fn check_walk(spec: &SimSpec) -> Result<()> {
-    let fp = scenario::footprints(&spec.scenario, &spec.scenario_params, &spec.gait, spec.seed)?;
+    let fp = scenario::footprints(spec.scenario, &spec.scenario_params, &spec.gait, spec.seed)?;
     gait::WalkStream::new(&fp, &spec.gait, spec.seed)?;
     Ok(())
 }
@@ -379,23 +379,15 @@ pub fn spec_of(a: &SimArgs) -> Result<SimSpec> {
     if let Some(n) = a.steps {
         sp.stair_count = n;
     }
-    if (a.riser.is_some() || a.steps.is_some()) && a.scenario != "stairs" {
+    if (a.riser.is_some() || a.steps.is_some()) && a.scenario != Scenario::Stairs {
         return Err(format!(
             "--riser and --steps shape the stairs scenario; --scenario {} has no stairs",
             a.scenario
         )
         .into());
     }
-    if !scenario::SCENARIOS.contains(&a.scenario.as_str()) {
-        return Err(format!(
-            "--scenario {}: one of {}",
-            a.scenario,
-            scenario::SCENARIOS.join(", ")
-        )
-        .into());
-    }
     Ok(SimSpec {
-        scenario: a.scenario.clone(),
+        scenario: a.scenario,
         seed: a.seed,
         imu_seed: gait::imu_seed_of(a.seed),
         gravity_m_s2: GRAVITY,

@@ -27,7 +27,7 @@ fn stance_covariances(imu: &str, variant: u8) -> Vec<Phase> {
         model.internal_rate_hz = 8000.0;
     }
     let spec = SimSpec {
-        scenario: "straight".into(),
+        scenario: zupt_gait_sim::scenario::Scenario::Straight,
         seed: 3,
         imu_seed: 4,
         gravity_m_s2: GRAVITY,

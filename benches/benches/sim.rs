@@ -14,7 +14,7 @@ fn bench(c: &mut Criterion) {
         ..Default::default()
     };
     let fp = scenario::footprints(
-        "straight",
+        scenario::Scenario::Straight,
         &ScenarioParams {
             strides: 2,
             ..Default::default()

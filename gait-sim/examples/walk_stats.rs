@@ -2,7 +2,14 @@
 use zupt_gait_sim::{gait, scenario};
 fn main() {
     let a: Vec<String> = std::env::args().collect();
-    let name = a.get(1).map(String::as_str).unwrap_or("straight");
+    let name: scenario::Scenario = match a.get(1).map(|s| s.parse()) {
+        Some(Ok(s)) => s,
+        Some(Err(e)) => {
+            eprintln!("{e}");
+            std::process::exit(2)
+        }
+        None => scenario::Scenario::Straight,
+    };
     let h: f64 = a.get(2).and_then(|x| x.parse().ok()).unwrap_or(0.5);
     let g = gait::GaitParams {
         harshness: h,

@@ -16,14 +16,14 @@
 //! ```
 //! use zupt_gait_sim::gait::GaitParams;
 //! use zupt_gait_sim::library::{Lookup, WalkKey, WalkLibrary};
-//! use zupt_gait_sim::scenario::{self, ScenarioParams};
+//! use zupt_gait_sim::scenario::{self, Scenario, ScenarioParams};
 //!
 //! let dir = std::env::temp_dir().join(format!("zupt-walk-doc-{}", std::process::id()));
 //! let lib = WalkLibrary::open(&dir)?;
 //! let (g, s) = (GaitParams::default(), ScenarioParams { strides: 1, ..Default::default() });
-//! let key = WalkKey::new("straight", &s, &g, 7);
+//! let key = WalkKey::new(Scenario::Straight, &s, &g, 7);
 //! let simulate = || {
-//!     let fp = scenario::footprints("straight", &s, &g, 7)?;
+//!     let fp = scenario::footprints(Scenario::Straight, &s, &g, 7)?;
 //!     zupt_gait_sim::gait::simulate(&fp, &g, 7)
 //! };
 //! let (first, how) = lib.get_or_simulate(&key, simulate)?;
@@ -42,7 +42,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 
 use crate::gait::{Checkpoint, GaitParams, GaitStats, PhasePeaks, TruthSample, Walk};
-use crate::scenario::ScenarioParams;
+use crate::scenario::{Scenario, ScenarioParams};
 use crate::{Error, Result};
 
 /// The simulator's build fingerprint (hex): a hash of `gait-sim/src`, `core/src`, `Cargo.lock`
@@ -70,18 +70,24 @@ const MAX_KEY_BYTES: usize = 1 << 16;
 /// Everything a simulated walk depends on, as text, and its file name.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct WalkKey {
+    /// The simulator's fingerprint line, then the walk's inputs.
     text: String,
+    /// Where the inputs start in `text`.
+    inputs_at: usize,
 }
 
 impl WalkKey {
     /// The key of the walk of `scenario` with `params` and `gait`, seed `seed`. Every field is
     /// written with Rust's shortest round-trip formatting, so two keys are equal exactly when
     /// their inputs have the same bits.
-    pub fn new(scenario: &str, params: &ScenarioParams, gait: &GaitParams, seed: u64) -> Self {
+    pub fn new(scenario: Scenario, params: &ScenarioParams, gait: &GaitParams, seed: u64) -> Self {
+        let head = format!("simulator {SIMULATOR_FINGERPRINT}\n");
         Self {
-            text: format!(
-                "simulator {SIMULATOR_FINGERPRINT}\nscenario {scenario}\nscenario_params {params:?}\ngait {gait:?}\nseed {seed}\n"
-            ),
+            inputs_at: head.len(),
+            text: head
+                + &format!(
+                    "scenario {scenario}\nscenario_params {params:?}\ngait {gait:?}\nseed {seed}\n"
+                ),
         }
     }
 
@@ -90,9 +96,14 @@ impl WalkKey {
         &self.text
     }
 
-    /// The entry's file name: a 64-bit FNV-1a hash of the key.
+    /// The entry's file name: a 64-bit FNV-1a hash of the walk's inputs (not of the
+    /// simulator's fingerprint, so that a new build finds the old entry stale and replaces it
+    /// instead of leaving it behind).
     pub fn file_name(&self) -> String {
-        format!("{:016x}.walk", fnv1a(self.text.as_bytes()))
+        format!(
+            "{:016x}.walk",
+            fnv1a(&self.text.as_bytes()[self.inputs_at..])
+        )
     }
 }
 
@@ -451,9 +462,9 @@ mod tests {
             ..Default::default()
         };
         let g = GaitParams::default();
-        let key = WalkKey::new("straight", &s, &g, seed);
+        let key = WalkKey::new(Scenario::Straight, &s, &g, seed);
         (key, move || {
-            let fp = crate::scenario::footprints("straight", &s, &g, seed)?;
+            let fp = crate::scenario::footprints(Scenario::Straight, &s, &g, seed)?;
             crate::gait::simulate(&fp, &g, seed)
         })
     }
@@ -522,6 +533,16 @@ mod tests {
         assert_eq!(how, Lookup::Stale);
         assert_eq!(r.truth, w.truth);
         assert_eq!(lib.get_or_simulate(&key, &sim).unwrap().1, Lookup::Hit);
+        // The same walk stored by another build: the same file, stale, replaced in place.
+        let head = "simulator 0000000000000000\n";
+        let older = WalkKey {
+            text: head.to_string() + &key.text[key.inputs_at..],
+            inputs_at: head.len(),
+        };
+        assert_eq!(older.file_name(), key.file_name());
+        std::fs::write(&path, encode(&older, &w)).unwrap();
+        assert_eq!(lib.get_or_simulate(&key, &sim).unwrap().1, Lookup::Stale);
+        assert_eq!(std::fs::read(&path).unwrap(), good);
         std::fs::remove_dir_all(&dir).unwrap();
     }
 
@@ -548,13 +569,13 @@ mod tests {
     fn keys_differ_when_any_input_differs() {
         let s = ScenarioParams::default();
         let g = GaitParams::default();
-        let base = WalkKey::new("straight", &s, &g, 1);
-        assert_eq!(base, WalkKey::new("straight", &s, &g, 1));
+        let base = WalkKey::new(Scenario::Straight, &s, &g, 1);
+        assert_eq!(base, WalkKey::new(Scenario::Straight, &s, &g, 1));
         let others = [
-            WalkKey::new("random", &s, &g, 1),
-            WalkKey::new("straight", &s, &g, 2),
+            WalkKey::new(Scenario::Random, &s, &g, 1),
+            WalkKey::new(Scenario::Straight, &s, &g, 2),
             WalkKey::new(
-                "straight",
+                Scenario::Straight,
                 &ScenarioParams {
                     strides: s.strides + 1,
                     ..s
@@ -563,7 +584,7 @@ mod tests {
                 1,
             ),
             WalkKey::new(
-                "straight",
+                Scenario::Straight,
                 &s,
                 &GaitParams {
                     harshness: g.harshness + 1e-12,

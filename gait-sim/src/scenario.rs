@@ -6,7 +6,68 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Error, Result};
 use crate::gait::{Footprint, GaitParams};
 
-/// Scenario names.
+/// A walking scenario (`--scenario`; `scenario = "…"` in TOML, its name in lower case).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Scenario {
+    /// [`ScenarioParams::strides`] strides North.
+    #[default]
+    Straight,
+    /// A rectangle of [`ScenarioParams::rectangle_m`] with a pause at each corner.
+    Rectangle,
+    /// Two loops of [`ScenarioParams::loop_radius_m`].
+    Figure8,
+    /// Random turns and stride lengths ([`ScenarioParams::random_turn_deg`],
+    /// [`ScenarioParams::random_length_spread`]).
+    Random,
+    /// A staircase ([`ScenarioParams::stair_riser_m`], [`ScenarioParams::stair_tread_m`],
+    /// [`ScenarioParams::stair_count`]).
+    Stairs,
+    /// Out and back along a corridor with a U-turn on the spot.
+    Corridor,
+}
+
+impl Scenario {
+    /// Every scenario, in the order of the GaitSim FMU's `scenario` parameter (1…6).
+    pub const ALL: [Scenario; 6] = [
+        Scenario::Straight,
+        Scenario::Rectangle,
+        Scenario::Figure8,
+        Scenario::Random,
+        Scenario::Stairs,
+        Scenario::Corridor,
+    ];
+
+    /// Its name, as `--scenario` and TOML write it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Scenario::Straight => "straight",
+            Scenario::Rectangle => "rectangle",
+            Scenario::Figure8 => "figure8",
+            Scenario::Random => "random",
+            Scenario::Stairs => "stairs",
+            Scenario::Corridor => "corridor",
+        }
+    }
+}
+
+impl std::fmt::Display for Scenario {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Scenario {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        Scenario::ALL
+            .into_iter()
+            .find(|x| x.name() == s)
+            .ok_or_else(|| format!("unknown scenario `{s}` (one of {})", SCENARIOS.join(", ")))
+    }
+}
+
+/// Scenario names, in [`Scenario::ALL`]'s order.
 pub const SCENARIOS: [&str; 6] = [
     "straight",
     "rectangle",
@@ -104,12 +165,12 @@ fn walk_segment(out: &mut Vec<Footprint>, b: [f64; 2], g: &GaitParams) {
     }
 }
 
-/// The footprints of scenario `name`.
+/// The footprints of `scenario`.
 ///
 /// # Errors
-/// [`Error::Config`] for an unknown name or bad parameters.
+/// [`Error::Config`] for bad parameters.
 pub fn footprints(
-    name: &str,
+    scenario: Scenario,
     s: &ScenarioParams,
     g: &GaitParams,
     seed: u64,
@@ -124,14 +185,14 @@ pub fn footprints(
         checkpoint: true,
         ..fp(0.0, 0.0, 0.0)
     }];
-    match name {
-        "straight" => {
+    match scenario {
+        Scenario::Straight => {
             for _ in 0..s.strides {
                 let l = *out.last().expect("start");
                 out.push(fp(l.n_m + g.stride_length_m, l.e_m, 0.0));
             }
         }
-        "corridor" => {
+        Scenario::Corridor => {
             // Out and back along a corridor: `strides` strides North, a U-turn on the spot at
             // its end (two steps in place turning by the largest turn per stride, 60° by
             // default, and the first stride back turning the rest), and back to the start.
@@ -142,7 +203,7 @@ pub fn footprints(
             }
             walk_segment(&mut out, [0.0, 0.0], g);
         }
-        "rectangle" => {
+        Scenario::Rectangle => {
             // The paper's test track (Figs. 9–10): lower left → upper left → upper right →
             // lower right → diagonal to upper left → upper right → diagonal to lower left,
             // a checkpoint at each corner: six visits after the start.
@@ -156,7 +217,7 @@ pub fn footprints(
             }
             out[0].yaw_rad = 0.0;
         }
-        "figure8" => {
+        Scenario::Figure8 => {
             // Two loops of radius R touching at the start, walked as an 8; end = start.
             let r = s.loop_radius_m;
             let circ = std::f64::consts::TAU * r;
@@ -176,7 +237,7 @@ pub fn footprints(
             l.e_m = 0.0;
             l.checkpoint = true;
         }
-        "random" => {
+        Scenario::Random => {
             let mut rng = rand::rngs::StdRng::seed_from_u64(seed ^ 0x5eed);
             let mut yaw: f64 = 0.0;
             for _ in 0..s.strides {
@@ -194,7 +255,7 @@ pub fn footprints(
             }
             out.last_mut().expect("walked").checkpoint = true;
         }
-        "stairs" => {
+        Scenario::Stairs => {
             let (r, t, n) = (s.stair_riser_m, s.stair_tread_m, s.stair_count);
             if !(r.is_finite() && (0.0..=0.3).contains(&r) && (0.2..=0.5).contains(&t))
                 || n == 0
@@ -235,17 +296,8 @@ pub fn footprints(
                 });
             }
         }
-        _ => {
-            return Err(Error::Config {
-                field: "scenario".into(),
-                message: format!(
-                    "unknown scenario `{name}` (one of {})",
-                    SCENARIOS.join(", ")
-                ),
-            })
-        }
     }
-    if name != "rectangle" {
+    if scenario != Scenario::Rectangle {
         out.last_mut().expect("walked").checkpoint = true;
     }
     Ok(out)

@@ -10,7 +10,7 @@ use zupt_gait_sim::scenario::{self, ScenarioParams};
 /// A straight walk of `strides` strides with gait `g`, seed 1.
 fn straight_walk(g: &GaitParams, strides: usize) -> gait::Walk {
     let fp = scenario::footprints(
-        "straight",
+        scenario::Scenario::Straight,
         &ScenarioParams {
             strides,
             ..Default::default()
@@ -352,7 +352,7 @@ fn natural_foot_motion_leaves_the_plane_without_artifacts() {
             strides: 4,
             ..Default::default()
         };
-        let fp = scenario::footprints("straight", &sp, &g, 1).unwrap();
+        let fp = scenario::footprints(scenario::Scenario::Straight, &sp, &g, 1).unwrap();
         gait::simulate(&fp, &g, 1).unwrap()
     };
     let out_of_plane = |w: &gait::Walk| {

@@ -382,7 +382,7 @@ fn simulate<'py>(
         .transpose()
         .map_err(|e| PyValueError::new_err(format!("mount_tilt_deg: {e}")))?;
     let args = zupt::simulate::SimArgs {
-        scenario: scenario.to_string(),
+        scenario: parse("scenario", Some(scenario))?.unwrap_or_default(),
         imu: imu.to_string(),
         harshness,
         rate: rate_hz,
@@ -485,7 +485,7 @@ fn montecarlo(
         imu: imu.map(List),
         harshness: harshness.map(List),
         rate: rate_hz.map(List),
-        scenario,
+        scenario: parse("scenario", scenario.as_deref())?,
         seed,
         stance: parse("stance", stance.as_deref())?,
         smooth,

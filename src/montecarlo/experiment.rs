@@ -29,8 +29,8 @@ pub fn experiment_of(a: &McArgs) -> Result<Experiment> {
     if let Some(v) = &a.rate {
         e.rate_hz.clone_from(&v.0);
     }
-    if let Some(v) = &a.scenario {
-        e.scenario = v.clone();
+    if let Some(v) = a.scenario {
+        e.scenario = v;
     }
     if let Some(v) = a.seed {
         e.seed = v;

@@ -19,7 +19,7 @@ use serde::{Deserialize, Serialize};
 use zupt_core::{navigator, Config};
 use zupt_gait_sim::gait::{FootMotion, GaitKind, GaitParams, Physics, GRAVITY};
 use zupt_gait_sim::imu_model::Clipped;
-use zupt_gait_sim::scenario::ScenarioParams;
+use zupt_gait_sim::scenario::{Scenario, ScenarioParams};
 
 use crate::filter_noise::{self, FilterNoise, StanceResidual};
 use crate::outdir::{self, DirKind};
@@ -79,9 +79,9 @@ pub struct McArgs {
     /// (`zupt simulate --physics`).
     #[arg(long)]
     pub physics: Option<Physics>,
-    /// Scenario.
+    /// Scenario: straight, rectangle, figure8, random, stairs, corridor.
     #[arg(long)]
-    pub scenario: Option<String>,
+    pub scenario: Option<Scenario>,
     /// Experiment seed.
     #[arg(long)]
     pub seed: Option<u64>,
@@ -199,7 +199,7 @@ pub struct Experiment {
     /// IMU output rates (Hz).
     pub rate_hz: Vec<f64>,
     /// Scenario.
-    pub scenario: String,
+    pub scenario: Scenario,
     /// Scenario settings.
     pub scenario_params: ScenarioParams,
     /// Experiment seed.
@@ -238,7 +238,7 @@ impl Default for Experiment {
             imu: vec!["bmi085".into()],
             harshness: vec![0.8],
             rate_hz: vec![2000.0],
-            scenario: "straight".into(),
+            scenario: Scenario::Straight,
             scenario_params: ScenarioParams {
                 strides: 10,
                 ..Default::default()

@@ -120,7 +120,7 @@ pub(super) fn trial_spec(e: &Experiment, id: &TrialId) -> Result<(SimSpec, usize
         gait = gait.at_speed(e.gait, v).map_err(|er| er.to_string())?;
     }
     let spec = SimSpec {
-        scenario: e.scenario.clone(),
+        scenario: e.scenario,
         seed: walk_seed,
         imu_seed: noise_seed,
         gravity_m_s2: GRAVITY,

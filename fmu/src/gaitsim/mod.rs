@@ -520,7 +520,7 @@ impl GaitModel {
             ..Default::default()
         };
         let seed = s.seed as u64;
-        let name = scenario::SCENARIOS[(s.scenario - 1) as usize];
+        let name = scenario::Scenario::ALL[(s.scenario - 1) as usize];
         let fp = scenario::footprints(name, &sp, &g, seed).map_err(e)?;
         let walk = gait::WalkStream::new(&fp, &g, seed).map_err(e)?;
         let model = imu;
@@ -637,8 +637,12 @@ impl crate::instance::CoSimModel for GaitModel {
                 Ok(())
             }
             Ok(None) => {
-                let name = scenario::SCENARIOS[(self.settings.scenario - 1) as usize];
-                let longer = if matches!(name, "straight" | "random" | "corridor") {
+                use scenario::Scenario;
+                let name = Scenario::ALL[(self.settings.scenario - 1) as usize];
+                let longer = if matches!(
+                    name,
+                    Scenario::Straight | Scenario::Random | Scenario::Corridor
+                ) {
                     format!(
                         "for a longer walk set the parameter strides (now {}, at most {MAX_STRIDES}) and instantiate again",
                         self.settings.strides
