@@ -1,5 +1,7 @@
 """Random flags, experiment TOMLs and IMU TOMLs through the release binary's `zupt simulate`
-and `zupt montecarlo`: every case must end with a result or an error (exit 0, 1 or 2) within
+and `zupt montecarlo` (also the walk library, `--walk-cache`: damaged and cut entries, a
+directory of other files, a file, the output directory; stairs, corridor, multi-rate
+physics, mounting tilts): every case must end with a result or an error (exit 0, 1 or 2) within
 the time limit, never a panic, an abort, a signal or a hang. Values come from a pool of edge
 cases (0, negative, huge, NaN, infinities, empty, malformed lists, unknown names); sizes that
 would run for long must be refused before anything runs.
@@ -82,15 +84,53 @@ def imu_arg(case):
     return random.choice(['ideal', 'bmi085', 'adis16465-2', '3dm-gx2', 'nope', '', 'bmi085,ideal'])
 
 
+# One walk library shared by the cases, damaged now and then.
+LIBRARY = os.path.join(WORK, 'walks')
+
+
+def walk_cache(case):
+    """A walk library: the shared one (some entry damaged or cut short, at random), a new one,
+    a directory of other files, a file, or the output directory itself."""
+    kind = random.randrange(5)
+    if kind == 0:
+        entries = [e for e in os.listdir(LIBRARY) if e.endswith('.walk')] if os.path.isdir(LIBRARY) else []
+        if entries and random.random() < 0.5:
+            e = os.path.join(LIBRARY, random.choice(entries))
+            b = bytearray(open(e, 'rb').read())
+            if random.random() < 0.5:
+                b[random.randrange(len(b))] ^= 1 << random.randrange(8)
+            else:
+                b = b[:random.randrange(len(b))]
+            open(e, 'wb').write(b)
+        return LIBRARY
+    if kind == 1:
+        return os.path.join(case, 'new-walks')
+    if kind == 2:
+        d = os.path.join(case, 'mine')
+        os.makedirs(d, exist_ok=True)
+        open(os.path.join(d, 'notes.txt'), 'w').write('keep')
+        return d
+    if kind == 3:
+        f = os.path.join(case, 'a-file')
+        open(f, 'w').write('keep')
+        return f
+    return os.path.join(case, 'mc')
+
+
 def simulate_case(case):
     a = [zupt, 'simulate', '--out', os.path.join(case, 'out'), '--strides', random.choice(['1', '2', '3'])]
     flags = {'--scenario': lambda: random.choice(['straight', 'rectangle', 'figure8', 'random', 'nope', '']),
              '--imu': lambda: imu_arg(case), '--harshness': edge, '--rate': edge, '--seed': edge,
              '--strides': edge, '--speed': edge, '--gait': lambda: random.choice(['walk', 'run', 'hop']),
-             '--foot-motion': lambda: random.choice(['planar', 'natural', 'x'])}
+             '--foot-motion': lambda: random.choice(['planar', 'natural', 'x']),
+             '--physics': lambda: random.choice(['single', 'multi-rate', 'x']),
+             '--mount-tilt': lambda: random.choice(['0,30,0', '0,0', 'nan,0,0', '0,95,0', '1e9,0,0', '']),
+             '--riser': edge, '--steps': edge}
     for f in random.sample(list(flags), random.randint(0, 4)):
         a += [f, flags[f]()]
-    if '--scenario' not in a or a[a.index('--scenario') + 1] in ('rectangle', 'figure8'):
+    if random.random() < 0.2:
+        a += ['--scenario', random.choice(['stairs', 'corridor'])]
+    elif '--scenario' not in a or a[a.index('--scenario') + 1] in ('rectangle', 'figure8'):
         a += ['--scenario', 'straight']  # the long scenarios: one flag each, kept short
     return a
 
@@ -107,7 +147,9 @@ def montecarlo_case(case):
              '--filter-noise': lambda: random.choice(['openshoe', 'matched', 'matched-clipping', 'x']),
              '--walks': edge, '--noise-seeds': edge,
              '--shard': lambda: random.choice(['0/1', '1/2', '2/2', '0/0', 'a/b', '3/2', '1/99999999999']),
-             '--tune-trials': edge}
+             '--tune-trials': edge,
+             '--physics': lambda: random.choice(['single', 'multi-rate', 'x']),
+             '--walk-cache': lambda: walk_cache(case)}
     for f in random.sample(list(flags), random.randint(0, 4)):
         a += [f, flags[f]()]
     if random.random() < 0.3:
@@ -139,6 +181,11 @@ for k in range(n):
         failures += 1
         print(f'FAIL case {k}: {" ".join(repr(x) if (not x or " " in x) else x for x in a[1:])}\n  {why}')
     else:
+        # a file or a directory of other files given as the walk library must be left as it was
+        for kept in (os.path.join(case, 'a-file'), os.path.join(case, 'mine', 'notes.txt')):
+            if os.path.exists(kept) and open(kept).read() != 'keep':
+                failures += 1
+                print(f'FAIL case {k}: {kept} was changed')
         shutil.rmtree(case, ignore_errors=True)
 print(f'{"ok" if failures == 0 else "FAILED"} seed {seed}, {n} cases, exit codes {dict(sorted(codes.items()))}, '
       f'{failures} failures (work directory {WORK})')
