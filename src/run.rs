@@ -394,6 +394,25 @@ pub fn foot_pair(dir: &Path) -> Result<Option<[PathBuf; 2]>> {
     }
 }
 
+/// The two files of both feet, left first, as `zupt run` takes them: two paths (checked as
+/// for `--input LEFT --input RIGHT`), or one directory of one walk's pair ([`foot_pair`]).
+///
+/// # Errors
+/// As [`feet`] and [`foot_pair`]; a directory without files named for a foot.
+pub fn both_feet(inputs: &[PathBuf]) -> Result<[PathBuf; 2]> {
+    if let [dir] = inputs {
+        return foot_pair(dir)?.ok_or_else(|| {
+            format!(
+                "{}: no file named for a foot (…_lf, …_rf, left, right): give the left foot's file, then the right's",
+                dir.display()
+            )
+            .into()
+        });
+    }
+    let [(_, l), (_, r)] = feet(inputs)?;
+    Ok([l.to_path_buf(), r.to_path_buf()])
+}
+
 /// Run the command.
 pub fn run(a: RunArgs) -> Result<()> {
     if a.input.len() != 1 {

@@ -501,6 +501,14 @@ fn montecarlo(
     py.detach(|| zupt::montecarlo::run(a)).map_err(to_py)
 }
 
+/// Both feet's files, left first: `zupt run`'s checks of `--input LEFT --input RIGHT` or of a
+/// directory of one walk's pair.
+#[pyfunction]
+fn feet(paths: Vec<PathBuf>) -> PyResult<(PathBuf, PathBuf)> {
+    let [l, r] = zupt::run::both_feet(&paths).map_err(to_py)?;
+    Ok((l, r))
+}
+
 /// `zupt merge DIRS --out OUT`.
 #[pyfunction]
 #[pyo3(signature = (dirs, out, *, force=false))]
@@ -609,6 +617,7 @@ fn _zupt(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(montecarlo, m)?)?;
     m.add_function(wrap_pyfunction!(merge, m)?)?;
+    m.add_function(wrap_pyfunction!(feet, m)?)?;
     m.add_class::<Navigator>()?;
     m.add_function(wrap_pyfunction!(columns, m)?)?;
     let py = m.py();

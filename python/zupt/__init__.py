@@ -29,6 +29,7 @@ from ._zupt import ConfigError, EstimatorError, InputError, ZuptError
 
 __all__ = [
     "run",
+    "run_feet",
     "read",
     "simulate",
     "montecarlo",
@@ -204,6 +205,20 @@ def run(
         notes=list(raw["notes"]),
         config=raw["config"],
     )
+
+
+def run_feet(left: Union[str, os.PathLike], right: Optional[Union[str, os.PathLike]] = None,
+             **kw) -> dict:
+    """Both feet of one walk, as ``zupt run --input LEFT --input RIGHT`` (or ``--input DIR``):
+    ``{"left": Result, "right": Result}``, each foot's run exactly as ``run`` alone gives it
+    (the sensors share no clock, and nothing couples the feet). ``left`` may be a directory
+    holding one walk's two files (``…_lf.txt``, ``…_rf.txt``), with ``right`` omitted. A pair
+    whose names say the order is swapped, one file twice, or a directory of several walks
+    raise ``InputError``. The keywords are ``run``'s.
+    """
+    paths = [os.fspath(left)] + ([] if right is None else [os.fspath(right)])
+    l, r = _zupt.feet(paths)
+    return {"left": run(l, **kw), "right": run(r, **kw)}
 
 
 IMU_COLUMNS = ("t_s", "ax", "ay", "az", "gx", "gy", "gz")

@@ -1,6 +1,6 @@
 import os
 import pathlib
-from typing import Any, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -95,6 +95,9 @@ def simulate(
     physics: str = ...,
     mount_tilt_deg: Optional[Tuple[float, float, float]] = ...,
 ) -> Simulation: ...
+def run_feet(
+    left: Union[str, os.PathLike], right: Optional[Union[str, os.PathLike]] = ..., **kw: Any
+) -> Dict[str, Result]: ...
 def montecarlo(
     out: Union[str, os.PathLike],
     *,

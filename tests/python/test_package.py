@@ -51,6 +51,35 @@ def test_run_is_the_cli_bit_for_bit(path, args, kw, tmp_path):
     assert len(r.strides) == summary["strides"]["count"]
 
 
+XSENS = ROOT.parent / "shared" / "data" / "xsens-mtw"
+
+
+def test_run_feet_is_the_cli_both_feet(tmp_path):
+    """``zupt.run_feet`` gives each foot's summary and track of ``zupt run --input L --input R``
+    (the release binary), from two files or a directory of the pair; a swapped pair is an
+    error with the CLI's message."""
+    left, right = XSENS / "1-4_lf.txt", XSENS / "1-4_rf.txt"
+    out = tmp_path / "t.csv"
+    p = subprocess.run([str(ZUPT), "run", "--input", str(left), "--input", str(right),
+                        "--summary-json", "--output", str(out)],
+                       capture_output=True, text=True, check=True)
+    both = json.loads(p.stdout)
+    pair = tmp_path / "walk"
+    pair.mkdir()
+    for f in (left, right):
+        (pair / f.name).write_bytes(f.read_bytes())
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", zupt.ZuptWarning)
+        for r in (zupt.run_feet(left, right), zupt.run_feet(pair)):
+            assert sorted(r) == ["left", "right"]
+            for foot in ("left", "right"):
+                assert r[foot].summary == both[foot], foot
+                rows = np.loadtxt(tmp_path / f"t_{foot}.csv", delimiter=",", skiprows=1, ndmin=2)
+                assert np.array_equal(as_rows(r[foot].trajectory), rows), foot
+    with pytest.raises(zupt.ZuptError, match="swap them"):
+        zupt.run_feet(right, left)
+
+
 def test_samples_in_memory_are_the_file(tmp_path):
     data = np.loadtxt(PYSHOE, delimiter=",", skiprows=1, usecols=range(7))
     path = tmp_path / "walk.csv"
