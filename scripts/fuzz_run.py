@@ -117,33 +117,16 @@ for i in range(int(sys.argv[2]) if len(sys.argv)>2 else 200):
         lines,fl,must_warn=structured(None)
         fn=os.path.join(WORK,'in.csv')
         open(fn,'w',encoding='utf-8').write('\n'.join(lines)+'\n')
-        out=os.path.join(WORK,'out.csv')
-        if os.path.exists(out): os.remove(out)
-        try:
-            p=subprocess.run([zupt,'run','--input',fn,'--output',out,'--summary-json']+fl,capture_output=True,timeout=60,preexec_fn=limit)
-        except subprocess.TimeoutExpired:
-            print('TIMEOUT',i,fl); os.rename(fn,fn+f'.timeout{i}'); bad+=1; kinds['hang']=kinds.get('hang',0)+1; continue
-        err=p.stderr.decode('latin1')
-        left=[f for f in os.listdir(WORK) if '.partial' in f]
-        kind=('panic' if p.returncode==101 or 'panicked' in err else
-              'signal' if p.returncode<0 or p.returncode not in (0,1,2) else
-              'unbounded' if 'memory allocation' in err else
-              'silent' if must_warn and p.returncode==0 and 'warning' not in err else
-              'lost' if left else 'fine')
-        kinds[kind]=kinds.get(kind,0)+1
-        if kind!='fine':
-            bad+=1; print('BAD',kind,i,p.returncode,fl,err[-400:],left); os.rename(fn,fn+f'.bad{i}')
-            for f in left: os.remove(os.path.join(WORK,f))
-        continue
-    base = src if random.random()<0.7 else osrc
-    fn=os.path.join(WORK, 'in.csv' if base is src else 'in.txt')
-    lines=base
-    if base is src and random.random()<0.15:
-        # a European spreadsheet's export: ; between fields, decimal commas
-        lines=[l.replace(',',';').replace('.',',') for l in base]
-    data='\n'.join(mutate(lines))+random.choice(['\n',''])
-    open(fn,'w',encoding='latin1').write(data)
-    fl=random.choice(flags)
+    else:
+        base = src if random.random()<0.7 else osrc
+        fn=os.path.join(WORK, 'in.csv' if base is src else 'in.txt')
+        lines=base
+        if base is src and random.random()<0.15:
+            # a European spreadsheet's export: ; between fields, decimal commas
+            lines=[l.replace(',',';').replace('.',',') for l in base]
+        data='\n'.join(mutate(lines))+random.choice(['\n',''])
+        open(fn,'w',encoding='latin1').write(data)
+        fl,must_warn=random.choice(flags),False
     out=os.path.join(WORK,'out.csv')
     if os.path.exists(out): os.remove(out)
     try:
@@ -151,9 +134,15 @@ for i in range(int(sys.argv[2]) if len(sys.argv)>2 else 200):
     except subprocess.TimeoutExpired:
         print('TIMEOUT',i,fl); os.rename(fn,fn+f'.timeout{i}'); bad+=1; kinds['hang']=kinds.get('hang',0)+1; continue
     err=p.stderr.decode('latin1')
-    if p.returncode not in (0,1,2) or 'panicked' in err or 'RUST_BACKTRACE' in err:
-        bad+=1; kinds['crash']=kinds.get('crash',0)+1; print('BAD',i,p.returncode,fl,err[-400:]); os.rename(fn,fn+f'.bad{i}')
-    else:
-        kinds['fine']=kinds.get('fine',0)+1
+    left=[f for f in os.listdir(WORK) if '.partial' in f]
+    kind=('panic' if p.returncode==101 or 'panicked' in err or 'RUST_BACKTRACE' in err else
+          'signal' if p.returncode<0 or p.returncode not in (0,1,2) else
+          'unbounded' if 'memory allocation' in err else
+          'silent' if must_warn and p.returncode==0 and 'warning' not in err else
+          'lost' if left else 'fine')
+    kinds[kind]=kinds.get(kind,0)+1
+    if kind!='fine':
+        bad+=1; print('BAD',kind,i,p.returncode,fl,err[-400:],left); os.rename(fn,fn+f'.bad{i}')
+        for f in left: os.remove(os.path.join(WORK,f))
 print('done: %d bad %s; structured cases by family %s; work files in %s' % (bad, dict(sorted(kinds.items())), dict(sorted(families.items())), WORK))
 sys.exit(1 if bad else 0)

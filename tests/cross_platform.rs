@@ -295,6 +295,28 @@ fn gaitsim_runs_on_every_platform() {
     assert!(worst < 1.0, "{worst}");
 }
 
+/// The defined code symbols (`T`) that `nm` (`which` symbols: `-D`, `--dynamic`,
+/// `--extern-only`) lists in `lib`, sorted.
+fn code_symbols(nm: &Path, which: &str, lib: &Path) -> Vec<String> {
+    let out = Command::new(nm)
+        .args([which, "--defined-only", "--format=posix"])
+        .arg(lib)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mut v: Vec<String> = String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .filter(|l| l.split(' ').nth(1).is_some_and(|k| k == "T"))
+        .map(|l| l.split(' ').next().unwrap().to_string())
+        .collect();
+    v.sort();
+    v
+}
+
 /// Every binary exports the FMI 2.0 and 3.0 functions under their plain names (no stdcall
 /// decoration on Windows; on x86-64 and ARM64 there is one C calling convention) and nothing
 /// else, the same set on every platform.
@@ -303,25 +325,7 @@ fn every_binary_exports_exactly_the_fmi_functions() {
     let Some(t) = tools() else { return };
     let dir = common::temp_dir("cross_exports");
     let fmu = root().join("target/fmu/ZuptEstimator.fmu");
-    let nm = |tool: &Path, lib: &Path| -> Vec<String> {
-        let out = Command::new(tool)
-            .args(["-D", "--defined-only", "--format=posix"])
-            .arg(lib)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        let mut v: Vec<String> = String::from_utf8_lossy(&out.stdout)
-            .lines()
-            .filter(|l| l.split(' ').nth(1).is_some_and(|k| k == "T"))
-            .map(|l| l.split(' ').next().unwrap().to_string())
-            .collect();
-        v.sort();
-        v
-    };
+    let nm = |tool: &Path, lib: &Path| code_symbols(tool, "-D", lib);
     let linux = nm(
         Path::new("nm"),
         &extract(&fmu, "binaries/linux64/ZuptEstimator.so", &dir),
@@ -476,26 +480,9 @@ fn macos_binaries_are_both_architectures_signed_and_export_the_fmi_functions() {
     };
     let dir = common::temp_dir("cross_macos");
     // ELF's exports are its dynamic symbols; Mach-O's its external ones.
-    let exports = |lib: &Path| -> Vec<String> {
+    let exports = |lib: &Path| {
         let elf = lib.extension().is_some_and(|e| e == "so");
-        let out = Command::new(&nm)
-            .arg(if elf { "--dynamic" } else { "--extern-only" })
-            .args(["--defined-only", "--format=posix"])
-            .arg(lib)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        let mut v: Vec<String> = String::from_utf8_lossy(&out.stdout)
-            .lines()
-            .filter(|l| l.split(' ').nth(1).is_some_and(|k| k == "T"))
-            .map(|l| l.split(' ').next().unwrap().to_string())
-            .collect();
-        v.sort();
-        v
+        code_symbols(&nm, if elf { "--dynamic" } else { "--extern-only" }, lib)
     };
     for id in ["ZuptEstimator", "GaitSim"] {
         let fmu2 = root().join(format!("target/fmu/{id}.fmu"));
