@@ -398,7 +398,8 @@ pub fn foot_pair(dir: &Path) -> Result<Option<[PathBuf; 2]>> {
 /// for `--input LEFT --input RIGHT`), or one directory of one walk's pair ([`foot_pair`]).
 ///
 /// # Errors
-/// As [`feet`] and [`foot_pair`]; a directory without files named for a foot.
+/// More than two paths, one file twice, names that say the order is swapped; as
+/// [`foot_pair`] for a directory, and a directory without files named for a foot.
 pub fn both_feet(inputs: &[PathBuf]) -> Result<[PathBuf; 2]> {
     if let [dir] = inputs {
         return foot_pair(dir)?.ok_or_else(|| {
