@@ -478,6 +478,22 @@ fn macos_binaries_are_both_architectures_signed_and_export_the_fmi_functions() {
         eprintln!("{msg}");
         return;
     };
+    // Packed only where ld64.lld and zig's stubs are at hand (`cargo xtask fmu` says so).
+    let packed = std::fs::File::open(root().join("target/fmu/fmi3/ZuptEstimator.fmu"))
+        .ok()
+        .and_then(|f| zip::ZipArchive::new(f).ok())
+        .is_some_and(|mut z| {
+            z.by_name("binaries/aarch64-darwin/ZuptEstimator.dylib")
+                .is_ok()
+        });
+    if !packed {
+        let msg = "macOS FMU binary test not run: the FMUs carry no macOS binary (install Debian's lld-14, then cargo xtask fmu)";
+        if std::env::var_os("ZUPT_REQUIRE_ALL_HOSTS").is_some() {
+            panic!("{msg}");
+        }
+        eprintln!("{msg}");
+        return;
+    }
     let dir = common::temp_dir("cross_macos");
     // ELF's exports are its dynamic symbols; Mach-O's its external ones.
     let exports = |lib: &Path| {
