@@ -6,6 +6,28 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
+/// Draw a picture whole or not at all: `draw` writes a temporary file beside `path`
+/// (`.NAME.partial-PID.EXT`, so the backend still sees the format's extension; removed by a
+/// signal), which is then moved onto `path`. An earlier picture is replaced only by a
+/// complete one, and a failed or interrupted drawing leaves nothing behind.
+fn whole(path: &Path, draw: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
+    let name = path
+        .file_name()
+        .map_or_else(|| "picture".into(), |n| n.to_string_lossy().into_owned());
+    let ext = path
+        .extension()
+        .map_or_else(|| "png".into(), |e| e.to_string_lossy().into_owned());
+    let tmp = path.with_file_name(format!(".{name}.partial-{}.{ext}", std::process::id()));
+    crate::outdir::register_partial(&tmp);
+    let done = draw(&tmp)
+        .and_then(|()| std::fs::rename(&tmp, path).map_err(|e| crate::error::Error::io(path, e)));
+    if done.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    crate::outdir::forget_partial(&tmp);
+    done
+}
+
 /// One line: label and points.
 pub struct Series<'a> {
     /// Legend label.
@@ -123,12 +145,14 @@ pub fn lines(
             root.present().map_err(|e| err(&e))?;
         }};
     }
-    if svg {
-        draw!(SVGBackend::new(path, size));
-    } else {
-        draw!(BitMapBackend::new(path, size));
-    }
-    Ok(())
+    whole(path, |tmp| {
+        if svg {
+            draw!(SVGBackend::new(tmp, size));
+        } else {
+            draw!(BitMapBackend::new(tmp, size));
+        }
+        Ok(())
+    })
 }
 
 /// Error bars: per category a mean with a lower and upper bound (e.g. a 95 % interval).
@@ -187,10 +211,55 @@ pub fn error_bars(
             root.present().map_err(|e| err(&e))?;
         }};
     }
-    if svg {
-        draw!(SVGBackend::new(path, (900, 450)));
-    } else {
-        draw!(BitMapBackend::new(path, (900, 450)));
+    whole(path, |tmp| {
+        if svg {
+            draw!(SVGBackend::new(tmp, (900, 450)));
+        } else {
+            draw!(BitMapBackend::new(tmp, (900, 450)));
+        }
+        Ok(())
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn partials(dir: &Path) -> Vec<String> {
+        std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| n.contains(".partial-"))
+            .collect()
     }
-    Ok(())
+
+    /// A picture replaces an earlier one only when it is whole: a drawing that fails keeps
+    /// the earlier file and leaves no temporary file; one that succeeds replaces it, and the
+    /// backend saw the format's extension.
+    #[test]
+    fn a_picture_is_written_whole_or_not_at_all() {
+        let dir = std::env::temp_dir().join(format!("zupt-plot-whole-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("height.png");
+        std::fs::write(&path, b"earlier").unwrap();
+        let failed = whole(&path, |tmp| {
+            std::fs::write(tmp, b"half").unwrap();
+            Err(crate::error::Error::Invalid("cut short".into()))
+        });
+        assert!(failed.is_err());
+        assert_eq!(std::fs::read(&path).unwrap(), b"earlier");
+        assert!(partials(&dir).is_empty(), "{:?}", partials(&dir));
+        let pts = [(0.0, 0.0), (1.0, 2.0)];
+        let series = [Series {
+            label: "a".into(),
+            points: &pts,
+        }];
+        if register_font().is_ok() {
+            lines(&path, "t", "x", "y", &series, false).unwrap();
+            assert_eq!(&std::fs::read(&path).unwrap()[1..4], b"PNG");
+            assert!(partials(&dir).is_empty());
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }
