@@ -141,25 +141,15 @@ impl Model {
         match field {
             Field::Input(i) => self.input_bits[i] = v.to_bits(),
             Field::Output(_) => return Err(format!("{name} is an output")),
-            Field::Param(i) => return self.set_param(i, name, VarType::Real, Value::Real(v)),
+            Field::Param(i) => return self.set_param(i, VarType::Real, Value::Real(v)),
             Field::Other(_) => return Err(format!("{name} is not a variable of this model")),
         }
         Ok(())
     }
 
     /// Set parameter `i` of [`PARAMS`] to `v`, which must be of type `ty`.
-    fn set_param(&mut self, i: usize, name: &str, ty: VarType, v: Value) -> Result<(), String> {
-        let p = &PARAMS[i];
-        let same = p.ty == ty || (p.ty == VarType::Enumeration && ty == VarType::Integer);
-        if !same {
-            let t = match ty {
-                VarType::Real => "a Real",
-                VarType::Boolean => "a Boolean",
-                _ => "an Integer",
-            };
-            return Err(format!("{name} is not {t} variable"));
-        }
-        (p.set)(self, name, v)
+    fn set_param(&mut self, i: usize, ty: VarType, v: Value) -> Result<(), String> {
+        PARAMS[i].set_typed(self, ty, v)
     }
 
     /// Integer (or enumeration) value of `field`.
@@ -181,7 +171,7 @@ impl Model {
     /// Set an Integer (or enumeration) parameter, range-checked.
     pub fn set_integer(&mut self, field: Field, name: &str, v: i32) -> Result<(), String> {
         match field {
-            Field::Param(i) => self.set_param(i, name, VarType::Integer, Value::Integer(v)),
+            Field::Param(i) => self.set_param(i, VarType::Integer, Value::Integer(v)),
             Field::Output(_) => Err(format!("{name} is an output")),
             _ => Err(format!("{name} is not an Integer variable")),
         }
@@ -204,7 +194,7 @@ impl Model {
     /// Set a Boolean parameter.
     pub fn set_boolean(&mut self, field: Field, name: &str, v: bool) -> Result<(), String> {
         match field {
-            Field::Param(i) => self.set_param(i, name, VarType::Boolean, Value::Boolean(v)),
+            Field::Param(i) => self.set_param(i, VarType::Boolean, Value::Boolean(v)),
             Field::Output(_) => Err(format!("{name} is an output")),
             _ => Err(format!("{name} is not a Boolean variable")),
         }

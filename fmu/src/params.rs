@@ -32,9 +32,10 @@ impl Value {
     }
 }
 
-/// One parameter.
-#[derive(Clone, Copy)]
-pub struct Param {
+/// One parameter of a model of type `M` (the estimator's [`Model`], GaitSim's settings):
+/// its row and how its value is read and checked and written. Both FMUs declare their
+/// parameters as one table of these.
+pub struct Param<M: 'static> {
     /// Variable name.
     pub name: &'static str,
     /// Base type.
@@ -44,27 +45,48 @@ pub struct Param {
     /// Description.
     pub description: &'static str,
     /// Its value in a model.
-    pub get: fn(&Model) -> Value,
+    pub get: fn(&M) -> Value,
     /// Check `v` (of this parameter's type) and write it; the message names the parameter
     /// (given as the second argument) and the allowed range.
-    pub set: fn(&mut Model, &str, Value) -> Result<(), String>,
+    pub set: fn(&mut M, &str, Value) -> Result<(), String>,
 }
 
-fn real_of(name: &str, v: Value) -> Result<f64, String> {
+impl<M> Param<M> {
+    /// Set this parameter of `m` to `v`, a value of the base type `ty` a host's call
+    /// carries: a call of another type is refused with a message naming the variable (an
+    /// enumeration takes the Integer calls).
+    ///
+    /// # Errors
+    /// The type's or the range check's message.
+    pub fn set_typed(&self, m: &mut M, ty: VarType, v: Value) -> Result<(), String> {
+        let same = self.ty == ty || (self.ty == VarType::Enumeration && ty == VarType::Integer);
+        if !same {
+            let t = match ty {
+                VarType::Real => "a Real",
+                VarType::Boolean => "a Boolean",
+                _ => "an Integer",
+            };
+            return Err(format!("{} is not {t} variable", self.name));
+        }
+        (self.set)(m, self.name, v)
+    }
+}
+
+pub(crate) fn real_of(name: &str, v: Value) -> Result<f64, String> {
     match v {
         Value::Real(x) => Ok(x),
         _ => Err(format!("{name} is a Real variable")),
     }
 }
 
-fn int_of(name: &str, v: Value) -> Result<i32, String> {
+pub(crate) fn int_of(name: &str, v: Value) -> Result<i32, String> {
     match v {
         Value::Integer(x) => Ok(x),
         _ => Err(format!("{name} is an Integer variable")),
     }
 }
 
-fn finite_pos(name: &str, v: f64) -> Result<f64, String> {
+pub(crate) fn finite_pos(name: &str, v: f64) -> Result<f64, String> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
     } else {
@@ -82,7 +104,7 @@ fn lever_arm(name: &str, v: f64) -> Result<f64, String> {
     Ok(v)
 }
 
-fn finite_nonneg(name: &str, v: f64) -> Result<f64, String> {
+pub(crate) fn finite_nonneg(name: &str, v: f64) -> Result<f64, String> {
     if v.is_finite() && v >= 0.0 {
         Ok(v)
     } else {
@@ -90,7 +112,7 @@ fn finite_nonneg(name: &str, v: f64) -> Result<f64, String> {
     }
 }
 
-fn finite(name: &str, v: f64) -> Result<f64, String> {
+pub(crate) fn finite(name: &str, v: f64) -> Result<f64, String> {
     if v.is_finite() {
         Ok(v)
     } else {
@@ -99,7 +121,7 @@ fn finite(name: &str, v: f64) -> Result<f64, String> {
 }
 
 /// A Gauss-Markov time constant: positive, INF for a random walk.
-fn time_constant(name: &str, v: f64) -> Result<f64, String> {
+pub(crate) fn time_constant(name: &str, v: f64) -> Result<f64, String> {
     if v.is_nan() || v <= 0.0 {
         Err(format!(
             "{name} = {v} refused: must be > 0 (INF for a random walk)"
@@ -110,7 +132,7 @@ fn time_constant(name: &str, v: f64) -> Result<f64, String> {
 }
 
 /// An integer count in `1..=max`.
-fn count(name: &str, v: i32, max: usize) -> Result<usize, String> {
+pub(crate) fn count(name: &str, v: i32, max: usize) -> Result<usize, String> {
     if v < 1 || v as usize > max {
         Err(format!("{name} = {v} refused: must be 1 to {max}"))
     } else {
@@ -156,7 +178,7 @@ const RAD_S: Option<&str> = Some("rad/s");
 const S: Option<&str> = Some("s");
 
 /// Every parameter, in value-reference order (after the inputs and outputs).
-pub static PARAMS: &[Param] = &[
+pub static PARAMS: &[Param<Model>] = &[
     Param {
         name: "variant",
         ty: VarType::Integer,

@@ -19,7 +19,8 @@ use zupt_gait_sim::imu_model::{ImuModel, PerAxis};
 use zupt_gait_sim::scenario::{self, ScenarioParams};
 
 use crate::instance::{Phase, StepError};
-use params::{Num, Param, PARAMS};
+use crate::params::Value;
+use params::{Param, PARAMS};
 
 mod params;
 use crate::variables::{row, Causality, Field, ValueRef, VarType, Variable};
@@ -314,10 +315,7 @@ pub fn variables() -> Vec<Variable> {
     let defaults = Settings::default();
     for (k, p) in PARAMS.iter().enumerate() {
         let vr = VR_PARAMS + k;
-        let start = match (p.get)(&defaults) {
-            Num::Real(x) => crate::variables::real(x),
-            Num::Int(x) => x.to_string(),
-        };
+        let start = (p.get)(&defaults).xml();
         v.push(row(
             vr as ValueRef,
             p.name,
@@ -364,20 +362,20 @@ impl GaitModel {
 
     fn param_real(&self, vr: usize) -> Result<f64, String> {
         match Self::param(vr).map(|p| (p.get)(&self.settings)) {
-            Some(Num::Real(x)) => Ok(x),
+            Some(Value::Real(x)) => Ok(x),
             _ => Err(format!("value reference {vr} is not a Real parameter")),
         }
     }
 
     fn param_int(&self, vr: usize) -> Result<i32, String> {
         match Self::param(vr).map(|p| (p.get)(&self.settings)) {
-            Some(Num::Int(x)) => Ok(x),
+            Some(Value::Integer(x)) => Ok(x),
             _ => Err(format!("value reference {vr} is not an Integer parameter")),
         }
     }
 
     /// Store `v` in parameter `vr` (checked, and only while configuring).
-    fn set_param(&mut self, vr: ValueRef, v: Num, phase: Phase) -> Result<(), String> {
+    fn set_param(&mut self, vr: ValueRef, v: Value, phase: Phase) -> Result<(), String> {
         let p = Self::param(vr as usize)
             .ok_or_else(|| format!("value reference {vr} is not a parameter"))?;
         if phase == Phase::Running {
@@ -386,7 +384,12 @@ impl GaitModel {
                 p.name
             ));
         }
-        (p.set)(&mut self.settings, v)
+        let ty = match v {
+            Value::Real(_) => VarType::Real,
+            Value::Integer(_) => VarType::Integer,
+            Value::Boolean(_) => VarType::Boolean,
+        };
+        p.set_typed(&mut self.settings, ty, v)
     }
 
     /// The IMU model: the preset at `1 / sample_period`, with the error parameters that are set.
@@ -588,11 +591,11 @@ impl crate::instance::CoSimModel for GaitModel {
     }
     fn set_real(&mut self, vr: ValueRef, v: f64, phase: Phase) -> Result<(), String> {
         self.param_real(vr as usize)?;
-        self.set_param(vr, Num::Real(v), phase)
+        self.set_param(vr, Value::Real(v), phase)
     }
     fn set_integer(&mut self, vr: ValueRef, v: i32, phase: Phase) -> Result<(), String> {
         self.param_int(vr as usize)?;
-        self.set_param(vr, Num::Int(v), phase)
+        self.set_param(vr, Value::Integer(v), phase)
     }
     fn set_boolean(&mut self, vr: ValueRef, _v: bool, _phase: Phase) -> Result<(), String> {
         Err(format!("value reference {vr} is not a Boolean parameter"))
@@ -674,7 +677,7 @@ impl crate::instance::CoSimModel for GaitModel {
         // what a setter would refuse.
         let mut fresh = Settings::default();
         for p in &PARAMS {
-            (p.set)(&mut fresh, (p.get)(&m.settings))
+            (p.set)(&mut fresh, p.name, (p.get)(&m.settings))
                 .map_err(|e| format!("corrupt FMU state: {e}"))?;
         }
         if m.current.is_none() && m.index != 0 {

@@ -2,25 +2,11 @@
 //! how a value is checked and stored.
 
 use super::{Settings, MAX_STRIDES, PRESET};
+use crate::params::{int_of, real_of, Value};
 use crate::variables::VarType;
 
-/// A parameter value as the FMU's calls carry it.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(super) enum Num {
-    Real(f64),
-    Int(i32),
-}
-
-/// One parameter, declared once: its row (name, type, unit, description), how it is read
-/// from [`Settings`], and how a value is checked and stored.
-pub(super) struct Param {
-    pub(super) name: &'static str,
-    pub(super) ty: VarType,
-    pub(super) unit: Option<&'static str>,
-    pub(super) description: &'static str,
-    pub(super) get: fn(&Settings) -> Num,
-    pub(super) set: fn(&mut Settings, Num) -> Result<(), String>,
-}
+/// GaitSim's parameters are rows of the FMUs' one parameter type.
+pub(super) type Param = crate::params::Param<Settings>;
 
 /// An Integer parameter in `lo..=hi`.
 macro_rules! int {
@@ -30,14 +16,14 @@ macro_rules! int {
             ty: VarType::Integer,
             unit: None,
             description: $desc,
-            get: |s| Num::Int(s.$($field).+),
-            set: |s, v| match v {
-                Num::Int(x) if ($lo..=$hi).contains(&x) => {
-                    s.$($field).+ = x;
-                    Ok(())
+            get: |s| Value::Integer(s.$($field).+),
+            set: |s, n, v| {
+                let x = int_of(n, v)?;
+                if !($lo..=$hi).contains(&x) {
+                    return Err(format!("{n} = {x} refused: out of range {}..={}", $lo, $hi));
                 }
-                Num::Int(x) => Err(format!("{} = {x} refused: out of range {}..={}", $name, $lo, $hi)),
-                Num::Real(_) => Err(format!("{} is an Integer", $name)),
+                s.$($field).+ = x;
+                Ok(())
             },
         }
     };
@@ -51,14 +37,14 @@ macro_rules! real {
             ty: VarType::Real,
             unit: $unit,
             description: $desc,
-            get: |s| Num::Real(s.$($field).+),
-            set: |s, v| match v {
-                Num::Real(x) if $ok(x) => {
-                    s.$($field).+ = x;
-                    Ok(())
+            get: |s| Value::Real(s.$($field).+),
+            set: |s, n, v| {
+                let x = real_of(n, v)?;
+                if !$ok(x) {
+                    return Err(format!("{n} = {x} refused: out of range"));
                 }
-                Num::Real(x) => Err(format!("{} = {x} refused: out of range", $name)),
-                Num::Int(_) => Err(format!("{} is a Real", $name)),
+                s.$($field).+ = x;
+                Ok(())
             },
         }
     };
