@@ -2,7 +2,7 @@
 //!
 //! `openshoe` keeps OpenShoe's hand-tuned values (the paper's variants as published).
 //! `matched` derives them from the simulated IMU's error model
-//! ([`zupt_gait_sim::filter_noise::match_sensor`]) and the ZUPT and ZARU measurement noise from
+//! ([`match_sensor`], from the pieces of [`TriadNoise`]) and the ZUPT and ZARU measurement noise from
 //! the simulator's residual stance motion: on calibration walks of the same gait, sensor and
 //! rate, with seeds of their own (never the walks evaluated), the detector's stance samples are
 //! compared with the truth. The ZUPT σ is the RMS true velocity (per axis) in those samples;
@@ -13,9 +13,11 @@ use crate::error::Result;
 use clap::ValueEnum;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
+use zupt_core::config::BiasModel;
 use zupt_core::detector::{self, DetectorKind};
 use zupt_core::{mechanization, Config, NavState};
-use zupt_gait_sim::filter_noise::{match_sensor, TriadNoise};
+use zupt_gait_sim::filter_noise::TriadNoise;
+use zupt_gait_sim::imu_model::ImuModel;
 
 use crate::montecarlo::mix;
 use crate::simulate::{self, SimSpec};
@@ -186,7 +188,7 @@ pub fn apply(noise: FilterNoise, spec: &SimSpec, residual: &StanceResidual, cfg:
     }
     match_sensor(&spec.imu, cfg);
     if noise == FilterNoise::MatchedClipping {
-        zupt_gait_sim::filter_noise::match_clipping(&spec.imu, cfg);
+        match_clipping(&spec.imu, cfg);
     }
     let n = &mut cfg.process_noise;
     n.acc_m_s2 = n.acc_m_s2.max(residual.mechanization_acc_m_s2);
@@ -194,4 +196,115 @@ pub fn apply(noise: FilterNoise, spec: &SimSpec, residual: &StanceResidual, cfg:
     let gyro = TriadNoise::of(&spec.imu.gyro, &spec.imu, 1.0 / cfg.sample_period_s);
     cfg.zupt_sigma_m_s = residual.vel_rms_m_s.max(1e-6);
     cfg.zaru_sigma_rad_s = residual.rate_rms_rad_s.hypot(gyro.white).max(1e-6);
+}
+
+/// Set `cfg`'s process noise, bias model parameters, initial bias and attitude σ from `imu`,
+/// at `cfg.sample_period_s` and `cfg.gravity_m_s2` (set those first). The bias model (random
+/// walk or Gauss-Markov) stays the variant's; the measurement noises are the caller's (they
+/// come from the motion, not the sensor).
+pub fn match_sensor(imu: &ImuModel, cfg: &mut Config) {
+    let fs = 1.0 / cfg.sample_period_s;
+    let g = cfg.gravity_m_s2;
+    let acc = TriadNoise::of(&imu.acc, imu, fs);
+    let gyro = TriadNoise::of(&imu.gyro, imu, fs);
+    let n = &mut cfg.process_noise;
+    n.acc_m_s2 = acc.white;
+    n.gyro_rad_s = gyro.white;
+    match cfg.bias_model {
+        BiasModel::RandomWalk => {
+            n.acc_bias_m_s2 = (acc.random_walk_density() * fs).sqrt();
+            n.gyro_bias_rad_s = (gyro.random_walk_density() * fs).sqrt();
+        }
+        BiasModel::GaussMarkov => {
+            let (ta, qa) = acc.gauss_markov();
+            let (tg, qg) = gyro.gauss_markov();
+            n.acc_bias_m_s2 = (qa * fs).sqrt();
+            n.gyro_bias_rad_s = (qg * fs).sqrt();
+            cfg.gm_tau_acc_s = [ta; 3];
+            cfg.gm_tau_gyro_s = [tg; 3];
+        }
+    }
+    // Processes that never move (all densities zero) keep a tiny drive, as OpenShoe's 1e-7,
+    // so the bias covariance stays positive definite.
+    n.acc_bias_m_s2 = n.acc_bias_m_s2.max(1e-9);
+    n.gyro_bias_rad_s = n.gyro_bias_rad_s.max(1e-9);
+    let s = &mut cfg.initial_sigma;
+    let g_sens = if imu.effects.g_sensitivity {
+        let v = imu.g_sensitivity.0;
+        v[0].max(v[1]).max(v[2]) * g
+    } else {
+        0.0
+    };
+    s.acc_bias_m_s2 = acc.initial_bias().max(1e-9);
+    s.gyro_bias_rad_s = gyro.initial_bias().hypot(g_sens).max(1e-9);
+    let m = cfg.alignment_samples.max(1) as f64;
+    s.att_rad = (acc.initial_bias().powi(2) + acc.white.powi(2) / m).sqrt() / g;
+}
+
+/// Set `cfg.clipping` from `imu`'s ranges (when its saturation is on): a clipped sample adds a
+/// per-sample σ of the range on its triad.
+pub fn match_clipping(imu: &ImuModel, cfg: &mut Config) {
+    if imu.effects.saturation {
+        let sigma = |r: f64| if r.is_finite() { r } else { 0.0 };
+        cfg.clipping = zupt_core::config::Clipping {
+            acc_range_m_s2: imu.acc.range,
+            gyro_range_rad_s: imu.gyro.range,
+            acc_sigma_m_s2: sigma(imu.acc.range),
+            gyro_sigma_rad_s: sigma(imu.gyro.range),
+        };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A white noise of density N at f_s has per-sample σ N·√f_s (the variance of its
+    /// integral over Ts is N² Ts); quantisation adds LSB²/12.
+    #[test]
+    fn white_noise_is_density_times_root_rate() {
+        let mut imu = ImuModel::preset("bmi085").unwrap();
+        imu.effects.quantization = false;
+        let mut cfg = Config::variant(2).unwrap();
+        cfg.sample_period_s = 1.0 / 2000.0;
+        match_sensor(&imu, &mut cfg);
+        let n = imu.gyro.noise_density.0[0];
+        assert!((cfg.process_noise.gyro_rad_s - n * 2000f64.sqrt()).abs() < 1e-15);
+        imu.effects.quantization = true;
+        match_sensor(&imu, &mut cfg);
+        let q = imu.gyro.lsb / 12f64.sqrt();
+        let want = (n * n * 2000.0 + q * q).sqrt();
+        assert!((cfg.process_noise.gyro_rad_s - want).abs() < 1e-15);
+    }
+
+    /// A Gauss-Markov filter takes the simulated τ and a drive whose stationary σ,
+    /// √(density·τ/2), is the simulated one.
+    #[test]
+    fn gauss_markov_keeps_sigma_and_tau() {
+        let mut imu = ImuModel::preset("ideal").unwrap();
+        imu.effects.gauss_markov = true;
+        imu.gyro.gm_sigma = zupt_gait_sim::imu_model::PerAxis::all(0.01);
+        imu.gyro.gm_tau_s = zupt_gait_sim::imu_model::PerAxis::all(50.0);
+        let mut cfg = Config::variant(6).unwrap();
+        cfg.sample_period_s = 0.004;
+        match_sensor(&imu, &mut cfg);
+        assert_eq!(cfg.gm_tau_gyro_s, [50.0; 3]);
+        let density = cfg.process_noise.gyro_bias_rad_s.powi(2) * 0.004;
+        assert!(((density * 50.0 / 2.0).sqrt() - 0.01).abs() < 1e-12);
+        assert!((cfg.initial_sigma.gyro_bias_rad_s - 0.01).abs() < 1e-12);
+    }
+
+    /// The turn-on bias is the initial bias σ, and the alignment turns a horizontal
+    /// accelerometer bias into tilt: σ_tilt ≥ σ_b / g.
+    #[test]
+    fn turn_on_bias_sets_initial_sigmas() {
+        let imu = ImuModel::preset("bmi085").unwrap();
+        let mut cfg = Config::variant(2).unwrap();
+        match_sensor(&imu, &mut cfg);
+        let b = imu.acc.turn_on_bias.0[0];
+        assert!(cfg.initial_sigma.acc_bias_m_s2 >= b);
+        assert!(cfg.initial_sigma.att_rad >= b / cfg.gravity_m_s2);
+        assert!(cfg.initial_sigma.gyro_bias_rad_s >= imu.gyro.turn_on_bias.0[0]);
+        cfg.validate().unwrap();
+    }
 }

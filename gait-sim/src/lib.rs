@@ -18,7 +18,7 @@ pub mod scenario;
 
 pub use error::{Error, Result};
 
-pub(crate) use zupt_core::config::find_key_line;
+pub(crate) use zupt_core::toml_lines::find_key_line;
 
 /// Recursive TOML merge: `user` keys replace `base` keys.
 pub(crate) fn merge_tables(base: &mut toml::Table, user: toml::Table) {
