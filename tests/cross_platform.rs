@@ -295,6 +295,143 @@ fn gaitsim_runs_on_every_platform() {
     assert!(worst < 1.0, "{worst}");
 }
 
+/// `name`'s value reference in `table`.
+fn vr_of(table: &[zupt_fmu::variables::Variable], name: &str) -> String {
+    table
+        .iter()
+        .find(|v| v.name == name)
+        .unwrap_or_else(|| panic!("no variable {name}"))
+        .vr
+        .to_string()
+}
+
+/// A host's hostile-call transcript with the addresses of states (which differ from run to
+/// run) written as `0x…`.
+fn without_addresses(t: &str) -> String {
+    let mut out = String::with_capacity(t.len());
+    let mut rest = t;
+    while let Some(k) = rest.find("0x") {
+        out.push_str(&rest[..k]);
+        out.push_str("0x…");
+        rest = rest[k + 2..].trim_start_matches(|c: char| c.is_ascii_hexdigit());
+    }
+    out.push_str(rest);
+    out
+}
+
+/// Bad input is answered the same on every platform: a wrong GUID, Integer parameters of
+/// 2³¹ − 1 and −2³¹, a Real call on an Integer, NaN and inf parameters and inputs, a refused
+/// step retried 1,000 times, a wrong step size, an unknown value reference, a truncated and a
+/// corrupted serialized state, and pointers that are no live state. The host
+/// (`host.c hostile`) prints every status and log line; the three platforms' transcripts are
+/// equal byte for byte (after the states' addresses), and each call got the status FMI 2.0
+/// asks for.
+#[test]
+fn bad_calls_get_the_same_answers_on_every_platform() {
+    let Some(t) = tools() else { return };
+    let dir = common::temp_dir("cross_hostile");
+    hosts(&t, &dir);
+    let est = zupt_fmu::variables::table();
+    let gait = zupt_fmu::gaitsim::variables();
+    let inputs = ["acc_x", "acc_y", "acc_z", "gyro_x", "gyro_y", "gyro_z"]
+        .map(|n| vr_of(est, n))
+        .join(",");
+    for (fmu, id, guid, vr_int, vr_real, vin) in [
+        (
+            "ZuptEstimator.fmu",
+            "ZuptEstimator",
+            ESTIMATOR_GUID,
+            vr_of(est, "detector_window"),
+            vr_of(est, "gravity"),
+            inputs.clone(),
+        ),
+        (
+            "GaitSim.fmu",
+            "GaitSim",
+            GAITSIM_GUID,
+            vr_of(&gait, "strides"),
+            vr_of(&gait, "harshness"),
+            "-".to_string(),
+        ),
+    ] {
+        let args = [guid.to_string(), "hostile".into(), vr_int, vr_real, vin];
+        let [linux, windows, aarch64] = three_runs(&t, &dir, fmu, id, &args);
+        let linux = without_addresses(&linux);
+        assert_eq!(linux, without_addresses(&windows), "{id}: win64 under wine");
+        assert_eq!(
+            linux,
+            without_addresses(&aarch64),
+            "{id}: aarch64 under qemu"
+        );
+        for want in [
+            "instantiate with a wrong GUID: NULL",
+            "set Integer parameter to 2^31-1: 3",
+            "set Integer parameter to -2^31: 3",
+            "set Real on the Integer parameter: 3",
+            "set Real parameter to NaN: 3",
+            "set Real parameter to inf: 3",
+            "get an unknown value reference: 3",
+            "set Integer parameter after initialization: 3",
+            "step with a wrong size: 3",
+            "deserialize truncated: 3",
+            "deserialize corrupted: 3",
+            "set a state that is no state: 3",
+            "set the state: 0",
+            "free it again: 3",
+            "set the freed state: 3",
+            "step after terminate: 3",
+        ] {
+            assert!(linux.contains(want), "{id}: no `{want}` in\n{linux}");
+        }
+        if id == "ZuptEstimator" {
+            // A non-finite input is Discard, answered the same however often it is retried,
+            // and a finite one after it steps again.
+            assert!(linux.contains("set non-finite inputs: 0\n"), "{linux}");
+            assert!(
+                linux.contains("the same step retried 1000 times, each answered 2: yes"),
+                "{linux}"
+            );
+            assert!(linux.contains(
+                "set finite inputs again: 0\n[host 0 logCalls] fmi2DoStep -> Ok\nstep: 0"
+            ));
+        }
+    }
+}
+
+/// `fmi2Instantiate` + `fmi2FreeInstance` on each platform, timed by the host (`host.c
+/// time`): printed for docs/RESULTS.md ("The FMUs on every platform"), not asserted; wine's
+/// and qemu's own start-up are outside the timed calls.
+#[test]
+fn instantiate_time_per_platform() {
+    let Some(t) = tools() else { return };
+    let dir = common::temp_dir("cross_instantiate");
+    hosts(&t, &dir);
+    for (fmu, id, guid) in [
+        ("ZuptEstimator.fmu", "ZuptEstimator", ESTIMATOR_GUID),
+        ("GaitSim.fmu", "GaitSim", GAITSIM_GUID),
+    ] {
+        let args = [
+            guid.to_string(),
+            "time".into(),
+            "200".into(),
+            "-".into(),
+            "-".into(),
+        ];
+        let [linux, windows, aarch64] = three_runs(&t, &dir, fmu, id, &args);
+        for (platform, out) in [
+            ("linux64", linux),
+            ("win64 (wine)", windows),
+            ("aarch64-linux (qemu)", aarch64),
+        ] {
+            assert!(out.starts_with("first "), "{out}");
+            eprintln!(
+                "{id} fmi2Instantiate + fmi2FreeInstance, {platform}: {}",
+                out.trim()
+            );
+        }
+    }
+}
+
 /// The defined code symbols (`T`) that `nm` (`which` symbols: `-D`, `--dynamic`,
 /// `--extern-only`) lists in `lib`, sorted.
 fn code_symbols(nm: &Path, which: &str, lib: &Path) -> Vec<String> {

@@ -4,6 +4,16 @@
  *
  *   host LIB GUID estimator SAMPLES.csv VR_IN(6, comma) VR_OUT(comma)   one doStep per row
  *   host LIB GUID gaitsim   STEPS       -                VR_OUT(comma)   until Discard or STEPS
+ *   host LIB GUID hostile   VR_INT      VR_REAL          VR_IN(comma or -)
+ *   host LIB GUID time      RUNS        -                -
+ *
+ * `hostile` makes a fixed sequence of wrong calls (a wrong GUID, an Integer parameter far out
+ * of range, a value of the wrong type, a non-finite parameter and input, a step retried 1,000
+ * times after it was refused, a wrong step size, an unknown value reference, a corrupted or
+ * truncated serialized state, pointers that are no state of the instance) and prints each
+ * call's status and every log line to stdout, so that the platforms' answers compare byte for
+ * byte. `time` prints the median wall time of RUNS fmi2Instantiate + fmi2FreeInstance pairs
+ * (microseconds) to stdout.
  *
  * SAMPLES.csv: rows "t,ax,ay,az,gx,gy,gz" without a header, each value as the hex of its IEEE-754
  * bits (no platform's decimal parser in between). The sample period is 1/250 s.
@@ -40,13 +50,17 @@ typedef int (*real_t)(comp, const unsigned *, size_t, double *);
 typedef int (*step_t)(comp, double, double, int);
 typedef void (*free_t)(comp);
 
+/* Log lines go to stderr, or to stdout in `hostile` mode (they are part of what compares). */
+static FILE *log_to;
+
 static void logger(void *env, const char *name, int status, const char *cat, const char *msg, ...) {
   (void)env;
   va_list ap;
   va_start(ap, msg);
-  fprintf(stderr, "[%s %d %s] ", name, status, cat);
-  vfprintf(stderr, msg, ap);
-  fprintf(stderr, "\n");
+  FILE *f = log_to ? log_to : stderr;
+  fprintf(f, "[%s %d %s] ", name, status, cat);
+  vfprintf(f, msg, ap);
+  fprintf(f, "\n");
   va_end(ap);
 }
 
@@ -68,6 +82,146 @@ static void *must(void *h, const char *name) {
   return p;
 }
 
+typedef int (*int_t)(comp, const unsigned *, size_t, const int *);
+typedef int (*getst_t)(comp, void **);
+typedef int (*setst_t)(comp, void *);
+typedef int (*freest_t)(comp, void **);
+typedef int (*size_t_t)(comp, void *, size_t *);
+typedef int (*ser_t)(comp, void *, char *, size_t);
+typedef int (*deser_t)(comp, const char *, size_t, void **);
+
+#define SAY(what, st) printf("%s: %d\n", what, st)
+
+/* The hostile sequence (see the top of this file). */
+static int hostile(void *h, const char *guid, unsigned vr_int, unsigned vr_real, const unsigned *vin, size_t nin) {
+  log_to = stdout;
+  inst_t inst = (inst_t)must(h, "fmi2Instantiate");
+  setup_t setup = (setup_t)must(h, "fmi2SetupExperiment");
+  comp_t enter = (comp_t)must(h, "fmi2EnterInitializationMode");
+  comp_t exit_init = (comp_t)must(h, "fmi2ExitInitializationMode");
+  real_t set_real = (real_t)must(h, "fmi2SetReal");
+  real_t get_real = (real_t)must(h, "fmi2GetReal");
+  int_t set_int = (int_t)must(h, "fmi2SetInteger");
+  step_t step = (step_t)must(h, "fmi2DoStep");
+  getst_t get_state = (getst_t)must(h, "fmi2GetFMUstate");
+  setst_t set_state = (setst_t)must(h, "fmi2SetFMUstate");
+  freest_t free_state = (freest_t)must(h, "fmi2FreeFMUstate");
+  size_t_t ser_size = (size_t_t)must(h, "fmi2SerializedFMUstateSize");
+  ser_t ser = (ser_t)must(h, "fmi2SerializeFMUstate");
+  deser_t deser = (deser_t)must(h, "fmi2DeSerializeFMUstate");
+  comp_t term = (comp_t)must(h, "fmi2Terminate");
+  free_t fr = (free_t)must(h, "fmi2FreeInstance");
+  callbacks cb = {logger, calloc, free, NULL, NULL};
+  comp bad = inst("host", 1, "{00000000-0000-0000-0000-000000000000}", "file:///tmp/", &cb, 0, 1);
+  printf("instantiate with a wrong GUID: %s\n", bad ? "an instance" : "NULL");
+  if (bad) fr(bad);
+  comp c = inst("host", 1, guid, "file:///tmp/", &cb, 0, 1);
+  if (!c) return 4;
+  const double ts = 1.0 / 250.0;
+  SAY("setup", setup(c, 0, 0.0, 0.0, 0, 0.0));
+  SAY("enter initialization", enter(c));
+  int huge = 2147483647, negative = -2147483647 - 1;
+  SAY("set Integer parameter to 2^31-1", set_int(c, &vr_int, 1, &huge));
+  SAY("set Integer parameter to -2^31", set_int(c, &vr_int, 1, &negative));
+  double nan = strtod("nan", NULL), inf = 1.0 / 0.0, half = 1.5;
+  SAY("set Real on the Integer parameter", set_real(c, &vr_int, 1, &half));
+  SAY("set Real parameter to NaN", set_real(c, &vr_real, 1, &nan));
+  SAY("set Real parameter to inf", set_real(c, &vr_real, 1, &inf));
+  unsigned unknown = 999999;
+  double y;
+  SAY("get an unknown value reference", get_real(c, &unknown, 1, &y));
+  SAY("exit initialization", exit_init(c));
+  SAY("set Integer parameter after initialization", set_int(c, &vr_int, 1, &huge));
+  double u[6] = {0.0, 0.0, -9.81, 0.0, 0.0, 0.0};
+  double t = 0.0;
+  if (nin) {
+    SAY("set inputs", set_real(c, vin, nin, u));
+    SAY("step", step(c, t, ts, 1));
+    t += ts;
+    double bad_u[6] = {nan, 0.0, -9.81, 0.0, inf, 0.0};
+    SAY("set non-finite inputs", set_real(c, vin, nin, bad_u));
+  }
+  int st = step(c, t, ts, 1);
+  SAY("step", st);
+  if (st != 0) {
+    int same = 1;
+    for (int k = 0; k < 1000; k++) same &= step(c, t, ts, 1) == st;
+    printf("the same step retried 1000 times, each answered %d: %s\n", st, same ? "yes" : "no");
+  }
+  if (nin) {
+    SAY("set finite inputs again", set_real(c, vin, nin, u));
+    SAY("step", step(c, t, ts, 1));
+    t += ts;
+  }
+  SAY("step with a wrong size", step(c, t, 3.0 * ts, 1));
+  void *s = NULL;
+  SAY("get state", get_state(c, &s));
+  size_t n = 0;
+  SAY("serialized size", ser_size(c, s, &n));
+  char *buf = n ? (char *)malloc(n) : NULL;
+  if (n && buf) {
+    SAY("serialize", ser(c, s, buf, n));
+    void *s2 = NULL;
+    SAY("deserialize truncated", deser(c, buf, n / 2, &s2));
+    for (size_t k = n / 3; k < n; k += n / 7 + 1) buf[k] = (char)(buf[k] ^ 0x5a);
+    SAY("deserialize corrupted", deser(c, buf, n, &s2));
+    free(buf);
+  }
+  SAY("set a state that is no state", set_state(c, (void *)&y));
+  SAY("set the state", set_state(c, s));
+  void *kept = s;
+  SAY("free the state", free_state(c, &s));
+  SAY("free it again", free_state(c, &kept));
+  SAY("set the freed state", set_state(c, kept));
+  SAY("terminate", term(c));
+  SAY("step after terminate", step(c, t, ts, 1));
+  fr(c);
+  return 0;
+}
+
+#ifdef _WIN32
+static double now_us(void) {
+  LARGE_INTEGER f, c;
+  QueryPerformanceFrequency(&f);
+  QueryPerformanceCounter(&c);
+  return 1e6 * (double)c.QuadPart / (double)f.QuadPart;
+}
+#else
+#include <time.h>
+static double now_us(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return 1e6 * (double)ts.tv_sec + 1e-3 * (double)ts.tv_nsec;
+}
+#endif
+
+static int cmp_double(const void *a, const void *b) {
+  double x = *(const double *)a, y = *(const double *)b;
+  return (x > y) - (x < y);
+}
+
+/* The median time of `runs` fmi2Instantiate + fmi2FreeInstance pairs, and of the first. */
+static int timing(void *h, const char *guid, long runs) {
+  inst_t inst = (inst_t)must(h, "fmi2Instantiate");
+  free_t fr = (free_t)must(h, "fmi2FreeInstance");
+  callbacks cb = {logger, calloc, free, NULL, NULL};
+  if (runs < 1 || runs > 10000) return 2;
+  double *d = (double *)malloc(sizeof(double) * (size_t)runs);
+  if (!d) return 2;
+  for (long k = 0; k < runs; k++) {
+    double t0 = now_us();
+    comp c = inst("host", 1, guid, "file:///tmp/", &cb, 0, 0);
+    if (!c) return 4;
+    fr(c);
+    d[k] = now_us() - t0;
+  }
+  double first = d[0];
+  qsort(d, (size_t)runs, sizeof(double), cmp_double);
+  printf("first %.1f us, median %.1f us over %ld\n", first, d[runs / 2], runs);
+  free(d);
+  return 0;
+}
+
 int main(int argc, char **argv) {
   if (argc != 7) {
     fprintf(stderr, "usage: host LIB GUID estimator|gaitsim SAMPLES.csv|STEPS VR_IN VR_OUT\n");
@@ -81,6 +235,12 @@ int main(int argc, char **argv) {
     fprintf(stderr, "host: cannot load %s\n", argv[1]);
     return 3;
   }
+  if (strcmp(argv[3], "hostile") == 0) {
+    unsigned vin[6];
+    size_t nin = strcmp(argv[6], "-") == 0 ? 0 : parse_vrs(argv[6], vin, 6);
+    return hostile(h, argv[2], (unsigned)strtoul(argv[4], NULL, 10), (unsigned)strtoul(argv[5], NULL, 10), vin, nin);
+  }
+  if (strcmp(argv[3], "time") == 0) return timing(h, argv[2], atol(argv[4]));
   inst_t inst = (inst_t)must(h, "fmi2Instantiate");
   setup_t setup = (setup_t)must(h, "fmi2SetupExperiment");
   comp_t enter = (comp_t)must(h, "fmi2EnterInitializationMode");
