@@ -105,7 +105,12 @@ fn extract(fmu: &Path, entry: &str, dir: &Path) -> PathBuf {
 
 /// Compile the C host with `cc` into `out`; `extra` are the link flags.
 fn build_host(cc: &Path, out: &Path, extra: &[&str]) {
-    let src = root().join("tests/fmi_c_host/host.c");
+    build_c("host.c", cc, out, extra);
+}
+
+/// Compile `tests/fmi_c_host/{file}` with `cc` into `out`.
+fn build_c(file: &str, cc: &Path, out: &Path, extra: &[&str]) {
+    let src = root().join("tests/fmi_c_host").join(file);
     let st = Command::new(cc)
         .args(["-O2", "-o"])
         .arg(out)
@@ -166,18 +171,30 @@ fn compare(a: &str, b: &str) -> (f64, Option<usize>) {
 
 /// The three platforms' runs of one model: (linux64, win64 under wine, aarch64 under qemu).
 fn three_runs(t: &Tools, dir: &Path, fmu: &str, id: &str, args: &[String]) -> [String; 3] {
+    three_runs_of("host", t, dir, fmu, id, args)
+}
+
+/// [`three_runs`] with the C program `prog` (`host` or `fuzz`) built for each platform.
+fn three_runs_of(
+    prog: &str,
+    t: &Tools,
+    dir: &Path,
+    fmu: &str,
+    id: &str,
+    args: &[String],
+) -> [String; 3] {
     let fmu = root().join("target/fmu").join(fmu);
     let so = extract(&fmu, &format!("binaries/linux64/{id}.so"), dir);
     let dll = extract(&fmu, &format!("binaries/win64/{id}.dll"), dir);
     let arm = extract(&fmu, &format!("binaries/aarch64-linux/{id}.so"), dir);
     let linux = {
-        let mut c = Command::new(dir.join("host_linux"));
+        let mut c = Command::new(dir.join(format!("{prog}_linux")));
         c.arg(&so).args(args);
         run(c, "linux64")
     };
     let windows = {
         let mut c = Command::new(&t.wine);
-        c.arg(dir.join("host.exe"))
+        c.arg(dir.join(format!("{prog}.exe")))
             .arg(&dll)
             .args(args)
             .env("WINEDEBUG", "-all")
@@ -187,7 +204,7 @@ fn three_runs(t: &Tools, dir: &Path, fmu: &str, id: &str, args: &[String]) -> [S
     let aarch64 = {
         let mut c = Command::new(&t.qemu);
         c.args(["-L", "/usr/aarch64-linux-gnu"])
-            .arg(dir.join("host_arm"))
+            .arg(dir.join(format!("{prog}_arm")))
             .arg(&arm)
             .args(args);
         run(c, "aarch64-linux under qemu")
@@ -199,6 +216,14 @@ fn hosts(t: &Tools, dir: &Path) {
     build_host(Path::new("gcc"), &dir.join("host_linux"), &["-ldl"]);
     build_host(&t.arm_gcc, &dir.join("host_arm"), &["-ldl"]);
     build_host(&t.mingw, &dir.join("host.exe"), &[]);
+    build_c(
+        "fuzz.c",
+        Path::new("gcc"),
+        &dir.join("fuzz_linux"),
+        &["-ldl"],
+    );
+    build_c("fuzz.c", &t.arm_gcc, &dir.join("fuzz_arm"), &["-ldl"]);
+    build_c("fuzz.c", &t.mingw, &dir.join("fuzz.exe"), &[]);
     // Wine 8.0 lacks bcryptprimitives.dll, which Rust's std imports (ProcessPrng): a
     // stand-in beside the host, for the test harness only (the FMU ships none).
     let st = Command::new(&t.mingw)
@@ -394,6 +419,77 @@ fn bad_calls_get_the_same_answers_on_every_platform() {
             assert!(linux.contains(
                 "set finite inputs again: 0\n[host 0 logCalls] fmi2DoStep -> Ok\nstep: 0"
             ));
+        }
+    }
+}
+
+/// The value references of `table` by FMI 2.0 base type (Real, Integer with enumerations,
+/// Boolean, String: none), comma-separated or `-`, as `fuzz.c` takes them.
+fn vrs_by_type(table: &[zupt_fmu::variables::Variable]) -> [String; 4] {
+    use zupt_fmu::variables::VarType;
+    let of = |want: &[VarType]| {
+        let v: Vec<String> = table
+            .iter()
+            .filter(|v| want.contains(&v.ty))
+            .map(|v| v.vr.to_string())
+            .collect();
+        if v.is_empty() {
+            "-".to_string()
+        } else {
+            v.join(",")
+        }
+    };
+    [
+        of(&[VarType::Real]),
+        of(&[VarType::Integer, VarType::Enumeration]),
+        of(&[VarType::Boolean]),
+        // No String variables: the fuzzer's String calls get value references of its own.
+        "-".to_string(),
+    ]
+}
+
+/// The FMI 2.0 fuzzer (`tests/fmi_c_host/fuzz.c`, the families of `scripts/fuzz_fmi2.py`:
+/// random call orders, value references, NaN, infinite, huge and denormal values, step sizes,
+/// a wrong GUID, mutated, truncated and random serialized states) on both models: no crash,
+/// no hang, and the same status for every call on linux64, win64 under wine and aarch64 under
+/// qemu (one seed makes the same calls everywhere). The counts are printed for
+/// docs/RESULTS.md.
+#[test]
+fn the_fmi_fuzzer_gets_the_same_statuses_on_every_platform() {
+    let Some(t) = tools() else { return };
+    let dir = common::temp_dir("cross_fuzz");
+    hosts(&t, &dir);
+    let gait = zupt_fmu::gaitsim::variables();
+    for (fmu, id, guid, table, runs) in [
+        (
+            "ZuptEstimator.fmu",
+            "ZuptEstimator",
+            ESTIMATOR_GUID,
+            zupt_fmu::variables::table(),
+            2000,
+        ),
+        ("GaitSim.fmu", "GaitSim", GAITSIM_GUID, &gait[..], 400),
+    ] {
+        let [real, int, boolean, string] = vrs_by_type(table);
+        for seed in [1u64, 2] {
+            let args = [
+                guid.to_string(),
+                seed.to_string(),
+                runs.to_string(),
+                real.clone(),
+                int.clone(),
+                boolean.clone(),
+                string.clone(),
+            ];
+            let [linux, windows, aarch64] = three_runs_of("fuzz", &t, &dir, fmu, id, &args);
+            let counts = linux.lines().last().unwrap_or_default().to_string();
+            assert!(
+                counts.starts_with("instances "),
+                "{id} seed {seed}: {counts}"
+            );
+            assert_eq!(linux, windows, "{id} seed {seed}: win64 under wine");
+            assert_eq!(linux, aarch64, "{id} seed {seed}: aarch64 under qemu");
+            eprintln!("{id} fuzz seed {seed}, {runs} instances asked, each platform: {counts}");
         }
     }
 }
