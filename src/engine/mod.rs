@@ -144,6 +144,23 @@ impl Estimator {
         mean_dt_s: Option<f64>,
         sim: Option<&SimSpec>,
     ) -> Result<Config> {
+        self.config_with(label, format, mean_dt_s, sim.map(|s| (s, None)))
+    }
+
+    /// [`Estimator::config`] for a simulated walk whose matched noise's stance residual may
+    /// be known already (the Monte Carlo calibrates once per cell): `sim` is the walk's spec
+    /// and, if known, [`filter_noise::stance_residual`]'s result for the detector the flags
+    /// choose; when it is `None` and the noise is matched, the calibration walks are run.
+    ///
+    /// # Errors
+    /// As [`Estimator::config`].
+    pub fn config_with(
+        &self,
+        label: &Path,
+        format: Format,
+        mean_dt_s: Option<f64>,
+        sim: Option<(&SimSpec, Option<&filter_noise::StanceResidual>)>,
+    ) -> Result<Config> {
         let mut cfg = match self.variant {
             Some(n) => Config::variant(n)?,
             None => Config::recommended(),
@@ -181,13 +198,15 @@ impl Estimator {
             }
             Format::Openshoe => {}
         }
-        if let Some(spec) = sim {
+        if let Some((spec, known)) = sim {
             cfg.gravity_m_s2 = spec.gravity_m_s2;
             cfg.sample_period_s = 1.0 / spec.imu.output_rate_hz;
             // The matched noise depends on the detector the flags choose.
             self.flags(&mut cfg);
             let noise = self.filter_noise.unwrap_or_default();
-            if noise != FilterNoise::Openshoe {
+            if let (FilterNoise::Matched | FilterNoise::MatchedClipping, Some(r)) = (noise, known) {
+                filter_noise::apply(noise, spec, r, &mut cfg);
+            } else if noise != FilterNoise::Openshoe {
                 let r = filter_noise::stance_residual(spec, cfg.detector.kind, noise)?;
                 eprintln!(
                     "matched filter noise: stance residual {:.4} m/s, {:.4} rad/s RMS per axis; unmodelled sensor and integration error {:.4} m/s², {:.5} rad/s per sample ({} calibration walks)",

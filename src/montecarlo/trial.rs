@@ -253,24 +253,38 @@ pub(super) fn evaluate(
     // The variants share the detector settings: one detection pass serves them all (the
     // outputs are each variant's own, bit for bit; `navigator::run_detected`).
     let mut detected: Option<(DetectorKey, Vec<(zupt_core::ImuSample, bool)>)> = None;
+    let residual = if e.filter_noise == FilterNoise::Openshoe {
+        None
+    } else {
+        Some(
+            cal.get(&(
+                id.imu.clone(),
+                id.harshness.to_bits(),
+                id.rate.to_bits(),
+                speed_bits(id.speed),
+            ))
+            .ok_or("no calibration for the cell")?,
+        )
+    };
+    let ext = e.stance == McStance::Truth;
     for &v in &e.variants {
-        let mut cfg = Config::variant(v).map_err(|er| er.to_string())?;
-        cfg.gravity_m_s2 = spec.gravity_m_s2;
-        cfg.sample_period_s = 1.0 / spec.imu.output_rate_hz;
-        cfg.detector.threshold = e.detector_threshold;
-        let ext = e.stance == McStance::Truth;
-        cfg.detector.kind = e.stance.detector();
-        if e.filter_noise != FilterNoise::Openshoe {
-            let r = cal
-                .get(&(
-                    id.imu.clone(),
-                    id.harshness.to_bits(),
-                    id.rate.to_bits(),
-                    speed_bits(id.speed),
-                ))
-                .ok_or("no calibration for the cell")?;
-            filter_noise::apply(e.filter_noise, spec, r, &mut cfg);
+        // The engine's one configuration order, as `zupt run` on this walk's directory with
+        // `--variant v --stance … --threshold … --filter-noise …` (the cell's calibration
+        // measured once, not per trial).
+        let cfg = crate::engine::Estimator {
+            variant: Some(v),
+            detector: Some(e.stance.detector()),
+            threshold: Some(e.detector_threshold),
+            filter_noise: Some(e.filter_noise),
+            ..Default::default()
         }
+        .config_with(
+            std::path::Path::new("simulated walk"),
+            zupt_core::io::Format::Csv,
+            None,
+            Some((spec, residual)),
+        )
+        .map_err(|er| er.to_string())?;
         let stance_in = ext.then_some(&stance[..]);
         let out = if e.smooth {
             zupt_core::smoother::run(&cfg, samples, stance_in)
