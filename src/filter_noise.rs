@@ -19,7 +19,7 @@ use zupt_core::{mechanization, Config, NavState};
 use zupt_gait_sim::filter_noise::TriadNoise;
 use zupt_gait_sim::imu_model::ImuModel;
 
-use crate::montecarlo::mix;
+use crate::seed::mix;
 use crate::simulate::{self, SimSpec};
 
 /// Source of the filter's noise values.

@@ -3,6 +3,7 @@
 
 #![forbid(unsafe_code)]
 
+pub mod checkpoints;
 pub mod engine;
 pub mod error;
 pub mod filter_noise;
@@ -13,6 +14,7 @@ pub mod outdir;
 pub mod pipeline;
 pub mod plot;
 pub mod run;
+pub mod seed;
 pub mod simulate;
 pub mod stdout;
 pub mod trajectory;

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 
 use crate::engine::{self, Estimator, Input, Outputs, Plan};
-use crate::stdout::{print_json, print_text, report_warnings};
+use crate::stdout::{print_json, print_text};
 use zupt_core::detector::DetectorKind;
 use zupt_core::io::Format;
 
@@ -446,7 +446,7 @@ pub fn run(a: RunArgs) -> Result<()> {
     }
     let report = engine::run_loaded(&plan, &loaded, cfg)?;
     let j = &report.summary;
-    report_warnings(j);
+    j.report_warnings();
     if a.summary_json {
         print_json(&j.to_json())?;
     }
@@ -522,7 +522,7 @@ fn run_feet(a: &RunArgs) -> Result<()> {
     let mut both = serde_json::Map::new();
     let mut n = 0;
     for ((foot, _), r) in feet.iter().zip(&reports) {
-        report_warnings(&r.summary);
+        r.summary.report_warnings();
         n += r.summary.warnings.len();
         both.insert(foot.name().into(), r.summary.to_json());
     }

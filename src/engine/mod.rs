@@ -19,7 +19,6 @@
 //! # Ok::<(), zupt::error::Error>(())
 //! ```
 
-mod checkpoints;
 pub mod pictures;
 
 use std::path::{Path, PathBuf};
@@ -36,7 +35,8 @@ use zupt_core::io::{self, Format};
 use zupt_core::strides::Stride;
 use zupt_gait_sim::gait::Checkpoint;
 
-pub use checkpoints::{checkpoint_errors, end_error_to_truth, AtTimes};
+use crate::checkpoints;
+pub use crate::checkpoints::{checkpoint_errors, end_error_to_truth, AtTimes};
 pub use pictures::{plot_tracks, Track};
 
 /// Where a run's samples come from.

@@ -23,6 +23,7 @@ use zupt_gait_sim::scenario::{Scenario, ScenarioParams};
 
 use crate::filter_noise::{self, FilterNoise, StanceResidual};
 use crate::outdir::{self, DirKind};
+use crate::seed::mix;
 use crate::simulate::{self, SimSpec};
 
 mod args;

@@ -63,7 +63,7 @@ pub struct Stats {
     /// The strides completed so far.
     pub stride_rows: Vec<Stride>,
     /// The outputs at a simulated walk's checkpoint times, when asked for.
-    pub at_times: Option<crate::engine::AtTimes>,
+    pub at_times: Option<crate::checkpoints::AtTimes>,
     /// Every output, when the caller keeps the trajectory in memory.
     pub kept: Option<Vec<Output>>,
 }

@@ -125,4 +125,34 @@ impl RunSummary {
     pub fn to_json(&self) -> serde_json::Value {
         serde_json::to_value(self).expect("a summary serialises")
     }
+
+    /// Print the summary's sanity report on stderr in two lines, then its `warnings`, one a line.
+    pub fn report_warnings(&self) {
+        let j = self;
+        let c = &j.checks.checks;
+        let b = c.gyro_bias_at_rest_rad_s;
+        eprintln!(
+            "zupt: checks: {:.2} Hz (jitter {:.1} %), at-rest |f| {:.3} m/s² against g = {:.4}, at-rest rate [{:.4}, {:.4}, {:.4}] rad/s",
+            c.rate_hz,
+            100.0 * c.jitter_fraction,
+            c.gravity_at_rest_m_s2,
+            c.gravity_configured_m_s2,
+            b[0],
+            b[1],
+            b[2]
+        );
+        eprintln!(
+            "zupt: checks: stance {:.1} % in {} phases, longest gap {:.2} s, {} warnings",
+            100.0 * c.stance_fraction,
+            c.stance_count,
+            c.longest_stance_gap_s,
+            j.warnings.len()
+        );
+        for n in &c.notes {
+            eprintln!("zupt: note: {n}");
+        }
+        for w in &j.warnings {
+            eprintln!("zupt: warning: {w}");
+        }
+    }
 }
