@@ -249,11 +249,7 @@ fn the_estimator_gives_the_same_bits_on_every_platform() {
         names
             .iter()
             .map(|n| {
-                let v = zupt_fmu::variables::table()
-                    .iter()
-                    .find(|v| v.name == *n)
-                    .unwrap()
-                    .vr;
+                let v = zupt_fmu::table().iter().find(|v| v.name == *n).unwrap().vr;
                 v.to_string()
             })
             .collect::<Vec<_>>()
@@ -356,7 +352,7 @@ fn bad_calls_get_the_same_answers_on_every_platform() {
     let Some(t) = tools() else { return };
     let dir = common::temp_dir("cross_hostile");
     hosts(&t, &dir);
-    let est = zupt_fmu::variables::table();
+    let est = zupt_fmu::table();
     let gait = zupt_fmu::gaitsim::variables();
     let inputs = ["acc_x", "acc_y", "acc_z", "gyro_x", "gyro_y", "gyro_z"]
         .map(|n| vr_of(est, n))
@@ -465,7 +461,7 @@ fn the_fmi_fuzzer_gets_the_same_statuses_on_every_platform() {
             "ZuptEstimator.fmu",
             "ZuptEstimator",
             ESTIMATOR_GUID,
-            zupt_fmu::variables::table(),
+            zupt_fmu::table(),
             2000,
         ),
         ("GaitSim.fmu", "GaitSim", GAITSIM_GUID, &gait[..], 400),

@@ -97,7 +97,7 @@ fn api() -> &'static Api {
 }
 
 fn vr(name: &str) -> c_uint {
-    zupt_fmu::variables::table()
+    zupt_fmu::table()
         .iter()
         .find(|v| v.name == name)
         .unwrap_or_else(|| panic!("{name}"))
@@ -703,7 +703,7 @@ fn fuzz_random_fmi3_call_sequences() {
     let a = api();
     let s = walk();
     let mut rng = rand::rngs::StdRng::seed_from_u64(20261215);
-    let nvars = zupt_fmu::variables::table().len() as c_uint;
+    let nvars = zupt_fmu::table().len() as c_uint;
     let weird = [
         0.0,
         -1.0,

@@ -134,7 +134,7 @@ fn gaitsim_then_estimator_is_zupt_simulate_then_zupt_run() {
 
     let a = api();
     let gt = zupt_fmu::gaitsim::variables();
-    let et = zupt_fmu::variables::table();
+    let et = zupt_fmu::table();
     let names = ["acc_x", "acc_y", "acc_z", "gyro_x", "gyro_y", "gyro_z"];
     let g_out: Vec<c_uint> = names.iter().map(|n| vr_of(&gt, n)).collect();
     let e_in: Vec<c_uint> = names.iter().map(|n| vr_of(et, n)).collect();

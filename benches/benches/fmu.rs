@@ -122,13 +122,7 @@ fn bench(c: &mut Criterion) {
             0,
             0,
         );
-        let vr = |n: &str| {
-            zupt_fmu::variables::table()
-                .iter()
-                .find(|v| v.name == n)
-                .unwrap()
-                .vr
-        };
+        let vr = |n: &str| zupt_fmu::table().iter().find(|v| v.name == n).unwrap().vr;
         assert_eq!(simple(comp), 0);
         assert_eq!(set_int(comp, &vr("variant"), 1, &4), 0);
         assert_eq!(exit(comp), 0);
@@ -136,7 +130,7 @@ fn bench(c: &mut Criterion) {
             .iter()
             .map(|n| vr(n))
             .collect();
-        let outs: Vec<c_uint> = zupt_fmu::variables::table()
+        let outs: Vec<c_uint> = zupt_fmu::table()
             .iter()
             .filter(|v| {
                 v.causality == zupt_fmu::variables::Causality::Output

@@ -92,7 +92,7 @@ mod tests {
         for (file, xml) in [
             (
                 "ZuptEstimator.xml",
-                crate::variables::model_description3_xml(),
+                crate::model::table::model_description3_xml(),
             ),
             ("GaitSim.xml", crate::gaitsim::model_description3_xml()),
         ] {
@@ -106,7 +106,7 @@ mod tests {
                 "{p} is stale: run `cargo xtask model-description`"
             );
         }
-        for v in crate::variables::table()
+        for v in crate::model::table::table()
             .iter()
             .chain(crate::gaitsim::variables().iter())
         {

@@ -21,18 +21,6 @@ pub enum Status {
     Pending = 5,
 }
 
-/// Log categories declared in the model description.
-pub const LOG_CATEGORIES: [(&str, &str); 5] = [
-    (
-        "logStatusWarning",
-        "results computed, but worth knowing about (a sensor clipping)",
-    ),
-    ("logStatusDiscard", "steps refused (Discard)"),
-    ("logStatusError", "calls refused (Error)"),
-    ("logStatusFatal", "internal failures"),
-    ("logCalls", "every call (debug logging)"),
-];
-
 /// The instance's place in the FMI 2.0 co-simulation state machine.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[repr(u8)]
@@ -336,7 +324,7 @@ impl<M: CoSimModel> Instance<M> {
     /// fmi2SetDebugLogging.
     pub fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Status {
         for c in categories {
-            if !LOG_CATEGORIES.iter().any(|(n, _)| n == c) {
+            if !crate::variables::LOG_CATEGORIES.iter().any(|(n, _)| n == c) {
                 return self.error(&format!(
                     "{}: unknown log category `{c}`",
                     self.call("fmi2SetDebugLogging")

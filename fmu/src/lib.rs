@@ -8,11 +8,14 @@
 //! `target/fmu/fmi3/{ZuptEstimator,GaitSim}.fmu` (FMI 3.0, model descriptions from
 //! [`description3`]).
 //!
-//! Layers, after Reference-FMUs and rust-fmi: [`variables`] (the one table of variables, from
-//! which `modelDescription.xml` is generated), [`params`] (each parameter declared once: its
-//! row, start value, getter and checked setter; a Real knob is one line), [`model`] (the estimator behind get/set/step),
-//! [`instance`] (generic FMI glue: state machine, allowed-state checks, logging, FMU states),
-//! and `ffi` (the `extern "C"` shims of both FMI versions, the only module with `unsafe`).
+//! Layers, after Reference-FMUs and rust-fmi, each using only those before it:
+//! [`mod@variables`] (a variable's row, and the model-description XML written from a table),
+//! [`params`] (a parameter declared once: its row, start value, getter and checked setter),
+//! [`instance`] (generic FMI glue), [`model`] (the estimator behind get/set/step, with its
+//! parameters, `model::params`, a Real knob one line, and its variable table, `model::table`,
+//! from which `modelDescription.xml` is generated),
+//! [`gaitsim`] likewise, [`any`] (the model by GUID; `instance` is its state machine,
+//! allowed-state checks, logging and FMU states), and `ffi` (the `extern "C"` shims of both FMI versions, the only module with `unsafe`).
 //!
 //! Step semantics: the host steps at the IMU sample period (`sample_period`, s); each `doStep`
 //! at `t` consumes the inputs set before it as the sample at time `t`. The outputs after a step
@@ -32,6 +35,8 @@ pub mod instance;
 pub mod model;
 pub mod params;
 pub mod variables;
+
+pub use model::table::{model_description3_xml, model_description_xml, table, variables};
 
 /// The GUID of this FMU (changes when the variables change).
 pub const GUID: &str = "{5a1e9c2e-7a3b-4d0b-9a57-3f1e2d4c5b61}";

@@ -139,7 +139,7 @@ fn api() -> &'static Api {
 }
 
 fn vr(name: &str) -> c_uint {
-    zupt_fmu::variables::table()
+    zupt_fmu::table()
         .iter()
         .find(|v| v.name == name)
         .unwrap_or_else(|| panic!("{name}"))

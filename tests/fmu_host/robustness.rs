@@ -186,7 +186,7 @@ fn fuzz_random_call_sequences() {
     let a = api();
     let s = walk();
     let mut rng = rand::rngs::StdRng::seed_from_u64(20261213);
-    let nvars = zupt_fmu::variables::table().len() as c_uint;
+    let nvars = zupt_fmu::table().len() as c_uint;
     let weird = [
         0.0,
         -1.0,

@@ -13,7 +13,8 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 
-use zupt_fmu::variables::{table, Causality};
+use zupt_fmu::table;
+use zupt_fmu::variables::Causality;
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -419,7 +420,7 @@ fn fmus() -> [(&'static str, Fmi, &'static str, String); 4] {
             "ZuptEstimator",
             Fmi::V2,
             "modelDescription/modelDescription.xml",
-            zupt_fmu::variables::model_description_xml(),
+            zupt_fmu::model_description_xml(),
         ),
         (
             "GaitSim",
@@ -431,7 +432,7 @@ fn fmus() -> [(&'static str, Fmi, &'static str, String); 4] {
             "ZuptEstimator",
             Fmi::V3,
             "modelDescription/fmi3/ZuptEstimator.xml",
-            zupt_fmu::variables::model_description3_xml(),
+            zupt_fmu::model_description3_xml(),
         ),
         (
             "GaitSim",

@@ -1,12 +1,16 @@
 //! The estimator as an FMU model: parameters, inputs, outputs and one step per sample.
 //! It knows the estimator only as "configure, push a sample, read the latest output".
 
+pub mod params;
+pub mod table;
+
 use serde::{Deserialize, Serialize};
 use zupt_core::{Config, ImuSample, Navigator, Output};
 
 use crate::instance::{CoSimModel, Phase, StepError};
-use crate::params::{Value, PARAMS};
+use crate::params::Value;
 use crate::variables::{Field, OutputField, ValueRef, VarType, OUTPUT_REALS};
+use params::PARAMS;
 
 /// Relative tolerance with which a communication step must equal the sample period.
 pub const STEP_TOLERANCE: f64 = 1e-6;
@@ -268,7 +272,7 @@ impl Model {
 
 #[inline]
 fn lookup(vr: ValueRef) -> Result<(Field, &'static str), String> {
-    crate::variables::table()
+    table::table()
         .get(vr as usize)
         .map(|v| (v.field, v.name.as_str()))
         .ok_or_else(|| format!("unknown value reference {vr}"))
@@ -280,10 +284,10 @@ fn is_param(f: Field) -> bool {
 
 impl CoSimModel for Model {
     fn var_type(&self, vr: ValueRef) -> Option<VarType> {
-        crate::variables::table().get(vr as usize).map(|v| v.ty)
+        table::table().get(vr as usize).map(|v| v.ty)
     }
     fn get_real(&self, vr: ValueRef) -> Result<f64, String> {
-        let v = crate::variables::table()
+        let v = table::table()
             .get(vr as usize)
             .ok_or_else(|| format!("unknown value reference {vr}"))?;
         if let Some(s) = v.real_slot {
@@ -372,7 +376,7 @@ mod tests {
             ..Default::default()
         };
         let mut seen = 0;
-        for v in crate::variables::table() {
+        for v in table::table() {
             let Field::Output(of) = v.field else { continue };
             let want = match of {
                 OutputField::Pos(i) => o.state.pos_m[i],
@@ -390,7 +394,7 @@ mod tests {
         assert_eq!(seen, OUTPUT_REALS);
         // Before any output every Real output reads zero.
         let fresh = Model::default();
-        let vr = crate::variables::table()
+        let vr = table::table()
             .iter()
             .find(|v| v.real_slot == Some(OUTPUT_REALS - 1))
             .unwrap()
