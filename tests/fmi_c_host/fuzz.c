@@ -9,30 +9,7 @@
  *
  * Prints one line per instance with the statuses of its calls, then the counts. Exit status
  * 0 when every call returned; a crash or a hang is the test's failure. */
-#include <stdint.h>
-#include <stdio.h>
-#include <stdlib.h>
-#include <string.h>
-#ifdef _WIN32
-#include <fcntl.h>
-#include <io.h>
-#include <windows.h>
-#define LOAD(p) ((void *)LoadLibraryA(p))
-#define SYM(h, n) ((void *)GetProcAddress((HMODULE)(h), n))
-#else
-#include <dlfcn.h>
-#define LOAD(p) dlopen(p, RTLD_NOW | RTLD_LOCAL)
-#define SYM(h, n) dlsym(h, n)
-#endif
-
-typedef void *comp;
-typedef struct {
-  void (*logger)(void *, const char *, int, const char *, const char *, ...);
-  void *(*alloc)(size_t, size_t);
-  void (*freemem)(void *);
-  void (*step_finished)(void *, int);
-  void *env;
-} callbacks;
+#include "fmi2.h"
 
 static void quiet(void *env, const char *name, int status, const char *cat, const char *msg, ...) {
   (void)env, (void)name, (void)status, (void)cat, (void)msg;

@@ -18,37 +18,20 @@
  * SAMPLES.csv: rows "t,ax,ay,az,gx,gy,gz" without a header, each value as the hex of its IEEE-754
  * bits (no platform's decimal parser in between). The sample period is 1/250 s.
  * Exit status: 0 when every call returned fmi2OK (the last GaitSim step may be fmi2Discard). */
-#include <stdarg.h>
-#include <stdint.h>
-#include <stdio.h>
-#include <stdlib.h>
-#include <string.h>
-#ifdef _WIN32
-#include <fcntl.h>
-#include <io.h>
-#include <windows.h>
-#define LOAD(p) ((void *)LoadLibraryA(p))
-#define SYM(h, n) ((void *)GetProcAddress((HMODULE)(h), n))
-#else
-#include <dlfcn.h>
-#define LOAD(p) dlopen(p, RTLD_NOW | RTLD_LOCAL)
-#define SYM(h, n) dlsym(h, n)
-#endif
-
-typedef void *comp;
-typedef struct {
-  void (*logger)(void *, const char *, int, const char *, const char *, ...);
-  void *(*alloc)(size_t, size_t);
-  void (*freemem)(void *);
-  void (*step_finished)(void *, int);
-  void *env;
-} callbacks;
+#include "fmi2.h"
 typedef comp (*inst_t)(const char *, int, const char *, const char *, const callbacks *, int, int);
 typedef int (*setup_t)(comp, int, double, double, int, double);
 typedef int (*comp_t)(comp);
 typedef int (*real_t)(comp, const unsigned *, size_t, double *);
 typedef int (*step_t)(comp, double, double, int);
 typedef void (*free_t)(comp);
+typedef int (*int_t)(comp, const unsigned *, size_t, const int *);
+typedef int (*getst_t)(comp, void **);
+typedef int (*setst_t)(comp, void *);
+typedef int (*freest_t)(comp, void **);
+typedef int (*size_t_t)(comp, void *, size_t *);
+typedef int (*ser_t)(comp, void *, char *, size_t);
+typedef int (*deser_t)(comp, const char *, size_t, void **);
 
 /* Log lines go to stderr, or to stdout in `hostile` mode (they are part of what compares). */
 static FILE *log_to;
@@ -82,100 +65,119 @@ static void *must(void *h, const char *name) {
   return p;
 }
 
-typedef int (*int_t)(comp, const unsigned *, size_t, const int *);
-typedef int (*getst_t)(comp, void **);
-typedef int (*setst_t)(comp, void *);
-typedef int (*freest_t)(comp, void **);
-typedef int (*size_t_t)(comp, void *, size_t *);
-typedef int (*ser_t)(comp, void *, char *, size_t);
-typedef int (*deser_t)(comp, const char *, size_t, void **);
+/* The FMI 2.0 functions the modes call, looked up once. */
+struct api {
+  inst_t inst;
+  setup_t setup;
+  comp_t enter;
+  comp_t exit_init;
+  real_t set_real;
+  real_t get_real;
+  int_t set_int;
+  step_t step;
+  getst_t get_state;
+  setst_t set_state;
+  freest_t free_state;
+  size_t_t ser_size;
+  ser_t ser;
+  deser_t deser;
+  comp_t term;
+  free_t fr;
+};
+
+static struct api load_api(void *h) {
+  struct api a;
+  a.inst = (inst_t)must(h, "fmi2Instantiate");
+  a.setup = (setup_t)must(h, "fmi2SetupExperiment");
+  a.enter = (comp_t)must(h, "fmi2EnterInitializationMode");
+  a.exit_init = (comp_t)must(h, "fmi2ExitInitializationMode");
+  a.set_real = (real_t)must(h, "fmi2SetReal");
+  a.get_real = (real_t)must(h, "fmi2GetReal");
+  a.set_int = (int_t)must(h, "fmi2SetInteger");
+  a.step = (step_t)must(h, "fmi2DoStep");
+  a.get_state = (getst_t)must(h, "fmi2GetFMUstate");
+  a.set_state = (setst_t)must(h, "fmi2SetFMUstate");
+  a.free_state = (freest_t)must(h, "fmi2FreeFMUstate");
+  a.ser_size = (size_t_t)must(h, "fmi2SerializedFMUstateSize");
+  a.ser = (ser_t)must(h, "fmi2SerializeFMUstate");
+  a.deser = (deser_t)must(h, "fmi2DeSerializeFMUstate");
+  a.term = (comp_t)must(h, "fmi2Terminate");
+  a.fr = (free_t)must(h, "fmi2FreeInstance");
+  return a;
+}
+
 
 #define SAY(what, st) printf("%s: %d\n", what, st)
 
 /* The hostile sequence (see the top of this file). */
 static int hostile(void *h, const char *guid, unsigned vr_int, unsigned vr_real, const unsigned *vin, size_t nin) {
   log_to = stdout;
-  inst_t inst = (inst_t)must(h, "fmi2Instantiate");
-  setup_t setup = (setup_t)must(h, "fmi2SetupExperiment");
-  comp_t enter = (comp_t)must(h, "fmi2EnterInitializationMode");
-  comp_t exit_init = (comp_t)must(h, "fmi2ExitInitializationMode");
-  real_t set_real = (real_t)must(h, "fmi2SetReal");
-  real_t get_real = (real_t)must(h, "fmi2GetReal");
-  int_t set_int = (int_t)must(h, "fmi2SetInteger");
-  step_t step = (step_t)must(h, "fmi2DoStep");
-  getst_t get_state = (getst_t)must(h, "fmi2GetFMUstate");
-  setst_t set_state = (setst_t)must(h, "fmi2SetFMUstate");
-  freest_t free_state = (freest_t)must(h, "fmi2FreeFMUstate");
-  size_t_t ser_size = (size_t_t)must(h, "fmi2SerializedFMUstateSize");
-  ser_t ser = (ser_t)must(h, "fmi2SerializeFMUstate");
-  deser_t deser = (deser_t)must(h, "fmi2DeSerializeFMUstate");
-  comp_t term = (comp_t)must(h, "fmi2Terminate");
-  free_t fr = (free_t)must(h, "fmi2FreeInstance");
+  struct api a = load_api(h);
   callbacks cb = {logger, calloc, free, NULL, NULL};
-  comp bad = inst("host", 1, "{00000000-0000-0000-0000-000000000000}", "file:///tmp/", &cb, 0, 1);
+  comp bad = a.inst("host", 1, "{00000000-0000-0000-0000-000000000000}", "file:///tmp/", &cb, 0, 1);
   printf("instantiate with a wrong GUID: %s\n", bad ? "an instance" : "NULL");
-  if (bad) fr(bad);
-  comp c = inst("host", 1, guid, "file:///tmp/", &cb, 0, 1);
+  if (bad) a.fr(bad);
+  comp c = a.inst("host", 1, guid, "file:///tmp/", &cb, 0, 1);
   if (!c) return 4;
   const double ts = 1.0 / 250.0;
-  SAY("setup", setup(c, 0, 0.0, 0.0, 0, 0.0));
-  SAY("enter initialization", enter(c));
+  SAY("setup", a.setup(c, 0, 0.0, 0.0, 0, 0.0));
+  SAY("enter initialization", a.enter(c));
   int huge = 2147483647, negative = -2147483647 - 1;
-  SAY("set Integer parameter to 2^31-1", set_int(c, &vr_int, 1, &huge));
-  SAY("set Integer parameter to -2^31", set_int(c, &vr_int, 1, &negative));
+  SAY("set Integer parameter to 2^31-1", a.set_int(c, &vr_int, 1, &huge));
+  SAY("set Integer parameter to -2^31", a.set_int(c, &vr_int, 1, &negative));
   double nan = strtod("nan", NULL), inf = 1.0 / 0.0, half = 1.5;
-  SAY("set Real on the Integer parameter", set_real(c, &vr_int, 1, &half));
-  SAY("set Real parameter to NaN", set_real(c, &vr_real, 1, &nan));
-  SAY("set Real parameter to inf", set_real(c, &vr_real, 1, &inf));
+  SAY("set Real on the Integer parameter", a.set_real(c, &vr_int, 1, &half));
+  SAY("set Real parameter to NaN", a.set_real(c, &vr_real, 1, &nan));
+  SAY("set Real parameter to inf", a.set_real(c, &vr_real, 1, &inf));
   unsigned unknown = 999999;
   double y;
-  SAY("get an unknown value reference", get_real(c, &unknown, 1, &y));
-  SAY("exit initialization", exit_init(c));
-  SAY("set Integer parameter after initialization", set_int(c, &vr_int, 1, &huge));
+  SAY("get an unknown value reference", a.get_real(c, &unknown, 1, &y));
+  SAY("exit initialization", a.exit_init(c));
+  SAY("set Integer parameter after initialization", a.set_int(c, &vr_int, 1, &huge));
   double u[6] = {0.0, 0.0, -9.81, 0.0, 0.0, 0.0};
   double t = 0.0;
   if (nin) {
-    SAY("set inputs", set_real(c, vin, nin, u));
-    SAY("step", step(c, t, ts, 1));
+    SAY("set inputs", a.set_real(c, vin, nin, u));
+    SAY("step", a.step(c, t, ts, 1));
     t += ts;
     double bad_u[6] = {nan, 0.0, -9.81, 0.0, inf, 0.0};
-    SAY("set non-finite inputs", set_real(c, vin, nin, bad_u));
+    SAY("set non-finite inputs", a.set_real(c, vin, nin, bad_u));
   }
-  int st = step(c, t, ts, 1);
+  int st = a.step(c, t, ts, 1);
   SAY("step", st);
   if (st != 0) {
     int same = 1;
-    for (int k = 0; k < 1000; k++) same &= step(c, t, ts, 1) == st;
+    for (int k = 0; k < 1000; k++) same &= a.step(c, t, ts, 1) == st;
     printf("the same step retried 1000 times, each answered %d: %s\n", st, same ? "yes" : "no");
   }
   if (nin) {
-    SAY("set finite inputs again", set_real(c, vin, nin, u));
-    SAY("step", step(c, t, ts, 1));
+    SAY("set finite inputs again", a.set_real(c, vin, nin, u));
+    SAY("step", a.step(c, t, ts, 1));
     t += ts;
   }
-  SAY("step with a wrong size", step(c, t, 3.0 * ts, 1));
+  SAY("step with a wrong size", a.step(c, t, 3.0 * ts, 1));
   void *s = NULL;
-  SAY("get state", get_state(c, &s));
+  SAY("get state", a.get_state(c, &s));
   size_t n = 0;
-  SAY("serialized size", ser_size(c, s, &n));
+  SAY("serialized size", a.ser_size(c, s, &n));
   char *buf = n ? (char *)malloc(n) : NULL;
   if (n && buf) {
-    SAY("serialize", ser(c, s, buf, n));
+    SAY("serialize", a.ser(c, s, buf, n));
     void *s2 = NULL;
-    SAY("deserialize truncated", deser(c, buf, n / 2, &s2));
+    SAY("deserialize truncated", a.deser(c, buf, n / 2, &s2));
     for (size_t k = n / 3; k < n; k += n / 7 + 1) buf[k] = (char)(buf[k] ^ 0x5a);
-    SAY("deserialize corrupted", deser(c, buf, n, &s2));
+    SAY("deserialize corrupted", a.deser(c, buf, n, &s2));
     free(buf);
   }
-  SAY("set a state that is no state", set_state(c, (void *)&y));
-  SAY("set the state", set_state(c, s));
+  SAY("set a state that is no state", a.set_state(c, (void *)&y));
+  SAY("set the state", a.set_state(c, s));
   void *kept = s;
-  SAY("free the state", free_state(c, &s));
-  SAY("free it again", free_state(c, &kept));
-  SAY("set the freed state", set_state(c, kept));
-  SAY("terminate", term(c));
-  SAY("step after terminate", step(c, t, ts, 1));
-  fr(c);
+  SAY("free the state", a.free_state(c, &s));
+  SAY("free it again", a.free_state(c, &kept));
+  SAY("set the freed state", a.set_state(c, kept));
+  SAY("terminate", a.term(c));
+  SAY("step after terminate", a.step(c, t, ts, 1));
+  a.fr(c);
   return 0;
 }
 
@@ -202,17 +204,16 @@ static int cmp_double(const void *a, const void *b) {
 
 /* The median time of `runs` fmi2Instantiate + fmi2FreeInstance pairs, and of the first. */
 static int timing(void *h, const char *guid, long runs) {
-  inst_t inst = (inst_t)must(h, "fmi2Instantiate");
-  free_t fr = (free_t)must(h, "fmi2FreeInstance");
+  struct api a = load_api(h);
   callbacks cb = {logger, calloc, free, NULL, NULL};
   if (runs < 1 || runs > 10000) return 2;
   double *d = (double *)malloc(sizeof(double) * (size_t)runs);
   if (!d) return 2;
   for (long k = 0; k < runs; k++) {
     double t0 = now_us();
-    comp c = inst("host", 1, guid, "file:///tmp/", &cb, 0, 0);
+    comp c = a.inst("host", 1, guid, "file:///tmp/", &cb, 0, 0);
     if (!c) return 4;
-    fr(c);
+    a.fr(c);
     d[k] = now_us() - t0;
   }
   double first = d[0];
@@ -241,17 +242,9 @@ int main(int argc, char **argv) {
     return hostile(h, argv[2], (unsigned)strtoul(argv[4], NULL, 10), (unsigned)strtoul(argv[5], NULL, 10), vin, nin);
   }
   if (strcmp(argv[3], "time") == 0) return timing(h, argv[2], atol(argv[4]));
-  inst_t inst = (inst_t)must(h, "fmi2Instantiate");
-  setup_t setup = (setup_t)must(h, "fmi2SetupExperiment");
-  comp_t enter = (comp_t)must(h, "fmi2EnterInitializationMode");
-  comp_t exit_init = (comp_t)must(h, "fmi2ExitInitializationMode");
-  real_t set_real = (real_t)must(h, "fmi2SetReal");
-  real_t get_real = (real_t)must(h, "fmi2GetReal");
-  step_t step = (step_t)must(h, "fmi2DoStep");
-  comp_t term = (comp_t)must(h, "fmi2Terminate");
-  free_t fr = (free_t)must(h, "fmi2FreeInstance");
+  struct api a = load_api(h);
   callbacks cb = {logger, calloc, free, NULL, NULL};
-  comp c = inst("host", 1, argv[2], "file:///tmp/", &cb, 0, 0);
+  comp c = a.inst("host", 1, argv[2], "file:///tmp/", &cb, 0, 0);
   if (!c) {
     fprintf(stderr, "host: fmi2Instantiate failed\n");
     return 4;
@@ -261,7 +254,7 @@ int main(int argc, char **argv) {
   size_t nin = gait ? 0 : parse_vrs(argv[5], vin, 6);
   size_t nout = parse_vrs(argv[6], vout, 64);
   const double ts = 1.0 / 250.0;
-  if (setup(c, 0, 0.0, 0.0, 0, 0.0) || enter(c) || exit_init(c)) return 5;
+  if (a.setup(c, 0, 0.0, 0.0, 0, 0.0) || a.enter(c) || a.exit_init(c)) return 5;
   FILE *in = gait ? NULL : fopen(argv[4], "r");
   long steps = gait ? atol(argv[4]) : -1;
   if (!gait && !in) return 6;
@@ -275,11 +268,11 @@ int main(int argc, char **argv) {
       if (fscanf(in, "%llx,%llx,%llx,%llx,%llx,%llx,%llx", &b[0], &b[1], &b[2], &b[3], &b[4], &b[5], &b[6]) != 7) break;
       memcpy(u, b, sizeof u);
     }
-    if (!gait && set_real(c, vin, nin, u + 1)) return 7;
-    int st = step(c, k * ts, ts, 1);
+    if (!gait && a.set_real(c, vin, nin, u + 1)) return 7;
+    int st = a.step(c, k * ts, ts, 1);
     if (gait && st == 2) break; /* fmi2Discard: the walk has ended */
     if (st) return 8;
-    if (get_real(c, vout, nout, y)) return 9;
+    if (a.get_real(c, vout, nout, y)) return 9;
     for (size_t j = 0; j < nout; j++) {
       uint64_t b;
       memcpy(&b, &y[j], 8);
@@ -287,7 +280,7 @@ int main(int argc, char **argv) {
     }
     printf("\n");
   }
-  if (term(c)) return 10;
-  fr(c);
+  if (a.term(c)) return 10;
+  a.fr(c);
   return 0;
 }
