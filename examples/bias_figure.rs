@@ -45,7 +45,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             a.x, a.y, a.z, g.x, g.y, g.z
         );
     }
+    let mut pics = plot::Pictures::default();
     plot::lines(
+        &mut pics,
         &root.join("docs/bias_gyro_z_openshoe.png"),
         "OpenShoe walk: gyro z-bias estimate",
         "t (s)",
@@ -54,6 +56,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         false,
     )?;
     plot::lines(
+        &mut pics,
         &root.join("docs/bias_acc_x_openshoe.png"),
         "OpenShoe walk: accelerometer x-bias estimate",
         "t (s)",
@@ -61,6 +64,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         &series(&ax),
         false,
     )?;
+    pics.commit()?;
     Ok(())
 }
 

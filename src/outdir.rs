@@ -222,6 +222,25 @@ impl Staged {
         tmp
     }
 
+    /// [`Staged::path`] ending in `path`'s extension (`.NAME.partial-PID.EXT`), for writers
+    /// that choose the format by the extension (the pictures).
+    pub fn path_keeping_extension(&mut self, path: &Path) -> PathBuf {
+        let tmp = self.path(path);
+        let ext = path.extension().map(|e| e.to_string_lossy().into_owned());
+        let Some(ext) = ext else { return tmp };
+        let with = tmp.with_file_name(format!(
+            "{}.{ext}",
+            tmp.file_name()
+                .map_or_else(String::new, |n| n.to_string_lossy().into_owned())
+        ));
+        forget_partial(&tmp);
+        register_partial(&with);
+        if let Some(last) = self.files.last_mut() {
+            last.0 = with.clone();
+        }
+        with
+    }
+
     /// Move every staged file into place.
     ///
     /// # Errors

@@ -6,27 +6,11 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-/// Draw a picture whole or not at all: `draw` writes a temporary file beside `path`
-/// (`.NAME.partial-PID.EXT`, so the backend still sees the format's extension; removed by a
-/// signal), which is then moved onto `path`. An earlier picture is replaced only by a
-/// complete one, and a failed or interrupted drawing leaves nothing behind.
-fn whole(path: &Path, draw: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
-    let name = path
-        .file_name()
-        .map_or_else(|| "picture".into(), |n| n.to_string_lossy().into_owned());
-    let ext = path
-        .extension()
-        .map_or_else(|| "png".into(), |e| e.to_string_lossy().into_owned());
-    let tmp = path.with_file_name(format!(".{name}.partial-{}.{ext}", std::process::id()));
-    crate::outdir::register_partial(&tmp);
-    let done = draw(&tmp)
-        .and_then(|()| std::fs::rename(&tmp, path).map_err(|e| crate::error::Error::io(path, e)));
-    if done.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    crate::outdir::forget_partial(&tmp);
-    done
-}
+/// Pictures drawn under temporary names beside their final ones and moved into place
+/// together ([`crate::outdir::Staged::commit`]): an earlier set of pictures is replaced only by a complete
+/// one, and a failed or interrupted drawing (a signal removes the temporary files) leaves
+/// nothing behind.
+pub type Pictures = crate::outdir::Staged;
 
 /// One line: label and points.
 pub struct Series<'a> {
@@ -95,6 +79,7 @@ fn bounds(series: &[Series], equal: bool) -> ((f64, f64), (f64, f64)) {
 /// # Errors
 /// A message naming the file when it cannot be drawn or written.
 pub fn lines(
+    pics: &mut Pictures,
     path: &Path,
     title: &str,
     xlabel: &str,
@@ -145,14 +130,13 @@ pub fn lines(
             root.present().map_err(|e| err(&e))?;
         }};
     }
-    whole(path, |tmp| {
-        if svg {
-            draw!(SVGBackend::new(tmp, size));
-        } else {
-            draw!(BitMapBackend::new(tmp, size));
-        }
-        Ok(())
-    })
+    let tmp = pics.path_keeping_extension(path);
+    if svg {
+        draw!(SVGBackend::new(&tmp, size));
+    } else {
+        draw!(BitMapBackend::new(&tmp, size));
+    }
+    Ok(())
 }
 
 /// Error bars: per category a mean with a lower and upper bound (e.g. a 95 % interval).
@@ -160,6 +144,7 @@ pub fn lines(
 /// # Errors
 /// A message naming the file.
 pub fn error_bars(
+    pics: &mut Pictures,
     path: &Path,
     title: &str,
     ylabel: &str,
@@ -211,14 +196,13 @@ pub fn error_bars(
             root.present().map_err(|e| err(&e))?;
         }};
     }
-    whole(path, |tmp| {
-        if svg {
-            draw!(SVGBackend::new(tmp, (900, 450)));
-        } else {
-            draw!(BitMapBackend::new(tmp, (900, 450)));
-        }
-        Ok(())
-    })
+    let tmp = pics.path_keeping_extension(path);
+    if svg {
+        draw!(SVGBackend::new(&tmp, (900, 450)));
+    } else {
+        draw!(BitMapBackend::new(&tmp, (900, 450)));
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -233,33 +217,44 @@ mod tests {
             .collect()
     }
 
-    /// A picture replaces an earlier one only when it is whole: a drawing that fails keeps
-    /// the earlier file and leaves no temporary file; one that succeeds replaces it, and the
-    /// backend saw the format's extension.
+    /// Pictures replace earlier ones only when the whole set is drawn: a set dropped before
+    /// its commit (a failed drawing) keeps the earlier files and leaves no temporary file; a
+    /// committed one replaces them, and the backend saw the format's extension.
     #[test]
-    fn a_picture_is_written_whole_or_not_at_all() {
+    fn pictures_are_written_whole_or_not_at_all() {
         let dir = std::env::temp_dir().join(format!("zupt-plot-whole-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(&dir).unwrap();
-        let path = dir.join("height.png");
-        std::fs::write(&path, b"earlier").unwrap();
-        let failed = whole(&path, |tmp| {
-            std::fs::write(tmp, b"half").unwrap();
-            Err(crate::error::Error::Invalid("cut short".into()))
-        });
-        assert!(failed.is_err());
-        assert_eq!(std::fs::read(&path).unwrap(), b"earlier");
-        assert!(partials(&dir).is_empty(), "{:?}", partials(&dir));
+        let (a, b) = (dir.join("height.png"), dir.join("height.svg"));
+        std::fs::write(&a, b"earlier").unwrap();
+        std::fs::write(&b, b"earlier").unwrap();
         let pts = [(0.0, 0.0), (1.0, 2.0)];
         let series = [Series {
             label: "a".into(),
             points: &pts,
         }];
-        if register_font().is_ok() {
-            lines(&path, "t", "x", "y", &series, false).unwrap();
-            assert_eq!(&std::fs::read(&path).unwrap()[1..4], b"PNG");
-            assert!(partials(&dir).is_empty());
+        if register_font().is_err() {
+            return;
         }
+        {
+            let mut pics = Pictures::default();
+            lines(&mut pics, &a, "t", "x", "y", &series, false).unwrap();
+            // dropped before the second picture and the commit
+        }
+        assert_eq!(std::fs::read(&a).unwrap(), b"earlier");
+        assert!(partials(&dir).is_empty(), "{:?}", partials(&dir));
+        let mut pics = Pictures::default();
+        lines(&mut pics, &a, "t", "x", "y", &series, false).unwrap();
+        lines(&mut pics, &b, "t", "x", "y", &series, false).unwrap();
+        assert_eq!(
+            std::fs::read(&a).unwrap(),
+            b"earlier",
+            "not before the commit"
+        );
+        pics.commit().unwrap();
+        assert_eq!(&std::fs::read(&a).unwrap()[1..4], b"PNG");
+        assert!(std::fs::read_to_string(&b).unwrap().contains("<svg"));
+        assert!(partials(&dir).is_empty());
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -436,6 +436,7 @@ pub fn run(a: SimArgs) -> Result<()> {
         eprintln!("zupt: warning: {}: {w}", spec.imu.name);
     }
     if a.plot {
+        let mut pics = crate::plot::Pictures::default();
         let track: Vec<(f64, f64)> = r
             .walk
             .truth
@@ -450,6 +451,7 @@ pub fn run(a: SimArgs) -> Result<()> {
             .map(|c| (c.pos_m[1], c.pos_m[0]))
             .collect();
         crate::plot::lines(
+            &mut pics,
             &a.out.join("ground_track.png"),
             &format!("{}: true ground track (IMU)", spec.scenario),
             "east (m)",
@@ -500,6 +502,7 @@ pub fn run(a: SimArgs) -> Result<()> {
             })
             .collect();
         crate::plot::lines(
+            &mut pics,
             &a.out.join("imu_signals.png"),
             &format!(
                 "{} IMU output, first 6 s ({} Hz)",
@@ -510,6 +513,7 @@ pub fn run(a: SimArgs) -> Result<()> {
             &series,
             false,
         )?;
+        pics.commit()?;
     }
     Ok(())
 }

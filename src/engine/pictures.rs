@@ -4,7 +4,7 @@ use std::path::Path;
 
 use crate::error::Result;
 use crate::pipeline::PlotPoint;
-use crate::plot::{lines, Series};
+use crate::plot::{lines, Pictures, Series};
 use zupt_core::strides::Stride;
 
 /// One track in the pictures: its legend, its `(t_s, position NED m, stance)` points and its
@@ -81,6 +81,7 @@ pub fn plot_tracks(dir: &Path, force: bool, tracks: &[Track<'_>]) -> Result<()> 
             false,
         ),
     ];
+    let mut pics = Pictures::default();
     for ext in ["png", "svg"] {
         for (name, title, x, y, data, equal) in &pictures {
             let series: Vec<Series> = tracks
@@ -92,6 +93,7 @@ pub fn plot_tracks(dir: &Path, force: bool, tracks: &[Track<'_>]) -> Result<()> 
                 })
                 .collect();
             lines(
+                &mut pics,
                 &dir.join(format!("{name}.{ext}")),
                 title,
                 x,
@@ -101,5 +103,5 @@ pub fn plot_tracks(dir: &Path, force: bool, tracks: &[Track<'_>]) -> Result<()> 
             )?;
         }
     }
-    Ok(())
+    pics.commit()
 }

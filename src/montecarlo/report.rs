@@ -216,7 +216,8 @@ pub(super) fn pictures(
     rows: &[TrialRow],
     first: Option<Tracks>,
 ) -> Result<()> {
-    use crate::plot::{error_bars, lines, Series};
+    use crate::plot::{error_bars, lines, Pictures, Series};
+    let mut pics = Pictures::default();
     let key = rows.first().map(cell_key);
     for (m, label) in [
         (Metric::PosRms, "eq. 20 position error (m)"),
@@ -238,6 +239,7 @@ pub(super) fn pictures(
             .collect();
         for ext in ["png", "svg"] {
             error_bars(
+                &mut pics,
                 &dir.join(format!("errorbars_{m}.{ext}")),
                 &format!("{label}: mean and 95 % CI ({} trials)", e.trials),
                 label,
@@ -315,6 +317,7 @@ pub(super) fn pictures(
         });
         for ext in ["png", "svg"] {
             lines(
+                &mut pics,
                 &dir.join(format!("{name}.{ext}")),
                 &format!(
                     "mean {label} over {} trials, and the two-sided 95 % band of that mean",
@@ -355,6 +358,7 @@ pub(super) fn pictures(
     }
     for ext in ["png", "svg"] {
         lines(
+            &mut pics,
             &dir.join(format!("ground_track.{ext}")),
             "ground track, trial 0",
             "east (m)",
@@ -380,6 +384,7 @@ pub(super) fn pictures(
     }
     for ext in ["png", "svg"] {
         lines(
+            &mut pics,
             &dir.join(format!("height.{ext}")),
             "height over time, trial 0",
             "time (s)",
@@ -388,5 +393,6 @@ pub(super) fn pictures(
             false,
         )?;
     }
+    pics.commit()?;
     Ok(())
 }
