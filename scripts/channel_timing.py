@@ -17,8 +17,6 @@ Needs only Python's standard library.
 import argparse
 import bisect
 import csv
-import glob
-import json
 import os
 import statistics
 import subprocess
@@ -26,7 +24,7 @@ import sys
 import tempfile
 
 sys.path.insert(0, os.path.dirname(__file__))
-from default_estimate import run, xsens_csvs  # noqa: E402
+from default_estimate import openshoe_loops, pyshoe_trials, run, xsens_csvs  # noqa: E402
 
 
 def shifted(values, d):
@@ -97,14 +95,8 @@ def main():
     ap.add_argument("--shifts", default="-2,-1,-0.5,0,0.5,1,2")
     a = ap.parse_args()
     D = a.data
-    idx = json.load(open(os.path.join(D, "pyshoe-vicon-train", "index.json")))
-    openshoe = [os.path.join(D, "openshoe-100521-44", "data_inert.txt")] + sorted(
-        glob.glob(os.path.join(D, "openshoe-loops", "*.txt"))
-    )
-    pyshoe = [(os.path.join(D, "pyshoe-vicon", "2017-11-22-11-23-25.csv"), 0.027, True)] + [
-        (os.path.join(D, "pyshoe-vicon-train", k + ".csv"), v["published_armse_m"]["shoe"], False)
-        for k, v in sorted(idx.items())
-    ]
+    openshoe = openshoe_loops(D)
+    pyshoe = pyshoe_trials(D)
     med = statistics.median
     print(
         "| gyro shift d (samples) | OpenShoe loops: median h / v (m) | PyShoe training: median / worst ratio "

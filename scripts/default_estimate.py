@@ -48,6 +48,23 @@ def xsens_csvs(data, tmp):
     return out
 
 
+def openshoe_loops(data):
+    """The five OpenShoe closed loops: the shared walk, then `openshoe-loops`."""
+    return [os.path.join(data, "openshoe-100521-44", "data_inert.txt")] + sorted(
+        glob.glob(os.path.join(data, "openshoe-loops", "*.txt"))
+    )
+
+
+def pyshoe_trials(data):
+    """(path, published per-trial-optimal SHOE ARMSE in m, is the test walk) of the nine
+    PyShoe trials: the test walk, then the eight training trials."""
+    idx = json.load(open(os.path.join(data, "pyshoe-vicon-train", "index.json")))
+    return [(os.path.join(data, "pyshoe-vicon", "2017-11-22-11-23-25.csv"), 0.027, True)] + [
+        (os.path.join(data, "pyshoe-vicon-train", k + ".csv"), v["published_armse_m"]["shoe"], False)
+        for k, v in sorted(idx.items())
+    ]
+
+
 def evaluate(zupt, sets, args):
     r = {}
     r["os"] = [run(zupt, p, args) for p in sets["os"]]
@@ -73,18 +90,8 @@ def main():
     ap.add_argument("--grid", action="store_true")
     a = ap.parse_args()
     D = a.data
-    idx = json.load(open(os.path.join(D, "pyshoe-vicon-train", "index.json")))
     with tempfile.TemporaryDirectory() as tmp:
-        sets = {
-            "os": [os.path.join(D, "openshoe-100521-44", "data_inert.txt")]
-            + sorted(glob.glob(os.path.join(D, "openshoe-loops", "*.txt"))),
-            "py": [(os.path.join(D, "pyshoe-vicon", "2017-11-22-11-23-25.csv"), 0.027, True)]
-            + [
-                (os.path.join(D, "pyshoe-vicon-train", k + ".csv"), v["published_armse_m"]["shoe"], False)
-                for k, v in sorted(idx.items())
-            ],
-            "xs": xsens_csvs(D, tmp),
-        }
+        sets = {"os": openshoe_loops(D), "py": pyshoe_trials(D), "xs": xsens_csvs(D, tmp)}
 
         def cfg(text):
             p = os.path.join(tmp, f"c{abs(hash(text))}.toml")
