@@ -213,32 +213,27 @@ pub struct Staged {
 impl Staged {
     /// The temporary path to write `path`'s new content to (`.NAME.partial-PID` beside it).
     pub fn path(&mut self, path: &Path) -> PathBuf {
-        let name = path
-            .file_name()
-            .map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());
-        let tmp = path.with_file_name(format!(".{name}.partial-{}", std::process::id()));
-        register_partial(&tmp);
-        self.files.push((tmp.clone(), path.to_path_buf()));
-        tmp
+        self.stage(path, "")
     }
 
     /// [`Staged::path`] ending in `path`'s extension (`.NAME.partial-PID.EXT`), for writers
     /// that choose the format by the extension (the pictures).
     pub fn path_keeping_extension(&mut self, path: &Path) -> PathBuf {
-        let tmp = self.path(path);
-        let ext = path.extension().map(|e| e.to_string_lossy().into_owned());
-        let Some(ext) = ext else { return tmp };
-        let with = tmp.with_file_name(format!(
-            "{}.{ext}",
-            tmp.file_name()
-                .map_or_else(String::new, |n| n.to_string_lossy().into_owned())
-        ));
-        forget_partial(&tmp);
-        register_partial(&with);
-        if let Some(last) = self.files.last_mut() {
-            last.0 = with.clone();
-        }
-        with
+        let ext = path
+            .extension()
+            .map_or_else(String::new, |e| format!(".{}", e.to_string_lossy()));
+        self.stage(path, &ext)
+    }
+
+    /// Register and remember `.NAME.partial-PID{suffix}` beside `path`.
+    fn stage(&mut self, path: &Path, suffix: &str) -> PathBuf {
+        let name = path
+            .file_name()
+            .map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());
+        let tmp = path.with_file_name(format!(".{name}.partial-{}{suffix}", std::process::id()));
+        register_partial(&tmp);
+        self.files.push((tmp.clone(), path.to_path_buf()));
+        tmp
     }
 
     /// Move every staged file into place.
