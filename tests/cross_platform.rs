@@ -183,10 +183,16 @@ fn three_runs_of(
     id: &str,
     args: &[String],
 ) -> [String; 3] {
+    // The FMI 3.0 FMUs (`fmi3/…`) name the same platforms their own way.
+    let (l, w, a) = if fmu.starts_with("fmi3/") {
+        ("x86_64-linux", "x86_64-windows", "aarch64-linux")
+    } else {
+        ("linux64", "win64", "aarch64-linux")
+    };
     let fmu = root().join("target/fmu").join(fmu);
-    let so = extract(&fmu, &format!("binaries/linux64/{id}.so"), dir);
-    let dll = extract(&fmu, &format!("binaries/win64/{id}.dll"), dir);
-    let arm = extract(&fmu, &format!("binaries/aarch64-linux/{id}.so"), dir);
+    let so = extract(&fmu, &format!("binaries/{l}/{id}.so"), dir);
+    let dll = extract(&fmu, &format!("binaries/{w}/{id}.dll"), dir);
+    let arm = extract(&fmu, &format!("binaries/{a}/{id}.so"), dir);
     let linux = {
         let mut c = Command::new(dir.join(format!("{prog}_linux")));
         c.arg(&so).args(args);
@@ -224,6 +230,14 @@ fn hosts(t: &Tools, dir: &Path) {
     );
     build_c("fuzz.c", &t.arm_gcc, &dir.join("fuzz_arm"), &["-ldl"]);
     build_c("fuzz.c", &t.mingw, &dir.join("fuzz.exe"), &[]);
+    build_c(
+        "fuzz3.c",
+        Path::new("gcc"),
+        &dir.join("fuzz3_linux"),
+        &["-ldl"],
+    );
+    build_c("fuzz3.c", &t.arm_gcc, &dir.join("fuzz3_arm"), &["-ldl"]);
+    build_c("fuzz3.c", &t.mingw, &dir.join("fuzz3.exe"), &[]);
     // Wine 8.0 lacks bcryptprimitives.dll, which Rust's std imports (ProcessPrng): a
     // stand-in beside the host, for the test harness only (the FMU ships none).
     let st = Command::new(&t.mingw)
@@ -237,7 +251,8 @@ fn hosts(t: &Tools, dir: &Path) {
 }
 
 /// The estimator FMU steps the shared OpenShoe walk to the same bits on x86-64 Linux,
-/// x86-64 Windows (wine) and ARM64 Linux (qemu): its transcendental functions come from the
+/// x86-64 Windows (wine) and ARM64 Linux (qemu), through FMI 2.0 and through FMI 3.0 (the
+/// FMI 3.0 FMU's binaries): its transcendental functions come from the
 /// pure-Rust `libm` (`zupt_core::portable`), not from each platform's C library.
 #[test]
 fn the_estimator_gives_the_same_bits_on_every_platform() {
@@ -271,12 +286,25 @@ fn the_estimator_gives_the_same_bits_on_every_platform() {
     assert_eq!(compare(&linux, &windows), (0.0, None), "win64 under wine");
     assert_eq!(linux, windows);
     assert_eq!(linux, aarch64, "aarch64-linux under qemu");
+    // The FMI 3.0 FMU's binaries, driven through fmi3InstantiateCoSimulation, fmi3SetFloat64,
+    // fmi3DoStep and fmi3GetFloat64: the FMI 2.0 run's bits on every platform.
+    let mut args3 = args.clone();
+    args3[1] = "estimator3".into();
+    let [linux3, windows3, aarch64_3] =
+        three_runs(&t, &dir, "fmi3/ZuptEstimator.fmu", "ZuptEstimator", &args3);
+    assert_eq!(
+        linux3, linux,
+        "FMI 3.0 x86_64-linux against FMI 2.0 linux64"
+    );
+    assert_eq!(windows3, linux, "FMI 3.0 x86_64-windows under wine");
+    assert_eq!(aarch64_3, linux, "FMI 3.0 aarch64-linux under qemu");
 }
 
 /// GaitSim under wine and qemu: 2,000 samples of the default walk (8 s). The ARM64 binary
 /// gives the Linux bits; the Windows one runs every step but its physics (rapier's rotations
 /// through the platform's `sin` and `cos`) drifts from the Linux bits after a few hundred
 /// samples (docs/RESULTS.md, "The FMUs on every platform"): measured here, not hidden.
+/// Through FMI 3.0 each platform gives its FMI 2.0 samples.
 #[test]
 fn gaitsim_runs_on_every_platform() {
     let Some(t) = tools() else { return };
@@ -314,6 +342,19 @@ fn gaitsim_runs_on_every_platform() {
     );
     // A 16 g sensor's samples and a foot's positions: a difference of physics, not garbage.
     assert!(worst < 1.0, "{worst}");
+    // Through FMI 3.0: the FMI 2.0 run's samples on Linux and ARM64, every step under wine.
+    let mut args3 = args.clone();
+    args3[1] = "gaitsim3".into();
+    let [linux3, windows3, aarch64_3] = three_runs(&t, &dir, "fmi3/GaitSim.fmu", "GaitSim", &args3);
+    assert_eq!(
+        linux3, linux,
+        "FMI 3.0 x86_64-linux against FMI 2.0 linux64"
+    );
+    assert_eq!(aarch64_3, linux, "FMI 3.0 aarch64-linux under qemu");
+    assert_eq!(
+        windows3, windows,
+        "FMI 3.0 x86_64-windows against FMI 2.0 win64, both under wine"
+    );
 }
 
 /// `name`'s value reference in `table`.
@@ -486,6 +527,71 @@ fn the_fmi_fuzzer_gets_the_same_statuses_on_every_platform() {
             assert_eq!(linux, windows, "{id} seed {seed}: win64 under wine");
             assert_eq!(linux, aarch64, "{id} seed {seed}: aarch64 under qemu");
             eprintln!("{id} fuzz seed {seed}, {runs} instances asked, each platform: {counts}");
+        }
+    }
+}
+
+/// The FMI 3.0 fuzzer (`tests/fmi_c_host/fuzz3.c`, the families of `scripts/fuzz_fmi3.py`:
+/// random call orders, value references and array lengths, NaN, infinite, huge and denormal
+/// values, step sizes, NULL output pointers, a wrong instantiation token, Model Exchange and
+/// the other absent interfaces and types, mutated, truncated and random serialized states) on
+/// both FMI 3.0 FMUs: no crash, no hang, no OK state that is NULL, and the same status for
+/// every call on x86_64-linux, x86_64-windows under wine and aarch64-linux under qemu. The
+/// counts are printed for docs/RESULTS.md.
+#[test]
+fn the_fmi3_fuzzer_gets_the_same_statuses_on_every_platform() {
+    use zupt_fmu::variables::VarType;
+    let Some(t) = tools() else { return };
+    let dir = common::temp_dir("cross_fuzz3");
+    hosts(&t, &dir);
+    let gait = zupt_fmu::gaitsim::variables();
+    for (fmu, id, token, table, runs) in [
+        (
+            "fmi3/ZuptEstimator.fmu",
+            "ZuptEstimator",
+            ESTIMATOR_GUID,
+            zupt_fmu::table(),
+            2000,
+        ),
+        ("fmi3/GaitSim.fmu", "GaitSim", GAITSIM_GUID, &gait[..], 400),
+    ] {
+        // FMI 3.0's types: Real is Float64, Integer Int32, an enumeration Int64.
+        let of = |want: VarType| {
+            let v: Vec<String> = table
+                .iter()
+                .filter(|v| v.ty == want)
+                .map(|v| v.vr.to_string())
+                .collect();
+            if v.is_empty() {
+                "-".to_string()
+            } else {
+                v.join(",")
+            }
+        };
+        for seed in [1u64, 2] {
+            let args = [
+                token.to_string(),
+                seed.to_string(),
+                runs.to_string(),
+                of(VarType::Real),
+                of(VarType::Integer),
+                of(VarType::Enumeration),
+                of(VarType::Boolean),
+            ];
+            let [linux, windows, aarch64] = three_runs_of("fuzz3", &t, &dir, fmu, id, &args);
+            let counts = linux.lines().last().unwrap_or_default().to_string();
+            assert!(
+                counts.starts_with("instances "),
+                "{id} seed {seed}: {counts}"
+            );
+            assert_eq!(
+                linux, windows,
+                "{id} seed {seed}: x86_64-windows under wine"
+            );
+            assert_eq!(linux, aarch64, "{id} seed {seed}: aarch64-linux under qemu");
+            eprintln!(
+                "{id} FMI 3.0 fuzz seed {seed}, {runs} instances asked, each platform: {counts}"
+            );
         }
     }
 }

@@ -3,6 +3,7 @@
 #ifndef ZUPT_FMI2_H
 #define ZUPT_FMI2_H
 #include <stdarg.h>
+#include <stdbool.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>

@@ -6,6 +6,8 @@
  *   host LIB GUID gaitsim   STEPS       -                VR_OUT(comma)   until Discard or STEPS
  *   host LIB GUID hostile   VR_INT      VR_REAL          VR_IN(comma or -)
  *   host LIB GUID time      RUNS        -                -
+ *   host LIB TOKEN estimator3 SAMPLES.csv VR_IN VR_OUT     as `estimator`, through FMI 3.0
+ *   host LIB TOKEN gaitsim3   STEPS       -     VR_OUT     as `gaitsim`, through FMI 3.0
  *
  * `hostile` makes a fixed sequence of wrong calls (a wrong GUID, an Integer parameter far out
  * of range, a value of the wrong type, a non-finite parameter and input, a step retried 1,000
@@ -223,6 +225,72 @@ static int timing(void *h, const char *guid, long runs) {
   return 0;
 }
 
+/* FMI 3.0 co-simulation: the functions `estimator3` and `gaitsim3` call. */
+typedef void (*log3_t)(void *, int, const char *, const char *);
+typedef comp (*inst3_t)(const char *, const char *, const char *, bool, bool, bool, bool, const unsigned *, size_t, void *,
+                        log3_t, void *);
+typedef int (*enter3_t)(comp, bool, double, double, bool, double); /* tolerance?, tolerance, start, stop?, stop */
+typedef int (*set64_t)(comp, const unsigned *, size_t, const double *, size_t);
+typedef int (*get64_t)(comp, const unsigned *, size_t, double *, size_t);
+typedef int (*step3_t)(comp, double, double, bool, bool *, bool *, bool *, double *);
+
+static void logger3(void *env, int status, const char *cat, const char *msg) {
+  (void)env;
+  fprintf(stderr, "[host %d %s] %s\n", status, cat, msg);
+}
+
+/* One doStep per sample row (`estimator3`) or until Discard or STEPS (`gaitsim3`), each
+ * step's outputs printed as by the FMI 2.0 modes, so the two versions compare byte for byte. */
+static int run3(void *h, const char *token, int gait, const char *rows, const char *vr_in, const char *vr_out) {
+  inst3_t inst = (inst3_t)must(h, "fmi3InstantiateCoSimulation");
+  enter3_t enter = (enter3_t)must(h, "fmi3EnterInitializationMode");
+  comp_t exit_init = (comp_t)must(h, "fmi3ExitInitializationMode");
+  set64_t set = (set64_t)must(h, "fmi3SetFloat64");
+  get64_t get = (get64_t)must(h, "fmi3GetFloat64");
+  step3_t step = (step3_t)must(h, "fmi3DoStep");
+  comp_t term = (comp_t)must(h, "fmi3Terminate");
+  free_t fr = (free_t)must(h, "fmi3FreeInstance");
+  comp c = inst("host", token, "file:///tmp/", false, false, false, false, NULL, 0, NULL, logger3, NULL);
+  if (!c) {
+    fprintf(stderr, "host: fmi3InstantiateCoSimulation failed\n");
+    return 4;
+  }
+  unsigned vin[6], vout[64];
+  size_t nin = gait ? 0 : parse_vrs(vr_in, vin, 6);
+  size_t nout = parse_vrs(vr_out, vout, 64);
+  const double ts = 1.0 / 250.0;
+  if (enter(c, false, 0.0, 0.0, false, 0.0) || exit_init(c)) return 5;
+  FILE *in = gait ? NULL : fopen(rows, "r");
+  long steps = gait ? atol(rows) : -1;
+  if (!gait && !in) return 6;
+  double u[7], y[64];
+  for (long k = 0;; k++) {
+    if (gait) {
+      if (k >= steps) break;
+    } else {
+      unsigned long long b[7];
+      if (fscanf(in, "%llx,%llx,%llx,%llx,%llx,%llx,%llx", &b[0], &b[1], &b[2], &b[3], &b[4], &b[5], &b[6]) != 7) break;
+      memcpy(u, b, sizeof u);
+    }
+    if (!gait && set(c, vin, nin, u + 1, nin)) return 7;
+    bool ev = false, stop = false, early = false;
+    double last = 0.0;
+    int st = step(c, k * ts, ts, true, &ev, &stop, &early, &last);
+    if (gait && st == 2) break; /* fmi3Discard: the walk has ended */
+    if (st) return 8;
+    if (get(c, vout, nout, y, nout)) return 9;
+    for (size_t j = 0; j < nout; j++) {
+      uint64_t b;
+      memcpy(&b, &y[j], 8);
+      printf(j ? " %016llx" : "%016llx", (unsigned long long)b);
+    }
+    printf("\n");
+  }
+  if (term(c)) return 10;
+  fr(c);
+  return 0;
+}
+
 int main(int argc, char **argv) {
   if (argc != 7) {
     fprintf(stderr, "usage: host LIB GUID estimator|gaitsim SAMPLES.csv|STEPS VR_IN VR_OUT\n");
@@ -242,6 +310,8 @@ int main(int argc, char **argv) {
     return hostile(h, argv[2], (unsigned)strtoul(argv[4], NULL, 10), (unsigned)strtoul(argv[5], NULL, 10), vin, nin);
   }
   if (strcmp(argv[3], "time") == 0) return timing(h, argv[2], atol(argv[4]));
+  if (strcmp(argv[3], "estimator3") == 0) return run3(h, argv[2], 0, argv[4], argv[5], argv[6]);
+  if (strcmp(argv[3], "gaitsim3") == 0) return run3(h, argv[2], 1, argv[4], argv[5], argv[6]);
   struct api a = load_api(h);
   callbacks cb = {logger, calloc, free, NULL, NULL};
   comp c = a.inst("host", 1, argv[2], "file:///tmp/", &cb, 0, 0);
