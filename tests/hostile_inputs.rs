@@ -216,7 +216,7 @@ fn sensor_logger_exports_gone_wrong() {
             .large_file(true);
         z.start_file("Gyroscope.csv", o).unwrap();
         let zeros = vec![b'0'; 1 << 20];
-        for _ in 0..(zupt_core::sensorlogger::MAX_MEMBER_BYTES >> 20) + 1 {
+        for _ in 0..(zupt_core::io::sensorlogger::MAX_MEMBER_BYTES >> 20) + 1 {
             z.write_all(&zeros).unwrap();
         }
         z.finish().unwrap();

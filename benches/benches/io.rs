@@ -12,8 +12,8 @@ use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use zupt_core::config::Config;
-use zupt_core::csv_reader::CsvReader;
 use zupt_core::input::InputSpec;
+use zupt_core::io::csv::CsvReader;
 use zupt_core::io::{self, Format};
 use zupt_core::navigator;
 

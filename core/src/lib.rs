@@ -39,7 +39,6 @@
 pub mod checks;
 pub mod config;
 pub mod covariance;
-pub mod csv_reader;
 pub mod detector;
 mod error;
 pub mod filter;
@@ -55,8 +54,6 @@ pub mod metrics;
 pub mod navigator;
 pub mod observability;
 pub mod portable;
-pub mod presets;
-pub mod sensorlogger;
 pub mod smoother;
 pub mod state;
 pub mod strides;

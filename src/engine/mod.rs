@@ -72,7 +72,7 @@ impl Input {
     /// says so), else a file.
     pub fn classify(path: &Path, format: Option<Format>) -> Self {
         let sensorlogger = format == Some(Format::Sensorlogger)
-            || (format.is_none() && zupt_core::sensorlogger::is_export(path));
+            || (format.is_none() && zupt_core::io::sensorlogger::is_export(path));
         if sensorlogger {
             Input::SensorLogger(path.to_path_buf())
         } else if path.is_dir() {
@@ -335,7 +335,7 @@ pub fn prepare(plan: &Plan) -> Result<Loaded> {
     let spec = &plan.spec;
     Ok(match &plan.input {
         Input::SensorLogger(path) => {
-            let rec = zupt_core::sensorlogger::read(path, spec)?;
+            let rec = zupt_core::io::sensorlogger::read(path, spec)?;
             Loaded {
                 prepared: Prepared::record(rec, Format::Sensorlogger),
                 label: path.clone(),
@@ -366,9 +366,10 @@ pub fn prepare(plan: &Plan) -> Result<Loaded> {
             let sim = crate::simulate::read_spec(&dir.join("config.toml"))?;
             let cps = crate::simulate::read_checkpoints(&dir.join("checkpoints.csv"))?;
             let imu = dir.join("imu.csv");
-            let rec = io::read(&imu, Format::Csv)?;
+            // The same streaming reader and checks as any CSV (its defaults: no declaration
+            // applies, as refused above).
             Loaded {
-                prepared: Prepared::record(rec, Format::Csv),
+                prepared: Prepared::csv(Source::File(imu.clone()), Format::Csv, spec)?,
                 label: imu,
                 simulated: Some((sim, cps)),
             }
@@ -406,8 +407,8 @@ pub fn prepare(plan: &Plan) -> Result<Loaded> {
                 None => io::sniff_text(&source.head()?),
             };
             let prepared = if format == Format::Openshoe {
-                let rec = io::parse_text(&label, &source.text()?, format, spec)?;
-                Prepared::record(rec, format)
+                io::refuse_openshoe_declarations(&label, spec)?;
+                Prepared::openshoe(source)?
             } else {
                 Prepared::csv(source, format, spec)?
             };

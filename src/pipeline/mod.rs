@@ -21,9 +21,9 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::Vector3;
 use zupt_core::config::Config;
-use zupt_core::csv_reader::CsvReader;
 use zupt_core::gaps::Clock;
 use zupt_core::input;
+use zupt_core::io::csv::CsvReader;
 use zupt_core::io::{self, Format};
 use zupt_core::navigator::Navigator;
 use zupt_core::{ImuSample, Output};
@@ -278,7 +278,9 @@ struct Delimited {
 enum Kind {
     /// A delimited file streamed in pass 2.
     Csv(Box<Delimited>),
-    /// A record parsed whole (OpenShoe's format, a Sensor Logger export).
+    /// OpenShoe's `data_inert.txt`, streamed in pass 2 as in pass 1.
+    Openshoe(Source),
+    /// A record parsed whole (a Sensor Logger export, samples in memory).
     Record(Box<io::Record>),
 }
 
@@ -406,6 +408,52 @@ impl Prepared {
         })
     }
 
+    /// Pass 1 over OpenShoe's `data_inert.txt` in `source` ([`io::openshoe::OpenshoeRows`],
+    /// one row at a time): every row parsed and checked, then the samples' plausibility, as
+    /// [`io::parse_text`] checks a whole text, so the first error is the same.
+    ///
+    /// # Errors
+    /// The reader's error, naming the line and column, or an implausible sample.
+    pub fn openshoe(source: Source) -> Result<Self> {
+        let label = source.label().to_path_buf();
+        let (mut n, mut first, mut last) = (0usize, 0.0f64, 0.0f64);
+        let warnings = {
+            let mut rows = io::openshoe::OpenshoeRows::new(&label, source.open()?);
+            let mut implausible = None;
+            while let Some((ln, s)) = rows.next_row()? {
+                if n == 0 {
+                    first = s.t_s;
+                }
+                last = s.t_s;
+                n += 1;
+                if implausible.is_none() {
+                    implausible = io::plausible(&label, ln, &s).err();
+                }
+            }
+            if let Some(e) = implausible {
+                return Err(e.into());
+            }
+            rows.warnings().to_vec()
+        };
+        Ok(Self {
+            format: Format::Openshoe,
+            n,
+            // io::Record::mean_dt_s's span over the intervals, to its bits.
+            mean_dt_s: (n > 1).then(|| (last - first) / (n - 1) as f64),
+            has_stance: false,
+            has_truth: false,
+            duplicates: 0,
+            fill_rate_hz: None,
+            fill_max_s: 0.0,
+            fill_clock: Clock::Declared,
+            notes: Vec::new(),
+            warnings,
+            kind: Kind::Openshoe(source),
+            filled: Default::default(),
+            longest_stamp_gap: Default::default(),
+        })
+    }
+
     /// A record parsed whole (already in SI units and checked).
     pub fn record(rec: io::Record, format: Format) -> Self {
         Self {
@@ -490,6 +538,14 @@ impl Prepared {
                         rec.stance.as_ref().map(|z| z[k]),
                         rec.truth_pos_m.as_ref().map(|p| p[k]),
                     ))?;
+                }
+                Ok(())
+            }
+            Kind::Openshoe(source) => {
+                let label = source.label();
+                let mut rows = io::openshoe::OpenshoeRows::new(label, source.open()?);
+                while let Some((_, s)) = rows.next_row().map_err(Error::from)? {
+                    f((s, None, None))?;
                 }
                 Ok(())
             }

@@ -4,9 +4,9 @@
 use std::io::{BufRead, Read};
 use std::path::Path;
 
-use zupt_core::csv_reader::{CsvReader, MAX_LINE_BYTES};
 use zupt_core::input::{self, Scan};
 use zupt_core::io;
+use zupt_core::io::csv::{CsvReader, MAX_LINE_BYTES};
 
 use super::READ_BUFFER;
 use crate::error::{Error, Result};

@@ -1,4 +1,7 @@
-//! Readers of IMU logs: OpenShoe's `data_inert.txt`, PyShoe's CSV, and a plain CSV.
+//! Readers of IMU logs, one module per reader: [`csv`] (every delimited text: a plain CSV,
+//! PyShoe's, and the vendor presets of [`presets`]), [`openshoe`] (OpenShoe's
+//! `data_inert.txt`) and [`sensorlogger`] (a phone's export). The first two read one checked
+//! row at a time; a [`Record`] is their rows collected ([`read`], [`parse_text`]).
 //!
 //! A malformed file is an [`Error::Parse`] naming the file, the line and the column; nothing is
 //! skipped in silence. A time stamp that does not increase, or a gap longer than
@@ -9,10 +12,15 @@ use std::path::Path;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
-use crate::csv_reader::CsvReader;
+pub mod csv;
+pub mod openshoe;
+pub mod presets;
+pub mod sensorlogger;
+
 use crate::error::{Error, Result};
 use crate::input::{self, InputSpec};
 use crate::state::ImuSample;
+use csv::CsvReader;
 
 /// A gap is an interval longer than this many mean sample intervals.
 pub const GAP_FACTOR: f64 = 2.0;
@@ -39,7 +47,7 @@ pub enum Format {
     /// barometer) are ignored.
     Xio,
     /// Sensor Logger (phone app) export, a directory or its zip: `Gyroscope.csv` with
-    /// `TotalAcceleration.csv`, or `Accelerometer.csv` + `Gravity.csv` ([`crate::sensorlogger`]).
+    /// `TotalAcceleration.csv`, or `Accelerometer.csv` + `Gravity.csv` ([`sensorlogger`]).
     Sensorlogger,
     /// Xsens MT Manager text export: `//` comment lines or a free-text preamble, then a header
     /// with `PacketCounter` (or `SampleTimeFine`), `Acc_X..Z` (m/s²) and `Gyr_X..Z` (rad/s).
@@ -189,7 +197,10 @@ pub fn read_with(path: &Path, format: Format, spec: &InputSpec) -> Result<Record
 
 /// OpenShoe's `data_inert.txt` has its own layout, units and clock: a declaration the reader
 /// would not use is an error naming its flag, not silence.
-fn refuse_declarations(path: &Path, spec: &InputSpec) -> Result<()> {
+///
+/// # Errors
+/// [`Error::Parse`] naming the first such flag.
+pub fn refuse_openshoe_declarations(path: &Path, spec: &InputSpec) -> Result<()> {
     use crate::input::{AccUnit, Axes, GyroUnit, TimeUnit};
     let flag = if spec.columns.is_some() {
         Some("--columns")
@@ -242,11 +253,11 @@ pub fn parse_text(path: &Path, text: &str, format: Format, spec: &InputSpec) -> 
                 path,
                 0,
                 "format",
-                "a Sensor Logger export is a directory or a zip of CSV files, not one text: give its path (crate::sensorlogger::read)",
+                "a Sensor Logger export is a directory or a zip of CSV files, not one text: give its path (crate::io::sensorlogger::read)",
             ))
         }
         Format::Openshoe => {
-            refuse_declarations(path, spec)?;
+            refuse_openshoe_declarations(path, spec)?;
             parse_openshoe(path, text)?
         }
         Format::Pyshoe => parse_csv_with(path, text, true, spec)?,
@@ -312,110 +323,9 @@ pub fn sniff_text(text: &str) -> Format {
     }
 }
 
-/// OpenShoe's 17 whitespace-separated columns; see `../shared/data/openshoe-100521-44/README.md`.
-/// Time is `(sample number − 1) · 4 ms` (the nominal 250 Hz the filter assumes); the sample
-/// numbers must run without gaps.
-pub fn parse_openshoe(path: &Path, text: &str) -> Result<Record> {
-    const COLS: [&str; 17] = [
-        "packet id",
-        "a_x [g]",
-        "a_y [g]",
-        "a_z [g]",
-        "ar_x [rad/s]",
-        "ar_y [rad/s]",
-        "ar_z [rad/s]",
-        "counter",
-        "checksum",
-        "Nr",
-        "filtered ts",
-        "unfiltered ts",
-        "predicted ts",
-        "freq",
-        "m_x",
-        "m_y",
-        "m_z",
-    ];
-    let mut rec = Record::default();
-    let mut started = false;
-    let mut last_nr: Option<i64> = None;
-    let last_line = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty())
-        .last()
-        .map_or(0, |(i, _)| i + 1);
-    for (i, line) in text.lines().enumerate() {
-        let ln = i + 1;
-        let toks: Vec<&str> = line.split_whitespace().collect();
-        if !started {
-            if toks.first().is_some_and(|t| t.starts_with("0x")) {
-                started = true;
-            } else {
-                continue;
-            }
-        }
-        if toks.is_empty() {
-            continue;
-        }
-        if toks.len() < COLS.len() && ln == last_line {
-            rec.warnings.push(format!(
-                "{}:{ln}: the last line has {} of {} fields (the logger stopped mid-line): dropped",
-                path.display(),
-                toks.len(),
-                COLS.len()
-            ));
-            break;
-        }
-        if toks.len() != COLS.len() {
-            return Err(perr(
-                path,
-                ln,
-                format!("column {}", toks.len().min(COLS.len()) + 1),
-                format!("expected {} columns, found {}", COLS.len(), toks.len()),
-            ));
-        }
-        let v = |c: usize| num(path, ln, COLS[c], Some(toks[c]));
-        let nr = v(9)?;
-        if nr.fract() != 0.0 {
-            return Err(perr(path, ln, COLS[9], "sample number is not an integer"));
-        }
-        let nr = nr as i64;
-        if let Some(p) = last_nr {
-            if nr != p + 1 {
-                return Err(perr(
-                    path,
-                    ln,
-                    COLS[9],
-                    format!("sample number {nr} after {p}: gap or disorder"),
-                ));
-            }
-        }
-        last_nr = Some(nr);
-        let acc = [
-            v(1)? * STANDARD_GRAVITY,
-            v(2)? * STANDARD_GRAVITY,
-            v(3)? * STANDARD_GRAVITY,
-        ];
-        let gyr = [v(4)?, v(5)?, v(6)?];
-        let s = ImuSample::new((nr - 1) as f64 * 0.004, acc, gyr);
-        if !s.is_finite() {
-            return Err(perr(path, ln, "a_x..ar_z", "not finite"));
-        }
-        rec.samples.push(s);
-        rec.lines.push(ln);
-    }
-    if rec.samples.is_empty() {
-        return Err(perr(
-            path,
-            1,
-            "data",
-            "no data rows (a row starts with a hex packet id such as 0xcb)",
-        ));
-    }
-    Ok(rec)
-}
+pub use openshoe::parse_openshoe;
 
-pub use crate::presets::{
+pub use presets::{
     preset_spec, XIMU_DEFAULT_RATE_HZ, XSENS_FINE_TICK_S, XSENS_HEADER_SEARCH, XSENS_PACKET_WRAP,
 };
 
