@@ -225,6 +225,25 @@ static int timing(void *h, const char *guid, long runs) {
   return 0;
 }
 
+/* One sample row "t,ax,ay,az,gx,gy,gz" into u, each value the hex of its bits (no platform's
+ * decimal parser in between); 0 at the end of the file. */
+static int read_row(FILE *in, double u[7]) {
+  unsigned long long b[7];
+  if (fscanf(in, "%llx,%llx,%llx,%llx,%llx,%llx,%llx", &b[0], &b[1], &b[2], &b[3], &b[4], &b[5], &b[6]) != 7) return 0;
+  memcpy(u, b, sizeof b);
+  return 1;
+}
+
+/* One step's outputs as the hex of their bits, one line. */
+static void print_row(const double *y, size_t n) {
+  for (size_t j = 0; j < n; j++) {
+    uint64_t b;
+    memcpy(&b, &y[j], 8);
+    printf(j ? " %016llx" : "%016llx", (unsigned long long)b);
+  }
+  printf("\n");
+}
+
 /* FMI 3.0 co-simulation: the functions `estimator3` and `gaitsim3` call. */
 typedef void (*log3_t)(void *, int, const char *, const char *);
 typedef comp (*inst3_t)(const char *, const char *, const char *, bool, bool, bool, bool, const unsigned *, size_t, void *,
@@ -268,9 +287,7 @@ static int run3(void *h, const char *token, int gait, const char *rows, const ch
     if (gait) {
       if (k >= steps) break;
     } else {
-      unsigned long long b[7];
-      if (fscanf(in, "%llx,%llx,%llx,%llx,%llx,%llx,%llx", &b[0], &b[1], &b[2], &b[3], &b[4], &b[5], &b[6]) != 7) break;
-      memcpy(u, b, sizeof u);
+      if (!read_row(in, u)) break;
     }
     if (!gait && set(c, vin, nin, u + 1, nin)) return 7;
     bool ev = false, stop = false, early = false;
@@ -279,12 +296,7 @@ static int run3(void *h, const char *token, int gait, const char *rows, const ch
     if (gait && st == 2) break; /* fmi3Discard: the walk has ended */
     if (st) return 8;
     if (get(c, vout, nout, y, nout)) return 9;
-    for (size_t j = 0; j < nout; j++) {
-      uint64_t b;
-      memcpy(&b, &y[j], 8);
-      printf(j ? " %016llx" : "%016llx", (unsigned long long)b);
-    }
-    printf("\n");
+    print_row(y, nout);
   }
   if (term(c)) return 10;
   fr(c);
@@ -333,22 +345,14 @@ int main(int argc, char **argv) {
     if (gait) {
       if (k >= steps) break;
     } else {
-      /* The values as the hex of their bits: no platform's decimal parser in between. */
-      unsigned long long b[7];
-      if (fscanf(in, "%llx,%llx,%llx,%llx,%llx,%llx,%llx", &b[0], &b[1], &b[2], &b[3], &b[4], &b[5], &b[6]) != 7) break;
-      memcpy(u, b, sizeof u);
+      if (!read_row(in, u)) break;
     }
     if (!gait && a.set_real(c, vin, nin, u + 1)) return 7;
     int st = a.step(c, k * ts, ts, 1);
     if (gait && st == 2) break; /* fmi2Discard: the walk has ended */
     if (st) return 8;
     if (a.get_real(c, vout, nout, y)) return 9;
-    for (size_t j = 0; j < nout; j++) {
-      uint64_t b;
-      memcpy(&b, &y[j], 8);
-      printf(j ? " %016llx" : "%016llx", (unsigned long long)b);
-    }
-    printf("\n");
+    print_row(y, nout);
   }
   if (a.term(c)) return 10;
   a.fr(c);
