@@ -201,18 +201,6 @@ impl Source {
         }
         Ok(String::from_utf8_lossy(&buf).into_owned())
     }
-
-    /// The whole input as text.
-    ///
-    /// # Errors
-    /// A message naming the input when it cannot be read or is not UTF-8.
-    pub fn text(&self) -> Result<String> {
-        let mut s = String::new();
-        self.open()?
-            .read_to_string(&mut s)
-            .map_err(|e| crate::error::Error::io(self.label(), e))?;
-        Ok(s)
-    }
 }
 
 /// Under `--rate`, a jump of the time stamps longer than this (s) is a warning: no burst of a
