@@ -11,6 +11,7 @@
 mod common;
 use std::path::{Path, PathBuf};
 use std::process::Command;
+use zupt_fmu::variables::VarType;
 
 const ESTIMATOR_GUID: &str = zupt_fmu::GUID;
 const GAITSIM_GUID: &str = zupt_fmu::gaitsim::GUID;
@@ -460,11 +461,10 @@ fn bad_calls_get_the_same_answers_on_every_platform() {
     }
 }
 
-/// The value references of `table` by FMI 2.0 base type (Real, Integer with enumerations,
-/// Boolean, String: none), comma-separated or `-`, as `fuzz.c` takes them.
-fn vrs_by_type(table: &[zupt_fmu::variables::Variable]) -> [String; 4] {
-    use zupt_fmu::variables::VarType;
-    let of = |want: &[VarType]| {
+/// The value references of `table` in four groups of types, each comma-separated or `-`, as
+/// the fuzzers take them.
+fn vrs_by_type(table: &[zupt_fmu::variables::Variable], groups: [&[VarType]; 4]) -> [String; 4] {
+    groups.map(|want| {
         let v: Vec<String> = table
             .iter()
             .filter(|v| want.contains(&v.ty))
@@ -475,14 +475,46 @@ fn vrs_by_type(table: &[zupt_fmu::variables::Variable]) -> [String; 4] {
         } else {
             v.join(",")
         }
-    };
-    [
-        of(&[VarType::Real]),
-        of(&[VarType::Integer, VarType::Enumeration]),
-        of(&[VarType::Boolean]),
-        // No String variables: the fuzzer's String calls get value references of its own.
-        "-".to_string(),
-    ]
+    })
+}
+
+/// Fuzzer `prog` (`fuzz` or `fuzz3`) on both models of the FMUs named `fmus` (their paths
+/// under target/fmu), two seeds each, on the three platforms: every call answered, and the
+/// same status for every call everywhere. `groups` are the value references' types in the
+/// order the fuzzer takes them. Prints the counts for docs/RESULTS.md.
+fn fuzz_on_every_platform(prog: &str, dir: &str, fmus: [&str; 2], groups: [&[VarType]; 4]) {
+    let Some(t) = tools() else { return };
+    let dir = common::temp_dir(dir);
+    hosts(&t, &dir);
+    let gait = zupt_fmu::gaitsim::variables();
+    for (fmu, id, guid, table, runs) in [
+        (
+            fmus[0],
+            "ZuptEstimator",
+            ESTIMATOR_GUID,
+            zupt_fmu::table(),
+            2000,
+        ),
+        (fmus[1], "GaitSim", GAITSIM_GUID, &gait[..], 400),
+    ] {
+        let vrs = vrs_by_type(table, groups);
+        for seed in [1u64, 2] {
+            let mut args = vec![guid.to_string(), seed.to_string(), runs.to_string()];
+            args.extend(vrs.iter().cloned());
+            let [linux, windows, aarch64] = three_runs_of(prog, &t, &dir, fmu, id, &args);
+            let counts = linux.lines().last().unwrap_or_default().to_string();
+            assert!(
+                counts.starts_with("instances "),
+                "{id} seed {seed}: {counts}"
+            );
+            assert_eq!(
+                linux, windows,
+                "{id} seed {seed}: x86-64 Windows under wine"
+            );
+            assert_eq!(linux, aarch64, "{id} seed {seed}: aarch64 under qemu");
+            eprintln!("{prog} {fmu} seed {seed}, {runs} instances asked, each platform: {counts}");
+        }
+    }
 }
 
 /// The FMI 2.0 fuzzer (`tests/fmi_c_host/fuzz.c`, the families of `scripts/fuzz_fmi2.py`:
@@ -493,42 +525,19 @@ fn vrs_by_type(table: &[zupt_fmu::variables::Variable]) -> [String; 4] {
 /// docs/RESULTS.md.
 #[test]
 fn the_fmi_fuzzer_gets_the_same_statuses_on_every_platform() {
-    let Some(t) = tools() else { return };
-    let dir = common::temp_dir("cross_fuzz");
-    hosts(&t, &dir);
-    let gait = zupt_fmu::gaitsim::variables();
-    for (fmu, id, guid, table, runs) in [
-        (
-            "ZuptEstimator.fmu",
-            "ZuptEstimator",
-            ESTIMATOR_GUID,
-            zupt_fmu::table(),
-            2000,
-        ),
-        ("GaitSim.fmu", "GaitSim", GAITSIM_GUID, &gait[..], 400),
-    ] {
-        let [real, int, boolean, string] = vrs_by_type(table);
-        for seed in [1u64, 2] {
-            let args = [
-                guid.to_string(),
-                seed.to_string(),
-                runs.to_string(),
-                real.clone(),
-                int.clone(),
-                boolean.clone(),
-                string.clone(),
-            ];
-            let [linux, windows, aarch64] = three_runs_of("fuzz", &t, &dir, fmu, id, &args);
-            let counts = linux.lines().last().unwrap_or_default().to_string();
-            assert!(
-                counts.starts_with("instances "),
-                "{id} seed {seed}: {counts}"
-            );
-            assert_eq!(linux, windows, "{id} seed {seed}: win64 under wine");
-            assert_eq!(linux, aarch64, "{id} seed {seed}: aarch64 under qemu");
-            eprintln!("{id} fuzz seed {seed}, {runs} instances asked, each platform: {counts}");
-        }
-    }
+    // Real, Integer with enumerations, Boolean; no String variables (the fuzzer's String
+    // calls get value references of its own).
+    fuzz_on_every_platform(
+        "fuzz",
+        "cross_fuzz",
+        ["ZuptEstimator.fmu", "GaitSim.fmu"],
+        [
+            &[VarType::Real],
+            &[VarType::Integer, VarType::Enumeration],
+            &[VarType::Boolean],
+            &[],
+        ],
+    );
 }
 
 /// The FMI 3.0 fuzzer (`tests/fmi_c_host/fuzz3.c`, the families of `scripts/fuzz_fmi3.py`:
@@ -540,60 +549,18 @@ fn the_fmi_fuzzer_gets_the_same_statuses_on_every_platform() {
 /// counts are printed for docs/RESULTS.md.
 #[test]
 fn the_fmi3_fuzzer_gets_the_same_statuses_on_every_platform() {
-    use zupt_fmu::variables::VarType;
-    let Some(t) = tools() else { return };
-    let dir = common::temp_dir("cross_fuzz3");
-    hosts(&t, &dir);
-    let gait = zupt_fmu::gaitsim::variables();
-    for (fmu, id, token, table, runs) in [
-        (
-            "fmi3/ZuptEstimator.fmu",
-            "ZuptEstimator",
-            ESTIMATOR_GUID,
-            zupt_fmu::table(),
-            2000,
-        ),
-        ("fmi3/GaitSim.fmu", "GaitSim", GAITSIM_GUID, &gait[..], 400),
-    ] {
-        // FMI 3.0's types: Real is Float64, Integer Int32, an enumeration Int64.
-        let of = |want: VarType| {
-            let v: Vec<String> = table
-                .iter()
-                .filter(|v| v.ty == want)
-                .map(|v| v.vr.to_string())
-                .collect();
-            if v.is_empty() {
-                "-".to_string()
-            } else {
-                v.join(",")
-            }
-        };
-        for seed in [1u64, 2] {
-            let args = [
-                token.to_string(),
-                seed.to_string(),
-                runs.to_string(),
-                of(VarType::Real),
-                of(VarType::Integer),
-                of(VarType::Enumeration),
-                of(VarType::Boolean),
-            ];
-            let [linux, windows, aarch64] = three_runs_of("fuzz3", &t, &dir, fmu, id, &args);
-            let counts = linux.lines().last().unwrap_or_default().to_string();
-            assert!(
-                counts.starts_with("instances "),
-                "{id} seed {seed}: {counts}"
-            );
-            assert_eq!(
-                linux, windows,
-                "{id} seed {seed}: x86_64-windows under wine"
-            );
-            assert_eq!(linux, aarch64, "{id} seed {seed}: aarch64-linux under qemu");
-            eprintln!(
-                "{id} FMI 3.0 fuzz seed {seed}, {runs} instances asked, each platform: {counts}"
-            );
-        }
-    }
+    // FMI 3.0's types: Real is Float64, Integer Int32, an enumeration Int64.
+    fuzz_on_every_platform(
+        "fuzz3",
+        "cross_fuzz3",
+        ["fmi3/ZuptEstimator.fmu", "fmi3/GaitSim.fmu"],
+        [
+            &[VarType::Real],
+            &[VarType::Integer],
+            &[VarType::Enumeration],
+            &[VarType::Boolean],
+        ],
+    );
 }
 
 /// `fmi2Instantiate` + `fmi2FreeInstance` on each platform, timed by the host (`host.c

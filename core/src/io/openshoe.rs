@@ -120,16 +120,7 @@ impl<'p, R: BufRead> OpenshoeRows<'p, R> {
         }
         loop {
             let Some((ln, line)) = self.next_line()? else {
-                self.done = true;
-                if self.rows == 0 {
-                    return Err(perr(
-                        self.path,
-                        1,
-                        "data",
-                        "no data rows (a row starts with a hex packet id such as 0xcb)",
-                    ));
-                }
-                return Ok(None);
+                return self.end();
             };
             let toks: Vec<&str> = line.split_whitespace().collect();
             if !self.started {
@@ -149,16 +140,7 @@ impl<'p, R: BufRead> OpenshoeRows<'p, R> {
                     toks.len(),
                     COLS.len()
                 ));
-                self.done = true;
-                if self.rows == 0 {
-                    return Err(perr(
-                        self.path,
-                        1,
-                        "data",
-                        "no data rows (a row starts with a hex packet id such as 0xcb)",
-                    ));
-                }
-                return Ok(None);
+                return self.end();
             }
             if toks.len() != COLS.len() {
                 return Err(perr(
@@ -203,6 +185,20 @@ impl<'p, R: BufRead> OpenshoeRows<'p, R> {
             self.rows += 1;
             return Ok(Some((ln, s)));
         }
+    }
+
+    /// The end of the rows: an error if there were none.
+    fn end(&mut self) -> Result<Option<(usize, ImuSample)>> {
+        self.done = true;
+        if self.rows == 0 {
+            return Err(perr(
+                self.path,
+                1,
+                "data",
+                "no data rows (a row starts with a hex packet id such as 0xcb)",
+            ));
+        }
+        Ok(None)
     }
 
     /// Do only blank lines (or none) follow? Reads them; used only where a short row is either
