@@ -301,11 +301,11 @@ fn the_estimator_gives_the_same_bits_on_every_platform() {
     assert_eq!(aarch64_3, linux, "FMI 3.0 aarch64-linux under qemu");
 }
 
-/// GaitSim under wine and qemu: 2,000 samples of the default walk (8 s). The ARM64 binary
-/// gives the Linux bits; the Windows one runs every step but its physics (rapier's rotations
-/// through the platform's `sin` and `cos`) drifts from the Linux bits after a few hundred
-/// samples (docs/RESULTS.md, "The FMUs on every platform"): measured here, not hidden.
-/// Through FMI 3.0 each platform gives its FMI 2.0 samples.
+/// GaitSim under wine and qemu: 3,500 samples of the default walk (14 s at 250 Hz) give the
+/// Linux bits on every platform, through FMI 2.0 and 3.0. The simulator's own transcendental
+/// functions and rotations go through `zupt_core::portable`, rapier's through its
+/// `enhanced-determinism` feature, and the IMU noise through `zupt_gait_sim::normal`, so no
+/// platform's C library is called (docs/RESULTS.md, "The FMUs on every platform").
 #[test]
 fn gaitsim_runs_on_every_platform() {
     let Some(t) = tools() else { return };
@@ -329,21 +329,19 @@ fn gaitsim_runs_on_every_platform() {
     let args = [
         GAITSIM_GUID.to_string(),
         "gaitsim".into(),
-        "2000".into(),
+        "3500".into(),
         "-".into(),
         outs.join(","),
     ];
     let [linux, windows, aarch64] = three_runs(&t, &dir, "GaitSim.fmu", "GaitSim", &args);
-    assert_eq!(linux.lines().count(), 2000);
-    assert_eq!(windows.lines().count(), 2000);
-    assert_eq!(linux, aarch64, "aarch64-linux under qemu");
+    assert_eq!(linux.lines().count(), 3500);
+    assert_eq!(aarch64, linux, "aarch64-linux under qemu");
     let (worst, first) = compare(&linux, &windows);
-    eprintln!(
-        "GaitSim win64 against linux64: first difference at sample {first:?}, largest {worst:.3e}"
+    assert_eq!(
+        first, None,
+        "win64 under wine against linux64: first difference at sample {first:?}, largest {worst:.3e}"
     );
-    // A 16 g sensor's samples and a foot's positions: a difference of physics, not garbage.
-    assert!(worst < 1.0, "{worst}");
-    // Through FMI 3.0: the FMI 2.0 run's samples on Linux and ARM64, every step under wine.
+    // Through FMI 3.0: the FMI 2.0 run's samples on every platform.
     let mut args3 = args.clone();
     args3[1] = "gaitsim3".into();
     let [linux3, windows3, aarch64_3] = three_runs(&t, &dir, "fmi3/GaitSim.fmu", "GaitSim", &args3);
@@ -352,10 +350,7 @@ fn gaitsim_runs_on_every_platform() {
         "FMI 3.0 x86_64-linux against FMI 2.0 linux64"
     );
     assert_eq!(aarch64_3, linux, "FMI 3.0 aarch64-linux under qemu");
-    assert_eq!(
-        windows3, windows,
-        "FMI 3.0 x86_64-windows against FMI 2.0 win64, both under wine"
-    );
+    assert_eq!(windows3, linux, "FMI 3.0 x86_64-windows under wine");
 }
 
 /// `name`'s value reference in `table`.

@@ -42,6 +42,8 @@ pub trait Portable: Copy {
     fn plog10(self) -> Self;
     /// `self^y`.
     fn ppowf(self, y: Self) -> Self;
+    /// `√(self² + y²)` without overflow or underflow.
+    fn phypot(self, y: Self) -> Self;
 }
 
 impl Portable for f64 {
@@ -92,5 +94,9 @@ impl Portable for f64 {
     #[inline]
     fn ppowf(self, y: f64) -> f64 {
         libm::pow(self, y)
+    }
+    #[inline]
+    fn phypot(self, y: f64) -> f64 {
+        libm::hypot(self, y)
     }
 }

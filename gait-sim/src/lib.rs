@@ -14,6 +14,7 @@ pub mod filter_noise;
 pub mod gait;
 pub mod imu_model;
 pub mod library;
+pub mod normal;
 pub mod scenario;
 
 pub use error::{Error, Result};

@@ -2,6 +2,7 @@
 
 use rand::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
+use zupt_core::portable::Portable;
 
 use crate::error::{Error, Result};
 use crate::gait::{Footprint, GaitParams};
@@ -142,7 +143,7 @@ fn walk_segment(out: &mut Vec<Footprint>, b: [f64; 2], g: &GaitParams) {
     let last = *out.last().expect("a start footprint");
     let (dn, de) = (b[0] - last.n_m, b[1] - last.e_m);
     let d = (dn * dn + de * de).sqrt();
-    let yaw = de.atan2(dn);
+    let yaw = de.patan2(dn);
     let max_turn = g.max_turn_per_stride_deg.to_radians();
     let mut turn = zupt_core::metrics::wrap_pi(yaw - last.yaw_rad);
     let mut heading = last.yaw_rad;
@@ -227,8 +228,8 @@ pub fn footprints(
                 for k in 1..=n {
                     let th = std::f64::consts::TAU * k as f64 / n as f64;
                     // circle centred at E = ±R through the origin, heading tangent
-                    let (nn, ee) = (r * th.sin(), sign * r * (1.0 - th.cos()));
-                    let yaw = (sign * th.sin()).atan2(th.cos());
+                    let (nn, ee) = (r * th.psin(), sign * r * (1.0 - th.pcos()));
+                    let yaw = (sign * th.psin()).patan2(th.pcos());
                     out.push(fp(nn, ee, yaw));
                 }
             }
@@ -248,8 +249,8 @@ pub fn footprints(
                     * (1.0 + rng.random_range(-s.random_length_spread..=s.random_length_spread));
                 let l = *out.last().expect("start");
                 out.push(fp(
-                    l.n_m + len * yaw.cos(),
-                    l.e_m + len * yaw.sin(),
+                    l.n_m + len * yaw.pcos(),
+                    l.e_m + len * yaw.psin(),
                     zupt_core::metrics::wrap_pi(yaw),
                 ));
             }

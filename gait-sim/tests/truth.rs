@@ -22,40 +22,43 @@ fn straight_walk(g: &GaitParams, strides: usize) -> gait::Walk {
     gait::simulate(&fp, g, 1).unwrap()
 }
 
-fn still_walk(h: f64) -> gait::Walk {
-    let g = GaitParams {
+/// The default gait at harshness `h` without stance tremor and rocking.
+fn still_gait(h: f64) -> GaitParams {
+    GaitParams {
         harshness: h,
         stance_tremor_m: 0.0,
         stance_rocking_rad: 0.0,
         ..Default::default()
-    };
-    straight_walk(&g, 2)
+    }
+}
+
+fn still_walk(h: f64) -> gait::Walk {
+    straight_walk(&still_gait(h), 2)
 }
 
 /// Integrating the truth specific force and angular rate with the core's RK4 strapdown,
 /// unaided, at the physics rate reproduces the truth position within 1 mm over one stride
-/// (from the middle of one foot-flat phase to the middle of the next), at low and high harshness.
+/// (from the middle of one foot-flat phase to the middle of the next), at low and high
+/// harshness, with one physics rate throughout (`Physics::Single`).
 #[test]
 fn rk4_strapdown_reproduces_truth_over_one_stride() {
     for h in [0.0, 1.0] {
-        strapdown_over_one_stride(&still_walk(h), &format!("harshness {h}"));
+        let g = still_gait(h).with_physics(Physics::Single);
+        strapdown_over_one_stride(&straight_walk(&g, 2), &format!("harshness {h}"));
     }
 }
 
-/// The same with multi-rate physics (`Physics::MultiRate`): the interpolated truth between the
-/// coarse steps and across each change of rate is one trajectory too, its specific force and
-/// rate integrating to its positions within 1 mm over a stride.
+/// The same with the default multi-rate physics (`Physics::MultiRate`): the interpolated truth
+/// between the coarse steps and across each change of rate is one trajectory too, its specific
+/// force and rate integrating to its positions within 1 mm over a stride.
 #[test]
 fn multi_rate_truth_integrates_to_its_positions() {
+    assert_eq!(
+        GaitParams::default(),
+        GaitParams::default().with_physics(Physics::MultiRate)
+    );
     for h in [0.0, 1.0] {
-        let g = GaitParams {
-            harshness: h,
-            stance_tremor_m: 0.0,
-            stance_rocking_rad: 0.0,
-            ..Default::default()
-        }
-        .with_physics(Physics::MultiRate);
-        strapdown_over_one_stride(&straight_walk(&g, 2), &format!("multi-rate, harshness {h}"));
+        strapdown_over_one_stride(&still_walk(h), &format!("multi-rate, harshness {h}"));
     }
 }
 
@@ -68,7 +71,7 @@ fn multi_rate_truth_integrates_to_its_positions() {
 /// spike.)
 #[test]
 fn multi_rate_physics_has_no_seams() {
-    let g = GaitParams::default();
+    let g = GaitParams::default().with_physics(Physics::Single);
     let single = straight_walk(&g, 3);
     let multi = straight_walk(&g.with_physics(Physics::MultiRate), 3);
     let (a, b) = (&single.truth, &multi.truth);

@@ -331,7 +331,8 @@ pub(super) fn evaluate(
                     .map(|i| (d[i] / o.pos_std_m[i].max(1e-12)).powi(2))
                     .sum::<f64>(),
             );
-            let true_yaw = tr.q_nb.euler_angles().2;
+            let true_yaw =
+                zupt_core::math::euler_from_dcm(&zupt_core::math::dcm_unit(tr.q_nb.quaternion())).z;
             let dyaw = zupt_core::metrics::wrap_pi(o.euler_rad.z - (true_yaw - yaw0));
             nees_yaw_over_time.push((dyaw / o.yaw_std_rad.max(1e-12)).powi(2));
             t += NEES_STEP_S;

@@ -125,7 +125,7 @@ impl Default for Settings {
             speed_m_s: 0.0,
             gait: 1,
             foot_motion: 1,
-            physics: 1,
+            physics: 2,
             mount_roll_deg: 0.0,
             mount_pitch_deg: 0.0,
             mount_yaw_deg: 0.0,
@@ -206,7 +206,10 @@ impl Source {
                 w_b: t.w_b,
             });
             if let Some(x) = x {
-                let (roll, pitch, yaw) = t.q_nb.euler_angles();
+                let e = zupt_core::math::euler_from_dcm(&zupt_core::math::dcm_unit(
+                    t.q_nb.quaternion(),
+                ));
+                let (roll, pitch, yaw) = (e.x, e.y, e.z);
                 return Ok(Some(Sample {
                     imu: [
                         x.acc_m_s2.x,

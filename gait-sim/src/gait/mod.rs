@@ -15,6 +15,7 @@ use rapier3d::prelude::{
     RigidBodyBuilder,
 };
 use serde::{Deserialize, Serialize};
+use zupt_core::portable::Portable;
 
 use crate::error::{Error, Result};
 
@@ -103,7 +104,8 @@ pub struct GaitParams {
     /// contact that begins or ends outside them) and at this rate elsewhere, and the poses
     /// between its steps are interpolated to the physics rate (DESIGN.md, "Multi-rate
     /// physics"), so the truth stays one uniform stream. It must divide the physics rate.
-    /// `None`: one rate throughout. Default `None`.
+    /// `None`: one rate throughout. Default [`MULTI_RATE_COARSE_HZ`] (2000 Hz;
+    /// [`Physics::MultiRate`]).
     pub coarse_physics_rate_hz: Option<f64>,
     /// The fine-rate window around each planned heel strike (the end of a swing): from
     /// `[0]` s before it to `[1]` s after. Default `[0.02, 0.06]`: the impact and the heel
@@ -167,7 +169,7 @@ impl Default for GaitParams {
             stance_rocking_rad: 1e-3,
             physics_rate_hz: 8000.0,
             solver_iterations: 1,
-            coarse_physics_rate_hz: None,
+            coarse_physics_rate_hz: Some(MULTI_RATE_COARSE_HZ),
             heel_strike_window_s: [0.02, 0.06],
             toe_off_window_s: [0.03, 0.02],
             shoe_mass_kg: 0.8,
@@ -532,14 +534,15 @@ impl std::str::FromStr for FootMotion {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Physics {
-    /// [`GaitParams::physics_rate_hz`] throughout (the default: every published simulated
-    /// result used it).
-    #[default]
+    /// [`GaitParams::physics_rate_hz`] throughout: the reference that multi-rate physics is
+    /// measured against.
     Single,
     /// The physics rate in the impact windows and [`MULTI_RATE_COARSE_HZ`] between them, with
     /// the windows' defaults ([`GaitParams::heel_strike_window_s`],
-    /// [`GaitParams::toe_off_window_s`]); RESULTS.md, "Multi-rate physics", measures its speed
-    /// and fidelity.
+    /// [`GaitParams::toe_off_window_s`]). The default: RESULTS.md, "Multi-rate physics",
+    /// measures its speed (2.2–2.9× the single rate) and its fidelity (the heel strike within
+    /// 6 % in every band).
+    #[default]
     MultiRate,
 }
 
@@ -638,7 +641,7 @@ impl GaitParams {
         let v = speed_m_s;
         match kind {
             GaitKind::Walk => {
-                g.stride_length_m = 1.3 * (v / WALK_V0_M_S).powf(WALK_LENGTH_EXPONENT);
+                g.stride_length_m = 1.3 * (v / WALK_V0_M_S).ppowf(WALK_LENGTH_EXPONENT);
                 g.stride_period_s = g.stride_length_m / v;
                 g.stance_fraction = 0.6 - 0.06 * (v - WALK_V0_M_S);
             }
@@ -703,7 +706,7 @@ pub use stream::WalkStream;
 
 /// Rotation vector of a rotation matrix, robust near the identity (via the quaternion).
 fn rotvec(r: &Rotation3<f64>) -> Vector3<f64> {
-    UnitQuaternion::from_rotation_matrix(r).scaled_axis()
+    zupt_core::math::quat_log(UnitQuaternion::from_rotation_matrix(r).quaternion())
 }
 
 fn v3(v: &Vector3<f64>) -> rapier3d::math::Vector {

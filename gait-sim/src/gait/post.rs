@@ -71,7 +71,7 @@ pub(super) fn truth_of(
     let (pp, qp, _, _) = *after;
     let vel = (pp - pm) / (2.0 * dt);
     let acc = (pp - 2.0 * p0 + pm) / (dt * dt);
-    let w_b = (qm.inverse() * qp).scaled_axis() / (2.0 * dt);
+    let w_b = zupt_core::math::quat_log((qm.inverse() * qp).quaternion()) / (2.0 * dt);
     TruthSample {
         t_s: k as f64 * dt,
         pos_m: p0,
@@ -106,7 +106,10 @@ pub(super) fn checkpoints_of(r: &Reference, truth: &[TruthSample], dt: f64) -> V
             Checkpoint {
                 t_s: x.t_s,
                 pos_m: [x.pos_m.x, x.pos_m.y, x.pos_m.z],
-                yaw_rad: x.q_nb.euler_angles().2,
+                yaw_rad: zupt_core::math::euler_from_dcm(&zupt_core::math::dcm_unit(
+                    x.q_nb.quaternion(),
+                ))
+                .z,
             }
         })
         .collect()

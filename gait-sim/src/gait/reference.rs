@@ -2,6 +2,8 @@
 //! any time (heel strike, loading, foot flat, heel off, toe off, swing).
 
 use super::*;
+use zupt_core::math;
+use zupt_core::portable::Portable;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) enum Phase {
@@ -21,14 +23,14 @@ pub(super) struct Seg {
 }
 
 pub(super) fn rot(yaw: f64, pitch: f64, roll: f64) -> Rotation3<f64> {
-    Rotation3::from_euler_angles(roll, pitch, yaw)
+    Rotation3::from_matrix_unchecked(math::dcm_from_euler(roll, pitch, yaw))
 }
 
 /// A standard normal draw (Box–Muller), clamped to ±3.
 pub(super) fn normal(rng: &mut impl Rng) -> f64 {
     let u1: f64 = rng.random_range(f64::MIN_POSITIVE..1.0);
     let u2: f64 = rng.random_range(0.0..std::f64::consts::TAU);
-    ((-2.0 * u1.ln()).sqrt() * u2.cos()).clamp(-3.0, 3.0)
+    ((-2.0 * u1.pln()).sqrt() * u2.pcos()).clamp(-3.0, 3.0)
 }
 
 /// Weight of the heel-strike pitch at swing fraction `u`: `min_jerk(1 − (1 − u)²)`, fast
@@ -213,14 +215,13 @@ impl Reference {
                 let mut rr = r;
                 if s.phase == Phase::Flat && (a > 0.0 || b > 0.0) {
                     // Residual stance motion, faded in and out over the phase.
-                    let w = (std::f64::consts::PI * u).sin().powi(2);
+                    let w = (std::f64::consts::PI * u).psin().powi(2);
                     let osc = |k: usize| {
-                        (std::f64::consts::TAU * self.tremor[k].0 * t + self.tremor[k].1).sin()
+                        (std::f64::consts::TAU * self.tremor[k].0 * t + self.tremor[k].1).psin()
                     };
                     p += Vector3::new(osc(0), osc(1), 0.3 * osc(2)) * (a * w);
-                    rr =
-                        Rotation3::from_scaled_axis(Vector3::new(osc(3), osc(4), osc(5)) * (b * w))
-                            * r;
+                    let q = math::quat_exp(&(Vector3::new(osc(3), osc(4), osc(5)) * (b * w)));
+                    rr = Rotation3::from_matrix_unchecked(math::dcm_unit(&q)) * r;
                 }
                 (p, rr, true)
             }
@@ -252,13 +253,13 @@ impl Reference {
                     p.y = pa.y + d.y * mh;
                     p.z += dh * (min_jerk((u / STEP_RISE_FRACTION).min(1.0)) - m);
                 }
-                let bump = (std::f64::consts::PI * u).sin().powi(2);
+                let bump = (std::f64::consts::PI * u).psin().powi(2);
                 p.z -= self.p.foot_clearance_m * bump;
                 p.z += self.p.impact_speed() * dur * u * u * (u - 1.0);
                 let dyaw = wrap(self.fp[s.i + 1].yaw_rad - self.fp[s.i].yaw_rad);
                 let heading = self.fp[s.i].yaw_rad + dyaw * m;
                 // Outward (to the right of the heading, for a right foot).
-                p += Vector3::new(-heading.sin(), heading.cos(), 0.0)
+                p += Vector3::new(-heading.psin(), heading.pcos(), 0.0)
                     * (self.p.lateral_sway_m * bump);
                 let pitch = swing_pitch(tto, ths, u);
                 let yaw = self.foot_yaw(s.i) + dyaw * m + self.p.swing_yaw_deg.to_radians() * bump;

@@ -162,12 +162,14 @@ fn ground_collider(footprints: &[Footprint]) -> ColliderBuilder {
         let nearest = footprints
             .iter()
             .filter(|g| g.d_m != f.d_m)
-            .map(|g| (g.n_m - f.n_m).hypot(g.e_m - f.e_m))
+            .map(|g| (g.n_m - f.n_m).phypot(g.e_m - f.e_m))
             .fold(f64::INFINITY, f64::min);
         let half_len = BLOCK_HALF_M[0].min(0.5 * nearest);
         // In the ground body's frame, whose origin is 0.5 m below the floor.
         let at = rapier3d::math::Vector::new(f.n_m, f.e_m, -0.5 - h / 2.0);
-        let q = UnitQuaternion::from_euler_angles(0.0, 0.0, f.yaw_rad);
+        let q = UnitQuaternion::new_unchecked(zupt_core::math::quat_exp(&Vector3::new(
+            0.0, 0.0, f.yaw_rad,
+        )));
         let rot = rapier3d::math::Rotation::from_xyzw(q.i, q.j, q.k, q.w);
         shapes.push((
             rapier3d::math::Pose::from_parts(at, rot),

@@ -12,8 +12,11 @@
 //! [`TriadErrors`] is per axis ([`PerAxis`]).
 
 use nalgebra::{Matrix3, Vector3};
+use rand::distr::Distribution;
 use rand::{Rng, SeedableRng};
-use rand_distr::{Distribution, StandardNormal};
+use zupt_core::portable::Portable;
+
+use crate::normal::StandardNormal;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};

@@ -14,7 +14,7 @@ pub(super) struct Biquad {
 
 impl Biquad {
     pub(super) fn new(fc: f64, fs: f64) -> Biquad {
-        let k = (std::f64::consts::PI * fc / fs).tan();
+        let k = (std::f64::consts::PI * fc / fs).ptan();
         let q = std::f64::consts::FRAC_1_SQRT_2;
         let n = 1.0 / (1.0 + k / q + k * k);
         let b0 = k * k * n;
@@ -44,12 +44,12 @@ pub const FLICKER_COMPONENTS: usize = 2 * FLICKER_DECADES as usize + 1;
 /// correlation time `tc`: `(tc/t)² (2t/tc − 3 + 4e^(−t/tc) − e^(−2t/tc))`.
 pub(super) fn gm_allan_variance(t: f64, tc: f64) -> f64 {
     let x = t / tc;
-    (2.0 * x - 3.0 + 4.0 * (-x).exp() - (-2.0 * x).exp()) / (x * x)
+    (2.0 * x - 3.0 + 4.0 * (-x).pexp() - (-2.0 * x).pexp()) / (x * x)
 }
 
 /// Correlation time of bias-instability component `k` relative to `τ_max`.
 pub(super) fn flicker_tau_ratio(k: usize) -> f64 {
-    10f64.powf(-(k as f64) / 2.0)
+    10f64.ppowf(-(k as f64) / 2.0)
 }
 
 /// σ of each bias-instability component per unit of B: the Allan deviation of the sum,
@@ -60,7 +60,7 @@ pub(crate) fn flicker_sigma_per_b() -> f64 {
     let n = 60;
     let mean = (0..=n)
         .map(|i| {
-            let t = lo * (hi / lo).powf(i as f64 / n as f64);
+            let t = lo * (hi / lo).ppowf(i as f64 / n as f64);
             (0..FLICKER_COMPONENTS)
                 .map(|k| gm_allan_variance(t, flicker_tau_ratio(k)))
                 .sum::<f64>()
@@ -138,7 +138,7 @@ impl TriadState {
         };
         let dt = 1.0 / fs;
         // Exact discretisations of the first-order processes, per axis.
-        let decay = |tau: &PerAxis| tau.vector().map(|t| (-dt / t).exp());
+        let decay = |tau: &PerAxis| tau.vector().map(|t| (-dt / t).pexp());
         let phi_gm = decay(&p.gm_tau_s);
         let drive = |sigma: Vector3<f64>, phi: &Vector3<f64>| {
             sigma.zip_map(phi, |s, f| s * (1.0 - f * f).sqrt())

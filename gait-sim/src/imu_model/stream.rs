@@ -2,9 +2,9 @@
 //! its state (the bias processes, the sensor filter, the decimation) carried between calls, so
 //! that a walk of any length needs constant memory. `apply` is this stream collected.
 
+use crate::normal::StandardNormal;
 use nalgebra::{Matrix3, Vector3};
 use rand::{Rng, SeedableRng};
-use rand_distr::StandardNormal;
 
 use super::{Decimation, ImuModel, TriadState, TrueImu};
 use crate::error::{Error, Result};

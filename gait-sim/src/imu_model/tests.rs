@@ -54,6 +54,9 @@ fn allan_recovers_white_noise_density() {
 }
 
 /// A bias random walk of density K has Allan deviation K·√(τ/3): slope +½, value K at τ = 3 s.
+/// K is read per axis; the slope from the three axes' mean Allan deviations, because at
+/// τ = 30 s a 2-hour record holds only 240 clusters and one axis's slope spreads by ±0.02 (1σ,
+/// 36 axis-seeds measured), which a ±0.05 bound on one axis catches now and then.
 #[test]
 fn allan_recovers_random_walk_density() {
     let fs = 100.0;
@@ -67,14 +70,16 @@ fn allan_recovers_random_walk_density() {
         fs,
     );
     let out = m.apply(&still(720_000, fs), fs, 2).unwrap();
+    let (mut m3, mut m30) = (0.0, 0.0);
     for axis in 0..3 {
         let y: Vec<f64> = out.iter().map(|s| s.gyro_rad_s[axis]).collect();
         let a3 = allan_deviation(&y, fs, 300);
-        let a30 = allan_deviation(&y, fs, 3000);
         assert!((a3 / k - 1.0).abs() < 0.05, "K read {a3}, set {k}");
-        let slope = (a30 / a3).log10();
-        assert!((slope - 0.5).abs() < 0.05, "slope {slope}");
+        m3 += a3 / 3.0;
+        m30 += allan_deviation(&y, fs, 3000) / 3.0;
     }
+    let slope = (m30 / m3).log10();
+    assert!((slope - 0.5).abs() < 0.05, "slope {slope}");
 }
 
 /// The Gauss-Markov correlation time is recovered from the autocorrelation (lag where it falls to 1/e).
