@@ -22,43 +22,40 @@ fn straight_walk(g: &GaitParams, strides: usize) -> gait::Walk {
     gait::simulate(&fp, g, 1).unwrap()
 }
 
-/// The default gait at harshness `h` without stance tremor and rocking.
-fn still_gait(h: f64) -> GaitParams {
-    GaitParams {
+fn still_walk(h: f64) -> gait::Walk {
+    let g = GaitParams {
         harshness: h,
         stance_tremor_m: 0.0,
         stance_rocking_rad: 0.0,
         ..Default::default()
-    }
-}
-
-fn still_walk(h: f64) -> gait::Walk {
-    straight_walk(&still_gait(h), 2)
+    };
+    straight_walk(&g, 2)
 }
 
 /// Integrating the truth specific force and angular rate with the core's RK4 strapdown,
 /// unaided, at the physics rate reproduces the truth position within 1 mm over one stride
-/// (from the middle of one foot-flat phase to the middle of the next), at low and high
-/// harshness, with one physics rate throughout (`Physics::Single`).
+/// (from the middle of one foot-flat phase to the middle of the next), at low and high harshness.
 #[test]
 fn rk4_strapdown_reproduces_truth_over_one_stride() {
     for h in [0.0, 1.0] {
-        let g = still_gait(h).with_physics(Physics::Single);
-        strapdown_over_one_stride(&straight_walk(&g, 2), &format!("harshness {h}"));
+        strapdown_over_one_stride(&still_walk(h), &format!("harshness {h}"));
     }
 }
 
-/// The same with the default multi-rate physics (`Physics::MultiRate`): the interpolated truth
-/// between the coarse steps and across each change of rate is one trajectory too, its specific
-/// force and rate integrating to its positions within 1 mm over a stride.
+/// The same with multi-rate physics (`Physics::MultiRate`): the interpolated truth between the
+/// coarse steps and across each change of rate is one trajectory too, its specific force and
+/// rate integrating to its positions within 1 mm over a stride.
 #[test]
 fn multi_rate_truth_integrates_to_its_positions() {
-    assert_eq!(
-        GaitParams::default(),
-        GaitParams::default().with_physics(Physics::MultiRate)
-    );
     for h in [0.0, 1.0] {
-        strapdown_over_one_stride(&still_walk(h), &format!("multi-rate, harshness {h}"));
+        let g = GaitParams {
+            harshness: h,
+            stance_tremor_m: 0.0,
+            stance_rocking_rad: 0.0,
+            ..Default::default()
+        }
+        .with_physics(Physics::MultiRate);
+        strapdown_over_one_stride(&straight_walk(&g, 2), &format!("multi-rate, harshness {h}"));
     }
 }
 
@@ -71,7 +68,7 @@ fn multi_rate_truth_integrates_to_its_positions() {
 /// spike.)
 #[test]
 fn multi_rate_physics_has_no_seams() {
-    let g = GaitParams::default().with_physics(Physics::Single);
+    let g = GaitParams::default();
     let single = straight_walk(&g, 3);
     let multi = straight_walk(&g.with_physics(Physics::MultiRate), 3);
     let (a, b) = (&single.truth, &multi.truth);

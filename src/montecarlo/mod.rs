@@ -221,8 +221,14 @@ pub struct Experiment {
     pub speed_m_s: Vec<f64>,
     /// Out-of-plane foot motion of the walks.
     pub foot_motion: FootMotion,
-    /// How the walks' world is stepped.
+    /// How the walks' world is stepped (written only when not the default, so that
+    /// `summary.json` keeps its bytes for single-rate runs).
+    #[serde(skip_serializing_if = "is_single")]
     pub physics: Physics,
+}
+
+fn is_single(p: &Physics) -> bool {
+    *p == Physics::Single
 }
 
 impl Default for Experiment {
@@ -247,7 +253,7 @@ impl Default for Experiment {
             gait: GaitKind::Walk,
             speed_m_s: vec![],
             foot_motion: FootMotion::Planar,
-            physics: Physics::MultiRate,
+            physics: Physics::Single,
         }
     }
 }

@@ -104,8 +104,7 @@ pub struct GaitParams {
     /// contact that begins or ends outside them) and at this rate elsewhere, and the poses
     /// between its steps are interpolated to the physics rate (DESIGN.md, "Multi-rate
     /// physics"), so the truth stays one uniform stream. It must divide the physics rate.
-    /// `None`: one rate throughout. Default [`MULTI_RATE_COARSE_HZ`] (2000 Hz;
-    /// [`Physics::MultiRate`]).
+    /// `None`: one rate throughout. Default `None`.
     pub coarse_physics_rate_hz: Option<f64>,
     /// The fine-rate window around each planned heel strike (the end of a swing): from
     /// `[0]` s before it to `[1]` s after. Default `[0.02, 0.06]`: the impact and the heel
@@ -169,7 +168,7 @@ impl Default for GaitParams {
             stance_rocking_rad: 1e-3,
             physics_rate_hz: 8000.0,
             solver_iterations: 1,
-            coarse_physics_rate_hz: Some(MULTI_RATE_COARSE_HZ),
+            coarse_physics_rate_hz: None,
             heel_strike_window_s: [0.02, 0.06],
             toe_off_window_s: [0.03, 0.02],
             shoe_mass_kg: 0.8,
@@ -534,15 +533,14 @@ impl std::str::FromStr for FootMotion {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Physics {
-    /// [`GaitParams::physics_rate_hz`] throughout: the reference that multi-rate physics is
-    /// measured against.
+    /// [`GaitParams::physics_rate_hz`] throughout (the default: see RESULTS.md, "Multi-rate
+    /// physics", for why multi-rate is not).
+    #[default]
     Single,
     /// The physics rate in the impact windows and [`MULTI_RATE_COARSE_HZ`] between them, with
     /// the windows' defaults ([`GaitParams::heel_strike_window_s`],
-    /// [`GaitParams::toe_off_window_s`]). The default: RESULTS.md, "Multi-rate physics",
-    /// measures its speed (2.2–2.9× the single rate) and its fidelity (the heel strike within
-    /// 6 % in every band).
-    #[default]
+    /// [`GaitParams::toe_off_window_s`]); RESULTS.md, "Multi-rate physics", measures its speed
+    /// (2.2–2.9× the single rate) and its fidelity.
     MultiRate,
 }
 
