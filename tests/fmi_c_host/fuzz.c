@@ -9,47 +9,10 @@
  *
  * Prints one line per instance with the statuses of its calls, then the counts. Exit status
  * 0 when every call returned; a crash or a hang is the test's failure. */
-#include "fmi2.h"
+#include "fuzz_common.h"
 
 static void quiet(void *env, const char *name, int status, const char *cat, const char *msg, ...) {
   (void)env, (void)name, (void)status, (void)cat, (void)msg;
-}
-
-static uint64_t rng;
-static uint64_t next(void) {
-  uint64_t z = (rng += 0x9e3779b97f4a7c15ULL);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
-/* 0..n-1 */
-static unsigned below(unsigned n) { return (unsigned)(next() % n); }
-/* Probability p in percent. */
-static int chance(unsigned p) { return below(100) < p; }
-
-static double real_value(void) {
-  static const double fixed[] = {0.0, 1.0, -1.0, 1e308, -1e308, 0.0 /* NaN */, 0.0 /* inf */, 0.0 /* -inf */,
-                                 5e-324, 0.0 /* uniform */, 0.0 /* uniform */, 0.004, 1e-9, 3.0, 7.0};
-  unsigned k = below(15);
-  double u = (double)(next() >> 11) / 9007199254740992.0;
-  switch (k) {
-  case 5: return strtod("nan", NULL);
-  case 6: return strtod("inf", NULL);
-  case 7: return -strtod("inf", NULL);
-  case 9: return -100.0 + 200.0 * u;
-  case 10: return -1e6 + 2e6 * u;
-  default: return fixed[k];
-  }
-}
-
-static size_t parse(const char *s, unsigned *out, size_t max) {
-  size_t n = 0;
-  if (strcmp(s, "-") == 0) return 0;
-  while (*s && n < max) {
-    out[n++] = (unsigned)strtoul(s, (char **)&s, 10);
-    if (*s == ',') s++;
-  }
-  return n;
 }
 
 static unsigned vr_of(const unsigned *pool, size_t n) {
@@ -214,7 +177,7 @@ int main(int argc, char **argv) {
         if (nstates) ST(CALL(i_setstate, SetFMUstate, c, states[below((unsigned)nstates)]));
         break;
       case 13: {
-        char *buf = NULL;
+        uint8_t *buf = NULL;
         size_t len = 0;
         if (nstates && chance(50)) {
           void *s = states[below((unsigned)nstates)];
@@ -222,23 +185,15 @@ int main(int argc, char **argv) {
           int st = CALL(i_size, SerializedFMUstateSize, c, s, &sz);
           ST(st);
           if (st != 0 || sz >= 10000000 || sz == 0) break;
-          buf = (char *)malloc(sz);
+          buf = (uint8_t *)malloc(sz);
           if (!buf) break;
-          ST(CALL(i_ser, SerializeFMUstate, c, s, buf, sz));
-          len = sz;
-          for (unsigned j = below(5); j > 0; j--) {
-            unsigned at = below((unsigned)len);
-            buf[at] = (char)below(256);
-          }
-          if (chance(30)) len = below((unsigned)len + 1);
-        } else {
-          len = below(301);
-          buf = (char *)malloc(len ? len : 1);
-          if (!buf) break;
-          for (size_t j = 0; j < len; j++) buf[j] = (char)below(256);
+          ST(CALL(i_ser, SerializeFMUstate, c, s, (char *)buf, sz));
+          len = mutate(buf, sz);
+        } else if (!(buf = random_bytes(&len))) {
+          break;
         }
         void *ns_ = NULL;
-        int st = CALL(i_deser, DeSerializeFMUstate, c, buf, len, &ns_);
+        int st = CALL(i_deser, DeSerializeFMUstate, c, (const char *)buf, len, &ns_);
         ST(st);
         if (st == 0 && ns_ && nstates < 64) states[nstates++] = ns_;
         free(buf);

@@ -4,40 +4,16 @@
  * (NaN, infinities, huge, denormal), the step sizes, a NULL output pointer, a wrong
  * instantiation token, the interfaces and functions the FMU does not provide, or a
  * serialized state that was mutated, truncated or made of random bytes. The generator is
- * fuzz.c's splitmix64, so one seed makes the same calls on every platform and the transcript
+ * fuzz_common.h's splitmix64, so one seed makes the same calls on every platform and the transcript
  * (one status per call) compares byte for byte.
  *
  *   fuzz3 LIB TOKEN SEED N VR_FLOAT64 VR_INT32 VR_INT64 VR_BOOL     (lists comma-separated, or -)
  *
  * Prints one line per instance with the statuses of its calls, then the counts. Exit status
  * 0 when every call returned and no OK call promised a state and gave NULL. */
-#include "fmi2.h"
+#include "fuzz_common.h"
 
 static void quiet(void *env, int status, const char *cat, const char *msg) { (void)env, (void)status, (void)cat, (void)msg; }
-
-static uint64_t rng;
-static uint64_t next(void) {
-  uint64_t z = (rng += 0x9e3779b97f4a7c15ULL);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
-static unsigned below(unsigned n) { return (unsigned)(next() % n); }
-static int chance(unsigned p) { return below(100) < p; }
-
-static double real_value(void) {
-  static const double fixed[] = {0.0, 1.0, -1.0, 1e308, -1e308, 0.0, 0.0, 0.0, 5e-324, 0.0, 0.0, 0.004, 1e-9, 3.0, 7.0};
-  unsigned k = below(15);
-  double u = (double)(next() >> 11) / 9007199254740992.0;
-  switch (k) {
-  case 5: return strtod("nan", NULL);
-  case 6: return strtod("inf", NULL);
-  case 7: return -strtod("inf", NULL);
-  case 9: return -100.0 + 200.0 * u;
-  case 10: return -1e6 + 2e6 * u;
-  default: return fixed[k];
-  }
-}
 
 static int64_t int_value(int bits) {
   static const int64_t fixed[] = {0, 1, -1, 2, 3, 7, 99};
@@ -45,16 +21,6 @@ static int64_t int_value(int bits) {
   if (k == 7) return bits == 32 ? 2147483647 : INT64_MAX;
   if (k == 8) return bits == 32 ? -2147483647 - 1 : INT64_MIN;
   return fixed[k];
-}
-
-static size_t parse(const char *s, unsigned *out, size_t max) {
-  size_t n = 0;
-  if (strcmp(s, "-") == 0) return 0;
-  while (*s && n < max) {
-    out[n++] = (unsigned)strtoul(s, (char **)&s, 10);
-    if (*s == ',') s++;
-  }
-  return n;
 }
 
 static unsigned vr_of(const unsigned *pool, size_t n) {
@@ -231,17 +197,9 @@ int main(int argc, char **argv) {
           buf = (uint8_t *)malloc(sz);
           if (!buf) break;
           ST(CALL(i_ser, SerializeFMUState, c, s, buf, sz));
-          len = sz;
-          for (unsigned j = below(5); j > 0; j--) {
-            unsigned at = below((unsigned)len);
-            buf[at] = (uint8_t)below(256);
-          }
-          if (chance(30)) len = below((unsigned)len + 1);
-        } else {
-          len = below(301);
-          buf = (uint8_t *)malloc(len ? len : 1);
-          if (!buf) break;
-          for (size_t j = 0; j < len; j++) buf[j] = (uint8_t)below(256);
+          len = mutate(buf, sz);
+        } else if (!(buf = random_bytes(&len))) {
+          break;
         }
         void *ns_ = NULL;
         int st = CALL(i_deser, DeserializeFMUState, c, buf, len, &ns_);
