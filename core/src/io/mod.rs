@@ -13,6 +13,7 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 pub mod csv;
+mod line;
 pub mod openshoe;
 pub mod presets;
 pub mod sensorlogger;

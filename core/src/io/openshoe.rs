@@ -6,12 +6,15 @@
 //! sample number. Time is `(sample number − 1) · 4 ms`, the nominal 250 Hz the filter assumes,
 //! and the sample numbers must run without gaps.
 
-use std::io::{BufRead, Read};
+use std::io::BufRead;
 use std::path::Path;
 
 use super::{num, perr, Record, STANDARD_GRAVITY};
-use crate::error::{Error, Result};
+#[cfg(doc)]
+use crate::error::Error;
+use crate::error::Result;
 use crate::io::csv::MAX_LINE_BYTES;
+use crate::io::line::{self, Line};
 use crate::state::ImuSample;
 
 /// The columns, in file order.
@@ -78,21 +81,12 @@ impl<'p, R: BufRead> OpenshoeRows<'p, R> {
 
     /// The next line (1-based number, text without its line end), or `None` at the end.
     fn next_line(&mut self) -> Result<Option<(usize, String)>> {
-        self.buf.clear();
-        let n = self
-            .reader
-            .by_ref()
-            .take(MAX_LINE_BYTES as u64 + 1)
-            .read_until(b'\n', &mut self.buf)
-            .map_err(|source| Error::Io {
-                path: self.path.to_path_buf(),
-                source,
-            })?;
-        if n == 0 {
+        let got = line::read_line(&mut self.reader, &mut self.buf, self.path)?;
+        if got == Line::End {
             return Ok(None);
         }
         self.line += 1;
-        if self.buf.len() > MAX_LINE_BYTES {
+        if got == Line::TooLong {
             return Err(perr(
                 self.path,
                 self.line,

@@ -47,15 +47,13 @@ impl<R: BufRead> CsvReader<R> {
             first_duplicate: None,
         };
         for k in 0..spec.skip_rows {
-            r.buf.clear();
-            let n = (&mut r.input)
-                .take(MAX_LINE_BYTES as u64 + 1)
-                .read_until(b'\n', &mut r.buf)
-                .map_err(|source| Error::Io {
-                    path: path.to_path_buf(),
-                    source,
-                })?;
-            if n == 0 {
+            let got = line::read_line(&mut r.input, &mut r.buf, path)?;
+            // A skipped line longer than the bound is skipped whole, a bounded piece at a time.
+            let mut piece = got;
+            while piece == Line::TooLong && r.buf.last() != Some(&b'\n') {
+                piece = line::read_line(&mut r.input, &mut r.buf, path)?;
+            }
+            if got == Line::End {
                 return Err(perr(
                     path,
                     k + 1,

@@ -12,13 +12,16 @@
 //! (`2024-03-01 12:00:00.005`, [`crate::timestamp`]) is read as seconds since 1970 UTC, with a
 //! note too.
 
-use std::io::{BufRead, Read};
+use std::io::BufRead;
 use std::path::{Path, PathBuf};
 
 use nalgebra::Vector3;
 
-use crate::error::{Error, Result};
+#[cfg(doc)]
+use crate::error::Error;
+use crate::error::Result;
 use crate::input::{self, ColumnMap, InputSpec};
+use crate::io::line::{self, Line};
 use crate::io::perr;
 use crate::state::ImuSample;
 
@@ -190,19 +193,12 @@ impl<R: BufRead> CsvReader<R> {
     /// Read the next non-blank line into `buf` (without its line end); false at the end.
     fn next_line(&mut self) -> Result<bool> {
         loop {
-            self.buf.clear();
-            let n = (&mut self.input)
-                .take(MAX_LINE_BYTES as u64 + 1)
-                .read_until(b'\n', &mut self.buf)
-                .map_err(|source| Error::Io {
-                    path: self.path.clone(),
-                    source,
-                })?;
-            if n == 0 {
+            let got = line::read_line(&mut self.input, &mut self.buf, &self.path)?;
+            if got == Line::End {
                 return Ok(false);
             }
             self.line_no += 1;
-            if n > MAX_LINE_BYTES {
+            if got == Line::TooLong {
                 return Err(perr(
                     &self.path,
                     self.line_no,

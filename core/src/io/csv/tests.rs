@@ -1,3 +1,5 @@
+use std::io::Read;
+
 use super::*;
 
 fn open<'a>(text: &'a str, spec: &InputSpec) -> Result<CsvReader<&'a [u8]>> {
@@ -16,6 +18,25 @@ fn a_column_named_for_two_inputs_is_an_error() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("t.csv:1") && e.contains("both input"), "{e}");
+}
+
+/// A skipped preamble line longer than [`MAX_LINE_BYTES`] is skipped whole, a bounded piece at
+/// a time: the header and the rows after it read as they are (its remainder was once taken
+/// for the header).
+#[test]
+fn a_long_skipped_line_is_skipped_whole() {
+    let spec = InputSpec {
+        skip_rows: 1,
+        ..InputSpec::default()
+    };
+    let text = format!(
+        "{}\nt_s,ax,ay,az,gx,gy,gz\n0,1,2,3,4,5,6\n",
+        "x".repeat(3 * MAX_LINE_BYTES)
+    );
+    let mut r = open(&text, &spec).unwrap();
+    let row = r.next_row().unwrap().unwrap();
+    assert_eq!((row.line, row.sample.acc_m_s2.x), (3, 1.0));
+    assert!(r.next_row().unwrap().is_none());
 }
 
 /// A line of 64 MiB without a line break (a file of zeros, a binary) is an error naming
