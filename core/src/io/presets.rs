@@ -51,6 +51,19 @@ pub fn preset_spec(
     let cols = |v: [&str; 7]| ColumnMap {
         names: v.map(str::to_string),
     };
+    // x-io's exports (x-IMU, x-IMU3, NGIMU) name their inertial columns alike; only the
+    // time column differs.
+    let xio = |t: &str| {
+        cols([
+            t,
+            "Accelerometer X (g)",
+            "Accelerometer Y (g)",
+            "Accelerometer Z (g)",
+            "Gyroscope X (deg/s)",
+            "Gyroscope Y (deg/s)",
+            "Gyroscope Z (deg/s)",
+        ])
+    };
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut notes = Vec::new();
     let mut spec = user.clone();
@@ -169,15 +182,7 @@ pub fn preset_spec(
             }
             spec.time_is_counter = true;
             (
-                cols([
-                    "Packet number",
-                    "Accelerometer X (g)",
-                    "Accelerometer Y (g)",
-                    "Accelerometer Z (g)",
-                    "Gyroscope X (deg/s)",
-                    "Gyroscope Y (deg/s)",
-                    "Gyroscope Z (deg/s)",
-                ]),
+                xio("Packet number"),
                 AccUnit::G,
                 GyroUnit::DegPerS,
                 TimeUnit::S,
@@ -190,20 +195,7 @@ pub fn preset_spec(
             } else {
                 ("Timestamp (us)", TimeUnit::Us)
             };
-            (
-                cols([
-                    t,
-                    "Accelerometer X (g)",
-                    "Accelerometer Y (g)",
-                    "Accelerometer Z (g)",
-                    "Gyroscope X (deg/s)",
-                    "Gyroscope Y (deg/s)",
-                    "Gyroscope Z (deg/s)",
-                ]),
-                AccUnit::G,
-                GyroUnit::DegPerS,
-                unit,
-            )
+            (xio(t), AccUnit::G, GyroUnit::DegPerS, unit)
         }
     };
     spec.columns = user.columns.clone().or(Some(columns));
