@@ -56,19 +56,24 @@ fn claim_2_worse_than_1() {
 }
 
 /// Paper: RK4 (No. 3) and the total state (No. 4) recover from No. 2.
-/// Measured here: both are slightly but significantly worse than No. 2 in position (by
-/// millimetres) and slightly better in height: no recovery, because No. 2 lost nothing.
+/// Measured here: neither is better than No. 2 in position. The differences are millimetres
+/// and go the other way where they are significant: on these 16 trials 2 → 3 is +0.3 mm
+/// (p = 0.86) and 2 → 4 +6.1 mm (p = 0.002); over the 200 trials of docs/RESULTS.md ("Monte
+/// Carlo (SHOE at OpenShoe's γ)") 2 → 3 is +8.4 mm (p < 0.001). Both
+/// are slightly better in height. No recovery, because No. 2 lost nothing. (With the
+/// simulator's earlier noise draws, `rand_distr`'s, these 16 trials too had No. 3 and 4
+/// significantly worse by millimetres.)
 #[test]
 fn claim_3_and_4_better_than_2() {
     for b in [3, 4] {
-        let (m, lo, _, p) = diff(2, b, "pos_rms_m");
+        let (m, _, hi, p) = diff(2, b, "pos_rms_m");
         assert!(
-            m > 0.0 && lo > 0.0 && p < 0.05,
-            "No. {b} is no longer worse than No. 2 in position"
+            !(hi < 0.0 && p < 0.05),
+            "No. {b} is now significantly better than No. 2 in position: the claim reproduces"
         );
         assert!(
-            m < 0.05,
-            "No. {b} worse than No. 2 by {m} m, more than millimetres"
+            m.abs() < 0.05,
+            "No. {b} differs from No. 2 by {m} m, more than millimetres"
         );
         let (m, _, hi, _) = diff(2, b, "height_rms_m");
         assert!(

@@ -11,6 +11,7 @@
 mod common;
 use std::path::{Path, PathBuf};
 use std::process::Command;
+use std::sync::OnceLock;
 use zupt_fmu::variables::VarType;
 
 const ESTIMATOR_GUID: &str = zupt_fmu::GUID;
@@ -190,28 +191,29 @@ fn three_runs_of(
     } else {
         ("linux64", "win64", "aarch64-linux")
     };
+    let hd = hosts(t);
     let fmu = root().join("target/fmu").join(fmu);
     let so = extract(&fmu, &format!("binaries/{l}/{id}.so"), dir);
     let dll = extract(&fmu, &format!("binaries/{w}/{id}.dll"), dir);
     let arm = extract(&fmu, &format!("binaries/{a}/{id}.so"), dir);
     let linux = {
-        let mut c = Command::new(dir.join(format!("{prog}_linux")));
+        let mut c = Command::new(hd.join(format!("{prog}_linux")));
         c.arg(&so).args(args);
         run(c, "linux64")
     };
     let windows = {
         let mut c = Command::new(&t.wine);
-        c.arg(dir.join(format!("{prog}.exe")))
+        c.arg(hd.join(format!("{prog}.exe")))
             .arg(&dll)
             .args(args)
             .env("WINEDEBUG", "-all")
-            .env("WINEPREFIX", dir.join("wine"));
+            .env("WINEPREFIX", hd.join("wine"));
         run(c, "win64 under wine")
     };
     let aarch64 = {
         let mut c = Command::new(&t.qemu);
         c.args(["-L", "/usr/aarch64-linux-gnu"])
-            .arg(dir.join(format!("{prog}_arm")))
+            .arg(hd.join(format!("{prog}_arm")))
             .arg(&arm)
             .args(args);
         run(c, "aarch64-linux under qemu")
@@ -219,7 +221,25 @@ fn three_runs_of(
     [linux, windows, aarch64]
 }
 
-fn hosts(t: &Tools, dir: &Path) {
+/// The C hosts built for the three platforms and one wine prefix, made once and shared by
+/// every test of this file (each built its own, and started a wine prefix of its own, before).
+fn hosts(t: &Tools) -> &'static Path {
+    static DIR: OnceLock<PathBuf> = OnceLock::new();
+    DIR.get_or_init(|| {
+        let dir = common::temp_dir("cross_hosts");
+        build_hosts(t, &dir);
+        // The prefix is made here, by one wine process (a host without arguments prints its
+        // usage), before the tests start theirs.
+        let _ = Command::new(&t.wine)
+            .arg(dir.join("host.exe"))
+            .env("WINEDEBUG", "-all")
+            .env("WINEPREFIX", dir.join("wine"))
+            .output();
+        dir
+    })
+}
+
+fn build_hosts(t: &Tools, dir: &Path) {
     build_host(Path::new("gcc"), &dir.join("host_linux"), &["-ldl"]);
     build_host(&t.arm_gcc, &dir.join("host_arm"), &["-ldl"]);
     build_host(&t.mingw, &dir.join("host.exe"), &[]);
@@ -259,7 +279,6 @@ fn hosts(t: &Tools, dir: &Path) {
 fn the_estimator_gives_the_same_bits_on_every_platform() {
     let Some(t) = tools() else { return };
     let dir = common::temp_dir("cross_estimator");
-    hosts(&t, &dir);
     let walk = walk_csv(&dir);
     let vr = |names: &[&str]| -> String {
         names
@@ -310,7 +329,6 @@ fn the_estimator_gives_the_same_bits_on_every_platform() {
 fn gaitsim_runs_on_every_platform() {
     let Some(t) = tools() else { return };
     let dir = common::temp_dir("cross_gaitsim");
-    hosts(&t, &dir);
     let table = zupt_fmu::gaitsim::variables();
     let outs: Vec<String> = [
         "acc_x",
@@ -388,7 +406,6 @@ fn without_addresses(t: &str) -> String {
 fn bad_calls_get_the_same_answers_on_every_platform() {
     let Some(t) = tools() else { return };
     let dir = common::temp_dir("cross_hostile");
-    hosts(&t, &dir);
     let est = zupt_fmu::table();
     let gait = zupt_fmu::gaitsim::variables();
     let inputs = ["acc_x", "acc_y", "acc_z", "gyro_x", "gyro_y", "gyro_z"]
@@ -480,7 +497,6 @@ fn vrs_by_type(table: &[zupt_fmu::variables::Variable], groups: [&[VarType]; 4])
 fn fuzz_on_every_platform(prog: &str, dir: &str, fmus: [&str; 2], groups: [&[VarType]; 4]) {
     let Some(t) = tools() else { return };
     let dir = common::temp_dir(dir);
-    hosts(&t, &dir);
     let gait = zupt_fmu::gaitsim::variables();
     for (fmu, id, guid, table, runs) in [
         (
@@ -565,7 +581,6 @@ fn the_fmi3_fuzzer_gets_the_same_statuses_on_every_platform() {
 fn instantiate_time_per_platform() {
     let Some(t) = tools() else { return };
     let dir = common::temp_dir("cross_instantiate");
-    hosts(&t, &dir);
     for (fmu, id, guid) in [
         ("ZuptEstimator.fmu", "ZuptEstimator", ESTIMATOR_GUID),
         ("GaitSim.fmu", "GaitSim", GAITSIM_GUID),
