@@ -24,14 +24,12 @@ import bisect
 import csv
 import json
 import os
-import statistics
 import subprocess
 import sys
 import tempfile
 
 sys.path.insert(0, os.path.dirname(__file__))
-from channel_timing import shift_csv, shift_openshoe  # noqa: E402
-from default_estimate import openshoe_loops, pyshoe_trials, xsens_csvs  # noqa: E402
+from delay_by_residual import print_sets, recording_sets  # noqa: E402
 
 # Onsets of two runs within this much (s) are the same stance.
 PAIR_S = 0.05
@@ -99,11 +97,8 @@ def main():
     ap.add_argument("--data", default=os.path.join(os.path.dirname(__file__), "..", "..", "shared", "data"))
     ap.add_argument("--step", type=float, default=0.5)
     a = ap.parse_args()
-    med = statistics.median
     with tempfile.TemporaryDirectory() as tmp:
-        sets = [("openshoe", p, shift_openshoe, [], None) for p in openshoe_loops(a.data)]
-        sets += [("pyshoe", p, shift_csv, [], pub) for p, pub, _ in pyshoe_trials(a.data)]
-        sets += [("xsens", p, shift_csv, ["--rate", "100", "--fill-gaps", "0.5"], None) for p in xsens_csvs(a.data, tmp)]
+        sets = recording_sets(a.data, tmp)
         print("| recording | onsets | d* vertical (samples) | d* 3-D | error at d = 0 | error at d* vertical |")
         print("|---|---|---|---|---|---|")
         chosen = {"openshoe": ([], []), "pyshoe": ([], []), "xsens": ([], [])}
@@ -130,15 +125,7 @@ def main():
                 f"| {show(e_zero)} | {show(e_d)} |",
                 flush=True,
             )
-        print()
-        print("| set | d = 0 | d* vertical |")
-        print("|---|---|---|")
-        for kind, (zero, pick) in chosen.items():
-            if kind == "pyshoe":
-                f = lambda e: f"{med(x[0] for x in e):.2f} / {max(x[0] for x in e):.2f}"  # noqa: E731
-            else:
-                f = lambda e: f"{med(x[0] for x in e):.3f} / {med(x[1] for x in e):.3f} m"  # noqa: E731
-            print(f"| {kind} | {f(zero)} | {f(pick)} |")
+        print_sets(chosen, "d* vertical")
 
 
 if __name__ == "__main__":

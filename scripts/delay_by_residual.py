@@ -53,6 +53,29 @@ def residuals(zupt, path, extra, tmp):
     )
 
 
+def recording_sets(data, tmp):
+    """Every shared recording: (set, path, its gyro-shifting writer, zupt flags, PyShoe's
+    published ARMSE or None)."""
+    sets = [("openshoe", p, shift_openshoe, [], None) for p in openshoe_loops(data)]
+    sets += [("pyshoe", p, shift_csv, [], pub) for p, pub, _ in pyshoe_trials(data)]
+    sets += [("xsens", p, shift_csv, ["--rate", "100", "--fill-gaps", "0.5"], None) for p in xsens_csvs(data, tmp)]
+    return sets
+
+
+def print_sets(chosen, label):
+    """The per-set table: d = 0 against the chosen shifts (`label`), medians (and PyShoe's worst)."""
+    med = statistics.median
+    print()
+    print(f"| set | d = 0 | {label} |")
+    print("|---|---|---|")
+    for kind, (zero, pick) in chosen.items():
+        if kind == "pyshoe":
+            f = lambda e: f"{med(x[0] for x in e):.2f} / {max(x[0] for x in e):.2f}"  # noqa: E731
+        else:
+            f = lambda e: f"{med(x[0] for x in e):.3f} / {med(x[1] for x in e):.3f} m"  # noqa: E731
+        print(f"| {kind} | {f(zero)} | {f(pick)} |")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("zupt")
@@ -60,11 +83,8 @@ def main():
     ap.add_argument("--shifts", default="-1,0,1")
     a = ap.parse_args()
     shifts = [float(x) for x in a.shifts.split(",")]
-    med = statistics.median
     with tempfile.TemporaryDirectory() as tmp:
-        sets = [("openshoe", p, shift_openshoe, [], None) for p in openshoe_loops(a.data)]
-        sets += [("pyshoe", p, shift_csv, [], pub) for p, pub, _ in pyshoe_trials(a.data)]
-        sets += [("xsens", p, shift_csv, ["--rate", "100", "--fill-gaps", "0.5"], None) for p in xsens_csvs(a.data, tmp)]
+        sets = recording_sets(a.data, tmp)
         print("| recording | " + " | ".join(f"d = {d:+g}: residual h / v (mm²/s²), error" for d in shifts) + " | d chosen |")
         print("|---|" + "---|" * (len(shifts) + 1))
         chosen = {"openshoe": ([], []), "pyshoe": ([], []), "xsens": ([], [])}
@@ -82,15 +102,7 @@ def main():
             chosen[kind][0].append(by_d[0.0][1])
             chosen[kind][1].append(by_d[best][1])
             print(f"| {kind} {os.path.basename(p)} | " + " | ".join(cells) + f" | {best:+g} |", flush=True)
-        print()
-        print("| set | d = 0 | d chosen by the residual |")
-        print("|---|---|---|")
-        for kind, (zero, pick) in chosen.items():
-            if kind == "pyshoe":
-                f = lambda e: f"{med(x[0] for x in e):.2f} / {max(x[0] for x in e):.2f}"  # noqa: E731
-            else:
-                f = lambda e: f"{med(x[0] for x in e):.3f} / {med(x[1] for x in e):.3f} m"  # noqa: E731
-            print(f"| {kind} | {f(zero)} | {f(pick)} |")
+        print_sets(chosen, "d chosen by the residual")
 
 
 if __name__ == "__main__":
