@@ -14,11 +14,8 @@ trials, median / worst ratio of the 2-D ARMSE to PyShoe's per-trial-optimal SHOE
 Needs only Python's standard library.
 """
 import argparse
-import csv
-import json
 import os
 import statistics
-import subprocess
 import sys
 import tempfile
 
@@ -30,26 +27,13 @@ from default_estimate import openshoe_loops, pyshoe_trials, xsens_csvs  # noqa: 
 def residuals(zupt, path, extra, tmp):
     """The summary, and the mean squared horizontal and vertical velocity (m²/s²) of the
     samples just before each stance onset."""
-    out = os.path.join(tmp, "track.csv")
-    r = subprocess.run(
-        [zupt, "run", "--input", path, "--output", out, "--force", "--summary-json"] + extra,
-        capture_output=True,
-        text=True,
-    )
-    if r.returncode != 0:
-        sys.exit(f"zupt failed on {path}: {r.stderr[-400:]}")
-    prev, at_onset = None, []
-    with open(out) as f:
-        for row in csv.DictReader(f):
-            stance = row["stance"] == "1"
-            v = (float(row["vel_n_m_s"]) ** 2 + float(row["vel_e_m_s"]) ** 2, float(row["vel_d_m_s"]) ** 2)
-            if stance and prev is not None and not prev[0]:
-                at_onset.append(prev[1])
-            prev = (stance, v)
+    from delay_by_regression import onsets
+
+    summary, found = onsets(zupt, path, extra, tmp)
     return (
-        json.loads(r.stdout),
-        statistics.mean(a[0] for a in at_onset),
-        statistics.mean(a[1] for a in at_onset),
+        summary,
+        statistics.mean(v[0] ** 2 + v[1] ** 2 for _, v in found),
+        statistics.mean(v[2] ** 2 for _, v in found),
     )
 
 
