@@ -82,6 +82,14 @@ fn xsens_shared_files_read_without_flags() {
     assert!(err.contains("PacketCounter / 100 Hz"), "{err}");
     assert_eq!(j["samples"], 2849);
     assert!((j["checks"]["rate_hz"].as_f64().unwrap() - 100.0).abs() < 1e-9);
+    // Each stride runs between two consecutive stance phases, the walk's last one (it ends
+    // standing) counted too.
+    let strides = &j["strides"];
+    assert_eq!(
+        strides["stance_phases"].as_u64().unwrap(),
+        strides["count"].as_u64().unwrap() + 1,
+        "{strides}"
+    );
     let (k, _) = run(
         &p,
         &[

@@ -370,9 +370,8 @@ mod tests {
                 }
             }
         }
-        let phases = t.phases();
         t.finish(|s| out.push(*s));
-        (out, phases + 1)
+        (out, t.phases())
     }
 
     /// A walk of n strides gives n strides of its length, duration and swing, and splitting

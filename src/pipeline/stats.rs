@@ -97,9 +97,16 @@ impl Stats {
 
     /// Every stride of the track, the last one (a record that ends in stance) included.
     pub fn all_strides(&self) -> Vec<Stride> {
+        self.strides_and_phases().0
+    }
+
+    /// [`Self::all_strides`] and the stance phases they run between: the tracker finished, so
+    /// a record that ends in stance counts its last phase.
+    fn strides_and_phases(&self) -> (Vec<Stride>, u64) {
         let mut rows = self.stride_rows.clone();
-        self.strides.clone().finish(|s| rows.push(*s));
-        rows
+        let mut tracker = self.strides.clone();
+        tracker.finish(|s| rows.push(*s));
+        (rows, tracker.phases())
     }
 
     /// The next input sample (SI, body frame) and its true position, if any.
@@ -148,7 +155,7 @@ impl Stats {
         let mut warnings = warnings;
         warnings.extend(self.aligned.and_then(|a| a.warning()));
         let checks = self.checks.clone().finish(cfg, warnings);
-        let strides = self.all_strides();
+        let (strides, phases) = self.strides_and_phases();
         let held = self.aligned.filter(|a| a.held > 0);
         let mut j = RunSummary {
             variant,
@@ -171,7 +178,7 @@ impl Stats {
                 filled_samples: None,
                 filled_gaps: None,
             },
-            strides: stride_summary(&strides, self.strides.phases()),
+            strides: stride_summary(&strides, phases),
             armse_2d_m: None,
             truth_consistency: None,
             distance_m: None,
