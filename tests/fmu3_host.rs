@@ -84,16 +84,7 @@ api! {
 
 fn api() -> &'static Api {
     static API: OnceLock<Api> = OnceLock::new();
-    API.get_or_init(|| {
-        let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-        let st = std::process::Command::new(env!("CARGO"))
-            .args(["build", "--release", "-p", "zupt-fmu", "--lib"])
-            .current_dir(&root)
-            .status()
-            .expect("cargo");
-        assert!(st.success());
-        Api::load(&root.join("target/release/libzupt_fmu.so"))
-    })
+    API.get_or_init(|| Api::load(&common::fmu_library()))
 }
 
 fn vr(name: &str) -> c_uint {

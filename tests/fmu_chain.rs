@@ -5,8 +5,9 @@
 
 #![allow(non_snake_case)]
 
+mod common;
+
 use std::ffi::{c_char, c_int, c_uint, c_void, CString};
-use std::path::PathBuf;
 use std::process::Command;
 
 use libloading::Library;
@@ -39,17 +40,10 @@ struct Api {
 }
 
 fn api() -> Api {
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    let st = Command::new(env!("CARGO"))
-        .args(["build", "--release", "-p", "zupt-fmu", "--lib"])
-        .current_dir(&root)
-        .status()
-        .unwrap();
-    assert!(st.success());
     // SAFETY (test host): the library is this workspace's FMU; the symbols have these
     // signatures (FMI 2.0).
     unsafe {
-        let lib = Library::new(root.join("target/release/libzupt_fmu.so")).unwrap();
+        let lib = Library::new(common::fmu_library()).unwrap();
         let api = Api {
             instantiate: *lib.get(b"fmi2Instantiate").unwrap(),
             free: *lib.get(b"fmi2FreeInstance").unwrap(),

@@ -148,6 +148,23 @@ fn shards_of_another_run_are_refused(s0: &Path, s1: &Path) {
     );
     let variant = edit("variant9", &|r| r["variant"] = 6.into());
     refused(&[s0, &variant], &["variant 6 is not in the experiment"]);
+    // A shard of another build (its header's fingerprint changed): refused, both named.
+    let d = tmp("otherbuild");
+    std::fs::create_dir_all(&d).unwrap();
+    let text = read(&s1.join("trials.jsonl"));
+    let (head, rest) = text.split_once('\n').unwrap();
+    let mut h: serde_json::Value = serde_json::from_str(head).unwrap();
+    assert!(h["build"].as_str().is_some_and(|b| b.len() == 16), "{h}");
+    h["build"] = "0123456789abcdef".into();
+    std::fs::write(d.join("trials.jsonl"), format!("{h}\n{rest}")).unwrap();
+    refused(
+        &[s0, &d],
+        &[
+            "build 0123456789abcdef",
+            "otherbuild/trials.jsonl",
+            "one build",
+        ],
+    );
     // --trials against --walks × --noise-seeds, and --noise-seeds alone.
     for args in [
         &["--walks", "1", "--noise-seeds", "2", "--trials", "5"][..],
@@ -307,6 +324,28 @@ fn resume_continues_an_interrupted_run_and_refuses_overwrite() {
         "a non-empty directory is not overwritten without --force"
     );
     assert!(String::from_utf8_lossy(&st.stderr).contains("--force"));
+    // --resume of a run another build started: refused, its file untouched.
+    let other = tmp("other_build");
+    std::fs::create_dir_all(&other).unwrap();
+    let mut h: serde_json::Value = serde_json::from_str(head).unwrap();
+    h["build"] = "0123456789abcdef".into();
+    let started = format!("{h}\n{first}\n");
+    std::fs::write(other.join("trials.jsonl"), &started).unwrap();
+    let st = zupt()
+        .arg("montecarlo")
+        .arg("--config")
+        .arg(config())
+        .arg("--out")
+        .arg(&other)
+        .arg("--resume")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&st.stderr);
+    assert!(
+        !st.status.success() && err.contains("started by build 0123456789abcdef"),
+        "{err}"
+    );
+    assert_eq!(read(&other.join("trials.jsonl")), started);
     // --resume into a directory that is no Monte Carlo run: refused, its files untouched.
     let foreign = tmp("foreign");
     std::fs::create_dir_all(&foreign).unwrap();

@@ -463,7 +463,7 @@ pub fn run(a: McArgs) -> Result<()> {
         lock = Some(outdir::lock_dir(&a.out)?);
         outdir::mark(&a.out, DirKind::MonteCarlo)?;
         let (exp, rows) = read_jsonl(&jsonl)?;
-        if let Some(x) = exp {
+        if let Some((x, build)) = exp {
             if x != e {
                 return Err(format!(
                     "{}: --resume with a different experiment than the one started there",
@@ -471,6 +471,7 @@ pub fn run(a: McArgs) -> Result<()> {
                 )
                 .into());
             }
+            same_build(&jsonl, &build)?;
         }
         // Rows of another experiment are refused, as `zupt merge` refuses them.
         done = merge_rows(&e, rows.into_iter().map(|r| (r, jsonl.clone())).collect())?;
@@ -483,7 +484,7 @@ pub fn run(a: McArgs) -> Result<()> {
     if !jsonl.exists() {
         write(
             &jsonl,
-            &(serde_json::to_string(&e).map_err(|er| er.to_string())? + "\n"),
+            &report::header_line(&e, &Some(BUILD_FINGERPRINT.into()))?,
         )?;
     }
     let finished: std::collections::BTreeSet<usize> = done.iter().map(|r| r.trial).collect();
@@ -699,16 +700,50 @@ fn merge_rows(e: &Experiment, rows: Vec<(TrialRow, PathBuf)>) -> Result<Vec<Tria
     Ok(kept.into_values().map(|(r, _)| r).collect())
 }
 
+/// The fingerprint of this build's sources (`src`, `core/src`, `gait-sim/src`, `Cargo.lock`;
+/// hex), written into `trials.jsonl` so that `--resume` and `zupt merge` never mix the trials of
+/// two builds. The same on every platform, as the trials are.
+pub const BUILD_FINGERPRINT: &str = env!("ZUPT_BUILD_FINGERPRINT");
+
+/// A build for a message.
+fn build_name(b: &report::Build) -> &str {
+    b.as_deref().unwrap_or("unknown (an older zupt)")
+}
+
+/// `--resume` only with the build that started the run: another build's walks or estimates
+/// may differ, and the summary would mix them. A file of an older zupt (no fingerprint) is
+/// resumed with a warning.
+///
+/// # Errors
+/// Another build's fingerprint, naming the file and both builds.
+fn same_build(jsonl: &Path, build: &report::Build) -> Result<()> {
+    match build {
+        Some(b) if b != BUILD_FINGERPRINT => Err(format!(
+            "{}: started by build {b} of zupt, this is build {BUILD_FINGERPRINT}: its trials would mix two builds' walks and estimates; resume with the build that started it, or start a new run (--force)",
+            jsonl.display()
+        )
+        .into()),
+        Some(_) => Ok(()),
+        None => {
+            eprintln!(
+                "zupt: warning: {}: no build fingerprint (started by an older zupt): cannot check that its trials come from this build",
+                jsonl.display()
+            );
+            Ok(())
+        }
+    }
+}
+
 /// `zupt merge`.
 pub fn merge(a: MergeArgs) -> Result<()> {
-    let mut exp: Option<Experiment> = None;
+    let mut exp: Option<(Experiment, report::Build)> = None;
     let mut rows = Vec::new();
     for d in &a.dirs {
         let p = d.join("trials.jsonl");
         let (x, r) = read_jsonl(&p)?;
         let x = x.ok_or_else(|| format!("{}: missing or empty", p.display()))?;
-        if let Some(e) = &exp {
-            if *e != x {
+        if let Some((e, build)) = &exp {
+            if *e != x.0 {
                 return Err(format!(
                     "{}: a different experiment than {}",
                     p.display(),
@@ -716,11 +751,27 @@ pub fn merge(a: MergeArgs) -> Result<()> {
                 )
                 .into());
             }
+            if *build != x.1 {
+                return Err(format!(
+                    "{}: trials of build {}, but {} holds build {}: shards of two builds of zupt would mix their walks and estimates; run every shard with one build",
+                    p.display(),
+                    build_name(&x.1),
+                    a.dirs[0].display(),
+                    build_name(build)
+                )
+                .into());
+            }
         }
-        exp = Some(x);
+        exp = exp.or(Some(x));
         rows.extend(r.into_iter().map(|row| (row, p.clone())));
     }
-    let e = exp.ok_or("no shard directories")?;
+    let (e, build) = exp.ok_or("no shard directories")?;
+    if build.is_none() {
+        eprintln!(
+            "zupt: warning: {}: no build fingerprint (written by an older zupt): cannot check that every shard comes from one build",
+            a.dirs[0].display()
+        );
+    }
     let rows = merge_rows(&e, rows)?;
     let expected = trial_ids(&e).len() * e.variants.len();
     if rows.len() != expected {
@@ -732,7 +783,7 @@ pub fn merge(a: MergeArgs) -> Result<()> {
     }
     let _lock = outdir::prepare_dir(&a.out, a.force, DirKind::MonteCarlo)?;
     write_summary(&a.out, &e, &rows)?;
-    let mut lines = serde_json::to_string(&e).map_err(|er| er.to_string())? + "\n";
+    let mut lines = report::header_line(&e, &build)?;
     let mut by_trial: BTreeMap<usize, Vec<TrialRow>> = BTreeMap::new();
     for r in rows {
         by_trial.entry(r.trial).or_default().push(r);

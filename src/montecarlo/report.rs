@@ -159,7 +159,37 @@ pub(super) fn write(p: &Path, s: &str) -> Result<()> {
     crate::outdir::write_whole(p, s.as_bytes())
 }
 
-pub(super) fn read_jsonl(p: &Path) -> Result<(Option<Experiment>, Vec<TrialRow>)> {
+/// The build that wrote a `trials.jsonl` ([`BUILD_KEY`] of its header): `None` for a file of
+/// a zupt before the key existed.
+pub(super) type Build = Option<String>;
+
+/// The header key of the build fingerprint in `trials.jsonl`.
+pub(super) const BUILD_KEY: &str = "build";
+
+/// The first line of `trials.jsonl`: the experiment's JSON with the build that runs it under
+/// [`BUILD_KEY`] (`build`: [`super::BUILD_FINGERPRINT`], or a merged file's shards' build).
+///
+/// # Errors
+/// If the experiment does not serialise (it always does).
+pub(super) fn header_line(e: &Experiment, build: &Build) -> Result<String> {
+    let mut v = serde_json::to_value(e).map_err(|er| er.to_string())?;
+    if let (Some(b), Some(m)) = (build, v.as_object_mut()) {
+        m.insert(BUILD_KEY.into(), b.clone().into());
+    }
+    Ok(serde_json::to_string(&v).map_err(|er| er.to_string())? + "\n")
+}
+
+/// A `trials.jsonl` read: its experiment and the build that wrote it (`None`: an empty or
+/// missing file), and its trial rows.
+pub(super) type Jsonl = (Option<(Experiment, Build)>, Vec<TrialRow>);
+
+/// A `trials.jsonl`: its experiment and the build that wrote it (from the header; `None`
+/// without one), and its trial rows.
+///
+/// # Errors
+/// A header that is no experiment, or a row that does not parse (but a cut last line),
+/// naming the file and line.
+pub(super) fn read_jsonl(p: &Path) -> Result<Jsonl> {
     if !p.exists() {
         return Ok((None, vec![]));
     }
@@ -171,10 +201,18 @@ pub(super) fn read_jsonl(p: &Path) -> Result<(Option<Experiment>, Vec<TrialRow>)
             continue;
         }
         if i == 0 {
-            exp = Some(
-                serde_json::from_str::<Experiment>(l)
-                    .map_err(|e| format!("{}:1: experiment header: {e}", p.display()))?,
-            );
+            let bad = |e: serde_json::Error| format!("{}:1: experiment header: {e}", p.display());
+            let mut v: serde_json::Value = serde_json::from_str(l).map_err(bad)?;
+            let build = match v.as_object_mut().and_then(|m| m.remove(BUILD_KEY)) {
+                Some(serde_json::Value::String(b)) => Some(b),
+                Some(other) => return Err(format!(
+                    "{}:1: experiment header: `{BUILD_KEY}` is {other}, not a fingerprint string",
+                    p.display()
+                )
+                .into()),
+                None => None,
+            };
+            exp = Some((serde_json::from_value::<Experiment>(v).map_err(bad)?, build));
             continue;
         }
         match serde_json::from_str::<Vec<TrialRow>>(l) {

@@ -10,6 +10,26 @@ pub fn zupt() -> Command {
     Command::new(env!("CARGO_BIN_EXE_zupt"))
 }
 
+/// The build machine's FMU library as `cargo xtask fmu` ships it in the FMUs (built by
+/// `cargo xtask native-lib`, a no-op after `cargo xtask fmu`): what the host tests load.
+pub fn fmu_library() -> PathBuf {
+    static BUILT: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    BUILT
+        .get_or_init(|| {
+            let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+            let out = Command::new(env!("CARGO"))
+                .args(["xtask", "native-lib"])
+                .current_dir(&root)
+                .stderr(std::process::Stdio::inherit())
+                .output()
+                .expect("cargo xtask native-lib");
+            assert!(out.status.success(), "cargo xtask native-lib failed");
+            let path = String::from_utf8(out.stdout).expect("a path");
+            PathBuf::from(path.trim())
+        })
+        .clone()
+}
+
 /// A fresh directory for one test under the system's temporary directory.
 pub fn temp_dir(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("zupt-{name}-{}", std::process::id()));

@@ -7,6 +7,9 @@
 
 #![allow(non_snake_case)]
 
+#[path = "../common/mod.rs"]
+mod common;
+
 use std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString};
 use std::path::PathBuf;
 use std::sync::{Mutex, OnceLock};
@@ -118,19 +121,7 @@ api! {
 }
 
 fn lib_path() -> PathBuf {
-    static BUILT: OnceLock<PathBuf> = OnceLock::new();
-    BUILT
-        .get_or_init(|| {
-            let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-            let st = std::process::Command::new(env!("CARGO"))
-                .args(["build", "--release", "-p", "zupt-fmu", "--lib"])
-                .current_dir(&root)
-                .status()
-                .expect("cargo");
-            assert!(st.success());
-            root.join("target/release/libzupt_fmu.so")
-        })
-        .clone()
+    common::fmu_library()
 }
 
 fn api() -> &'static Api {

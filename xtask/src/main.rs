@@ -741,6 +741,21 @@ fn main() -> ExitCode {
                     println!("{}", p.display());
                 }
             }),
+        // The build machine's FMU library exactly as `fmu` ships it (the same command, so a
+        // second build after `fmu` is a no-op): what the Rust host tests load.
+        "native-lib" => {
+            let root = root();
+            let target = std::env::var_os("CARGO_TARGET_DIR")
+                .map(PathBuf::from)
+                .unwrap_or_else(|| root.join("target"));
+            build_library(&root, &target, &PLATFORMS[0]).and_then(|so| match so {
+                Some(so) => {
+                    println!("{}", so.display());
+                    Ok(())
+                }
+                None => Err(format!("no toolchain for {}", PLATFORMS[0].rust)),
+            })
+        }
         "model-description" => fmus().into_iter().try_for_each(|(_, _, rel, xml)| {
             let p = root().join(rel);
             if let Some(d) = p.parent() {
@@ -751,7 +766,7 @@ fn main() -> ExitCode {
                 .map_err(|e| e.to_string())
         }),
         _ => Err(
-            "usage: cargo xtask fmu [--platforms all|native] | cargo xtask model-description"
+            "usage: cargo xtask fmu [--platforms all|native|NAME,…] | cargo xtask native-lib | cargo xtask model-description"
                 .into(),
         ),
     };
