@@ -166,6 +166,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("| coarse rate (Hz) | heel-strike window (s) | toe-off window (s) | simulated s per wall s | largest band difference, 0–400 Hz | RMS difference of f (m/s², of RMS \\|f\\| − g) | of ω (rad/s, of RMS \\|ω\\|) |");
     println!("|---|---|---|---|---|---|---|");
     for (coarse, hs, to) in [
+        (4000.0, base.heel_strike_window_s, base.toe_off_window_s),
         (2000.0, base.heel_strike_window_s, base.toe_off_window_s),
         (2000.0, [0.02, 0.04], [0.03, 0.01]),
         (1000.0, base.heel_strike_window_s, base.toe_off_window_s),

@@ -52,7 +52,7 @@ pub struct SimArgs {
     #[arg(long, default_value = "planar")]
     pub foot_motion: zupt_gait_sim::gait::FootMotion,
     /// How the world is stepped: single (the physics rate throughout, default) or
-    /// multi-rate (8 kHz around each heel strike and toe off, 2 kHz between; `Physics`).
+    /// multi-rate (8 kHz around each heel strike and toe off, 4 kHz between; `Physics`).
     #[arg(long, default_value = "single")]
     pub physics: zupt_gait_sim::gait::Physics,
     /// The sensor's tilt on the shoe (deg): roll, pitch, yaw of its axes against the shoe's
@@ -362,6 +362,9 @@ pub fn spec_of(a: &SimArgs) -> Result<SimSpec> {
         return Err("--gait run needs --speed (2.5–4.0 m/s)".into());
     }
     g.validate()?;
+    if let Some(w) = a.physics.sample_rate_warning(imu.output_rate_hz) {
+        eprintln!("zupt: warning: {w}");
+    }
     let mut sp = ScenarioParams::default();
     if let Some(n) = a.strides {
         if n == 0 || n > scenario::MAX_STRIDES {

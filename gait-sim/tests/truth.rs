@@ -62,8 +62,9 @@ fn multi_rate_truth_integrates_to_its_positions() {
 /// Multi-rate physics leaves no spike in the truth: in the swing, where the rate changes
 /// (35–40 m/s² of specific force just after toe off), no sample-to-sample change of the
 /// specific force exceeds 0.5 m/s², and over the whole walk it differs from the single-rate
-/// walk's by under 5 % RMS of its |f| − g. Measured: 0.33 m/s² at the change of rate after toe
-/// off, against 0.11 m/s² for the single-rate walk's swing, and 2.0 % RMS. (Without the
+/// walk's by under 5 % RMS of its |f| − g. Measured with 4 kHz between the windows: 0.14 m/s²,
+/// against 0.11 m/s² for the single-rate walk's swing, and 1.1 % RMS (with 2 kHz between:
+/// 0.33 m/s² at the change of rate after toe off, and 2.0 %). (Without the
 /// half-step velocity shift at each change of rate, the first coarse step carried a 33 m/s²
 /// spike.)
 #[test]

@@ -406,6 +406,11 @@ impl TrialRow {
 /// Run the command.
 pub fn run(a: McArgs) -> Result<()> {
     let mut e = experiment_of(&a)?;
+    for &r in &e.rate_hz {
+        if let Some(w) = e.physics.sample_rate_warning(r) {
+            eprintln!("zupt: warning: {w}");
+        }
+    }
     if a.walk_cache.as_ref().is_some_and(|d| d == &a.out) {
         return Err(format!(
             "--walk-cache {}: the walk library cannot be the output directory; give it a directory of its own",

@@ -205,11 +205,13 @@ pub(super) fn read_jsonl(p: &Path) -> Result<Jsonl> {
             let mut v: serde_json::Value = serde_json::from_str(l).map_err(bad)?;
             let build = match v.as_object_mut().and_then(|m| m.remove(BUILD_KEY)) {
                 Some(serde_json::Value::String(b)) => Some(b),
-                Some(other) => return Err(format!(
+                Some(other) => {
+                    return Err(format!(
                     "{}:1: experiment header: `{BUILD_KEY}` is {other}, not a fingerprint string",
                     p.display()
                 )
-                .into()),
+                    .into())
+                }
                 None => None,
             };
             exp = Some((serde_json::from_value::<Experiment>(v).map_err(bad)?, build));

@@ -540,12 +540,30 @@ pub enum Physics {
     /// The physics rate in the impact windows and [`MULTI_RATE_COARSE_HZ`] between them, with
     /// the windows' defaults ([`GaitParams::heel_strike_window_s`],
     /// [`GaitParams::toe_off_window_s`]); RESULTS.md, "Multi-rate physics", measures its speed
-    /// (2.2–2.9× the single rate) and its fidelity.
+    /// (1.5–1.7× the single rate) and its fidelity.
     MultiRate,
 }
 
-/// The coarse physics rate of [`Physics::MultiRate`] (Hz).
-pub const MULTI_RATE_COARSE_HZ: f64 = 2000.0;
+/// The coarse physics rate of [`Physics::MultiRate`] (Hz): twice the fastest sensor rate
+/// of the paper's experiments (2 kHz). A coarse step at the sensor's own rate puts every
+/// sample at the same place between two world states, and a point-sampled sensor then reads
+/// the interpolation, not the motion: with 2 kHz between the windows the noise-free height
+/// errors at 2 kHz were 1.7–3.3× the single rate's, with 4 kHz they are the single rate's
+/// (RESULTS.md, "Multi-rate physics").
+pub const MULTI_RATE_COARSE_HZ: f64 = 4000.0;
+
+impl Physics {
+    /// A warning for a sensor sampled at `rate_hz` under this physics: multi-rate above half
+    /// [`MULTI_RATE_COARSE_HZ`] reads the coarse steps' interpolation.
+    pub fn sample_rate_warning(self, rate_hz: f64) -> Option<String> {
+        (self == Physics::MultiRate && rate_hz > 0.5 * MULTI_RATE_COARSE_HZ).then(|| {
+            format!(
+                "a {rate_hz} Hz sensor with --physics multi-rate: the world steps at {MULTI_RATE_COARSE_HZ} Hz between the impacts, less than twice the sample rate, so the samples read the interpolation between its steps; use --physics single above {} Hz",
+                0.5 * MULTI_RATE_COARSE_HZ
+            )
+        })
+    }
+}
 
 impl std::str::FromStr for Physics {
     type Err = String;
