@@ -378,6 +378,12 @@ impl<M: CoSimModel> Instance<M> {
         match self.model.exit_initialization() {
             Ok(()) => {
                 self.state = FmiState::StepComplete;
+                if let Some(m) = self.model.take_warning() {
+                    self.log(
+                        Status::Warning,
+                        &format!("{}: {m}", self.call("fmi2ExitInitializationMode")),
+                    );
+                }
                 Status::Ok
             }
             Err(e) => self.error(&format!(

@@ -460,6 +460,15 @@ impl GaitModel {
         Ok(imu)
     }
 
+    /// How the world is stepped (`physics`: 2 multi-rate, else single).
+    fn physics(&self) -> Physics {
+        if self.settings.physics == 2 {
+            Physics::MultiRate
+        } else {
+            Physics::Single
+        }
+    }
+
     fn current(&self) -> Option<&Sample> {
         self.current.as_ref()
     }
@@ -505,14 +514,9 @@ impl GaitModel {
         } else {
             FootMotion::Planar
         };
-        let physics = if s.physics == 2 {
-            Physics::MultiRate
-        } else {
-            Physics::Single
-        };
         let mut g = GaitParams::default()
             .with_foot_motion(motion)
-            .with_physics(physics);
+            .with_physics(self.physics());
         g.mount_tilt_deg = [s.mount_roll_deg, s.mount_pitch_deg, s.mount_yaw_deg];
         g.harshness = s.harshness;
         if s.speed_m_s > 0.0 {
@@ -605,6 +609,7 @@ impl crate::instance::CoSimModel for GaitModel {
     }
     fn exit_initialization(&mut self) -> Result<(), String> {
         let mut src = self.source()?;
+        self.warning = self.physics().sample_rate_warning(src.model.output_rate_hz);
         let first = src
             .next()?
             .ok_or_else(|| "the walk gave no IMU sample".to_string())?;

@@ -193,3 +193,26 @@ fn a_clipping_sensor_is_said_once_per_walk() {
     let (_, none) = run(1);
     assert!(none.is_empty(), "{none:?}");
 }
+
+/// Multi-rate physics with a sensor faster than half its coarse rate is said when the model
+/// starts (the glue logs it after `ExitInitializationMode`); at the default 250 Hz, or with
+/// the single rate, nothing is said.
+#[test]
+fn a_fast_sensor_under_multi_rate_is_said() {
+    let vr = |n: &str| variables().iter().find(|v| v.name == n).unwrap().vr;
+    let start = |physics: i32, period_s: f64| {
+        let mut m = GaitModel::default();
+        m.set_integer(vr("strides"), 1, Phase::Configuring).unwrap();
+        m.set_integer(vr("imu"), 1, Phase::Configuring).unwrap();
+        m.set_integer(vr("physics"), physics, Phase::Configuring)
+            .unwrap();
+        m.set_real(vr("sample_period"), period_s, Phase::Configuring)
+            .unwrap();
+        m.exit_initialization().unwrap();
+        m.take_warning()
+    };
+    let w = start(2, 1.0 / 4000.0).expect("a warning");
+    assert!(w.contains("--physics single"), "{w}");
+    assert_eq!(start(2, 1.0 / 250.0), None);
+    assert_eq!(start(1, 1.0 / 4000.0), None);
+}
