@@ -324,6 +324,22 @@ fn resume_continues_an_interrupted_run_and_refuses_overwrite() {
         "a non-empty directory is not overwritten without --force"
     );
     assert!(String::from_utf8_lossy(&st.stderr).contains("--force"));
+    // `zupt montecarlo --resume` into `dir`: (succeeded, stderr).
+    let resume_into = |dir: &Path| {
+        let st = zupt()
+            .arg("montecarlo")
+            .arg("--config")
+            .arg(config())
+            .arg("--out")
+            .arg(dir)
+            .arg("--resume")
+            .output()
+            .unwrap();
+        (
+            st.status.success(),
+            String::from_utf8_lossy(&st.stderr).into_owned(),
+        )
+    };
     // --resume of a run another build started: refused, its file untouched.
     let other = tmp("other_build");
     std::fs::create_dir_all(&other).unwrap();
@@ -331,18 +347,9 @@ fn resume_continues_an_interrupted_run_and_refuses_overwrite() {
     h["build"] = "0123456789abcdef".into();
     let started = format!("{h}\n{first}\n");
     std::fs::write(other.join("trials.jsonl"), &started).unwrap();
-    let st = zupt()
-        .arg("montecarlo")
-        .arg("--config")
-        .arg(config())
-        .arg("--out")
-        .arg(&other)
-        .arg("--resume")
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&st.stderr);
+    let (ok, err) = resume_into(&other);
     assert!(
-        !st.status.success() && err.contains("started by build 0123456789abcdef"),
+        !ok && err.contains("started by build 0123456789abcdef"),
         "{err}"
     );
     assert_eq!(read(&other.join("trials.jsonl")), started);
@@ -350,20 +357,8 @@ fn resume_continues_an_interrupted_run_and_refuses_overwrite() {
     let foreign = tmp("foreign");
     std::fs::create_dir_all(&foreign).unwrap();
     std::fs::write(foreign.join("summary.md"), "mine").unwrap();
-    let st = zupt()
-        .arg("montecarlo")
-        .arg("--config")
-        .arg(config())
-        .arg("--out")
-        .arg(&foreign)
-        .arg("--resume")
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&st.stderr);
-    assert!(
-        !st.status.success() && err.contains("no Monte Carlo run"),
-        "{err}"
-    );
+    let (ok, err) = resume_into(&foreign);
+    assert!(!ok && err.contains("no Monte Carlo run"), "{err}");
     assert_eq!(read(&foreign.join("summary.md")), "mine");
     assert_eq!(std::fs::read_dir(&foreign).unwrap().count(), 1);
 }
