@@ -15,6 +15,7 @@ Needs only Python's standard library.
 import argparse
 import glob
 import json
+import math
 import os
 import statistics
 import subprocess
@@ -119,6 +120,15 @@ def main():
                     )
             for m in [0.25, 0.75, 1.0]:
                 rows.append((f"default, stance_margin_decades = {m}", cfg(f"[detector.adaptive]\nstance_margin_decades = {m}\n")))
+            for g in [0.05, 0.1, 0.25, 0.35, 1.0, 2.0]:
+                rows.append(
+                    (
+                        f"default, gyro noise {g} °/s",
+                        cfg(f"[process_noise]\nacc_m_s2 = 1.5\ngyro_rad_s = {math.radians(g)}\n"),
+                    )
+                )
+            for z in [0.005, 0.02, 0.05]:
+                rows.append((f"default, zupt_sigma_m_s = {z}", cfg(f"zupt_sigma_m_s = {z}\n")))
         print("| configuration | OpenShoe loops: median h / v (m) | worst v (m) | PyShoe training: median / worst ratio | all 9 PyShoe: median / worst | Xsens: median h / v (m) |")
         print("|---|---|---|---|---|---|")
         for name, args in rows:

@@ -362,7 +362,10 @@ pub fn spec_of(a: &SimArgs) -> Result<SimSpec> {
         return Err("--gait run needs --speed (2.5–4.0 m/s)".into());
     }
     g.validate()?;
-    if let Some(w) = a.physics.sample_rate_warning(imu.output_rate_hz) {
+    if let Some(w) = a
+        .physics
+        .sample_rate_warning(imu.output_rate_hz, "--physics single")
+    {
         eprintln!("zupt: warning: {w}");
     }
     let mut sp = ScenarioParams::default();

@@ -39,6 +39,32 @@ pub enum Error {
     /// An input sample is not finite or its time does not increase.
     #[error("invalid sample: {0}")]
     Sample(String),
+    /// An input the reader refuses as a whole (no rows, not a text, lost samples it cannot
+    /// fill); the message names the input and the fix.
+    #[error("{0}")]
+    Input(String),
+}
+
+impl From<String> for Error {
+    fn from(message: String) -> Self {
+        Error::Input(message)
+    }
+}
+
+impl From<&str> for Error {
+    fn from(message: &str) -> Self {
+        Error::Input(message.to_string())
+    }
+}
+
+impl Error {
+    /// An I/O error on `path`.
+    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        Error::Io {
+            path: path.into(),
+            source,
+        }
+    }
 }
 
 /// `Result` with [`Error`].

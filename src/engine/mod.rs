@@ -547,13 +547,7 @@ pub fn run_loaded(plan: &Plan, loaded: &Loaded, cfg: Config) -> Result<Report> {
         &mut stats,
     )?;
     let filled = input.filled();
-    let mut warnings = input.warnings.clone();
-    warnings.extend(
-        input
-            .fill_rate_hz
-            .and_then(|rate| filled.warning(label, rate, input.fill_clock)),
-    );
-    warnings.extend(input.forced_gap_warning(label));
+    let mut warnings = input.all_warnings(label);
     warnings.extend(period_warning(&cfg, input.mean_dt_s));
     let mut j = stats.summary(&cfg, warnings, plan.estimator.variant_number());
     if input.duplicates > 0 {

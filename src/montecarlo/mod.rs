@@ -407,7 +407,7 @@ impl TrialRow {
 pub fn run(a: McArgs) -> Result<()> {
     let mut e = experiment_of(&a)?;
     for &r in &e.rate_hz {
-        if let Some(w) = e.physics.sample_rate_warning(r) {
+        if let Some(w) = e.physics.sample_rate_warning(r, "--physics single") {
             eprintln!("zupt: warning: {w}");
         }
     }

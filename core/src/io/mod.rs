@@ -16,10 +16,11 @@ pub mod csv;
 mod line;
 pub mod openshoe;
 pub mod presets;
+pub mod reader;
 pub mod sensorlogger;
 
 use crate::error::{Error, Result};
-use crate::input::{self, InputSpec};
+use crate::input::InputSpec;
 use crate::state::ImuSample;
 use csv::CsvReader;
 
@@ -175,10 +176,12 @@ fn num(path: &Path, line: usize, field: &str, tok: Option<&str>) -> Result<f64> 
         .map_err(|_| perr(path, line, field, format!("`{tok}` is not a number")))
 }
 
-/// Read a file in the given format.
+/// Read a file in the given format: [`reader::Prepared`]'s two passes collected, with the
+/// checks, gap filling and notes of `zupt run` on the same file.
 ///
 /// # Errors
-/// [`Error::Io`] if it cannot be read, [`Error::Parse`] for malformed content, gaps or non-increasing time.
+/// [`Error::Io`] if it cannot be read, [`Error::Parse`] for malformed content, gaps it may not
+/// fill or non-increasing time, naming the line and field.
 pub fn read(path: &Path, format: Format) -> Result<Record> {
     read_with(path, format, &InputSpec::default())
 }
@@ -189,11 +192,28 @@ pub fn read(path: &Path, format: Format) -> Result<Record> {
 /// # Errors
 /// As [`read`].
 pub fn read_with(path: &Path, format: Format, spec: &InputSpec) -> Result<Record> {
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    parse_text(path, &text, format, spec)
+    if format == Format::Sensorlogger {
+        return sensorlogger::read(path, spec);
+    }
+    prepare(reader::Source::File(path.to_path_buf()), format, spec)?.to_record(path)
+}
+
+/// Pass 1 of [`reader::Prepared`] over `source` in `format` (OpenShoe's own reader, or the
+/// delimited one with `spec`).
+fn prepare(source: reader::Source, format: Format, spec: &InputSpec) -> Result<reader::Prepared> {
+    match format {
+        Format::Sensorlogger => Err(perr(
+            source.label(),
+            0,
+            "format",
+            "a Sensor Logger export is a directory or a zip of CSV files, not one text: give its path (crate::io::sensorlogger::read)",
+        )),
+        Format::Openshoe => {
+            refuse_openshoe_declarations(source.label(), spec)?;
+            reader::Prepared::openshoe(source)
+        }
+        _ => reader::Prepared::csv(source, format, spec),
+    }
 }
 
 /// OpenShoe's `data_inert.txt` has its own layout, units and clock: a declaration the reader
@@ -237,45 +257,11 @@ pub fn refuse_openshoe_declarations(path: &Path, spec: &InputSpec) -> Result<()>
 /// # Errors
 /// As [`read`].
 pub fn parse_text(path: &Path, text: &str, format: Format, spec: &InputSpec) -> Result<Record> {
-    let preset;
-    let mut preset_notes = Vec::new();
-    let spec = match format {
-        Format::Sensorconnect | Format::Xio | Format::Xsens | Format::Ximu => {
-            let (p, n) = preset_spec(path, format, text, spec)?;
-            preset = p;
-            preset_notes = n;
-            &preset
-        }
-        _ => spec,
+    let source = reader::Source::Memory {
+        label: path.to_path_buf(),
+        bytes: text.as_bytes().to_vec(),
     };
-    let mut rec = match format {
-        Format::Sensorlogger => {
-            return Err(perr(
-                path,
-                0,
-                "format",
-                "a Sensor Logger export is a directory or a zip of CSV files, not one text: give its path (crate::io::sensorlogger::read)",
-            ))
-        }
-        Format::Openshoe => {
-            refuse_openshoe_declarations(path, spec)?;
-            parse_openshoe(path, text)?
-        }
-        Format::Pyshoe => parse_csv_with(path, text, true, spec)?,
-        Format::Csv | Format::Sensorconnect | Format::Xio | Format::Xsens | Format::Ximu => {
-            parse_csv_with(path, text, false, spec)?
-        }
-    };
-    rec.notes.splice(0..0, preset_notes);
-    if format != Format::Openshoe {
-        check_order(path, &rec)?;
-        input::apply(&mut rec, spec);
-    }
-    check_plausible(path, &rec)?;
-    if spec.rate_hz.is_none() || format == Format::Openshoe {
-        check_time(path, &rec)?;
-    }
-    Ok(rec)
+    prepare(source, format, spec)?.to_record(path)
 }
 
 /// Guess the format of a file from its contents.
@@ -330,8 +316,10 @@ pub use presets::{
     preset_spec, XIMU_DEFAULT_RATE_HZ, XSENS_FINE_TICK_S, XSENS_HEADER_SEARCH, XSENS_PACKET_WRAP,
 };
 
-/// A CSV with a header row. PyShoe's columns (`pyshoe = true`) or the plain `t_s,ax,ay,az,gx,gy,gz`
-/// with an optional `stance` column (0/1), in the file's own units (see [`read_with`]).
+/// The rows of a CSV with a header row, collected as the grammar reads them: PyShoe's columns
+/// (`pyshoe = true`) or the plain `t_s,ax,ay,az,gx,gy,gz` with an optional `stance` column
+/// (0/1), in the file's own units. No unit, axis, order, plausibility or gap check: that is
+/// [`read_with`] and [`parse_text`], the reader `zupt run` uses.
 ///
 /// # Errors
 /// [`Error::Parse`] naming the line and column.

@@ -609,7 +609,9 @@ impl crate::instance::CoSimModel for GaitModel {
     }
     fn exit_initialization(&mut self) -> Result<(), String> {
         let mut src = self.source()?;
-        self.warning = self.physics().sample_rate_warning(src.model.output_rate_hz);
+        self.warning = self
+            .physics()
+            .sample_rate_warning(src.model.output_rate_hz, "physics = 1 (single rate)");
         let first = src
             .next()?
             .ok_or_else(|| "the walk gave no IMU sample".to_string())?;

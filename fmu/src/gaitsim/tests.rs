@@ -212,7 +212,7 @@ fn a_fast_sensor_under_multi_rate_is_said() {
         m.take_warning()
     };
     let w = start(2, 1.0 / 4000.0).expect("a warning");
-    assert!(w.contains("--physics single"), "{w}");
+    assert!(w.contains("physics = 1 (single rate)"), "{w}");
     assert_eq!(start(2, 1.0 / 250.0), None);
     assert_eq!(start(1, 1.0 / 4000.0), None);
 }

@@ -554,11 +554,12 @@ pub const MULTI_RATE_COARSE_HZ: f64 = 4000.0;
 
 impl Physics {
     /// A warning for a sensor sampled at `rate_hz` under this physics: multi-rate above half
-    /// [`MULTI_RATE_COARSE_HZ`] reads the coarse steps' interpolation.
-    pub fn sample_rate_warning(self, rate_hz: f64) -> Option<String> {
+    /// [`MULTI_RATE_COARSE_HZ`] reads the coarse steps' interpolation. `single` names how the
+    /// caller's user picks the single rate (`--physics single`, or an FMU's `physics` = 1).
+    pub fn sample_rate_warning(self, rate_hz: f64, single: &str) -> Option<String> {
         (self == Physics::MultiRate && rate_hz > 0.5 * MULTI_RATE_COARSE_HZ).then(|| {
             format!(
-                "a {rate_hz} Hz sensor with --physics multi-rate: the world steps at {MULTI_RATE_COARSE_HZ} Hz between the impacts, less than twice the sample rate, so the samples read the interpolation between its steps; use --physics single above {} Hz",
+                "a {rate_hz} Hz sensor with multi-rate physics: the world steps at {MULTI_RATE_COARSE_HZ} Hz between the impacts, less than twice the sample rate, so the samples read the interpolation between its steps; use {single} above {} Hz",
                 0.5 * MULTI_RATE_COARSE_HZ
             )
         })

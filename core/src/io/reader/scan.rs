@@ -4,12 +4,12 @@
 use std::io::{BufRead, Read};
 use std::path::Path;
 
-use zupt_core::input::{self, Scan};
-use zupt_core::io;
-use zupt_core::io::csv::{CsvReader, MAX_LINE_BYTES};
+use crate::error::{Error, Result};
+use crate::input::{self, Scan};
+use crate::io;
+use crate::io::csv::{CsvReader, MAX_LINE_BYTES};
 
 use super::READ_BUFFER;
-use crate::error::{Error, Result};
 
 /// A regular file this large (bytes) is scanned in pass 1 in two halves at once.
 pub const PARALLEL_SCAN_BYTES: u64 = 16 << 20;
@@ -34,19 +34,18 @@ fn scan_rows<R: BufRead>(
     full: usize,
     first: &mut Option<(usize, f64)>,
 ) -> Result<()> {
-    let e = Error::from;
     loop {
         let row = if scan.n < full {
             r.next_row()
         } else {
             r.next_row_time_gyro()
         };
-        let Some(row) = row.map_err(e)? else {
+        let Some(row) = row? else {
             return Ok(());
         };
         first.get_or_insert((row.line, row.sample.t_s));
         if let Some(p) = scan.last {
-            io::in_order(label, row.line, p.t_s, row.sample.t_s).map_err(e)?;
+            io::in_order(label, row.line, p.t_s, row.sample.t_s)?;
         }
         scan.push(&row.sample);
     }
@@ -82,11 +81,11 @@ pub(super) fn scan_in_two(
     size: u64,
 ) -> Result<Scanned> {
     use std::io::{Seek, SeekFrom};
-    let io = |e| crate::error::Error::io(label, e);
+    let io = |e| Error::io(label, e);
     let open = || std::fs::File::open(path).map_err(io);
     let reader = |f: std::fs::File| std::io::BufReader::with_capacity(READ_BUFFER, f);
     let whole = || -> Result<Scanned> {
-        let r = CsvReader::new(label, reader(open()?), pyshoe, spec).map_err(Error::from)?;
+        let r = CsvReader::new(label, reader(open()?), pyshoe, spec)?;
         scan_whole(r, label)
     };
     // The end of the header: its line is the first one that is not blank.
@@ -122,9 +121,7 @@ pub(super) fn scan_in_two(
     if cut <= header_end || n > MAX_LINE_BYTES {
         return whole(); // (a header reaching past the middle: nothing to split)
     }
-    let mut first = CsvReader::new(label, reader(open()?).take(cut), pyshoe, spec)
-        .map_err(Error::from)?
-        .followed();
+    let mut first = CsvReader::new(label, reader(open()?).take(cut), pyshoe, spec)?.followed();
     let template = first.continuation(std::io::empty(), 0);
     // The second half: its first row (line, time), and its scan, rows skipped and warnings.
     type Half = (Option<(usize, f64)>, Result<(Scan, usize, Said, Dups)>);
@@ -177,7 +174,7 @@ pub(super) fn scan_in_two(
             // A repeat (or a conflict) across the cut: the one-thread scan tells which.
             return whole();
         }
-        io::in_order(label, ln, p.t_s, t).map_err(Error::from)?;
+        io::in_order(label, ln, p.t_s, t)?;
     }
     let (later, later_skipped, (later_warnings, later_notes), later_dups) = later?;
     let skipped = first.skipped() + later_skipped;
