@@ -223,6 +223,9 @@
     <ScalarVariable name="height_hold_step" valueReference="63" causality="parameter" variability="fixed" initial="exact" description="height_hold auto: smallest height change between stances that is a step (m)">
       <Real unit="m" start="0.075"/>
     </ScalarVariable>
+    <ScalarVariable name="process_noise_acc_vertical" valueReference="64" causality="parameter" variability="fixed" initial="exact" description="accelerometer process noise σ per sample on the navigation frame's down axis (m/s²); negative (the default, the paper): process_noise_acc on every axis; `zupt run`'s default is 0.5 with process_noise_acc = 1.5">
+      <Real unit="m/s2" start="-1.0"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>

@@ -6,13 +6,15 @@
 
 Columns: the five OpenShoe closed loops (median horizontal / vertical end error and the worst
 vertical, m), the eight PyShoe training trials (median and worst ratio of the 2-D ARMSE to
-PyShoe's published per-trial-optimal SHOE; the only files anything was fitted on), the same
+PyShoe's published per-trial-optimal SHOE; the only files anything was fitted on), their
+vertical RMSE against the Vicon truth (the height, which the 2-D ARMSE cannot see), the same
 over all nine with the test walk, and the six Xsens MTw out-and-back walks (median end
 errors, m; the end is near the start by protocol, not surveyed). Without --grid: the paper's
 settings and the default; with --grid also the fitting grid of docs/DESIGN.md.
 Needs only Python's standard library.
 """
 import argparse
+import csv
 import glob
 import json
 import math
@@ -30,6 +32,24 @@ def run(zupt, path, args):
     if r.returncode != 0:
         sys.exit(f"zupt failed on {path} {args}: {r.stderr[-400:]}")
     return json.loads(r.stdout)
+
+
+def vertical_rmse(zupt, path, args, tmp):
+    """RMS over the trial of the height error against the Vicon truth (m): the estimate's
+    height -(d - d0) against the truth's z - z0 (z up), sample by sample."""
+    out = os.path.join(tmp, "vertical.csv")
+    r = subprocess.run(
+        [zupt, "run", "--input", path, "--output", out, "--force"] + args, capture_output=True, text=True
+    )
+    if r.returncode != 0:
+        sys.exit(f"zupt failed on {path} {args}: {r.stderr[-400:]}")
+    with open(path) as f:
+        truth = {round(float(row["t_s"]), 5): float(row["gt_z_m"]) for row in csv.DictReader(f)}
+    with open(out) as f:
+        est = [(round(float(row["t_s"]), 5), float(row["pos_d_m"])) for row in csv.DictReader(f)]
+    z0, d0 = truth[est[0][0]], est[0][1]
+    e = [-(d - d0) - (truth[t] - z0) for t, d in est]
+    return math.sqrt(sum(x * x for x in e) / len(e))
 
 
 def xsens_csvs(data, tmp):
@@ -68,6 +88,8 @@ def pyshoe_trials(data):
 
 def evaluate(zupt, sets, args):
     r = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        vert = [vertical_rmse(zupt, p, args, tmp) for p, _, test in sets["py"] if not test]
     r["os"] = [run(zupt, p, args) for p in sets["os"]]
     r["py"] = [(run(zupt, p, args), pub, test) for p, pub, test in sets["py"]]
     r["xs"] = [run(zupt, p, ["--rate", "100", "--fill-gaps", "0.5"] + args) for p in sets["xs"]]
@@ -80,7 +102,7 @@ def evaluate(zupt, sets, args):
     xv = [s["end_error_vertical_m"] for s in r["xs"]]
     return (
         f"{med(h):.3f} / {med(v):.3f} | {max(v):.3f} | {med(train):.2f} / {max(train):.2f} | "
-        f"{med(alls):.2f} / {max(alls):.2f} | {med(xh):.3f} / {med(xv):.3f}"
+        f"{med(vert):.3f} / {max(vert):.3f} | {med(alls):.2f} / {max(alls):.2f} | {med(xh):.3f} / {med(xv):.3f}"
     )
 
 
@@ -104,6 +126,7 @@ def main():
             ("paper: `--variant 1 --stance shoe --threshold 3e4`", ["--variant", "1", "--stance", "shoe", "--threshold", "3e4"]),
             ("`--variant 1` (adaptive detector, OpenShoe's noise)", ["--variant", "1"]),
             ("default (`zupt run`, no flag)", []),
+            ("default, isotropic acc noise (`acc_vertical_m_s2 = 1.5`)", cfg("[process_noise]\nacc_vertical_m_s2 = 1.5\n")),
             ("default `--height-hold level`", ["--height-hold", "level"]),
             ("default `--height-hold auto`", ["--height-hold", "auto"]),
             ("default, `force_attitude = \"midpoint\"`", cfg('force_attitude = "midpoint"\n')),
@@ -127,10 +150,12 @@ def main():
                         cfg(f"[process_noise]\nacc_m_s2 = 1.5\ngyro_rad_s = {math.radians(g)}\n"),
                     )
                 )
+            for v in [0.05, 0.1, 0.2, 0.3, 0.75, 1.0, 1.5]:
+                rows.append((f"default, acc_vertical_m_s2 = {v}", cfg(f"[process_noise]\nacc_vertical_m_s2 = {v}\n")))
             for z in [0.005, 0.02, 0.05]:
                 rows.append((f"default, zupt_sigma_m_s = {z}", cfg(f"zupt_sigma_m_s = {z}\n")))
-        print("| configuration | OpenShoe loops: median h / v (m) | worst v (m) | PyShoe training: median / worst ratio | all 9 PyShoe: median / worst | Xsens: median h / v (m) |")
-        print("|---|---|---|---|---|---|")
+        print("| configuration | OpenShoe loops: median h / v (m) | worst v (m) | PyShoe training: median / worst ratio | PyShoe training: vertical RMSE median / worst (m) | all 9 PyShoe: median / worst | Xsens: median h / v (m) |")
+        print("|---|---|---|---|---|---|---|")
         for name, args in rows:
             print(f"| {name} | {evaluate(a.zupt, sets, args)} |", flush=True)
 

@@ -209,6 +209,8 @@ pub fn match_sensor(imu: &ImuModel, cfg: &mut Config) {
     let gyro = TriadNoise::of(&imu.gyro, imu, fs);
     let n = &mut cfg.process_noise;
     n.acc_m_s2 = acc.white;
+    // The sensor's noise is the same on every axis.
+    n.acc_vertical_m_s2 = None;
     n.gyro_rad_s = gyro.white;
     match cfg.bias_model {
         BiasModel::RandomWalk => {

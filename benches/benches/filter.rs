@@ -124,6 +124,7 @@ fn riccati_block_vs_dense(c: &mut Criterion) {
     };
     let q = NoiseVariances {
         acc: 1e-3,
+        acc_vertical: 1e-3,
         gyro: 1e-5,
         acc_bias: 1e-14,
         gyro_bias: 1e-14,

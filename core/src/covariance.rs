@@ -432,6 +432,7 @@ mod tests {
             let l = lins();
             let q = NoiseVariances {
                 acc: 0.3,
+                acc_vertical: 0.3,
                 gyro: 0.2,
                 acc_bias: 0.1,
                 gyro_bias: 0.05,
@@ -462,6 +463,7 @@ mod tests {
         let mut l = lins();
         let mut q = NoiseVariances {
             acc: 0.3,
+            acc_vertical: 0.3,
             gyro: 0.2,
             acc_bias: 0.1,
             gyro_bias: 0.05,

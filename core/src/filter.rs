@@ -58,6 +58,7 @@ struct Hold {
 #[derive(Debug, Clone, Copy, Serialize, Deserialize)]
 struct NoiseVariancesSer {
     acc: f64,
+    acc_vertical: f64,
     gyro: f64,
     acc_bias: f64,
     gyro_bias: f64,
@@ -67,6 +68,7 @@ impl From<NoiseVariancesSer> for NoiseVariances {
     fn from(v: NoiseVariancesSer) -> Self {
         NoiseVariances {
             acc: v.acc,
+            acc_vertical: v.acc_vertical,
             gyro: v.gyro,
             acc_bias: v.acc_bias,
             gyro_bias: v.gyro_bias,
@@ -106,6 +108,7 @@ impl<const N: usize> Ekf<N> {
             rates,
             q_discrete: NoiseVariancesSer {
                 acc: n.acc_m_s2.powi(2),
+                acc_vertical: n.acc_vertical_m_s2.unwrap_or(n.acc_m_s2).powi(2),
                 gyro: n.gyro_rad_s.powi(2),
                 acc_bias: n.acc_bias_m_s2.powi(2),
                 gyro_bias: n.gyro_bias_rad_s.powi(2),
@@ -158,6 +161,7 @@ impl<const N: usize> Ekf<N> {
         // A clipped sample hides part of the motion (the noise is isotropic per triad).
         if at(&u.acc_m_s2, c.acc_range_m_s2) {
             qd.acc += c.acc_sigma_m_s2 * c.acc_sigma_m_s2;
+            qd.acc_vertical += c.acc_sigma_m_s2 * c.acc_sigma_m_s2;
         }
         if at(&u.gyro_rad_s, c.gyro_range_rad_s) {
             qd.gyro += c.gyro_sigma_rad_s * c.gyro_sigma_rad_s;

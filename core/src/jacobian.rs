@@ -26,8 +26,11 @@ pub struct Linearization {
 /// Noise variances that scale `G Q Gᵀ` (per triad; m²/s⁴, rad²/s², …, or their densities × time).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NoiseVariances {
-    /// Accelerometer white noise.
+    /// Accelerometer white noise on the navigation frame's north and east axes (on all three
+    /// when it equals `acc_vertical`: the paper's isotropic noise).
     pub acc: f64,
+    /// Accelerometer white noise on the navigation frame's down axis.
+    pub acc_vertical: f64,
     /// Gyro white noise.
     pub gyro: f64,
     /// Accelerometer-bias driving noise.
@@ -41,6 +44,7 @@ impl NoiseVariances {
     pub fn scaled(&self, k: f64) -> Self {
         Self {
             acc: self.acc * k,
+            acc_vertical: self.acc_vertical * k,
             gyro: self.gyro * k,
             acc_bias: self.acc_bias * k,
             gyro_bias: self.gyro_bias * k,
@@ -218,7 +222,10 @@ impl Linearization {
         }
     }
 
-    /// The velocity and attitude part of [`Linearization::add_gqg`] alone.
+    /// The velocity and attitude part of [`Linearization::add_gqg`] alone. The accelerometer
+    /// noise enters the velocity as `R Q_a Rᵀ`; with `Q_a = R_nbᵀ diag(acc, acc, acc_vertical)
+    /// R_nb` that is the navigation-frame diagonal, which is `acc I` in every frame when the
+    /// two are equal.
     #[inline]
     pub fn add_gqg_nav<const N: usize>(
         &self,
@@ -227,7 +234,7 @@ impl Linearization {
         out: &mut SMatrix<f64, N, N>,
     ) {
         for i in 0..3 {
-            out[(VEL + i, VEL + i)] += v.acc * scale;
+            out[(VEL + i, VEL + i)] += if i == 2 { v.acc_vertical } else { v.acc } * scale;
             out[(ATT + i, ATT + i)] += v.gyro * scale;
         }
     }
@@ -442,6 +449,7 @@ mod tests {
         let ps = m * m.transpose();
         let qv = NoiseVariances {
             acc: 0.3,
+            acc_vertical: 0.3,
             gyro: 0.2,
             acc_bias: 0.1,
             gyro_bias: 0.05,
@@ -455,6 +463,7 @@ mod tests {
         assert_eq!(f9, lin.dense::<15>().fixed_view::<9, 9>(0, 0).into_owned());
         let v = NoiseVariances {
             acc: 0.3,
+            acc_vertical: 0.3,
             gyro: 0.2,
             acc_bias: 0.1,
             gyro_bias: 0.05,

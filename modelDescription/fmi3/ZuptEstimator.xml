@@ -94,6 +94,7 @@
     <Int32 name="height_hold" valueReference="61" causality="parameter" variability="fixed" initial="exact" description="stance-to-stance height constraint: 0 off (default), 1 level (every stance at the first one's height), 2 auto (at the previous stance's height unless they differ by height_hold_step)" start="0"/>
     <Float64 name="height_hold_sigma" valueReference="62" causality="parameter" variability="fixed" initial="exact" description="σ of the stance height of height_hold (m)" unit="m" start="0.01"/>
     <Float64 name="height_hold_step" valueReference="63" causality="parameter" variability="fixed" initial="exact" description="height_hold auto: smallest height change between stances that is a step (m)" unit="m" start="0.075"/>
+    <Float64 name="process_noise_acc_vertical" valueReference="64" causality="parameter" variability="fixed" initial="exact" description="accelerometer process noise σ per sample on the navigation frame's down axis (m/s²); negative (the default, the paper): process_noise_acc on every axis; `zupt run`'s default is 0.5 with process_noise_acc = 1.5" unit="m/s2" start="-1.0"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="6" dependencies=""/>

@@ -163,8 +163,13 @@ impl Default for HeightHoldConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ProcessNoise {
-    /// Accelerometer noise σ (m/s²).
+    /// Accelerometer noise σ (m/s²): on all three axes, or on the navigation frame's north
+    /// and east axes when `acc_vertical_m_s2` is set.
     pub acc_m_s2: f64,
+    /// Accelerometer noise σ on the navigation frame's down axis (m/s²); `None` (the paper, and
+    /// every [`Config::variant`]): `acc_m_s2`, the same on every axis.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub acc_vertical_m_s2: Option<f64>,
     /// Gyro noise σ (rad/s).
     pub gyro_rad_s: f64,
     /// Accelerometer-bias driving noise σ (m/s²).
@@ -177,6 +182,7 @@ impl Default for ProcessNoise {
     fn default() -> Self {
         Self {
             acc_m_s2: 0.5,
+            acc_vertical_m_s2: None,
             gyro_rad_s: 0.5f64.to_radians(),
             acc_bias_m_s2: 1e-7,
             gyro_bias_rad_s: 1e-7f64.to_radians(),
@@ -360,6 +366,14 @@ pub const ROLLING_LEVER_ARM_M: f64 = 0.1;
 /// attribute to the swing as a velocity random walk.
 pub const RECOMMENDED_ACC_NOISE_M_S2: f64 = 1.5;
 
+/// Vertical accelerometer process-noise σ (m/s², the navigation frame's down axis) of
+/// [`Config::recommended`]. [`RECOMMENDED_ACC_NOISE_M_S2`] was fitted on a horizontal measure
+/// (the 2-D ARMSE), which cannot see the vertical; this one was fitted on the same eight PyShoe
+/// training trials' vertical RMSE against the Vicon truth, the grid 0.05, 0.1, 0.2, 0.3, 0.5,
+/// 0.75, 1.0, 1.5 m/s² (docs/DESIGN.md, "The default estimate"). The best, 0.5 m/s², is
+/// OpenShoe's own value.
+pub const RECOMMENDED_ACC_VERTICAL_NOISE_M_S2: f64 = 0.5;
+
 /// The variant `zupt run` and the FMU use when none is given: No. 1, OpenShoe's 9-state filter.
 /// It holds best on walks nobody tuned for: on the PyShoe trials with their stance labels its
 /// median ARMSE ratio to PyShoe's is 0.97 (worst 1.07) against 0.99–1.14 (worst 1.9–2.7) for
@@ -404,12 +418,14 @@ impl Config {
     /// The estimator `zupt run` uses when no variant is given: the paper's No. 1 (OpenShoe's
     /// 9-state filter) with the adaptive detector, the rolling-foot ZUPT
     /// ([`ROLLING_LEVER_ARM_M`]) and an accelerometer process noise of
-    /// [`RECOMMENDED_ACC_NOISE_M_S2`]. [`Config::variant`] keeps the paper's variants exact.
+    /// [`RECOMMENDED_ACC_NOISE_M_S2`] horizontally and [`RECOMMENDED_ACC_VERTICAL_NOISE_M_S2`]
+    /// vertically. [`Config::variant`] keeps the paper's variants exact.
     pub fn recommended() -> Config {
         Config {
             zupt_lever_arm_m: ROLLING_LEVER_ARM_M,
             process_noise: ProcessNoise {
                 acc_m_s2: RECOMMENDED_ACC_NOISE_M_S2,
+                acc_vertical_m_s2: Some(RECOMMENDED_ACC_VERTICAL_NOISE_M_S2),
                 ..ProcessNoise::default()
             },
             ..Config::default()
@@ -513,6 +529,9 @@ impl Config {
         }
         let n = &self.process_noise;
         nonneg("process_noise.acc_m_s2", n.acc_m_s2)?;
+        if let Some(v) = n.acc_vertical_m_s2 {
+            nonneg("process_noise.acc_vertical_m_s2", v)?;
+        }
         nonneg("process_noise.gyro_rad_s", n.gyro_rad_s)?;
         nonneg("process_noise.acc_bias_m_s2", n.acc_bias_m_s2)?;
         nonneg("process_noise.gyro_bias_rad_s", n.gyro_bias_rad_s)?;

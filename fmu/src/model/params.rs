@@ -207,4 +207,20 @@ pub static PARAMS: &[Param<Model>] = &[
     },
     real!("height_hold_sigma", M, finite_pos, "σ of the stance height of height_hold (m)", height_hold.sigma_m),
     real!("height_hold_step", M, finite_pos, "height_hold auto: smallest height change between stances that is a step (m)", height_hold.step_m),
+    Param {
+        name: "process_noise_acc_vertical",
+        ty: VarType::Real,
+        unit: M_S2,
+        description: "accelerometer process noise σ per sample on the navigation frame's down axis (m/s²); negative (the default, the paper): process_noise_acc on every axis; `zupt run`'s default is 0.5 with process_noise_acc = 1.5",
+        get: |m| Value::Real(m.knobs.process_noise.acc_vertical_m_s2.unwrap_or(-1.0)),
+        set: |m, n, v| {
+            let v = real_of(n, v)?;
+            m.knobs.process_noise.acc_vertical_m_s2 = if v < 0.0 {
+                None
+            } else {
+                Some(finite_nonneg(n, v)?)
+            };
+            Ok(())
+        },
+    },
 ];
