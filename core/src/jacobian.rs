@@ -474,4 +474,36 @@ mod tests {
         ));
         assert!((g * q * g.transpose() - lin.gqg::<15>(&v)).norm() < 1e-12);
     }
+
+    /// A vertical accelerometer noise of its own is the body-frame noise
+    /// `R_nbᵀ diag(acc, acc, acc_vertical) R_nb` through G: the velocity's noise is that
+    /// diagonal in the navigation frame (north, east, down), whatever the attitude.
+    #[test]
+    fn vertical_acc_noise_is_the_navigation_frame_diagonal() {
+        let mut rng = rand::rngs::StdRng::seed_from_u64(11);
+        let (x, u) = random_state(&mut rng);
+        let lin = Linearization {
+            r_nb: x.r_nb(),
+            f_n: x.r_nb() * u.acc_m_s2,
+            rates: BiasRates::default(),
+        };
+        let v = NoiseVariances {
+            acc: 0.3,
+            acc_vertical: 0.04,
+            gyro: 0.2,
+            acc_bias: 0.1,
+            gyro_bias: 0.05,
+        };
+        let r = x.r_nb();
+        let qa = r.transpose() * Matrix3::from_diagonal(&Vector3::new(0.3, 0.3, 0.04)) * r;
+        let mut q = SMatrix::<f64, 12, 12>::from_diagonal(&nalgebra::SVector::<f64, 12>::from_fn(
+            |i, _| [0.0, v.gyro, v.acc_bias, v.gyro_bias][i / 3],
+        ));
+        q.fixed_view_mut::<3, 3>(0, 0).copy_from(&qa);
+        let g = lin.g_matrix::<15>();
+        let gqg = lin.gqg::<15>(&v);
+        assert!((g * q * g.transpose() - gqg).norm() < 1e-12);
+        assert_eq!(gqg[(VEL + 2, VEL + 2)], 0.04);
+        assert_eq!(gqg[(VEL, VEL)], 0.3);
+    }
 }

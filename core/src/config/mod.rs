@@ -167,8 +167,9 @@ pub struct ProcessNoise {
     /// and east axes when `acc_vertical_m_s2` is set.
     pub acc_m_s2: f64,
     /// Accelerometer noise σ on the navigation frame's down axis (m/s²); `None` (the paper, and
-    /// every [`Config::variant`]): `acc_m_s2`, the same on every axis.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    /// every [`Config::variant`]): `acc_m_s2`, the same on every axis. In TOML a number, or
+    /// `"acc_m_s2"` for `None`.
+    #[serde(with = "same_as_acc")]
     pub acc_vertical_m_s2: Option<f64>,
     /// Gyro noise σ (rad/s).
     pub gyro_rad_s: f64,
@@ -176,6 +177,38 @@ pub struct ProcessNoise {
     pub acc_bias_m_s2: f64,
     /// Gyro-bias driving noise σ (rad/s).
     pub gyro_bias_rad_s: f64,
+}
+
+/// `acc_vertical_m_s2` in TOML: a σ (m/s²), or the string `"acc_m_s2"` for the same σ as
+/// `acc_m_s2` (`None`), so that a written configuration reads back to itself over any base.
+mod same_as_acc {
+    use serde::{de::Error as _, Deserialize, Deserializer, Serializer};
+
+    /// What the key says for `None`.
+    const SAME: &str = "acc_m_s2";
+
+    pub fn serialize<S: Serializer>(v: &Option<f64>, s: S) -> Result<S::Ok, S::Error> {
+        match v {
+            None => s.serialize_str(SAME),
+            Some(x) => s.serialize_f64(*x),
+        }
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Value {
+            Sigma(f64),
+            Name(String),
+        }
+        match Value::deserialize(d)? {
+            Value::Sigma(x) => Ok(Some(x)),
+            Value::Name(n) if n == SAME => Ok(None),
+            Value::Name(n) => Err(D::Error::custom(format!(
+                "`{n}`: a σ in m/s², or \"{SAME}\" for the same σ as acc_m_s2"
+            ))),
+        }
+    }
 }
 
 impl Default for ProcessNoise {

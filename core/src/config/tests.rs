@@ -100,3 +100,37 @@ fn wrong_type_names_its_line_and_key() {
         "{e}"
     );
 }
+
+/// The vertical accelerometer noise: `None` for every variant, 0.5 m/s² in the recommended
+/// estimate; a written configuration reads back to itself over either base (so `None` is
+/// written, as `"acc_m_s2"`); a negative σ or another word is an error naming the key.
+#[test]
+fn the_vertical_acc_noise_reads_and_writes_back() {
+    let rec = Config::recommended();
+    assert_eq!(rec.process_noise.acc_vertical_m_s2, Some(0.5));
+    let path = Path::new("v.toml");
+    for n in 1..=7 {
+        let c = Config::variant(n).unwrap();
+        assert_eq!(c.process_noise.acc_vertical_m_s2, None);
+        let t = toml::to_string(&c).unwrap();
+        assert!(t.contains("acc_vertical_m_s2 = \"acc_m_s2\""), "{t}");
+        assert_eq!(Config::from_toml_over(&rec, &t, path).unwrap(), c);
+    }
+    let t = toml::to_string(&rec).unwrap();
+    assert_eq!(
+        Config::from_toml_over(&Config::default(), &t, path).unwrap(),
+        rec
+    );
+    let c = Config::from_toml_over(&rec, "[process_noise]\nacc_vertical_m_s2 = 1\n", path).unwrap();
+    assert_eq!(c.process_noise.acc_vertical_m_s2, Some(1.0));
+    for bad in ["-0.5", "\"same\""] {
+        let text = format!("[process_noise]\nacc_vertical_m_s2 = {bad}\n");
+        let e = Config::from_toml_over(&rec, &text, path)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("acc_vertical_m_s2") && e.contains("v.toml:2"),
+            "{bad}: {e}"
+        );
+    }
+}
