@@ -152,6 +152,14 @@ def main():
                 )
             for v in [0.05, 0.1, 0.2, 0.3, 0.75, 1.0, 1.5]:
                 rows.append((f"default, acc_vertical_m_s2 = {v}", cfg(f"[process_noise]\nacc_vertical_m_s2 = {v}\n")))
+            for acc in [1.0, 1.5, 2.0, 3.0]:
+                for lever in [0.1, 0.2]:
+                    rows.append(
+                        (
+                            f"default, `force_attitude = \"midpoint\"`, zupt_lever_arm_m = {lever}, acc_m_s2 = {acc}",
+                            cfg(f'force_attitude = "midpoint"\nzupt_lever_arm_m = {lever}\n[process_noise]\nacc_m_s2 = {acc}\n'),
+                        )
+                    )
             for z in [0.005, 0.02, 0.05]:
                 rows.append((f"default, zupt_sigma_m_s = {z}", cfg(f"zupt_sigma_m_s = {z}\n")))
         print("| configuration | OpenShoe loops: median h / v (m) | worst v (m) | PyShoe training: median / worst ratio | PyShoe training: vertical RMSE median / worst (m) | all 9 PyShoe: median / worst | Xsens: median h / v (m) |")
