@@ -326,7 +326,8 @@ fn read<'py>(
             Ok((
                 all,
                 loaded.prepared.notes.clone(),
-                loaded.prepared.warnings.clone(),
+                // The reader's and pass 2's (samples filled, a forced time base over a jump).
+                loaded.prepared.all_warnings(&loaded.label),
                 loaded.label,
             ))
         })

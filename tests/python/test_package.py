@@ -144,6 +144,20 @@ def test_read_gives_the_samples_the_estimator_sees():
     assert rec.stance is not None and rec.stance.dtype == bool
 
 
+def test_read_says_what_it_filled(tmp_path):
+    """Lost samples filled on the stamps' period are a warning of `zupt.read` too, as of
+    `zupt run`: the filled samples are in `imu`, and nothing is filled silently."""
+    rows = ["t_s,ax,ay,az,gx,gy,gz"]
+    stamps = [k * 0.01 for k in range(40)] + [0.43 + k * 0.01 for k in range(20)]
+    rows += [f"{t:.2f},0.1,0,-9.8,0,0,0" for t in stamps]
+    path = tmp_path / "lost.csv"
+    path.write_text("\n".join(rows) + "\n")
+    with pytest.warns(zupt.ZuptWarning, match="3 samples lost in 1 gaps"):
+        rec = zupt.read(path)
+    assert len(rec.imu) == 63
+    assert any("3 samples lost" in w for w in rec.warnings)
+
+
 def test_navigator_is_the_engine_sample_by_sample(tmp_path):
     # A fixed sample period in the configuration: both paths run the same Config.
     cfg = tmp_path / "p.toml"
