@@ -3,12 +3,13 @@
 //! truth foot-flat samples detected) and precision (share of detected samples that are truth
 //! foot-flat). Prints a Markdown table.
 //!
-//! `cargo run --release --example detector_sim`
+//! `cargo run --release --example detector_sim [-- --physics single]` (the world's stepping,
+//! as `zupt simulate --physics`; default multi-rate)
 
 use zupt::simulate::{self, SimSpec};
 use zupt_core::config::Config;
 use zupt_core::detector;
-use zupt_gait_sim::gait::{GaitParams, GRAVITY};
+use zupt_gait_sim::gait::{GaitParams, Physics, GRAVITY};
 use zupt_gait_sim::scenario::ScenarioParams;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -19,6 +20,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ("fast walk 2.0 m/s", 1.7, 0.85, 0.55),
         ("run 3.0 m/s", 2.1, 0.7, 0.35),
     ];
+    let physics: Physics = match std::env::args().skip_while(|a| a != "--physics").nth(1) {
+        Some(p) => p.parse()?,
+        None => Physics::default(),
+    };
     println!("| gait | IMU | rate (Hz) | stance sensitivity | stance precision | detected fraction | truth fraction |");
     println!("|---|---|---|---|---|---|---|");
     for (name, len, period, sf) in gaits {
@@ -27,7 +32,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             stride_period_s: period,
             stance_fraction: sf,
             ..Default::default()
-        };
+        }
+        .with_physics(physics);
         for imu_name in ["bmi085", "adis16465-2"] {
             for rate in [100.0, 250.0, 1000.0] {
                 let mut imu = simulate::load_imu(imu_name)?;

@@ -16,7 +16,7 @@ use std::path::Path;
 use clap::Parser;
 use zupt::gait_validation::{compare, mount_tilt_of, profile, recorded, simulated, tables};
 use zupt::simulate::MountTilt;
-use zupt_gait_sim::gait::{FootMotion, GaitKind, GaitParams};
+use zupt_gait_sim::gait::{FootMotion, GaitKind, GaitParams, Physics};
 
 /// The example's flags: the simulated walk's gait, or a real reference.
 #[derive(Parser)]
@@ -30,6 +30,9 @@ struct Flags {
     /// Out-of-plane foot motion (`zupt simulate --foot-motion`).
     #[arg(long, default_value = "planar")]
     foot_motion: FootMotion,
+    /// How the world is stepped (`zupt simulate --physics`): multi-rate or single.
+    #[arg(long, default_value = "multi-rate")]
+    physics: Physics,
     /// The sensor's tilt on the shoe, deg (`zupt simulate --mount-tilt`).
     #[arg(long, value_name = "ROLL,PITCH,YAW", allow_hyphen_values = true)]
     mount_tilt: Option<MountTilt>,
@@ -50,6 +53,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if let Some(MountTilt(t)) = f.mount_tilt {
         gait.mount_tilt_deg = t;
     }
+    let mut gait = gait.with_physics(f.physics);
     let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data");
     let test = std::fs::read_dir(data.join("pyshoe-vicon"))?
         .filter_map(|e| e.ok().map(|e| e.path()))

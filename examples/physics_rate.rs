@@ -107,7 +107,9 @@ fn profile_difference(a: &gait::Walk, b: &gait::Walk) -> (f64, f64, f64, f64) {
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let base = GaitParams::default();
+    // The uniform rates against 8 kHz throughout: the single-rate world (the default is
+    // multi-rate, measured in the second table).
+    let base = GaitParams::default().with_physics(gait::Physics::Single);
     let fp = scenario::footprints(
         scenario::Scenario::Straight,
         &ScenarioParams::default(),

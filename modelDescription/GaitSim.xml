@@ -119,8 +119,8 @@
     <ScalarVariable name="gyro_range" valueReference="32" causality="parameter" variability="fixed" initial="exact" description="gyro range +- (rad/s), where it clips, on all axes; -1: the preset's">
       <Real unit="rad/s" start="-1.0"/>
     </ScalarVariable>
-    <ScalarVariable name="physics" valueReference="33" causality="parameter" variability="fixed" initial="exact" description="1 single rate (8 kHz), 2 multi-rate (8 kHz around heel strike and toe off, 4 kHz between; zupt simulate --physics)">
-      <Integer start="1"/>
+    <ScalarVariable name="physics" valueReference="33" causality="parameter" variability="fixed" initial="exact" description="1 single rate (8 kHz), 2 multi-rate (8 kHz around heel strike and toe off, 4 kHz between; the default, as zupt simulate --physics)">
+      <Integer start="2"/>
     </ScalarVariable>
     <ScalarVariable name="mount_roll_deg" valueReference="34" causality="parameter" variability="fixed" initial="exact" description="roll of the sensor's axes on the shoe (deg, within 180; zupt simulate --mount-tilt)">
       <Real start="0.0"/>

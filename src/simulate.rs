@@ -51,9 +51,9 @@ pub struct SimArgs {
     /// yaw and stride variation from the gait literature; `FootMotion`).
     #[arg(long, default_value = "planar")]
     pub foot_motion: zupt_gait_sim::gait::FootMotion,
-    /// How the world is stepped: single (the physics rate throughout, default) or
-    /// multi-rate (8 kHz around each heel strike and toe off, 4 kHz between; `Physics`).
-    #[arg(long, default_value = "single")]
+    /// How the world is stepped: multi-rate (8 kHz around each heel strike and toe off, 4 kHz
+    /// between; default) or single (8 kHz throughout; `Physics`).
+    #[arg(long, default_value = "multi-rate")]
     pub physics: zupt_gait_sim::gait::Physics,
     /// The sensor's tilt on the shoe (deg): roll, pitch, yaw of its axes against the shoe's
     /// forward-right-down frame (`GaitParams::mount_tilt_deg`), e.g. `0,30,0` for a sensor on

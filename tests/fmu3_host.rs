@@ -532,8 +532,8 @@ fn log_calls_under_fmi3_names() {
 }
 
 /// GaitSim through FMI 3.0 gives `zupt simulate`'s samples bit for bit, at its defaults, with
-/// error parameters set (against the same values in an `--imu FILE.toml`), with multi-rate
-/// physics (`physics` = 2 against `--physics multi-rate`) and with a tilted sensor
+/// error parameters set (against the same values in an `--imu FILE.toml`), with single-rate
+/// physics (`physics` = 1 against `--physics single`; the default is multi-rate) and with a tilted sensor
 /// (`mount_*_deg` against `--mount-tilt`), and asks the host to stop
 /// (terminateSimulation) when the walk has ended.
 #[test]
@@ -555,8 +555,8 @@ fn gaitsim_through_fmi3_equals_zupt_simulate() {
     let default = compare_gaitsim(&dir.join("a"), "bmi085", &[], &[]);
     let set = compare_gaitsim(&dir.join("b"), toml.to_str().unwrap(), &custom, &[]);
     assert_ne!(default, set, "the error parameters change the samples");
-    let multi = compare_gaitsim(&dir.join("c"), "bmi085", &[], &[("physics", 2)]);
-    assert_ne!(default, multi, "multi-rate physics changes the samples");
+    let single = compare_gaitsim(&dir.join("c"), "bmi085", &[], &[("physics", 1)]);
+    assert_ne!(default, single, "single-rate physics changes the samples");
     let tilt = [("mount_roll_deg", -5.0), ("mount_pitch_deg", 30.0)];
     let tilted = compare_gaitsim(&dir.join("d"), "bmi085", &tilt, &[]);
     assert_ne!(default, tilted, "a tilted sensor changes the samples");
@@ -564,7 +564,7 @@ fn gaitsim_through_fmi3_equals_zupt_simulate() {
 }
 
 /// Run `zupt simulate --imu IMU` into `out` and GaitSim (FMI 3.0) with `reals` and `ints`
-/// set (an int `physics` = 2 adds `--physics multi-rate`, the reals `mount_*_deg` make
+/// set (the int `physics` = 1 gives `--physics single`, else `--physics multi-rate`; the reals `mount_*_deg` make
 /// `--mount-tilt`); assert they agree bit for bit; the first accelerometer sample's bits.
 fn compare_gaitsim(
     out: &std::path::Path,
@@ -573,10 +573,10 @@ fn compare_gaitsim(
     ints: &[(&str, i32)],
 ) -> u64 {
     let a = api();
-    let physics = if ints.contains(&("physics", 2)) {
-        "multi-rate"
-    } else {
+    let physics = if ints.contains(&("physics", 1)) {
         "single"
+    } else {
+        "multi-rate"
     };
     let angle = |n: &str| reals.iter().find(|x| x.0 == n).map_or(0.0, |x| x.1);
     let tilt = format!(

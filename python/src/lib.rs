@@ -362,7 +362,7 @@ fn read<'py>(
 #[pyfunction]
 #[pyo3(signature = (
     *, scenario="rectangle", imu="bmi085", seed=1, harshness=None, rate_hz=None, strides=None,
-    speed=None, gait="walk", foot_motion="planar", physics="single", mount_tilt_deg=None
+    speed=None, gait="walk", foot_motion="planar", physics="multi-rate", mount_tilt_deg=None
 ))]
 fn simulate<'py>(
     py: Python<'py>,

@@ -285,7 +285,7 @@ def simulate(**kw) -> Simulation:
 
     Keywords: ``scenario`` (straight, rectangle, figure8, random, stairs, corridor), ``imu`` (a preset or a TOML
     file), ``seed``, ``harshness`` (0–1), ``rate_hz``, ``strides``, ``speed`` (m/s), ``gait``
-    (walk, run), ``foot_motion`` (planar, natural), ``physics`` (single, multi-rate),
+    (walk, run), ``foot_motion`` (planar, natural), ``physics`` (multi-rate, the default, or single),
     ``mount_tilt_deg`` (roll, pitch, yaw of the sensor on the shoe, deg).
 
     >>> s = zupt.simulate(scenario="straight", strides=2, imu="ideal")

@@ -76,7 +76,7 @@ pub struct McArgs {
     /// (`zupt simulate --foot-motion`).
     #[arg(long)]
     pub foot_motion: Option<FootMotion>,
-    /// How the simulated walks' world is stepped: single (default) or multi-rate
+    /// How the simulated walks' world is stepped: multi-rate (default) or single
     /// (`zupt simulate --physics`).
     #[arg(long)]
     pub physics: Option<Physics>,
@@ -221,14 +221,8 @@ pub struct Experiment {
     pub speed_m_s: Vec<f64>,
     /// Out-of-plane foot motion of the walks.
     pub foot_motion: FootMotion,
-    /// How the walks' world is stepped (written only when not the default, so that
-    /// `summary.json` keeps its bytes for single-rate runs).
-    #[serde(skip_serializing_if = "is_single")]
+    /// How the walks' world is stepped.
     pub physics: Physics,
-}
-
-fn is_single(p: &Physics) -> bool {
-    *p == Physics::Single
 }
 
 impl Default for Experiment {
@@ -253,7 +247,7 @@ impl Default for Experiment {
             gait: GaitKind::Walk,
             speed_m_s: vec![],
             foot_motion: FootMotion::Planar,
-            physics: Physics::Single,
+            physics: Physics::MultiRate,
         }
     }
 }

@@ -188,11 +188,11 @@ def test_simulate_in_memory_is_zupt_simulate(tmp_path):
 
 def test_simulate_multi_rate_and_tilted_is_zupt_simulate(tmp_path):
     """`physics` and `mount_tilt_deg` are the CLI's `--physics` and `--mount-tilt`."""
-    s = zupt.simulate(scenario="corridor", strides=2, seed=4, physics="multi-rate",
+    s = zupt.simulate(scenario="corridor", strides=2, seed=4, physics="single",
                       mount_tilt_deg=(-5.0, 30.0, 0.0))
     d = tmp_path / "sim"
     subprocess.run([str(ZUPT), "simulate", "--scenario", "corridor", "--strides", "2",
-                    "--seed", "4", "--physics", "multi-rate", "--mount-tilt", "-5,30,0",
+                    "--seed", "4", "--physics", "single", "--mount-tilt", "-5,30,0",
                     "--out", str(d)], check=True, capture_output=True)
     imu = np.loadtxt(d / "imu.csv", delimiter=",", skiprows=1, ndmin=2)
     assert np.array_equal(np.column_stack([s.imu[c] for c in zupt.IMU_COLUMNS]), imu[:, :7])

@@ -125,7 +125,7 @@ impl Default for Settings {
             speed_m_s: 0.0,
             gait: 1,
             foot_motion: 1,
-            physics: 1,
+            physics: 2,
             mount_roll_deg: 0.0,
             mount_pitch_deg: 0.0,
             mount_yaw_deg: 0.0,

@@ -92,7 +92,7 @@ pub(super) const PARAMS: [Param; 21] = [
     real!("gyro_bias_instability", Some("rad/s"), error_ok, "gyro bias instability (rad/s) on all axes; -1: the preset's", errors.gyro_bias_instability),
     real!("acc_range", Some("m/s2"), range_ok, "accelerometer range +- (m/s2), where it clips, on all axes; -1: the preset's", errors.acc_range),
     real!("gyro_range", Some("rad/s"), range_ok, "gyro range +- (rad/s), where it clips, on all axes; -1: the preset's", errors.gyro_range),
-    int!("physics", 1, 2, "1 single rate (8 kHz), 2 multi-rate (8 kHz around heel strike and toe off, 4 kHz between; zupt simulate --physics)", physics),
+    int!("physics", 1, 2, "1 single rate (8 kHz), 2 multi-rate (8 kHz around heel strike and toe off, 4 kHz between; the default, as zupt simulate --physics)", physics),
     real!("mount_roll_deg", None, tilt_ok, "roll of the sensor's axes on the shoe (deg, within 180; zupt simulate --mount-tilt)", mount_roll_deg),
     real!("mount_pitch_deg", None, tilt_ok, "pitch of the sensor's axes on the shoe (deg, nose up positive, within 180)", mount_pitch_deg),
     real!("mount_yaw_deg", None, tilt_ok, "yaw of the sensor's axes on the shoe (deg, within 180)", mount_yaw_deg),

@@ -168,7 +168,7 @@ impl Default for GaitParams {
             stance_rocking_rad: 1e-3,
             physics_rate_hz: 8000.0,
             solver_iterations: 1,
-            coarse_physics_rate_hz: None,
+            coarse_physics_rate_hz: Some(MULTI_RATE_COARSE_HZ),
             heel_strike_window_s: [0.02, 0.06],
             toe_off_window_s: [0.03, 0.02],
             shoe_mass_kg: 0.8,
@@ -533,14 +533,14 @@ impl std::str::FromStr for FootMotion {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Physics {
-    /// [`GaitParams::physics_rate_hz`] throughout (the default: see RESULTS.md, "Multi-rate
-    /// physics", for why multi-rate is not).
-    #[default]
+    /// [`GaitParams::physics_rate_hz`] throughout.
     Single,
     /// The physics rate in the impact windows and [`MULTI_RATE_COARSE_HZ`] between them, with
     /// the windows' defaults ([`GaitParams::heel_strike_window_s`],
-    /// [`GaitParams::toe_off_window_s`]); RESULTS.md, "Multi-rate physics", measures its speed
-    /// (1.5–1.7× the single rate) and its fidelity.
+    /// [`GaitParams::toe_off_window_s`]); the default: RESULTS.md, "Multi-rate physics",
+    /// measures its speed (1.5–1.7× the single rate) and its fidelity (heel-strike bands within
+    /// 7.3 % of the single rate's, the claims' outcomes unchanged).
+    #[default]
     MultiRate,
 }
 
