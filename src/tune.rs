@@ -331,17 +331,19 @@ pub fn run(a: TuneArgs) -> Result<()> {
     }
     text +=
         "# FMU parameters of the same values: zupt_sigma, process_noise_acc, process_noise_gyro,\n\
-             # process_noise_acc_vertical, initial_sigma_gyro_bias, detector_stance_margin.\n";
+             # process_noise_acc_vertical (negative for \"acc_m_s2\"), initial_sigma_gyro_bias,\n\
+             # detector_stance_margin.\n";
     text += &format!("zupt_sigma_m_s = {:?}\n\n", best.zupt);
     text += &format!(
         "[process_noise]\nacc_m_s2 = {:?}\ngyro_rad_s = {:?}\n",
         best.acc, best.gyro
     );
-    if let Some(v) = base.process_noise.acc_vertical_m_s2 {
-        // Not tuned (the tuner's measure is horizontal): the base's, kept explicit.
-        text += &format!("acc_vertical_m_s2 = {v:?}\n");
-    }
-    text += "\n";
+    // Not tuned: the base's, written so that the file means the same over any base (over
+    // `zupt run`'s default, whose vertical σ is its own, too).
+    text += &match base.process_noise.acc_vertical_m_s2 {
+        Some(v) => format!("acc_vertical_m_s2 = {v:?}\n\n"),
+        None => "acc_vertical_m_s2 = \"acc_m_s2\"\n\n".to_string(),
+    };
     if base.bias_states {
         text += &format!(
             "[initial_sigma]\ngyro_bias_rad_s = {:?}\n\n",

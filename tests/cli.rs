@@ -311,6 +311,9 @@ fn tune_writes_a_config_run_accepts() {
         text.contains("[process_noise]") && text.contains("stance_margin_decades"),
         "{text}"
     );
+    // The variant's isotropic accelerometer noise is written out, so the file means the same
+    // over `zupt run`'s default, whose vertical noise is its own.
+    assert!(text.contains("acc_vertical_m_s2 = \"acc_m_s2\""), "{text}");
     let run = zupt()
         .args(["run", "--summary-json", "--config"])
         .arg(&out_toml)
