@@ -304,22 +304,7 @@ impl Prepared {
     /// # Errors
     /// As [`Prepared::feed`].
     pub fn collect(&self) -> Result<Collected> {
-        let mut c = Collected {
-            samples: Vec::with_capacity(self.n),
-            stance: self.has_stance.then(|| Vec::with_capacity(self.n)),
-            truth_pos_m: self.has_truth.then(|| Vec::with_capacity(self.n)),
-        };
-        self.feed(|(s, st, tr)| {
-            c.samples.push(s);
-            if let (Some(v), Some(x)) = (c.stance.as_mut(), st) {
-                v.push(x);
-            }
-            if let (Some(v), Some(x)) = (c.truth_pos_m.as_mut(), tr) {
-                v.push(x);
-            }
-            Ok::<(), Error>(())
-        })?;
-        Ok(c)
+        self.gather(None)
     }
 
     /// The reader's warnings with those that pass 2 found (samples filled, a forced time base
@@ -340,27 +325,39 @@ impl Prepared {
     /// # Errors
     /// As [`Prepared::feed`].
     pub fn to_record(&self, label: &Path) -> Result<io::Record> {
-        let mut rec = io::Record {
+        let mut lines = Vec::with_capacity(self.n);
+        let c = self.gather(Some(&mut lines))?;
+        Ok(io::Record {
+            samples: c.samples,
+            stance: c.stance,
+            truth_pos_m: c.truth_pos_m,
+            lines,
+            notes: self.notes.clone(),
+            warnings: self.all_warnings(label),
+        })
+    }
+
+    /// Pass 2 into a [`Collected`], and each sample's line into `lines` when given.
+    fn gather(&self, mut lines: Option<&mut Vec<usize>>) -> Result<Collected> {
+        let mut c = Collected {
             samples: Vec::with_capacity(self.n),
             stance: self.has_stance.then(|| Vec::with_capacity(self.n)),
             truth_pos_m: self.has_truth.then(|| Vec::with_capacity(self.n)),
-            lines: Vec::with_capacity(self.n),
-            notes: self.notes.clone(),
-            warnings: Vec::new(),
         };
         self.feed_lines(|line, (s, st, tr)| {
-            rec.samples.push(s);
-            rec.lines.push(line);
-            if let (Some(v), Some(x)) = (rec.stance.as_mut(), st) {
+            c.samples.push(s);
+            if let Some(l) = lines.as_mut() {
+                l.push(line);
+            }
+            if let (Some(v), Some(x)) = (c.stance.as_mut(), st) {
                 v.push(x);
             }
-            if let (Some(v), Some(x)) = (rec.truth_pos_m.as_mut(), tr) {
+            if let (Some(v), Some(x)) = (c.truth_pos_m.as_mut(), tr) {
                 v.push(x);
             }
             Ok::<(), Error>(())
         })?;
-        rec.warnings = self.all_warnings(label);
-        Ok(rec)
+        Ok(c)
     }
 
     /// Pass 2: every row in SI units and the body frame, checked, to `f`.
