@@ -19,7 +19,7 @@ use crate::integrator;
 use crate::jacobian::{Linearization, NoiseVariances};
 use crate::math;
 use crate::mechanization::{self, BiasRates};
-use crate::state::{ImuSample, NavState, ATT, BA, BG, N15, N9, POS, VEL};
+use crate::state::{ImuSample, NavState, Origin, ATT, BA, BG, N15, N9, POS, VEL};
 
 /// An extended Kalman filter with `N` error states (9 or 15).
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -139,18 +139,34 @@ impl<const N: usize> Ekf<N> {
 
     /// Time update over the interval from the previous sample to `u`.
     pub fn propagate(&mut self, u: &ImuSample) {
-        self.propagate_inner(u, None);
+        self.propagate_inner(u, Origin::Measured, None);
+    }
+
+    /// [`Ekf::propagate`] over a sample of the given [`Origin`]: a filled one adds
+    /// [`crate::config::FilledSamples`]' noise.
+    pub fn propagate_from(&mut self, u: &ImuSample, origin: Origin) {
+        self.propagate_inner(u, origin, None);
     }
 
     /// [`Ekf::propagate`], also writing the error-state transition matrix Φ of the interval
     /// into `phi`: `I + Ts F` for the discrete step, and for the continuous one Φ' = F Φ
     /// integrated with the same method over the same linearizations as the covariance. For the
     /// smoother ([`crate::smoother`]); the filter's own result is unchanged.
-    pub fn propagate_with_transition(&mut self, u: &ImuSample, phi: &mut SMatrix<f64, N, N>) {
-        self.propagate_inner(u, Some(phi));
+    pub fn propagate_with_transition(
+        &mut self,
+        u: &ImuSample,
+        origin: Origin,
+        phi: &mut SMatrix<f64, N, N>,
+    ) {
+        self.propagate_inner(u, origin, Some(phi));
     }
 
-    fn propagate_inner(&mut self, u: &ImuSample, phi: Option<&mut SMatrix<f64, N, N>>) {
+    fn propagate_inner(
+        &mut self,
+        u: &ImuSample,
+        origin: Origin,
+        phi: Option<&mut SMatrix<f64, N, N>>,
+    ) {
         self.hold.stance_prev = self.hold.stance_now;
         self.hold.stance_now = false;
         let ts = self.cfg.sample_period_s;
@@ -236,11 +252,46 @@ impl<const N: usize> Ekf<N> {
                 self.x.normalize();
             }
         }
+        if let Origin::Filled { gap_s } = origin {
+            self.add_fill_noise(u, gap_s);
+        }
         if self.cfg.openshoe_bias_zeroing {
             self.x.bias_acc_m_s2 = Vector3::zeros();
             self.x.bias_gyro_rad_s = Vector3::zeros();
         }
         self.prev = *u;
+    }
+
+    /// The noise of a sample filled in by a straight line across a gap of `gap_s` (s), after
+    /// the time update over it: the part of the motion the line misses, along the motion
+    /// ([`crate::config::FilledSamples`]). A motion of frequency f and amplitude A departs from
+    /// the chord across a gap T by up to A (1 − cos πfT) ≈ A (2πf)² T² / 8, so the missing rate
+    /// and kinematic acceleration are that fraction k of the rate and acceleration at the
+    /// sample, about their own axes (a swing's missing rotation is about its pitch axis, which
+    /// the next stance's ZUPT observes through the tilt, not about the vertical). Added per
+    /// sample as [`crate::config::ProcessNoise`] is: σ·Ts on the attitude and the velocity.
+    fn add_fill_noise(&mut self, u: &ImuSample, gap_s: f64) {
+        let f = &self.cfg.filled_samples;
+        let w = std::f64::consts::TAU * f.bandwidth_hz;
+        // `min` maps a NaN to 1 (the whole motion missing).
+        let k = (w * w * gap_s * gap_s / 8.0).min(1.0);
+        if k <= 0.0 {
+            return;
+        }
+        let ts = self.cfg.sample_period_s;
+        let r = self.x.r_nb();
+        let rate = r * (u.gyro_rad_s - self.x.bias_gyro_rad_s) * (k * ts);
+        let acc = (r * (u.acc_m_s2 - self.x.bias_acc_m_s2)
+            + mechanization::gravity_ned(self.cfg.gravity_m_s2))
+            * (k * ts);
+        for (at, n) in [(ATT, rate), (VEL, acc)] {
+            let add = n * n.transpose();
+            for i in 0..3 {
+                for j in 0..3 {
+                    self.p[(at + i, at + j)] += add[(i, j)];
+                }
+            }
+        }
     }
 
     /// Measurement update of the states at `idx` with innovation `y − ŷ` and measurement variances.
@@ -357,7 +408,15 @@ impl<const N: usize> Ekf<N> {
     /// # Errors
     /// As [`Ekf::stance_update`]; the time update has happened by then.
     pub fn step(&mut self, u: &ImuSample, stance: bool) -> Result<()> {
-        self.propagate(u);
+        self.step_from(u, Origin::Measured, stance)
+    }
+
+    /// [`Ekf::step`] over a sample of the given [`Origin`].
+    ///
+    /// # Errors
+    /// As [`Ekf::step`].
+    pub fn step_from(&mut self, u: &ImuSample, origin: Origin, stance: bool) -> Result<()> {
+        self.propagate_from(u, origin);
         if stance {
             self.stance_update(u)?;
         }
@@ -391,9 +450,19 @@ impl Filter {
     /// [`Error::Numerical`] if a measurement update fails.
     #[inline]
     pub fn step(&mut self, u: &ImuSample, stance: bool) -> Result<()> {
+        self.step_from(u, Origin::Measured, stance)
+    }
+
+    /// [`Filter::step`] over a sample of the given [`Origin`]: a filled one adds
+    /// [`crate::config::FilledSamples`]' noise in the time update.
+    ///
+    /// # Errors
+    /// As [`Filter::step`].
+    #[inline]
+    pub fn step_from(&mut self, u: &ImuSample, origin: Origin, stance: bool) -> Result<()> {
         match self {
-            Filter::Nine(f) => f.step(u, stance),
-            Filter::Fifteen(f) => f.step(u, stance),
+            Filter::Nine(f) => f.step_from(u, origin, stance),
+            Filter::Fifteen(f) => f.step_from(u, origin, stance),
         }
     }
 
@@ -473,6 +542,56 @@ mod tests {
             vel_var(&cfg, 70.0),
             vel_var(&Config::variant(2).unwrap(), 70.0)
         );
+    }
+
+    /// A filled sample's noise lies along the motion: a level foot pitching at 5 rad/s about
+    /// its y axis across a 0.1 s gap gets attitude variance about the pitch axis only,
+    /// (Ts k |ω|)² with k = (2π·3 Hz)² (0.1 s)² / 8, and none about the vertical (yaw stays as
+    /// a measured sample leaves it); the kinematic acceleration's variance lies along it. A
+    /// measured sample, a zero gap and a zero bandwidth add nothing.
+    #[test]
+    fn a_filled_sample_adds_noise_along_the_motion() {
+        let cfg = Config::variant(1).unwrap();
+        let x0 = NavState::default();
+        let g = cfg.gravity_m_s2;
+        let u0 = ImuSample::new(0.0, [0.0, 0.0, -g], [0.0; 3]);
+        let ts = cfg.sample_period_s;
+        // Pitching at 5 rad/s; then 2 m/s² forward (north) on top of gravity, not turning.
+        let pitching = ImuSample::new(ts, [0.0, 0.0, -g], [0.0, 5.0, 0.0]);
+        let speeding = ImuSample::new(ts, [2.0, 0.0, -g], [0.0; 3]);
+        let p_after = |cfg: &Config, u: &ImuSample, origin: Origin| {
+            let mut f = Ekf::<9>::new(cfg, x0, u0);
+            f.propagate_from(u, origin);
+            *f.covariance()
+        };
+        let gap = Origin::Filled { gap_s: 0.1 };
+        let w = std::f64::consts::TAU * 3.0;
+        let k = w * w * 0.01 / 8.0;
+        let tol = 1e-15;
+        let d = p_after(&cfg, &pitching, gap) - p_after(&cfg, &pitching, Origin::Measured);
+        assert!(
+            (d[(ATT + 1, ATT + 1)] - (ts * k * 5.0).powi(2)).abs() < tol,
+            "{d}"
+        );
+        assert!(
+            d[(ATT, ATT)].abs() < tol && d[(ATT + 2, ATT + 2)].abs() < tol,
+            "{d}"
+        );
+        let measured = p_after(&cfg, &speeding, Origin::Measured);
+        let d = p_after(&cfg, &speeding, gap) - measured;
+        assert!((d[(VEL, VEL)] - (ts * k * 2.0).powi(2)).abs() < tol, "{d}");
+        assert!(d[(VEL + 1, VEL + 1)].abs() < tol && d[(VEL + 2, VEL + 2)].abs() < tol);
+        assert!(
+            d.fixed_view::<3, 3>(ATT, ATT).abs().max() < tol,
+            "no rate, no attitude noise"
+        );
+        assert_eq!(
+            p_after(&cfg, &speeding, Origin::Filled { gap_s: 0.0 }),
+            measured
+        );
+        let mut off = cfg;
+        off.filled_samples.bandwidth_hz = 0.0;
+        assert_eq!(p_after(&off, &speeding, gap), measured);
     }
 
     #[test]

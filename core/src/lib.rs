@@ -63,4 +63,4 @@ pub mod toml_lines;
 pub use config::Config;
 pub use error::{Error, Result};
 pub use navigator::{Navigator, Output};
-pub use state::{ImuSample, NavState};
+pub use state::{ImuSample, NavState, Origin};

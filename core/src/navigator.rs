@@ -23,7 +23,7 @@ use crate::detector::StreamingDetector;
 use crate::error::{Error, Result};
 use crate::filter::Filter;
 use crate::math;
-use crate::state::{ImuSample, NavState};
+use crate::state::{ImuSample, NavState, Origin};
 
 /// The estimate after one processed sample.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -278,7 +278,7 @@ impl Navigator {
         let mut res = Ok(());
         for (x, st) in ready.drain(..) {
             if res.is_ok() {
-                res = self.process(x, st, &mut sink);
+                res = self.process(x, Origin::Measured, st, &mut sink);
             }
         }
         self.ready = ready;
@@ -296,12 +296,28 @@ impl Navigator {
         &mut self,
         s: ImuSample,
         stance: bool,
+        sink: impl FnMut(&Output),
+    ) -> Result<()> {
+        self.push_detected_from(s, Origin::Measured, stance, sink)
+    }
+
+    /// [`Navigator::push_detected`] for a sample of the given [`Origin`]: the filter adds
+    /// [`crate::config::FilledSamples`]' noise over a filled one. (Samples buffered for the
+    /// alignment count as measured: the window is chosen at rest, where a fill is exact.)
+    ///
+    /// # Errors
+    /// As [`Navigator::push`].
+    pub fn push_detected_from(
+        &mut self,
+        s: ImuSample,
+        origin: Origin,
+        stance: bool,
         mut sink: impl FnMut(&Output),
     ) -> Result<()> {
         check_sample(&s, self.pushed, self.last_t)?;
         self.last_t = Some(s.t_s);
         self.pushed += 1;
-        self.process(s, stance, &mut sink)
+        self.process(s, origin, stance, &mut sink)
     }
 
     /// End of a stream fed by [`Navigator::push_detected`] (after its detector's own finish).
@@ -323,7 +339,7 @@ impl Navigator {
         let mut rest = Vec::new();
         self.detector.finish(|x, st| rest.push((x, st)));
         for (s, st) in rest {
-            self.process(s, st, &mut sink)?;
+            self.process(s, Origin::Measured, st, &mut sink)?;
         }
         if self.filter.is_none() && !self.align_buf.is_empty() {
             self.start_filter(0, &mut sink)?;
@@ -334,12 +350,13 @@ impl Navigator {
     fn process(
         &mut self,
         s: ImuSample,
+        origin: Origin,
         stance: bool,
         sink: &mut impl FnMut(&Output),
     ) -> Result<()> {
         match self.filter.as_mut() {
             Some(f) => {
-                f.step(&s, stance)?;
+                f.step_from(&s, origin, stance)?;
                 self.emit(&s, stance, sink);
             }
             None => {

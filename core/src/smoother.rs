@@ -27,7 +27,7 @@ use crate::error::{Error, Result};
 use crate::filter::{Ekf, Filter};
 use crate::math;
 use crate::navigator::{alignment_start, check_sample, initial_state, Output};
-use crate::state::{ImuSample, NavState, ATT, BA, BG, N15, POS, VEL};
+use crate::state::{ImuSample, NavState, Origin, ATT, BA, BG, N15, POS, VEL};
 
 /// What the forward pass keeps of one sample.
 #[derive(Debug, Clone)]
@@ -66,6 +66,21 @@ pub fn bytes_per_sample(n: usize) -> usize {
 /// covariance is not positive definite; [`Error::Config`] if the record's steps do not fit in
 /// memory.
 pub fn run(cfg: &Config, samples: &[ImuSample], stance: Option<&[bool]>) -> Result<Vec<Output>> {
+    run_from(cfg, samples, &[], stance)
+}
+
+/// [`run`] with each sample's [`Origin`] (`origins[k]` for `samples[k]`; missing ones are
+/// measured): a filled sample adds [`crate::config::FilledSamples`]' noise, as
+/// [`crate::navigator::Navigator::push_detected_from`] does.
+///
+/// # Errors
+/// As [`run`].
+pub fn run_from(
+    cfg: &Config,
+    samples: &[ImuSample],
+    origins: &[Origin],
+    stance: Option<&[bool]>,
+) -> Result<Vec<Output>> {
     cfg.validate()?;
     // The stance flags exactly as the navigator decides them.
     let mut det = StreamingDetector::new(&cfg.detector, cfg.gravity_m_s2, cfg.sample_period_s);
@@ -83,9 +98,10 @@ pub fn run(cfg: &Config, samples: &[ImuSample], stance: Option<&[bool]>) -> Resu
     let n_align = cfg.alignment_samples.min(samples.len() - from);
     let x0 = initial_state(cfg, samples[from..from + n_align].iter());
     let (rest, rest_flags) = (&samples[from..], &flags[from..]);
+    let rest_origins = origins.get(from..).unwrap_or(&[]);
     let mut out = match Filter::new(cfg, x0, samples[from]) {
-        Filter::Nine(f) => smooth(f, rest, rest_flags)?,
-        Filter::Fifteen(f) => smooth(f, rest, rest_flags)?,
+        Filter::Nine(f) => smooth(f, rest, rest_origins, rest_flags)?,
+        Filter::Fifteen(f) => smooth(f, rest, rest_origins, rest_flags)?,
     };
     if from > 0 {
         let start = out[0];
@@ -117,8 +133,18 @@ pub fn segment_len(n: usize) -> usize {
 /// Fewest samples in a segment of the backward pass.
 pub const MIN_SEGMENT: usize = 256;
 
-fn smooth<const N: usize>(f: Ekf<N>, samples: &[ImuSample], flags: &[bool]) -> Result<Vec<Output>> {
-    smooth_segments(f, samples, flags, segment_len(samples.len()))
+fn smooth<const N: usize>(
+    f: Ekf<N>,
+    samples: &[ImuSample],
+    origins: &[Origin],
+    flags: &[bool],
+) -> Result<Vec<Output>> {
+    smooth_segments(f, samples, origins, flags, segment_len(samples.len()))
+}
+
+/// The origin of sample `i` (measured where `origins` ends).
+fn origin(origins: &[Origin], i: usize) -> Origin {
+    origins.get(i).copied().unwrap_or_default()
 }
 
 /// The smoother with checkpoints: the forward pass keeps the filter only at the start of
@@ -130,6 +156,7 @@ fn smooth<const N: usize>(f: Ekf<N>, samples: &[ImuSample], flags: &[bool]) -> R
 fn smooth_segments<const N: usize>(
     f: Ekf<N>,
     samples: &[ImuSample],
+    origins: &[Origin],
     flags: &[bool],
     seg: usize,
 ) -> Result<Vec<Output>> {
@@ -152,7 +179,7 @@ fn smooth_segments<const N: usize>(
         if i % seg == 0 {
             checkpoints.push(fwd.clone());
         }
-        fwd.propagate_with_transition(u, &mut phi);
+        fwd.propagate_with_transition(u, origin(origins, i), &mut phi);
         if *st {
             fwd.stance_update(u)?;
         }
@@ -163,7 +190,7 @@ fn smooth_segments<const N: usize>(
     let mut carry: Option<Step<N>> = None;
     for (j, cp) in checkpoints.iter().enumerate().rev() {
         let (from, to) = (j * seg, ((j + 1) * seg).min(n));
-        let mut steps = replay(cp, samples, flags, from, to)?;
+        let mut steps = replay(cp, samples, origins, flags, from, to)?;
         if let Some(c) = carry.take() {
             steps.push(c);
         }
@@ -196,6 +223,7 @@ fn initial_step<const N: usize>(f: &Ekf<N>, samples: &[ImuSample], flags: &[bool
 fn replay<const N: usize>(
     cp: &Ekf<N>,
     samples: &[ImuSample],
+    origins: &[Origin],
     flags: &[bool],
     from: usize,
     to: usize,
@@ -211,7 +239,7 @@ fn replay<const N: usize>(
     };
     for i in start..to {
         let (u, st) = (&samples[i], flags[i]);
-        f.propagate_with_transition(u, &mut phi);
+        f.propagate_with_transition(u, origin(origins, i), &mut phi);
         let (x_pred, p_pred) = (*f.state(), *f.covariance());
         if st {
             f.stance_update(u)?;
@@ -332,8 +360,8 @@ mod tests {
                 let n_align = cfg.alignment_samples.min(samples.len());
                 let x0 = initial_state(&cfg, samples[..n_align].iter());
                 let by = |seg: usize| match Filter::new(&cfg, x0, samples[0]) {
-                    Filter::Nine(f) => smooth_segments(f, &samples, &flags, seg).unwrap(),
-                    Filter::Fifteen(f) => smooth_segments(f, &samples, &flags, seg).unwrap(),
+                    Filter::Nine(f) => smooth_segments(f, &samples, &[], &flags, seg).unwrap(),
+                    Filter::Fifteen(f) => smooth_segments(f, &samples, &[], &flags, seg).unwrap(),
                 };
                 let one = by(samples.len());
                 for seg in [1, 7, 256, samples.len() - 1] {
@@ -429,7 +457,7 @@ mod tests {
         };
         let mut phi = SMatrix::<f64, 15, 15>::zeros();
         for k in 1..s.len() {
-            f.propagate_with_transition(&s[k], &mut phi);
+            f.propagate_with_transition(&s[k], Origin::Measured, &mut phi);
             if flags[k] {
                 f.stance_update(&s[k]).unwrap();
             }

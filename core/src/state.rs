@@ -65,6 +65,20 @@ impl ImuSample {
     }
 }
 
+/// Where a sample came from: the sensor, or the reader's interpolation over lost samples.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+pub enum Origin {
+    /// Read from the sensor.
+    #[default]
+    Measured,
+    /// Interpolated by the reader across a gap of lost samples ([`crate::gaps`]); the filter
+    /// adds [`crate::config::FilledSamples`]' noise over it.
+    Filled {
+        /// The gap between the two rows read on either side (s).
+        gap_s: f64,
+    },
+}
+
 /// The total navigation state x of eq. (1b).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct NavState {

@@ -10,7 +10,7 @@ use std::path::Path;
 use nalgebra::Vector3;
 use zupt_core::config::Config;
 use zupt_core::navigator::Navigator;
-use zupt_core::{ImuSample, Output};
+use zupt_core::{ImuSample, Origin, Output};
 
 mod stats;
 mod summary;
@@ -89,10 +89,11 @@ pub fn stream(
                         .send(Ok(full))
                         .map_err(|_| Error::Invalid(String::new()))
                 };
-                let r = input.feed(|(s, st, truth)| {
-                    truths.push_back(truth);
+                let r = input.feed(|(s, st, truth, origin)| {
+                    truths.push_back((truth, origin));
                     det.push(s, st.filter(|_| external), |x, z| {
-                        batch.push((x, z, truths.pop_front().flatten()));
+                        let (t, o) = truths.pop_front().unwrap_or_default();
+                        batch.push((x, z, t, o));
                     });
                     if batch.len() >= BATCH {
                         send(&mut batch)?;
@@ -100,7 +101,10 @@ pub fn stream(
                     Ok(())
                 });
                 let r = r.map(|()| {
-                    det.finish(|x, z| batch.push((x, z, truths.pop_front().flatten())));
+                    det.finish(|x, z| {
+                        let (t, o) = truths.pop_front().unwrap_or_default();
+                        batch.push((x, z, t, o))
+                    });
                     batch
                 });
                 let _ = tx_in.send(r);
@@ -147,8 +151,8 @@ impl Outbox {
     }
 }
 
-/// A sample (SI, body frame) with its stance decision and true position.
-type Decided = (ImuSample, bool, Option<Vector3<f64>>);
+/// A sample (SI, body frame) with its stance decision, true position and origin.
+type Decided = (ImuSample, bool, Option<Vector3<f64>>, Origin);
 
 /// The navigator over the decided batches of the reader thread.
 fn navigate(
@@ -160,9 +164,9 @@ fn navigate(
 ) -> Result<()> {
     let mut nav = Navigator::new(cfg).map_err(est)?;
     for batch in rx {
-        for (s, st, truth) in batch? {
+        for (s, st, truth, origin) in batch? {
             stats.input(&s, truth);
-            nav.push_detected(s, st, |o| out.push(o, stats))
+            nav.push_detected_from(s, origin, st, |o| out.push(o, stats))
                 .map_err(est)?;
         }
         if out.stopped {
@@ -184,13 +188,16 @@ fn smooth_whole(
     est: &dyn Fn(zupt_core::Error) -> Error,
 ) -> Result<()> {
     let (mut samples, mut stance) = (Vec::with_capacity(input.n), Vec::new());
-    input.feed(|(s, st, truth)| {
+    let mut origins = Vec::with_capacity(input.n);
+    input.feed(|(s, st, truth, origin)| {
         stats.input(&s, truth);
         samples.push(s);
         stance.push(st.unwrap_or(false));
+        origins.push(origin);
         Ok::<(), Error>(())
     })?;
-    let res = zupt_core::smoother::run(cfg, &samples, external.then_some(&stance[..]));
+    let res =
+        zupt_core::smoother::run_from(cfg, &samples, &origins, external.then_some(&stance[..]));
     for o in &res.map_err(est)? {
         out.push(o, stats);
     }

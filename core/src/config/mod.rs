@@ -250,6 +250,36 @@ impl Default for Clipping {
     }
 }
 
+/// Propagation over samples the reader filled in ([`crate::gaps`]): a lost sample replaced by
+/// the straight line between its neighbours has lost the part of the motion that bent away from
+/// that line, as a clipped sample has, so the time update over it adds noise along the motion
+/// (`Ekf`'s `add_fill_noise`). A motion of frequency f departs from the chord across a gap T
+/// by up to the fraction k = (2πf)² T² / 8 of its size (capped at 1): 1 % over a 16 ms gap,
+/// 44 % over 0.1 s at 3 Hz. So a logger's short losses change little and a swing's missing
+/// tenth of a second is mostly left to the next ZUPT, instead of being taken for a tilt that
+/// costs height stride after stride (docs/RESULTS.md, "Lost samples").
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct FilledSamples {
+    /// The highest frequency of the foot's motion the noise assumes (Hz); 0 adds none.
+    /// Default [`FILLED_BANDWIDTH_HZ`].
+    pub bandwidth_hz: f64,
+}
+
+/// Default [`FilledSamples::bandwidth_hz`]: 3 Hz. A physical value, not fitted: a walking
+/// stride lasts about 1.1 s and its swing 0.4 s, so the swing's rate and acceleration are a
+/// few half-waves of 2–4 Hz; the heel strike's higher frequencies fall in a stance, where the
+/// ZUPT takes any error back.
+pub const FILLED_BANDWIDTH_HZ: f64 = 3.0;
+
+impl Default for FilledSamples {
+    fn default() -> Self {
+        Self {
+            bandwidth_hz: FILLED_BANDWIDTH_HZ,
+        }
+    }
+}
+
 /// Share of the range at which a sample counts as clipped: averaging decimation puts a block
 /// that clipped only in part just below the range.
 pub const CLIP_FRACTION: f64 = 0.99;
@@ -343,6 +373,9 @@ pub struct Config {
     pub initial_sigma: InitialSigma,
     /// Clipping-aware propagation (off by default).
     pub clipping: Clipping,
+    /// Propagation over samples the reader filled in (on by default; it changes nothing on a
+    /// record without lost samples).
+    pub filled_samples: FilledSamples,
     /// Initial heading (rad, from North towards East).
     pub initial_heading_rad: f64,
     /// Number of samples whose mean specific force gives the initial roll and pitch.
@@ -378,6 +411,7 @@ impl Default for Config {
             process_noise: ProcessNoise::default(),
             initial_sigma: InitialSigma::default(),
             clipping: Clipping::default(),
+            filled_samples: FilledSamples::default(),
             initial_heading_rad: 0.0,
             alignment_samples: 20,
             openshoe_bias_zeroing: false,
@@ -584,6 +618,10 @@ impl Config {
         }
         nonneg("clipping.acc_sigma_m_s2", c.acc_sigma_m_s2)?;
         nonneg("clipping.gyro_sigma_rad_s", c.gyro_sigma_rad_s)?;
+        nonneg(
+            "filled_samples.bandwidth_hz",
+            self.filled_samples.bandwidth_hz,
+        )?;
         nonneg("initial_sigma.acc_bias_m_s2", s.acc_bias_m_s2)?;
         nonneg("initial_sigma.gyro_bias_rad_s", s.gyro_bias_rad_s)?;
         if !self.initial_heading_rad.is_finite() {

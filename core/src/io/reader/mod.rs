@@ -22,7 +22,7 @@
 //! let source = Source::new("walk.csv".as_ref())?;
 //! let prepared = Prepared::csv(source, Format::Csv, &InputSpec::default())?;
 //! let mut n = 0;
-//! prepared.feed(|(sample, _stance, _truth)| -> zupt_core::Result<()> {
+//! prepared.feed(|(sample, _stance, _truth, _origin)| -> zupt_core::Result<()> {
 //!     n += 1; // sample: SI units (m/s², rad/s), the IMU's body frame
 //!     Ok(())
 //! })?;
@@ -248,7 +248,7 @@ mod tests {
             "{:?}",
             rec.warnings
         );
-        let streamed = Prepared::csv(
+        let prepared = Prepared::csv(
             Source::Memory {
                 label: p.to_path_buf(),
                 bytes: text.into_bytes(),
@@ -256,10 +256,26 @@ mod tests {
             Format::Csv,
             &Default::default(),
         )
-        .unwrap()
-        .collect()
         .unwrap();
+        let streamed = prepared.collect().unwrap();
         assert_eq!(streamed.samples, rec.samples);
+        // The three filled samples reach the filter as filled, with the gap they stand in.
+        let mut origins = Vec::new();
+        prepared
+            .feed(|(_, _, _, o)| -> Result<()> {
+                origins.push(o);
+                Ok(())
+            })
+            .unwrap();
+        for (k, o) in origins.iter().enumerate() {
+            match (k, o) {
+                (40..=42, crate::Origin::Filled { gap_s }) => {
+                    assert!((gap_s - 0.04).abs() < 1e-9, "{k}: {o:?}, the gap is 0.04 s")
+                }
+                (40..=42, _) => panic!("sample {k} was filled: {o:?}"),
+                (_, o) => assert_eq!(*o, crate::Origin::Measured, "sample {k}"),
+            }
+        }
     }
 
     /// A gap longer than the default fill (0.15 s) is an error naming the line after it.

@@ -11,6 +11,7 @@ use crate::gaps::Clock;
 use crate::input;
 use crate::io::csv::CsvReader;
 use crate::io::{self, Format};
+use crate::state::Origin;
 use crate::ImuSample;
 
 /// Under `--rate`, a jump of the time stamps longer than this (s) is a warning: no burst of a
@@ -18,8 +19,8 @@ use crate::ImuSample;
 pub const FORCED_GAP_WARN_S: f64 = 1.0;
 
 /// One row of pass 2: the sample (SI, body frame), its stance flag and true position if the
-/// file has them.
-pub type FedRow = (ImuSample, Option<bool>, Option<Vector3<f64>>);
+/// file has them, and whether it was read or filled in across lost samples.
+pub type FedRow = (ImuSample, Option<bool>, Option<Vector3<f64>>, Origin);
 
 /// A whole input in memory ([`Prepared::collect`]).
 #[derive(Debug, Clone, Default)]
@@ -344,7 +345,7 @@ impl Prepared {
             stance: self.has_stance.then(|| Vec::with_capacity(self.n)),
             truth_pos_m: self.has_truth.then(|| Vec::with_capacity(self.n)),
         };
-        self.feed_lines(|line, (s, st, tr)| {
+        self.feed_lines(|line, (s, st, tr, _)| {
             c.samples.push(s);
             if let Some(l) = lines.as_mut() {
                 l.push(line);
@@ -389,6 +390,7 @@ impl Prepared {
                             *s,
                             rec.stance.as_ref().map(|z| z[k]),
                             rec.truth_pos_m.as_ref().map(|p| p[k]),
+                            Origin::Measured,
                         ),
                     )?;
                 }
@@ -398,7 +400,7 @@ impl Prepared {
                 let label = source.label();
                 let mut rows = io::openshoe::OpenshoeRows::new(label, source.open()?);
                 while let Some((ln, s)) = rows.next_row()? {
-                    f(ln, (s, None, None))?;
+                    f(ln, (s, None, None, Origin::Measured))?;
                 }
                 Ok(())
             }
@@ -424,6 +426,7 @@ impl Prepared {
                 // `i` counts the samples given to `f`, filled ones included: the forced time
                 // base runs on through a gap.
                 let (mut i, mut prev) = (0usize, None);
+                let mut fill_prev = None::<f64>;
                 while let Some(row) = r.next_row()? {
                     let mut s = transform.apply(i, &row.sample);
                     io::plausible(label, row.line, &s)?;
@@ -442,6 +445,9 @@ impl Prepared {
                     }
                     if let Some(g) = &mut filler {
                         let stamp = transform.stamp_s(row.sample.t_s);
+                        // The gap a filled sample stands in (s, the stamps' clock).
+                        let gap_s = fill_prev.map_or(0.0, |p| stamp - p);
+                        fill_prev = Some(stamp);
                         let r: std::result::Result<(), E> = g.push(
                             label,
                             row.line,
@@ -455,7 +461,8 @@ impl Prepared {
                                 } else {
                                     x.t_s
                                 };
-                                f(row.line, (ImuSample { t_s, ..x }, st, tr))?;
+                                let filled = Origin::Filled { gap_s };
+                                f(row.line, (ImuSample { t_s, ..x }, st, tr, filled))?;
                                 i += 1;
                                 Ok(())
                             },
@@ -466,7 +473,7 @@ impl Prepared {
                             s.t_s = transform.time(i, 0.0);
                         }
                     }
-                    f(row.line, (s, row.stance, row.truth_pos_m))?;
+                    f(row.line, (s, row.stance, row.truth_pos_m, Origin::Measured))?;
                     i += 1;
                 }
                 *self.longest_stamp_gap.lock().expect("lock") = longest;
