@@ -127,6 +127,7 @@ def main():
             ("`--variant 1` (adaptive detector, OpenShoe's noise)", ["--variant", "1"]),
             ("default (`zupt run`, no flag)", []),
             ("default, isotropic acc noise (`acc_vertical_m_s2 = 1.5`)", cfg("[process_noise]\nacc_vertical_m_s2 = 1.5\n")),
+            ("default `--smooth` (RTS smoother)", ["--smooth"]),
             ("default `--height-hold level`", ["--height-hold", "level"]),
             ("default `--height-hold auto`", ["--height-hold", "auto"]),
             ("default, `force_attitude = \"midpoint\"`", cfg('force_attitude = "midpoint"\n')),

@@ -394,7 +394,7 @@ pub fn prepare(plan: &Plan) -> Result<Loaded> {
             };
             let format = plan.format.unwrap_or(Format::Csv);
             Loaded {
-                prepared: Prepared::csv(source, format, spec)?,
+                prepared: Prepared::open(source, format, spec)?,
                 label: label.clone(),
                 simulated: None,
             }
@@ -406,14 +406,8 @@ pub fn prepare(plan: &Plan) -> Result<Loaded> {
                 Some(f) => f,
                 None => io::sniff_text(&source.head()?),
             };
-            let prepared = if format == Format::Openshoe {
-                io::refuse_openshoe_declarations(&label, spec)?;
-                Prepared::openshoe(source)?
-            } else {
-                Prepared::csv(source, format, spec)?
-            };
             Loaded {
-                prepared,
+                prepared: Prepared::open(source, format, spec)?,
                 label,
                 simulated: None,
             }

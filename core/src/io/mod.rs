@@ -195,25 +195,7 @@ pub fn read_with(path: &Path, format: Format, spec: &InputSpec) -> Result<Record
     if format == Format::Sensorlogger {
         return sensorlogger::read(path, spec);
     }
-    prepare(reader::Source::File(path.to_path_buf()), format, spec)?.to_record(path)
-}
-
-/// Pass 1 of [`reader::Prepared`] over `source` in `format` (OpenShoe's own reader, or the
-/// delimited one with `spec`).
-fn prepare(source: reader::Source, format: Format, spec: &InputSpec) -> Result<reader::Prepared> {
-    match format {
-        Format::Sensorlogger => Err(perr(
-            source.label(),
-            0,
-            "format",
-            "a Sensor Logger export is a directory or a zip of CSV files, not one text: give its path (crate::io::sensorlogger::read)",
-        )),
-        Format::Openshoe => {
-            refuse_openshoe_declarations(source.label(), spec)?;
-            reader::Prepared::openshoe(source)
-        }
-        _ => reader::Prepared::csv(source, format, spec),
-    }
+    reader::Prepared::open(reader::Source::File(path.to_path_buf()), format, spec)?.to_record(path)
 }
 
 /// OpenShoe's `data_inert.txt` has its own layout, units and clock: a declaration the reader
@@ -261,7 +243,7 @@ pub fn parse_text(path: &Path, text: &str, format: Format, spec: &InputSpec) -> 
         label: path.to_path_buf(),
         bytes: text.as_bytes().to_vec(),
     };
-    prepare(source, format, spec)?.to_record(path)
+    reader::Prepared::open(source, format, spec)?.to_record(path)
 }
 
 /// Guess the format of a file from its contents.

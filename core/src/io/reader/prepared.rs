@@ -84,6 +84,31 @@ enum Kind {
 }
 
 impl Prepared {
+    /// Pass 1 over `source` in `format`: OpenShoe's `data_inert.txt` with its own reader (a
+    /// declaration it would not use is refused, naming its flag), anything else delimited with
+    /// the user's declarations ([`Prepared::csv`]). What `zupt run`, [`io::read_with`] and the
+    /// engine open a file with.
+    ///
+    /// # Errors
+    /// [`Error::Parse`] for a Sensor Logger format (a directory or zip, not one text: see
+    /// [`io::sensorlogger::read`]) or a declaration OpenShoe's layout refuses; the reader's
+    /// errors.
+    pub fn open(source: Source, format: Format, user: &input::InputSpec) -> Result<Self> {
+        match format {
+            Format::Sensorlogger => Err(io::perr(
+                source.label(),
+                0,
+                "format",
+                "a Sensor Logger export is a directory or a zip of CSV files, not one text: give its path (crate::io::sensorlogger::read)",
+            )),
+            Format::Openshoe => {
+                io::refuse_openshoe_declarations(source.label(), user)?;
+                Self::openshoe(source)
+            }
+            _ => Self::csv(source, format, user),
+        }
+    }
+
     /// Pass 1 over a delimited `source` in `format` with the user's declarations; a regular
     /// file of [`PARALLEL_SCAN_BYTES`] or more is scanned in two halves at once
     /// ([`Prepared::csv_with`]).
