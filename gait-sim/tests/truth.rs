@@ -270,7 +270,7 @@ fn contact_lasts_the_planned_stance() {
 
 /// The gait follows its speed: walking at the reference speed is the default gait; faster
 /// walking takes longer and quicker strides with less stance; running has a flight phase
-/// (stance under half the stride) and 0.2–0.32 s of contact; speeds outside the ranges are
+/// (stance under half the stride) and 0.2–0.3 s of contact; speeds outside the ranges are
 /// refused. A 3 m/s run simulates and moves at its speed.
 #[test]
 fn gait_follows_speed() {
@@ -292,7 +292,7 @@ fn gait_follows_speed() {
         let contact = r.stance_fraction * r.stride_period_s;
         assert!(r.stance_fraction < 0.5, "{v} m/s: no flight phase");
         assert!(
-            (0.2..=0.32 + 1e-9).contains(&contact),
+            (0.2..=0.3).contains(&contact),
             "{v} m/s: {contact} s of stance"
         );
         assert!((r.stride_length_m / r.stride_period_s - v).abs() < 1e-12);
@@ -314,15 +314,54 @@ fn gait_follows_speed() {
     );
 }
 
+/// The heel's impact speed follows the gait: a walk at any speed keeps harshness's 0.3–1.0 m/s
+/// (0.65 m/s at 0.5); a run adds the body's fall over each step's flight, g·t_f / 2; an
+/// explicit `impact_speed_m_s` is taken as given.
+#[test]
+fn impact_speed_follows_the_gait() {
+    use gait::GaitKind::{Run, Walk};
+    let d = GaitParams::default();
+    // The bits of the harshness's rule: every walk is unchanged.
+    let walk = 0.3 + 0.7 * d.harshness;
+    assert_eq!(d.impact_speed(), walk);
+    for v in [0.5, 1.3 / 1.1, 2.0] {
+        assert_eq!(d.at_speed(Walk, v).unwrap().impact_speed(), walk, "{v} m/s");
+    }
+    for v in [2.5, 4.0] {
+        let r = d.at_speed(Run, v).unwrap();
+        let flight = r.stride_period_s / 2.0 - r.stance_fraction * r.stride_period_s;
+        assert!(flight > 0.05, "{v} m/s: a flight phase");
+        let want = walk + gait::GRAVITY * flight / 2.0;
+        assert!((r.impact_speed() - want).abs() < 1e-12, "{v} m/s");
+        // 0.35 and 0.55 m/s of fall at 2.5 and 4 m/s.
+        assert!((0.95..1.25).contains(&r.impact_speed()), "{v} m/s: {}", r.impact_speed());
+    }
+    let given = GaitParams {
+        impact_speed_m_s: Some(0.4),
+        ..d.at_speed(Run, 4.0).unwrap()
+    };
+    assert_eq!(given.impact_speed(), 0.4);
+}
+
 /// The sole is compliant under the toe as under the heel: running at 4 m/s (0.2 s of contact,
-/// a 33 ms loading) lands below 20 g at harshness 0.5, and no phase of the stance exceeds it.
-/// (With a rigid toe ball the forefoot slapped the ground at the end of the loading: 58 g at
-/// 4 m/s, 104 g with a flat-footed landing.)
+/// a 33 ms loading) lands below 20 g with the walk's heel at harshness 0.5 (0.65 m/s; a run's
+/// own impact speed adds its flight's fall, [`GaitParams::impact_speed`]), and no phase of the
+/// stance exceeds it. (With a rigid toe ball the forefoot slapped the ground at the end of the
+/// loading: 58 g at 4 m/s, 104 g with a flat-footed landing.) With the run's own 1.19 m/s the
+/// heel strike reaches about 26 g, and the forefoot's phases stay below it.
 #[test]
 fn running_lands_on_a_compliant_sole() {
-    let g = GaitParams::default()
+    let run = GaitParams::default()
         .at_speed(gait::GaitKind::Run, 4.0)
         .unwrap();
+    let g = GaitParams {
+        impact_speed_m_s: Some(0.65),
+        ..run
+    };
+    let own = straight_walk(&run, 4).stats.phase_peaks_g;
+    for v in [own.loading, own.foot_flat, own.heel_off, own.toe_off] {
+        assert!(v < own.heel_strike, "{own:?}");
+    }
     let pk = straight_walk(&g, 4).stats.phase_peaks_g;
     for (name, v) in [
         ("heel strike", pk.heel_strike),

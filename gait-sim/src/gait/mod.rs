@@ -60,7 +60,8 @@ pub const fn imu_seed_of(seed: u64) -> u64 {
 pub const MAX_WALK_S: f64 = 7200.0;
 
 /// Gait parameters, each with its unit. `harshness` in 0..1 sets the heel-pad natural frequency
-/// (10–25 Hz) and the impact speed (0.3–1.0 m/s) unless they are given explicitly.
+/// (10–25 Hz) and the impact speed (0.3–1.0 m/s, more in a run: [`GaitParams::impact_speed`])
+/// unless they are given explicitly.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct GaitParams {
@@ -243,9 +244,17 @@ impl GaitParams {
             .to_degrees()
     }
 
-    /// Heel impact speed (m/s).
+    /// Heel impact speed (m/s, vertical, down): [`GaitParams::impact_speed_m_s`] when given,
+    /// else `0.3 + 0.7·harshness` (0.3–1.0 m/s), plus, in a run, the body's fall over each
+    /// step's flight, g·t_flight / 2 with t_flight = stride period / 2 − contact time (zero
+    /// while walking, which has no flight): about 0.35 m/s at 2.5 m/s and 0.55 m/s at 4 m/s
+    /// ([`GaitParams::at_speed`]). The walking heel's speed is not scaled with the gait.
     pub fn impact_speed(&self) -> f64 {
-        self.impact_speed_m_s.unwrap_or(0.3 + 0.7 * self.harshness)
+        if let Some(v) = self.impact_speed_m_s {
+            return v;
+        }
+        let flight_s = (0.5 - self.stance_fraction) * self.stride_period_s;
+        0.3 + 0.7 * self.harshness + GRAVITY * flight_s.max(0.0) / 2.0
     }
     /// Check ranges.
     ///
@@ -618,9 +627,17 @@ const WALK_V0_M_S: f64 = 1.3 / 1.1;
 /// Exponent of stride length over speed in walking: Kuo (2001) finds preferred step length
 /// ∝ v^0.42 in Grieve's data.
 const WALK_LENGTH_EXPONENT: f64 = 0.42;
-/// Ground-contact length of running (m): contact time ≈ L_c / v falls inversely with speed
-/// (Weyand et al. 2000); 0.8 m gives 0.32 s at 2.5 m/s and 0.20 s at 4 m/s.
-const RUN_CONTACT_LENGTH_M: f64 = 0.8;
+/// Ground-contact time of running at [`RUN_SPEED_M_S`]'s lower end (s).
+const RUN_CONTACT_S: f64 = 0.28;
+/// Exponent of running's contact time over speed: `t_c = RUN_CONTACT_S·(2.5 m/s / v)^0.5`.
+/// Contact time falls with speed more slowly than 1/v (Weyand et al. 2000: the contact length
+/// L_c = v·t_c grows as the leg sweeps a wider angle), from about 0.28–0.30 s at 2.5 m/s to
+/// 0.20–0.23 s at 4 m/s in recreational runners; the published fits put the exponent between
+/// about 0.5 and 0.8, and 0.5 was taken because the simulated toe leaves 15–20 ms before the
+/// planned toe off at 3–4 m/s (docs/RESULTS.md, "Simulated walks"), so the measured contact
+/// stays in 0.2–0.3 s: 0.28, 0.26, 0.24 and 0.22 s planned at 2.5, 3, 3.5 and 4 m/s
+/// (L_c 0.70–0.89 m).
+const RUN_CONTACT_EXPONENT: f64 = 0.5;
 
 impl GaitParams {
     /// The gait at `speed_m_s` (m/s) for `kind`, other parameters kept. Relations to speed:
@@ -630,8 +647,9 @@ impl GaitParams {
     ///   (stance is about 60 % of the cycle at preferred speed and shortens as walking
     ///   speeds up; an assumed linear slope, not fitted to data);
     /// - running: stride frequency `1.3 + 0.05·v` Hz (cadence rises little; runners speed up
-    ///   mostly by longer strides), contact time `0.8 m / v` (Weyand et al. 2000), so the
-    ///   stance fraction falls from 0.47 to 0.30 over 2.5–4 m/s and there is a flight phase;
+    ///   mostly by longer strides), contact time `0.28 s·(2.5 m/s / v)^0.5` (see
+    ///   `RUN_CONTACT_EXPONENT`), so the stance fraction falls from 0.40 to 0.33 over
+    ///   2.5–4 m/s and there is a flight phase;
     ///   heel-strike pitch 10° (a flatter, mid-foot landing).
     ///
     /// # Errors
@@ -665,7 +683,8 @@ impl GaitParams {
             GaitKind::Run => {
                 g.stride_period_s = 1.0 / (1.3 + 0.05 * v);
                 g.stride_length_m = v * g.stride_period_s;
-                g.stance_fraction = RUN_CONTACT_LENGTH_M / v / g.stride_period_s;
+                let contact_s = RUN_CONTACT_S * (RUN_SPEED_M_S.0 / v).ppowf(RUN_CONTACT_EXPONENT);
+                g.stance_fraction = contact_s / g.stride_period_s;
                 g.heel_strike_pitch_deg = 10.0;
             }
         }
