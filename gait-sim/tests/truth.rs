@@ -334,7 +334,11 @@ fn impact_speed_follows_the_gait() {
         let want = walk + gait::GRAVITY * flight / 2.0;
         assert!((r.impact_speed() - want).abs() < 1e-12, "{v} m/s");
         // 0.35 and 0.55 m/s of fall at 2.5 and 4 m/s.
-        assert!((0.95..1.25).contains(&r.impact_speed()), "{v} m/s: {}", r.impact_speed());
+        assert!(
+            (0.95..1.25).contains(&r.impact_speed()),
+            "{v} m/s: {}",
+            r.impact_speed()
+        );
     }
     let given = GaitParams {
         impact_speed_m_s: Some(0.4),
