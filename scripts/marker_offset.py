@@ -29,6 +29,9 @@ import subprocess
 import sys
 import tempfile
 
+sys.path.insert(0, os.path.dirname(__file__))
+from strides_truth import parse_args  # noqa: E402
+
 TEST = "2017-11-22-11-23-25"
 
 
@@ -77,14 +80,7 @@ def least_squares(cols, y):
 
 
 def main():
-    args = sys.argv[1:]
-    extra = []
-    if "--" in args:
-        i = args.index("--")
-        args, extra = args[:i], args[i + 1 :]
-    zupt = args[0]
-    here = os.path.dirname(__file__)
-    data = args[args.index("--data") + 1] if "--data" in args else os.path.join(here, "..", "..", "shared", "data")
+    zupt, data, extra = parse_args(sys.argv[1:])
     train = sorted(json.load(open(os.path.join(data, "pyshoe-vicon-train", "index.json"))))
     trials = [(TEST, os.path.join(data, "pyshoe-vicon", TEST + ".csv"))]
     trials += [(k, os.path.join(data, "pyshoe-vicon-train", k + ".csv")) for k in train]

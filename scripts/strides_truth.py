@@ -14,31 +14,43 @@ import os
 import subprocess
 import sys
 
-args = sys.argv[1:]
-extra = []
-if "--" in args:
-    i = args.index("--")
-    args, extra = args[:i], args[i + 1 :]
-zupt = args[0]
-data = args[args.index("--data") + 1] if "--data" in args else os.path.join(os.path.dirname(__file__), "..", "..", "shared", "data")
-trials = [os.path.join(data, "pyshoe-vicon", "2017-11-22-11-23-25.csv")] + [
-    os.path.join(data, "pyshoe-vicon-train", k + ".csv")
-    for k in sorted(json.load(open(os.path.join(data, "pyshoe-vicon-train", "index.json"))))
-]
-print("| trial | strides | stance phases (detector's) | true length median (m) | abs. length error median (m) | rel. length error median | abs. height-change error median (m) |")
-print("|---|---|---|---|---|---|---|")
-rels = []
-for p in trials:
-    r = subprocess.run([zupt, "run", "--input", p, "--summary-json"] + extra, capture_output=True, text=True)
-    if r.returncode != 0:
-        sys.exit(r.stderr)
-    j = json.loads(r.stdout)
-    s, t = j["strides"], j["strides"]["truth"]
-    rels.append(t["length_rel_error_median"])
-    name = os.path.basename(p)[:-4] + (" (test)" if "pyshoe-vicon/" in p else "")
-    print(
-        f"| {name} | {s['count']} | {s['stance_phases']} ({j['stance_count']}) | {t['length_median_m']:.3f} | "
-        f"{t['length_abs_error_median_m']:.3f} | {100 * t['length_rel_error_median']:.1f} % | {t['height_change_abs_error_median_m']:.3f} |"
-    )
-rels.sort()
-print(f"| **median over trials** | | | | | **{100 * rels[len(rels) // 2]:.1f} %** | |")
+
+def parse_args(argv):
+    """`ZUPT [--data DIR] [-- ZUPT RUN FLAGS]`: the binary, the data directory and the flags
+    passed on to `zupt run` (also scripts/marker_offset.py's command line)."""
+    args, extra = argv, []
+    if "--" in args:
+        i = args.index("--")
+        args, extra = args[:i], args[i + 1 :]
+    here = os.path.dirname(__file__)
+    data = args[args.index("--data") + 1] if "--data" in args else os.path.join(here, "..", "..", "shared", "data")
+    return args[0], data, extra
+
+
+def main():
+    zupt, data, extra = parse_args(sys.argv[1:])
+    trials = [os.path.join(data, "pyshoe-vicon", "2017-11-22-11-23-25.csv")] + [
+        os.path.join(data, "pyshoe-vicon-train", k + ".csv")
+        for k in sorted(json.load(open(os.path.join(data, "pyshoe-vicon-train", "index.json"))))
+    ]
+    print("| trial | strides | stance phases (detector's) | true length median (m) | abs. length error median (m) | rel. length error median | abs. height-change error median (m) |")
+    print("|---|---|---|---|---|---|---|")
+    rels = []
+    for p in trials:
+        r = subprocess.run([zupt, "run", "--input", p, "--summary-json"] + extra, capture_output=True, text=True)
+        if r.returncode != 0:
+            sys.exit(r.stderr)
+        j = json.loads(r.stdout)
+        s, t = j["strides"], j["strides"]["truth"]
+        rels.append(t["length_rel_error_median"])
+        name = os.path.basename(p)[:-4] + (" (test)" if "pyshoe-vicon/" in p else "")
+        print(
+            f"| {name} | {s['count']} | {s['stance_phases']} ({j['stance_count']}) | {t['length_median_m']:.3f} | "
+            f"{t['length_abs_error_median_m']:.3f} | {100 * t['length_rel_error_median']:.1f} % | {t['height_change_abs_error_median_m']:.3f} |"
+        )
+    rels.sort()
+    print(f"| **median over trials** | | | | | **{100 * rels[len(rels) // 2]:.1f} %** | |")
+
+
+if __name__ == "__main__":
+    main()
