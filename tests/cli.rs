@@ -59,8 +59,7 @@ fn variants_lists_seven() {
 
 #[test]
 fn errors_go_to_stderr_with_nonzero_exit() {
-    let dir = std::env::temp_dir().join(format!("zupt-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::temp_dir("cli");
     let bad = dir.join("bad.csv");
     std::fs::write(
         &bad,
@@ -81,8 +80,7 @@ fn errors_go_to_stderr_with_nonzero_exit() {
 
 #[test]
 fn run_writes_csv_and_refuses_to_overwrite() {
-    let dir = std::env::temp_dir().join(format!("zupt-cli-run-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::temp_dir("cli-run");
     let input = dir.join("still.csv");
     let mut s = String::from("t_s,ax,ay,az,gx,gy,gz\n");
     for k in 0..300 {
@@ -128,8 +126,8 @@ fn run_writes_csv_and_refuses_to_overwrite() {
 /// `zupt run --input DIR` reads it and reports the checkpoint metrics with their contract keys.
 #[test]
 fn simulate_then_run_directory() {
-    let dir = std::env::temp_dir().join(format!("zupt-cli-sim-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let scratch = common::temp_dir("cli-sim");
+    let dir = scratch.join("walk");
     let sim = |extra: &[&str]| {
         zupt()
             .args([

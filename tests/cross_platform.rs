@@ -223,10 +223,14 @@ fn three_runs_of(
 
 /// The C hosts built for the three platforms and one wine prefix, made once and shared by
 /// every test of this file (each built its own, and started a wine prefix of its own, before).
+/// They live in cargo's scratch directory for integration tests (`target/tmp`), remade by
+/// each run: a static is never dropped, so a directory under /tmp would outlive every run.
 fn hosts(t: &Tools) -> &'static Path {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
     DIR.get_or_init(|| {
-        let dir = common::temp_dir("cross_hosts");
+        let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("cross_hosts");
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
         build_hosts(t, &dir);
         // The prefix is made here, by one wine process (a host without arguments prints its
         // usage), before the tests start theirs.

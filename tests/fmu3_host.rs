@@ -538,9 +538,7 @@ fn log_calls_under_fmi3_names() {
 /// (terminateSimulation) when the walk has ended.
 #[test]
 fn gaitsim_through_fmi3_equals_zupt_simulate() {
-    let dir = std::env::temp_dir().join(format!("zupt-fmi3-gait-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::temp_dir("fmi3-gait");
     let toml = dir.join("custom.toml");
     std::fs::write(
         &toml,

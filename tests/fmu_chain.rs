@@ -88,8 +88,8 @@ fn instantiate(a: &Api, guid: &str) -> Comp {
 /// `samples` output names, to the bit, and GaitSim's samples are `zupt simulate`'s.
 #[test]
 fn gaitsim_then_estimator_is_zupt_simulate_then_zupt_run() {
-    let dir = std::env::temp_dir().join(format!("zupt-chain-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let scratch = common::temp_dir("chain");
+    let dir = scratch.join("walk");
     let zupt = env!("CARGO_BIN_EXE_zupt");
     let st = Command::new(zupt)
         .args([

@@ -75,7 +75,8 @@ fn a_signal_removes_the_partial_output() {
 /// behind does not make the directory "not empty".
 #[test]
 fn a_directory_being_written_is_refused() {
-    let dir = temp_dir("locked").join("sim");
+    let scratch = temp_dir("locked");
+    let dir = scratch.join("sim");
     std::fs::create_dir_all(&dir).unwrap();
     let lock = std::fs::File::create(dir.join(".zupt.lock")).unwrap();
     lock.lock().unwrap();

@@ -6,14 +6,28 @@ use std::path::{Path, PathBuf};
 mod common;
 use common::zupt;
 
+/// This file's scratch directory, in cargo's directory for integration tests (`target/tmp`):
+/// emptied once when the first test asks, so one run's outputs stay for reading and the next
+/// run's replace them (none accumulate).
+fn scratch() -> &'static Path {
+    static DIR: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    DIR.get_or_init(|| {
+        let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join("montecarlo");
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    })
+}
+
+/// A path that does not exist yet, for one output directory.
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("zupt-mc-{}-{name}", std::process::id()));
+    let d = scratch().join(name);
     let _ = std::fs::remove_dir_all(&d);
     d
 }
 
 fn config() -> PathBuf {
-    let p = std::env::temp_dir().join(format!("zupt-mc-{}.toml", std::process::id()));
+    let p = scratch().join("config.toml");
     std::fs::write(&p, "trials = 3\nvariants = [1, 2, 4]\nscenario = \"straight\"\nseed = 7\n[scenario_params]\nstrides = 3\n").unwrap();
     p
 }

@@ -27,6 +27,25 @@ def read_openshoe():
     return a
 
 
+@pytest.fixture(scope="session", autouse=True)
+def _scratch_in_pytest_basetemp(tmp_path_factory):
+    """The hosts' own scratch files (fmpy's, libcosim's and Ecos's unpacked FMUs and SSPs, the
+    doctests' directories) go under pytest's base directory, which keeps the last three runs,
+    instead of piling up in the system's temporary directory."""
+    import tempfile
+
+    scratch = tmp_path_factory.mktemp("scratch")
+    old_dir, old_env = tempfile.tempdir, os.environ.get("TMPDIR")
+    tempfile.tempdir = str(scratch)
+    os.environ["TMPDIR"] = str(scratch)
+    yield
+    tempfile.tempdir = old_dir
+    if old_env is None:
+        os.environ.pop("TMPDIR", None)
+    else:
+        os.environ["TMPDIR"] = old_env
+
+
 @pytest.fixture(scope="session")
 def fmu_path():
     assert FMU.exists(), f"{FMU} missing: run `cargo xtask fmu` first"
