@@ -10,10 +10,14 @@ took() { echo "[scripts/test.sh] $1: $((SECONDS - t0)) s" >&2; t0=$SECONDS; }
 if [ ! -x .venv/bin/python ]; then
   python3 -m venv .venv
 fi
-.venv/bin/python -m pip install --quiet --disable-pip-version-check -r tests/python/requirements.txt
-took "test venv"
+# The venv's packages download and unpack while the release build compiles (network and disk
+# against CPU); cargo-zigbuild, which the FMU step needs, is one of them.
+.venv/bin/python -m pip install --quiet --disable-pip-version-check -r tests/python/requirements.txt &
+pip_pid=$!
 cargo build --release --workspace --bins
 took "release build"
+wait "$pip_pid"
+took "test venv (what was left of it)"
 cargo xtask fmu
 took "FMUs (every platform)"
 # The Python package (abi3 wheel, PyO3 + maturin) into the test venv.
