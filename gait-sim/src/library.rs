@@ -140,11 +140,14 @@ impl WalkLibrary {
         std::fs::create_dir_all(dir).map_err(|e| io_error(dir, &e))?;
         let marker = dir.join(MARKER);
         if !marker.exists() {
-            let empty = std::fs::read_dir(dir)
+            // Another process may be creating this library at this moment: the marker it has
+            // just made is not a foreign file. Its entries come after its marker, so a
+            // directory holding anything else still has no marker only if it is foreign.
+            let others = std::fs::read_dir(dir)
                 .map_err(|e| io_error(dir, &e))?
-                .next()
-                .is_none();
-            if !empty {
+                .filter_map(|e| e.ok())
+                .any(|e| e.file_name() != MARKER);
+            if others && !marker.exists() {
                 return Err(Error::Io {
                     path: dir.to_path_buf(),
                     message: format!(
@@ -152,7 +155,18 @@ impl WalkLibrary {
                     ),
                 });
             }
-            std::fs::write(&marker, "zupt walk library\n").map_err(|e| io_error(&marker, &e))?;
+            // One process makes the marker; the others find it made.
+            match std::fs::OpenOptions::new()
+                .write(true)
+                .create_new(true)
+                .open(&marker)
+            {
+                Ok(mut f) => f
+                    .write_all(b"zupt walk library\n")
+                    .map_err(|e| io_error(&marker, &e))?,
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
+                Err(e) => return Err(io_error(&marker, &e)),
+            }
         }
         Ok(Self {
             dir: dir.to_path_buf(),
@@ -473,6 +487,36 @@ mod tests {
         let d = std::env::temp_dir().join(format!("zupt-walk-{name}-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&d);
         d
+    }
+
+    /// Processes that open one new library at the same moment all succeed: the marker another
+    /// one has just written is no reason to refuse the directory (two Dask workers of one
+    /// study start together). Threads stand in for the processes, many rounds for the timing.
+    #[test]
+    fn a_new_library_opened_at_once_by_many_is_never_refused() {
+        let base = tmp_dir("racing");
+        for round in 0..200 {
+            let dir = base.join(round.to_string());
+            let start = std::sync::Barrier::new(4);
+            std::thread::scope(|s| {
+                let opened: Vec<_> = (0..4)
+                    .map(|_| {
+                        s.spawn(|| {
+                            start.wait();
+                            WalkLibrary::open(&dir).map(|_| ())
+                        })
+                    })
+                    .collect();
+                for o in opened {
+                    o.join().unwrap().unwrap();
+                }
+            });
+            assert_eq!(
+                std::fs::read_to_string(dir.join(MARKER)).unwrap(),
+                "zupt walk library\n"
+            );
+        }
+        std::fs::remove_dir_all(&base).unwrap();
     }
 
     /// A stored walk reads back bit for bit, and a second lookup does not simulate.
