@@ -223,14 +223,11 @@ fn three_runs_of(
 
 /// The C hosts built for the three platforms and one wine prefix, made once and shared by
 /// every test of this file (each built its own, and started a wine prefix of its own, before).
-/// They live in cargo's scratch directory for integration tests (`target/tmp`), remade by
-/// each run: a static is never dropped, so a directory under /tmp would outlive every run.
+/// They live in [`common::cargo_scratch`].
 fn hosts(t: &Tools) -> &'static Path {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
     DIR.get_or_init(|| {
-        let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("cross_hosts");
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
+        let dir = common::cargo_scratch("cross_hosts");
         build_hosts(t, &dir);
         // The prefix is made here, by one wine process (a host without arguments prints its
         // usage), before the tests start theirs.

@@ -6,17 +6,11 @@ use std::path::{Path, PathBuf};
 mod common;
 use common::zupt;
 
-/// This file's scratch directory, in cargo's directory for integration tests (`target/tmp`):
-/// emptied once when the first test asks, so one run's outputs stay for reading and the next
-/// run's replace them (none accumulate).
+/// This file's scratch directory ([`common::cargo_scratch`]), emptied once when the first
+/// test asks.
 fn scratch() -> &'static Path {
     static DIR: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
-    DIR.get_or_init(|| {
-        let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join("montecarlo");
-        let _ = std::fs::remove_dir_all(&d);
-        std::fs::create_dir_all(&d).unwrap();
-        d
-    })
+    DIR.get_or_init(|| common::cargo_scratch("montecarlo"))
 }
 
 /// A path that does not exist yet, for one output directory.
@@ -26,10 +20,16 @@ fn tmp(name: &str) -> PathBuf {
     d
 }
 
+/// The tests' experiment, written once: a test's run never reads it while another test
+/// rewrites it.
 fn config() -> PathBuf {
-    let p = scratch().join("config.toml");
-    std::fs::write(&p, "trials = 3\nvariants = [1, 2, 4]\nscenario = \"straight\"\nseed = 7\n[scenario_params]\nstrides = 3\n").unwrap();
-    p
+    static PATH: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    PATH.get_or_init(|| {
+        let p = scratch().join("config.toml");
+        std::fs::write(&p, "trials = 3\nvariants = [1, 2, 4]\nscenario = \"straight\"\nseed = 7\n[scenario_params]\nstrides = 3\n").unwrap();
+        p
+    })
+    .clone()
 }
 
 fn mc(out: &Path, threads: &str, extra: &[&str]) -> String {

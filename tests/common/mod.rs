@@ -40,6 +40,17 @@ pub fn temp_dir(name: &str) -> TempDir {
     TempDir(dir)
 }
 
+/// `name` in cargo's scratch directory for integration tests (`target/tmp`), emptied: for
+/// what a whole test binary shares from a static (never dropped, so a directory under the
+/// system's temporary directory would outlive every run). One run's files stay there for
+/// reading; the next run's replace them.
+pub fn cargo_scratch(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
 /// A test's scratch directory: see [`temp_dir`].
 pub struct TempDir(PathBuf);
 
