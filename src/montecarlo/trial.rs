@@ -242,9 +242,10 @@ pub(super) fn evaluate(
     };
     let mut rows = Vec::new();
     let mut tracks = Vec::new();
-    // The variants share the detector settings: one detection pass serves them all (the
-    // outputs are each variant's own, bit for bit; `navigator::run_detected`).
-    let mut detected: Option<(DetectorKey, Vec<(zupt_core::ImuSample, bool)>)> = None;
+    // The variants share the detector settings: one detection pass serves them all, and each
+    // variant's filter runs through the engine on those decisions as an external stance
+    // column (`zupt run --stance file`; the outputs are each variant's own, bit for bit).
+    let mut detected: Option<(DetectorKey, Vec<bool>)> = None;
     let residual = if e.filter_noise == FilterNoise::Openshoe {
         None
     } else {
@@ -278,17 +279,21 @@ pub(super) fn evaluate(
         )
         .map_err(|er| er.to_string())?;
         let stance_in = ext.then_some(&stance[..]);
-        let out = if e.smooth {
-            zupt_core::smoother::run(&cfg, samples, stance_in)
+        let (cfg, labels) = if e.smooth {
+            // The smoother detects over the whole record itself, as `zupt run --smooth`.
+            (cfg, stance_in.map(<[bool]>::to_vec))
         } else {
             let key = (cfg.detector, cfg.gravity_m_s2, cfg.sample_period_s);
             if detected.as_ref().is_none_or(|d| d.0 != key) {
-                detected = Some((key, navigator::detect(&cfg, samples, stance_in)));
+                let decided = navigator::detect(&cfg, samples, stance_in);
+                detected = Some((key, decided.into_iter().map(|d| d.1).collect()));
             }
-            let decided = &detected.as_ref().expect("just detected").1;
-            navigator::run_detected(&cfg, decided)
-        }
-        .map_err(|er| er.to_string())?;
+            let labels = detected.as_ref().expect("just detected").1.clone();
+            let mut cfg = cfg;
+            cfg.detector.kind = zupt_core::detector::DetectorKind::External;
+            (cfg, Some(labels))
+        };
+        let out = engine_outputs(e.smooth, cfg, samples, labels)?;
         let (h, z, y) =
             crate::engine::checkpoint_errors(&out, cps).ok_or("no checkpoints after the start")?;
         let mut max_err: f64 = 0.0;
@@ -380,6 +385,48 @@ pub(super) fn evaluate(
     Ok((rows, tracks, truth_track, clipped))
 }
 
+/// Every output of the engine ([`crate::engine::run_loaded`], as `zupt run`) over a trial's
+/// samples in memory, with `stance` as the record's stance column (used when `cfg`'s detector
+/// is [`zupt_core::detector::DetectorKind::External`]).
+fn engine_outputs(
+    smooth: bool,
+    cfg: Config,
+    samples: &[zupt_core::ImuSample],
+    stance: Option<Vec<bool>>,
+) -> Result<Vec<zupt_core::Output>> {
+    use crate::engine::{Estimator, Input, Loaded, Outputs, Plan};
+    let label = PathBuf::from("simulated walk");
+    let record = zupt_core::io::Record {
+        samples: samples.to_vec(),
+        stance,
+        truth_pos_m: None,
+        lines: Vec::new(),
+        notes: Vec::new(),
+        warnings: Vec::new(),
+    };
+    let format = zupt_core::io::Format::Csv;
+    let plan = Plan {
+        estimator: Estimator {
+            smooth,
+            ..Default::default()
+        },
+        outputs: Outputs {
+            keep_trajectory: true,
+            ..Default::default()
+        },
+        // No stance-gap warning: nobody reads a trial's warnings.
+        max_stance_gap_s: f64::INFINITY,
+        ..Plan::new(Input::Path(label.clone()))
+    };
+    // `engine::prepare` of an `Input::Record`, without its copy of the samples.
+    let loaded = Loaded {
+        prepared: zupt_core::io::reader::Prepared::record(record, format),
+        label,
+        simulated: None,
+    };
+    Ok(crate::engine::run_loaded(&plan, &loaded, cfg)?.trajectory)
+}
+
 /// Run every trial of `e` in memory (parallel, deterministic), rows sorted by trial and variant.
 ///
 /// # Errors
@@ -463,4 +510,51 @@ pub fn tune_threshold(
         .min_by(|a, b| a.1.total_cmp(&b.1))
         .ok_or("no finite training result")?;
     Ok((best.0, table))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A trial's variants through the engine, on one detection read back as an external
+    /// stance column, give the outputs of the filter run on the detector's own decisions
+    /// (`navigator::run_detected`), bit for bit: the stance column carries every decision,
+    /// and the engine adds nothing to the filter.
+    #[test]
+    fn engine_outputs_are_the_filter_on_the_detected_stance() {
+        let e = Experiment {
+            trials: 1,
+            scenario_params: ScenarioParams {
+                strides: 2,
+                ..Default::default()
+            },
+            ..Default::default()
+        };
+        let id = &trial_ids(&e)[0];
+        let sim = simulate_trial(&e, id, None).unwrap();
+        for v in [1, 5] {
+            let cfg = crate::engine::Estimator {
+                variant: Some(v),
+                ..Default::default()
+            }
+            .config_with(
+                std::path::Path::new("simulated walk"),
+                zupt_core::io::Format::Csv,
+                None,
+                Some((&sim.spec, None)),
+            )
+            .unwrap();
+            let decided = navigator::detect(&cfg, &sim.samples, None);
+            let want = navigator::run_detected(&cfg, &decided).unwrap();
+            let labels: Vec<bool> = decided.iter().map(|d| d.1).collect();
+            assert!(labels.iter().any(|&z| z) && labels.iter().any(|&z| !z));
+            let mut ext = cfg;
+            ext.detector.kind = zupt_core::detector::DetectorKind::External;
+            let got = engine_outputs(false, ext, &sim.samples, Some(labels)).unwrap();
+            assert_eq!(got.len(), want.len());
+            for (g, w) in got.iter().zip(&want) {
+                assert_eq!(format!("{g:?}"), format!("{w:?}"), "variant {v}");
+            }
+        }
+    }
 }
