@@ -18,9 +18,7 @@ cargo build --release --workspace --bins
 took "release build"
 wait "$pip_pid"
 took "test venv (what was left of it)"
-# `cargo xtask` would build xtask (and the estimator and rapier under it) once more in the dev
-# profile; the release build above already holds it.
-"${CARGO_TARGET_DIR:-target}/release/xtask" fmu
+cargo xtask fmu
 took "FMUs (every platform)"
 # The Python package (abi3 wheel, PyO3 + maturin) into the test venv.
 rm -rf target/wheels python/zupt/fmu

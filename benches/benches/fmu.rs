@@ -27,13 +27,15 @@ const N: usize = 2000;
 
 fn so() -> PathBuf {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
-    let st = std::process::Command::new(env!("CARGO"))
-        .args(["build", "--release", "-p", "zupt-fmu", "--lib"])
+    // The library as the FMUs ship it (`cargo xtask native-lib` prints its path).
+    let out = std::process::Command::new(env!("CARGO"))
+        .args(["xtask", "native-lib"])
         .current_dir(&root)
-        .status()
+        .stderr(std::process::Stdio::inherit())
+        .output()
         .unwrap();
-    assert!(st.success());
-    root.join("target/release/libzupt_fmu.so")
+    assert!(out.status.success());
+    PathBuf::from(String::from_utf8(out.stdout).unwrap().trim())
 }
 
 fn bench(c: &mut Criterion) {

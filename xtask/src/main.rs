@@ -253,7 +253,18 @@ fn has_std(target: &str) -> bool {
 /// machine's (with a warning) or, for another architecture, the cross linker's. `Ok(None)`:
 /// the toolchain for `p` is missing (said on stderr, with the command that installs it).
 fn build_library(root: &Path, target: &Path, p: &Platform) -> Result<Option<PathBuf>, String> {
-    let args = ["--release", "-p", "zupt-fmu", "--lib"];
+    // `zupt-fmu` is an rlib for the crates that link it (xtask, the tests); the FMU's cdylib
+    // is asked for here only. A `["cdylib", "rlib"]` crate would make every build that links
+    // it compile its dependencies twice over (machine code and LTO bitcode), and differently
+    // from the CLI's and the wheel's builds, which could then not share them.
+    let args = [
+        "--release",
+        "-p",
+        "zupt-fmu",
+        "--lib",
+        "--crate-type",
+        "cdylib",
+    ];
     let native = p.rust == TARGET && cfg!(all(target_os = "linux", target_arch = "x86_64"));
     if !native && !has_std(p.rust) {
         eprintln!("xtask: warning: no Rust standard library for {}: the FMUs carry no {} binary (rustup target add {})", p.rust, p.fmi3, p.rust);
@@ -273,7 +284,7 @@ fn build_library(root: &Path, target: &Path, p: &Platform) -> Result<Option<Path
         )))
         .map_err(|e| e.to_string())?;
         let st = Command::new(&zb)
-            .arg("zigbuild")
+            .arg("rustc")
             .args(args)
             .arg("--target")
             .arg(format!("{}.{GLIBC}", p.rust))
@@ -283,13 +294,16 @@ fn build_library(root: &Path, target: &Path, p: &Platform) -> Result<Option<Path
             .status()
             .map_err(|e| format!("{}: {e}", zb.display()))?;
         if !st.success() {
-            return Err(format!("cargo zigbuild of zupt-fmu for {} failed", p.rust));
+            return Err(format!(
+                "cargo zigbuild rustc of zupt-fmu for {} failed",
+                p.rust
+            ));
         }
         return Ok(Some(target.join(p.rust).join("release").join(p.built_as)));
     }
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let mut c = Command::new(cargo);
-    c.arg("build")
+    c.arg("rustc")
         .args(args)
         .env(strip.0, strip.1)
         .current_dir(root);
@@ -316,7 +330,7 @@ fn build_library(root: &Path, target: &Path, p: &Platform) -> Result<Option<Path
     };
     let st = c.status().map_err(|e| e.to_string())?;
     if !st.success() {
-        return Err(format!("cargo build of zupt-fmu for {} failed", p.rust));
+        return Err(format!("cargo rustc of zupt-fmu for {} failed", p.rust));
     }
     Ok(Some(out))
 }
@@ -362,7 +376,7 @@ fn build_darwin(
     );
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let st = Command::new(cargo)
-        .arg("build")
+        .arg("rustc")
         .args(args)
         .arg("--target")
         .arg(p.rust)
@@ -374,7 +388,7 @@ fn build_darwin(
         .status()
         .map_err(|e| e.to_string())?;
     if !st.success() {
-        return Err(format!("cargo build of zupt-fmu for {} failed", p.rust));
+        return Err(format!("cargo rustc of zupt-fmu for {} failed", p.rust));
     }
     Ok(Some(target.join(p.rust).join("release").join(p.built_as)))
 }
