@@ -9,6 +9,8 @@
 //! `cargo xtask model-description` rewrites the model descriptions under `modelDescription/`
 //! (FMI 3.0 ones in `modelDescription/fmi3/`) from the variable tables (a test fails while the checked-in file is not current).
 
+mod features;
+
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
