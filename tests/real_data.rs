@@ -215,3 +215,50 @@ fn a_walk_cut_mid_swing_is_aligned_on_its_first_quiet_window() {
     assert_eq!(lib["checks"]["held_samples"], s["checks"]["held_samples"]);
     assert_eq!(lib["armse_2d_m"], s["armse_2d_m"]);
 }
+
+/// A file in PyShoe's layout at another rate than PyShoe's 200 Hz keeps its own time base:
+/// the PyShoe walk averaged over pairs of samples (100 Hz, as a sensor's decimation does) has
+/// the 200 Hz walk's ARMSE within 25 % (0.93 against 1.05 times the published SHOE's), where
+/// PyShoe's 5 ms period would halve every distance.
+#[test]
+fn a_pyshoe_layout_at_another_rate_keeps_its_time_base() {
+    let src = data("pyshoe-vicon/2017-11-22-11-23-25.csv");
+    let text = std::fs::read_to_string(&src).unwrap();
+    let mut lines = text.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    // The label column is 0/1 per sample and has no mean; the detector's own stance is used.
+    let keep = head.len() - 1;
+    assert_eq!(head[keep], "zv_shoe_opt");
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| {
+            l.split(',')
+                .take(keep)
+                .map(|v| v.parse().unwrap())
+                .collect()
+        })
+        .collect();
+    let mut out = head[..keep].join(",") + "\n";
+    for pair in rows.chunks_exact(2) {
+        let mean: Vec<String> = (0..keep)
+            .map(|c| format!("{}", (pair[0][c] + pair[1][c]) / 2.0))
+            .collect();
+        out += &(mean.join(",") + "\n");
+    }
+    let dir = common::temp_dir("pyshoe-100hz");
+    let p = dir.join("walk-100hz.csv");
+    std::fs::write(&p, out).unwrap();
+    assert_eq!(io::sniff(&p).unwrap(), Format::Pyshoe);
+    let full = summarize(&Plan::new(Input::classify(&src, None)));
+    let half = summarize(&Plan::new(Input::classify(&p, None)));
+    let rate = half["checks"]["rate_hz"].as_f64().unwrap();
+    assert!((rate - 100.0).abs() < 0.1, "rate {rate}");
+    let (a, b) = (
+        full["armse_2d_m"].as_f64().unwrap(),
+        half["armse_2d_m"].as_f64().unwrap(),
+    );
+    assert!(
+        (b / a - 1.0).abs() < 0.25,
+        "ARMSE {b} m at 100 Hz against {a} m at 200 Hz"
+    );
+    assert!(half["warnings"].as_array().unwrap().is_empty(), "{half}");
+}

@@ -165,13 +165,14 @@ impl Estimator {
             Some(n) => Config::variant(n)?,
             None => Config::recommended(),
         };
-        match format {
+        if format == Format::Pyshoe {
             // PyShoe's settings for its data (its published configuration).
-            Format::Pyshoe => {
-                cfg.gravity_m_s2 = 9.8029;
-                cfg.sample_period_s = 1.0 / 200.0;
-            }
+            cfg.gravity_m_s2 = PYSHOE_GRAVITY_M_S2;
+            cfg.sample_period_s = 1.0 / PYSHOE_RATE_HZ;
+        }
+        match format {
             Format::Csv
+            | Format::Pyshoe
             | Format::Sensorconnect
             | Format::Xio
             | Format::Sensorlogger
@@ -193,7 +194,13 @@ impl Estimator {
                         )
                         .into());
                     }
-                    cfg.sample_period_s = dt;
+                    // A file in PyShoe's layout keeps PyShoe's period where its time stamps
+                    // agree with it, and its own time base where they do not.
+                    let pyshoe_rate = format == Format::Pyshoe
+                        && (dt * PYSHOE_RATE_HZ - 1.0).abs() <= PYSHOE_RATE_MATCH;
+                    if !pyshoe_rate {
+                        cfg.sample_period_s = dt;
+                    }
                 }
             }
             Format::Openshoe => {}
@@ -294,6 +301,16 @@ pub struct Plan {
     /// Warn when no stance is detected for longer than this (s).
     pub max_stance_gap_s: f64,
 }
+
+/// PyShoe's published configuration for its data: the VN-100's rate (Hz) and the gravity
+/// (m/s²) of its lab, used for a file in PyShoe's layout whose time stamps agree with it.
+pub const PYSHOE_RATE_HZ: f64 = 200.0;
+/// See [`PYSHOE_RATE_HZ`].
+pub const PYSHOE_GRAVITY_M_S2: f64 = 9.8029;
+/// How close (relative) a PyShoe-layout file's mean interval must be to 1 / [`PYSHOE_RATE_HZ`]
+/// to keep PyShoe's period: a clock's drift is parts per million, a file at another rate is
+/// tens of per cent off.
+pub const PYSHOE_RATE_MATCH: f64 = 0.01;
 
 /// Lowest sample rate taken for an IMU (Hz): below it a stride is a few samples.
 pub const MIN_IMU_RATE_HZ: f64 = 1.0;
