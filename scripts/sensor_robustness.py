@@ -90,6 +90,24 @@ def stand_mean(gyro, hz, threshold=0.1):
     return (gyro[:end].mean(axis=0) if end else np.zeros(3)), end / hz
 
 
+MODES = {
+    "none": "as recorded",
+    "start": "initial stand's mean subtracted",
+    "start-z": "initial stand's mean, z only",
+    "end": "final stand's mean subtracted (not causal)",
+}
+MIN_STAND_S = 0.5
+
+
+def offset(mode, m, s, m_end, s_end):
+    """The rate (rad/s) subtracted in `mode` from the initial stand (m, s) and the final one."""
+    if mode in ("start", "start-z") and s >= MIN_STAND_S:
+        return m * (np.array([0.0, 0.0, 1.0]) if mode == "start-z" else 1.0)
+    if mode == "end" and s_end >= MIN_STAND_S:
+        return m_end
+    return np.zeros(3)
+
+
 def stand(zupt, tmp):
     def openshoe(p, q, fix):
         lines = open(p).read().split("\n")
@@ -97,7 +115,7 @@ def stand(zupt, tmp):
         g = np.array([[float(x) for x in lines[k].split()[4:7]] for k in idx])
         m, s = stand_mean(g, 250.0)
         END[os.path.basename(p)] = stand_mean(g[::-1], 250.0)
-        b = m if fix and s >= 0.5 else np.zeros(3)
+        b = offset(fix, m, s, *END[os.path.basename(p)])
         for k in idx:
             r = lines[k].split()
             r[4:7] = [repr(float(r[4 + c]) - float(b[c])) for c in range(3)]
@@ -112,8 +130,7 @@ def stand(zupt, tmp):
         hz = 1.0 / np.median(np.diff(a[:, 0]))
         m, s = stand_mean(a[:, 4:7], hz)
         END[os.path.basename(p)] = stand_mean(a[::-1, 4:7], hz)
-        if fix and s >= 0.5:
-            a[:, 4:7] -= m
+        a[:, 4:7] -= offset(fix, m, s, *END[os.path.basename(p)])
         write_csv(q, head, a)
         return np.degrees(m), s
 
@@ -122,28 +139,28 @@ def stand(zupt, tmp):
     print("| gyro | OpenShoe loops: median h / v (m) | all 9 PyShoe: median / worst ratio | Xsens: median h / v (m) |")
     print("|---|---|---|---|")
     rows = []
-    for fix in (False, True):
+    for fix in MODES:
         h, v, py, xh, xv = [], [], [], [], []
         for k, p in enumerate(openshoe_loops(DATA)):
             q = os.path.join(tmp, f"os{k}.txt")
             m, s = openshoe(p, q, fix)
-            rows.append((os.path.basename(p), s, m)) if not fix else None
+            rows.append((os.path.basename(p), s, m)) if fix == "none" else None
             j = run(zupt, q, [])
             h.append(j["end_error_horizontal_m"])
             v.append(j["end_error_vertical_m"])
         for k, (p, pub, _) in enumerate(pyshoe_trials(DATA)):
             q = os.path.join(tmp, f"py{k}.csv")
             m, s = plain(p, q, fix)
-            rows.append((os.path.basename(p), s, m)) if not fix else None
+            rows.append((os.path.basename(p), s, m)) if fix == "none" else None
             py.append(run(zupt, q, [])["armse_2d_m"] / pub)
         for k, p in enumerate(xs):
             q = os.path.join(tmp, f"xs{k}.csv")
             m, s = plain(p, q, fix)
-            rows.append((os.path.basename(p), s, m)) if not fix else None
+            rows.append((os.path.basename(p), s, m)) if fix == "none" else None
             j = run(zupt, q, ["--rate", "100", "--fill-gaps", "0.5"])
             xh.append(j["end_error_horizontal_m"])
             xv.append(j["end_error_vertical_m"])
-        name = "initial stand's mean subtracted" if fix else "as recorded"
+        name = MODES[fix]
         print(
             f"| {name} | {med(h):.3f} / {med(v):.3f} | {med(py):.2f} / {max(py):.2f} | {med(xh):.3f} / {med(xv):.3f} |",
             flush=True,
