@@ -48,4 +48,4 @@ pub const STATE_MAGIC: &[u8; 8] = b"ZUPTFMU\0";
 /// model's bytes (a tag, 0 ZuptEstimator or 1 GaitSim, then CBOR: every float exactly, INF and
 /// NaN included), and a CRC-32 of everything
 /// before it (u32 LE).
-pub const STATE_VERSION: u32 = 5;
+pub const STATE_VERSION: u32 = 6;

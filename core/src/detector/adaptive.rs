@@ -83,8 +83,11 @@ pub struct AdaptiveThreshold {
     quiet_run: usize,
     /// Windows pushed so far.
     index: u64,
-    /// Windows since the last stance window.
+    /// Windows since the last stance of at least `min_stance_run` windows.
     since_stance: usize,
+    /// Consecutive stance windows that count as a stance for the stride rule
+    /// ([`crate::strides::MIN_STANCE_S`]).
+    min_stance_run: usize,
 
     /// Windows in the stride span.
     stride_span: usize,
@@ -124,6 +127,7 @@ impl AdaptiveThreshold {
             quiet_run: 0,
             index: 0,
             since_stance: 0,
+            min_stance_run: ((crate::strides::MIN_STANCE_S / ts_s).round() as usize).max(1),
             stride_span,
             // A monotonic deque holds at most the span plus the window just pushed.
             recent_min: SlidingExtreme::new(false, stride_span + 1),
@@ -197,14 +201,16 @@ impl AdaptiveThreshold {
         }
         let gamma = self.power.1;
         if t < gamma {
-            self.since_stance = 0;
-        } else {
-            self.since_stance = self.since_stance.saturating_add(1);
-        }
-        if t < gamma {
             self.quiet_run = self.quiet_run.saturating_add(1);
         } else {
             self.quiet_run = 0;
+        }
+        // A stance shorter than a foot-flat can be is a quiet moment of a swing, not the
+        // stride's stance: it does not end the gap.
+        if self.quiet_run >= self.min_stance_run {
+            self.since_stance = 0;
+        } else {
+            self.since_stance = self.since_stance.saturating_add(1);
         }
         gamma
     }
