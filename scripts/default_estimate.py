@@ -130,6 +130,7 @@ def main():
             ("default `--smooth` (RTS smoother)", ["--smooth"]),
             ("default `--height-hold level`", ["--height-hold", "level"]),
             ("default `--height-hold auto`", ["--height-hold", "auto"]),
+            ("default `--gyro-bias stand`", ["--gyro-bias", "stand"]),
             ("default, `force_attitude = \"midpoint\"`", cfg('force_attitude = "midpoint"\n')),
             ("default, continuous propagation, Heun", cfg('propagation = "continuous"\nintegrator = "heun"\n')),
         ]

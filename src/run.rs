@@ -110,6 +110,12 @@ pub struct RunArgs {
     /// `[height_hold] step_m` = 0.075 m). Config key `[height_hold] mode`.
     #[arg(long, value_name = "off|level|auto")]
     pub height_hold: Option<zupt_core::config::HeightHold>,
+    /// Where the gyro-bias state starts: zero (default, OpenShoe's), or stand (the mean rate
+    /// of the record's initial stand, at least 0.5 s from its start, for a gyro whose bias is
+    /// stable but not calibrated out; it hurts a gyro whose bias drifts after power-on).
+    /// Config key `gyro_bias_init`.
+    #[arg(long, value_name = "zero|stand")]
+    pub gyro_bias: Option<zupt_core::config::GyroBiasInit>,
     /// Exit non-zero when the run has warnings (after writing its outputs).
     #[arg(long)]
     pub strict: bool,
@@ -155,6 +161,7 @@ impl RunArgs {
             plot: None,
             strides: None,
             height_hold: None,
+            gyro_bias: None,
             strict: false,
             print_config: false,
         }
@@ -210,6 +217,7 @@ impl RunArgs {
             window: self.window,
             openshoe_bias_zeroing: self.openshoe_bias_zeroing,
             height_hold: self.height_hold,
+            gyro_bias: self.gyro_bias,
             filter_noise: self.filter_noise,
             smooth: self.smooth,
         }

@@ -355,3 +355,36 @@ fn preambles_and_comments() {
     let t = String::from_utf8(out.stdout).unwrap();
     assert!(t.contains("xsens") && t.contains("ximu") && t.contains("PacketCounter"));
 }
+
+/// `--gyro-bias stand` on an Xsens walk whose sensor reads the same rate at rest at both ends
+/// (left foot, about 1.3 °/s): the rate of its 4.8 s initial stand is the bias, and the 10 m
+/// out-and-back walk ends 0.34 m from its start instead of 1.64 m (docs/RESULTS.md, "Other
+/// rates, gyro biases, and the gyro at rest"); the note names the bias. A record whose first
+/// stand is too short gets a warning and the zero bias.
+#[test]
+fn gyro_bias_from_the_initial_stand() {
+    let p = data("xsens-mtw/1-4_lf.txt");
+    let (off, _) = run(&p, &[]);
+    let (on, err) = run(&p, &["--gyro-bias", "stand"]);
+    assert!(
+        err.contains("gyro bias from the initial stand (4.80 s)"),
+        "{err}"
+    );
+    let (a, b) = (
+        off["end_error_horizontal_m"].as_f64().unwrap(),
+        on["end_error_horizontal_m"].as_f64().unwrap(),
+    );
+    assert!(
+        b < 0.5 * a,
+        "end error {b} m with the stand's bias against {a} m"
+    );
+    let (short, _) = run(&data("xsens-mtw/10-3_lf.txt"), &["--gyro-bias", "stand"]);
+    assert!(
+        short["warnings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|w| w.as_str().unwrap().contains("initial stand lasts")),
+        "{short}"
+    );
+}

@@ -55,6 +55,7 @@ pub mod navigator;
 pub mod observability;
 pub mod portable;
 pub mod smoother;
+pub mod stand;
 pub mod state;
 pub mod strides;
 pub mod timestamp;

@@ -16,13 +16,14 @@ use crate::portable::Portable;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
-use crate::config::Config;
+use crate::config::{Config, GyroBiasInit};
 #[cfg(test)]
 use crate::detector::DetectorKind;
 use crate::detector::StreamingDetector;
 use crate::error::{Error, Result};
 use crate::filter::Filter;
 use crate::math;
+use crate::stand::{self, stand_bias, StandBias};
 use crate::state::{ImuSample, NavState, Origin};
 
 /// The estimate after one processed sample.
@@ -72,7 +73,28 @@ pub fn alignment_of(cfg: &Config, samples: &[ImuSample]) -> Option<Alignment> {
         held: from as u64,
         t_s: s.t_s,
         at_rest: quiet(window.iter()),
+        stand: stand_of(cfg, &samples[from..]),
     })
+}
+
+/// The initial stand of `samples` (from the alignment window on) when `cfg` reads the gyro
+/// bias from it.
+pub fn stand_of(cfg: &Config, samples: &[ImuSample]) -> Option<StandBias> {
+    (cfg.gyro_bias_init == GyroBiasInit::Stand).then(|| stand_bias(cfg, samples))
+}
+
+/// The initial state of the record `samples` aligned from `from` on ([`initial_state`] of the
+/// alignment window), with the gyro bias of its initial stand where `cfg` asks for it
+/// ([`stand_of`]).
+pub fn initial_state_from(cfg: &Config, samples: &[ImuSample], from: usize) -> NavState {
+    let n = cfg
+        .alignment_samples
+        .min(samples.len().saturating_sub(from));
+    let mut x0 = initial_state(cfg, samples[from..from + n].iter());
+    if let Some(b) = stand_of(cfg, &samples[from..]) {
+        x0.bias_gyro_rad_s = b.bias_rad_s();
+    }
+    x0
 }
 
 /// Most samples the alignment waits for, whatever the sample period: 5 s at 20 kHz (the
@@ -166,6 +188,10 @@ pub struct Alignment {
     /// on its moving start).
     #[serde(default = "yes")]
     pub at_rest: bool,
+    /// The initial stand the gyro bias was read from
+    /// ([`crate::config::GyroBiasInit::Stand`]; `None` otherwise).
+    #[serde(default)]
+    pub stand: Option<StandBias>,
 }
 
 fn yes() -> bool {
@@ -173,6 +199,12 @@ fn yes() -> bool {
 }
 
 impl Alignment {
+    /// The initial stand's note (its bias used) or warning (too short), if the gyro bias was
+    /// to be read from it: `(is_warning, text)`.
+    pub fn stand_message(&self) -> Option<(bool, String)> {
+        self.stand.map(|b| b.message())
+    }
+
     /// The warning for a record that starts moving (`None` for one that starts at rest).
     pub fn warning(&self) -> Option<String> {
         if self.held > 0 {
@@ -202,6 +234,13 @@ pub struct Navigator {
     /// and the window's first time (s).
     #[serde(default)]
     aligned: Option<Alignment>,
+    /// Where the alignment window starts in `align_buf` while the navigator waits for the end
+    /// of the initial stand ([`crate::config::GyroBiasInit::Stand`]).
+    #[serde(default)]
+    stand_from: Option<usize>,
+    /// Samples of the initial stand whose windows were tested so far.
+    #[serde(default)]
+    stand_checked: usize,
     filter: Option<Filter>,
     last_t: Option<f64>,
     pushed: u64,
@@ -223,6 +262,8 @@ impl Navigator {
             detector: detector(cfg),
             align_buf: Vec::with_capacity(cfg.alignment_samples),
             aligned: None,
+            stand_from: None,
+            stand_checked: 0,
             filter: None,
             last_t: None,
             pushed: 0,
@@ -326,7 +367,8 @@ impl Navigator {
     /// [`Error::Numerical`] if a filter update fails.
     pub fn finish_detected(&mut self, mut sink: impl FnMut(&Output)) -> Result<()> {
         if self.filter.is_none() && !self.align_buf.is_empty() {
-            self.start_filter(0, &mut sink)?;
+            let from = self.stand_from.unwrap_or(0);
+            self.start_filter(from, &mut sink)?;
         }
         Ok(())
     }
@@ -342,7 +384,8 @@ impl Navigator {
             self.process(s, Origin::Measured, st, &mut sink)?;
         }
         if self.filter.is_none() && !self.align_buf.is_empty() {
-            self.start_filter(0, &mut sink)?;
+            let from = self.stand_from.unwrap_or(0);
+            self.start_filter(from, &mut sink)?;
         }
         Ok(())
     }
@@ -362,9 +405,16 @@ impl Navigator {
             None => {
                 self.align_buf.push((s, stance));
                 let (n, a) = (self.align_buf.len(), self.cfg.alignment_samples);
-                if n >= a {
+                if let Some(from) = self.stand_from {
+                    self.start_after_stand(from, sink)?;
+                } else if n >= a {
                     if quiet(self.align_buf[n - a..].iter().map(|b| &b.0)) {
-                        self.start_filter(n - a, sink)?;
+                        if self.cfg.gyro_bias_init == GyroBiasInit::Stand {
+                            self.stand_from = Some(n - a);
+                            self.start_after_stand(n - a, sink)?;
+                        } else {
+                            self.start_filter(n - a, sink)?;
+                        }
                     } else if n >= alignment_wait(&self.cfg) {
                         self.start_filter(0, sink)?;
                     }
@@ -378,15 +428,47 @@ impl Navigator {
     /// are), emit the samples before them at the initial state (held), then run the filter over
     /// the rest from the window's second sample on (its first is the initial state, as in
     /// OpenShoe).
+    /// Start the filter aligned at `from` once the initial stand buffered from there is
+    /// decided.
+    /// The windows are tested as the samples arrive, each once, so waiting costs one window's
+    /// test per sample; [`stand_bias`] then measures the same stand over the buffer.
+    fn start_after_stand(&mut self, from: usize, sink: &mut impl FnMut(&Output)) -> Result<()> {
+        let w = stand::window_len(&self.cfg);
+        let len = self.align_buf.len() - from;
+        let decided = if len >= stand::max_stand_samples(&self.cfg) {
+            true
+        } else if len < w {
+            false
+        } else {
+            let f0 = stand::mean(self.align_buf[from..from + w].iter().map(|b| &b.0.acc_m_s2));
+            let first = w.max(self.stand_checked + 1);
+            self.stand_checked = len;
+            (first..=len).any(|k| {
+                let win: Vec<ImuSample> = self.align_buf[from + k - w..from + k]
+                    .iter()
+                    .map(|b| b.0)
+                    .collect();
+                !stand::window_quiet(&win, &f0)
+            })
+        };
+        if decided {
+            self.start_filter(from, sink)?;
+        }
+        Ok(())
+    }
+
     fn start_filter(&mut self, from: usize, sink: &mut impl FnMut(&Output)) -> Result<()> {
         let buf = std::mem::take(&mut self.align_buf);
-        let window = &buf[from..(from + self.cfg.alignment_samples).min(buf.len())];
-        let x0 = initial_state(&self.cfg, window.iter().map(|b| &b.0));
+        (self.stand_from, self.stand_checked) = (None, 0);
+        let samples: Vec<ImuSample> = buf.iter().map(|b| b.0).collect();
+        let window = &samples[from..(from + self.cfg.alignment_samples).min(samples.len())];
+        let x0 = initial_state_from(&self.cfg, &samples, from);
         self.filter = Some(Filter::new(&self.cfg, x0, buf[from].0));
         self.aligned = Some(Alignment {
             held: from as u64,
             t_s: buf[from].0.t_s,
-            at_rest: quiet(window.iter().map(|b| &b.0)),
+            at_rest: quiet(window.iter()),
+            stand: stand_of(&self.cfg, &samples[from..]),
         });
         for (s, st) in &buf[..from] {
             self.emit(s, *st, sink);

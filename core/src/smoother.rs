@@ -26,7 +26,7 @@ use crate::detector::StreamingDetector;
 use crate::error::{Error, Result};
 use crate::filter::{Ekf, Filter};
 use crate::math;
-use crate::navigator::{alignment_start, check_sample, initial_state, Output};
+use crate::navigator::{alignment_start, check_sample, initial_state_from, Output};
 use crate::state::{ImuSample, NavState, Origin, ATT, BA, BG, N15, POS, VEL};
 
 /// What the forward pass keeps of one sample.
@@ -95,8 +95,7 @@ pub fn run_from(
     }
     // Aligned where the navigator aligns; the samples before are held at the smoothed start.
     let from = alignment_start(cfg, samples);
-    let n_align = cfg.alignment_samples.min(samples.len() - from);
-    let x0 = initial_state(cfg, samples[from..from + n_align].iter());
+    let x0 = initial_state_from(cfg, samples, from);
     let (rest, rest_flags) = (&samples[from..], &flags[from..]);
     let rest_origins = origins.get(from..).unwrap_or(&[]);
     let mut out = match Filter::new(cfg, x0, samples[from]) {
@@ -338,6 +337,7 @@ fn output<const N: usize>(k: usize, s: &Step<N>) -> Output {
 mod tests {
     use super::*;
     use crate::navigator;
+    use crate::navigator::initial_state;
     use crate::portable::Portable;
 
     /// Segments of any length give the bits of the whole record held at once (one segment).

@@ -172,7 +172,8 @@ fn samples_csv(t: &[u8], acc: &[u8], gyro: &[u8]) -> PyResult<Vec<u8>> {
 #[pyfunction]
 #[pyo3(signature = (
     path=None, *, samples=None, format=None, variant=None, stance=None, threshold=None,
-    window=None, smooth=false, config=None, height_hold=None, rate_hz=None, fill_gaps_s=None,
+    window=None, smooth=false, config=None, height_hold=None, gyro_bias=None, rate_hz=None,
+    fill_gaps_s=None,
     acc_unit=None, gyro_unit=None, time_unit=None, axes=None, columns=None, skip_rows=0,
     comment=None, max_stance_gap_s=engine::MAX_STANCE_GAP_S
 ))]
@@ -189,6 +190,7 @@ fn run<'py>(
     smooth: bool,
     config: Option<PathBuf>,
     height_hold: Option<&str>,
+    gyro_bias: Option<&str>,
     rate_hz: Option<f64>,
     fill_gaps_s: Option<f64>,
     acc_unit: Option<&str>,
@@ -235,6 +237,7 @@ fn run<'py>(
             window,
             openshoe_bias_zeroing: false,
             height_hold: parse("height_hold", height_hold)?,
+            gyro_bias: parse("gyro_bias", gyro_bias)?,
             filter_noise: None,
             smooth,
         },

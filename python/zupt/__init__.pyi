@@ -37,6 +37,7 @@ def run(
     smooth: bool = ...,
     config: Optional[Union[str, os.PathLike]] = ...,
     height_hold: Optional[str] = ...,
+    gyro_bias: Optional[str] = ...,
     format: Optional[str] = ...,
     acc_unit: Optional[str] = ...,
     gyro_unit: Optional[str] = ...,

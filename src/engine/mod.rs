@@ -109,6 +109,8 @@ pub struct Estimator {
     pub openshoe_bias_zeroing: bool,
     /// The stance-to-stance height constraint.
     pub height_hold: Option<HeightHold>,
+    /// Where the gyro-bias state starts (`--gyro-bias`; config key `gyro_bias_init`).
+    pub gyro_bias: Option<zupt_core::config::GyroBiasInit>,
     /// A simulated directory's filter noise (OpenShoe's, or matched to its IMU model).
     pub filter_noise: Option<FilterNoise>,
     /// The Rauch–Tung–Striebel smoother instead of the forward filter.
@@ -262,6 +264,9 @@ impl Estimator {
         }
         if let Some(h) = self.height_hold {
             cfg.height_hold.mode = h;
+        }
+        if let Some(g) = self.gyro_bias {
+            cfg.gyro_bias_init = g;
         }
     }
 }

@@ -154,7 +154,14 @@ impl Stats {
         let (eh, ev) = metrics::end_error(&first, &last);
         let mut warnings = warnings;
         warnings.extend(self.aligned.and_then(|a| a.warning()));
-        let checks = self.checks.clone().finish(cfg, warnings);
+        let stand = self.aligned.and_then(|a| a.stand_message());
+        if let Some((true, w)) = &stand {
+            warnings.push(w.clone());
+        }
+        let mut checks = self.checks.clone().finish(cfg, warnings);
+        if let Some((false, n)) = stand {
+            checks.notes.push(n);
+        }
         let (strides, phases) = self.strides_and_phases();
         let held = self.aligned.filter(|a| a.held > 0);
         let mut j = RunSummary {

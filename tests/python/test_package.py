@@ -38,6 +38,8 @@ def as_rows(traj):
         (OPENSHOE, ["--variant", "1", "--stance", "shoe", "--threshold", "3e4"],
          dict(variant=1, stance="shoe", threshold=3e4)),
         (PYSHOE, ["--smooth", "--variant", "4"], dict(smooth=True, variant=4)),
+        (OPENSHOE, ["--gyro-bias", "stand"], dict(gyro_bias="stand")),
+        (PYSHOE, ["--gyro-bias", "stand", "--smooth"], dict(gyro_bias="stand", smooth=True)),
     ],
 )
 def test_run_is_the_cli_bit_for_bit(path, args, kw, tmp_path):

@@ -103,6 +103,37 @@ pub enum ForceAttitude {
     Midpoint,
 }
 
+/// Where the gyro-bias state starts (the paper is silent; OpenShoe starts it at zero).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum GyroBiasInit {
+    /// Zero (OpenShoe, the paper's variants, the default).
+    #[default]
+    Zero,
+    /// The mean angular rate of the record's initial stand: from the alignment window on,
+    /// while the RMS rate over every 0.1 s stays at most 0.1 rad/s, up to 5 s
+    /// ([`crate::stand::stand_bias`]). Used when the stand lasts at least 0.5 s. Right for a
+    /// sensor whose bias is stable over the walk and that starts at rest; wrong for one whose
+    /// bias drifts after power-on (docs/RESULTS.md, "Other rates, gyro biases, and the gyro at
+    /// rest"). The 9-state filter keeps it as a constant correction, the 15-state filters start
+    /// their estimate there.
+    Stand,
+}
+
+impl std::str::FromStr for GyroBiasInit {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "zero" => Ok(GyroBiasInit::Zero),
+            "stand" => Ok(GyroBiasInit::Stand),
+            _ => Err(Error::Config {
+                field: "gyro_bias_init".into(),
+                message: format!("`{s}` is not one of zero, stand"),
+            }),
+        }
+    }
+}
+
 /// A stance-to-stance height constraint: a pseudo-measurement of the height in stance,
 /// applied at every stance sample with the σ [`HeightHoldConfig::sigma_m`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -380,6 +411,8 @@ pub struct Config {
     pub initial_heading_rad: f64,
     /// Number of samples whose mean specific force gives the initial roll and pitch.
     pub alignment_samples: usize,
+    /// Where the gyro-bias state starts (default [`GyroBiasInit::Zero`]).
+    pub gyro_bias_init: GyroBiasInit,
     /// OpenShoe's quirk: zero the bias estimates after every time update. Off by default.
     pub openshoe_bias_zeroing: bool,
     /// Stance detector.
@@ -414,6 +447,7 @@ impl Default for Config {
             filled_samples: FilledSamples::default(),
             initial_heading_rad: 0.0,
             alignment_samples: 20,
+            gyro_bias_init: GyroBiasInit::Zero,
             openshoe_bias_zeroing: false,
             detector: DetectorConfig::default(),
         }
