@@ -11,7 +11,8 @@ Three experiments (all by default; about 2 minutes together), each a table of RE
   66.7 and 50 Hz, as a sensor's decimation filter does), written in PyShoe's layout without its
   stance labels: median / worst 2-D ARMSE ratio to PyShoe's published per-trial SHOE.
 - `bias`: the same trials with a constant gyro bias (deg/s, body axes) and accelerometer bias
-  (m/s²) added, as an uncalibrated consumer sensor would read.
+  (m/s²) added, as an uncalibrated consumer sensor would read; with the defaults and with
+  `zupt run --gyro-bias stand`.
 - `stand`: every recording with the mean gyro rate of its initial stand subtracted (the stand:
   from the start until a 0.1 s window's RMS rate first exceeds 0.1 rad/s, used when it lasts
   at least 0.5 s): does the rate at rest predict the walk's gyro bias? With each recording's
@@ -44,13 +45,13 @@ def write_csv(path, head, a):
     np.savetxt(path, a, delimiter=",", header=",".join(head), comments="", fmt="%.10g")
 
 
-def ratios(zupt, tmp, transform):
+def ratios(zupt, tmp, transform, args=()):
     out = []
     for k, (p, pub, _) in enumerate(pyshoe_trials(DATA)):
         head, a = pyshoe(p)
         q = os.path.join(tmp, f"py{k}.csv")
         write_csv(q, head, transform(a))
-        out.append(run(zupt, q, [])["armse_2d_m"] / pub)
+        out.append(run(zupt, q, list(args))["armse_2d_m"] / pub)
     return out
 
 
@@ -67,8 +68,8 @@ def rate(zupt, tmp):
 
 
 def bias(zupt, tmp):
-    print("| gyro bias x, y, z (deg/s) | acc bias x, y, z (m/s²) | all 9 PyShoe: median / worst ratio |")
-    print("|---|---|---|")
+    print("| gyro bias x, y, z (deg/s) | acc bias x, y, z (m/s²) | all 9 PyShoe: median / worst ratio | with `--gyro-bias stand` |")
+    print("|---|---|---|---|")
     for gb in ((0, 0, 0), (0, 0, 0.5), (0.5, 0.5, 0.5), (1, -1, 2)):
         for ab in ((0, 0, 0), (0.1, 0.1, 0.1)):
             def add(a, gb=gb, ab=ab):
@@ -78,7 +79,11 @@ def bias(zupt, tmp):
                 return a
 
             r = ratios(zupt, tmp, add)
-            print(f"| {gb} | {ab} | {statistics.median(r):.2f} / {max(r):.2f} |", flush=True)
+            st = ratios(zupt, tmp, add, ["--gyro-bias", "stand"])
+            print(
+                f"| {gb} | {ab} | {statistics.median(r):.2f} / {max(r):.2f} | {statistics.median(st):.2f} / {max(st):.2f} |",
+                flush=True,
+            )
 
 
 def stand_mean(gyro, hz, threshold=0.1):
