@@ -444,11 +444,8 @@ impl Navigator {
             let first = w.max(self.stand_checked + 1);
             self.stand_checked = len;
             (first..=len).any(|k| {
-                let win: Vec<ImuSample> = self.align_buf[from + k - w..from + k]
-                    .iter()
-                    .map(|b| b.0)
-                    .collect();
-                !stand::window_quiet(&win, &f0)
+                let win = self.align_buf[from + k - w..from + k].iter().map(|b| &b.0);
+                !stand::window_quiet(win, &f0)
             })
         };
         if decided {
@@ -460,15 +457,20 @@ impl Navigator {
     fn start_filter(&mut self, from: usize, sink: &mut impl FnMut(&Output)) -> Result<()> {
         let buf = std::mem::take(&mut self.align_buf);
         (self.stand_from, self.stand_checked) = (None, 0);
-        let samples: Vec<ImuSample> = buf.iter().map(|b| b.0).collect();
-        let window = &samples[from..(from + self.cfg.alignment_samples).min(samples.len())];
-        let x0 = initial_state_from(&self.cfg, &samples, from);
+        let window = &buf[from..(from + self.cfg.alignment_samples).min(buf.len())];
+        let (x0, stand) = if self.cfg.gyro_bias_init == GyroBiasInit::Stand {
+            let samples: Vec<ImuSample> = buf.iter().map(|b| b.0).collect();
+            let x0 = initial_state_from(&self.cfg, &samples, from);
+            (x0, stand_of(&self.cfg, &samples[from..]))
+        } else {
+            (initial_state(&self.cfg, window.iter().map(|b| &b.0)), None)
+        };
         self.filter = Some(Filter::new(&self.cfg, x0, buf[from].0));
         self.aligned = Some(Alignment {
             held: from as u64,
             t_s: buf[from].0.t_s,
-            at_rest: quiet(window.iter()),
-            stand: stand_of(&self.cfg, &samples[from..]),
+            at_rest: quiet(window.iter().map(|b| &b.0)),
+            stand,
         });
         for (s, st) in &buf[..from] {
             self.emit(s, *st, sink);

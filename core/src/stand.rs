@@ -110,14 +110,15 @@ pub fn mean<'a>(it: impl Iterator<Item = &'a Vector3<f64>>) -> Vector3<f64> {
 
 /// Whether the window `w` still belongs to the stand that started with mean specific force
 /// `f0`.
-pub fn window_quiet(w: &[ImuSample], f0: &Vector3<f64>) -> bool {
-    let rate = mean(w.iter().map(|s| &s.gyro_rad_s));
+pub fn window_quiet<'a>(w: impl Iterator<Item = &'a ImuSample> + Clone, f0: &Vector3<f64>) -> bool {
+    let n = w.clone().count();
+    let rate = mean(w.clone().map(|s| &s.gyro_rad_s));
     let spread2 = w
-        .iter()
+        .clone()
         .map(|s| (s.gyro_rad_s - rate).norm_squared())
         .sum::<f64>()
-        / w.len() as f64;
-    let f = mean(w.iter().map(|s| &s.acc_m_s2));
+        / n.max(1) as f64;
+    let f = mean(w.map(|s| &s.acc_m_s2));
     let (nf, n0) = (f.norm(), f0.norm());
     let tilt = if nf > 0.0 && n0 > 0.0 {
         (f.dot(f0) / (nf * n0)).clamp(-1.0, 1.0).acos()
@@ -142,17 +143,11 @@ fn stand_length(cfg: &Config, samples: &[ImuSample]) -> (usize, bool) {
     let f0 = mean(samples[..w].iter().map(|s| &s.acc_m_s2));
     let last = samples.len().min(max);
     for k in w..=last {
-        if !window_quiet(&samples[k - w..k], &f0) {
+        if !window_quiet(samples[k - w..k].iter(), &f0) {
             return (k - w, true);
         }
     }
     (last, last == max)
-}
-
-/// Whether a stream's stand, buffered from the alignment window on, is decided (see
-/// [`stand_bias`]).
-pub fn stand_decided(cfg: &Config, samples: &[ImuSample]) -> bool {
-    stand_length(cfg, samples).1
 }
 
 /// The initial stand of `samples` (from the alignment window's first sample on) and its mean
@@ -203,8 +198,8 @@ mod tests {
         // The windows that reach into the turn end the stand within one window of it.
         assert!((140..=150).contains(&b.samples), "{b:?}");
         assert!((b.rate_rad_s - bias).norm() < 1e-12, "{b:?}");
-        assert!(stand_decided(&cfg, &s[..160]));
-        assert!(!stand_decided(&cfg, &s[..100]));
+        assert!(stand_length(&cfg, &s[..160]).1);
+        assert!(!stand_length(&cfg, &s[..100]).1);
         // Too short a stand is reported and leaves the bias at zero.
         let short = stand_bias(&cfg, &s[100..]);
         assert!(
