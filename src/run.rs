@@ -299,6 +299,53 @@ impl Foot {
     }
 }
 
+/// How much shorter (as a fraction of the longer) one foot's record may be for the two to be
+/// taken as the same walk by [`feet_warning`]: a logger's lost packets or a late start shorten
+/// one file by a few per cent (the shared Xsens walk 10-3: 37.68 s against 37.99 s).
+pub const SAME_WALK_DURATION_FRACTION: f64 = 0.9;
+
+/// The cross-foot check of `zupt run --input LEFT --input RIGHT`: the two feet of one walk
+/// alternate (in walking and in running each foot's swing lies within the other's stance or
+/// a flight between two stances), so their stance phases, after merging fragments
+/// (`strides.stance_phases`), differ by at most one. A larger difference means that one
+/// detector missed foot-flats or split them beyond merging; the warning goes to the foot with
+/// fewer phases, where a missed foot-flat is the likely cause (fragments are merged). Records
+/// whose durations differ by more than [`SAME_WALK_DURATION_FRACTION`] are not compared.
+/// Arguments: each foot's stance phases and record duration (s).
+pub fn feet_warning(left: (u64, f64), right: (u64, f64)) -> Option<(Foot, String)> {
+    let ((nl, tl), (nr, tr)) = (left, right);
+    let same_walk =
+        tl.is_finite() && tr.is_finite() && tl.min(tr) >= SAME_WALK_DURATION_FRACTION * tl.max(tr);
+    if !same_walk || nl.abs_diff(nr) < 2 {
+        return None;
+    }
+    let (few, many, n, m) = if nl < nr {
+        (Foot::Left, Foot::Right, nl, nr)
+    } else {
+        (Foot::Right, Foot::Left, nr, nl)
+    };
+    Some((
+        few,
+        format!(
+            "the {} foot has {n} stance phases and the {} foot {m} over the same walk ({:.1} s and {:.1} s): \
+             the feet alternate, so the counts differ by at most 1; the {} foot's detector likely missed \
+             {} (or the {} foot's split some): look at its `stance` column (--output, --plot), \
+             and where foot-flats are missed a fixed threshold between their level and the swing's \
+             (--stance shoe --threshold γ) finds them",
+            few.name(),
+            many.name(),
+            if few == Foot::Left { tl } else { tr },
+            if few == Foot::Left { tr } else { tl },
+            few.name(),
+            match m - n - 1 {
+                1 => "a foot-flat or more".to_owned(),
+                k => format!("{k} foot-flats or more"),
+            },
+            many.name(),
+        ),
+    ))
+}
+
 /// The two `--input`s as (foot, path), the left foot's first.
 ///
 /// # Errors
@@ -527,6 +574,13 @@ fn run_feet(a: &RunArgs) -> Result<()> {
             .collect();
         engine::pictures::plot_tracks(d, a.force, &tracks)?;
     }
+    let phases = |r: &engine::Report| (r.summary.strides.stance_phases, r.summary.duration_s);
+    if let [l, r] = reports.as_mut_slice() {
+        if let Some((foot, w)) = feet_warning(phases(l), phases(r)) {
+            let r = if foot == Foot::Left { l } else { r };
+            r.summary.warnings.push(w);
+        }
+    }
     let mut both = serde_json::Map::new();
     let mut n = 0;
     for ((foot, _), r) in feet.iter().zip(&reports) {
@@ -541,4 +595,31 @@ fn run_feet(a: &RunArgs) -> Result<()> {
         return Err(crate::error::Error::Strict(n));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Alternating feet differ by at most one stance phase: one is no warning, two warn the
+    /// foot with fewer, and records of different lengths are not compared.
+    #[test]
+    fn the_feet_alternate() {
+        assert_eq!(feet_warning((18, 30.0), (17, 30.0)), None);
+        assert_eq!(feet_warning((17, 30.0), (17, 29.0)), None);
+        let (foot, w) = feet_warning((18, 37.7), (16, 38.0)).unwrap();
+        assert_eq!(foot, Foot::Right);
+        assert!(
+            w.contains("right foot has 16 stance phases and the left foot 18")
+                && w.contains("missed a foot-flat or more")
+                && w.contains("--stance shoe --threshold"),
+            "{w}"
+        );
+        let (foot, w) = feet_warning((10, 30.0), (14, 30.0)).unwrap();
+        assert_eq!(foot, Foot::Left);
+        assert!(w.contains("missed 3 foot-flats or more"), "{w}");
+        // Not the same walk: one record a fifth shorter.
+        assert_eq!(feet_warning((10, 24.0), (14, 30.0)), None);
+        assert_eq!(feet_warning((10, f64::NAN), (14, 30.0)), None);
+    }
 }

@@ -123,6 +123,49 @@ fn a_swapped_or_doubled_pair_is_refused() {
     );
 }
 
+/// The one cross-foot check: on the shared walk 10-3 the right foot's detector finds 16 stance
+/// phases and the left's 18 (the annotation: 17 swings each, so 18 stances), and the feet
+/// alternate, so the right foot's summary gains a warning naming both counts; otherwise both
+/// summaries are each foot's own run's.
+#[test]
+fn feet_whose_stance_counts_disagree_are_warned() {
+    let file = |foot: &str| {
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join(format!("../shared/data/xsens-mtw/10-3_{foot}.txt"))
+    };
+    let both = success_json(
+        &zupt()
+            .args(["run", "--summary-json", "--input"])
+            .arg(file("lf"))
+            .arg("--input")
+            .arg(file("rf"))
+            .output()
+            .unwrap(),
+    );
+    for (foot, f) in [("left", "lf"), ("right", "rf")] {
+        let mut alone = success_json(
+            &zupt()
+                .args(["run", "--summary-json", "--input"])
+                .arg(file(f))
+                .output()
+                .unwrap(),
+        );
+        if foot == "right" {
+            let w = both[foot]["warnings"].as_array().unwrap().last().unwrap();
+            let w = w.as_str().unwrap();
+            assert!(
+                w.starts_with("the right foot has 16 stance phases and the left foot 18"),
+                "{w}"
+            );
+            alone["warnings"]
+                .as_array_mut()
+                .unwrap()
+                .push(serde_json::Value::from(w));
+        }
+        assert_eq!(both[foot], alone, "{foot}");
+    }
+}
+
 /// A directory holding one walk's two files (`1-4_lf.txt`, `1-4_rf.txt`) runs as
 /// `--input LEFT --input RIGHT`, byte for byte; a directory of several walks is refused,
 /// listing its files and naming the fix.

@@ -513,6 +513,14 @@ fn feet(paths: Vec<PathBuf>) -> PyResult<(PathBuf, PathBuf)> {
     Ok((l, r))
 }
 
+/// The cross-foot check of `zupt run --input LEFT --input RIGHT`
+/// (`zupt::run::feet_warning`): each foot's stance phases and duration (s); the foot with
+/// too few phases (`"left"` or `"right"`) and the warning, or `None`.
+#[pyfunction]
+fn feet_warning(left: (u64, f64), right: (u64, f64)) -> Option<(&'static str, String)> {
+    zupt::run::feet_warning(left, right).map(|(f, w)| (f.name(), w))
+}
+
 /// `zupt merge DIRS --out OUT`.
 #[pyfunction]
 #[pyo3(signature = (dirs, out, *, force=false))]
@@ -622,6 +630,7 @@ fn _zupt(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(montecarlo, m)?)?;
     m.add_function(wrap_pyfunction!(merge, m)?)?;
     m.add_function(wrap_pyfunction!(feet, m)?)?;
+    m.add_function(wrap_pyfunction!(feet_warning, m)?)?;
     m.add_class::<Navigator>()?;
     m.add_function(wrap_pyfunction!(columns, m)?)?;
     let py = m.py();

@@ -213,14 +213,23 @@ def run_feet(left: Union[str, os.PathLike], right: Optional[Union[str, os.PathLi
              **kw) -> dict:
     """Both feet of one walk, as ``zupt run --input LEFT --input RIGHT`` (or ``--input DIR``):
     ``{"left": Result, "right": Result}``, each foot's run exactly as ``run`` alone gives it
-    (the sensors share no clock, and nothing couples the feet). ``left`` may be a directory
-    holding one walk's two files (``…_lf.txt``, ``…_rf.txt``), with ``right`` omitted. A pair
-    whose names say the order is swapped, one file twice, or a directory of several walks
-    raise ``InputError``. The keywords are ``run``'s.
+    (the sensors share no clock, and nothing couples the feet's estimates), plus the CLI's one
+    cross-foot check: when the feet's stance phases differ by more than one over the same walk
+    (the feet alternate), the foot with fewer gets a warning in its ``summary["warnings"]``
+    and as ``ZuptWarning``. ``left`` may be a directory holding one walk's two files
+    (``…_lf.txt``, ``…_rf.txt``), with ``right`` omitted. A pair whose names say the order is
+    swapped, one file twice, or a directory of several walks raise ``InputError``. The
+    keywords are ``run``'s.
     """
     paths = [os.fspath(left)] + ([] if right is None else [os.fspath(right)])
     l, r = _zupt.feet(paths)
-    return {"left": run(l, **kw), "right": run(r, **kw)}
+    both = {"left": run(l, **kw), "right": run(r, **kw)}
+    phases = [(b.summary["strides"]["stance_phases"], b.summary["duration_s"]) for b in both.values()]
+    w = _zupt.feet_warning(*phases)
+    if w is not None:
+        both[w[0]].summary["warnings"].append(w[1])
+        _warnings.warn(w[1], ZuptWarning, stacklevel=2)
+    return both
 
 
 IMU_COLUMNS = ("t_s", "ax", "ay", "az", "gx", "gy", "gz")

@@ -80,6 +80,20 @@ def test_run_feet_is_the_cli_both_feet(tmp_path):
                 assert np.array_equal(as_rows(r[foot].trajectory), rows), foot
     with pytest.raises(zupt.ZuptError, match="swap them"):
         zupt.run_feet(right, left)
+    # Walk 10-3: the feet's stance counts disagree (16 against 18), and the right foot's
+    # summary gains the CLI's cross-foot warning, also issued as ZuptWarning.
+    left, right = XSENS / "10-3_lf.txt", XSENS / "10-3_rf.txt"
+    p = subprocess.run([str(ZUPT), "run", "--input", str(left), "--input", str(right),
+                        "--summary-json"], capture_output=True, text=True, check=True)
+    both = json.loads(p.stdout)
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always", zupt.ZuptWarning)
+        r = zupt.run_feet(left, right)
+    for foot in ("left", "right"):
+        assert r[foot].summary == both[foot], foot
+    w = both["right"]["warnings"][-1]
+    assert w.startswith("the right foot has 16 stance phases") and w in r["right"].warnings
+    assert any(str(x.message) == w for x in seen)
 
 
 def test_samples_in_memory_are_the_file(tmp_path):
