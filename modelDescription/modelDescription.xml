@@ -226,6 +226,9 @@
     <ScalarVariable name="process_noise_acc_vertical" valueReference="64" causality="parameter" variability="fixed" initial="exact" description="accelerometer process noise σ per sample on the navigation frame's down axis (m/s²); negative (the default, the paper): process_noise_acc on every axis; `zupt run`'s default is 0.5 with process_noise_acc = 1.5">
       <Real unit="m/s2" start="-1.0"/>
     </ScalarVariable>
+    <ScalarVariable name="force_attitude" valueReference="65" causality="parameter" variability="fixed" initial="exact" description="attitude that rotates each sample's specific force: 0 the end of the interval (default, OpenShoe's and the paper's), 1 its middle (`zupt run`'s default)">
+      <Integer start="0"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>

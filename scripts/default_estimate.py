@@ -7,7 +7,8 @@
 Columns: the five OpenShoe closed loops (median horizontal / vertical end error and the worst
 vertical, m), the eight PyShoe training trials (median and worst ratio of the 2-D ARMSE to
 PyShoe's published per-trial-optimal SHOE; the only files anything was fitted on), their
-vertical RMSE against the Vicon truth (the height, which the 2-D ARMSE cannot see), the same
+vertical RMSE against the Vicon truth (the height, which the 2-D ARMSE cannot see), the two together per trial (3-D:
+the hypotenuse of its 2-D ARMSE and its vertical RMSE, m), the same
 over all nine with the test walk, and the six Xsens MTw out-and-back walks (median end
 errors, m; the end is near the start by protocol, not surveyed). Without --grid: the paper's
 settings and the default; with --grid also the fitting grid of docs/DESIGN.md.
@@ -98,11 +99,13 @@ def evaluate(zupt, sets, args):
     v = [s["end_error_vertical_m"] for s in r["os"]]
     train = [s["armse_2d_m"] / pub for s, pub, test in r["py"] if not test]
     alls = [s["armse_2d_m"] / pub for s, pub, _ in r["py"]]
+    # 3-D: the 2-D ARMSE and the vertical RMSE of each training trial together (m).
+    d3 = [math.hypot(s["armse_2d_m"], z) for (s, _, test), z in zip([x for x in r["py"] if not x[2]], vert)]
     xh = [s["end_error_horizontal_m"] for s in r["xs"]]
     xv = [s["end_error_vertical_m"] for s in r["xs"]]
     return (
         f"{med(h):.3f} / {med(v):.3f} | {max(v):.3f} | {med(train):.2f} / {max(train):.2f} | "
-        f"{med(vert):.3f} / {max(vert):.3f} | {med(alls):.2f} / {max(alls):.2f} | {med(xh):.3f} / {med(xv):.3f}"
+        f"{med(vert):.3f} / {max(vert):.3f} | {med(d3):.3f} | {med(alls):.2f} / {max(alls):.2f} | {med(xh):.3f} / {med(xv):.3f}"
     )
 
 
@@ -131,7 +134,7 @@ def main():
             ("default `--height-hold level`", ["--height-hold", "level"]),
             ("default `--height-hold auto`", ["--height-hold", "auto"]),
             ("default `--gyro-bias stand`", ["--gyro-bias", "stand"]),
-            ("default, `force_attitude = \"midpoint\"`", cfg('force_attitude = "midpoint"\n')),
+            ("default, OpenShoe's `force_attitude = \"end\"`", cfg('force_attitude = "end"\n')),
             ("default, continuous propagation, Heun", cfg('propagation = "continuous"\nintegrator = "heun"\n')),
         ]
         if a.grid:
@@ -154,18 +157,26 @@ def main():
                 )
             for v in [0.05, 0.1, 0.2, 0.3, 0.75, 1.0, 1.5]:
                 rows.append((f"default, acc_vertical_m_s2 = {v}", cfg(f"[process_noise]\nacc_vertical_m_s2 = {v}\n")))
+            # The vertical noise's fit, made with OpenShoe's end rule.
+            for v in [0.05, 0.1, 0.2, 0.3, 0.5, 0.75, 1.0, 1.5]:
+                rows.append(
+                    (
+                        f"default, `force_attitude = \"end\"`, acc_vertical_m_s2 = {v}",
+                        cfg(f'force_attitude = "end"\n[process_noise]\nacc_vertical_m_s2 = {v}\n'),
+                    )
+                )
             for acc in [1.0, 1.5, 2.0, 3.0]:
                 for lever in [0.1, 0.2]:
                     rows.append(
                         (
-                            f"default, `force_attitude = \"midpoint\"`, zupt_lever_arm_m = {lever}, acc_m_s2 = {acc}",
-                            cfg(f'force_attitude = "midpoint"\nzupt_lever_arm_m = {lever}\n[process_noise]\nacc_m_s2 = {acc}\n'),
+                            f"default, zupt_lever_arm_m = {lever}, acc_m_s2 = {acc}",
+                            cfg(f"zupt_lever_arm_m = {lever}\n[process_noise]\nacc_m_s2 = {acc}\n"),
                         )
                     )
             for z in [0.005, 0.02, 0.05]:
                 rows.append((f"default, zupt_sigma_m_s = {z}", cfg(f"zupt_sigma_m_s = {z}\n")))
-        print("| configuration | OpenShoe loops: median h / v (m) | worst v (m) | PyShoe training: median / worst ratio | PyShoe training: vertical RMSE median / worst (m) | all 9 PyShoe: median / worst | Xsens: median h / v (m) |")
-        print("|---|---|---|---|---|---|---|")
+        print("| configuration | OpenShoe loops: median h / v (m) | worst v (m) | PyShoe training: median / worst ratio | PyShoe training: vertical RMSE median / worst (m) | PyShoe training: 3-D median (m) | all 9 PyShoe: median / worst | Xsens: median h / v (m) |")
+        print("|---|---|---|---|---|---|---|---|")
         for name, args in rows:
             print(f"| {name} | {evaluate(a.zupt, sets, args)} |", flush=True)
 

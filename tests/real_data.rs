@@ -218,7 +218,7 @@ fn a_walk_cut_mid_swing_is_aligned_on_its_first_quiet_window() {
 
 /// A file in PyShoe's layout at another rate than PyShoe's 200 Hz keeps its own time base:
 /// the PyShoe walk averaged over pairs of samples (100 Hz, as a sensor's decimation does) has
-/// the 200 Hz walk's ARMSE within 25 % (0.93 against 1.05 times the published SHOE's), where
+/// the 200 Hz walk's ARMSE within 25 % (1.14 against 1.17 times the published SHOE's), where
 /// PyShoe's 5 ms period would halve every distance.
 #[test]
 fn a_pyshoe_layout_at_another_rate_keeps_its_time_base() {

@@ -358,7 +358,7 @@ fn preambles_and_comments() {
 
 /// `--gyro-bias stand` on an Xsens walk whose sensor reads the same rate at rest at both ends
 /// (left foot, about 1.3 °/s): the rate of its 4.8 s initial stand is the bias, and the 10 m
-/// out-and-back walk ends 0.34 m from its start instead of 1.64 m (docs/RESULTS.md, "Other
+/// out-and-back walk ends 0.34 m from its start instead of 1.62 m (docs/RESULTS.md, "Other
 /// rates, gyro biases, and the gyro at rest"); the note names the bias. A record whose first
 /// stand is too short gets a warning and the zero bias.
 #[test]

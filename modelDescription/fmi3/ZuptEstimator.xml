@@ -95,6 +95,7 @@
     <Float64 name="height_hold_sigma" valueReference="62" causality="parameter" variability="fixed" initial="exact" description="σ of the stance height of height_hold (m)" unit="m" start="0.01"/>
     <Float64 name="height_hold_step" valueReference="63" causality="parameter" variability="fixed" initial="exact" description="height_hold auto: smallest height change between stances that is a step (m)" unit="m" start="0.075"/>
     <Float64 name="process_noise_acc_vertical" valueReference="64" causality="parameter" variability="fixed" initial="exact" description="accelerometer process noise σ per sample on the navigation frame's down axis (m/s²); negative (the default, the paper): process_noise_acc on every axis; `zupt run`'s default is 0.5 with process_noise_acc = 1.5" unit="m/s2" start="-1.0"/>
+    <Int32 name="force_attitude" valueReference="65" causality="parameter" variability="fixed" initial="exact" description="attitude that rotates each sample's specific force: 0 the end of the interval (default, OpenShoe's and the paper's), 1 its middle (`zupt run`'s default)" start="0"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="6" dependencies=""/>

@@ -58,9 +58,11 @@ def openshoe():
 
 
 def zupt_run(variant, tmp):
-    """`zupt run` on the OpenShoe walk: rows of (pos_n, pos_e, pos_d) per processed sample."""
+    """`zupt run` on the OpenShoe walk (`--variant variant`, or its default estimate for
+    `None`): rows of (pos_n, pos_e, pos_d) per processed sample."""
     out = pathlib.Path(tmp) / f"traj{variant}.csv"
-    subprocess.run([str(ZUPT), "run", "--input", str(OPENSHOE), "--variant", str(variant), "--output", str(out), "--force"], check=True)
+    which = [] if variant is None else ["--variant", str(variant)]
+    subprocess.run([str(ZUPT), "run", "--input", str(OPENSHOE)] + which + ["--output", str(out), "--force"], check=True)
     with open(out) as f:
         r = list(csv.DictReader(f))
     return np.array([[float(x["pos_n_m"]), float(x["pos_e_m"]), float(x["pos_d_m"])] for x in r])

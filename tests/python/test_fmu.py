@@ -41,8 +41,15 @@ def input_array(samples):
     return sig
 
 
-@pytest.mark.parametrize("variant", [1, 4])
+# The FMU's parameters that give `zupt run`'s default estimate (README, "Co-simulation").
+CLI_DEFAULT = {"zupt_lever_arm": 0.1, "process_noise_acc": 1.5, "process_noise_acc_vertical": 0.5,
+               "force_attitude": 1}
+
+
+@pytest.mark.parametrize("variant", [1, 4, None])
 def test_fmpy_simulate_equals_zupt_run(fmu_path, openshoe, tmp_path, variant):
+    """The FMU in fmpy gives `zupt run --variant N`'s track bit for bit, and with the four
+    parameters of `CLI_DEFAULT` (variant None) `zupt run`'s default estimate's."""
     from fmpy import simulate_fmu
 
     n = len(openshoe)
@@ -53,7 +60,7 @@ def test_fmpy_simulate_equals_zupt_run(fmu_path, openshoe, tmp_path, variant):
         stop_time=n * TS,
         output_interval=TS,
         input=input_array(openshoe),
-        start_values={"variant": variant},
+        start_values={"variant": variant} if variant is not None else CLI_DEFAULT,
         output=["pos_n", "pos_e", "pos_d", "samples"],
     )
     ref = zupt_run(variant, tmp_path)

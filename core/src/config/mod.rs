@@ -360,7 +360,8 @@ pub struct Config {
     /// Discrete (OpenShoe) or continuous-discrete propagation.
     pub propagation: Propagation,
     /// Which attitude rotates the specific force in the discrete step (default
-    /// [`ForceAttitude::End`], OpenShoe's, also in [`Config::recommended`]).
+    /// [`ForceAttitude::End`], OpenShoe's and the paper's; [`ForceAttitude::Midpoint`] in
+    /// [`Config::recommended`]).
     pub force_attitude: ForceAttitude,
     /// Integration method for continuous-discrete propagation.
     pub integrator: Method,
@@ -520,9 +521,11 @@ impl Config {
     /// 9-state filter) with the adaptive detector, the rolling-foot ZUPT
     /// ([`ROLLING_LEVER_ARM_M`]) and an accelerometer process noise of
     /// [`RECOMMENDED_ACC_NOISE_M_S2`] horizontally and [`RECOMMENDED_ACC_VERTICAL_NOISE_M_S2`]
-    /// vertically. [`Config::variant`] keeps the paper's variants exact.
+    /// vertically, with the specific force rotated at the mid-interval attitude
+    /// ([`ForceAttitude::Midpoint`]). [`Config::variant`] keeps the paper's variants exact.
     pub fn recommended() -> Config {
         Config {
+            force_attitude: ForceAttitude::Midpoint,
             zupt_lever_arm_m: ROLLING_LEVER_ARM_M,
             process_noise: ProcessNoise {
                 acc_m_s2: RECOMMENDED_ACC_NOISE_M_S2,

@@ -90,6 +90,7 @@ impl Model {
         c.process_noise = k.process_noise;
         c.zupt_sigma_m_s = k.zupt_sigma_m_s;
         c.zupt_lever_arm_m = k.zupt_lever_arm_m;
+        c.force_attitude = k.force_attitude;
         c.height_hold = k.height_hold;
         c.zaru_sigma_rad_s = k.zaru_sigma_rad_s;
         c.zaru_gate = k.zaru_gate;

@@ -1,7 +1,7 @@
 //! The estimator's parameters, each declared once ([`PARAMS`]): a Real parameter on a field
 //! of [`zupt_core::Config`] is one line of the `real!` macro.
 
-use zupt_core::config::{HeightHold, ZaruGate};
+use zupt_core::config::{ForceAttitude, HeightHold, ZaruGate};
 use zupt_core::detector::DetectorKind;
 
 use super::Model;
@@ -219,6 +219,26 @@ pub static PARAMS: &[Param<Model>] = &[
                 None
             } else {
                 Some(finite_nonneg(n, v)?)
+            };
+            Ok(())
+        },
+    },
+    Param {
+        name: "force_attitude",
+        ty: VarType::Integer,
+        unit: None,
+        description: "attitude that rotates each sample's specific force: 0 the end of the interval (default, OpenShoe's and the paper's), 1 its middle (`zupt run`'s default)",
+        get: |m| {
+            Value::Integer(match m.knobs.force_attitude {
+                ForceAttitude::End => 0,
+                ForceAttitude::Midpoint => 1,
+            })
+        },
+        set: |m, n, v| {
+            m.knobs.force_attitude = match int_of(n, v)? {
+                0 => ForceAttitude::End,
+                1 => ForceAttitude::Midpoint,
+                v => return Err(format!("{n} = {v} refused: 0 end, 1 midpoint")),
             };
             Ok(())
         },
