@@ -319,28 +319,23 @@ pub fn feet_warning(left: (u64, f64), right: (u64, f64)) -> Option<(Foot, String
     if !same_walk || nl.abs_diff(nr) < 2 {
         return None;
     }
-    let (few, many, n, m) = if nl < nr {
-        (Foot::Left, Foot::Right, nl, nr)
-    } else {
-        (Foot::Right, Foot::Left, nr, nl)
+    let (l, r) = ((Foot::Left, nl, tl), (Foot::Right, nr, tr));
+    let ((few, n, t_few), (many, m, t_many)) = if nl < nr { (l, r) } else { (r, l) };
+    let missed = match m - n - 1 {
+        1 => "a foot-flat or more".to_owned(),
+        k => format!("{k} foot-flats or more"),
     };
     Some((
         few,
         format!(
-            "the {} foot has {n} stance phases and the {} foot {m} over the same walk ({:.1} s and {:.1} s): \
+            "the {} foot has {n} stance phases and the {} foot {m} over the same walk ({t_few:.1} s and {t_many:.1} s): \
              the feet alternate, so the counts differ by at most 1; the {} foot's detector likely missed \
-             {} (or the {} foot's split some): look at its `stance` column (--output, --plot), \
+             {missed} (or the {} foot's split some): look at its `stance` column (--output, --plot), \
              and where foot-flats are missed a fixed threshold between their level and the swing's \
              (--stance shoe --threshold γ) finds them",
             few.name(),
             many.name(),
-            if few == Foot::Left { tl } else { tr },
-            if few == Foot::Left { tr } else { tl },
             few.name(),
-            match m - n - 1 {
-                1 => "a foot-flat or more".to_owned(),
-                k => format!("{k} foot-flats or more"),
-            },
             many.name(),
         ),
     ))
