@@ -64,9 +64,10 @@ fn main() -> ExitCode {
                 .map(|(n, d)| format!("{n}  {d}\n"))
                 .collect::<String>()
                 + &format!(
-                    "default (zupt run without --variant): No. 1 with the adaptive detector, the rolling-foot ZUPT (lever arm {} m) and accelerometer noise {} m/s2\n",
+                    "default (zupt run without --variant): No. 1 with the adaptive detector, the rolling-foot ZUPT (lever arm {} m), accelerometer noise {} m/s2 ({} m/s2 vertically) and each specific force rotated at its interval's mid-attitude\n",
                     zupt_core::config::ROLLING_LEVER_ARM_M,
-                    zupt_core::config::RECOMMENDED_ACC_NOISE_M_S2
+                    zupt_core::config::RECOMMENDED_ACC_NOISE_M_S2,
+                    zupt_core::config::RECOMMENDED_ACC_VERTICAL_NOISE_M_S2
                 )),
         ),
     };
